@@ -1,0 +1,1 @@
+"""C code generation from the fjmodel CasADi Functions (see the C-export issue)."""

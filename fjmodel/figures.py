@@ -1,0 +1,98 @@
+"""Figures 4 and 5 of the paper: the nonlinear joint stiffness and the friction curve.
+
+Both curves are evaluated through the model's own CasADi Functions (derived from the
+energies), not retyped: Fig. 4 is k(q, q_m)(q_m − q) of eq. (18) against the torsion
+q_m − q, beside Spong's linear k (q_m − q); Fig. 5 is f(q̇) of eq. (14).
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+from pathlib import Path
+
+import numpy as np
+
+from .models import build_model
+from .params import ArmParameters, paper_parameters
+
+__all__ = ["ModelFigure", "stiffness_figure", "friction_figure", "draw_model_figures"]
+
+
+class ModelFigure(Enum):
+    STIFFNESS = "stiffness"
+    FRICTION = "friction"
+
+    @classmethod
+    def parse_list(cls, text: str) -> list["ModelFigure"]:
+        out = []
+        for item in filter(None, (s.strip() for s in text.split(","))):
+            try:
+                out.append(cls(item))
+            except ValueError:
+                allowed = ", ".join(f.value for f in cls)
+                raise ValueError(f"unknown figure {item!r}; allowed: {allowed}") from None
+        return out
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def stiffness_figure(path: Path, params: ArmParameters | None = None) -> Path:
+    """Fig. 4: joint torque against torsion, full range and the soft-windup region."""
+    plt = _pyplot()
+    params = params or paper_parameters()
+    nonlinear = build_model("nonlinear", params)
+    linear = build_model("linear", params)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, span in zip(axes, (0.15, 0.03)):
+        delta = np.linspace(-span, span, 801)
+        tk = [nonlinear.stiffness_torque([0, 0], [d, 0])[0] for d in delta]
+        tl = [linear.stiffness_torque([0, 0], [d, 0])[0] for d in delta]
+        ax.plot(delta, tk, label="nonlinear, eq. (18)")
+        ax.plot(delta, tl, "--", label=f"linear, k = {params.joints[0].stiffness:g} N·m/rad")
+        ax.set_xlabel("joint torsion $q_m - q$ [rad]")
+        ax.set_ylabel("joint torque [N·m]")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    axes[0].set_title("Nonlinear joint stiffness (Fig. 4)")
+    axes[1].set_title("Soft-windup region")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def friction_figure(path: Path, params: ArmParameters | None = None) -> Path:
+    """Fig. 5: Makkar friction torque against link velocity."""
+    plt = _pyplot()
+    params = params or paper_parameters()
+    model = build_model("nonlinear", params)
+    v = np.linspace(-0.1, 0.1, 1601)
+    f = [model.friction([w, 0])[0] for w in v]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(v, f)
+    ax.set_xlabel(r"link velocity $\dot{q}$ [rad/s]")
+    ax.set_ylabel("friction torque [N·m]")
+    ax.set_title("Makkar friction, eq. (14) (Fig. 5)")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+_DRAW = {ModelFigure.STIFFNESS: ("fig04_stiffness.png", stiffness_figure),
+         ModelFigure.FRICTION: ("fig05_friction.png", friction_figure)}
+
+
+def draw_model_figures(out_dir: Path, which: list[ModelFigure] | None = None,
+                       params: ArmParameters | None = None) -> list[Path]:
+    """Draw the requested figures into ``out_dir``; returns the paths written."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return [draw(out_dir / name, params)
+            for fig, (name, draw) in _DRAW.items() if which is None or fig in which]

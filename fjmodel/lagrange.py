@@ -1,0 +1,129 @@
+"""Generic Euler–Lagrange equations from energies (paper Section II, eqs. 1–4).
+
+For generalized coordinates z, kinetic energy T(z, ż) = ½ żᵀ M(z) ż, potential U(z) and
+non-conservative generalized forces Q(z, ż, τ), the Lagrangian L = T − U (eq. 1) gives
+(eq. 2)
+
+    M(z) z̈ + C(z, ż) ż + ∂U/∂z = Q,                                        (eq. 4)
+
+    M = ∂²T/∂ż²,
+    C_kj = Σ_i Γ_kji ż_i,  Γ_kji = ½ (∂M_kj/∂z_i + ∂M_ki/∂z_j − ∂M_ij/∂z_k)   (Christoffel)
+
+The Christoffel form is the one of eq. (6), for which Ṁ − 2C is skew-symmetric. The
+forward dynamics uses the cheaper Coriolis vector C ż = (∂²T/∂ż∂z) ż − ∂T/∂z and solves
+for z̈ by blocks: with z = [q, q_m] the mass matrix is [[M(q), S], [Sᵀ, J_m]] with J_m
+diagonal, so q̈ comes from the n×n Schur complement M − S J_m⁻¹ Sᵀ (an LDLᵀ solve without
+pivoting, valid because it is positive definite) and q̈_m = J_m⁻¹ (r_m − Sᵀ q̈).
+No dense symbolic inverse is formed; structural zeros are skipped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+__all__ = ["EquationsOfMotion", "derive", "solve_spd", "christoffel_coriolis"]
+
+
+@dataclass(frozen=True)
+class EquationsOfMotion:
+    """Symbolic equations of motion M z̈ + C ż + g = Q (all CasADi SX)."""
+
+    z: ca.SX
+    dz: ca.SX
+    M: ca.SX        #: mass matrix ∂²T/∂ż²
+    C: ca.SX        #: Christoffel Coriolis matrix, C ż = c
+    c: ca.SX        #: Coriolis/centrifugal vector C(z, ż) ż
+    g: ca.SX        #: ∂U/∂z (elastic forces)
+    Q: ca.SX        #: non-conservative generalized forces
+    ddz: ca.SX      #: forward dynamics z̈
+    T: ca.SX
+    U: ca.SX
+
+
+def christoffel_coriolis(M: ca.SX, z: ca.SX, dz: ca.SX) -> ca.SX:
+    """C(z, ż) from the Christoffel symbols of M(z)."""
+    n = z.shape[0]
+    dM = [ca.reshape(ca.jacobian(ca.vec(M), z[i]), n, n) for i in range(n)]
+    C = ca.SX.zeros(n, n)
+    for k in range(n):
+        for j in range(n):
+            C[k, j] = sum(0.5 * (dM[i][k, j] + dM[j][k, i] - dM[k][i, j]) * dz[i]
+                          for i in range(n))
+    return C
+
+
+def _ldl_solve(A, b) -> list:
+    """Solve A x = b for symmetric positive definite A by LDLᵀ without pivoting."""
+    n = len(b)
+    L = [[0] * n for _ in range(n)]
+    d = [0] * n
+    for j in range(n):
+        d[j] = A[j][j] - sum(L[j][k] * L[j][k] * d[k] for k in range(j))
+        for i in range(j + 1, n):
+            L[i][j] = (A[i][j] - sum(L[i][k] * L[j][k] * d[k] for k in range(j))) / d[j]
+    y = list(b)
+    for i in range(n):
+        y[i] = y[i] - sum(L[i][k] * y[k] for k in range(i))
+    x = [y[i] / d[i] for i in range(n)]
+    for i in reversed(range(n)):
+        x[i] = x[i] - sum(L[k][i] * x[k] for k in range(i + 1, n))
+    return x
+
+
+def _nonzero(a) -> bool:
+    """False for a structural zero (a Python 0 or an SX zero)."""
+    if isinstance(a, ca.SX):
+        return not a.is_zero()
+    return a != 0
+
+
+def _entries(M: ca.SX) -> list[list]:
+    """Rows of M as nested lists of SX scalars (structural zeros become 0)."""
+    return [[0 if M[i, j].is_zero() else M[i, j] for j in range(M.shape[1])]
+            for i in range(M.shape[0])]
+
+
+def solve_spd(M: ca.SX, rhs: ca.SX, n_first: int | None = None) -> ca.SX:
+    """z̈ = M⁻¹ rhs for a symmetric positive definite M, exploiting its block structure.
+
+    With ``n_first`` given and the trailing block diagonal (the rotors), the trailing
+    unknowns are eliminated first (Schur complement); otherwise one LDLᵀ solve.
+    """
+    A = _entries(M)
+    r = [rhs[i] for i in range(rhs.shape[0])]
+    n = len(r)
+    if n_first is None or n_first == n:
+        return ca.vertcat(*_ldl_solve(A, r))
+    m = n_first
+    trailing = range(m, n)
+    if any(_nonzero(A[i][j]) for i in trailing for j in trailing if i != j):
+        return ca.vertcat(*_ldl_solve(A, r))
+    inv_d = {i: 1 / A[i][i] for i in trailing}
+    # Schur complement of the diagonal trailing block: A11 - B D^-1 B^T, r1 - B D^-1 r2
+    schur = [[A[i][j] - sum(A[i][k] * inv_d[k] * A[j][k] for k in trailing
+                            if _nonzero(A[i][k]) and _nonzero(A[j][k]))
+              for j in range(m)] for i in range(m)]
+    reduced = [r[i] - sum(A[i][k] * inv_d[k] * r[k] for k in trailing if _nonzero(A[i][k]))
+               for i in range(m)]
+    lead = _ldl_solve(schur, reduced)
+    tail = [inv_d[k] * (r[k] - sum(A[j][k] * lead[j] for j in range(m) if _nonzero(A[j][k])))
+            for k in trailing]
+    return ca.vertcat(*lead, *tail)
+
+
+def derive(z: ca.SX, dz: ca.SX, T: ca.SX, U: ca.SX, Q: ca.SX,
+           n_first: int | None = None) -> EquationsOfMotion:
+    """Euler–Lagrange equations of (T, U, Q) in coordinates z, eqs. (2)–(4).
+
+    ``n_first``: number of leading coordinates (the links) to keep when the trailing
+    block of M is diagonal (the rotors); see ``solve_spd``.
+    """
+    dT_ddz = ca.gradient(T, dz)
+    M = ca.jacobian(dT_ddz, dz)
+    c = ca.mtimes(ca.jacobian(dT_ddz, z), dz) - ca.gradient(T, z)
+    g = ca.gradient(U, z)
+    ddz = solve_spd(M, Q - c - g, n_first)
+    return EquationsOfMotion(z=z, dz=dz, M=M, C=christoffel_coriolis(M, z, dz), c=c, g=g, Q=Q,
+                             ddz=ddz, T=T, U=U)
