@@ -23,7 +23,7 @@ from .models import Model, ModelKind, symbolic_model
 from .params import ArmParameters, Friction, Joint, Link, Rotor
 
 __all__ = ["Row", "random_parameters", "random_state", "compare_models", "format_table",
-           "TOLERANCE"]
+           "as_printed_indefinite_fraction", "TOLERANCE"]
 
 #: relative agreement demanded of the symbolic and the hand-coded side
 TOLERANCE = 1e-12
@@ -203,3 +203,23 @@ def format_table(rows: list[Row]) -> str:
     lines.append(f"\nTolerance: {TOLERANCE:g} relative (max over samples of "
                  "||derived - printed||_inf / ||printed||_inf).")
     return "\n".join(lines)
+
+
+def as_printed_indefinite_fraction(n_samples: int = 1000, seed: int = 0) -> float:
+    """Share of random (parameter set, q) for which eq. (16)'s printed coupling makes the
+    kinetic energy indefinite.
+
+    With S = [[0, J_m2], [0, 0]] but no J_m2 in M_11, the full mass matrix
+    [[M, S], [Sᵀ, J_m]] is positive definite only while M(q) − J_m2 e1e1ᵀ is: a heavy
+    outer rotor on light links breaks it, and the model then has no forward dynamics
+    worth the name. The ``energy`` coupling never does.
+    """
+    rng = np.random.default_rng(seed)
+    model = symbolic_model(ModelKind.NONLINEAR, 2, RotorCoupling.AS_PRINTED)
+    full = model.functions["full_mass_matrix"]
+    bad = 0
+    for _ in range(n_samples):
+        p = random_parameters(rng).pack()
+        M = np.asarray(full(rng.uniform(-np.pi, np.pi, 2), p))
+        bad += np.linalg.eigvalsh(M).min() <= 0
+    return bad / n_samples

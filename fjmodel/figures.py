@@ -42,24 +42,31 @@ def _pyplot():
 
 
 def stiffness_figure(path: Path, params: ArmParameters | None = None) -> Path:
-    """Fig. 4: joint torque against torsion, full range and the soft-windup region."""
+    """Fig. 4: joint torque against torsion; and, near zero torsion, its departure from
+    Spong's linear spring (the soft-windup saddle of eq. 13 plus the cubic term)."""
     plt = _pyplot()
     params = params or paper_parameters()
     nonlinear = build_model("nonlinear", params)
     linear = build_model("linear", params)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for ax, span in zip(axes, (0.15, 0.03)):
-        delta = np.linspace(-span, span, 801)
-        tk = [nonlinear.stiffness_torque([0, 0], [d, 0])[0] for d in delta]
-        tl = [linear.stiffness_torque([0, 0], [d, 0])[0] for d in delta]
-        ax.plot(delta, tk, label="nonlinear, eq. (18)")
-        ax.plot(delta, tl, "--", label=f"linear, k = {params.joints[0].stiffness:g} N·m/rad")
+    k = params.joints[0].stiffness
+    delta = np.linspace(-1.0, 1.0, 801)
+    tk = np.array([nonlinear.stiffness_torque([0, 0], [d, 0])[0] for d in delta])
+    tl = np.array([linear.stiffness_torque([0, 0], [d, 0])[0] for d in delta])
+    axes[0].plot(delta, tk, label="nonlinear, eq. (18)")
+    axes[0].plot(delta, tl, "--", label=f"linear, k = {k:g} N·m/rad")
+    axes[0].set_ylabel("joint torque [N·m]")
+    small = np.linspace(-0.08, 0.08, 801)
+    diff = [nonlinear.stiffness_torque([0, 0], [d, 0])[0]
+            - linear.stiffness_torque([0, 0], [d, 0])[0] for d in small]
+    axes[1].plot(small, diff, label="nonlinear − linear")
+    axes[1].set_ylabel("torque difference [N·m]")
+    for ax in axes:
         ax.set_xlabel("joint torsion $q_m - q$ [rad]")
-        ax.set_ylabel("joint torque [N·m]")
         ax.grid(True, alpha=0.3)
         ax.legend()
     axes[0].set_title("Nonlinear joint stiffness (Fig. 4)")
-    axes[1].set_title("Soft-windup region")
+    axes[1].set_title("Soft-windup region (cubic and saddle terms)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -1,0 +1,53 @@
+import subprocess
+import sys
+
+import pytest
+
+from fjmodel.cli import main
+
+
+def test_equations_prints_the_model(capsys):
+    assert main(["equations", "--model", "nonlinear"]) == 0
+    out = capsys.readouterr().out
+    for promised in ("Link inertia matrix M(q)", "Coriolis matrix", "Link-rotor coupling S",
+                     "Joint torque", "Friction f(dq)", "Equations of motion"):
+        assert promised in out
+
+
+def test_equations_latex_and_n_links(capsys):
+    assert main(["equations", "--model", "linear", "--n-links", "3", "--format", "latex"]) == 0
+    out = capsys.readouterr().out
+    assert "M_{33}" in out and out.count("$") % 2 == 0
+
+
+def test_compare_prints_the_table(capsys):
+    assert main(["compare", "--samples", "50"]) == 0
+    out = capsys.readouterr().out
+    assert "verdict" in out and "nonlinear/as_printed" in out and "differ as explained" in out
+    assert "MISMATCH" not in out
+
+
+def test_unknown_model_exits_non_zero_and_lists_allowed():
+    r = subprocess.run([sys.executable, "-m", "fjmodel.cli", "equations", "--model", "elastic"],
+                       capture_output=True, text=True)
+    assert r.returncode != 0
+    assert "rigid" in r.stderr and "linear" in r.stderr and "nonlinear" in r.stderr
+
+
+def test_figures_write_pngs(tmp_path, capsys):
+    assert main(["figures", "--only", "stiffness,friction", "--out", str(tmp_path)]) == 0
+    for name in ("fig04_stiffness.png", "fig05_friction.png"):
+        data = (tmp_path / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+def test_unknown_figure_is_an_error(tmp_path, capsys):
+    assert main(["figures", "--only", "bode", "--out", str(tmp_path)]) == 2
+    assert "allowed: stiffness, friction" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [["equations", "--model", "linear", "--n-links", "0"]])
+def test_bad_arguments(argv):
+    with pytest.raises(SystemExit) as err:
+        main(argv)
+    assert err.value.code != 0

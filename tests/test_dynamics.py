@@ -1,0 +1,176 @@
+"""Physics invariants of the energy-derived models."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from conftest import integrate
+from fjmodel import Friction, build_model, paper_parameters
+from fjmodel.compare import random_parameters, random_state
+from fjmodel.models import ModelKind, RotorCoupling, symbolic_model
+
+CASES = [(ModelKind.RIGID, RotorCoupling.NONE, 2), (ModelKind.LINEAR, RotorCoupling.NONE, 2),
+         (ModelKind.NONLINEAR, RotorCoupling.AS_PRINTED, 2),
+         (ModelKind.NONLINEAR, RotorCoupling.ENERGY, 2),
+         (ModelKind.LINEAR, RotorCoupling.NONE, 3), (ModelKind.NONLINEAR, RotorCoupling.ENERGY, 3),
+         (ModelKind.LINEAR, RotorCoupling.NONE, 1)]
+IDS = [f"{k.value}-{c.value}-n{n}" for k, c, n in CASES]
+
+
+DEFINITE = [c for c in CASES if c[1] is not RotorCoupling.AS_PRINTED]
+
+
+@pytest.mark.parametrize("kind, coupling, n", DEFINITE,
+                         ids=[i for c, i in zip(CASES, IDS) if c in DEFINITE])
+def test_mass_matrix_symmetric_positive_definite(kind, coupling, n, rng):
+    m = symbolic_model(kind, n, coupling)
+    full = m.functions.get("full_mass_matrix", m.functions["mass_matrix"])
+    for _ in range(300):
+        p = random_parameters(rng, n).pack()
+        M = np.asarray(full(rng.uniform(-np.pi, np.pi, n), p))
+        np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-13 * np.abs(M).max())
+        assert np.linalg.eigvalsh(M).min() > 0
+
+
+def test_as_printed_coupling_definite_for_the_paper_parameters():
+    m = build_model("nonlinear")
+    for q2 in np.linspace(-np.pi, np.pi, 73):
+        M = m.full_mass_matrix([0.3, q2])
+        np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-14 * np.abs(M).max())
+        assert np.linalg.eigvalsh(M).min() > 0.5
+
+
+def test_as_printed_coupling_is_indefinite_for_a_heavy_outer_rotor():
+    """Eq. (16)'s S without the J_m2 in M_11 gives an indefinite kinetic energy once
+    J_m2 exceeds what the links can carry: M(q) − J_m2 e1e1ᵀ must stay positive."""
+    base = paper_parameters()
+    m = build_model("nonlinear", base)
+    assert np.linalg.eigvalsh(m.full_mass_matrix([0.0, np.pi])).min() > 0
+    heavy = base.__class__(base.links, (base.rotors[0], base.rotors[0].__class__(50.0)),
+                           base.joints, base.friction)
+    printed = build_model("nonlinear", heavy)
+    assert np.linalg.eigvalsh(printed.full_mass_matrix([0.0, np.pi])).min() < 0
+    energy = build_model("nonlinear", heavy, rotor_coupling="energy")
+    assert np.linalg.eigvalsh(energy.full_mass_matrix([0.0, np.pi])).min() > 0
+
+
+@pytest.mark.parametrize("kind, coupling, n", CASES, ids=IDS)
+def test_mdot_minus_2c_is_skew(kind, coupling, n, rng):
+    m = symbolic_model(kind, n, coupling)
+    eom = m.eom
+    Mdot = ca.jtimes(ca.vec(eom.M), eom.z, eom.dz)          # chain rule: Σ ∂M/∂z_i ż_i
+    N = ca.Function("N", [eom.z, eom.dz, m.p],
+                    [ca.reshape(Mdot, eom.M.shape) - 2 * eom.C, eom.M, eom.C])
+    Mf = ca.Function("M", [eom.z, m.p], [eom.M])
+    nz = eom.z.shape[0]
+    h = 1e-6
+    for _ in range(100):
+        p = random_parameters(rng, n).pack()
+        z, dz = rng.uniform(-np.pi, np.pi, nz), rng.uniform(-2, 2, nz)
+        Nz, M, C = (np.asarray(a) for a in N(z, dz, p))
+        scale = np.abs(M).max() * (1 + np.abs(dz).max())
+        np.testing.assert_allclose(Nz, -Nz.T, atol=1e-12 * scale)
+        Mdot_fd = (np.asarray(Mf(z + h * dz, p)) - np.asarray(Mf(z - h * dz, p))) / (2 * h)
+        N_fd = Mdot_fd - 2 * C
+        np.testing.assert_allclose(N_fd, -N_fd.T, atol=1e-6 * scale)
+        np.testing.assert_allclose(Mdot_fd, Nz + 2 * C, atol=1e-6 * scale)
+
+
+@pytest.mark.parametrize("kind, coupling, n", CASES, ids=IDS)
+def test_coriolis_vector_equals_christoffel_matrix_times_rate(kind, coupling, n, rng):
+    for _ in range(200):
+        params = random_parameters(rng, n)
+        model = build_model(kind, params, rotor_coupling=coupling)
+        q, dq = rng.uniform(-np.pi, np.pi, n), rng.uniform(-3, 3, n)
+        c = model.coriolis_vector(q, dq)
+        np.testing.assert_allclose(c, model.coriolis(q, dq) @ dq, rtol=1e-12,
+                                   atol=1e-12 * (1 + np.abs(c).max()))
+
+
+def _conservative(params):
+    return params.with_friction(Friction.off())
+
+
+@pytest.mark.parametrize("kind, coupling, n", [
+    ("linear", "none", 2), ("nonlinear", "as_printed", 2), ("nonlinear", "energy", 2),
+    ("linear", "none", 3), ("nonlinear", "energy", 3)])
+def test_energy_conserved_without_friction_and_torque(kind, coupling, n, rng):
+    params = _conservative(paper_parameters(n))
+    model = build_model(kind, params, rotor_coupling=coupling)
+    x0 = random_state(rng, n, True) * np.r_[np.ones(n), 0.3 * np.ones(n), np.ones(2 * n)]
+    x0[2 * n:3 * n] = x0[:n] + rng.uniform(-0.05, 0.05, n)
+    _, xs = integrate(model, x0, np.zeros(n), 10.0, n_out=101)
+    E = np.array([model.energy(x) for x in xs])
+    assert np.all(np.isfinite(E))
+    assert np.abs(E - E[0]).max() / abs(E[0]) < 1e-8
+    assert np.abs(xs[-1] - xs[0]).max() > 1e-2          # it did move
+
+
+def test_energy_never_rises_with_friction(rng):
+    model = build_model("nonlinear")
+    x0 = np.array([0.3, -0.4, 0.5, -0.3, 0.32, -0.41, 0.0, 0.2])
+    _, xs = integrate(model, x0, np.zeros(2), 10.0, n_out=1001)
+    E = np.array([model.energy(x) for x in xs])
+    assert np.all(np.diff(E) <= 1e-9 * abs(E[0]))
+    assert E[-1] < E[0] * 0.999                         # and friction did dissipate
+
+
+def test_nonlinear_collapses_exactly_to_spong(rng):
+    for _ in range(300):
+        base = random_parameters(rng)
+        params = base.with_friction(Friction.off())
+        params = params.__class__(params.links, params.rotors,
+                                  tuple(j.__class__(j.stiffness, 0.0, j.stiffness, 0.0, j.a_sw)
+                                        for j in params.joints), params.friction)
+        spong = build_model("linear", params)
+        collapsed = build_model("nonlinear", params, rotor_coupling="none")
+        x, tau = random_state(rng, 2, True), rng.uniform(-50, 50, 2)
+        np.testing.assert_array_equal(collapsed.forward_dynamics(x, tau),
+                                      spong.forward_dynamics(x, tau))
+        assert collapsed.energy(x) == pytest.approx(spong.energy(x), rel=1e-14)
+
+
+def test_spong_approaches_rigid_as_stiffness_grows():
+    """k → ∞ locks each rotor to its link: the limit is H(q) q̈ + C q̇ = τ, H = M + J_m
+    (the quasi-steady-state model, eq. 37)."""
+    tau = np.array([3.0, -1.0])
+    rigid = build_model("rigid", rotor_inertia=True)
+    t, xr = integrate(rigid, np.array([0.2, 0.5, 0.0, 0.0]), tau, 2.0, n_out=21)
+    errors = []
+    for k in (1e3, 1e4, 1e5):
+        spong = build_model("linear", paper_parameters().with_joints(stiffness=k))
+        x0 = np.array([0.2, 0.5, 0.0, 0.0, 0.2, 0.5, 0.0, 0.0])
+        _, xs = integrate(spong, x0, tau, 2.0, n_out=21, tol=1e-10)
+        errors.append(np.abs(xs[:, :2] - xr[:, :2]).max())
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 1e-3 * np.abs(xr[:, :2] - xr[0, :2]).max()
+
+
+def test_single_link_closed_form(rng):
+    for _ in range(100):
+        params = random_parameters(rng, 1)
+        L, R, J, F = params.links[0], params.rotors[0], params.joints[0], params.friction[0]
+        x, tau = random_state(rng, 1, True), rng.uniform(-20, 20, 1)
+        q, dq, qm, dqm = x
+        inertia = L.mass * L.com**2 + L.inertia
+        lin = build_model("linear", params).forward_dynamics(x, tau)
+        d = qm - q
+        np.testing.assert_allclose(lin, [dq, J.stiffness * d / inertia, dqm,
+                                         (tau[0] - J.stiffness * d) / R.inertia], rtol=1e-13)
+        g = F.gammas
+        f = g[0] * (np.tanh(g[1] * dq) - np.tanh(g[2] * dq)) + g[3] * np.tanh(g[4] * dq) \
+            + g[5] * dq
+        tk = J.a1 * d**3 + J.a2 * d - J.k_sw * np.exp(-J.a_sw * d**2) * d
+        for coupling in ("as_printed", "energy", "none"):
+            non = build_model("nonlinear", params, rotor_coupling=coupling).forward_dynamics(x, tau)
+            np.testing.assert_allclose(non, [dq, (tk - f) / inertia, dqm,
+                                             (tau[0] - tk) / R.inertia], rtol=1e-12, atol=1e-12)
+
+
+def test_derivation_is_fast():
+    import time
+    symbolic_model.cache_clear()
+    t0 = time.perf_counter()
+    for kind in ModelKind:
+        symbolic_model(kind, 2, kind.default_coupling)
+    assert time.perf_counter() - t0 < 1.0
