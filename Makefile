@@ -1,10 +1,10 @@
-# fjmodel: make setup · demo · test · figures
+# fjmodel: make setup · demo · test · figures · calibrate
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test figures clean
+.PHONY: setup demo test figures calibrate clean
 
 # Creates the venv and installs the package with its dev extra; re-runs only when
 # pyproject.toml changes.
@@ -21,6 +21,7 @@ demo: setup
 	$(BIN)/fjm equations --model linear
 	$(BIN)/fjm equations --model nonlinear
 	$(BIN)/fjm compare
+	$(BIN)/fjm reproduce --out reproduction
 
 test: setup
 	$(BIN)/python -m pytest -q
@@ -28,5 +29,9 @@ test: setup
 figures: setup
 	$(BIN)/fjm figures --out figures
 
+# Re-runs the search behind the defaults of fjm reproduce (a few minutes on 2 cores).
+calibrate: setup
+	$(BIN)/fjm calibrate --write
+
 clean:
-	rm -rf $(VENV) build *.egg-info figures .pytest_cache
+	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache

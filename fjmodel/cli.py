@@ -1,15 +1,21 @@
-"""The ``fjm`` command: inspect, compare and draw the models.
+"""The ``fjm`` command.
 
     fjm equations --model {rigid,linear,nonlinear} [--n-links N] [--format text|latex]
                   [--rotor-coupling C]
     fjm compare [--samples N] [--seed S]
     fjm figures [--only stiffness,friction] [--out DIR]
+    fjm simulate --model M --controller {adaptive,nonadaptive} [--stiffness K]
+                 [--repetitions N] [--wn W --xi X] [--tracks command|reference]
+                 [--out FILE.csv|.npz] [--plot FILE.png] [--json]
+    fjm calibrate [--write] [--out FILE] [--quick]
+    fjm reproduce --out DIR [--only NAME,...] [--no-figures]
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from .energies import RotorCoupling
@@ -49,6 +55,47 @@ def _figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _simulate(args: argparse.Namespace) -> int:
+    from .cli_simulate import run_simulate
+    return run_simulate(args)
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    from .calibrate import SearchGrid, calibrate, to_json
+    from .scenarios import CALIBRATION_FILE
+
+    grid = SearchGrid(wn=(0.5, 1.0, 2.0), xi=(0.8, 1.0), refine=False) if args.quick \
+        else SearchGrid()
+    t0 = time.perf_counter()
+    record = calibrate(grid, workers=args.workers)
+    record["search"]["seconds"] = round(time.perf_counter() - t0, 1)
+    text = to_json(record)
+    target = CALIBRATION_FILE if args.write else (Path(args.out) if args.out else None)
+    if target:
+        target.write_text(text)
+        print(f"wrote {target}")
+    best, fit = record["best"], record["fit"]
+    print(f"elbow: {best['elbow']}")
+    for law in ("nonadaptive", "adaptive"):
+        print(f"{law}: {best[law]}  score {fit[law]['score']:.4f}")
+        for name, rel in (fit[law]["residuals"] or {}).items():
+            print(f"    {name:<28} {rel:+.2%}")
+    return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from .report import reproduce
+
+    only = [s.strip() for s in args.only.split(",") if s.strip()] if args.only else None
+    results = reproduce(Path(args.out), only=only, figures=not args.no_figures)
+    for s in results["scenarios"]:
+        pairs = ", ".join(f"{o:.3f}/{p:.3f}" for o, p in zip(s["overshoot_m"],
+                                                            s["paper"]["overshoot_m"]))
+        print(f"{s['name']:<32} overshoot ours/paper [m]: {pairs}")
+    print(f"report: {Path(args.out) / 'report.md'}")
+    return 0
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -78,6 +125,25 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--only", default="", help="comma-separated: stiffness,friction")
     p.add_argument("--out", default="figures")
     p.set_defaults(run=_figures)
+
+    from .cli_simulate import add_simulate_arguments
+    p = sub.add_parser("simulate", help="one closed-loop run of the square, with metrics")
+    add_simulate_arguments(p)
+    p.set_defaults(run=_simulate)
+
+    p = sub.add_parser("calibrate", help="search the readings that reproduce the paper")
+    p.add_argument("--write", action="store_true",
+                   help="store the result as the defaults of fjm reproduce")
+    p.add_argument("--out", default=None, help="write the full record to this JSON file")
+    p.add_argument("--quick", action="store_true", help="a small grid (a smoke test)")
+    p.add_argument("--workers", type=_positive_int, default=2)
+    p.set_defaults(run=_calibrate)
+
+    p = sub.add_parser("reproduce", help="every scenario of Section VI: report and figures")
+    p.add_argument("--out", required=True)
+    p.add_argument("--only", default="", help="comma-separated scenario names")
+    p.add_argument("--no-figures", action="store_true")
+    p.set_defaults(run=_reproduce)
     return ap
 
 

@@ -14,11 +14,11 @@ expressions; ``lagrange.py`` differentiates them.
 
 from __future__ import annotations
 
-from enum import Enum
 
 import casadi as ca
 
 from .kinematics import absolute_angles
+from .params import Choice
 
 __all__ = [
     "RotorCoupling",
@@ -31,7 +31,7 @@ __all__ = [
 ]
 
 
-class RotorCoupling(Enum):
+class RotorCoupling(Choice):
     """How the rotor of joint i ≥ 2 feels the rotation of the links before it.
 
     * ``NONE``: Spong's assumption, own rotation only: T_e = ½ q̇_mᵀ J_m q̇_m (eq. 8).
@@ -50,16 +50,7 @@ class RotorCoupling(Enum):
     AS_PRINTED = "as_printed"
     ENERGY = "energy"
     EQ15_AS_PRINTED = "eq15_as_printed"
-
-    @classmethod
-    def parse(cls, value: "RotorCoupling | str") -> "RotorCoupling":
-        if isinstance(value, cls):
-            return value
-        try:
-            return cls(value)
-        except ValueError:
-            allowed = ", ".join(c.value for c in cls)
-            raise ValueError(f"unknown rotor_coupling {value!r}; allowed: {allowed}") from None
+    label = classmethod(lambda cls: "rotor_coupling")
 
 
 def link_kinetic_energy(q, dq, lengths, masses, coms, inertias) -> ca.SX:

@@ -13,29 +13,21 @@ mathtext as well as by LaTeX.
 from __future__ import annotations
 
 import re
-from enum import Enum
 from fractions import Fraction
 
 import casadi as ca
 import sympy as sp
 
 from .models import ModelKind, SymbolicModel
+from .params import Choice
 
 __all__ = ["Format", "to_sympy", "equations_text", "simplify_entry", "latex_name"]
 
 
-class Format(Enum):
+class Format(Choice):
     TEXT = "text"
     LATEX = "latex"
-
-    @classmethod
-    def parse(cls, value: "Format | str") -> "Format":
-        if isinstance(value, cls):
-            return value
-        try:
-            return cls(value)
-        except ValueError:
-            raise ValueError(f"unknown format {value!r}; allowed: text, latex") from None
+    label = classmethod(lambda cls: "format")
 
 
 _UNARY = {ca.OP_SIN: sp.sin, ca.OP_COS: sp.cos, ca.OP_TAN: sp.tan, ca.OP_TANH: sp.tanh,

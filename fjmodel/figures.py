@@ -7,31 +7,25 @@ q_m − q, beside Spong's linear k (q_m − q); Fig. 5 is f(q̇) of eq. (14).
 
 from __future__ import annotations
 
-from enum import Enum
 from pathlib import Path
 
 import numpy as np
 
 from .models import build_model
-from .params import ArmParameters, paper_parameters
+from .params import ArmParameters, Choice, paper_parameters
 
 __all__ = ["ModelFigure", "stiffness_figure", "friction_figure", "draw_model_figures"]
 
 
-class ModelFigure(Enum):
+class ModelFigure(Choice):
     STIFFNESS = "stiffness"
     FRICTION = "friction"
 
+    label = classmethod(lambda cls: "figure")
+
     @classmethod
     def parse_list(cls, text: str) -> list["ModelFigure"]:
-        out = []
-        for item in filter(None, (s.strip() for s in text.split(","))):
-            try:
-                out.append(cls(item))
-            except ValueError:
-                allowed = ", ".join(f.value for f in cls)
-                raise ValueError(f"unknown figure {item!r}; allowed: {allowed}") from None
-        return out
+        return [cls.parse(item) for item in filter(None, (s.strip() for s in text.split(",")))]
 
 
 def _pyplot():

@@ -18,7 +18,6 @@ Function serves every parameter set; the symbolic derivation is cached per
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
 from functools import lru_cache
 
 import casadi as ca
@@ -27,26 +26,18 @@ import numpy as np
 from . import energies
 from .energies import RotorCoupling
 from .lagrange import EquationsOfMotion, derive
-from .params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
+from .params import Choice, ArmParameters, ParameterLayout, StateLayout, paper_parameters
 
 __all__ = ["ModelKind", "RotorCoupling", "Model", "SymbolicModel", "build_model",
            "symbolic_model"]
 
 
-class ModelKind(Enum):
+class ModelKind(Choice):
     RIGID = "rigid"
     LINEAR = "linear"
     NONLINEAR = "nonlinear"
+    label = classmethod(lambda cls: "model")
 
-    @classmethod
-    def parse(cls, value: "ModelKind | str") -> "ModelKind":
-        if isinstance(value, cls):
-            return value
-        try:
-            return cls(value)
-        except ValueError:
-            allowed = ", ".join(k.value for k in cls)
-            raise ValueError(f"unknown model {value!r}; allowed: {allowed}") from None
 
     @property
     def flexible(self) -> bool:
@@ -57,7 +48,7 @@ class ModelKind(Enum):
         return RotorCoupling.AS_PRINTED if self is ModelKind.NONLINEAR else RotorCoupling.NONE
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SymbolicModel:
     """The derivation of one model: named symbols, equations and CasADi Functions."""
 

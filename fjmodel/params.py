@@ -1,6 +1,6 @@
 """Physical parameters of a planar flexible-joint arm (paper Section VI) and packed layouts.
 
-This module is the single place that fixes
+This module (with ``gains.py`` for the controllers) is the single place that fixes
 
 * the parameter values of the paper (``paper_parameters``), as named defaults;
 * the validation of every field (a ``ValueError`` naming the field, the value and the
@@ -20,11 +20,13 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from enum import Enum
 from typing import ClassVar, Sequence
 
 import numpy as np
 
 __all__ = [
+    "Choice",
     "Link",
     "Rotor",
     "Joint",
@@ -40,7 +42,26 @@ __all__ = [
 ]
 
 
-def _check(owner: str, name: str, value: float, *, low: float = -math.inf,
+class Choice(Enum):
+    """An option given by name: ``Kind.parse("name")`` accepts a member or its value and
+    otherwise raises a ``ValueError`` listing the allowed values."""
+
+    @classmethod
+    def label(cls) -> str:
+        return cls.__name__
+
+    @classmethod
+    def parse(cls, value):
+        if isinstance(value, cls):
+            return value
+        try:
+            return cls(value)
+        except ValueError:
+            allowed = ", ".join(str(k.value) for k in cls)
+            raise ValueError(f"unknown {cls.label()} {value!r}; allowed: {allowed}") from None
+
+
+def check_range(owner: str, name: str, value: float, *, low: float = -math.inf,
            low_open: bool = False, high: float = math.inf, unit: str = "") -> float:
     """Return ``value`` as float, or raise ``ValueError`` naming field, value and range."""
     try:
@@ -69,10 +90,10 @@ class Link:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "length", _check("Link", "length", self.length, low=0, low_open=True, unit="m"))
-        set_(self, "mass", _check("Link", "mass", self.mass, low=0, low_open=True, unit="kg"))
-        set_(self, "com", _check("Link", "com", self.com, low=0, high=self.length, unit="m"))
-        set_(self, "inertia", _check("Link", "inertia", self.inertia, low=0, low_open=True,
+        set_(self, "length", check_range("Link", "length", self.length, low=0, low_open=True, unit="m"))
+        set_(self, "mass", check_range("Link", "mass", self.mass, low=0, low_open=True, unit="kg"))
+        set_(self, "com", check_range("Link", "com", self.com, low=0, high=self.length, unit="m"))
+        set_(self, "inertia", check_range("Link", "inertia", self.inertia, low=0, low_open=True,
                                      unit="kg·m²"))
 
     @classmethod
@@ -88,7 +109,7 @@ class Rotor:
     inertia: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "inertia", _check("Rotor", "inertia", self.inertia, low=0,
+        object.__setattr__(self, "inertia", check_range("Rotor", "inertia", self.inertia, low=0,
                                                    low_open=True, unit="kg·m²"))
 
 
@@ -109,12 +130,12 @@ class Joint:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "stiffness", _check("Joint", "stiffness", self.stiffness, low=0, low_open=True,
+        set_(self, "stiffness", check_range("Joint", "stiffness", self.stiffness, low=0, low_open=True,
                                        unit="N·m/rad"))
-        set_(self, "a1", _check("Joint", "a1", self.a1, low=0, unit="N·m/rad³"))
-        set_(self, "a2", _check("Joint", "a2", self.a2, low=0, low_open=True, unit="N·m/rad"))
-        set_(self, "a_sw", _check("Joint", "a_sw", self.a_sw, low=0, low_open=True, unit="1/rad²"))
-        set_(self, "k_sw", _check("Joint", "k_sw", self.k_sw, low=0, high=self.a2,
+        set_(self, "a1", check_range("Joint", "a1", self.a1, low=0, unit="N·m/rad³"))
+        set_(self, "a2", check_range("Joint", "a2", self.a2, low=0, low_open=True, unit="N·m/rad"))
+        set_(self, "a_sw", check_range("Joint", "a_sw", self.a_sw, low=0, low_open=True, unit="1/rad²"))
+        set_(self, "k_sw", check_range("Joint", "k_sw", self.k_sw, low=0, high=self.a2,
                                   unit="N·m/rad (below a2, so that the joint stays stiff at δ = 0)"))
         if self.k_sw == self.a2:
             raise ValueError(f"Joint.k_sw = {self.k_sw:g} equals a2: zero stiffness at zero "
@@ -139,7 +160,7 @@ class Friction:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, _check("Friction", f.name, getattr(self, f.name),
+            object.__setattr__(self, f.name, check_range("Friction", f.name, getattr(self, f.name),
                                                     low=0))
         if self.gamma2 < self.gamma3:
             raise ValueError(f"Friction.gamma2 = {self.gamma2:g} is out of range; allowed range "
@@ -346,3 +367,4 @@ class StateLayout:
         if x.shape[0] != self.size:
             raise ValueError(f"state has {x.shape[0]} entries; expected {self.size} ({self.names})")
         return x
+

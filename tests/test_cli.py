@@ -51,3 +51,43 @@ def test_bad_arguments(argv):
     with pytest.raises(SystemExit) as err:
         main(argv)
     assert err.value.code != 0
+
+
+def test_simulate_json_and_csv(tmp_path, capsys):
+    import json
+
+    import numpy as np
+    out = tmp_path / "run.csv"
+    assert main(["simulate", "--model", "linear", "--controller", "nonadaptive", "--json",
+                 "--out", str(out), "--plot", str(tmp_path / "run.png")]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["settings"]["tracks"] == "command"
+    assert np.allclose(data["metrics"]["overshoot_m"], 0.553, rtol=5e-3)
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[:7] == ["t", "x", "y", "x_d", "y_d", "x_m", "y_m"] and "tau2" in header
+    assert (tmp_path / "run.png").stat().st_size > 10_000
+
+
+def test_simulate_text_output(capsys):
+    assert main(["simulate", "--model", "nonlinear", "--controller", "adaptive"]) == 0
+    out = capsys.readouterr().out
+    assert "overshoot_m" in out and "peak_torque_Nm" in out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["simulate", "--model", "linear", "--controller", "adaptive", "--stiffness", "-5"],
+     "Joint.stiffness"),
+    (["simulate", "--model", "linear", "--controller", "adaptive", "--wn", "0"],
+     "ReferenceSettings.wn"),
+    (["simulate", "--model", "linear", "--controller", "adaptive", "--side", "13"],
+     "leaves the workspace"),
+])
+def test_simulate_bad_values(argv, message, capsys):
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_unknown_controller_exits_non_zero():
+    r = subprocess.run([sys.executable, "-m", "fjmodel.cli", "simulate", "--model", "linear",
+                        "--controller", "pid"], capture_output=True, text=True)
+    assert r.returncode != 0 and "adaptive" in r.stderr and "nonadaptive" in r.stderr

@@ -1,0 +1,84 @@
+"""The simulation study of Section VI: its scenarios and the numbers the paper publishes.
+
+Each ``Scenario`` names the plant (model, joint stiffness, rotor coupling), the law, the
+number of repetitions of the square, which direction changes the paper quotes, and the
+paper's figures. Errata found while reproducing them are recorded beside the numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["Scenario", "SCENARIOS", "scenario", "FIT_SCENARIOS", "ERRATA"]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    title: str
+    figures: str
+    model: str                  #: "linear" or "nonlinear"
+    stiffness: float            #: k [N·m/rad] (linear model)
+    rotor_coupling: str
+    law: str                    #: "nonadaptive" or "adaptive"
+    repetitions: int
+    #: indices (into the path's direction changes) of the corners the paper quotes
+    corners: tuple[int, ...]
+    paper_overshoot_m: tuple[float, ...]
+    paper_peak_torque_Nm: tuple[float, float] | None = None
+    paper_peak_torque_after_Nm: tuple[float, float] | None = None
+    note: str = ""
+
+
+_3 = (0, 1, 2)
+_THIRD_OF_5 = tuple(4 * r + 2 for r in range(5))
+
+SCENARIOS = (
+    Scenario("linear_nonadaptive", "Nonadaptive, linear joints k = 500", "Figs. 6, 8, 9",
+             "linear", 500.0, "none", "nonadaptive", 1, _3, (0.553, 0.553, 0.553),
+             (52.9, 30.24), (18.0, 10.5)),
+    Scenario("linear_adaptive", "Adaptive (MSAC), linear joints k = 500", "Figs. 7, 8, 9",
+             "linear", 500.0, "none", "adaptive", 1, _3, (0.107, 0.104, 0.082),
+             (93.4, 53.3), (43.6, 31.8),
+             note="peak torques: the paper prints 53.3 / 93.4 N·m for joints 1 / 2; the "
+                  "initial peak is J(q0)ᵀ F with F along y for both laws, so joint 1 carries "
+                  "1.75× joint 2 (as in the nonadaptive 52.9 / 30.24): the labels are "
+                  "swapped, and the corrected order is used here."),
+    Scenario("linear_nonadaptive_5x", "Nonadaptive, five repetitions (third corners)",
+             "Fig. 10", "linear", 500.0, "none", "nonadaptive", 5, _THIRD_OF_5, (0.553,) * 5),
+    Scenario("linear_adaptive_5x", "Adaptive, five repetitions (third corners)", "Fig. 11",
+             "linear", 500.0, "none", "adaptive", 5, _THIRD_OF_5,
+             (0.082, 0.066, 0.060, 0.057, 0.054)),
+    Scenario("uncertain_nonadaptive", "Nonadaptive, uncertain joints k = 200", "Fig. 12",
+             "linear", 200.0, "none", "nonadaptive", 1, _3, (0.637, 0.637, 0.637)),
+    Scenario("uncertain_adaptive", "Adaptive, uncertain joints k = 200", "Fig. 13",
+             "linear", 200.0, "none", "adaptive", 1, _3, (0.095, 0.112, 0.094)),
+    Scenario("nonlinear_nonadaptive", "Nonadaptive, nonlinear joints", "Fig. 14",
+             "nonlinear", 500.0, "as_printed", "nonadaptive", 1, _3, (0.207, 0.207, 0.207)),
+    Scenario("nonlinear_adaptive", "Adaptive, nonlinear joints", "Fig. 15",
+             "nonlinear", 500.0, "as_printed", "adaptive", 1, _3, (0.111, 0.092, 0.081)),
+)
+
+#: the scenarios whose numbers the calibration fits; every other one is out of sample
+FIT_SCENARIOS = ("linear_nonadaptive", "linear_adaptive")
+
+ERRATA = (
+    "Eq. (15) as printed, T_e2 = ½J_m2(q̇1² + q̇_m2²), yields no coupling S; the S of "
+    "eq. (16) comes from ½J_m2(q̇1 + q̇_m2)², which also adds J_m2 to M_11, omitted in "
+    "eq. (16). (fjm compare)",
+    "With eq. (16)'s S but no J_m2 in M_11 the kinetic energy is indefinite for a heavy "
+    "outer rotor on light links (positive definite for the paper's values). (fjm compare)",
+    "Eq. (49)'s A and B are garbled: the position states integrate ẋ_d and the velocity "
+    "states decay to zero. With it the adaptive law diverges in every setting searched; "
+    "the second-order filter is what the paper must have run. (fjm calibrate)",
+    "Adaptive peak torques: joints 1 and 2 are swapped in the text (53.3 / 93.4 N·m should "
+    "read 93.4 / 53.3 N·m; see the linear_adaptive scenario).",
+)
+
+
+def scenario(name: str) -> Scenario:
+    for s in SCENARIOS:
+        if s.name == name:
+            return s
+    allowed = ", ".join(s.name for s in SCENARIOS)
+    raise ValueError(f"unknown scenario {name!r}; allowed: {allowed}")

@@ -1,0 +1,260 @@
+"""Closed-loop simulation of the scenarios of Section VI.
+
+``simulate(model, path, gains, reference)`` integrates plant + reference model +
+controller (+ MSAC gains) as one ODE (``closed_loop.py``), segment by segment: the
+integrator restarts at every breakpoint of the path, where the commanded velocity jumps,
+so the jumps are never smeared. Two integrators:
+
+* ``cvodes`` (default): CasADi's CVODES, BDF, tolerances ``rtol``/``atol``;
+* ``rk4``: classic fixed-step Runge–Kutta, the step fitted to each segment
+  (h ≤ ``rk4_step``), run as one CasADi ``mapaccum`` per segment; the C export replays it.
+
+A run that diverges (non-finite state, a rate, torsion, tracking error or gain past its
+bound, or an integrator failure) raises ``SimulationDiverged`` with the time, the state
+and the likely cause: never a result with NaN in it.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from .closed_loop import ClosedLoop, Law, closed_loop, law_of
+from .controllers import reference_initial_state
+from .gains import MsacGains, NonadaptiveGains, ReferenceSettings
+from .models import Model
+from .trajectory import Elbow, Path, check_workspace, inverse_kinematics
+from .params import Choice
+
+__all__ = ["Integrator", "DivergenceBounds", "SimulationDiverged", "SimResult", "simulate",
+           "initial_state"]
+
+
+class Integrator(Choice):
+    CVODES = "cvodes"
+    RK4 = "rk4"
+    label = classmethod(lambda cls: "integrator")
+
+
+@dataclass(frozen=True)
+class DivergenceBounds:
+    """Past any of these the run is declared diverged."""
+
+    max_rate: float = 50.0          #: |q̇|, |q̇_m| [rad/s]
+    max_torsion: float = 1.0        #: |q_m − q| [rad]
+    max_error: float = 5.0          #: end-effector distance from the target [m]
+    max_gain: float = 1e6           #: |K_e| entries
+
+
+class SimulationDiverged(RuntimeError):
+    """The closed loop left its bounds; ``t`` and ``state`` say where."""
+
+    def __init__(self, t: float, state: np.ndarray, reason: str, cause: str) -> None:
+        self.t, self.state, self.reason, self.cause = t, state, reason, cause
+        with np.printoptions(precision=4, suppress=True, linewidth=200):
+            super().__init__(f"simulation diverged at t = {t:.4f} s: {reason}; state X = "
+                             f"{state}; likely cause: {cause}")
+
+
+@dataclass
+class SimResult:
+    """Sampled closed-loop run. Arrays have one row per output time ``t``.
+
+    x: plant state [q, q̇, q_m, q̇_m]; tau: motor torques [N·m]; gains: K_e =
+    [K_p11, K_p22, K_d11, K_d22] (eq. 41; constant for the nonadaptive law);
+    k_integral: k_I (MSAC only); reference: y_m (eq. 49); desired: u_m;
+    end_effector: y_p = [x, y, ẋ, ẏ] (eq. 48); target: what the law compared y_p with.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    tau: np.ndarray
+    gains: np.ndarray
+    reference: np.ndarray
+    desired: np.ndarray
+    end_effector: np.ndarray
+    target: np.ndarray
+    k_integral: np.ndarray | None
+    path: Path
+    law: Law
+    info: dict = field(default_factory=dict)
+
+    @property
+    def corner_times(self) -> np.ndarray:
+        return self.path.corner_times
+
+
+def initial_state(model: Model, path: Path, elbow: Elbow) -> np.ndarray:
+    """Plant at rest on the first point of the path, q = q_m (inverse kinematics)."""
+    lengths = tuple(link.length for link in model.params.links)
+    q0 = inverse_kinematics(path.command(0.0)[:2], lengths, elbow)
+    return model.state.compose(q0, np.zeros(model.n_links))
+
+
+def _cause(law: Law, gains, reason: str) -> str:
+    if gains.kv == 0:
+        return "no joint damping (K_v = 0): the elastic modes of the joints are undamped"
+    if "torsion" in reason or "rate" in reason:
+        return ("joint vibration grew without bound: gains too high for the joint stiffness "
+                "(or K_v too low)")
+    if law is Law.ADAPTIVE and "gain" in reason:
+        return "adaptive gains ran away (sigma too small or Gamma too large)"
+    return "tracking lost: the gains cannot hold the arm on the path"
+
+
+class _Checker:
+    def __init__(self, cl: ClosedLoop, n: int, bounds: DivergenceBounds, law, gains):
+        self.cl, self.n, self.bounds, self.law, self.gains = cl, n, bounds, law, gains
+
+    def first_violation(self, t: np.ndarray, X: np.ndarray, err: np.ndarray,
+                        ke: np.ndarray) -> tuple[int, str] | None:
+        n, b = self.n, self.bounds
+        x = X[:, :4 * n]
+        tests = [
+            (~np.all(np.isfinite(X), axis=1), "non-finite state"),
+            (np.max(np.abs(np.c_[x[:, n:2 * n], x[:, 3 * n:]]), axis=1) > b.max_rate,
+             f"a joint or motor rate exceeds {b.max_rate:g} rad/s"),
+            (np.max(np.abs(x[:, 2 * n:3 * n] - x[:, :n]), axis=1) > b.max_torsion,
+             f"a joint torsion exceeds {b.max_torsion:g} rad"),
+            (err > b.max_error, f"the tracking error exceeds {b.max_error:g} m"),
+            (np.max(np.abs(ke), axis=1) > b.max_gain, f"a gain exceeds {b.max_gain:g}"),
+        ]
+        hits = [(int(np.argmax(bad)), why) for bad, why in tests if np.any(bad)]
+        return min(hits) if hits else None
+
+    def raise_for(self, t, X, i, why):
+        raise SimulationDiverged(float(t[i]), X[i], why, _cause(self.law, self.gains, why))
+
+
+@lru_cache(maxsize=64)
+def _cvodes(cl: ClosedLoop, grid: tuple, rtol: float, atol: float) -> ca.Function:
+    X, s, c, P = (ca.SX.sym(n, cl.ode.size1_in(i)) for i, n in enumerate("XscP"))
+    dae = {"x": X, "t": s, "p": ca.vertcat(c, P), "ode": cl.ode(X, s, c, P)}
+    return ca.integrator("fj_closed_loop", "cvodes", dae, 0.0, list(grid),
+                         {"abstol": atol, "reltol": rtol, "max_num_steps": 20000,
+                          "regularity_check": True, "disable_internal_warnings": True})
+
+
+@lru_cache(maxsize=64)
+def _rk4(cl: ClosedLoop, n_steps: int) -> ca.Function:
+    Z = ca.SX.sym("Z", cl.layout.size + 1)
+    c, P, h = ca.SX.sym("c", 4), ca.SX.sym("P", cl.n_params), ca.SX.sym("h")
+    X1, s1 = cl.rk4_step(Z[:-1], Z[-1], c, P, h)
+    step = ca.Function("fj_rk4_step_aug", [Z, ca.vertcat(c, P, h)], [ca.vertcat(X1, s1)])
+    return step.mapaccum("fj_rk4_segment", n_steps)
+
+
+def _segment_grid(duration: float, dt_out: float) -> np.ndarray:
+    """Local output times in (0, duration], ending exactly at the segment's end."""
+    k = int(np.floor(duration / dt_out + 1e-9))
+    grid = dt_out * np.arange(1, k + 1)
+    if k == 0 or duration - grid[-1] > 1e-9 * duration:
+        grid = np.append(grid, duration)
+    else:
+        grid[-1] = duration
+    return grid
+
+
+def _integrate_segment(cl, X0, c, P, duration, dt_out, integrator, rtol, atol, rk4_step):
+    grid = _segment_grid(duration, dt_out)
+    if integrator is Integrator.CVODES:
+        F = _cvodes(cl, tuple(np.round(grid, 12)), rtol, atol)
+        Xs = np.asarray(F(x0=X0, p=np.concatenate([c, P]))["xf"]).T
+        return grid, Xs
+    n_steps = max(1, int(np.ceil(duration / rk4_step - 1e-9)))
+    h = duration / n_steps
+    Z = np.asarray(_rk4(cl, n_steps)(np.append(X0, 0.0), np.concatenate([c, P, [h]]))).T
+    times = h * np.arange(1, n_steps + 1)
+    idx = np.searchsorted(times, grid - 1e-9 * duration)
+    return times[idx], Z[idx, :-1]
+
+
+def _locate_failure(checker, cl, X0, c, P, a, b, dt_out, rk4_step) -> None:
+    """After an integrator failure in [a, b]: replay the segment with fixed-step RK4 and
+    raise at the first sample that leaves the bounds, so the error names the time."""
+    t_loc, X = _integrate_segment(cl, X0, c, P, b - a, dt_out, Integrator.RK4, 0, 0,
+                                  min(rk4_step, 1e-3))
+    bad = checker.first_violation(a + t_loc, X, np.zeros(len(X)), np.zeros((len(X), 1)))
+    if bad:
+        checker.raise_for(a + t_loc, X, *bad)
+
+
+def simulate(model: Model, path: Path, gains: NonadaptiveGains | MsacGains,
+             reference: ReferenceSettings | None = None, *, elbow: Elbow | str = Elbow.DOWN,
+             integrator: Integrator | str = Integrator.CVODES, dt_out: float = 0.01,
+             rtol: float = 1e-8, atol: float = 1e-10, rk4_step: float = 1e-3,
+             t_end: float | None = None, bounds: DivergenceBounds = DivergenceBounds(),
+             check_path: bool = True) -> SimResult:
+    """Simulate ``model`` following ``path`` under the law given by ``gains``.
+
+    reference: the ideal model (default ``ReferenceSettings()``); elbow: inverse-kinematics
+    branch of the initial configuration; t_end: defaults to the path's duration (the
+    command holds its last point afterwards).
+    """
+    law = law_of(gains)
+    reference = reference or ReferenceSettings()
+    integrator = Integrator.parse(integrator)
+    if dt_out <= 0 or rk4_step <= 0:
+        raise ValueError(f"dt_out = {dt_out} s and rk4_step = {rk4_step} s must be > 0")
+    if check_path:
+        check_workspace(path, tuple(link.length for link in model.params.links))
+    cl = closed_loop(model.symbolic, law, gains.tracks, reference.form)
+    P = np.concatenate([model.p, gains.pack(), reference.pack()])
+    x0 = initial_state(model, path, Elbow.parse(elbow))
+    um0 = path.command(0.0)
+    X0 = np.concatenate([x0, reference_initial_state(reference, um0),
+                         np.zeros(4) if law is Law.ADAPTIVE else []])
+    t_end = path.duration if t_end is None else float(t_end)
+    edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
+    checker = _Checker(cl, model.n_links, bounds, law, gains)
+    ts, Xs = [np.array([0.0])], [X0[None, :]]
+    for a, b in zip(edges[:-1], edges[1:]):
+        seg = path.segment_at(a)
+        c = np.concatenate([seg.position(a), seg.v])
+        try:
+            t_loc, X = _integrate_segment(cl, Xs[-1][-1], c, P, b - a, dt_out, integrator,
+                                          rtol, atol, rk4_step)
+        except RuntimeError as err:
+            _locate_failure(checker, cl, Xs[-1][-1], c, P, a, b, dt_out, rk4_step)
+            flag = re.search(r'returned "(\w+)"', str(err))
+            raise SimulationDiverged(a, Xs[-1][-1], f"the {integrator.value} integrator "
+                                     f"failed in [{a:g}, {b:g}] s "
+                                     f"({flag.group(1) if flag else err})",
+                                     _cause(law, gains, "rate")) from None
+        ts.append(a + t_loc)
+        Xs.append(X)
+        bad = checker.first_violation(ts[-1], X, np.zeros(len(X)), np.zeros((len(X), 1)))
+        if bad:
+            checker.raise_for(ts[-1], X, *bad)
+    return _assemble(cl, path, law, model.n_links, np.concatenate(ts), np.vstack(Xs), P,
+                     checker, {"integrator": integrator.value, "elbow": Elbow.parse(elbow).value,
+                               "reference": reference, "gains": gains, "model": repr(model)})
+
+
+def _assemble(cl, path, law, n, t, X, P, checker, info) -> SimResult:
+    """Evaluate torques, gains and outputs at the samples: with the command in force at
+    each sample (right-continuous, so t = 0 and the corners show the step's torque),
+    except the last sample, which keeps the last segment rather than the hold after it."""
+    C = np.empty((len(t), 4))
+    S = np.empty(len(t))
+    for i, ti in enumerate(t):
+        at_end = i == len(t) - 1 and abs(ti - path.duration) < 1e-9
+        seg = path.segment_at(ti - 1e-9 if at_end else ti)
+        C[i] = np.concatenate([seg.position(seg.t0), seg.v])
+        S[i] = ti - seg.t0
+    out = cl.outputs.map(len(t))(X.T, S[None, :], C.T, np.tile(P[:, None], (1, len(t))))
+    tau, ke, y_p, target = (np.asarray(o).T for o in out)
+    desired = path.command(t)
+    err = np.hypot(*(target[:, :2] - y_p[:, :2]).T)
+    bad = checker.first_violation(t, X, err, ke)
+    if bad:
+        checker.raise_for(t, X, *bad)
+    lay = cl.layout
+    return SimResult(t=t, x=X[:, lay.plant], tau=tau, gains=ke, reference=X[:, lay.reference],
+                     desired=desired, end_effector=y_p, target=target,
+                     k_integral=X[:, lay.gains] if lay.adaptive else None, path=path, law=law,
+                     info=info)

@@ -1,0 +1,116 @@
+"""The control laws against their printed formulas."""
+
+import numpy as np
+import pytest
+
+from fjmodel import Kinematics, paper_parameters
+from fjmodel.controllers import msac_functions, nonadaptive_functions, reference_functions
+from fjmodel.controllers.reference import reference_initial_state
+from fjmodel.gains import (MsacGains, NonadaptiveGains, ReferenceForm, ReferenceSettings,
+                           ReferenceStart)
+
+
+def _v(a):
+    return np.asarray(a, dtype=float).ravel()
+
+
+def _state(rng):
+    return np.concatenate([rng.uniform(-2, 2, 2), rng.uniform(-1, 1, 2), rng.uniform(-2, 2, 2),
+                           rng.uniform(-1, 1, 2)])
+
+
+def test_nonadaptive_torque_formula(rng):
+    params = paper_parameters()
+    kin, f = Kinematics(params), nonadaptive_functions(2)["torque"]
+    g = NonadaptiveGains()
+    for _ in range(50):
+        x, target = _state(rng), rng.uniform(-5, 5, 4)
+        e = target - kin.task_output(x[:2], x[2:4])
+        expected = kin.jacobian(x[:2]).T @ (g.kp * e[:2] + g.kd * e[2:]) + g.kv * (x[2:4] - x[6:8])
+        np.testing.assert_allclose(_v(f(x, target, g.pack(), params.pack())), expected,
+                                   rtol=1e-13, atol=1e-12)
+
+
+def test_msac_gains_and_torque_formula(rng):
+    params = paper_parameters()
+    kin, fns = Kinematics(params), msac_functions(2)
+    g = MsacGains()
+    for _ in range(50):
+        x, target, kI = _state(rng), rng.uniform(-5, 5, 4), rng.uniform(0, 30, 4)
+        e = target - kin.task_output(x[:2], x[2:4])
+        kpe = e**2 * np.array([g.gamma_pp, g.gamma_pp, g.gamma_dp, g.gamma_dp])   # eq. (42)
+        ke = kpe + kI                                                            # eq. (41)
+        force = np.array([ke[0] * e[0] + ke[2] * e[2], ke[1] * e[1] + ke[3] * e[3]])
+        tau = kin.jacobian(x[:2]).T @ force + g.kv * (x[2:4] - x[6:8])           # eq. (44)
+        rate = e**2 * np.array([g.gamma_pi, g.gamma_pi, g.gamma_di, g.gamma_di]) \
+            - np.array([g.sigma_p, g.sigma_p, g.sigma_d, g.sigma_d]) * kI        # eq. (43)
+        args = (x, target, kI, g.pack(), params.pack())
+        t_out, ke_out = fns["torque"](*args)
+        np.testing.assert_allclose(_v(t_out), tau, rtol=1e-13, atol=1e-11)
+        np.testing.assert_allclose(_v(ke_out), ke, rtol=1e-14)
+        np.testing.assert_allclose(_v(fns["gain_rate"](*args)), rate, rtol=1e-13,
+                                   atol=1e-12)
+
+
+def test_second_order_reference_settles_on_a_constant_command():
+    f = reference_functions(ReferenceForm.SECOND_ORDER)["reference"]
+    xm, um = np.zeros(4), np.array([2.0, -1.0, 0.0, 0.0])
+    for _ in range(20000):                         # 20 s, explicit Euler at 1 ms
+        xm = xm + 1e-3 * _v(f(xm, um, [2.0, 1.0]))
+    np.testing.assert_allclose(xm, [2.0, -1.0, 0.0, 0.0], atol=1e-6)
+
+
+def test_printed_reference_is_garbled():
+    """Eq. (49) as printed: positions integrate the commanded velocity, velocities decay."""
+    f = reference_functions(ReferenceForm.PRINTED)["reference"]
+    xm = np.array([1.0, 1.0, 0.84, 0.0])
+    um = np.array([1.0, 1.0, 0.84, 0.0])
+    d = _v(f(xm, um, [2.0, 0.7]))
+    np.testing.assert_allclose(d[:2], um[2:])                   # ẋ_m = ẋ_d
+    np.testing.assert_allclose(d[2:], [-2 * 0.7 * 2.0 * 0.84, 0])   # pure decay
+
+
+def test_feedforward_reference_tracks_a_ramp_without_lag():
+    f = reference_functions(ReferenceForm.FEEDFORWARD)["reference"]
+    xm = np.array([0.0, 0.0, 1.0, 0.0])
+    d = _v(f(xm, np.array([0.0, 0.0, 1.0, 0.0]), [2.0, 1.0]))
+    np.testing.assert_allclose(d, [1.0, 0.0, 0.0, 0.0])
+
+
+def test_reference_initial_state():
+    um0 = np.array([6.3, -6.3, 0.0, 0.84])
+    np.testing.assert_array_equal(reference_initial_state(ReferenceSettings(), um0),
+                                  [6.3, -6.3, 0, 0])
+    on = ReferenceSettings(initial=ReferenceStart.ON_COMMAND)
+    np.testing.assert_array_equal(reference_initial_state(on, um0), um0)
+
+
+@pytest.mark.parametrize("make, field", [
+    (lambda: MsacGains(gamma_pp=-1), "MsacGains.gamma_pp"),
+    (lambda: MsacGains(gamma_di=-0.1), "MsacGains.gamma_di"),
+    (lambda: MsacGains(sigma_p=1.0), "MsacGains.sigma_p"),
+    (lambda: MsacGains(sigma_d=-0.01), "MsacGains.sigma_d"),
+    (lambda: NonadaptiveGains(kd=-10), "NonadaptiveGains.kd"),
+    (lambda: ReferenceSettings(wn=0.0), "ReferenceSettings.wn"),
+    (lambda: ReferenceSettings(wn=-1.0), "ReferenceSettings.wn"),
+    (lambda: ReferenceSettings(form="third_order"), "unknown reference form"),
+    (lambda: MsacGains(tracks="nowhere"), "unknown tracked signal"),
+])
+def test_bad_controller_settings(make, field):
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")) as err:
+        make()
+    assert "allowed" in str(err.value)
+
+
+def test_numpy_wrappers_match_the_functions(rng):
+    from fjmodel.controllers import MsacController, NonadaptiveController, ReferenceModel
+    params = paper_parameters()
+    x, target, kI = _state(rng), rng.uniform(-5, 5, 4), rng.uniform(0, 30, 4)
+    na = NonadaptiveController(params)
+    np.testing.assert_array_equal(na.torque(x, target), _v(nonadaptive_functions(2)["torque"](
+        x, target, NonadaptiveGains().pack(), params.pack())))
+    ms = MsacController(params)
+    tau, ke = ms.torque(x, target, kI)
+    assert tau.shape == (2,) and ke.shape == (4,) and ms.gain_rate(x, target, kI).shape == (4,)
+    ref = ReferenceModel(ReferenceSettings(wn=2.0, xi=0.5))
+    np.testing.assert_allclose(ref.derivative(np.zeros(4), [1, 0, 0, 0]), [0, 0, 4.0, 0])

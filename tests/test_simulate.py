@@ -1,0 +1,101 @@
+"""Closed-loop simulation: tracking, adaptation, integrators, divergence."""
+
+import numpy as np
+import pytest
+
+from fjmodel import build_model, paper_parameters
+from fjmodel.gains import MsacGains, NonadaptiveGains, ReferenceSettings, ReferenceStart
+from fjmodel.metrics import evaluate
+from fjmodel.simulate import SimulationDiverged, simulate
+from fjmodel.trajectory import circle, square
+
+REF = ReferenceSettings(wn=1.0, xi=0.8, initial=ReferenceStart.ON_COMMAND)
+ADAPTIVE = MsacGains(tracks="reference")
+
+
+@pytest.fixture(scope="module")
+def linear():
+    return build_model("linear")
+
+
+def test_nonadaptive_reproduces_the_paper(linear):
+    """Tracking the command from the elbow-up start: the paper's 0.553 m overshoots and its
+    initial torque peaks, 52.9 and 30.24 N·m (Section VI)."""
+    r = simulate(linear, square(), NonadaptiveGains(), elbow="up")
+    m = evaluate(r)
+    np.testing.assert_allclose(m.overshoot_m, [0.553] * 3, rtol=5e-3)
+    np.testing.assert_allclose(m.peak_torque_Nm, [52.9, 30.24], rtol=2e-3)
+    assert m.peak_torque_time_s == [0.0, 0.0]
+    assert np.isfinite(r.tau).all() and r.t[-1] == 60.0
+
+
+def test_tracking_error_bounded_and_gains_bounded_over_five_laps(linear):
+    r = simulate(linear, square(repetitions=5), ADAPTIVE, REF, elbow="up")
+    err = np.hypot(*(r.end_effector[:, :2] - r.reference[:, :2]).T)
+    assert err.max() < 0.5
+    lag = np.hypot(*(r.reference[:, :2] - r.desired[:, :2]).T)
+    assert lag.max() < 2 * REF.xi / REF.wn * 0.84 * 1.2     # a 2nd-order filter lags a ramp
+    lap_peaks = [r.gains[(r.t >= 60 * k) & (r.t < 60 * (k + 1))].max() for k in range(5)]
+    assert max(lap_peaks) < 100
+    assert lap_peaks[4] < 1.5 * lap_peaks[1]          # bounded, not growing lap after lap
+    assert (r.k_integral >= -1e-9).all()
+
+
+def test_without_sigma_the_integral_gains_never_decrease(linear):
+    g = MsacGains(sigma_p=0.0, sigma_d=0.0, tracks="reference")
+    r = simulate(linear, square(), g, REF, elbow="up", t_end=20.0)
+    assert (np.diff(r.k_integral, axis=0) >= -1e-9).all()
+    with_sigma = simulate(linear, square(), ADAPTIVE, REF, elbow="up", t_end=20.0)
+    assert (np.diff(with_sigma.k_integral, axis=0) < -1e-6).any()
+
+
+def test_rk4_matches_cvodes(linear):
+    a = simulate(linear, square(), ADAPTIVE, REF, elbow="up", rtol=1e-10, atol=1e-12)
+    b = simulate(linear, square(), ADAPTIVE, REF, elbow="up", integrator="rk4", rk4_step=1e-3)
+    assert np.abs(a.end_effector[:, :2] - b.end_effector[:, :2]).max() < 1e-6
+    np.testing.assert_allclose(evaluate(a).overshoot_m, evaluate(b).overshoot_m, atol=1e-6)
+
+
+def test_corners_are_not_smeared():
+    """The command's velocity jumps at the corners; the step there is an output sample,
+    so the torque at t = 15 s shows the step response, and nothing before 15 s does."""
+    r = simulate(build_model("linear"), square(), NonadaptiveGains(), elbow="up")
+    i = np.searchsorted(r.t, 15.0)
+    assert r.t[i] == pytest.approx(15.0)
+    jump = np.abs(r.tau[i] - r.tau[i - 1]).max()
+    assert jump > 2.0 and jump > 20 * np.abs(r.tau[i - 1] - r.tau[i - 2]).max()
+
+
+def test_nonlinear_and_other_paths_run():
+    m = build_model("nonlinear")
+    r = simulate(m, circle(6.0, 60.0), NonadaptiveGains(), elbow="up", t_end=20.0)
+    assert np.isfinite(r.x).all() and r.t[-1] == pytest.approx(20.0)
+    assert np.hypot(*(r.end_effector[-1, :2] - r.desired[-1, :2])) < 0.3
+
+
+@pytest.mark.parametrize("gains, cause", [
+    (NonadaptiveGains(kv=0.0), "K_v = 0"),
+    (NonadaptiveGains(kd=5e4), "joint vibration"),
+])
+def test_divergence_is_detected(linear, gains, cause):
+    with pytest.raises(SimulationDiverged) as err:
+        simulate(linear, square(), gains, elbow="up")
+    e = err.value
+    assert 0 <= e.t < 60 and e.state.shape == (12,)
+    assert cause in str(e) and "diverged at t =" in str(e)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda m: simulate(m, square(side=13.0), NonadaptiveGains()), "leaves the workspace"),
+    (lambda m: simulate(m, square(), "pid"), "must be NonadaptiveGains or MsacGains"),
+    (lambda m: simulate(m, square(), NonadaptiveGains(), integrator="euler"),
+     "allowed: cvodes, rk4"),
+    (lambda m: simulate(build_model("rigid"), square(), NonadaptiveGains()),
+     "flexible-joint model"),
+    (lambda m: simulate(m, square(), NonadaptiveGains(), elbow="sideways"), "allowed: up, down"),
+    (lambda m: build_model("linear", paper_parameters().with_joints(stiffness=0)),
+     "Joint.stiffness"),
+])
+def test_bad_inputs(linear, make, message):
+    with pytest.raises(ValueError, match=message):
+        make(linear)

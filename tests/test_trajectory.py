@@ -1,0 +1,63 @@
+import numpy as np
+import pytest
+
+from fjmodel.trajectory import Elbow, check_workspace, circle, inverse_kinematics, line, square
+
+
+def test_square_geometry_and_timing():
+    p = square()
+    assert p.duration == 60.0
+    np.testing.assert_allclose(p.corner_times, [15, 30, 45])
+    np.testing.assert_allclose(p.command(0.0), [6.3, -6.3, 0.0, 0.84])       # starts up
+    np.testing.assert_allclose(p.command(15.0), [6.3, 6.3, -0.84, 0.0])     # right-continuous
+    np.testing.assert_allclose(p.command(14.999999)[2:], [0.0, 0.84])
+    np.testing.assert_allclose(p.command(22.5)[:2], [0.0, 6.3])
+    np.testing.assert_allclose(p.command(61.0), [6.3, -6.3, 0.0, 0.0])      # holds at rest
+    assert np.hypot(6.3, 6.3) == pytest.approx(8.91, abs=1e-3)
+
+
+def test_repetitions_add_the_start_corner():
+    p = square(repetitions=5)
+    assert p.duration == 300.0
+    assert len(p.corner_times) == 19                 # 4 per lap, less the very end
+    np.testing.assert_allclose(p.corner_times[4 * 2 + 2], 165.0)
+
+
+def test_workspace_rejects_a_square_too_large():
+    with pytest.raises(ValueError) as err:
+        check_workspace(square(side=13.0), (4.5, 4.5))
+    msg = str(err.value)
+    assert "leaves the workspace" in msg and "reach is 9 m" in msg and "(6.500, -6.500)" in msg
+    check_workspace(square(), (4.5, 4.5))            # the paper's square fits, 0.09 m inside
+
+
+def test_inner_singularity_rejected():
+    with pytest.raises(ValueError, match="inner singular region"):
+        check_workspace(line((0.5, 0.0), (3.0, 0.0), 5.0), (4.5, 3.0))
+
+
+@pytest.mark.parametrize("elbow", list(Elbow))
+def test_inverse_kinematics_round_trip(elbow):
+    from fjmodel import Kinematics, paper_parameters
+    kin = Kinematics(paper_parameters())
+    for pt in [(6.3, -6.3), (-6.3, 6.3), (3.0, 1.0)]:
+        q = inverse_kinematics(pt, (4.5, 4.5), elbow)
+        np.testing.assert_allclose(kin.position(q), pt, atol=1e-12)
+        assert np.sign(q[1]) == (1 if elbow is Elbow.UP else -1)
+
+
+def test_circle_and_line():
+    c = circle(5.0, 20.0)
+    pts = c.sample(500)
+    assert np.abs(np.hypot(*pts.T) - 5.0).max() < 5e-4
+    assert c.duration == pytest.approx(20.0)
+    ln = line((5.0, 0.0), (0.0, 5.0), 10.0)
+    np.testing.assert_allclose(ln.command(5.0), [2.5, 2.5, -0.5, 0.5])
+    assert len(ln.corner_times) == 0
+
+
+@pytest.mark.parametrize("make", [lambda: square(side=-1), lambda: square(repetitions=0),
+                                  lambda: line((0, 0), (1, 1), 0.0), lambda: circle(0, 1)])
+def test_bad_paths(make):
+    with pytest.raises(ValueError):
+        make()
