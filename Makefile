@@ -1,10 +1,11 @@
-# fjmodel: make setup · demo · test · figures · calibrate
+# fjmodel: make setup · demo · test · figures · calibrate · generate · check-generated ·
+#          build-c · check-c · c-report
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test figures calibrate clean
+.PHONY: setup demo test figures calibrate generate check-generated build-c check-c c-report clean
 
 # Creates the venv and installs the package with its dev extra; re-runs only when
 # pyproject.toml changes.
@@ -32,6 +33,24 @@ figures: setup
 # Re-runs the search behind the defaults of fjm reproduce (a few minutes on 2 cores).
 calibrate: setup
 	$(BIN)/fjm calibrate --write
+
+# The C kernels are committed in generated_c/; regenerate after changing a model.
+generate: setup
+	$(BIN)/fjm codegen
+
+check-generated: setup
+	$(BIN)/python -m pytest -q tests/test_codegen.py -k fresh
+
+# Plain make and a C compiler, no Python: static and shared library, harness, benchmark.
+build-c:
+	$(MAKE) -C codegen
+	$(MAKE) -C codegen CC=clang BUILD=../build/c-clang
+
+check-c: setup
+	$(BIN)/fjm check-c
+
+c-report: setup
+	$(BIN)/fjm c-report
 
 clean:
 	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache

@@ -9,6 +9,9 @@
                  [--out FILE.csv|.npz] [--plot FILE.png] [--json]
     fjm calibrate [--write] [--out FILE] [--quick]
     fjm reproduce --out DIR [--only NAME,...] [--no-figures]
+    fjm codegen [--out DIR]         the C kernels into generated_c/
+    fjm check-c                     the C against the Python model
+    fjm c-report [--json]           object size, stack, instructions, ns per call
 """
 
 from __future__ import annotations
@@ -96,6 +99,48 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _codegen(args: argparse.Namespace) -> int:
+    from codegen.generate import GENERATED_DIR, generate
+
+    files = generate(Path(args.out) if args.out else GENERATED_DIR)
+    print(f"wrote {len(files)} files into {files[0].parent}")
+    return 0
+
+
+def _check_c(args: argparse.Namespace) -> int:
+    from codegen.build import build
+    from codegen.check import (CVODES_TOLERANCE, KERNEL_TOLERANCE, RK4_TOLERANCE,
+                               closed_loop_differences, kernel_differences)
+
+    c = build()
+    kernels = kernel_differences(c, n=args.samples)
+    print(f"{'kernel':<36} max rel. difference C vs CasADi ({args.samples} random inputs)")
+    for name, d in kernels.items():
+        print(f"{name:<36} {d:.1e}")
+    loops = closed_loop_differences(c)
+    print(f"\n{'closed loop, 60 s':<26} {'C vs Python RK4':>16} {'C vs cvodes':>12} "
+          f"{'1 kHz sampled':>14}  overshoot continuous -> sampled [m]")
+    for r in loops:
+        shifts = ", ".join(f"{a:.4f}->{b:.4f}" for a, b in
+                           zip(r.overshoot_continuous_m, r.overshoot_sampled_m))
+        print(f"{r.model + ' ' + r.law:<26} {r.vs_python_rk4_m:16.1e} {r.vs_cvodes_m:12.1e} "
+              f"{r.sampled_vs_continuous_m:14.1e}  {shifts}")
+    ok = all(d <= KERNEL_TOLERANCE for d in kernels.values()) and all(
+        r.vs_python_rk4_m <= RK4_TOLERANCE and r.vs_cvodes_m <= CVODES_TOLERANCE for r in loops)
+    print(f"\ntolerances: kernels {KERNEL_TOLERANCE:g} relative, C vs Python RK4 "
+          f"{RK4_TOLERANCE:g} m, RK4 (1 ms) vs cvodes {CVODES_TOLERANCE:g} m: "
+          f"{'all met' if ok else 'NOT MET'}")
+    return 0 if ok else 1
+
+
+def _c_report(args: argparse.Namespace) -> int:
+    from codegen.footprint import as_json, footprint, format_footprint
+
+    rows = footprint()
+    print(as_json(rows) if args.json else format_footprint(rows))
+    return 0
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -144,6 +189,16 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--only", default="", help="comma-separated scenario names")
     p.add_argument("--no-figures", action="store_true")
     p.set_defaults(run=_reproduce)
+
+    p = sub.add_parser("codegen", help="generate the C kernels (generated_c/)")
+    p.add_argument("--out", default=None)
+    p.set_defaults(run=_codegen)
+    p = sub.add_parser("check-c", help="the generated C against the Python model")
+    p.add_argument("--samples", type=_positive_int, default=1000)
+    p.set_defaults(run=_check_c)
+    p = sub.add_parser("c-report", help="footprint of the generated C")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(run=_c_report)
     return ap
 
 

@@ -204,7 +204,9 @@ def _settings_section(interp: Interpretation) -> list[str]:
                   f"candidates, fitted on {', '.join(cal['search']['fit_scenarios'])}): "
                   "best score (RMS relative difference over the fitted numbers) per law "
                   "and elbow:", ""]
-        lines += [f"- {k}: {v}" for k, v in cal["per_elbow"].items()]
+        lines += [f"- {k}: {v} (grid)" for k, v in cal["per_elbow"].items()]
+        lines += [f"- chosen, after refinement: {law} {cal['fit'][law]['score']:.4f}"
+                  for law in ("nonadaptive", "adaptive")]
         lines += ["", "Each reading of the unknowns, with how many of its runs diverged and "
                   "its best score:", "", "| law / reading | runs | diverged | best score |",
                   "|---|---|---|---|"]

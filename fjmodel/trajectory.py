@@ -21,8 +21,11 @@ import numpy as np
 from .params import Choice
 
 __all__ = ["Segment", "Path", "square", "circle", "line", "Elbow", "inverse_kinematics",
-           "check_workspace", "WORKSPACE_MARGIN"]
+           "check_workspace", "WORKSPACE_MARGIN", "PAPER_SQUARE_SIDE", "PAPER_TIME_PER_SIDE"]
 
+#: the paper's square: side [m] and time per side [s] (0.84 m/s)
+PAPER_SQUARE_SIDE = 12.6
+PAPER_TIME_PER_SIDE = 15.0
 #: how close to the reach limit (and to the inner limit |l1 − l2|) a path may come [m]
 WORKSPACE_MARGIN = 0.05
 
@@ -96,7 +99,8 @@ class Path:
         return self.command(np.linspace(0.0, self.duration, n))[:, :2]
 
 
-def square(side: float = 12.6, time_per_side: float = 15.0, repetitions: int = 1,
+def square(side: float = PAPER_SQUARE_SIDE, time_per_side: float = PAPER_TIME_PER_SIDE,
+           repetitions: int = 1,
            center: tuple[float, float] = (0.0, 0.0)) -> Path:
     """The paper's square: counterclockwise from rest at the lower-right corner."""
     if side <= 0 or time_per_side <= 0:

@@ -1,0 +1,61 @@
+# Builds the generated kernels, the embedded API and the C harness. Plain make, no Python.
+#   make -C codegen                 static + shared library, fj_sim, fj_bench, fj_api_test
+#   make -C codegen CC=clang BUILD=../build/c-clang
+#   make -C codegen SAN=1 BUILD=../build/c-san   (-fsanitize=address,undefined)
+CC     ?= gcc
+BUILD  ?= ../build/c
+GEN    := ../generated_c
+STRICT := -std=c99 -Wall -Wextra -Werror -pedantic
+OPT    ?= -O2
+# CasADi's generated functions take iw, w and mem arguments they do not use: the only
+# warning relaxed, and for the generated files only.
+GENFLAGS := -Wno-unused-parameter
+ifeq ($(SAN),1)
+  OPT := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+  LDSAN := -fsanitize=address,undefined
+endif
+ifeq ($(STACK),1)
+  OPT += -fstack-usage
+endif
+CFLAGS := $(STRICT) $(OPT) -fPIC -I$(GEN) -Iruntime
+
+# the registry (a table of every kernel) serves fj_bench and the tests, not the library
+GEN_SRC := $(sort $(filter-out $(GEN)/fj_registry.c,$(wildcard $(GEN)/fj_*.c)))
+GEN_OBJ := $(patsubst $(GEN)/%.c,$(BUILD)/gen/%.o,$(GEN_SRC))
+RT_OBJ  := $(BUILD)/rt/fj_controller.o
+LIB_OBJ := $(GEN_OBJ) $(RT_OBJ)
+
+.PHONY: all clean
+all: $(BUILD)/libfjmodel.a $(BUILD)/libfjmodel.so $(BUILD)/fj_sim $(BUILD)/fj_bench \
+     $(BUILD)/fj_api_test
+
+$(BUILD)/gen/%.o: $(GEN)/%.c $(wildcard $(GEN)/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(GENFLAGS) -c $< -o $@
+
+$(BUILD)/rt/%.o: runtime/%.c runtime/fj_controller.h $(wildcard $(GEN)/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/harness/%.o: harness/%.c runtime/fj_controller.h $(wildcard $(GEN)/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/libfjmodel.a: $(LIB_OBJ)
+	rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/libfjmodel.so: $(LIB_OBJ)
+	$(CC) -shared $(LDSAN) -o $@ $^ -lm
+
+$(BUILD)/fj_sim: $(BUILD)/harness/fj_sim.o $(BUILD)/libfjmodel.a
+	$(CC) $(LDSAN) -o $@ $^ -lm
+
+$(BUILD)/fj_bench: $(BUILD)/harness/fj_bench.o $(BUILD)/gen/fj_registry.o $(BUILD)/libfjmodel.a
+	$(CC) $(LDSAN) -o $@ $^ -lm
+
+$(BUILD)/fj_api_test: $(BUILD)/harness/fj_api_test.o $(BUILD)/libfjmodel.a
+	$(CC) $(LDSAN) -o $@ $^ -lm
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,124 @@
+"""Prove that the C does what the Python model does (``fjm check-c``).
+
+1. Kernels: every generated function, loaded back from the shared library with
+   ``casadi.external``, against its CasADi Function at random inputs (random valid arm
+   parameters for ``p``): largest relative difference ‖c − py‖∞ / max(‖py‖∞, 1).
+2. Closed loop: the harness's continuous mode against ``fjmodel.simulate`` with the
+   fixed-step RK4 of the same step (the same arithmetic: ≤ 1e-9 m expected), and against
+   a tight cvodes run (the RK4 discretisation error).
+3. Sampling: the embedded API sampled at 1 kHz with zero-order hold against the
+   continuous law: end-effector deviation and the change of the overshoots.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from fjmodel.compare import random_parameters
+from fjmodel.gains import MsacGains, NonadaptiveGains
+from fjmodel.metrics import corner_overshoots
+from fjmodel.models import build_model
+from fjmodel.params import paper_parameters
+from fjmodel.scenarios import calibrated
+from fjmodel.simulate import simulate
+from fjmodel.trajectory import square
+
+from .build import CBuild, run_harness
+from .registry import N_LINKS, registry
+
+__all__ = ["kernel_differences", "closed_loop_differences", "LoopCheck", "CASES"]
+
+CASES = (("linear", "nonadaptive"), ("linear", "adaptive"), ("nonlinear", "nonadaptive"),
+         ("nonlinear", "adaptive"))
+KERNEL_TOLERANCE = 1e-13
+RK4_TOLERANCE = 1e-9
+#: what the RK4 at 1 ms may differ from cvodes at rtol 1e-10 [m]
+CVODES_TOLERANCE = 1e-5
+
+
+def _random_inputs(f: ca.Function, rng: np.random.Generator, n: int) -> list[np.ndarray]:
+    cols = []
+    for i in range(f.n_in()):
+        name, size = f.name_in(i), f.numel_in(i)
+        if name in ("p", "P"):
+            ps = np.column_stack([random_parameters(rng, N_LINKS).pack() for _ in range(n)])
+            if name == "P":
+                extra = size - ps.shape[0]
+                g = rng.uniform(0.0, 0.9, (extra, n))   # gains, sigma in [0, 1), r > 0
+                ps = np.vstack([ps, g + 0.05])
+            cols.append(ps)
+        elif name == "h":
+            cols.append(rng.uniform(1e-4, 1e-2, (size, n)))
+        else:
+            cols.append(rng.uniform(-1.0, 1.0, (size, n)))
+    return cols
+
+
+def kernel_differences(c: CBuild, n: int = 1000, seed: int = 0) -> dict[str, float]:
+    """{name: largest relative difference} over ``n`` random inputs per kernel."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for e in registry():
+        f = e.function
+        ext = ca.external(e.name, str(c.shared))
+        args = _random_inputs(f, rng, n)
+        ref = f.map(n)(*args)
+        got = ext.map(n)(*args)
+        ref = ref if isinstance(ref, (list, tuple)) else [ref]
+        got = got if isinstance(got, (list, tuple)) else [got]
+        worst = 0.0
+        for a, b in zip(ref, got):
+            a, b = np.asarray(a), np.asarray(b)
+            scale = np.maximum(np.abs(a).max(axis=0), 1.0)
+            worst = max(worst, float((np.abs(a - b).max(axis=0) / scale).max()))
+        out[e.name] = worst
+    return out
+
+
+@dataclass(frozen=True)
+class LoopCheck:
+    model: str
+    law: str
+    vs_python_rk4_m: float
+    vs_cvodes_m: float
+    sampled_vs_continuous_m: float
+    overshoot_continuous_m: list[float]
+    overshoot_sampled_m: list[float]
+
+
+def _python_run(model: str, law: str, **options):
+    interp = calibrated()
+    settings = interp.for_law(law)
+    gains = MsacGains(tracks=settings.tracks) if law == "adaptive" else \
+        NonadaptiveGains(tracks=settings.tracks)
+    m = build_model(model, paper_parameters())
+    return simulate(m, square(), gains, settings.reference, elbow=interp.elbow, **options)
+
+
+def _deviation(c_run: dict, t: np.ndarray, xy: np.ndarray) -> float:
+    if c_run["t"].shape != t.shape or np.abs(c_run["t"] - t).max() > 1e-9:
+        raise ValueError("the C and Python runs are not sampled at the same times")
+    return float(np.hypot(c_run["x"] - xy[:, 0], c_run["y"] - xy[:, 1]).max())
+
+
+def closed_loop_differences(c: CBuild, dt: float = 1e-3) -> list[LoopCheck]:
+    path = square()
+    out = []
+    for model, law in CASES:
+        cont = run_harness(c.sim, model, law, mode="continuous", dt=dt)
+        samp = run_harness(c.sim, model, law, mode="sampled", dt=dt)
+        rk4 = _python_run(model, law, integrator="rk4", rk4_step=dt)
+        tight = _python_run(model, law, rtol=1e-10, atol=1e-12)
+        xy_c = np.column_stack([cont["x"], cont["y"]])
+        xy_s = np.column_stack([samp["x"], samp["y"]])
+        out.append(LoopCheck(
+            model, law,
+            vs_python_rk4_m=_deviation(cont, rk4.t, rk4.end_effector[:, :2]),
+            vs_cvodes_m=_deviation(cont, tight.t, tight.end_effector[:, :2]),
+            sampled_vs_continuous_m=float(np.hypot(*(xy_s - xy_c).T).max()),
+            overshoot_continuous_m=corner_overshoots(cont["t"], xy_c, path),
+            overshoot_sampled_m=corner_overshoots(samp["t"], xy_s, path)))
+    return out

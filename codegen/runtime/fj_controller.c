@@ -1,0 +1,197 @@
+/* fjmodel embedded controller API (see fj_controller.h). Hand-written; calls the
+ * generated kernels fj_msac_torque, fj_msac_gain_rate, fj_nonadaptive_torque and
+ * fj_reference_rk4_step. */
+#include "fj_controller.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "fj_msac_gain_rate.h"
+#include "fj_msac_torque.h"
+#include "fj_nonadaptive_torque.h"
+#include "fj_reference_rk4_step.h"
+
+/* Work memory reserved for one kernel call; init checks each kernel's need against it. */
+#define FJ_MAX_ARG 8
+#define FJ_MAX_RES 4
+#define FJ_MAX_IW 4
+#define FJ_MAX_W 16
+
+typedef int (*fj_work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
+
+static int fits(fj_work_fn work) {
+  casadi_int n_arg, n_res, n_iw, n_w;
+  if (work(&n_arg, &n_res, &n_iw, &n_w) != 0) return 0;
+  return n_arg <= FJ_MAX_ARG && n_res <= FJ_MAX_RES && n_iw <= FJ_MAX_IW && n_w <= FJ_MAX_W;
+}
+
+static int all_finite(const double *v, size_t n) {
+  size_t i;
+  for (i = 0; i < n; ++i)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+static int measurement_ok(const fj_measurement_t *m) {
+  return all_finite(m->x, FJ_N_X) && all_finite(m->um, 4);
+}
+
+static void reference_start(double xm[4], const double um[4], int on_command) {
+  xm[0] = um[0];
+  xm[1] = um[1];
+  xm[2] = on_command ? um[2] : 0.0;
+  xm[3] = on_command ? um[3] : 0.0;
+}
+
+/* One RK4 step of eq. (49) with the command held; 0 on success. */
+static int reference_step(const double xm[4], const double um[4], const double r[2], double dt,
+                          double xm_next[4]) {
+  const double *arg[FJ_MAX_ARG];
+  double *res[FJ_MAX_RES];
+  casadi_int iw[FJ_MAX_IW];
+  double w[FJ_MAX_W];
+  arg[0] = xm;
+  arg[1] = um;
+  arg[2] = r;
+  arg[3] = &dt;
+  res[0] = xm_next;
+  return fj_reference_rk4_step(arg, res, iw, w, 0);
+}
+
+const char *fj_status_name(fj_status_t status) {
+  switch (status) {
+    case FJ_OK: return "ok";
+    case FJ_ERR_NULL: return "null pointer";
+    case FJ_ERR_BAD_PARAMS: return "bad parameters";
+    case FJ_ERR_NONFINITE_INPUT: return "non-finite input";
+    case FJ_ERR_BAD_DT: return "bad time step";
+    case FJ_ERR_GAIN_BOUND: return "adaptive gain out of bound";
+    case FJ_ERR_NONFINITE_OUTPUT: return "non-finite torque";
+    case FJ_ERR_WORKSPACE: return "kernel work memory too small";
+  }
+  return "unknown status";
+}
+
+void fj_msac_default_params(fj_msac_params_t *out) {
+  if (out == NULL) return;
+  memcpy(out->p, FJ_PAPER_P, sizeof out->p);
+  memcpy(out->g, FJ_MSAC_G, sizeof out->g);
+  memcpy(out->r, FJ_MSAC_R, sizeof out->r);
+  out->tracks_reference = FJ_MSAC_TRACKS_REFERENCE;
+  out->reference_on_command = FJ_MSAC_REFERENCE_ON_COMMAND;
+  out->max_gain = 1e6;
+}
+
+void fj_nonadaptive_default_params(fj_nonadaptive_params_t *out) {
+  if (out == NULL) return;
+  memcpy(out->p, FJ_PAPER_P, sizeof out->p);
+  memcpy(out->g, FJ_NONADAPTIVE_G, sizeof out->g);
+  memcpy(out->r, FJ_NONADAPTIVE_R, sizeof out->r);
+  out->tracks_reference = FJ_NONADAPTIVE_TRACKS_REFERENCE;
+  out->reference_on_command = FJ_NONADAPTIVE_REFERENCE_ON_COMMAND;
+}
+
+static int reference_params_ok(const double p[FJ_N_P], const double r[2]) {
+  return all_finite(p, FJ_N_P) && all_finite(r, 2) && r[0] > 0.0 && r[1] > 0.0;
+}
+
+fj_status_t fj_msac_init(fj_msac_t *ctrl, const fj_msac_params_t *params) {
+  int i;
+  if (ctrl == NULL || params == NULL) return FJ_ERR_NULL;
+  if (!reference_params_ok(params->p, params->r) || !all_finite(params->g, 7) ||
+      !(params->max_gain > 0.0) || !isfinite(params->max_gain))
+    return FJ_ERR_BAD_PARAMS;
+  for (i = 0; i < 4; ++i)
+    if (params->g[i] < 0.0) return FJ_ERR_BAD_PARAMS;          /* Gamma >= 0 */
+  if (params->g[4] < 0.0 || params->g[4] >= 1.0 || params->g[5] < 0.0 || params->g[5] >= 1.0 ||
+      params->g[6] < 0.0)
+    return FJ_ERR_BAD_PARAMS;                                   /* 0 <= sigma < 1, Kv >= 0 */
+  if (!fits(fj_msac_torque_work) || !fits(fj_msac_gain_rate_work) ||
+      !fits(fj_reference_rk4_step_work))
+    return FJ_ERR_WORKSPACE;
+  memset(ctrl, 0, sizeof *ctrl);
+  ctrl->par = *params;
+  return FJ_OK;
+}
+
+fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
+                         double tau_out[FJ_N_LINKS]) {
+  const double *arg[FJ_MAX_ARG];
+  double *res[FJ_MAX_RES];
+  casadi_int iw[FJ_MAX_IW];
+  double w[FJ_MAX_W];
+  double xm[4], xm_next[4], tau[FJ_N_LINKS], ke[4], kdot[4], k_next[4];
+  const fj_msac_params_t *par;
+  int i;
+  if (ctrl == NULL || m == NULL || tau_out == NULL) return FJ_ERR_NULL;
+  if (!(dt > 0.0) || !isfinite(dt)) return FJ_ERR_BAD_DT;
+  if (!measurement_ok(m)) return FJ_ERR_NONFINITE_INPUT;
+  par = &ctrl->par;
+  if (ctrl->started) memcpy(xm, ctrl->xm, sizeof xm);
+  else reference_start(xm, m->um, par->reference_on_command);
+  arg[0] = m->x;
+  arg[1] = par->tracks_reference ? xm : m->um;
+  arg[2] = ctrl->k_integral;
+  arg[3] = par->g;
+  arg[4] = par->p;
+  res[0] = tau;
+  res[1] = ke;
+  if (fj_msac_torque(arg, res, iw, w, 0) != 0) return FJ_ERR_NONFINITE_OUTPUT;
+  res[0] = kdot;
+  if (fj_msac_gain_rate(arg, res, iw, w, 0) != 0) return FJ_ERR_NONFINITE_OUTPUT;
+  if (reference_step(xm, m->um, par->r, dt, xm_next) != 0) return FJ_ERR_NONFINITE_OUTPUT;
+  if (!all_finite(tau, FJ_N_LINKS) || !all_finite(xm_next, 4)) return FJ_ERR_NONFINITE_OUTPUT;
+  for (i = 0; i < 4; ++i) {
+    k_next[i] = ctrl->k_integral[i] + dt * kdot[i];        /* eq. (43), explicit Euler */
+    if (!isfinite(k_next[i]) || fabs(k_next[i]) > par->max_gain) return FJ_ERR_GAIN_BOUND;
+  }
+  memcpy(ctrl->k_integral, k_next, sizeof k_next);
+  memcpy(ctrl->xm, xm_next, sizeof xm_next);
+  memcpy(ctrl->ke, ke, sizeof ke);
+  ctrl->started = 1;
+  memcpy(tau_out, tau, sizeof tau);
+  return FJ_OK;
+}
+
+fj_status_t fj_nonadaptive_init(fj_nonadaptive_t *ctrl, const fj_nonadaptive_params_t *params) {
+  int i;
+  if (ctrl == NULL || params == NULL) return FJ_ERR_NULL;
+  if (!reference_params_ok(params->p, params->r) || !all_finite(params->g, 3))
+    return FJ_ERR_BAD_PARAMS;
+  for (i = 0; i < 3; ++i)
+    if (params->g[i] < 0.0) return FJ_ERR_BAD_PARAMS;
+  if (!fits(fj_nonadaptive_torque_work) || !fits(fj_reference_rk4_step_work))
+    return FJ_ERR_WORKSPACE;
+  memset(ctrl, 0, sizeof *ctrl);
+  ctrl->par = *params;
+  return FJ_OK;
+}
+
+fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_measurement_t *m,
+                                double tau_out[FJ_N_LINKS]) {
+  const double *arg[FJ_MAX_ARG];
+  double *res[FJ_MAX_RES];
+  casadi_int iw[FJ_MAX_IW];
+  double w[FJ_MAX_W];
+  double xm[4], xm_next[4], tau[FJ_N_LINKS];
+  const fj_nonadaptive_params_t *par;
+  if (ctrl == NULL || m == NULL || tau_out == NULL) return FJ_ERR_NULL;
+  if (!(dt > 0.0) || !isfinite(dt)) return FJ_ERR_BAD_DT;
+  if (!measurement_ok(m)) return FJ_ERR_NONFINITE_INPUT;
+  par = &ctrl->par;
+  if (ctrl->started) memcpy(xm, ctrl->xm, sizeof xm);
+  else reference_start(xm, m->um, par->reference_on_command);
+  arg[0] = m->x;
+  arg[1] = par->tracks_reference ? xm : m->um;
+  arg[2] = par->g;
+  arg[3] = par->p;
+  res[0] = tau;
+  if (fj_nonadaptive_torque(arg, res, iw, w, 0) != 0) return FJ_ERR_NONFINITE_OUTPUT;
+  if (reference_step(xm, m->um, par->r, dt, xm_next) != 0) return FJ_ERR_NONFINITE_OUTPUT;
+  if (!all_finite(tau, FJ_N_LINKS) || !all_finite(xm_next, 4)) return FJ_ERR_NONFINITE_OUTPUT;
+  memcpy(ctrl->xm, xm_next, sizeof xm_next);
+  ctrl->started = 1;
+  memcpy(tau_out, tau, sizeof tau);
+  return FJ_OK;
+}

@@ -1,0 +1,81 @@
+/* fjmodel embedded controller API: the nonadaptive and the MSAC composite laws
+ * (Ulrich, Sasiadek, Barkana, eqs. 38-44), for a fixed-rate loop (e.g. 1 kHz).
+ *
+ * Static memory only: the caller owns every struct; no heap, no global mutable state,
+ * no I/O. Each step: the reference model (eq. 49, second order) advances one RK4 step
+ * with the command held; the MSAC integral gains K_Ie advance one explicit-Euler step of
+ * eq. (43). Torques are meant to be held (zero-order hold) until the next step.
+ *
+ * Packed orders (fjmodel.params / fjmodel.gains):
+ *   x  = [q1, q2, dq1, dq2, qm1, qm2, dqm1, dqm2]        rad, rad/s
+ *   um = [x_d, y_d, xdot_d, ydot_d]                       m, m/s (the command)
+ *   p  = FJ_PAPER_P order (fj_config.h): per link l, m, lc, I, Jm, k, a1, a2, ksw, asw,
+ *        g1..g6
+ * A step that returns an error leaves the controller and tau_out untouched. */
+#ifndef FJ_CONTROLLER_H
+#define FJ_CONTROLLER_H
+
+#include "fj_config.h"
+
+typedef enum {
+  FJ_OK = 0,
+  FJ_ERR_NULL = 1,             /* a NULL pointer argument */
+  FJ_ERR_BAD_PARAMS = 2,       /* parameters non-finite or out of range (init) */
+  FJ_ERR_NONFINITE_INPUT = 3,  /* a measurement or command entry is NaN or Inf */
+  FJ_ERR_BAD_DT = 4,           /* dt <= 0 or not finite */
+  FJ_ERR_GAIN_BOUND = 5,       /* an adaptive gain would leave [-max_gain, max_gain] */
+  FJ_ERR_NONFINITE_OUTPUT = 6, /* the torque came out NaN or Inf */
+  FJ_ERR_WORKSPACE = 7         /* a generated kernel needs more work memory than reserved */
+} fj_status_t;
+
+typedef struct {
+  double x[FJ_N_X];   /* plant state, packed as above */
+  double um[4];       /* command u_m at this sample */
+} fj_measurement_t;
+
+typedef struct {
+  double p[FJ_N_P];          /* arm parameters (for J(q) and the kinematics) */
+  double g[7];               /* [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv] */
+  double r[2];               /* reference model [wn, xi] */
+  int tracks_reference;      /* 1: e_y = y_m - y_p (eq. 50); 0: e_y = u_m - y_p */
+  int reference_on_command;  /* x_m(0) = u_m(0) (1), or u_m(0) at rest (0) */
+  double max_gain;           /* bound on |K_Ie| entries, > 0 */
+} fj_msac_params_t;
+
+typedef struct {
+  fj_msac_params_t par;
+  double k_integral[4];      /* [K_Ie11, K_Ie22, K_Ie13, K_Ie24], K_Ie(0) = 0 */
+  double xm[4];              /* reference-model state */
+  double ke[4];              /* last total gains K_e = [Kp11, Kp22, Kd11, Kd22] */
+  int started;
+} fj_msac_t;
+
+typedef struct {
+  double p[FJ_N_P];
+  double g[3];               /* [Kp, Kd, Kv] */
+  double r[2];
+  int tracks_reference;
+  int reference_on_command;
+} fj_nonadaptive_params_t;
+
+typedef struct {
+  fj_nonadaptive_params_t par;
+  double xm[4];
+  int started;
+} fj_nonadaptive_t;
+
+/* The paper's values and the calibrated interpretation (fj_config.h). */
+void fj_msac_default_params(fj_msac_params_t *out);
+void fj_nonadaptive_default_params(fj_nonadaptive_params_t *out);
+
+fj_status_t fj_msac_init(fj_msac_t *ctrl, const fj_msac_params_t *params);
+fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
+                         double tau_out[FJ_N_LINKS]);
+
+fj_status_t fj_nonadaptive_init(fj_nonadaptive_t *ctrl, const fj_nonadaptive_params_t *params);
+fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_measurement_t *m,
+                                double tau_out[FJ_N_LINKS]);
+
+const char *fj_status_name(fj_status_t status);
+
+#endif

@@ -1,0 +1,150 @@
+"""The generated C: fresh, strict, heap-free, equal to the Python model, memory-clean."""
+
+import json
+import re
+import shutil
+import subprocess
+
+import pytest
+
+from codegen.build import ROOT, build, run_harness
+from codegen.check import (CVODES_TOLERANCE, KERNEL_TOLERANCE, RK4_TOLERANCE,
+                           closed_loop_differences, kernel_differences)
+from codegen.generate import GENERATED_DIR, check_fresh
+from codegen.registry import registry
+
+needs_gcc = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
+
+
+@pytest.fixture(scope="module")
+def gcc_build():
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not installed")
+    return build("test-gcc", cc="gcc")
+
+
+def test_generated_c_is_fresh():
+    stale = check_fresh()
+    assert not stale, f"generated_c/ is stale: {', '.join(stale)}; run make generate"
+
+
+def test_manifest_records_version_and_hashes():
+    import casadi as ca
+    m = json.loads((GENERATED_DIR / "MANIFEST.json").read_text())
+    assert m["casadi"] == ca.__version__
+    names = {e.name for e in registry()}
+    assert set(m["functions"]) == names
+    for entry in m["functions"].values():
+        assert re.fullmatch(r"[0-9a-f]{64}", entry["c_sha256"]) and entry["n_instructions"] > 0
+
+
+def test_headers_document_every_port():
+    for e in registry():
+        text = (GENERATED_DIR / f"{e.name}.h").read_text()
+        assert "Inputs (arg[i], in this order):" in text and "do not edit" in text
+        for port in e.inputs + e.outputs:
+            assert f"{port.name}[{len(port.entries)}] = [{', '.join(port.entries)}]" in text
+
+
+@pytest.mark.parametrize("cc", ["gcc", "clang"])
+def test_strict_build_without_warnings(cc):
+    """-std=c99 -Wall -Wextra -Werror -pedantic (plus -Wno-unused-parameter for the
+    generated files): any warning fails the build."""
+    if shutil.which(cc) is None:
+        pytest.skip(f"{cc} not installed (make setup / .ci/run install it from Debian)")
+    c = build(f"test-strict-{cc}", cc=cc)
+    for artefact in (c.static, c.shared, c.sim, c.bench):
+        assert artefact.exists()
+
+
+def test_library_has_no_heap_no_io_no_mutable_globals(gcc_build):
+    assert len(gcc_build.objects()) == len(registry()) + 1        # kernels + embedded API
+    forbidden = {"malloc", "calloc", "realloc", "free", "fopen", "fprintf", "printf", "puts",
+                 "fwrite", "fputs", "putchar"}
+    for obj in gcc_build.objects():
+        out = subprocess.run(["nm", str(obj)], capture_output=True, text=True,
+                             check=True).stdout
+        undefined = {line.split()[-1] for line in out.splitlines() if " U " in line}
+        assert not undefined & forbidden, f"{obj.name} uses {undefined & forbidden}"
+        writable = [line for line in out.splitlines() if re.search(r" [bBdDcC] ", line)]
+        assert not writable, f"{obj.name} has mutable globals: {writable}"
+
+
+def test_kernels_equal_casadi(gcc_build):
+    diffs = kernel_differences(gcc_build, n=1000, seed=3)
+    assert len(diffs) == len(registry())
+    bad = {k: v for k, v in diffs.items() if not v <= KERNEL_TOLERANCE}
+    assert not bad, bad
+
+
+def test_harness_equals_python(gcc_build):
+    for r in closed_loop_differences(gcc_build):
+        assert r.vs_python_rk4_m <= RK4_TOLERANCE, r
+        assert r.vs_cvodes_m <= CVODES_TOLERANCE, r
+        # sampling at 1 kHz with zero-order hold costs under 5 mm, and the overshoots
+        # move by under 1 mm (reported by fjm check-c)
+        assert 0 < r.sampled_vs_continuous_m < 5e-3, r
+        for a, b in zip(r.overshoot_continuous_m, r.overshoot_sampled_m):
+            assert abs(a - b) < 1e-3, r
+
+
+def test_harness_csv_columns(gcc_build):
+    run = run_harness(gcc_build.sim, "linear", "nonadaptive", k200=True)
+    for col in ("t", "x", "y", "x_d", "y_d", "tau1", "tau2"):
+        assert col in run
+    assert run["t"][-1] == pytest.approx(60.0) and len(run["t"]) == 6001
+
+
+def test_harness_rejects_bad_arguments(gcc_build):
+    r = subprocess.run([str(gcc_build.sim), "--model", "elastic", "--law", "adaptive"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "usage" in r.stderr
+
+
+def test_embedded_api_contract(gcc_build):
+    r = subprocess.run([str(gcc_build.directory / "fj_api_test")], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stdout
+    assert re.search(r"^\d+ passed, 0 failed$", r.stdout, flags=re.M), r.stdout
+
+
+def test_sanitizers_run_clean():
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not installed")
+    c = build("test-san", cc="gcc", SAN="1")
+    for model, law, mode in (("nonlinear", "adaptive", "sampled"),
+                             ("linear", "nonadaptive", "continuous")):
+        run = run_harness(c.sim, model, law, mode=mode)
+        assert "runtime error" not in run["stderr"] and "Sanitizer" not in run["stderr"]
+    r = subprocess.run([str(c.directory / "fj_api_test")], capture_output=True, text=True)
+    assert r.returncode == 0 and "Sanitizer" not in r.stderr, r.stderr
+
+
+def test_valgrind_memcheck_reports_no_errors(gcc_build):
+    if shutil.which("valgrind") is None:
+        pytest.skip("valgrind not installed (apt-get install valgrind)")
+    wrapper = ["valgrind", "--error-exitcode=9", "--leak-check=full", "-q"]
+    run = run_harness(gcc_build.sim, "nonlinear", "adaptive", mode="sampled", wrapper=wrapper)
+    assert "ERROR SUMMARY" not in run["stderr"] or "0 errors" in run["stderr"]
+    r = subprocess.run(wrapper + [str(gcc_build.directory / "fj_api_test")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+
+
+def test_c_report_table():
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not installed")
+    from codegen.footprint import footprint, format_footprint
+    rows = footprint(min_ms=1.0, reps=3)
+    names = {r.name for r in rows}
+    assert {"fj_msac_step", "fj_nonlinear_forward_dynamics"} <= names
+    for r in rows:
+        assert r.ns_median > 0 and r.object_bytes > 0 and r.stack_bytes > 0
+    assert "ns/call" in format_footprint(rows)
+
+
+def test_build_c_needs_no_python():
+    """make -C codegen builds from the committed sources with make and a compiler only."""
+    recipes = [line for line in (ROOT / "codegen" / "Makefile").read_text().splitlines()
+               if line.startswith("\t")]
+    assert recipes and not any("python" in line.lower() for line in recipes)
