@@ -14,7 +14,7 @@ from .build import ROOT, CBuild, build
 __all__ = ["Footprint", "footprint", "format_footprint", "bench", "as_json"]
 
 #: what each embedded-API step calls (for its worst-case stack)
-_API_CALLS = {"fj_msac_step": ("fj_msac_torque", "fj_msac_gain_rate", "fj_reference_rk4_step"),
+_API_CALLS = {"fj_msac_step": ("fj_msac_law", "fj_reference_rk4_step"),
               "fj_nonadaptive_step": ("fj_nonadaptive_torque", "fj_reference_rk4_step")}
 
 

@@ -180,11 +180,15 @@ def registry() -> tuple[Export, ...]:
                       "Nonadaptive composite law: tau = J^T [Kp e_pos + Kd e_vel] + Kv (dq - dqm)."))
     ms = msac_functions(N_LINKS)
     ke = Port("Ke", ("Kp11", "Kp22", "Kd11", "Kd22"), "N/m, N/m, N*s/m, N*s/m")
+    kdot = Port("kI_dot", tuple(f"d({k})/dt" for k in MSAC_GAIN_STATE), "per s")
     out += [Export(ms["torque"], (_x(), target, _KI, _G_MSAC, _p()),
                    (_vec("tau", "tau", "N*m"), ke), "MSAC composite law, eqs. (39)-(44)."),
-            Export(ms["gain_rate"], (_x(), target, _KI, _G_MSAC, _p()),
-                   (Port("kI_dot", tuple(f"d({k})/dt" for k in MSAC_GAIN_STATE), "per s"),),
-                   "MSAC integral-gain rate, eq. (43).")]
+            Export(ms["gain_rate"], (_x(), target, _KI, _G_MSAC, _p()), (kdot,),
+                   "MSAC integral-gain rate, eq. (43)."),
+            Export(ms["law"], (_x(), target, _KI, _G_MSAC, _p()),
+                   (_vec("tau", "tau", "N*m"), ke, kdot),
+                   "MSAC torque, total gains and integral-gain rate in one call (the "
+                   "embedded API's step).")]
     interp = calibrated()
     for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR):
         m = symbolic_model(kind, N_LINKS, kind.default_coupling)

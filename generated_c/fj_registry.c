@@ -17,6 +17,7 @@
 #include "fj_nonadaptive_torque.h"
 #include "fj_msac_torque.h"
 #include "fj_msac_gain_rate.h"
+#include "fj_msac_law.h"
 #include "fj_linear_nonadaptive_rk4_step.h"
 #include "fj_linear_msac_rk4_step.h"
 #include "fj_nonlinear_nonadaptive_rk4_step.h"
@@ -39,6 +40,7 @@ const fj_export_t FJ_EXPORTS[FJ_N_EXPORTS] = {
   {"fj_nonadaptive_torque", fj_nonadaptive_torque, fj_nonadaptive_torque_work, fj_nonadaptive_torque_n_in, fj_nonadaptive_torque_n_out, fj_nonadaptive_torque_sparsity_in, fj_nonadaptive_torque_sparsity_out, fj_nonadaptive_torque_name_in},
   {"fj_msac_torque", fj_msac_torque, fj_msac_torque_work, fj_msac_torque_n_in, fj_msac_torque_n_out, fj_msac_torque_sparsity_in, fj_msac_torque_sparsity_out, fj_msac_torque_name_in},
   {"fj_msac_gain_rate", fj_msac_gain_rate, fj_msac_gain_rate_work, fj_msac_gain_rate_n_in, fj_msac_gain_rate_n_out, fj_msac_gain_rate_sparsity_in, fj_msac_gain_rate_sparsity_out, fj_msac_gain_rate_name_in},
+  {"fj_msac_law", fj_msac_law, fj_msac_law_work, fj_msac_law_n_in, fj_msac_law_n_out, fj_msac_law_sparsity_in, fj_msac_law_sparsity_out, fj_msac_law_name_in},
   {"fj_linear_nonadaptive_rk4_step", fj_linear_nonadaptive_rk4_step, fj_linear_nonadaptive_rk4_step_work, fj_linear_nonadaptive_rk4_step_n_in, fj_linear_nonadaptive_rk4_step_n_out, fj_linear_nonadaptive_rk4_step_sparsity_in, fj_linear_nonadaptive_rk4_step_sparsity_out, fj_linear_nonadaptive_rk4_step_name_in},
   {"fj_linear_msac_rk4_step", fj_linear_msac_rk4_step, fj_linear_msac_rk4_step_work, fj_linear_msac_rk4_step_n_in, fj_linear_msac_rk4_step_n_out, fj_linear_msac_rk4_step_sparsity_in, fj_linear_msac_rk4_step_sparsity_out, fj_linear_msac_rk4_step_name_in},
   {"fj_nonlinear_nonadaptive_rk4_step", fj_nonlinear_nonadaptive_rk4_step, fj_nonlinear_nonadaptive_rk4_step_work, fj_nonlinear_nonadaptive_rk4_step_n_in, fj_nonlinear_nonadaptive_rk4_step_n_out, fj_nonlinear_nonadaptive_rk4_step_sparsity_in, fj_nonlinear_nonadaptive_rk4_step_sparsity_out, fj_nonlinear_nonadaptive_rk4_step_name_in},

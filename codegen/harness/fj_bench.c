@@ -2,7 +2,9 @@
  * embedded controllers, measured in a C loop.
  *
  *   fj_bench [--min-ms M] [--reps R]    prints: name median_ns min_ns max_ns calls
- * Inputs: the paper's parameters for p/P, fixed pseudo-random values elsewhere. */
+ * Inputs: the paper's parameters for p/P, h = 1 ms, fixed pseudo-random values in
+ * [-0.05, 0.05] elsewhere (torsions of a few hundredths of a radian, as in the square
+ * runs: larger ones drive exp(-a_sw delta^2) into subnormals, which are slow). */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <stdlib.h>
@@ -47,7 +49,7 @@ static void fill(const fj_export_t *e, buffers_t *b) {
     long long n = nnz(e->sparsity_in(i));
     for (j = 0; j < n; ++j) {
       seed = seed * 1103515245u + 12345u;
-      b->in[i][j] = ((seed >> 8) % 1000) / 1000.0 - 0.5;
+      b->in[i][j] = (((seed >> 8) % 1000) / 1000.0 - 0.5) / 10.0;
     }
     if (!strcmp(name, "p") || !strcmp(name, "P")) memcpy(b->in[i], FJ_PAPER_P, sizeof FJ_PAPER_P);
     if (!strcmp(name, "P")) {          /* then g and r: MSAC or nonadaptive by size */

@@ -1,14 +1,12 @@
 /* fjmodel embedded controller API (see fj_controller.h). Hand-written; calls the
- * generated kernels fj_msac_torque, fj_msac_gain_rate, fj_nonadaptive_torque and
- * fj_reference_rk4_step. */
+ * generated kernels fj_msac_law, fj_nonadaptive_torque and fj_reference_rk4_step. */
 #include "fj_controller.h"
 
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
 
-#include "fj_msac_gain_rate.h"
-#include "fj_msac_torque.h"
+#include "fj_msac_law.h"
 #include "fj_nonadaptive_torque.h"
 #include "fj_reference_rk4_step.h"
 
@@ -107,8 +105,7 @@ fj_status_t fj_msac_init(fj_msac_t *ctrl, const fj_msac_params_t *params) {
   if (params->g[4] < 0.0 || params->g[4] >= 1.0 || params->g[5] < 0.0 || params->g[5] >= 1.0 ||
       params->g[6] < 0.0)
     return FJ_ERR_BAD_PARAMS;                                   /* 0 <= sigma < 1, Kv >= 0 */
-  if (!fits(fj_msac_torque_work) || !fits(fj_msac_gain_rate_work) ||
-      !fits(fj_reference_rk4_step_work))
+  if (!fits(fj_msac_law_work) || !fits(fj_reference_rk4_step_work))
     return FJ_ERR_WORKSPACE;
   memset(ctrl, 0, sizeof *ctrl);
   ctrl->par = *params;
@@ -137,9 +134,8 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
   arg[4] = par->p;
   res[0] = tau;
   res[1] = ke;
-  if (fj_msac_torque(arg, res, iw, w, 0) != 0) return FJ_ERR_NONFINITE_OUTPUT;
-  res[0] = kdot;
-  if (fj_msac_gain_rate(arg, res, iw, w, 0) != 0) return FJ_ERR_NONFINITE_OUTPUT;
+  res[2] = kdot;
+  if (fj_msac_law(arg, res, iw, w, 0) != 0) return FJ_ERR_NONFINITE_OUTPUT;
   if (reference_step(xm, m->um, par->r, dt, xm_next) != 0) return FJ_ERR_NONFINITE_OUTPUT;
   if (!all_finite(tau, FJ_N_LINKS) || !all_finite(xm_next, 4)) return FJ_ERR_NONFINITE_OUTPUT;
   for (i = 0; i < 4; ++i) {

@@ -27,8 +27,9 @@ __all__ = ["msac_functions", "MsacController"]
 
 @lru_cache(maxsize=None)
 def msac_functions(n_links: int) -> dict[str, ca.Function]:
-    """``fj_msac_torque(x, target, kI, g, p) -> (tau, Ke)`` and
-    ``fj_msac_gain_rate(x, target, kI, g, p) -> kI_dot``; Ke = [K_p11, K_p22, K_d11, K_d22]."""
+    """``fj_msac_torque(x, target, kI, g, p) -> (tau, Ke)``,
+    ``fj_msac_gain_rate(x, target, kI, g, p) -> kI_dot`` and ``fj_msac_law`` giving all
+    three; Ke = [K_p11, K_p22, K_d11, K_d22]."""
     s = controller_symbols(n_links)
     kI, g = ca.SX.sym("kI", 4), ca.SX.sym("g", 7)
     gpp, gpi, gdp, gdi, sp, sd, kv = (g[i] for i in range(7))
@@ -46,6 +47,9 @@ def msac_functions(n_links: int) -> dict[str, ca.Function]:
                               {"cse": True}),
         "gain_rate": ca.Function("fj_msac_gain_rate", args, [kI_dot], names, ["kI_dot"],
                                  {"cse": True}),
+        # both at once, sharing the kinematics: what one controller step evaluates
+        "law": ca.Function("fj_msac_law", args, [tau, ke, kI_dot], names,
+                           ["tau", "Ke", "kI_dot"], {"cse": True}),
     }
 
 
