@@ -1,11 +1,12 @@
 # fjmodel: make setup · demo · test · figures · calibrate · generate · check-generated ·
-#          build-c · check-c · c-report
+#          build-c · check-c · c-report · bench
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test figures calibrate generate check-generated build-c check-c c-report clean
+.PHONY: setup demo test figures calibrate generate check-generated build-c check-c c-report \
+        bench clean
 
 # Creates the venv and installs the package with its dev extra; re-runs only when
 # pyproject.toml changes.
@@ -43,14 +44,20 @@ check-generated: setup
 
 # Plain make and a C compiler, no Python: static and shared library, harness, benchmark.
 build-c:
-	$(MAKE) -C codegen
-	$(MAKE) -C codegen CC=clang BUILD=../build/c-clang
+	$(MAKE) -C codegen CC=gcc
+	@if command -v clang >/dev/null; then $(MAKE) -C codegen CC=clang BUILD=../build/c-clang; \
+	else echo "clang not installed: built with gcc only (apt-get install clang)"; fi
 
 check-c: setup
 	$(BIN)/fjm check-c
 
 c-report: setup
 	$(BIN)/fjm c-report
+
+# Measures fjmodel against numpy + scipy and CasADi from Python; writes BENCHMARKS.md
+# (a few minutes; not part of make test).
+bench: setup
+	$(BIN)/python bench/run.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache

@@ -22,7 +22,7 @@ CFLAGS := $(STRICT) $(OPT) -fPIC -I$(GEN) -Iruntime
 # the registry (a table of every kernel) serves fj_bench and the tests, not the library
 GEN_SRC := $(sort $(filter-out $(GEN)/fj_registry.c,$(wildcard $(GEN)/fj_*.c)))
 GEN_OBJ := $(patsubst $(GEN)/%.c,$(BUILD)/gen/%.o,$(GEN_SRC))
-RT_OBJ  := $(BUILD)/rt/fj_controller.o
+RT_OBJ  := $(BUILD)/rt/fj_controller.o $(BUILD)/rt/fj_square.o
 LIB_OBJ := $(GEN_OBJ) $(RT_OBJ)
 
 .PHONY: all clean
@@ -33,11 +33,11 @@ $(BUILD)/gen/%.o: $(GEN)/%.c $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(GENFLAGS) -c $< -o $@
 
-$(BUILD)/rt/%.o: runtime/%.c runtime/fj_controller.h $(wildcard $(GEN)/*.h)
+$(BUILD)/rt/%.o: runtime/%.c $(wildcard runtime/*.h) $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
 
-$(BUILD)/harness/%.o: harness/%.c runtime/fj_controller.h $(wildcard $(GEN)/*.h)
+$(BUILD)/harness/%.o: harness/%.c $(wildcard runtime/*.h) $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
 

@@ -56,12 +56,13 @@ def build(name: str = "c", cc: str = "gcc", **make_vars: str) -> CBuild:
 
 
 def run_harness(sim: Path, model: str, law: str, *, mode: str = "continuous",
-                dt: float = 1e-3, k200: bool = False, laps: int = 1,
+                dt: float = 1e-3, stiffness: float | None = None, laps: int = 1,
                 wrapper: list[str] | None = None, out: Path | None = None) -> dict:
     """Run ``fj_sim`` and load its CSV as {column: array}."""
     out = out or sim.parent / f"run_{model}_{law}_{mode}.csv"
     args = [str(sim), "--model", model, "--law", law, "--mode", mode, "--dt", repr(dt),
-            "--laps", str(laps), "--out", str(out)] + (["--k200"] if k200 else [])
+            "--laps", str(laps), "--out", str(out)]
+    args += ["--stiffness", repr(stiffness)] if stiffness is not None else []
     r = subprocess.run((wrapper or []) + args, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"fj_sim failed ({' '.join(args)}): {r.stderr}")

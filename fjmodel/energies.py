@@ -56,22 +56,27 @@ class RotorCoupling(Choice):
 def link_kinetic_energy(q, dq, lengths, masses, coms, inertias) -> ca.SX:
     """Σ_i ½ m_i |v_ci|² + ½ I_i θ̇_i², the rigid chain's T_r (eq. 3).
 
-    Each velocity is expressed in its own link's frame, recursively (as rigid-body
-    algorithms do): the result is the same number as in the base frame, but M(q) then
-    depends on q_2, …, q_n only, with no sin² + cos² left for the compiler to carry.
+    Recursively, as rigid-body algorithms do: v_i is the velocity of joint i in link i's
+    frame, θ̇_i the link's angular velocity, and |v_ci|² is built from invariants,
+
+        |v_ci|² = |v_i|² + 2 θ̇_i l_ci v_i,y + θ̇_i² l_ci²,   (centre of mass at l_ci x̂_i)
+
+    so that no rotated component is ever squared: the same number as in the base frame,
+    but M(q) comes out in q_2, …, q_n only, with no sin² + cos² left for the compiler.
     """
     n = q.shape[0]
-    vx, vy = 0, 0          # velocity of joint i's origin, in frame i-1
-    omega = 0              # θ̇_{i-1}
+    vx, vy, v2 = 0, 0, 0   # velocity of joint i in frame i, and its squared norm
+    omega = 0              # θ̇_i
     energy = 0
     for i in range(n):
-        if i > 0:          # velocity of the tip of link i-1 in frame i-1
-            vy = vy + omega * lengths[i - 1]
+        if i > 0:          # joint i = tip of link i-1: v + θ̇_{i-1} l_{i-1} ŷ, into frame i
+            tip_y = vy + omega * lengths[i - 1]
+            v2 = v2 + 2 * omega * lengths[i - 1] * vy + (omega * lengths[i - 1]) ** 2
             c, s = ca.cos(q[i]), ca.sin(q[i])
-            vx, vy = c * vx + s * vy, -s * vx + c * vy   # rotate into frame i
+            vx, vy = c * vx + s * tip_y, -s * vx + c * tip_y
         omega = omega + dq[i]
-        cx, cy = vx, vy + omega * coms[i]               # centre of mass of link i
-        energy = energy + 0.5 * masses[i] * (cx * cx + cy * cy) + 0.5 * inertias[i] * omega**2
+        vc2 = v2 + 2 * omega * coms[i] * vy + (omega * coms[i]) ** 2
+        energy = energy + 0.5 * masses[i] * vc2 + 0.5 * inertias[i] * omega**2
     return energy
 
 

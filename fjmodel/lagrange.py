@@ -13,7 +13,8 @@ The Christoffel form is the one of eq. (6), for which Ṁ − 2C is skew-symmetr
 forward dynamics uses the cheaper Coriolis vector C ż = (∂²T/∂ż∂z) ż − ∂T/∂z and solves
 for z̈ by blocks: with z = [q, q_m] the mass matrix is [[M(q), S], [Sᵀ, J_m]] with J_m
 diagonal, so q̈ comes from the n×n Schur complement M − S J_m⁻¹ Sᵀ (an LDLᵀ solve without
-pivoting, valid because it is positive definite) and q̈_m = J_m⁻¹ (r_m − Sᵀ q̈).
+pivoting, valid because it is positive definite; closed form for 2×2) and
+q̈_m = J_m⁻¹ (r_m − Sᵀ q̈).
 No dense symbolic inverse is formed; structural zeros are skipped.
 """
 
@@ -55,8 +56,15 @@ def christoffel_coriolis(M: ca.SX, z: ca.SX, dz: ca.SX) -> ca.SX:
 
 
 def _ldl_solve(A, b) -> list:
-    """Solve A x = b for symmetric positive definite A by LDLᵀ without pivoting."""
+    """Solve A x = b for symmetric positive definite A: closed form up to 2×2 (one
+    reciprocal of the determinant), LDLᵀ without pivoting beyond."""
     n = len(b)
+    if n == 1:
+        return [b[0] / A[0][0]]
+    if n == 2:
+        inv_det = 1 / (A[0][0] * A[1][1] - A[0][1] * A[1][0])
+        return [(A[1][1] * b[0] - A[0][1] * b[1]) * inv_det,
+                (A[0][0] * b[1] - A[1][0] * b[0]) * inv_det]
     L = [[0] * n for _ in range(n)]
     d = [0] * n
     for j in range(n):
@@ -113,6 +121,17 @@ def solve_spd(M: ca.SX, rhs: ca.SX, n_first: int | None = None) -> ca.SX:
     return ca.vertcat(*lead, *tail)
 
 
+def _symmetric(M: ca.SX) -> ca.SX:
+    """M with its lower triangle taken from the upper one: ∂²T/∂ż² is symmetric, and the
+    hessian builds the two triangles as separate expressions; one of them suffices."""
+    n = M.shape[0]
+    S = ca.SX(M)
+    for i in range(n):
+        for j in range(i):
+            S[i, j] = M[j, i]
+    return S
+
+
 def derive(z: ca.SX, dz: ca.SX, T: ca.SX, U: ca.SX, Q: ca.SX,
            n_first: int | None = None) -> EquationsOfMotion:
     """Euler–Lagrange equations of (T, U, Q) in coordinates z, eqs. (2)–(4).
@@ -121,7 +140,7 @@ def derive(z: ca.SX, dz: ca.SX, T: ca.SX, U: ca.SX, Q: ca.SX,
     block of M is diagonal (the rotors); see ``solve_spd``.
     """
     dT_ddz = ca.gradient(T, dz)
-    M = ca.jacobian(dT_ddz, dz)
+    M = _symmetric(ca.jacobian(dT_ddz, dz))
     c = ca.mtimes(ca.jacobian(dT_ddz, z), dz) - ca.gradient(T, z)
     g = ca.gradient(U, z)
     ddz = solve_spd(M, Q - c - g, n_first)

@@ -140,6 +140,11 @@ def _cvodes(cl: ClosedLoop, grid: tuple, rtol: float, atol: float) -> ca.Functio
 
 
 @lru_cache(maxsize=64)
+def _mapped(f: ca.Function, n: int) -> ca.Function:
+    return f.map(n)
+
+
+@lru_cache(maxsize=64)
 def _rk4(cl: ClosedLoop, n_steps: int) -> ca.Function:
     Z = ca.SX.sym("Z", cl.layout.size + 1)
     c, P, h = ca.SX.sym("c", 4), ca.SX.sym("P", cl.n_params), ca.SX.sym("h")
@@ -239,14 +244,11 @@ def _assemble(cl, path, law, n, t, X, P, checker, info) -> SimResult:
     """Evaluate torques, gains and outputs at the samples: with the command in force at
     each sample (right-continuous, so t = 0 and the corners show the step's torque),
     except the last sample, which keeps the last segment rather than the hold after it."""
-    C = np.empty((len(t), 4))
-    S = np.empty(len(t))
-    for i, ti in enumerate(t):
-        at_end = i == len(t) - 1 and abs(ti - path.duration) < 1e-9
-        seg = path.segment_at(ti - 1e-9 if at_end else ti)
-        C[i] = np.concatenate([seg.position(seg.t0), seg.v])
-        S[i] = ti - seg.t0
-    out = cl.outputs.map(len(t))(X.T, S[None, :], C.T, np.tile(P[:, None], (1, len(t))))
+    seg = path.segment_table(t)
+    if abs(t[-1] - path.duration) < 1e-9:
+        seg[-1] = path.segment_table(t[-1:], left=True)[0]
+    C, S = seg[:, 1:], t - seg[:, 0]
+    out = _mapped(cl.outputs, len(t))(X.T, S[None, :], C.T, np.tile(P[:, None], (1, len(t))))
     tau, ke, y_p, target = (np.asarray(o).T for o in out)
     desired = path.command(t)
     err = np.hypot(*(target[:, :2] - y_p[:, :2]).T)

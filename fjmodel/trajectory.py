@@ -16,6 +16,8 @@ at. After the last segment the command holds its final point at rest.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
+
 import numpy as np
 
 from .params import Choice
@@ -73,20 +75,39 @@ class Path:
 
     def segment_at(self, t: float) -> Segment:
         """The segment in force at t (the last one holds at rest after the end)."""
-        for s in self.segments:
-            if t < s.t1:
-                return s
+        k = int(np.searchsorted(self._starts, t, side="right")) - 1
+        return self._hold if k >= len(self.segments) or t >= self.duration else \
+            self.segments[max(k, 0)]
+
+    @cached_property
+    def _starts(self) -> np.ndarray:
+        return np.array([s.t0 for s in self.segments])
+
+    @cached_property
+    def _hold(self) -> Segment:
         last = self.segments[-1]
         return Segment(last.t1, np.inf, tuple(last.position(last.t1)), (0.0, 0.0))
 
+    @cached_property
+    def _table(self) -> np.ndarray:
+        """Rows [t0, p0x, p0y, vx, vy] of every segment, then the hold."""
+        return np.array([[s.t0, *s.p0, *s.v] for s in self.segments + (self._hold,)])
+
+    def segment_table(self, t, left: bool = False) -> np.ndarray:
+        """For each time, [t0, p0x, p0y, vx, vy] of the segment in force (right-continuous,
+        or left-continuous with ``left``); shape (len(t), 5)."""
+        ts = np.atleast_1d(np.asarray(t, dtype=float))
+        k = np.searchsorted(self._starts, ts, side="left" if left else "right") - 1
+        k = np.where(ts >= self.duration if not left else ts > self.duration,
+                     len(self.segments), np.clip(k, 0, None))
+        return self._table[k]
+
     def command(self, t) -> np.ndarray:
         """u_m(t) = [x_d, y_d, ẋ_d, ẏ_d]; shape (4,) or (len(t), 4). Right-continuous."""
+        seg = self.segment_table(t)
         ts = np.atleast_1d(np.asarray(t, dtype=float))
-        out = np.empty((ts.size, 4))
-        for k, tk in enumerate(ts):
-            s = self.segment_at(tk)
-            out[k, :2] = s.position(tk)
-            out[k, 2:] = s.v
+        out = np.column_stack([seg[:, 1:3] + (ts - seg[:, 0])[:, None] * seg[:, 3:5],
+                               seg[:, 3:5]])
         return out[0] if np.ndim(t) == 0 else out
 
     def direction_before(self, t_corner: float) -> np.ndarray:

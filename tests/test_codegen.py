@@ -58,7 +58,7 @@ def test_strict_build_without_warnings(cc):
 
 
 def test_library_has_no_heap_no_io_no_mutable_globals(gcc_build):
-    assert len(gcc_build.objects()) == len(registry()) + 1        # kernels + embedded API
+    assert len(gcc_build.objects()) == len(registry()) + 2   # kernels, API, square runner
     forbidden = {"malloc", "calloc", "realloc", "free", "fopen", "fprintf", "printf", "puts",
                  "fwrite", "fputs", "putchar"}
     for obj in gcc_build.objects():
@@ -89,7 +89,7 @@ def test_harness_equals_python(gcc_build):
 
 
 def test_harness_csv_columns(gcc_build):
-    run = run_harness(gcc_build.sim, "linear", "nonadaptive", k200=True)
+    run = run_harness(gcc_build.sim, "linear", "nonadaptive", stiffness=200.0)
     for col in ("t", "x", "y", "x_d", "y_d", "tau1", "tau2"):
         assert col in run
     assert run["t"][-1] == pytest.approx(60.0) and len(run["t"]) == 6001
@@ -148,3 +148,23 @@ def test_build_c_needs_no_python():
     recipes = [line for line in (ROOT / "codegen" / "Makefile").read_text().splitlines()
                if line.startswith("\t")]
     assert recipes and not any("python" in line.lower() for line in recipes)
+
+
+def test_native_runner_equals_python_rk4(gcc_build):
+    """codegen.native.run_square (fj_square_run through ctypes) is the same closed loop."""
+    import numpy as np
+
+    from codegen.native import run_square
+    from fjmodel import build_model, paper_parameters
+    from fjmodel.gains import NonadaptiveGains
+    from fjmodel.simulate import simulate
+    from fjmodel.trajectory import square
+    p = paper_parameters().with_joints(stiffness=300.0)
+    r = run_square("linear", "nonadaptive", p.pack())
+    py = simulate(build_model("linear", p), square(), NonadaptiveGains(), elbow="up",
+                  integrator="rk4")
+    assert not r.diverged and r.t.shape == py.t.shape
+    assert np.abs(r.end_effector - py.end_effector[:, :2]).max() <= RK4_TOLERANCE
+    np.testing.assert_allclose(r.tau, py.tau, rtol=1e-9, atol=1e-9)
+    with pytest.raises(ValueError, match="allowed linear"):
+        run_square("rigid", "adaptive", p.pack())

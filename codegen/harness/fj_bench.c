@@ -2,6 +2,8 @@
  * embedded controllers, measured in a C loop.
  *
  *   fj_bench [--min-ms M] [--reps R]    prints: name median_ns min_ns max_ns calls
+ *   fj_bench --pair A B [--reps R]      times A and B alternately, R rounds; prints
+ *                                       "pair A B median(tB/tA) median_A median_B" 
  * Inputs: the paper's parameters for p/P, h = 1 ms, fixed pseudo-random values in
  * [-0.05, 0.05] elsewhere (torsions of a few hundredths of a radian, as in the square
  * runs: larger ones drive exp(-a_sw delta^2) into subnormals, which are slow). */
@@ -77,16 +79,67 @@ static long calibrate_calls(double min_ns, double one_call_ns) {
   return calls < 100 ? 100 : calls;
 }
 
+static const fj_export_t *find(const char *name) {
+  int k;
+  for (k = 0; k < FJ_N_EXPORTS; ++k)
+    if (!strcmp(FJ_EXPORTS[k].name, name)) return &FJ_EXPORTS[k];
+  return NULL;
+}
+
+static double time_calls(const fj_export_t *e, buffers_t *b, long calls) {
+  double t0 = now_ns();
+  long c;
+  for (c = 0; c < calls; ++c) e->eval(b->arg, b->res, b->iw, b->w, 0);
+  return (now_ns() - t0) / calls;
+}
+
+/* A and B alternately, so that the machine's slow and fast phases hit both alike. */
+static int pair(const char *name_a, const char *name_b, int reps, double min_ms) {
+  static buffers_t ba, bb;
+  const fj_export_t *a = find(name_a), *b = find(name_b);
+  double ta[MAX_REPS], tb[MAX_REPS], ratio[MAX_REPS];
+  long calls;
+  int r;
+  if (a == NULL || b == NULL) {
+    fprintf(stderr, "fj_bench: unknown kernel %s\n", a == NULL ? name_a : name_b);
+    return 2;
+  }
+  fill(a, &ba);
+  fill(b, &bb);
+  calls = calibrate_calls(min_ms * 1e6, time_calls(a, &ba, 1000));
+  for (r = 0; r < reps; ++r) {
+    ta[r] = time_calls(a, &ba, calls);
+    tb[r] = time_calls(b, &bb, calls);
+    ratio[r] = tb[r] / ta[r];
+  }
+  qsort(ta, reps, sizeof *ta, cmp);
+  qsort(tb, reps, sizeof *tb, cmp);
+  qsort(ratio, reps, sizeof *ratio, cmp);
+  printf("pair %s %s %.4f %.2f %.2f\n", name_a, name_b, ratio[reps / 2], ta[reps / 2],
+         tb[reps / 2]);
+  return 0;
+}
+
 int main(int argc, char **argv) {
   static buffers_t b;
   double min_ms = 20.0, ns[MAX_REPS], t0;
   int reps = 7, k, r;
   long c, calls;
-  for (k = 1; k + 1 < argc; k += 2) {
+  const char *pair_a = NULL, *pair_b = NULL;
+  k = 1;
+  while (k + 1 < argc) {
+    if (!strcmp(argv[k], "--pair") && k + 2 < argc) {
+      pair_a = argv[k + 1];
+      pair_b = argv[k + 2];
+      k += 3;
+      continue;
+    }
     if (!strcmp(argv[k], "--min-ms")) min_ms = atof(argv[k + 1]);
     else if (!strcmp(argv[k], "--reps")) reps = atoi(argv[k + 1]);
+    k += 2;
   }
   if (reps < 1 || reps > MAX_REPS) reps = 7;
+  if (pair_a != NULL) return pair(pair_a, pair_b, reps, min_ms);
   for (k = 0; k < FJ_N_EXPORTS; ++k) {
     const fj_export_t *e = &FJ_EXPORTS[k];
     fill(e, &b);

@@ -1,11 +1,11 @@
 /* fj_sim: the paper's 60-s square tracking, entirely in C.
  *
  *   fj_sim --model linear|nonlinear --law adaptive|nonadaptive
- *          [--mode continuous|sampled] [--dt 0.001] [--k200] [--laps N] [--out FILE]
+ *          [--mode continuous|sampled] [--dt 0.001] [--stiffness K] [--laps N]
+ *          [--out FILE]
  *
- * continuous: the generated RK4 step of the whole closed loop (plant, reference, law,
- *   gains), the step fitted to each 15-s side (restarting at the corners), exactly as
- *   fjmodel.simulate(..., integrator="rk4") does.
+ * continuous: fj_square_run (the generated RK4 step of the whole closed loop, restarted
+ *   at the corners), exactly as fjmodel.simulate(..., integrator="rk4") does.
  * sampled: software in the loop: the embedded API (fj_controller.h) sampled every dt,
  *   its torque held (zero-order hold) while the plant advances in 4 RK4 substeps.
  * Writes CSV every 10 ms: t,x,y,x_d,y_d,tau1,tau2,x_m,y_m. */
@@ -16,41 +16,24 @@
 
 #include "fj_config.h"
 #include "fj_controller.h"
-#include "fj_linear_msac_rk4_step.h"
-#include "fj_linear_nonadaptive_rk4_step.h"
 #include "fj_linear_rk4_step.h"
-#include "fj_msac_torque.h"
-#include "fj_nonadaptive_torque.h"
-#include "fj_nonlinear_msac_rk4_step.h"
-#include "fj_nonlinear_nonadaptive_rk4_step.h"
 #include "fj_nonlinear_rk4_step.h"
+#include "fj_square.h"
 #include "fj_task_output.h"
 
 #define OUT_PERIOD 0.01
 #define N_SUB 4
-#define MAX_X 16
+#define MAX_LAPS 5
+#define CAPACITY (MAX_LAPS * 6000 + 1)
 
 typedef int (*kernel_fn)(const double **, double **, casadi_int *, double *, int);
 
 typedef struct {
   int nonlinear, adaptive, sampled, laps;
   double dt;
-  const double *p;
+  double p[FJ_N_P];
   const char *out;
 } options_t;
-
-/* Segment k of the square centred on the base: start corner and velocity
- * (counterclockwise from the lower-right corner, FJ_SQUARE_START). */
-static void segment(int k, double c[4]) {
-  static const double dir[4][2] = {{0, 1}, {-1, 0}, {0, -1}, {1, 0}};
-  const double h = FJ_SQUARE_SIDE / 2.0, v = FJ_SQUARE_SIDE / FJ_SQUARE_TIME_PER_SIDE;
-  const double corner[4][2] = {{h, -h}, {h, h}, {-h, h}, {-h, -h}};
-  int j = k % 4;
-  c[0] = corner[j][0];
-  c[1] = corner[j][1];
-  c[2] = dir[j][0] * v;
-  c[3] = dir[j][1] * v;
-}
 
 static void command(const double c[4], double s, double um[4]) {
   um[0] = c[0] + c[2] * s;
@@ -59,51 +42,12 @@ static void command(const double c[4], double s, double um[4]) {
   um[3] = c[3];
 }
 
-static void task_output(const double *x, const double *p, double y[4]) {
-  const double *arg[3];
-  double *res[1];
-  casadi_int iw[1];
-  double w[1];
-  arg[0] = x;
-  arg[1] = x + FJ_N_LINKS;
-  arg[2] = p;
-  res[0] = y;
-  fj_task_output(arg, res, iw, w, 0);
-}
-
-static void write_row(FILE *f, double t, const double *x, const double *p, const double um[4],
-                      const double tau[2], const double xm[4]) {
-  double y[4];
-  task_output(x, p, y);
-  fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t, y[0], y[1], um[0],
-          um[1], tau[0], tau[1], xm[0], xm[1]);
-}
-
-/* Torque of the continuous law at the closed-loop state X (as fjmodel's outputs). */
-static void law_torque(const options_t *o, const double *X, const double um[4],
-                       const double *g, double tau[2]) {
-  const double *arg[5];
-  double *res[2];
-  casadi_int iw[1];
-  double w[1], ke[4];
-  const double *xm = X + FJ_N_X;
-  if (o->adaptive) {
-    arg[0] = X;
-    arg[1] = FJ_MSAC_TRACKS_REFERENCE ? xm : um;
-    arg[2] = X + FJ_N_X + 4;
-    arg[3] = g;
-    arg[4] = o->p;
-    res[0] = tau;
-    res[1] = ke;
-    fj_msac_torque(arg, res, iw, w, 0);
-  } else {
-    arg[0] = X;
-    arg[1] = FJ_NONADAPTIVE_TRACKS_REFERENCE ? xm : um;
-    arg[2] = g;
-    arg[3] = o->p;
-    res[0] = tau;
-    fj_nonadaptive_torque(arg, res, iw, w, 0);
-  }
+static void write_samples(FILE *f, const double *rows, int n) {
+  int i, j;
+  for (i = 0; i < n; ++i)
+    for (j = 0; j < FJ_SAMPLE_COLUMNS; ++j)
+      fprintf(f, "%.17g%c", rows[i * FJ_SAMPLE_COLUMNS + j],
+              j + 1 < FJ_SAMPLE_COLUMNS ? ',' : '\n');
 }
 
 static void initial_plant(double *x) {
@@ -113,75 +57,37 @@ static void initial_plant(double *x) {
   x[1] = x[5] = FJ_Q0[1];
 }
 
+static double rows[CAPACITY * FJ_SAMPLE_COLUMNS];
+
 static int run_continuous(const options_t *o, FILE *f) {
-  double X[MAX_X], Xn[MAX_X], P[FJ_N_P + 9], c[4], um[4], tau[2], s, sn, h;
-  const double *g = o->adaptive ? FJ_MSAC_G : FJ_NONADAPTIVE_G;
-  const double *r = o->adaptive ? FJ_MSAC_R : FJ_NONADAPTIVE_R;
-  const int ng = o->adaptive ? 7 : 3;
-  const int on_command =
-      o->adaptive ? FJ_MSAC_REFERENCE_ON_COMMAND : FJ_NONADAPTIVE_REFERENCE_ON_COMMAND;
-  const int nX = FJ_N_X + 4 + (o->adaptive ? 4 : 0);
-  kernel_fn step = o->nonlinear ? (o->adaptive ? fj_nonlinear_msac_rk4_step
-                                               : fj_nonlinear_nonadaptive_rk4_step)
-                                : (o->adaptive ? fj_linear_msac_rk4_step
-                                               : fj_linear_nonadaptive_rk4_step);
-  const double *arg[5];
-  double *res[2];
+  int n = 0, rc = fj_square_run(o->nonlinear, o->adaptive, o->p, o->dt, o->laps, OUT_PERIOD,
+                                rows, CAPACITY, &n);
+  write_samples(f, rows, n);
+  if (rc == 1) fprintf(stderr, "fj_sim: diverged at t = %.4f s\n", rows[(n - 1) * 9]);
+  return rc;
+}
+
+static void write_row(FILE *f, double t, const double *x, const double *p, const double um[4],
+                      const double tau[2], const double xm[4]) {
+  const double *arg[3];
+  double *res[1];
   casadi_int iw[1];
-  int k, n, i, n_steps, every;
-  double w[1];
-  memcpy(P, o->p, FJ_N_P * sizeof(double));
-  memcpy(P + FJ_N_P, g, ng * sizeof(double));
-  memcpy(P + FJ_N_P + ng, r, 2 * sizeof(double));
-  initial_plant(X);
-  segment(0, c);
-  command(c, 0.0, um);
-  X[FJ_N_X] = um[0];
-  X[FJ_N_X + 1] = um[1];
-  X[FJ_N_X + 2] = on_command ? um[2] : 0.0;
-  X[FJ_N_X + 3] = on_command ? um[3] : 0.0;
-  for (i = FJ_N_X + 4; i < nX; ++i) X[i] = 0.0;
-  n_steps = (int)ceil(FJ_SQUARE_TIME_PER_SIDE / o->dt - 1e-9);
-  h = FJ_SQUARE_TIME_PER_SIDE / n_steps;
-  every = (int)floor(OUT_PERIOD / h + 0.5);
-  if (every < 1) every = 1;
-  for (k = 0; k < 4 * o->laps; ++k) {
-    segment(k, c);
-    s = 0.0;
-    if (k == 0) {
-      law_torque(o, X, um, g, tau);
-      write_row(f, 0.0, X, o->p, um, tau, X + FJ_N_X);
-    }
-    for (n = 1; n <= n_steps; ++n) {
-      arg[0] = X;
-      arg[1] = &s;
-      arg[2] = c;
-      arg[3] = P;
-      arg[4] = &h;
-      res[0] = Xn;
-      res[1] = &sn;
-      step(arg, res, iw, w, 0);
-      memcpy(X, Xn, nX * sizeof(double));
-      s = sn;
-      for (i = 0; i < nX; ++i)
-        if (!isfinite(X[i])) {
-          fprintf(stderr, "fj_sim: diverged at t = %.4f s\n", k * FJ_SQUARE_TIME_PER_SIDE + s);
-          return 1;
-        }
-      if (n % every == 0 || n == n_steps) {
-        double cs[4];
-        if (n == n_steps && k + 1 < 4 * o->laps) {     /* right-continuous at corners */
-          segment(k + 1, cs);
-          command(cs, 0.0, um);
-        } else {
-          command(c, s, um);
-        }
-        law_torque(o, X, um, g, tau);
-        write_row(f, k * FJ_SQUARE_TIME_PER_SIDE + n * h, X, o->p, um, tau, X + FJ_N_X);
-      }
-    }
-  }
-  return 0;
+  double w[1], y[4], row[FJ_SAMPLE_COLUMNS];
+  arg[0] = x;
+  arg[1] = x + FJ_N_LINKS;
+  arg[2] = p;
+  res[0] = y;
+  fj_task_output(arg, res, iw, w, 0);
+  row[0] = t;
+  row[1] = y[0];
+  row[2] = y[1];
+  row[3] = um[0];
+  row[4] = um[1];
+  row[5] = tau[0];
+  row[6] = tau[1];
+  row[7] = xm[0];
+  row[8] = xm[1];
+  write_samples(f, row, 1);
 }
 
 static int run_sampled(const options_t *o, FILE *f) {
@@ -212,7 +118,7 @@ static int run_sampled(const options_t *o, FILE *f) {
   every = (int)floor(OUT_PERIOD / (hs * N_SUB) + 0.5);
   if (every < 1) every = 1;
   for (k = 0; k < 4 * o->laps; ++k) {
-    segment(k, c);
+    fj_square_segment(k, c);
     for (n = 0; n < n_steps; ++n) {
       t = k * FJ_SQUARE_TIME_PER_SIDE + n * hs * N_SUB;
       command(c, n * hs * N_SUB, um);
@@ -248,7 +154,8 @@ static int run_sampled(const options_t *o, FILE *f) {
 
 static int usage(void) {
   fprintf(stderr, "usage: fj_sim --model linear|nonlinear --law adaptive|nonadaptive "
-                  "[--mode continuous|sampled] [--dt S] [--k200] [--laps N] [--out FILE]\n");
+                  "[--mode continuous|sampled] [--dt S] [--stiffness K] [--laps N<=5] "
+                  "[--out FILE]\n");
   return 2;
 }
 
@@ -259,13 +166,9 @@ int main(int argc, char **argv) {
   memset(&o, 0, sizeof o);
   o.dt = 1e-3;
   o.laps = 1;
-  o.p = FJ_PAPER_P;
-  for (i = 1; i < argc; ++i) {
+  memcpy(o.p, FJ_PAPER_P, sizeof o.p);
+  for (i = 1; i < argc; i += 2) {
     const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-    if (!strcmp(a, "--k200")) {
-      o.p = FJ_PAPER_P_K200;
-      continue;
-    }
     if (v == NULL) return usage();
     if (!strcmp(a, "--model")) {
       o.nonlinear = !strcmp(v, "nonlinear");
@@ -278,6 +181,9 @@ int main(int argc, char **argv) {
       if (!o.sampled && strcmp(v, "continuous")) return usage();
     } else if (!strcmp(a, "--dt")) {
       o.dt = atof(v);
+    } else if (!strcmp(a, "--stiffness")) {
+      int j;
+      for (j = 0; j < FJ_N_LINKS; ++j) o.p[j * FJ_P_STRIDE + FJ_P_K] = atof(v);
     } else if (!strcmp(a, "--laps")) {
       o.laps = atoi(v);
     } else if (!strcmp(a, "--out")) {
@@ -285,9 +191,10 @@ int main(int argc, char **argv) {
     } else {
       return usage();
     }
-    ++i;
   }
-  if (!have_model || !have_law || !(o.dt > 0.0) || o.laps < 1) return usage();
+  if (!have_model || !have_law || !(o.dt > 0.0) || o.laps < 1 || o.laps > MAX_LAPS ||
+      !(o.p[FJ_P_K] > 0.0))
+    return usage();
   if (o.out && !(f = fopen(o.out, "w"))) {
     perror(o.out);
     return 1;

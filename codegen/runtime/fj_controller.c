@@ -90,6 +90,22 @@ void fj_nonadaptive_default_params(fj_nonadaptive_params_t *out) {
   out->reference_on_command = FJ_NONADAPTIVE_REFERENCE_ON_COMMAND;
 }
 
+/* The checks every step makes before touching anything: FJ_OK or the error status. */
+static fj_status_t step_inputs(const void *ctrl, double dt, const fj_measurement_t *m,
+                               const double *tau_out) {
+  if (ctrl == NULL || m == NULL || tau_out == NULL) return FJ_ERR_NULL;
+  if (!(dt > 0.0) || !isfinite(dt)) return FJ_ERR_BAD_DT;
+  if (!measurement_ok(m)) return FJ_ERR_NONFINITE_INPUT;
+  return FJ_OK;
+}
+
+/* The reference-model state this step starts from. */
+static void current_reference(double xm[4], int started, const double state[4],
+                              const double um[4], int on_command) {
+  if (started) memcpy(xm, state, 4 * sizeof(double));
+  else reference_start(xm, um, on_command);
+}
+
 static int reference_params_ok(const double p[FJ_N_P], const double r[2]) {
   return all_finite(p, FJ_N_P) && all_finite(r, 2) && r[0] > 0.0 && r[1] > 0.0;
 }
@@ -121,12 +137,10 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
   double xm[4], xm_next[4], tau[FJ_N_LINKS], ke[4], kdot[4], k_next[4];
   const fj_msac_params_t *par;
   int i;
-  if (ctrl == NULL || m == NULL || tau_out == NULL) return FJ_ERR_NULL;
-  if (!(dt > 0.0) || !isfinite(dt)) return FJ_ERR_BAD_DT;
-  if (!measurement_ok(m)) return FJ_ERR_NONFINITE_INPUT;
+  fj_status_t status = step_inputs(ctrl, dt, m, tau_out);
+  if (status != FJ_OK) return status;
   par = &ctrl->par;
-  if (ctrl->started) memcpy(xm, ctrl->xm, sizeof xm);
-  else reference_start(xm, m->um, par->reference_on_command);
+  current_reference(xm, ctrl->started, ctrl->xm, m->um, par->reference_on_command);
   arg[0] = m->x;
   arg[1] = par->tracks_reference ? xm : m->um;
   arg[2] = ctrl->k_integral;
@@ -172,12 +186,10 @@ fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_meas
   double w[FJ_MAX_W];
   double xm[4], xm_next[4], tau[FJ_N_LINKS];
   const fj_nonadaptive_params_t *par;
-  if (ctrl == NULL || m == NULL || tau_out == NULL) return FJ_ERR_NULL;
-  if (!(dt > 0.0) || !isfinite(dt)) return FJ_ERR_BAD_DT;
-  if (!measurement_ok(m)) return FJ_ERR_NONFINITE_INPUT;
+  fj_status_t status = step_inputs(ctrl, dt, m, tau_out);
+  if (status != FJ_OK) return status;
   par = &ctrl->par;
-  if (ctrl->started) memcpy(xm, ctrl->xm, sizeof xm);
-  else reference_start(xm, m->um, par->reference_on_command);
+  current_reference(xm, ctrl->started, ctrl->xm, m->um, par->reference_on_command);
   arg[0] = m->x;
   arg[1] = par->tracks_reference ? xm : m->um;
   arg[2] = par->g;
