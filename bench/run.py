@@ -40,8 +40,6 @@ REPS = 5
 ACCURACY = 1e-6          # [m] end-effector deviation from the tight reference run
 CASES = (("linear", "nonadaptive"), ("linear", "adaptive"), ("nonlinear", "nonadaptive"),
          ("nonlinear", "adaptive"))
-TARGETS = {"energy_vs_hand": 1.1, "energy_vs_bound": 1.2, "msac_step_ns": 60.0,
-           "simulate_vs_lsoda": 30.0, "sweep_s": 10.0, "demo_s": 60.0}
 
 
 def log(msg: str) -> None:
@@ -112,7 +110,6 @@ def op_bound(counts: dict[str, int], costs: dict[str, float]) -> float:
 
 def forward_dynamics_section(c_times: dict, pairs: dict, costs: dict) -> tuple[list, dict]:
     rows, ratios = [], {}
-    rng = np.random.default_rng(0)
     params = fj.paper_parameters()
     x = np.array([0.3, 0.5, 0.1, -0.2, 0.31, 0.49, 0.12, -0.21])
     tau = np.array([1.0, -0.5])
@@ -136,8 +133,7 @@ def forward_dynamics_section(c_times: dict, pairs: dict, costs: dict) -> tuple[l
                  (kind, "CasADi Function, from Python (numpy args)", fmt(t_casadi, 1e9)),
                  (kind, "energy-derived generated C, C loop", fmt(energy_c)),
                  (kind, "hand-written-equations generated C, C loop", fmt(hand_c)),
-                 (kind, f"operation-count bound ({op_counts(f)})", f"{bound:.1f}")]
-        _ = rng
+                 (kind, f"operation-count estimate ({op_counts(f)})", f"{bound:.1f}")]
     return rows, ratios
 
 
@@ -338,7 +334,7 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
         r = fd_ratio[kind]
         L.append(f"| energy-derived C within 1.1x of hand-written C ({kind}) | "
                  f"{r['energy_vs_hand']:.2f}x | {verdict(r['energy_vs_hand'] <= 1.1)} |")
-        L.append(f"| energy-derived C within 1.2x of the operation-count bound ({kind}) | "
+        L.append(f"| energy-derived C within 1.2x of the operation-count estimate ({kind}) | "
                  f"{r['energy_vs_bound']:.2f}x | {verdict(r['energy_vs_bound'] <= 1.2)} |")
     L += [f"| MSAC controller step <= 60 ns | {msac[0]:.1f} ns | {verdict(msac[0] <= 60)} |",
           f"| fjmodel.simulate >= 30x faster than LSODA + numpy, at <= 1e-6 m | "
@@ -352,13 +348,16 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
     L += ["", "Ratios in this run:", ""]
     for kind, r in fd_ratio.items():
         L.append(f"- {kind}: energy-derived / hand-written C = {r['energy_vs_hand']:.3f} "
-                 f"(alternating); energy-derived C / op-count bound = "
+                 f"(alternating); energy-derived C / op-count estimate = "
                  f"{r['energy_vs_bound']:.2f}; numpy from Python / C = {r['numpy_vs_c']:.0f}x; "
                  f"CasADi from Python / C = {r['casadi_py_vs_c']:.0f}x.")
     L += ["", "Operation costs measured here (ns, throughput in a C loop, `bench/opcost.c`): "
-          + ", ".join(f"{k} {v:.2f}" for k, v in costs.items()) + ". The bound adds them up "
-          "over the kernel's CasADi operations (sin and cos of one angle as one sincos); it "
-          "ignores memory traffic and dependency chains, so real code cannot beat it.", "",
+          + ", ".join(f"{k} {v:.2f}" for k, v in costs.items()) + ". The estimate adds them "
+          "up over the kernel's CasADi operations (sin and cos of one angle as one sincos). "
+          "It is not a strict lower bound: the CPU overlaps independent operations (the "
+          "arithmetic runs while a tanh or exp is in flight), so compiled code can come in "
+          "under it, as it does here; a ratio near 1 says the kernel spends its time in "
+          "the operations it must do.", "",
           "## 2. One controller step (embedded C API, C loop, 9 x 200000 steps)", "",
           f"- fj_msac_step: {fmt(msac)} ns", f"- fj_nonadaptive_step: {fmt(na)} ns", "",
           "## 3. A 60-s closed loop (square, paper gains), at equal accuracy", "",
