@@ -25,6 +25,7 @@ import numpy as np
 
 from . import energies
 from .energies import RotorCoupling
+from .folding import fold_powers_of_two
 from .lagrange import EquationsOfMotion, derive
 from .params import Choice, ArmParameters, ParameterLayout, StateLayout, paper_parameters
 
@@ -121,26 +122,27 @@ def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
         xdot = ca.vertcat(dq, eom.ddz[:n], dqm, eom.ddz[n:])
     name = f"fj_{kind.value}"
     opts = {"cse": True}
+    fold = fold_powers_of_two      # exact: the same bits, fewer operations
     Mq = eom.M[:n, :n]
     fns = {
-        "forward_dynamics": ca.Function(f"{name}_forward_dynamics", [x, tau, p], [xdot],
+        "forward_dynamics": ca.Function(f"{name}_forward_dynamics", [x, tau, p], [fold(xdot)],
                                         ["x", "tau", "p"], ["xdot"], opts),
-        "mass_matrix": ca.Function(f"{name}_mass_matrix", [q, p], [Mq], ["q", "p"], ["M"], opts),
-        "coriolis": ca.Function(f"{name}_coriolis", [q, dq, p], [eom.C[:n, :n]],
+        "mass_matrix": ca.Function(f"{name}_mass_matrix", [q, p], [fold(Mq)], ["q", "p"], ["M"], opts),
+        "coriolis": ca.Function(f"{name}_coriolis", [q, dq, p], [fold(eom.C[:n, :n])],
                                 ["q", "dq", "p"], ["C"], opts),
-        "coriolis_vector": ca.Function(f"{name}_coriolis_vector", [q, dq, p], [eom.c[:n]],
+        "coriolis_vector": ca.Function(f"{name}_coriolis_vector", [q, dq, p], [fold(eom.c[:n])],
                                        ["q", "dq", "p"], ["c"], opts),
-        "energy": ca.Function(f"{name}_energy", [x, p], [eom.T, eom.U], ["x", "p"], ["T", "U"],
+        "energy": ca.Function(f"{name}_energy", [x, p], [fold(eom.T), fold(eom.U)], ["x", "p"], ["T", "U"],
                               opts),
     }
     if kind.flexible:
-        fns["full_mass_matrix"] = ca.Function(f"{name}_full_mass_matrix", [q, p], [eom.M],
+        fns["full_mass_matrix"] = ca.Function(f"{name}_full_mass_matrix", [q, p], [fold(eom.M)],
                                               ["q", "p"], ["M_full"], opts)
-        fns["coupling"] = ca.Function(f"{name}_coupling", [q, p], [eom.M[:n, n:]], ["q", "p"],
+        fns["coupling"] = ca.Function(f"{name}_coupling", [q, p], [fold(eom.M[:n, n:])], ["q", "p"],
                                       ["S"], opts)
         fns["stiffness_torque"] = ca.Function(f"{name}_stiffness_torque", [q, qm, p],
-                                              [stiffness], ["q", "qm", "p"], ["tau_k"], opts)
-        fns["friction"] = ca.Function(f"{name}_friction", [dq, p], [friction], ["dq", "p"],
+                                              [fold(stiffness)], ["q", "qm", "p"], ["tau_k"], opts)
+        fns["friction"] = ca.Function(f"{name}_friction", [dq, p], [fold(friction)], ["dq", "p"],
                                       ["f"], opts)
     return SymbolicModel(kind=kind, n_links=n, coupling=coupling, rotor_inertia=rotor_inertia,
                          q=q, dq=dq, qm=qm, dqm=dqm, tau=tau, p=p, x=x, eom=eom,

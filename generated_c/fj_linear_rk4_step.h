@@ -16,7 +16,7 @@
  * Outputs (res[i]):
  *   x_next[8] = [q1, q2, dq1, dq2, qm1, qm2, dqm1, dqm2]  (rad, rad/s)
  * Call: fj_linear_rk4_step(arg, res, iw, w, 0); size iw and w with fj_linear_rk4_step_work().
- * Instructions: 373. No heap, no global state.
+ * Instructions: 341. No heap, no global state.
  */
 #ifdef __cplusplus
 extern "C" {

@@ -15,7 +15,7 @@
  * Outputs (res[i]):
  *   xdot[8] = [d(q1)/dt, d(q2)/dt, d(dq1)/dt, d(dq2)/dt, d(qm1)/dt, d(qm2)/dt, d(dqm1)/dt, d(dqm2)/dt]  (rad/s, rad/s^2)
  * Call: fj_nonlinear_forward_dynamics(arg, res, iw, w, 0); size iw and w with fj_nonlinear_forward_dynamics_work().
- * Instructions: 178. No heap, no global state.
+ * Instructions: 157. No heap, no global state.
  */
 #ifdef __cplusplus
 extern "C" {

@@ -15,7 +15,7 @@
  * Outputs (res[i]):
  *   xdot[4] = [d(q1)/dt, d(q2)/dt, d(dq1)/dt, d(dq2)/dt]  (rad/s, rad/s^2)
  * Call: fj_rigid_forward_dynamics(arg, res, iw, w, 0); size iw and w with fj_rigid_forward_dynamics_work().
- * Instructions: 74. No heap, no global state.
+ * Instructions: 64. No heap, no global state.
  */
 #ifdef __cplusplus
 extern "C" {

@@ -14,7 +14,7 @@
  * Outputs (res[i]):
  *   M[4] = [M11, M21, M12, M22]  (kg*m^2, column-major)
  * Call: fj_rigid_mass_matrix(arg, res, iw, w, 0); size iw and w with fj_rigid_mass_matrix_work().
- * Instructions: 38. No heap, no global state.
+ * Instructions: 31. No heap, no global state.
  */
 #ifdef __cplusplus
 extern "C" {

@@ -1,0 +1,106 @@
+"""Fold the powers of two that differentiation leaves in an SX graph, exactly.
+
+Differentiating ½ m v² gives (0.5 m)(2 v): CasADi keeps both factors, and a hand
+derivation would not. Scaling by a power of two is exact in binary floating point (barring
+overflow and underflow), so the factors can be collected and applied once without
+changing a single bit of the result:
+
+    (c·a)(d·b) = (cd)·ab,   c·a ± c·b = c·(a ± b),   (c·a)/(d·b) = (c/d)·(a/b),
+
+for c, d powers of two. ``fold_powers_of_two`` rebuilds the graph with each node carried
+as (power-of-two factor, expression) and applies the factor only where it must: before a
+non-linear operation, or where two sums of different factors meet. Other constants are
+left where they are.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+__all__ = ["fold_powers_of_two"]
+
+_UNARY = {ca.OP_SIN: ca.sin, ca.OP_COS: ca.cos, ca.OP_TAN: ca.tan, ca.OP_TANH: ca.tanh,
+          ca.OP_EXP: ca.exp, ca.OP_LOG: ca.log, ca.OP_SQRT: ca.sqrt, ca.OP_FABS: ca.fabs,
+          ca.OP_INV: lambda a: 1 / a}
+
+
+def _power_of_two(c: float) -> bool:
+    if c == 0 or not math.isfinite(c):
+        return False
+    m, _ = math.frexp(abs(c))
+    return m == 0.5
+
+
+def fold_powers_of_two(expr: ca.SX) -> ca.SX:
+    """The same values (bit for bit), with power-of-two factors collected."""
+    memo: dict[int, tuple[float, ca.SX | None]] = {}
+
+    def emit(node: tuple[float, ca.SX | None]) -> ca.SX:
+        c, e = node
+        if e is None:
+            return ca.SX(c)
+        if c == 1:
+            return e
+        if c == -1:
+            return -e
+        return c * e
+
+    def walk(e: ca.SX) -> tuple[float, ca.SX | None]:
+        key = e.element_hash()
+        if key in memo:
+            return memo[key]
+        op = e.op()
+        if e.is_constant():
+            v = float(e)
+            out = (v, None) if _power_of_two(v) else (1.0, e)
+        elif e.is_symbolic():
+            out = (1.0, e)
+        elif op == ca.OP_MUL:
+            (ca_, ea), (cb, eb) = walk(e.dep(0)), walk(e.dep(1))
+            expr = ea if eb is None else eb if ea is None else ea * eb
+            out = (ca_ * cb, expr)
+        elif op == ca.OP_TWICE:
+            c, x = walk(e.dep(0))
+            out = (2 * c, x)
+        elif op == ca.OP_NEG:
+            c, x = walk(e.dep(0))
+            out = (-c, x)
+        elif op == ca.OP_SQ:
+            c, x = walk(e.dep(0))
+            out = (c * c, None if x is None else ca.SX.unary(ca.OP_SQ, x))
+        elif op == ca.OP_DIV:
+            (ca_, ea), (cb, eb) = walk(e.dep(0)), walk(e.dep(1))
+            if eb is None:
+                out = (ca_ / cb, ea)
+            else:
+                out = (ca_ / cb, (1 / eb) if ea is None else ea / eb)
+        elif op in (ca.OP_ADD, ca.OP_SUB):
+            a, b = walk(e.dep(0)), walk(e.dep(1))
+            sign = 1 if op == ca.OP_ADD else -1
+            if a[1] is not None and b[1] is not None and abs(a[0]) == abs(b[0]):
+                s = a[0] / abs(a[0]) * 1.0, b[0] / abs(b[0]) * sign
+                left = a[1] if s[0] > 0 else -a[1]
+                expr = left + b[1] if s[1] > 0 else left - b[1]
+                out = (abs(a[0]), expr)
+            else:
+                out = (1.0, emit(a) + emit(b) if sign > 0 else emit(a) - emit(b))
+        elif op in _UNARY:
+            out = (1.0, _UNARY[op](emit(walk(e.dep(0)))))
+        elif e.n_dep() == 2:
+            out = (1.0, ca.SX.binary(op, emit(walk(e.dep(0))), emit(walk(e.dep(1)))))
+        elif e.n_dep() == 1:
+            out = (1.0, ca.SX.unary(op, emit(walk(e.dep(0)))))
+        else:
+            out = (1.0, e)
+        memo[key] = out
+        return out
+
+    rows, cols = expr.shape
+    out = ca.SX.zeros(rows, cols)
+    for i in range(rows):
+        for j in range(cols):
+            if not expr[i, j].is_zero():
+                out[i, j] = emit(walk(expr[i, j]))
+    return out

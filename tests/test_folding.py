@@ -1,0 +1,41 @@
+"""Folding powers of two out of the derived graphs changes no bit and removes operations."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from fjmodel.compare import random_parameters, random_state
+from fjmodel.folding import fold_powers_of_two
+from fjmodel.models import ModelKind, symbolic_model
+
+
+def test_small_expression():
+    x, y, m = ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("m")
+    e = (0.5 * m) * (2 * x) + (0.5 * m) * (2 * y)
+    f = ca.Function("f", [x, y, m], [e])
+    g = ca.Function("g", [x, y, m], [fold_powers_of_two(e)])
+    assert g.n_instructions() < f.n_instructions()
+    assert float(g(3.0, 4.0, 5.0)) == float(f(3.0, 4.0, 5.0)) == 35.0
+    assert "0.5" not in str(fold_powers_of_two(e))
+
+
+def test_other_constants_stay():
+    x = ca.SX.sym("x")
+    e = 0.3 * (2 * x)
+    assert float(ca.Function("g", [x], [fold_powers_of_two(e)])(1.0)) == 0.3 * 2.0
+
+
+@pytest.mark.parametrize("kind", list(ModelKind))
+def test_bit_identical_forward_dynamics(kind, rng):
+    """The models' Functions are folded; the raw Euler-Lagrange graph gives the same bits."""
+    m = symbolic_model(kind, 2, kind.default_coupling)
+    raw_xdot = ca.vertcat(m.eom.dz[:2], m.eom.ddz[:2], m.eom.dz[2:], m.eom.ddz[2:]) \
+        if kind.flexible else ca.vertcat(m.eom.dz, m.eom.ddz)
+    raw = ca.Function("raw", [m.x, m.tau, m.p], [raw_xdot], {"cse": True})
+    folded = m.functions["forward_dynamics"]
+    assert folded.n_instructions() < raw.n_instructions()
+    for _ in range(300):
+        params = random_parameters(rng)
+        x, tau = random_state(rng, 2, kind.flexible), rng.uniform(-50, 50, 2)
+        np.testing.assert_array_equal(np.asarray(folded(x, tau, params.pack())),
+                                      np.asarray(raw(x, tau, params.pack())))
