@@ -28,6 +28,7 @@ from fjmodel.gains import MSAC_GAIN_STATE, ClosedLoopLayout, ReferenceForm
 from fjmodel.kinematics import kinematics_functions
 from fjmodel.models import ModelKind, symbolic_model
 from fjmodel.params import ParameterLayout, StateLayout
+from fjmodel.rk4 import rk4_step
 from fjmodel.scenarios import calibrated
 
 __all__ = ["Port", "Export", "registry", "N_LINKS"]
@@ -108,24 +109,16 @@ def _plant_rk4(kind: ModelKind) -> ca.Function:
     f = m.functions["forward_dynamics"]
     x, tau, p, h = ca.SX.sym("x", m.state.size), ca.SX.sym("tau", N_LINKS), \
         ca.SX.sym("p", m.p.shape[0]), ca.SX.sym("h")
-    k1 = f(x, tau, p)
-    k2 = f(x + h / 2 * k1, tau, p)
-    k3 = f(x + h / 2 * k2, tau, p)
-    k4 = f(x + h * k3, tau, p)
     return ca.Function(f"fj_{kind.value}_rk4_step", [x, tau, p, h],
-                       [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)], ["x", "tau", "p", "h"],
+                       [rk4_step(lambda x_: f(x_, tau, p), x, h)], ["x", "tau", "p", "h"],
                        ["x_next"], {"cse": True})
 
 
 def _reference_rk4() -> ca.Function:
     f = reference_functions(ReferenceForm.SECOND_ORDER)["reference"]
     xm, um, r, h = ca.SX.sym("xm", 4), ca.SX.sym("um", 4), ca.SX.sym("r", 2), ca.SX.sym("h")
-    k1 = f(xm, um, r)
-    k2 = f(xm + h / 2 * k1, um, r)
-    k3 = f(xm + h / 2 * k2, um, r)
-    k4 = f(xm + h * k3, um, r)
     return ca.Function("fj_reference_rk4_step", [xm, um, r, h],
-                       [xm + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)], ["xm", "um", "r", "h"],
+                       [rk4_step(lambda x_: f(x_, um, r), xm, h)], ["xm", "um", "r", "h"],
                        ["xm_next"], {"cse": True})
 
 

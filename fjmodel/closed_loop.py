@@ -20,6 +20,7 @@ from .controllers import msac_functions, nonadaptive_functions, reference_functi
 from .gains import ClosedLoopLayout, MsacGains, NonadaptiveGains, ReferenceForm, Tracks
 from .kinematics import kinematics_functions
 from .models import SymbolicModel
+from .rk4 import rk4_step
 from .params import Choice
 
 __all__ = ["Law", "ClosedLoop", "closed_loop", "law_of"]
@@ -92,11 +93,7 @@ def closed_loop(model: SymbolicModel, law: Law, tracks: Tracks,
     outputs = ca.Function(f"{name}_outputs", args, [tau, ke, y_p, target], names,
                           ["tau", "Ke", "y_p", "target"], opts)
     h = ca.SX.sym("h")
-    k1 = ode(X, s, c, P)
-    k2 = ode(X + h / 2 * k1, s + h / 2, c, P)
-    k3 = ode(X + h / 2 * k2, s + h / 2, c, P)
-    k4 = ode(X + h * k3, s + h, c, P)
     step = ca.Function(f"{name}_rk4_step", [X, s, c, P, h],
-                       [X + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), s + h],
+                       [rk4_step(lambda X_, s_: ode(X_, s_, c, P), X, h, s), s + h],
                        ["X", "s", "c", "P", "h"], ["X_next", "s_next"], opts)
     return ClosedLoop(layout, int(P.shape[0]), ode, outputs, step)
