@@ -24,7 +24,7 @@ import casadi as ca
 
 from fjmodel.closed_loop import Law, closed_loop
 from fjmodel.controllers import msac_functions, nonadaptive_functions, reference_functions
-from fjmodel.gains import MSAC_GAIN_STATE, ClosedLoopLayout, ReferenceForm
+from fjmodel.gains import MSAC_GAIN_STATE, TASK_SIGNAL, ClosedLoopLayout, ReferenceForm
 from fjmodel.kinematics import kinematics_functions
 from fjmodel.models import ModelKind, symbolic_model
 from fjmodel.params import ParameterLayout, StateLayout
@@ -81,12 +81,11 @@ def _matrix(name: str, rows: int, cols: int, units: str) -> Port:
                 units + ", column-major")
 
 
-_TASK = ("x", "y", "xdot", "ydot")
 _TASK_UNITS = "m, m, m/s, m/s"
 
 
 def _task(name: str, suffix: str = "") -> Port:
-    return Port(name, tuple(f"{e}{suffix}" for e in _TASK), _TASK_UNITS)
+    return Port(name, tuple(f"{e}{suffix}" for e in TASK_SIGNAL), _TASK_UNITS)
 
 
 _G_NONADAPTIVE = Port("g", ("Kp", "Kd", "Kv"), "N/m, N*s/m, N*m*s/rad")

@@ -123,7 +123,7 @@ def _amend_nonlinear(S_of: Callable[[ArmParameters], np.ndarray]):
     """The printed nonlinear equations with J_m2 added to M_11 and S replaced."""
     def amended(x, tau, params) -> dict:
         out = _printed_nonlinear(x, tau, params)
-        q, dq, qm, dqm = x[0:2], x[2:4], x[4:6], x[6:8]
+        dq, dqm = x[2:4], x[6:8]
         M = out["M"] + np.diag([params.rotors[1].inertia, 0.0])
         S = S_of(params)
         tk = out["k(q,qm)(qm-q)"]

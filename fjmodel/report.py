@@ -18,11 +18,10 @@ import time
 from pathlib import Path
 
 import casadi as ca
-import numpy as np
 
 from . import __version__
 from .figures import draw_model_figures
-from .paper import ERRATA, FIT_SCENARIOS, SCENARIOS, Scenario
+from .paper import ERRATA, FIT_SCENARIOS, SCENARIOS
 from .plots import path_figure, torque_comparison_figure
 from .scenarios import CALIBRATION_FILE, Interpretation, Outcome, calibrated, run_scenario
 

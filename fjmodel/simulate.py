@@ -107,8 +107,8 @@ def _cause(law: Law, gains, reason: str) -> str:
 
 
 class _Checker:
-    def __init__(self, cl: ClosedLoop, n: int, bounds: DivergenceBounds, law, gains):
-        self.cl, self.n, self.bounds, self.law, self.gains = cl, n, bounds, law, gains
+    def __init__(self, n: int, bounds: DivergenceBounds, law, gains):
+        self.n, self.bounds, self.law, self.gains = n, bounds, law, gains
 
     def first_violation(self, t: np.ndarray, X: np.ndarray, err: np.ndarray,
                         ke: np.ndarray) -> tuple[int, str] | None:
@@ -215,7 +215,7 @@ def simulate(model: Model, path: Path, gains: NonadaptiveGains | MsacGains,
                          np.zeros(4) if law is Law.ADAPTIVE else []])
     t_end = path.duration if t_end is None else float(t_end)
     edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
-    checker = _Checker(cl, model.n_links, bounds, law, gains)
+    checker = _Checker(model.n_links, bounds, law, gains)
     ts, Xs = [np.array([0.0])], [X0[None, :]]
     for a, b in zip(edges[:-1], edges[1:]):
         seg = path.segment_at(a)

@@ -10,7 +10,7 @@ from fjmodel.calibrate import SearchGrid, calibrate, evaluate_candidate
 from fjmodel.gains import ReferenceForm, ReferenceStart
 from fjmodel.paper import SCENARIOS, scenario
 from fjmodel.report import reproduce
-from fjmodel.scenarios import CALIBRATION_FILE, Interpretation, calibrated, run_scenario, score
+from fjmodel.scenarios import CALIBRATION_FILE, calibrated, run_scenario, score
 from fjmodel.trajectory import Elbow
 
 

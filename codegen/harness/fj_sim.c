@@ -19,7 +19,6 @@
 #include "fj_linear_rk4_step.h"
 #include "fj_nonlinear_rk4_step.h"
 #include "fj_square.h"
-#include "fj_task_output.h"
 
 #define OUT_PERIOD 0.01
 #define N_SUB 4
@@ -63,30 +62,14 @@ static int run_continuous(const options_t *o, FILE *f) {
   int n = 0, rc = fj_square_run(o->nonlinear, o->adaptive, o->p, o->dt, o->laps, OUT_PERIOD,
                                 rows, CAPACITY, &n);
   write_samples(f, rows, n);
-  if (rc == 1) fprintf(stderr, "fj_sim: diverged at t = %.4f s\n", rows[(n - 1) * 9]);
+  if (rc == 1) fprintf(stderr, "fj_sim: diverged at t = %.4f s\n", rows[(n - 1) * FJ_SAMPLE_COLUMNS]);
   return rc;
 }
 
 static void write_row(FILE *f, double t, const double *x, const double *p, const double um[4],
                       const double tau[2], const double xm[4]) {
-  const double *arg[3];
-  double *res[1];
-  casadi_int iw[1];
-  double w[1], y[4], row[FJ_SAMPLE_COLUMNS];
-  arg[0] = x;
-  arg[1] = x + FJ_N_LINKS;
-  arg[2] = p;
-  res[0] = y;
-  fj_task_output(arg, res, iw, w, 0);
-  row[0] = t;
-  row[1] = y[0];
-  row[2] = y[1];
-  row[3] = um[0];
-  row[4] = um[1];
-  row[5] = tau[0];
-  row[6] = tau[1];
-  row[7] = xm[0];
-  row[8] = xm[1];
+  double row[FJ_SAMPLE_COLUMNS];
+  fj_square_row(t, x, p, um, tau, xm, row);
   write_samples(f, row, 1);
 }
 

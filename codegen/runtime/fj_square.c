@@ -41,18 +41,35 @@ typedef struct {
   const double *p, *g;
 } law_t;
 
+void fj_square_row(double t, const double *x, const double p[FJ_N_P], const double um[4],
+                   const double tau[2], const double xm[4], double row[FJ_SAMPLE_COLUMNS]) {
+  const double *arg[3];
+  double *res[1];
+  casadi_int iw[1];
+  double w[1], y[4];
+  arg[0] = x;
+  arg[1] = x + FJ_N_LINKS;
+  arg[2] = p;
+  res[0] = y;
+  fj_task_output(arg, res, iw, w, 0);
+  row[0] = t;
+  row[1] = y[0];
+  row[2] = y[1];
+  row[3] = um[0];
+  row[4] = um[1];
+  row[5] = tau[0];
+  row[6] = tau[1];
+  row[7] = xm[0];
+  row[8] = xm[1];
+}
+
 static void sample(const law_t *law, double t, const double *X, const double um[4],
                    double *row) {
   const double *arg[5];
   double *res[2];
   casadi_int iw[1];
-  double w[1], y[4], tau[2], ke[4];
+  double w[1], tau[2], ke[4];
   const double *xm = X + FJ_N_X;
-  arg[0] = X;
-  arg[1] = X + FJ_N_LINKS;
-  arg[2] = law->p;
-  res[0] = y;
-  fj_task_output(arg, res, iw, w, 0);
   arg[0] = X;
   if (law->adaptive) {
     arg[1] = FJ_MSAC_TRACKS_REFERENCE ? xm : um;
@@ -69,15 +86,7 @@ static void sample(const law_t *law, double t, const double *X, const double um[
     res[0] = tau;
     fj_nonadaptive_torque(arg, res, iw, w, 0);
   }
-  row[0] = t;
-  row[1] = y[0];
-  row[2] = y[1];
-  row[3] = um[0];
-  row[4] = um[1];
-  row[5] = tau[0];
-  row[6] = tau[1];
-  row[7] = xm[0];
-  row[8] = xm[1];
+  fj_square_row(t, X, law->p, um, tau, xm, row);
 }
 
 int fj_square_run(int nonlinear, int adaptive, const double p[FJ_N_P], double dt, int laps,

@@ -17,6 +17,11 @@
  * command on it is u_m(s) = [c0 + c2 s, c1 + c3 s, c2, c3], s in [0, FJ_SQUARE_TIME_PER_SIDE]. */
 void fj_square_segment(int k, double c[4]);
 
+/* One sample row from a plant state x (end effector by fj_task_output), the command
+ * um, the torque and the reference position xm (its first two entries are used). */
+void fj_square_row(double t, const double *x, const double p[FJ_N_P], const double um[4],
+                   const double tau[2], const double xm[4], double row[FJ_SAMPLE_COLUMNS]);
+
 /* Returns 0; 1 if the state became non-finite (the samples up to then are written);
  * 2 on bad arguments or too small a capacity. */
 int fj_square_run(int nonlinear, int adaptive, const double p[FJ_N_P], double dt, int laps,
