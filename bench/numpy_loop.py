@@ -36,7 +36,9 @@ def _rhs(model: str, params: ArmParameters, law: str, settings: LawSettings, c: 
         x, xm = X[:8], X[8:12]
         um = np.array([c[0] + c[2] * s, c[1] + c[3] * s, c[2], c[3]])
         pos, vel, J = _task(x[:2], x[2:4], l1, l2)
-        e = (xm if settings.tracks is Tracks.REFERENCE else um) - np.concatenate([pos, vel])
+        target = {Tracks.COMMAND: um, Tracks.REFERENCE: xm,
+                  Tracks.REFERENCE_POSITION: np.concatenate([xm[:2], um[2:]])}[settings.tracks]
+        e = target - np.concatenate([pos, vel])
         fast = (x[2:4] - x[6:8])
         if law == "adaptive":
             kI = X[12:16]

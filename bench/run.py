@@ -32,7 +32,7 @@ from codegen.native import run_square  # noqa: E402
 from fjmodel import handcoded as hc  # noqa: E402
 from fjmodel.gains import MsacGains, NonadaptiveGains  # noqa: E402
 from fjmodel.metrics import corner_overshoots  # noqa: E402
-from fjmodel.scenarios import calibrated  # noqa: E402
+from fjmodel.scenarios import paper_interpretation  # noqa: E402
 from fjmodel.simulate import simulate  # noqa: E402
 from fjmodel.trajectory import square  # noqa: E402
 
@@ -140,7 +140,7 @@ def forward_dynamics_section(c_times: dict, pairs: dict, costs: dict) -> tuple[l
 # --- 3. closed loop ---------------------------------------------------------------------
 
 def _gains(law: str):
-    s = calibrated().for_law(law)
+    s = paper_interpretation().for_law(law)
     return (MsacGains(tracks=s.tracks) if law == "adaptive" else
             NonadaptiveGains(tracks=s.tracks)), s
 
@@ -159,7 +159,7 @@ def _loosest(run, tols):
 
 
 def closed_loop_section(c_build) -> tuple[list, dict]:
-    interp = calibrated()
+    interp = paper_interpretation()
     rows, ratio = [], {}
     path = square()
     for model_name, law in CASES:
@@ -244,7 +244,7 @@ def sweep_section(n: int = 1000) -> tuple[list, dict]:
     gains, s = _gains("adaptive")
     for k in (200.0, 800.0):
         m = fj.build_model("nonlinear", _stiff(k))
-        ref = simulate(m, square(), gains, s.reference, elbow=calibrated().elbow, rtol=1e-11,
+        ref = simulate(m, square(), gains, s.reference, elbow=paper_interpretation().elbow, rtol=1e-11,
                        atol=1e-13)
         r = run_square("nonlinear", "adaptive", m.p, dt=SWEEP_DT)
         dev = max(dev, _dev(r.end_effector, ref))

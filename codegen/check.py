@@ -22,7 +22,7 @@ from fjmodel.gains import MsacGains, NonadaptiveGains
 from fjmodel.metrics import corner_overshoots
 from fjmodel.models import build_model
 from fjmodel.params import paper_parameters
-from fjmodel.scenarios import calibrated
+from fjmodel.scenarios import paper_interpretation
 from fjmodel.simulate import simulate
 from fjmodel.trajectory import square
 
@@ -90,7 +90,7 @@ class LoopCheck:
 
 
 def _python_run(model: str, law: str, **options):
-    interp = calibrated()
+    interp = paper_interpretation()
     settings = interp.for_law(law)
     gains = MsacGains(tracks=settings.tracks) if law == "adaptive" else \
         NonadaptiveGains(tracks=settings.tracks)

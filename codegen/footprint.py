@@ -14,8 +14,10 @@ from .build import ROOT, CBuild, build
 __all__ = ["Footprint", "footprint", "format_footprint", "bench", "as_json"]
 
 #: what each embedded-API step calls (for its worst-case stack)
-_API_CALLS = {"fj_msac_step": ("fj_msac_law", "fj_reference_rk4_step"),
-              "fj_nonadaptive_step": ("fj_nonadaptive_torque", "fj_reference_rk4_step")}
+_REFERENCE_STEPS = ("fj_reference_second_order_rk4_step", "fj_reference_feedforward_rk4_step",
+                    "fj_reference_printed_rk4_step")
+_API_CALLS = {"fj_msac_step": ("fj_msac_law",) + _REFERENCE_STEPS,
+              "fj_nonadaptive_step": ("fj_nonadaptive_torque",) + _REFERENCE_STEPS}
 
 
 @dataclass(frozen=True)

@@ -23,9 +23,11 @@ from pathlib import Path
 import casadi as ca
 
 from fjmodel import __version__, paper_parameters
-from fjmodel.gains import MsacGains, NonadaptiveGains, ReferenceStart, Tracks
+from fjmodel.gains import (MSAC_SETTINGS, NONADAPTIVE_SETTINGS, MsacGains, NonadaptiveGains,
+                           ReferenceForm, ReferenceStart, Tracks)
 from fjmodel.params import ParameterLayout
-from fjmodel.scenarios import calibrated
+from fjmodel.scenarios import paper_interpretation
+from fjmodel.simulate import DivergenceBounds
 from fjmodel.trajectory import (PAPER_SQUARE_SIDE, PAPER_TIME_PER_SIDE, inverse_kinematics,
                                 square)
 
@@ -73,40 +75,69 @@ def _write_function(e: Export, out: Path) -> None:
     header.write_text(_BANNER.format(version=__version__) + text[:cut] + _doc(e) + text[cut:])
 
 
+def _c_number(v: float) -> str:
+    v = float(v)
+    if v == float("inf"):
+        return "HUGE_VAL"
+    return repr(v)
+
+
 def _c_array(name: str, values, comment: str) -> str:
-    body = ", ".join(repr(float(v)) for v in values)
+    body = ", ".join(_c_number(v) for v in values)
     return f"/* {comment} */\nstatic const double {name}[{len(values)}] = {{{body}}};\n"
+
+
+def _c_enum(prefix: str, choice, comment: str) -> list[str]:
+    """#defines FJ_<PREFIX>_<MEMBER> = index, in the Enum's order (the C API's codes)."""
+    return [f"/* {comment} */"] + [f"#define FJ_{prefix}_{m.name} {i}"
+                                   for i, m in enumerate(choice)]
+
+
+def choice_code(member) -> int:
+    """The C code of an option (its index in its Enum, as ``_c_enum`` numbers them)."""
+    return list(type(member)).index(member)
 
 
 def _config_header() -> str:
     params = paper_parameters(N_LINKS)
     layout = ParameterLayout(N_LINKS)
-    interp = calibrated()
+    interp = paper_interpretation()
     path = square()
     q0 = inverse_kinematics(path.command(0.0)[:2], tuple(l.length for l in params.links),
                             interp.elbow)
     na, ad = interp.nonadaptive, interp.adaptive
     out = [_BANNER.format(version=__version__),
            "/* Constants of the paper's simulation study (Section VI), from fjmodel.params,",
-           " * fjmodel.gains and fjmodel/calibration.json. */",
-           "#ifndef FJ_CONFIG_H", "#define FJ_CONFIG_H", "",
+           " * fjmodel.gains and fjmodel.presets (the paper's set-up). */",
+           "#ifndef FJ_CONFIG_H", "#define FJ_CONFIG_H", "", "#include <math.h>", "",
            f"#define FJ_N_LINKS {N_LINKS}", f"#define FJ_N_P {layout.size}",
            f"#define FJ_N_X {4 * N_LINKS}", "",
            _c_array("FJ_PAPER_P", params.pack(), "p = [" + ", ".join(layout.names) + "]"),
            f"#define FJ_P_STRIDE {len(layout.FIELDS)}  /* entries per link in p */",
            f"#define FJ_P_K {layout.index('k', 0)}  /* offset of the joint stiffness k */", "",
-           _c_array("FJ_NONADAPTIVE_G", NonadaptiveGains().pack(), "g = [Kp, Kd, Kv]"),
-           _c_array("FJ_MSAC_G", MsacGains().pack(),
-                    "g = [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv]"),
+           f"#define FJ_N_G_NONADAPTIVE {len(NONADAPTIVE_SETTINGS)}",
+           f"#define FJ_N_G_MSAC {len(MSAC_SETTINGS)}",
+           _c_array("FJ_NONADAPTIVE_G", NonadaptiveGains().pack(),
+                    "g = [" + ", ".join(NONADAPTIVE_SETTINGS) + "]"),
+           _c_array("FJ_MSAC_G", MsacGains().pack(), "g = [" + ", ".join(MSAC_SETTINGS) +
+                    "] (HUGE_VAL: no bound on the integral gains, the paper)"),
+           *_c_enum("TRACKS", Tracks, "what a law compares y_p with (fjmodel.gains.Tracks): "
+                    "u_m; x_m; [x_m, y_m, xdot_d, ydot_d]"),
+           *_c_enum("REFERENCE", ReferenceForm, "reference-model form, eq. (49) "
+                    "(fjmodel.gains.ReferenceForm)"), "",
            _c_array("FJ_NONADAPTIVE_R", na.reference.pack(), "reference r = [wn, xi] "
                     "(nonadaptive law)"),
            _c_array("FJ_MSAC_R", ad.reference.pack(), "reference r = [wn, xi] (MSAC law)"),
-           f"#define FJ_NONADAPTIVE_TRACKS_REFERENCE {int(na.tracks is Tracks.REFERENCE)}",
-           f"#define FJ_MSAC_TRACKS_REFERENCE {int(ad.tracks is Tracks.REFERENCE)}",
+           f"#define FJ_NONADAPTIVE_TRACKS {choice_code(na.tracks)}",
+           f"#define FJ_MSAC_TRACKS {choice_code(ad.tracks)}",
+           f"#define FJ_NONADAPTIVE_REFERENCE_FORM {choice_code(na.reference.form)}",
+           f"#define FJ_MSAC_REFERENCE_FORM {choice_code(ad.reference.form)}",
            "#define FJ_NONADAPTIVE_REFERENCE_ON_COMMAND "
            f"{int(na.reference.initial is ReferenceStart.ON_COMMAND)}",
            f"#define FJ_MSAC_REFERENCE_ON_COMMAND "
-           f"{int(ad.reference.initial is ReferenceStart.ON_COMMAND)}", "",
+           f"{int(ad.reference.initial is ReferenceStart.ON_COMMAND)}",
+           f"/* bound on |K_e| entries (fjmodel.simulate.DivergenceBounds.max_gain) */",
+           f"#define FJ_MAX_GAIN {_c_number(DivergenceBounds().max_gain)}", "",
            "/* The square: side [m], time per side [s], start corner; q0 by inverse kinematics "
            f"(elbow {interp.elbow.value}). */",
            f"#define FJ_SQUARE_SIDE {PAPER_SQUARE_SIDE!r}",

@@ -6,11 +6,12 @@ the controller settings and the calibration, and fixes each exported name:
 * per model (rigid, linear, nonlinear; two links): forward dynamics, mass matrix;
   per flexible model a fixed-step RK4 step of the plant under a held torque;
 * kinematics: Ω(q), J(q), y_p;
-* the reference model (second-order, eq. 49) and one RK4 step of it;
+* the reference model (eq. 49) in each form, and one RK4 step of each (the embedded API
+  runs the form its settings name);
 * the nonadaptive law; the MSAC law (torque and integral-gain rate);
 * one RK4 step of the whole closed loop (plant + reference + law + gains) for each
-  flexible model and law, with the tracked signal and reference form that
-  ``fjm calibrate`` found (``fjmodel/calibration.json``).
+  flexible model and law, with the tracked signal and reference form of the paper's
+  set-up (``fjmodel.presets``).
 
 Port orders come from ``fjmodel.params`` / ``fjmodel.gains``, the single source.
 """
@@ -24,12 +25,13 @@ import casadi as ca
 
 from fjmodel.closed_loop import Law, closed_loop
 from fjmodel.controllers import msac_functions, nonadaptive_functions, reference_functions
-from fjmodel.gains import MSAC_GAIN_STATE, TASK_SIGNAL, ClosedLoopLayout, ReferenceForm
+from fjmodel.gains import (MSAC_GAIN_STATE, MSAC_SETTINGS, NONADAPTIVE_SETTINGS, TASK_SIGNAL,
+                           ClosedLoopLayout, ReferenceForm)
 from fjmodel.kinematics import kinematics_functions
 from fjmodel.models import ModelKind, symbolic_model
 from fjmodel.params import ParameterLayout, StateLayout
 from fjmodel.rk4 import rk4_step
-from fjmodel.scenarios import calibrated
+from fjmodel.scenarios import paper_interpretation
 
 __all__ = ["Port", "Export", "registry", "N_LINKS"]
 
@@ -88,9 +90,9 @@ def _task(name: str, suffix: str = "") -> Port:
     return Port(name, tuple(f"{e}{suffix}" for e in TASK_SIGNAL), _TASK_UNITS)
 
 
-_G_NONADAPTIVE = Port("g", ("Kp", "Kd", "Kv"), "N/m, N*s/m, N*m*s/rad")
-_G_MSAC = Port("g", ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "sigma_p", "sigma_d", "Kv"),
-               "adaptation rates, 1/s (sigma), N*m*s/rad (Kv)")
+_G_NONADAPTIVE = Port("g", NONADAPTIVE_SETTINGS, "N/m, N*s/m, N*m*s/rad")
+_G_MSAC = Port("g", MSAC_SETTINGS, "adaptation rates, 1/s (sigma), N*m*s/rad (Kv), integral-gain "
+               "bounds N/m and N*s/m (inf: none)")
 _KI = Port("kI", MSAC_GAIN_STATE, "N/m (K_Ie11, K_Ie22), N*s/m (K_Ie13, K_Ie24)")
 _R = Port("r", ("wn", "xi"), "rad/s, 1")
 _H = Port("h", ("h",), "s")
@@ -113,10 +115,10 @@ def _plant_rk4(kind: ModelKind) -> ca.Function:
                        ["x_next"], {"cse": True})
 
 
-def _reference_rk4() -> ca.Function:
-    f = reference_functions(ReferenceForm.SECOND_ORDER)["reference"]
+def _reference_rk4(form: ReferenceForm) -> ca.Function:
+    f = reference_functions(form)["reference"]
     xm, um, r, h = ca.SX.sym("xm", 4), ca.SX.sym("um", 4), ca.SX.sym("r", 2), ca.SX.sym("h")
-    return ca.Function("fj_reference_rk4_step", [xm, um, r, h],
+    return ca.Function(f"fj_reference_{form.value}_rk4_step", [xm, um, r, h],
                        [rk4_step(lambda x_: f(x_, um, r), xm, h)], ["xm", "um", "r", "h"],
                        ["xm_next"], {"cse": True})
 
@@ -161,11 +163,14 @@ def registry() -> tuple[Export, ...]:
                    "Analytical Jacobian J(q), eq. (47)."),
             Export(kin["fj_task_output"], (q, _vec("dq", "dq", "rad/s"), _p()),
                    (_task("y_p", "_p"),), "Task-space output y_p, eq. (48).")]
-    ref = reference_functions(ReferenceForm.SECOND_ORDER)["reference"]
-    out += [Export(ref, (_task("xm", "_m"), _task("um", "_d"), _R), (_task("xm_dot", "_m'"),),
-                   "Reference model, eq. (49), second-order form."),
-            Export(_reference_rk4(), (_task("xm", "_m"), _task("um", "_d"), _R, _H),
-                   (_task("xm_next", "_m"),), "One RK4 step of the reference model, um held.")]
+    for form in ReferenceForm:
+        ref = reference_functions(form)["reference"]
+        out += [Export(ref, (_task("xm", "_m"), _task("um", "_d"), _R),
+                       (_task("xm_dot", "_m'"),),
+                       f"Reference model, eq. (49), {form.value} form."),
+                Export(_reference_rk4(form), (_task("xm", "_m"), _task("um", "_d"), _R, _H),
+                       (_task("xm_next", "_m"),),
+                       f"One RK4 step of the reference model ({form.value}), um held.")]
     target = _task("target", "_target")
     out.append(Export(nonadaptive_functions(N_LINKS)["torque"],
                       (_x(), target, _G_NONADAPTIVE, _p()), (_vec("tau", "tau", "N*m"),),
@@ -181,7 +186,7 @@ def registry() -> tuple[Export, ...]:
                    (_vec("tau", "tau", "N*m"), ke, kdot),
                    "MSAC torque, total gains and integral-gain rate in one call (the "
                    "embedded API's step).")]
-    interp = calibrated()
+    interp = paper_interpretation()
     for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR):
         m = symbolic_model(kind, N_LINKS, kind.default_coupling)
         for law in Law:

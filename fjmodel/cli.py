@@ -8,7 +8,8 @@
                  [--repetitions N] [--wn W --xi X] [--tracks command|reference]
                  [--out FILE.csv|.npz] [--plot FILE.png] [--json]
     fjm calibrate [--write] [--out FILE] [--quick]
-    fjm reproduce --out DIR [--only NAME,...] [--no-figures]
+    fjm reproduce --out DIR [--only NAME,...] [--no-figures] [--no-long] [--laps N]
+    fjm stability --model M [--stiffness K] [--kp A:B:N] [--kd A:B:N] [--kv KV] [--plot F]
     fjm codegen [--out DIR]         the C kernels into generated_c/
     fjm check-c                     the C against the Python model
     fjm c-report [--json]           object size, stack, instructions, ns per call
@@ -90,7 +91,8 @@ def _reproduce(args: argparse.Namespace) -> int:
     from .report import reproduce
 
     only = [s.strip() for s in args.only.split(",") if s.strip()] if args.only else None
-    results = reproduce(Path(args.out), only=only, figures=not args.no_figures)
+    results = reproduce(Path(args.out), only=only, figures=not args.no_figures,
+                        long=not args.no_long, laps=args.laps)
     for s in results["scenarios"]:
         pairs = ", ".join(f"{o:.3f}/{p:.3f}" for o, p in zip(s["overshoot_m"],
                                                             s["paper"]["overshoot_m"]))
@@ -188,7 +190,15 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True)
     p.add_argument("--only", default="", help="comma-separated scenario names")
     p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--no-long", action="store_true",
+                   help="skip the long runs, the stability maps and the bounded adaptation")
+    p.add_argument("--laps", type=_positive_int, default=20, help="laps of the long runs")
     p.set_defaults(run=_reproduce)
+
+    from .cli_stability import add_stability_arguments, run_stability
+    p = sub.add_parser("stability", help="constant-gain stability map and K_d limit")
+    add_stability_arguments(p)
+    p.set_defaults(run=run_stability)
 
     p = sub.add_parser("codegen", help="generate the C kernels (generated_c/)")
     p.add_argument("--out", default=None)
@@ -202,13 +212,22 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
+#: exit codes: bad usage or value, a run that diverged, a file that could not be written
+EXIT_USAGE, EXIT_DIVERGED, EXIT_IO = 2, 3, 4
+
+
 def main(argv: list[str] | None = None) -> int:
+    from .simulate import SimulationDiverged
+
     args = parser().parse_args(argv)
     try:
         return args.run(args)
     except ValueError as err:
         print(f"fjm {args.command}: error: {err}", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
+    except SimulationDiverged as err:
+        print(f"fjm {args.command}: {err}", file=sys.stderr)
+        return EXIT_DIVERGED
 
 
 if __name__ == "__main__":  # pragma: no cover

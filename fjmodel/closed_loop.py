@@ -17,7 +17,9 @@ from functools import lru_cache
 import casadi as ca
 
 from .controllers import msac_functions, nonadaptive_functions, reference_functions
-from .gains import ClosedLoopLayout, MsacGains, NonadaptiveGains, ReferenceForm, Tracks
+from .controllers.common import tracked_signal
+from .gains import (MSAC_SETTINGS, NONADAPTIVE_SETTINGS, ClosedLoopLayout, MsacGains,
+                    NonadaptiveGains, ReferenceForm, Tracks)
 from .kinematics import kinematics_functions
 from .models import SymbolicModel
 from .rk4 import rk4_step
@@ -67,12 +69,12 @@ def closed_loop(model: SymbolicModel, law: Law, tracks: Tracks,
     nx = model.state.size
     layout = ClosedLoopLayout(nx, law is Law.ADAPTIVE)
     X, s, c = ca.SX.sym("X", layout.size), ca.SX.sym("s"), ca.SX.sym("c", 4)
-    n_g = 7 if law is Law.ADAPTIVE else 3
+    n_g = len(MSAC_SETTINGS if law is Law.ADAPTIVE else NONADAPTIVE_SETTINGS)
     p, g, r = ca.SX.sym("p", model.p.shape[0]), ca.SX.sym("g", n_g), ca.SX.sym("r", 2)
     P = ca.vertcat(p, g, r)
     x, xm = X[layout.plant], X[layout.reference]
     um = ca.vertcat(c[0] + c[2] * s, c[1] + c[3] * s, c[2], c[3])
-    target = um if tracks is Tracks.COMMAND else xm
+    target = tracked_signal(tracks, xm, um)
     if law is Law.ADAPTIVE:
         kI = X[layout.gains]
         fns = msac_functions(n)

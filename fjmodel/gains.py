@@ -7,24 +7,32 @@ Also fixes the order of the controller-side packed vectors: the MSAC integral-ga
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from . import presets
 from .params import Choice, check_range
 
 __all__ = ["Tracks", "ReferenceForm", "ReferenceStart", "ReferenceSettings",
-           "NonadaptiveGains", "MsacGains", "MSAC_GAIN_STATE", "TASK_SIGNAL",
-           "ClosedLoopLayout"]
+           "NonadaptiveGains", "MsacGains", "MSAC_GAIN_STATE", "MSAC_SETTINGS",
+           "NONADAPTIVE_SETTINGS", "TASK_SIGNAL", "ClosedLoopLayout"]
 
 
 class Tracks(Choice):
-    """The signal a law compares the end effector with: the raw command u_m or the
-    reference-model output y_m (the paper's eq. 50 says y_m; its Section VI numbers may
-    say otherwise: ``fjm calibrate`` finds out)."""
+    """The signal a law compares the end effector with (its "y_m" in eq. 50):
+
+    * ``COMMAND``: the raw command u_m = [x_d, y_d, ẋ_d, ẏ_d];
+    * ``REFERENCE``: the reference-model output [x_m, y_m, ẋ_m, ẏ_m] (eq. 49's state);
+    * ``REFERENCE_POSITION``: the reference model's position with the command's velocity,
+      [x_m, y_m, ẋ_d, ẏ_d]: what eq. (49)'s B routes into the velocity rows, and the
+      reading the paper's MSAC numbers pin (``fjm calibrate``; ``presets``).
+    """
 
     COMMAND = "command"
     REFERENCE = "reference"
+    REFERENCE_POSITION = "reference_position"
     label = classmethod(lambda cls: "tracked signal")
 
 
@@ -53,12 +61,13 @@ class ReferenceStart(Choice):
 @dataclass(frozen=True)
 class ReferenceSettings:
     """The ideal model of eq. (49): form, natural frequency ω_n [rad/s], damping ξ and
-    initial state. The paper gives neither ω_n nor ξ."""
+    initial state. The paper gives neither ω_n nor ξ; the defaults are the reading
+    ``fjm calibrate`` found (``presets``)."""
 
-    form: ReferenceForm = ReferenceForm.SECOND_ORDER
-    wn: float = 1.0
-    xi: float = 1.0
-    initial: ReferenceStart = ReferenceStart.AT_REST
+    form: ReferenceForm = ReferenceForm(presets.PAPER_REFERENCE_FORM)
+    wn: float = presets.PAPER_REFERENCE_WN
+    xi: float = presets.PAPER_REFERENCE_XI
+    initial: ReferenceStart = ReferenceStart(presets.PAPER_REFERENCE_INITIAL)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -78,10 +87,10 @@ class NonadaptiveGains:
     """Transpose-Jacobian composite law, Section VI: K_p = diag(7), K_d = diag(10),
     K_v = diag(35) N·m·s/rad."""
 
-    kp: float = 7.0
-    kd: float = 10.0
-    kv: float = 35.0
-    tracks: Tracks = Tracks.COMMAND
+    kp: float = presets.PAPER_KP
+    kd: float = presets.PAPER_KD
+    kv: float = presets.PAPER_KV
+    tracks: Tracks = Tracks(presets.PAPER_NONADAPTIVE_TRACKS)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -98,21 +107,37 @@ class NonadaptiveGains:
 @dataclass(frozen=True)
 class MsacGains:
     """MSAC adaptation, eqs. (42)–(43), Section VI: Γ_pp = Γ_pi = 150, Γ_dp = Γ_di = 25,
-    σ_p = 0.008, σ_d = 0.023, K_v = diag(35), K_Ie(0) = 0."""
+    σ_p = 0.008, σ_d = 0.023, K_v = diag(35), K_Ie(0) = 0, tracking the reference
+    model's position with the command's velocity (``presets``).
 
-    gamma_pp: float = 150.0
-    gamma_pi: float = 150.0
-    gamma_dp: float = 25.0
-    gamma_di: float = 25.0
-    sigma_p: float = 0.008
-    sigma_d: float = 0.023
-    kv: float = 35.0
-    tracks: Tracks = Tracks.COMMAND
+    ``kp_integral_max``, ``kd_integral_max`` (beyond the paper; off, i.e. infinite, by
+    default): bounds on the integral gains K_Ie11, K_Ie22 and K_Ie13, K_Ie24. With a
+    finite bound eq. (43) is projected: a gain at its bound stops growing (its rate is
+    cut to min(rate, 0)), so the adaptation stays bounded forever; ``analysis`` derives
+    a bound from the constant-gain stability map (``msac_integral_bound``).
+    """
+
+    gamma_pp: float = presets.PAPER_GAMMA_PP
+    gamma_pi: float = presets.PAPER_GAMMA_PI
+    gamma_dp: float = presets.PAPER_GAMMA_DP
+    gamma_di: float = presets.PAPER_GAMMA_DI
+    sigma_p: float = presets.PAPER_SIGMA_P
+    sigma_d: float = presets.PAPER_SIGMA_D
+    kv: float = presets.PAPER_KV
+    tracks: Tracks = Tracks(presets.PAPER_MSAC_TRACKS)
+    kp_integral_max: float = math.inf
+    kd_integral_max: float = math.inf
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         for name in ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "kv"):
             set_(self, name, check_range("MsacGains", name, getattr(self, name), low=0))
+        for name in ("kp_integral_max", "kd_integral_max"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and value == math.inf):
+                value = check_range("MsacGains", name, value, low=0, low_open=True,
+                                    unit="N/m or N·s/m (inf: no bound)")
+            set_(self, name, float(value))
         for name in ("sigma_p", "sigma_d"):
             v = check_range("MsacGains", name, getattr(self, name), low=0, high=1)
             if v == 1:
@@ -120,14 +145,25 @@ class MsacGains:
             set_(self, name, v)
         set_(self, "tracks", Tracks.parse(self.tracks))
 
+    @property
+    def bounded(self) -> bool:
+        """True when the integral gains are projected onto a bound."""
+        return math.isfinite(self.kp_integral_max) or math.isfinite(self.kd_integral_max)
+
     def pack(self) -> np.ndarray:
-        """``[Γ_pp, Γ_pi, Γ_dp, Γ_di, σ_p, σ_d, K_v]``."""
+        """``MSAC_SETTINGS`` order: [Γ_pp, Γ_pi, Γ_dp, Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id]."""
         return np.array([self.gamma_pp, self.gamma_pi, self.gamma_dp, self.gamma_di,
-                         self.sigma_p, self.sigma_d, self.kv])
+                         self.sigma_p, self.sigma_d, self.kv, self.kp_integral_max,
+                         self.kd_integral_max])
 
 
 #: order of the MSAC integral-gain state k_I (the non-zero entries of K_Ie, eq. 43)
 MSAC_GAIN_STATE = ("KIe11", "KIe22", "KIe13", "KIe24")
+#: order of the packed MSAC settings g (``MsacGains.pack``)
+MSAC_SETTINGS = ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "sigma_p", "sigma_d", "Kv",
+                 "KIp_max", "KId_max")
+#: order of the packed nonadaptive settings g (``NonadaptiveGains.pack``)
+NONADAPTIVE_SETTINGS = ("Kp", "Kd", "Kv")
 #: order of the task-space signals u_m, y_m, y_p, e_y (eqs. 48–50)
 TASK_SIGNAL = ("x", "y", "xdot", "ydot")
 

@@ -68,9 +68,18 @@ ERRATA = (
     "eq. (16). (fjm compare)",
     "With eq. (16)'s S but no J_m2 in M_11 the kinetic energy is indefinite for a heavy "
     "outer rotor on light links (positive definite for the paper's values). (fjm compare)",
-    "Eq. (49)'s A and B are garbled: the position states integrate ẋ_d and the velocity "
-    "states decay to zero. With it the adaptive law diverges in every setting searched; "
-    "the second-order filter is what the paper must have run. (fjm calibrate)",
+    "Eq. (49)'s A and B are garbled: as printed the position states integrate ẋ_d and the "
+    "velocity states decay to zero, and the adaptive law diverges under it in every setting "
+    "searched. What the paper's numbers say it meant (fjm calibrate, the readings table): "
+    "the position part of y_m is a second-order filter of (x_d, y_d), ẍ_m = ω_n²(x_d − x_m) "
+    "− 2ξω_n ẋ_m, with ω_n and ξ not printed (fitted: fjmodel.presets), and the velocity "
+    "part is the command's own velocity (ẋ_d, ẏ_d), which is what the printed B routes into "
+    "the velocity rows. Evidence: the initial peak torques are J(q0)ᵀ[0; Γ_dp·0.84³], zero "
+    "position error and the full commanded 0.84 m/s as velocity error at t = 0; the later "
+    "peaks at the third corner need the 0.84 m/s step of ẋ_d there, which the model's "
+    "velocity smooths away (that reading's best later torques fall short by half or more); "
+    "and under this reading every adaptive overshoot of Section VI lands within 3 mm, "
+    "eleven of the fourteen out of sample.",
     "Adaptive peak torques: joints 1 and 2 are swapped in the text (53.3 / 93.4 N·m should "
     "read 93.4 / 53.3 N·m; see the linear_adaptive scenario).",
 )

@@ -79,3 +79,68 @@ def torque_comparison_figure(runs: dict[str, SimResult], joint: int, title: str,
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def stability_maps_figure(maps, trajectories: dict, bounds, out: Path) -> Path:
+    """Constant-gain stability maps (spectral abscissa over K_p × K_d), one panel per
+    plant, with the integral gains (K_Ie11, K_Ie13) of that plant's long run drawn over
+    them and the box of the bounded adaptation."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(maps), figsize=(5.2 * len(maps), 4.6), squeeze=False)
+    for ax, m in zip(axes[0], maps):
+        a = np.clip(m.abscissa, -2.0, 2.0)
+        mesh = ax.pcolormesh(m.kd, m.kp, a, cmap="RdBu_r", vmin=-2, vmax=2, shading="auto")
+        if min(m.abscissa.shape) >= 2 and (m.abscissa.min() < 0 < m.abscissa.max()):
+            ax.contour(m.kd, m.kp, m.abscissa, levels=[0.0], colors="k", linewidths=1.2)
+        traj = trajectories.get(m.label)
+        if traj is not None:
+            ax.plot(traj[:, 1], traj[:, 0], "-", color="orange", lw=0.8,
+                    label="$K_{Ie}$ of the long run")
+            ax.plot(traj[-1, 1], traj[-1, 0], "x", color="orange", ms=8)
+        if bounds is not None:
+            ax.plot([0, bounds[1], bounds[1]], [bounds[0], bounds[0], 0], "g--", lw=1.2,
+                    label="bound of the projection")
+        ax.set_xlabel("$K_d$ [N·s/m]")
+        ax.set_ylabel("$K_p$ [N/m]")
+        ax.set_title(f"{m.label}: max Re λ, $K_v$ = {m.kv:g}")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="upper right")
+    fig.colorbar(mesh, ax=axes[0].tolist(), label="spectral abscissa [1/s] (clipped ±2)")
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
+
+
+def long_run_figure(runs, out: Path) -> Path:
+    """Per plant: the integral gains over the long run (paper law; bounded law dashed)
+    and the frozen-gain spectral abscissa, with the divergence time marked."""
+    plt = _pyplot()
+    names = list(dict.fromkeys(r.scenario.name for r in runs))
+    fig, axes = plt.subplots(2, len(names), figsize=(5.2 * len(names), 7), squeeze=False)
+    for j, name in enumerate(names):
+        top, bottom = axes[0][j], axes[1][j]
+        for r in (r for r in runs if r.scenario.name == name):
+            style = "-" if r.bounds is None else "--"
+            tag = "paper" if r.bounds is None else "bounded"
+            k = r.result.k_integral
+            top.plot(r.result.t, k[:, 0], style, lw=0.8, color="C0", label=f"$K_{{Ie11}}$ {tag}")
+            top.plot(r.result.t, k[:, 2], style, lw=0.8, color="C2", label=f"$K_{{Ie13}}$ {tag}")
+            bottom.plot(r.abscissa_t, r.abscissa, style, lw=0.8,
+                        color="C3" if r.bounds is None else "C7", label=tag)
+            if r.diverged_at is not None:
+                for ax in (top, bottom):
+                    ax.axvline(r.diverged_at, color="r", lw=0.8, ls=":")
+        top.set_title(f"{name}: integral gains")
+        top.set_ylabel("$K_{Ie}$ [N/m, N·s/m]")
+        top.legend(fontsize=7)
+        bottom.axhline(0.0, color="k", lw=0.6)
+        bottom.set_ylim(-1.5, 1.0)
+        bottom.set_xlabel("t [s]")
+        bottom.set_ylabel("frozen-gain max Re λ [1/s]")
+        bottom.legend(fontsize=7)
+        for ax in (top, bottom):
+            ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out

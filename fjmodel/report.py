@@ -1,12 +1,17 @@
-"""The paper reproduction: every scenario of Section VI, our numbers beside the paper's.
+"""The paper reproduction: every scenario of Section VI, our numbers beside the paper's,
+and what happens after the paper's 60 s.
 
-``reproduce(out_dir)`` runs the scenarios under the calibrated interpretation
-(``scenarios.calibrated()``, found by ``fjm calibrate``), and writes
+``reproduce(out_dir)`` runs the scenarios under the paper's interpretation
+(``scenarios.paper_interpretation()``, found by ``fjm calibrate``), the long runs and the
+stability analysis (``longrun``, ``analysis``), and writes
 
-* ``report.md``: per scenario and corner the paper's overshoot, ours and the difference;
-  peak torques against the paper; the settings used and why; the errata;
-* ``results.json``: the same numbers (schema in the README);
-* the figures as PNG: Figs. 4–5 (model curves) and 6–15 (closed loop).
+* ``report.md`` (``report_text``): per scenario and corner the paper's overshoot, ours and
+  the difference; peak torques; the settings used and the readings rejected, with why;
+  the long runs, the stability maps and the bounded adaptation; the errata;
+* ``results.json``: the same numbers (schema in the README); no wall time, so that two
+  runs write the same bytes;
+* the figures as PNG: Figs. 4–5 (model curves), 6–15 (closed loop), the long runs and the
+  stability maps.
 """
 
 from __future__ import annotations
@@ -18,20 +23,32 @@ import time
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from . import __version__
+from .analysis import kd_limit, stability_map
 from .figures import draw_model_figures
-from .paper import ERRATA, FIT_SCENARIOS, SCENARIOS
-from .plots import path_figure, torque_comparison_figure
-from .scenarios import CALIBRATION_FILE, Interpretation, Outcome, calibrated, run_scenario
+from .longrun import LONG_RUN_LAPS, LONG_RUN_SCENARIOS, long_runs, scenario_model, summary
+from .paper import FIT_SCENARIOS, SCENARIOS, scenario
+from .presets import PAPER_KP
+from .plots import (long_run_figure, path_figure, stability_maps_figure,
+                    torque_comparison_figure)
+from .report_text import markdown
+from .scenarios import Interpretation, Outcome, paper_interpretation, run_scenario
 
-__all__ = ["reproduce", "scenario_record"]
+__all__ = ["reproduce", "scenario_record", "TOLERANCE_M", "TOLERANCE_REL"]
 
 #: beyond the paper: the nonlinear scenarios again with the energy-consistent coupling
 SENSITIVITY = tuple(dataclasses.replace(s, name=f"{s.name}_energy", rotor_coupling="energy",
                                         title=s.title + " (energy coupling)",
                                         figures="(beyond the paper)")
                     for s in SCENARIOS if s.model == "nonlinear")
+#: an overshoot reproduces the paper's when within 3 % or 3 mm of it
+TOLERANCE_REL, TOLERANCE_M = 0.03, 0.003
+#: the stability maps' grid [N/m] × [N·s/m]; the K_d limit is quoted at the paper's
+#: nonadaptive K_p = 7, chosen "within the variation range of the adaptive gains"
+MAP_KP = np.linspace(0.0, 40.0, 41)
+MAP_KD = np.linspace(0.0, 40.0, 81)
 
 _FIGURE_NAMES = {
     "linear_nonadaptive": "fig06_nonadaptive_linear.png",
@@ -49,6 +66,10 @@ def _stderr(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
+def _within(ours: float, paper: float) -> bool:
+    return abs(ours - paper) <= max(TOLERANCE_M, TOLERANCE_REL * paper)
+
+
 def scenario_record(o: Outcome) -> dict:
     """One entry of results.json."""
     sc, ref, m = o.scenario, o.settings.reference, o.metrics
@@ -61,6 +82,8 @@ def scenario_record(o: Outcome) -> dict:
                       "initial": ref.initial.value},
         "corners": list(sc.corners),
         "overshoot_m": [round(v, 4) for v in o.quoted_overshoot],
+        "overshoot_within_tolerance": [_within(a, b) for a, b in
+                                       zip(o.quoted_overshoot, sc.paper_overshoot_m)],
         "overshoot_all_corners_m": [round(v, 4) for v in m.overshoot_m],
         "corner_distance_m": [round(m.corner_distance_m[i], 4) for i in sc.corners],
         "peak_torque_Nm": [round(v, 3) for v in m.peak_torque_Nm],
@@ -79,19 +102,77 @@ def scenario_record(o: Outcome) -> dict:
     }
 
 
+def _selected(only: list[str] | None) -> list:
+    every = SCENARIOS + SENSITIVITY
+    if only is None:
+        return list(every)
+    unknown = set(only) - {s.name for s in every}
+    if unknown:
+        raise ValueError(f"unknown scenario(s) {sorted(unknown)}; allowed: "
+                         f"{', '.join(s.name for s in every)}")
+    return [s for s in every if s.name in only]
+
+
+def _scenario_figures(outcomes: list[Outcome], out_dir: Path) -> list[Path]:
+    written = []
+    for o in outcomes:
+        name = _FIGURE_NAMES.get(o.scenario.name)
+        if name:
+            written.append(path_figure(o.result, f"{o.scenario.title} ({o.scenario.figures})",
+                                       out_dir / name))
+    pair = {o.scenario.name: o.result for o in outcomes
+            if o.scenario.name in ("linear_nonadaptive", "linear_adaptive")}
+    if len(pair) == 2:
+        for j, fig in ((0, "fig08_joint1_torque.png"), (1, "fig09_joint2_torque.png")):
+            written.append(torque_comparison_figure(
+                {"nonadaptive": pair["linear_nonadaptive"],
+                 "adaptive": pair["linear_adaptive"]}, j,
+                f"Joint {j + 1} control torque (Fig. {8 + j})", out_dir / fig))
+    return written
+
+
+def _beyond_the_paper(interp: Interpretation, laps: int, progress, out_dir: Path | None,
+                      **sim_options) -> tuple[dict, list[Path]]:
+    """Long runs, stability maps and the bounded adaptation: records and figures."""
+    runs, bounds = long_runs(interp, laps, progress=progress, **sim_options)
+    progress("reproduce: stability maps")
+    maps, limits = [], {}
+    for name in LONG_RUN_SCENARIOS:
+        model = scenario_model(scenario(name))
+        maps.append(stability_map(model, MAP_KP, MAP_KD, n_points=16, label=name))
+        limits[name] = round(kd_limit(model, PAPER_KP), 3)
+    progress("reproduce: one lap of each plant under the bounded adaptation")
+    gain_options = {"kp_integral_max": bounds[0], "kd_integral_max": bounds[1]}
+    bounded = [scenario_record(run_scenario(scenario(name), interp, gain_options=gain_options,
+                                            **sim_options)) for name in LONG_RUN_SCENARIOS]
+    record = {"long_runs": [summary(r) for r in runs],
+              "stability": {"kv": maps[0].kv, "kp_grid": MAP_KP.tolist(),
+                            "kd_grid": MAP_KD.tolist(), "kd_limit_at_kp": PAPER_KP,
+                            "kd_limit": limits,
+                            "stable_fraction": {m.label: round(float(m.stable.mean()), 4)
+                                                for m in maps}},
+              "remedy": {"kp_integral_max": round(bounds[0], 4),
+                         "kd_integral_max": round(bounds[1], 4),
+                         "one_lap": bounded}}
+    figures = []
+    if out_dir is not None:
+        figures.append(long_run_figure(runs, out_dir / "long_runs.png"))
+        trajectories = {r.scenario.name: r.result.k_integral[:, [0, 2]]
+                        for r in runs if r.bounds is None}
+        figures.append(stability_maps_figure(maps, trajectories, bounds,
+                                             out_dir / "stability_maps.png"))
+    return record, figures
+
+
 def reproduce(out_dir: Path, interpretation: Interpretation | None = None, *,
-              only: list[str] | None = None, figures: bool = True, progress=_stderr,
-              **sim_options) -> dict:
-    """Run the scenarios, write report.md, results.json and the figures into ``out_dir``."""
+              only: list[str] | None = None, figures: bool = True, long: bool = True,
+              laps: int = LONG_RUN_LAPS, progress=_stderr, **sim_options) -> dict:
+    """Run the scenarios (and, with ``long``, the long runs and the stability analysis);
+    write report.md, results.json and the figures into ``out_dir``."""
     out_dir = Path(out_dir)
+    chosen = _selected(only)
+    interp = interpretation or paper_interpretation()
     out_dir.mkdir(parents=True, exist_ok=True)
-    interp = interpretation or calibrated()
-    chosen = [s for s in SCENARIOS + SENSITIVITY if only is None or s.name in only]
-    if only is not None:
-        unknown = set(only) - {s.name for s in SCENARIOS + SENSITIVITY}
-        if unknown:
-            allowed = ", ".join(s.name for s in SCENARIOS + SENSITIVITY)
-            raise ValueError(f"unknown scenario(s) {sorted(unknown)}; allowed: {allowed}")
     t0 = time.perf_counter()
     outcomes = []
     for k, sc in enumerate(chosen, 1):
@@ -100,126 +181,24 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None, *,
     written = []
     if figures:
         progress("reproduce: drawing figures")
-        written += draw_model_figures(out_dir)
-        for o in outcomes:
-            name = _FIGURE_NAMES.get(o.scenario.name)
-            if name:
-                written.append(path_figure(o.result, f"{o.scenario.title} ({o.scenario.figures})",
-                                           out_dir / name))
-        pair = {o.scenario.name: o.result for o in outcomes
-                if o.scenario.name in ("linear_nonadaptive", "linear_adaptive")}
-        if len(pair) == 2:
-            for j, fig in ((0, "fig08_joint1_torque.png"), (1, "fig09_joint2_torque.png")):
-                written.append(torque_comparison_figure(
-                    {"nonadaptive": pair["linear_nonadaptive"],
-                     "adaptive": pair["linear_adaptive"]}, j,
-                    f"Joint {j + 1} control torque (Fig. {8 + j})", out_dir / fig))
+        written += draw_model_figures(out_dir) + _scenario_figures(outcomes, out_dir)
+    beyond = {}
+    if long:
+        beyond, figs = _beyond_the_paper(interp, laps, progress, out_dir if figures else None,
+                                         **sim_options)
+        written += figs
     results = {
         "generated_by": f"fjm reproduce (fjmodel {__version__}, casadi {ca.__version__})",
-        "interpretation": _interpretation_record(interp),
+        "interpretation": {**interp.as_dict(), "source": "fjmodel.presets"},
         "simulation": {"integrator": sim_options.get("integrator", "cvodes"),
                        **{k: v for k, v in sim_options.items() if k != "integrator"}},
+        "tolerance": {"overshoot_relative": TOLERANCE_REL, "overshoot_m": TOLERANCE_M},
         "scenarios": [scenario_record(o) for o in outcomes],
+        **beyond,
         "figures": [p.name for p in written],
-        "seconds": round(time.perf_counter() - t0, 2),
     }
     (out_dir / "results.json").write_text(json.dumps(results, indent=1) + "\n")
-    (out_dir / "report.md").write_text(_markdown(results, interp))
-    progress(f"reproduce: wrote {out_dir / 'report.md'} ({results['seconds']} s)")
+    (out_dir / "report.md").write_text(markdown(results, interp))
+    progress(f"reproduce: wrote {out_dir / 'report.md'} "
+             f"({time.perf_counter() - t0:.1f} s)")
     return results
-
-
-def _interpretation_record(interp: Interpretation) -> dict:
-    return {"elbow": interp.elbow.value, "nonadaptive": interp.nonadaptive.as_dict(),
-            "adaptive": interp.adaptive.as_dict(),
-            "source": str(CALIBRATION_FILE.name)}
-
-
-def _calibration_summary() -> dict | None:
-    try:
-        return json.loads(CALIBRATION_FILE.read_text())
-    except FileNotFoundError:
-        return None
-
-
-def _fmt(v, digits=3) -> str:
-    return "–" if v is None else f"{v:.{digits}f}"
-
-
-def _markdown(results: dict, interp: Interpretation) -> str:
-    lines = ["# Reproduction of Section VI", "",
-             f"Generated by {results['generated_by']} in {results['seconds']} s. "
-             "Every number below is computed by that command; the paper's numbers are quoted "
-             "from its text.", "", "## Overshoot at each direction change", "",
-             "| scenario | figure | corner | paper [m] | ours [m] | difference [m] | "
-             "relative | closest approach to the corner [m] |",
-             "|---|---|---|---|---|---|---|---|"]
-    for s in results["scenarios"]:
-        for i, (ours, paper) in enumerate(zip(s["overshoot_m"], s["paper"]["overshoot_m"])):
-            corner = i + 1 if s["repetitions"] == 1 else f"3rd of rep. {i + 1}"
-            fit = " (fitted)" if s["fitted"] else ""
-            lines.append(f"| {s['name']}{fit} | {s['figures']} | {corner} | {paper:.3f} | "
-                         f"{ours:.3f} | {ours - paper:+.3f} | {(ours - paper) / paper:+.1%} | "
-                         f"{s['corner_distance_m'][i]:.3f} |")
-    lines += ["", "## Peak motor torques", "",
-              "| scenario | paper, initial [N·m] | ours, initial [N·m] | paper, later [N·m] | "
-              "ours, later [N·m] (at t [s]) |", "|---|---|---|---|---|"]
-    for s in results["scenarios"]:
-        p0, p1 = s["paper"]["peak_torque_Nm"], s["paper"]["peak_torque_after_transient_Nm"]
-        ours1 = ", ".join(f"{v:.1f} ({t:.2f})" for v, t in
-                          zip(s["peak_torque_after_transient_Nm"],
-                              s["peak_torque_after_transient_time_s"]))
-        lines.append(f"| {s['name']} | {', '.join(f'{v:g}' for v in p0) or '–'} | "
-                     f"{', '.join(f'{v:.2f}' for v in s['peak_torque_Nm'])} | "
-                     f"{', '.join(f'{v:g}' for v in p1) or '–'} | {ours1} |")
-    notes = [s for s in results["scenarios"] if s["note"]]
-    lines += [""] + [f"Note ({s['name']}): {s['note']}" for s in notes]
-    lines += ["", "'Later' is the peak after the first quarter of the first side (the initial "
-              "step from rest); the paper says only 'thereafter'.", ""]
-    lines += _settings_section(interp)
-    lines += ["## Errata found while reproducing", ""] + [f"- {e}" for e in ERRATA] + [""]
-    figs = results["figures"]
-    if figs:
-        lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figs] + [""]
-    return "\n".join(lines)
-
-
-def _settings_section(interp: Interpretation) -> list[str]:
-    cal = _calibration_summary()
-    na, ad = interp.nonadaptive, interp.adaptive
-    lines = ["## Settings and interpretations", "",
-             f"- Elbow of the initial configuration: **{interp.elbow.value}**.",
-             f"- Nonadaptive law tracks the **{na.tracks.value}**"
-             + (f" (reference {na.as_dict()['reference']})" if na.tracks.value == "reference"
-                else "") + ".",
-             f"- Adaptive law tracks the **{ad.tracks.value}**; reference model "
-             f"{ad.as_dict()['reference']}.",
-             "- Nonlinear scenarios use rotor_coupling = as_printed (eq. 16 exactly); the "
-             "`_energy` rows rerun them with the energy-consistent coupling.",
-             "- Square centred on the base (corners 8.91 m out of a 9 m reach), "
-             "counterclockwise from rest at the lower-right corner; q = q_m at rest.", ""]
-    if cal:
-        lines += [f"These settings come from `fjm calibrate` ({cal['search']['candidates']} "
-                  f"candidates, fitted on {', '.join(cal['search']['fit_scenarios'])}): "
-                  "best score (RMS relative difference over the fitted numbers) per law "
-                  "and elbow:", ""]
-        lines += [f"- {k}: {v} (grid)" for k, v in cal["per_elbow"].items()]
-        lines += [f"- chosen, after refinement: {law} {cal['fit'][law]['score']:.4f}"
-                  for law in ("nonadaptive", "adaptive")]
-        lines += ["", "Each reading of the unknowns, with how many of its runs diverged and "
-                  "its best score:", "", "| law / reading | runs | diverged | best score |",
-                  "|---|---|---|---|"]
-        for k, e in cal["evidence"].items():
-            if "diverged" in e:
-                lines.append(f"| {k} | {e['runs']} | {e['diverged']} | "
-                             f"{_fmt(e['best_score'])} |")
-        lines.append("")
-        for law in ("nonadaptive", "adaptive"):
-            e = cal["evidence"].get(f"{law}/overshoots_within_20pct")
-            if e:
-                lines.append(f"- {law}: {e['runs']} grid readings put all three overshoots "
-                             f"within 20 % of the paper's; the largest later torque peak among "
-                             f"them is {e['max_peak_torque_after_Nm']} N·m (paper: "
-                             f"{e['paper_peak_torque_after_Nm']} N·m).")
-        lines.append("")
-    return lines

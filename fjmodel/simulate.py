@@ -16,6 +16,7 @@ and the likely cause: never a result with NaN in it.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -23,6 +24,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from . import presets
 from .closed_loop import ClosedLoop, Law, closed_loop, law_of
 from .controllers import reference_initial_state
 from .gains import MsacGains, NonadaptiveGains, ReferenceSettings
@@ -51,10 +53,13 @@ class DivergenceBounds:
 
 
 class SimulationDiverged(RuntimeError):
-    """The closed loop left its bounds; ``t`` and ``state`` say where."""
+    """The closed loop left its bounds; ``t`` and ``state`` say where, and ``partial``
+    holds the samples before it (a ``SimResult``, or None when there are none)."""
 
-    def __init__(self, t: float, state: np.ndarray, reason: str, cause: str) -> None:
+    def __init__(self, t: float, state: np.ndarray, reason: str, cause: str,
+                 partial: "SimResult | None" = None) -> None:
         self.t, self.state, self.reason, self.cause = t, state, reason, cause
+        self.partial = partial
         with np.printoptions(precision=4, suppress=True, linewidth=200):
             super().__init__(f"simulation diverged at t = {t:.4f} s: {reason}; state X = "
                              f"{state}; likely cause: {cause}")
@@ -86,6 +91,12 @@ class SimResult:
     @property
     def corner_times(self) -> np.ndarray:
         return self.path.corner_times
+
+    def head(self, n: int) -> "SimResult":
+        """The first ``n`` samples."""
+        cut = {f.name: getattr(self, f.name)[:n] for f in dataclasses.fields(self)
+               if isinstance(getattr(self, f.name), np.ndarray)}
+        return dataclasses.replace(self, **cut)
 
 
 def initial_state(model: Model, path: Path, elbow: Elbow) -> np.ndarray:
@@ -126,8 +137,9 @@ class _Checker:
         hits = [(int(np.argmax(bad)), why) for bad, why in tests if np.any(bad)]
         return min(hits) if hits else None
 
-    def raise_for(self, t, X, i, why):
-        raise SimulationDiverged(float(t[i]), X[i], why, _cause(self.law, self.gains, why))
+    def error(self, t, X, i, why, partial=None) -> SimulationDiverged:
+        return SimulationDiverged(float(t[i]), X[i], why, _cause(self.law, self.gains, why),
+                                  partial)
 
 
 @lru_cache(maxsize=64)
@@ -178,27 +190,29 @@ def _integrate_segment(cl, X0, c, P, duration, dt_out, integrator, rtol, atol, r
     return times[idx], Z[idx, :-1]
 
 
-def _locate_failure(checker, cl, X0, c, P, a, b, dt_out, rk4_step) -> None:
-    """After an integrator failure in [a, b]: replay the segment with fixed-step RK4 and
-    raise at the first sample that leaves the bounds, so the error names the time."""
+def _locate_failure(checker, cl, X0, c, P, a, b, dt_out, rk4_step):
+    """After an integrator failure in [a, b]: replay the segment with fixed-step RK4; the
+    samples up to the first that leaves the bounds and its index, so the error names the
+    time (None when the replay stays in bounds)."""
     t_loc, X = _integrate_segment(cl, X0, c, P, b - a, dt_out, Integrator.RK4, 0, 0,
                                   min(rk4_step, 1e-3))
     bad = checker.first_violation(a + t_loc, X, np.zeros(len(X)), np.zeros((len(X), 1)))
-    if bad:
-        checker.raise_for(a + t_loc, X, *bad)
+    return (a + t_loc, X, bad) if bad else None
 
 
 def simulate(model: Model, path: Path, gains: NonadaptiveGains | MsacGains,
-             reference: ReferenceSettings | None = None, *, elbow: Elbow | str = Elbow.DOWN,
+             reference: ReferenceSettings | None = None, *,
+             elbow: Elbow | str = Elbow(presets.PAPER_ELBOW),
              integrator: Integrator | str = Integrator.CVODES, dt_out: float = 0.01,
              rtol: float = 1e-8, atol: float = 1e-10, rk4_step: float = 1e-3,
              t_end: float | None = None, bounds: DivergenceBounds = DivergenceBounds(),
              check_path: bool = True) -> SimResult:
     """Simulate ``model`` following ``path`` under the law given by ``gains``.
 
-    reference: the ideal model (default ``ReferenceSettings()``); elbow: inverse-kinematics
-    branch of the initial configuration; t_end: defaults to the path's duration (the
-    command holds its last point afterwards).
+    reference: the ideal model (default ``ReferenceSettings()``, the paper's); elbow:
+    inverse-kinematics branch of the initial configuration (default the paper's, up);
+    t_end: defaults to the path's duration (the command holds its last point afterwards).
+    With no optional argument this is the paper's run (``presets``).
     """
     law = law_of(gains)
     reference = reference or ReferenceSettings()
@@ -216,6 +230,17 @@ def simulate(model: Model, path: Path, gains: NonadaptiveGains | MsacGains,
     t_end = path.duration if t_end is None else float(t_end)
     edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
     checker = _Checker(model.n_links, bounds, law, gains)
+    info = {"integrator": integrator.value, "elbow": Elbow.parse(elbow).value,
+            "reference": reference, "gains": gains, "model": repr(model)}
+
+    def diverged(t_new, X_new, i, why) -> SimulationDiverged:
+        """The error at new sample i, with every sample before it as ``partial``."""
+        t_all = np.concatenate(ts + [t_new[:i]])
+        X_all = np.vstack(Xs + [X_new[:i]])
+        partial = _assemble(cl, path, law, t_all, X_all, P, info) \
+            if len(t_all) > 1 else None
+        return checker.error(t_new, X_new, i, why, partial)
+
     ts, Xs = [np.array([0.0])], [X0[None, :]]
     for a, b in zip(edges[:-1], edges[1:]):
         seg = path.segment_at(a)
@@ -224,23 +249,28 @@ def simulate(model: Model, path: Path, gains: NonadaptiveGains | MsacGains,
             t_loc, X = _integrate_segment(cl, Xs[-1][-1], c, P, b - a, dt_out, integrator,
                                           rtol, atol, rk4_step)
         except RuntimeError as err:
-            _locate_failure(checker, cl, Xs[-1][-1], c, P, a, b, dt_out, rk4_step)
+            replay = _locate_failure(checker, cl, Xs[-1][-1], c, P, a, b, dt_out, rk4_step)
+            if replay:
+                raise diverged(replay[0], replay[1], *replay[2]) from None
             flag = re.search(r'returned "(\w+)"', str(err))
-            raise SimulationDiverged(a, Xs[-1][-1], f"the {integrator.value} integrator "
-                                     f"failed in [{a:g}, {b:g}] s "
-                                     f"({flag.group(1) if flag else err})",
-                                     _cause(law, gains, "rate")) from None
+            why = (f"the {integrator.value} integrator failed in [{a:g}, {b:g}] s "
+                   f"({flag.group(1) if flag else err})")
+            raise diverged(np.array([a]), Xs[-1][-1:], 0, why) from None
+        bad = checker.first_violation(a + t_loc, X, np.zeros(len(X)), np.zeros((len(X), 1)))
+        if bad:
+            raise diverged(a + t_loc, X, *bad)
         ts.append(a + t_loc)
         Xs.append(X)
-        bad = checker.first_violation(ts[-1], X, np.zeros(len(X)), np.zeros((len(X), 1)))
-        if bad:
-            checker.raise_for(ts[-1], X, *bad)
-    return _assemble(cl, path, law, model.n_links, np.concatenate(ts), np.vstack(Xs), P,
-                     checker, {"integrator": integrator.value, "elbow": Elbow.parse(elbow).value,
-                               "reference": reference, "gains": gains, "model": repr(model)})
+    t, X = np.concatenate(ts), np.vstack(Xs)
+    result = _assemble(cl, path, law, t, X, P, info)
+    err = np.hypot(*(result.target[:, :2] - result.end_effector[:, :2]).T)
+    bad = checker.first_violation(t, X, err, result.gains)
+    if bad:
+        raise checker.error(t, X, bad[0], bad[1], result.head(bad[0]) if bad[0] > 1 else None)
+    return result
 
 
-def _assemble(cl, path, law, n, t, X, P, checker, info) -> SimResult:
+def _assemble(cl, path, law, t, X, P, info) -> SimResult:
     """Evaluate torques, gains and outputs at the samples: with the command in force at
     each sample (right-continuous, so t = 0 and the corners show the step's torque),
     except the last sample, which keeps the last segment rather than the hold after it."""
@@ -251,10 +281,6 @@ def _assemble(cl, path, law, n, t, X, P, checker, info) -> SimResult:
     out = _mapped(cl.outputs, len(t))(X.T, S[None, :], C.T, np.tile(P[:, None], (1, len(t))))
     tau, ke, y_p, target = (np.asarray(o).T for o in out)
     desired = path.command(t)
-    err = np.hypot(*(target[:, :2] - y_p[:, :2]).T)
-    bad = checker.first_violation(t, X, err, ke)
-    if bad:
-        checker.raise_for(t, X, *bad)
     lay = cl.layout
     return SimResult(t=t, x=X[:, lay.plant], tau=tau, gains=ke, reference=X[:, lay.reference],
                      desired=desired, end_effector=y_p, target=target,

@@ -20,14 +20,15 @@ from functools import cached_property
 
 import numpy as np
 
+from . import presets
 from .params import Choice
 
 __all__ = ["Segment", "Path", "square", "circle", "line", "Elbow", "inverse_kinematics",
            "check_workspace", "WORKSPACE_MARGIN", "PAPER_SQUARE_SIDE", "PAPER_TIME_PER_SIDE"]
 
 #: the paper's square: side [m] and time per side [s] (0.84 m/s)
-PAPER_SQUARE_SIDE = 12.6
-PAPER_TIME_PER_SIDE = 15.0
+PAPER_SQUARE_SIDE = presets.PAPER_SQUARE_SIDE
+PAPER_TIME_PER_SIDE = presets.PAPER_TIME_PER_SIDE
 #: how close to the reach limit (and to the inner limit |l1 − l2|) a path may come [m]
 WORKSPACE_MARGIN = 0.05
 

@@ -30,6 +30,7 @@ extern "C" {
 
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
+#define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
@@ -53,6 +54,15 @@ extern "C" {
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
 
+casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x<y ? x : y;
+#else
+  return fmin(x, y);
+#endif
+}
+
 /* Configuration this file was compiled with */
 CASADI_SYMBOL_EXPORT void fj_msac_gain_rate_casadi_version(int* major, int* minor, int* patch) {
   *major = 3;
@@ -64,71 +74,99 @@ CASADI_SYMBOL_EXPORT int fj_msac_gain_rate_casadi_real_size(void) { return (int)
 
 static const casadi_int casadi_s0[3] = {8, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};
-static const casadi_int casadi_s2[3] = {7, 1, 1};
+static const casadi_int casadi_s2[3] = {9, 1, 1};
 static const casadi_int casadi_s3[3] = {32, 1, 1};
 
-/* fj_msac_gain_rate:(x[8],target[4],kI[4],g[7],p[32])->(kI_dot[4]) */
+/* fj_msac_gain_rate:(x[8],target[4],kI[4],g[9],p[32])->(kI_dot[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
-  a0=arg[1]? arg[1][0] : 0;
-  a1=arg[4]? arg[4][0] : 0;
-  a2=arg[0]? arg[0][0] : 0;
-  a3=cos(a2);
-  a3=(a1*a3);
-  a4=arg[4]? arg[4][16] : 0;
-  a5=arg[0]? arg[0][1] : 0;
-  a5=(a2+a5);
-  a6=cos(a5);
-  a6=(a4*a6);
-  a3=(a3+a6);
-  a0=(a0-a3);
-  a0=casadi_sq(a0);
-  a7=arg[3]? arg[3][1] : 0;
-  a0=(a0*a7);
-  a8=arg[3]? arg[3][4] : 0;
-  a9=arg[2]? arg[2][0] : 0;
-  a9=(a8*a9);
-  a0=(a0-a9);
-  if (res[0]!=0) res[0][0]=a0;
-  a0=arg[1]? arg[1][1] : 0;
-  a2=sin(a2);
-  a1=(a1*a2);
-  a5=sin(a5);
-  a4=(a4*a5);
-  a1=(a1+a4);
-  a0=(a0-a1);
-  a0=casadi_sq(a0);
-  a0=(a0*a7);
-  a7=arg[2]? arg[2][1] : 0;
-  a8=(a8*a7);
-  a0=(a0-a8);
-  if (res[0]!=0) res[0][1]=a0;
-  a0=arg[1]? arg[1][2] : 0;
-  a8=arg[0]? arg[0][2] : 0;
-  a1=(a1*a8);
-  a7=arg[0]? arg[0][3] : 0;
-  a4=(a4*a7);
-  a1=(a1+a4);
-  a0=(a0+a1);
-  a0=casadi_sq(a0);
-  a1=arg[3]? arg[3][3] : 0;
-  a0=(a0*a1);
-  a4=arg[3]? arg[3][5] : 0;
-  a5=arg[2]? arg[2][2] : 0;
-  a5=(a4*a5);
-  a0=(a0-a5);
-  if (res[0]!=0) res[0][2]=a0;
-  a0=arg[1]? arg[1][3] : 0;
-  a3=(a3*a8);
-  a6=(a6*a7);
-  a3=(a3+a6);
-  a0=(a0-a3);
-  a0=casadi_sq(a0);
-  a0=(a0*a1);
-  a1=arg[2]? arg[2][3] : 0;
-  a4=(a4*a1);
-  a0=(a0-a4);
-  if (res[0]!=0) res[0][3]=a0;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12;
+  a00=arg[3]? arg[3][7] : 0;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=(a00<=a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=arg[4]? arg[4][0] : 0;
+  a05=arg[0]? arg[0][0] : 0;
+  a06=cos(a05);
+  a06=(a04*a06);
+  a07=arg[4]? arg[4][16] : 0;
+  a08=arg[0]? arg[0][1] : 0;
+  a08=(a05+a08);
+  a09=cos(a08);
+  a09=(a07*a09);
+  a06=(a06+a09);
+  a03=(a03-a06);
+  a03=casadi_sq(a03);
+  a10=arg[3]? arg[3][1] : 0;
+  a03=(a03*a10);
+  a11=arg[3]? arg[3][4] : 0;
+  a01=(a11*a01);
+  a03=(a03-a01);
+  a01=0.;
+  a12=casadi_fmin(a03,a01);
+  a12=(a02?a12:0);
+  a02=(!a02);
+  a02=(a02?a03:0);
+  a12=(a12+a02);
+  if (res[0]!=0) res[0][0]=a12;
+  a12=arg[2]? arg[2][1] : 0;
+  a00=(a00<=a12);
+  a02=arg[1]? arg[1][1] : 0;
+  a05=sin(a05);
+  a04=(a04*a05);
+  a08=sin(a08);
+  a07=(a07*a08);
+  a04=(a04+a07);
+  a02=(a02-a04);
+  a02=casadi_sq(a02);
+  a02=(a02*a10);
+  a11=(a11*a12);
+  a02=(a02-a11);
+  a11=casadi_fmin(a02,a01);
+  a11=(a00?a11:0);
+  a00=(!a00);
+  a00=(a00?a02:0);
+  a11=(a11+a00);
+  if (res[0]!=0) res[0][1]=a11;
+  a11=arg[3]? arg[3][8] : 0;
+  a00=arg[2]? arg[2][2] : 0;
+  a02=(a11<=a00);
+  a12=arg[1]? arg[1][2] : 0;
+  a10=arg[0]? arg[0][2] : 0;
+  a04=(a04*a10);
+  a08=arg[0]? arg[0][3] : 0;
+  a07=(a07*a08);
+  a04=(a04+a07);
+  a12=(a12+a04);
+  a12=casadi_sq(a12);
+  a04=arg[3]? arg[3][3] : 0;
+  a12=(a12*a04);
+  a07=arg[3]? arg[3][5] : 0;
+  a00=(a07*a00);
+  a12=(a12-a00);
+  a00=casadi_fmin(a12,a01);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a02=(a02?a12:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][2]=a00;
+  a00=arg[2]? arg[2][3] : 0;
+  a11=(a11<=a00);
+  a02=arg[1]? arg[1][3] : 0;
+  a06=(a06*a10);
+  a09=(a09*a08);
+  a06=(a06+a09);
+  a02=(a02-a06);
+  a02=casadi_sq(a02);
+  a02=(a02*a04);
+  a07=(a07*a00);
+  a02=(a02-a07);
+  a01=casadi_fmin(a02,a01);
+  a01=(a11?a01:0);
+  a11=(!a11);
+  a11=(a11?a02:0);
+  a01=(a01+a11);
+  if (res[0]!=0) res[0][3]=a01;
   return 0;
 }
 

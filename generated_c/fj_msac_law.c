@@ -30,6 +30,7 @@ extern "C" {
 
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
+#define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
@@ -54,6 +55,15 @@ extern "C" {
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
 
+casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x<y ? x : y;
+#else
+  return fmin(x, y);
+#endif
+}
+
 /* Configuration this file was compiled with */
 CASADI_SYMBOL_EXPORT void fj_msac_law_casadi_version(int* major, int* minor, int* patch) {
   *major = 3;
@@ -65,11 +75,11 @@ CASADI_SYMBOL_EXPORT int fj_msac_law_casadi_real_size(void) { return (int) sizeo
 
 static const casadi_int casadi_s0[3] = {8, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};
-static const casadi_int casadi_s2[3] = {7, 1, 1};
+static const casadi_int casadi_s2[3] = {9, 1, 1};
 static const casadi_int casadi_s3[3] = {32, 1, 1};
 static const casadi_int casadi_s4[3] = {2, 1, 1};
 
-/* fj_msac_law:(x[8],target[4],kI[4],g[7],p[32])->(tau[2],Ke[4],kI_dot[4]) */
+/* fj_msac_law:(x[8],target[4],kI[4],g[9],p[32])->(tau[2],Ke[4],kI_dot[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;
@@ -149,26 +159,53 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][1]=a07;
   if (res[1]!=0) res[1][2]=a13;
   if (res[1]!=0) res[1][3]=a14;
-  a14=arg[3]? arg[3][1] : 0;
-  a02=(a02*a14);
-  a13=arg[3]? arg[3][4] : 0;
-  a17=(a13*a17);
+  a14=arg[3]? arg[3][7] : 0;
+  a13=(a14<=a17);
+  a07=arg[3]? arg[3][1] : 0;
+  a02=(a02*a07);
+  a01=arg[3]? arg[3][4] : 0;
+  a17=(a01*a17);
   a02=(a02-a17);
-  if (res[2]!=0) res[2][0]=a02;
-  a04=(a04*a14);
-  a13=(a13*a08);
-  a04=(a04-a13);
-  if (res[2]!=0) res[2][1]=a04;
+  a17=0.;
+  a05=casadi_fmin(a02,a17);
+  a05=(a13?a05:0);
+  a13=(!a13);
+  a13=(a13?a02:0);
+  a05=(a05+a13);
+  if (res[2]!=0) res[2][0]=a05;
+  a14=(a14<=a08);
+  a04=(a04*a07);
+  a01=(a01*a08);
+  a04=(a04-a01);
+  a01=casadi_fmin(a04,a17);
+  a01=(a14?a01:0);
+  a14=(!a14);
+  a14=(a14?a04:0);
+  a01=(a01+a14);
+  if (res[2]!=0) res[2][1]=a01;
+  a01=arg[3]? arg[3][8] : 0;
+  a14=(a01<=a20);
   a04=arg[3]? arg[3][3] : 0;
   a19=(a19*a04);
-  a13=arg[3]? arg[3][5] : 0;
-  a20=(a13*a20);
+  a08=arg[3]? arg[3][5] : 0;
+  a20=(a08*a20);
   a19=(a19-a20);
-  if (res[2]!=0) res[2][2]=a19;
+  a20=casadi_fmin(a19,a17);
+  a20=(a14?a20:0);
+  a14=(!a14);
+  a14=(a14?a19:0);
+  a20=(a20+a14);
+  if (res[2]!=0) res[2][2]=a20;
+  a01=(a01<=a15);
   a11=(a11*a04);
-  a13=(a13*a15);
-  a11=(a11-a13);
-  if (res[2]!=0) res[2][3]=a11;
+  a08=(a08*a15);
+  a11=(a11-a08);
+  a17=casadi_fmin(a11,a17);
+  a17=(a01?a17:0);
+  a01=(!a01);
+  a01=(a01?a11:0);
+  a17=(a17+a01);
+  if (res[2]!=0) res[2][3]=a17;
   return 0;
 }
 

@@ -12,7 +12,7 @@
  *   x[8] = [q1, q2, dq1, dq2, qm1, qm2, dqm1, dqm2]  (rad, rad/s)
  *   target[4] = [x_target, y_target, xdot_target, ydot_target]  (m, m, m/s, m/s)
  *   kI[4] = [KIe11, KIe22, KIe13, KIe24]  (N/m (K_Ie11, K_Ie22), N*s/m (K_Ie13, K_Ie24))
- *   g[7] = [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv]  (adaptation rates, 1/s (sigma), N*m*s/rad (Kv))
+ *   g[9] = [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv, KIp_max, KId_max]  (adaptation rates, 1/s (sigma), N*m*s/rad (Kv), integral-gain bounds N/m and N*s/m (inf: none))
  *   p[32] = [l_1, m_1, lc_1, I_1, Jm_1, k_1, a1_1, a2_1, ksw_1, asw_1, g1_1, g2_1, g3_1, g4_1, g5_1, g6_1, l_2, m_2, lc_2, I_2, Jm_2, k_2, a1_2, a2_2, ksw_2, asw_2, g1_2, g2_2, g3_2, g4_2, g5_2, g6_2]  (per name: l_1 m, m_1 kg, lc_1 m, I_1 kg*m^2, Jm_1 kg*m^2, k_1 N*m/rad, a1_1 N*m/rad^3, a2_1 N*m/rad, ksw_1 N*m/rad, asw_1 1/rad^2, g1_1 N*m, g2_1 s/rad, g3_1 s/rad, g4_1 N*m, g5_1 s/rad, g6_1 N*m*s/rad; link 2 likewise)
  * Outputs (res[i]):
  *   tau[2] = [tau1, tau2]  (N*m)

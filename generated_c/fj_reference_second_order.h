@@ -6,7 +6,7 @@
  *   3) user code: owned by the user
  *
  */
-/* fj_reference_second_order: Reference model, eq. (49), second-order form.
+/* fj_reference_second_order: Reference model, eq. (49), second_order form.
  *
  * Inputs (arg[i], in this order):
  *   xm[4] = [x_m, y_m, xdot_m, ydot_m]  (m, m, m/s, m/s)

@@ -13,7 +13,11 @@
 #include "fj_jacobian.h"
 #include "fj_task_output.h"
 #include "fj_reference_second_order.h"
-#include "fj_reference_rk4_step.h"
+#include "fj_reference_second_order_rk4_step.h"
+#include "fj_reference_feedforward.h"
+#include "fj_reference_feedforward_rk4_step.h"
+#include "fj_reference_printed.h"
+#include "fj_reference_printed_rk4_step.h"
 #include "fj_nonadaptive_torque.h"
 #include "fj_msac_torque.h"
 #include "fj_msac_gain_rate.h"
@@ -36,7 +40,11 @@ const fj_export_t FJ_EXPORTS[FJ_N_EXPORTS] = {
   {"fj_jacobian", fj_jacobian, fj_jacobian_work, fj_jacobian_n_in, fj_jacobian_n_out, fj_jacobian_sparsity_in, fj_jacobian_sparsity_out, fj_jacobian_name_in},
   {"fj_task_output", fj_task_output, fj_task_output_work, fj_task_output_n_in, fj_task_output_n_out, fj_task_output_sparsity_in, fj_task_output_sparsity_out, fj_task_output_name_in},
   {"fj_reference_second_order", fj_reference_second_order, fj_reference_second_order_work, fj_reference_second_order_n_in, fj_reference_second_order_n_out, fj_reference_second_order_sparsity_in, fj_reference_second_order_sparsity_out, fj_reference_second_order_name_in},
-  {"fj_reference_rk4_step", fj_reference_rk4_step, fj_reference_rk4_step_work, fj_reference_rk4_step_n_in, fj_reference_rk4_step_n_out, fj_reference_rk4_step_sparsity_in, fj_reference_rk4_step_sparsity_out, fj_reference_rk4_step_name_in},
+  {"fj_reference_second_order_rk4_step", fj_reference_second_order_rk4_step, fj_reference_second_order_rk4_step_work, fj_reference_second_order_rk4_step_n_in, fj_reference_second_order_rk4_step_n_out, fj_reference_second_order_rk4_step_sparsity_in, fj_reference_second_order_rk4_step_sparsity_out, fj_reference_second_order_rk4_step_name_in},
+  {"fj_reference_feedforward", fj_reference_feedforward, fj_reference_feedforward_work, fj_reference_feedforward_n_in, fj_reference_feedforward_n_out, fj_reference_feedforward_sparsity_in, fj_reference_feedforward_sparsity_out, fj_reference_feedforward_name_in},
+  {"fj_reference_feedforward_rk4_step", fj_reference_feedforward_rk4_step, fj_reference_feedforward_rk4_step_work, fj_reference_feedforward_rk4_step_n_in, fj_reference_feedforward_rk4_step_n_out, fj_reference_feedforward_rk4_step_sparsity_in, fj_reference_feedforward_rk4_step_sparsity_out, fj_reference_feedforward_rk4_step_name_in},
+  {"fj_reference_printed", fj_reference_printed, fj_reference_printed_work, fj_reference_printed_n_in, fj_reference_printed_n_out, fj_reference_printed_sparsity_in, fj_reference_printed_sparsity_out, fj_reference_printed_name_in},
+  {"fj_reference_printed_rk4_step", fj_reference_printed_rk4_step, fj_reference_printed_rk4_step_work, fj_reference_printed_rk4_step_n_in, fj_reference_printed_rk4_step_n_out, fj_reference_printed_rk4_step_sparsity_in, fj_reference_printed_rk4_step_sparsity_out, fj_reference_printed_rk4_step_name_in},
   {"fj_nonadaptive_torque", fj_nonadaptive_torque, fj_nonadaptive_torque_work, fj_nonadaptive_torque_n_in, fj_nonadaptive_torque_n_out, fj_nonadaptive_torque_sparsity_in, fj_nonadaptive_torque_sparsity_out, fj_nonadaptive_torque_name_in},
   {"fj_msac_torque", fj_msac_torque, fj_msac_torque_work, fj_msac_torque_n_in, fj_msac_torque_n_out, fj_msac_torque_sparsity_in, fj_msac_torque_sparsity_out, fj_msac_torque_name_in},
   {"fj_msac_gain_rate", fj_msac_gain_rate, fj_msac_gain_rate_work, fj_msac_gain_rate_n_in, fj_msac_gain_rate_n_out, fj_msac_gain_rate_sparsity_in, fj_msac_gain_rate_sparsity_out, fj_msac_gain_rate_name_in},

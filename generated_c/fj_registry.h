@@ -15,7 +15,7 @@ typedef struct {
   const char *(*name_in)(long long i);
 } fj_export_t;
 
-#define FJ_N_EXPORTS 21
+#define FJ_N_EXPORTS 25
 extern const fj_export_t FJ_EXPORTS[FJ_N_EXPORTS];
 
 #endif

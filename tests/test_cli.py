@@ -91,3 +91,48 @@ def test_unknown_controller_exits_non_zero():
     r = subprocess.run([sys.executable, "-m", "fjmodel.cli", "simulate", "--model", "linear",
                         "--controller", "pid"], capture_output=True, text=True)
     assert r.returncode != 0 and "adaptive" in r.stderr and "nonadaptive" in r.stderr
+
+
+def test_stability_prints_the_kd_limit(tmp_path, capsys):
+    import json
+    assert main(["stability", "--model", "linear", "--kp", "7", "--kd", "0:30:31",
+                 "--points", "8", "--json", "--plot", str(tmp_path / "map.png")]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert 10 < data["kd_limit_at_paper_kp"] < 30
+    assert (tmp_path / "map.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["stability", "--model", "linear", "--kd", "5:1:3"], "--kd '5:1:3'"),
+    (["stability", "--model", "linear", "--kd=-3,2"], "kd = "),
+    (["stability", "--model", "linear", "--kp", "a:b"], "--kp 'a:b'"),
+    (["stability", "--model", "nonlinear", "--stiffness", "300"], "--stiffness sets"),
+    (["stability", "--model", "linear", "--plot", "map.pdf"], "allowed suffix .png"),
+    (["simulate", "--model", "nonlinear", "--controller", "adaptive", "--stiffness", "300"],
+     "--stiffness sets Spong's k"),
+    (["simulate", "--model", "linear", "--controller", "nonadaptive",
+      "--kd-integral-max", "5"], "the nonadaptive law has none"),
+    (["simulate", "--model", "linear", "--controller", "adaptive", "--kd-integral-max", "0"],
+     "MsacGains.kd_integral_max"),
+])
+def test_bad_values_are_one_line(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_diverging_run_is_one_line_with_its_own_exit_code(capsys):
+    assert main(["simulate", "--model", "linear", "--controller", "adaptive",
+                 "--stiffness", "200", "--repetitions", "2"]) == 3
+    err = capsys.readouterr().err
+    assert "diverged at t = 79" in err and "likely cause" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_simulate_reports_what_ran(capsys):
+    import json
+    assert main(["simulate", "--model", "nonlinear", "--controller", "adaptive", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)["settings"]
+    assert s["joint"] == {"a1": 500.0, "a2": 500.0, "k_sw": 10.0, "a_sw": 3000.0}
+    assert s["tracks"] == "reference_position" and s["elbow"] == "up"
+    assert s["gains"]["kd_integral_max"] is None and s["gains"]["gamma_dp"] == 25.0

@@ -114,3 +114,33 @@ def test_numpy_wrappers_match_the_functions(rng):
     assert tau.shape == (2,) and ke.shape == (4,) and ms.gain_rate(x, target, kI).shape == (4,)
     ref = ReferenceModel(ReferenceSettings(wn=2.0, xi=0.5))
     np.testing.assert_allclose(ref.derivative(np.zeros(4), [1, 0, 0, 0]), [0, 0, 4.0, 0])
+
+
+def test_projection_cuts_the_rate_at_the_bound_only(rng):
+    params = paper_parameters()
+    f = msac_functions(2)["gain_rate"]
+    free, bounded = MsacGains(), MsacGains(kp_integral_max=5.0, kd_integral_max=8.0)
+    for _ in range(50):
+        x, target = _state(rng), rng.uniform(-5, 5, 4)
+        kI = rng.uniform(0, 12, 4)
+        r_free = _v(f(x, target, kI, free.pack(), params.pack()))
+        r_b = _v(f(x, target, kI, bounded.pack(), params.pack()))
+        at_bound = kI >= np.array([5.0, 5.0, 8.0, 8.0])
+        np.testing.assert_array_equal(r_b[~at_bound], r_free[~at_bound])
+        np.testing.assert_array_equal(r_b[at_bound], np.minimum(r_free[at_bound], 0.0))
+
+
+def test_tracked_signals():
+    from fjmodel.controllers.common import tracked_signal
+    from fjmodel.gains import Tracks
+    xm, um = np.array([1.0, 2.0, 3.0, 4.0]), np.array([5.0, 6.0, 7.0, 8.0])
+    assert _v(tracked_signal(Tracks.COMMAND, xm, um)).tolist() == [5, 6, 7, 8]
+    assert _v(tracked_signal(Tracks.REFERENCE, xm, um)).tolist() == [1, 2, 3, 4]
+    assert _v(tracked_signal(Tracks.REFERENCE_POSITION, xm, um)).tolist() == [1, 2, 7, 8]
+
+
+def test_bad_integral_bounds():
+    for bad in (0.0, -3.0, float("nan")):
+        with pytest.raises(ValueError, match="MsacGains.kd_integral_max"):
+            MsacGains(kd_integral_max=bad)
+    assert not MsacGains().bounded and MsacGains(kp_integral_max=3).bounded

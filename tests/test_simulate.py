@@ -99,3 +99,31 @@ def test_divergence_is_detected(linear, gains, cause):
 def test_bad_inputs(linear, make, message):
     with pytest.raises(ValueError, match=message):
         make(linear)
+
+
+def test_library_defaults_are_the_paper(linear):
+    """simulate(build_model("linear"), square(), MsacGains()) is Fig. 7 and
+    NonadaptiveGains() Fig. 6, with no other argument (fjmodel.presets)."""
+    m = evaluate(simulate(linear, square(), MsacGains()))
+    np.testing.assert_allclose(m.overshoot_m, [0.107, 0.104, 0.082], atol=3e-3)
+    np.testing.assert_allclose(m.peak_torque_Nm, [93.4, 53.3], rtol=1e-2)
+    np.testing.assert_allclose(m.peak_torque_after_transient_Nm, [43.6, 31.8], rtol=5e-2)
+    assert 44 < m.peak_torque_after_transient_time_s[0] < 46      # the third corner
+    n = evaluate(simulate(linear, square(), NonadaptiveGains()))
+    np.testing.assert_allclose(n.overshoot_m, [0.553] * 3, rtol=5e-3)
+    np.testing.assert_allclose(n.peak_torque_Nm, [52.9, 30.24], rtol=2e-3)
+
+
+def test_msac_compares_reference_position_with_command_velocity(linear):
+    r = simulate(linear, square(), MsacGains(), t_end=20.0)
+    np.testing.assert_array_equal(r.target[:, 2:], r.desired[:, 2:])
+    np.testing.assert_array_equal(r.target[:, :2], r.reference[:, :2])
+    assert np.abs(r.reference[:, 2:] - r.desired[:, 2:]).max() > 0.1   # the filter's own
+
+
+def test_divergence_carries_the_samples_before_it(linear):
+    with pytest.raises(SimulationDiverged) as err:
+        simulate(linear, square(), NonadaptiveGains(kd=30.0))   # beyond the stable K_d band
+    p = err.value.partial
+    assert p is not None and p.t[-1] < err.value.t and np.isfinite(p.x).all()
+    assert p.tau.shape == (len(p.t), 2)

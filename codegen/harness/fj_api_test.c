@@ -65,6 +65,15 @@ static void msac_errors(void) {
   check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_ERR_GAIN_BOUND, "gain bound enforced");
   check(c.started == 0 && c.k_integral[3] == 0.0, "gain-bound error leaves the state");
   fj_msac_default_params(&par);
+  par.tracks = 3;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "unknown tracked signal rejected");
+  fj_msac_default_params(&par);
+  par.reference_form = -1;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "unknown reference form rejected");
+  fj_msac_default_params(&par);
+  par.g[8] = 0.0;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "zero integral-gain bound rejected");
+  fj_msac_default_params(&par);
   par.g[4] = 1.0;
   check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "sigma_p = 1 rejected");
   fj_msac_default_params(&par);
@@ -77,6 +86,28 @@ static void msac_errors(void) {
   par.p[5] = not_a_number;
   check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "NaN parameter rejected");
   check(fj_msac_init(NULL, &par) == FJ_ERR_NULL, "NULL init");
+}
+
+/* With finite bounds the integral gains stop at them: a constant velocity error drives
+ * K_Ie13, K_Ie24 up at gamma_di * e^2 per second until they reach g[8]. */
+static void msac_projection(void) {
+  fj_msac_params_t par;
+  fj_msac_t c;
+  fj_measurement_t m = sample();
+  double tau[2];
+  int k, ok = 1, reached = 0;
+  fj_msac_default_params(&par);
+  par.g[7] = 0.5;
+  par.g[8] = 0.25;
+  check(fj_msac_init(&c, &par) == FJ_OK, "init with integral-gain bounds");
+  for (k = 0; k < 2000 && ok; ++k) {
+    ok = fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK;
+    ok = ok && c.k_integral[0] <= 0.5 && c.k_integral[1] <= 0.5 &&
+         c.k_integral[2] <= 0.25 && c.k_integral[3] <= 0.25;
+    reached = reached || c.k_integral[3] == 0.25;
+  }
+  check(ok, "projected integral gains never exceed their bounds");
+  check(reached, "the derivative integral gain reaches its bound and stays there");
 }
 
 static void nonadaptive_errors(void) {
@@ -104,6 +135,7 @@ static void nonadaptive_errors(void) {
 
 int main(void) {
   msac_errors();
+  msac_projection();
   nonadaptive_errors();
   printf("%d passed, %d failed\n", passed, failed);
   return failed != 0;

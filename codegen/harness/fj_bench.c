@@ -55,12 +55,13 @@ static void fill(const fj_export_t *e, buffers_t *b) {
     }
     if (!strcmp(name, "p") || !strcmp(name, "P")) memcpy(b->in[i], FJ_PAPER_P, sizeof FJ_PAPER_P);
     if (!strcmp(name, "P")) {          /* then g and r: MSAC or nonadaptive by size */
-      if (n == FJ_N_P + 9) {
+      if (n == FJ_N_P + FJ_N_G_MSAC + 2) {
         memcpy(b->in[i] + FJ_N_P, FJ_MSAC_G, sizeof FJ_MSAC_G);
-        memcpy(b->in[i] + FJ_N_P + 7, FJ_MSAC_R, sizeof FJ_MSAC_R);
+        memcpy(b->in[i] + FJ_N_P + FJ_N_G_MSAC, FJ_MSAC_R, sizeof FJ_MSAC_R);
       } else {
         memcpy(b->in[i] + FJ_N_P, FJ_NONADAPTIVE_G, sizeof FJ_NONADAPTIVE_G);
-        memcpy(b->in[i] + FJ_N_P + 3, FJ_NONADAPTIVE_R, sizeof FJ_NONADAPTIVE_R);
+        memcpy(b->in[i] + FJ_N_P + FJ_N_G_NONADAPTIVE, FJ_NONADAPTIVE_R,
+               sizeof FJ_NONADAPTIVE_R);
       }
     }
     if (!strcmp(name, "h")) b->in[i][0] = 1e-3;

@@ -1,5 +1,5 @@
 /* fjmodel embedded controller API (see fj_controller.h). Hand-written; calls the
- * generated kernels fj_msac_law, fj_nonadaptive_torque and fj_reference_rk4_step. */
+ * generated kernels fj_msac_law, fj_nonadaptive_torque and fj_reference_<form>_rk4_step. */
 #include "fj_controller.h"
 
 #include <math.h>
@@ -8,7 +8,9 @@
 
 #include "fj_msac_law.h"
 #include "fj_nonadaptive_torque.h"
-#include "fj_reference_rk4_step.h"
+#include "fj_reference_feedforward_rk4_step.h"
+#include "fj_reference_printed_rk4_step.h"
+#include "fj_reference_second_order_rk4_step.h"
 
 /* Work memory reserved for one kernel call; init checks each kernel's need against it. */
 #define FJ_MAX_ARG 8
@@ -17,6 +19,25 @@
 #define FJ_MAX_W 16
 
 typedef int (*fj_work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
+typedef int (*fj_kernel_fn)(const double **, double **, casadi_int *, double *, int);
+
+/* The RK4 step of each reference form (FJ_REFERENCE_*); a switch, not a table of
+ * pointers, so that the library keeps no relocated data. */
+static fj_kernel_fn reference_kernel(int form) {
+  switch (form) {
+    case FJ_REFERENCE_FEEDFORWARD: return fj_reference_feedforward_rk4_step;
+    case FJ_REFERENCE_PRINTED: return fj_reference_printed_rk4_step;
+    default: return fj_reference_second_order_rk4_step;
+  }
+}
+
+static fj_work_fn reference_work(int form) {
+  switch (form) {
+    case FJ_REFERENCE_FEEDFORWARD: return fj_reference_feedforward_rk4_step_work;
+    case FJ_REFERENCE_PRINTED: return fj_reference_printed_rk4_step_work;
+    default: return fj_reference_second_order_rk4_step_work;
+  }
+}
 
 static int fits(fj_work_fn work) {
   casadi_int n_arg, n_res, n_iw, n_w;
@@ -42,9 +63,29 @@ static void reference_start(double xm[4], const double um[4], int on_command) {
   xm[3] = on_command ? um[3] : 0.0;
 }
 
-/* One RK4 step of eq. (49) with the command held; 0 on success. */
-static int reference_step(const double xm[4], const double um[4], const double r[2], double dt,
-                          double xm_next[4]) {
+int fj_tracked_signal(int tracks, const double xm[4], const double um[4], double out[4]) {
+  switch (tracks) {
+    case FJ_TRACKS_COMMAND: memcpy(out, um, 4 * sizeof(double)); return 0;
+    case FJ_TRACKS_REFERENCE: memcpy(out, xm, 4 * sizeof(double)); return 0;
+    case FJ_TRACKS_REFERENCE_POSITION:
+      out[0] = xm[0];
+      out[1] = xm[1];
+      out[2] = um[2];
+      out[3] = um[3];
+      return 0;
+    default: return -1;
+  }
+}
+
+static int options_ok(int tracks, int form, int on_command) {
+  return tracks >= FJ_TRACKS_COMMAND && tracks <= FJ_TRACKS_REFERENCE_POSITION &&
+         form >= FJ_REFERENCE_SECOND_ORDER && form <= FJ_REFERENCE_PRINTED &&
+         (on_command == 0 || on_command == 1);
+}
+
+/* One RK4 step of eq. (49) in the given form with the command held; 0 on success. */
+static int reference_step(int form, const double xm[4], const double um[4], const double r[2],
+                          double dt, double xm_next[4]) {
   const double *arg[FJ_MAX_ARG];
   double *res[FJ_MAX_RES];
   casadi_int iw[FJ_MAX_IW];
@@ -54,7 +95,7 @@ static int reference_step(const double xm[4], const double um[4], const double r
   arg[2] = r;
   arg[3] = &dt;
   res[0] = xm_next;
-  return fj_reference_rk4_step(arg, res, iw, w, 0);
+  return reference_kernel(form)(arg, res, iw, w, 0);
 }
 
 const char *fj_status_name(fj_status_t status) {
@@ -73,20 +114,24 @@ const char *fj_status_name(fj_status_t status) {
 
 void fj_msac_default_params(fj_msac_params_t *out) {
   if (out == NULL) return;
+  memset(out, 0, sizeof *out);
   memcpy(out->p, FJ_PAPER_P, sizeof out->p);
   memcpy(out->g, FJ_MSAC_G, sizeof out->g);
   memcpy(out->r, FJ_MSAC_R, sizeof out->r);
-  out->tracks_reference = FJ_MSAC_TRACKS_REFERENCE;
+  out->tracks = FJ_MSAC_TRACKS;
+  out->reference_form = FJ_MSAC_REFERENCE_FORM;
   out->reference_on_command = FJ_MSAC_REFERENCE_ON_COMMAND;
-  out->max_gain = 1e6;
+  out->max_gain = FJ_MAX_GAIN;
 }
 
 void fj_nonadaptive_default_params(fj_nonadaptive_params_t *out) {
   if (out == NULL) return;
+  memset(out, 0, sizeof *out);
   memcpy(out->p, FJ_PAPER_P, sizeof out->p);
   memcpy(out->g, FJ_NONADAPTIVE_G, sizeof out->g);
   memcpy(out->r, FJ_NONADAPTIVE_R, sizeof out->r);
-  out->tracks_reference = FJ_NONADAPTIVE_TRACKS_REFERENCE;
+  out->tracks = FJ_NONADAPTIVE_TRACKS;
+  out->reference_form = FJ_NONADAPTIVE_REFERENCE_FORM;
   out->reference_on_command = FJ_NONADAPTIVE_REFERENCE_ON_COMMAND;
 }
 
@@ -114,17 +159,20 @@ fj_status_t fj_msac_init(fj_msac_t *ctrl, const fj_msac_params_t *params) {
   int i;
   if (ctrl == NULL || params == NULL) return FJ_ERR_NULL;
   if (!reference_params_ok(params->p, params->r) || !all_finite(params->g, 7) ||
-      !(params->max_gain > 0.0) || !isfinite(params->max_gain))
+      !(params->max_gain > 0.0) || !isfinite(params->max_gain) ||
+      !options_ok(params->tracks, params->reference_form, params->reference_on_command))
     return FJ_ERR_BAD_PARAMS;
   for (i = 0; i < 4; ++i)
     if (params->g[i] < 0.0) return FJ_ERR_BAD_PARAMS;          /* Gamma >= 0 */
   if (params->g[4] < 0.0 || params->g[4] >= 1.0 || params->g[5] < 0.0 || params->g[5] >= 1.0 ||
       params->g[6] < 0.0)
     return FJ_ERR_BAD_PARAMS;                                   /* 0 <= sigma < 1, Kv >= 0 */
-  if (!fits(fj_msac_law_work) || !fits(fj_reference_rk4_step_work))
+  if (!(params->g[7] > 0.0) || !(params->g[8] > 0.0))
+    return FJ_ERR_BAD_PARAMS;                                   /* bounds > 0 (HUGE_VAL ok) */
+  if (!fits(fj_msac_law_work) || !fits(reference_work(params->reference_form)))
     return FJ_ERR_WORKSPACE;
   memset(ctrl, 0, sizeof *ctrl);
-  ctrl->par = *params;
+  memcpy(&ctrl->par, params, sizeof ctrl->par);
   return FJ_OK;
 }
 
@@ -134,15 +182,16 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
   double *res[FJ_MAX_RES];
   casadi_int iw[FJ_MAX_IW];
   double w[FJ_MAX_W];
-  double xm[4], xm_next[4], tau[FJ_N_LINKS], ke[4], kdot[4], k_next[4];
+  double xm[4], xm_next[4], target[4], tau[FJ_N_LINKS], ke[4], kdot[4], k_next[4], bound;
   const fj_msac_params_t *par;
   int i;
   fj_status_t status = step_inputs(ctrl, dt, m, tau_out);
   if (status != FJ_OK) return status;
   par = &ctrl->par;
   current_reference(xm, ctrl->started, ctrl->xm, m->um, par->reference_on_command);
+  fj_tracked_signal(par->tracks, xm, m->um, target);
   arg[0] = m->x;
-  arg[1] = par->tracks_reference ? xm : m->um;
+  arg[1] = target;
   arg[2] = ctrl->k_integral;
   arg[3] = par->g;
   arg[4] = par->p;
@@ -150,11 +199,16 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
   res[1] = ke;
   res[2] = kdot;
   if (fj_msac_law(arg, res, iw, w, 0) != 0) return FJ_ERR_NONFINITE_OUTPUT;
-  if (reference_step(xm, m->um, par->r, dt, xm_next) != 0) return FJ_ERR_NONFINITE_OUTPUT;
+  if (reference_step(par->reference_form, xm, m->um, par->r, dt, xm_next) != 0)
+    return FJ_ERR_NONFINITE_OUTPUT;
   if (!all_finite(tau, FJ_N_LINKS) || !all_finite(xm_next, 4)) return FJ_ERR_NONFINITE_OUTPUT;
+  for (i = 0; i < 4; ++i)
+    if (!isfinite(ke[i]) || fabs(ke[i]) > par->max_gain) return FJ_ERR_GAIN_BOUND;
   for (i = 0; i < 4; ++i) {
+    bound = par->g[i < 2 ? 7 : 8];
     k_next[i] = ctrl->k_integral[i] + dt * kdot[i];        /* eq. (43), explicit Euler */
-    if (!isfinite(k_next[i]) || fabs(k_next[i]) > par->max_gain) return FJ_ERR_GAIN_BOUND;
+    if (kdot[i] > 0.0 && k_next[i] > bound) k_next[i] = bound;   /* the projection */
+    if (!isfinite(k_next[i])) return FJ_ERR_GAIN_BOUND;
   }
   memcpy(ctrl->k_integral, k_next, sizeof k_next);
   memcpy(ctrl->xm, xm_next, sizeof xm_next);
@@ -167,14 +221,15 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
 fj_status_t fj_nonadaptive_init(fj_nonadaptive_t *ctrl, const fj_nonadaptive_params_t *params) {
   int i;
   if (ctrl == NULL || params == NULL) return FJ_ERR_NULL;
-  if (!reference_params_ok(params->p, params->r) || !all_finite(params->g, 3))
+  if (!reference_params_ok(params->p, params->r) || !all_finite(params->g, 3) ||
+      !options_ok(params->tracks, params->reference_form, params->reference_on_command))
     return FJ_ERR_BAD_PARAMS;
   for (i = 0; i < 3; ++i)
     if (params->g[i] < 0.0) return FJ_ERR_BAD_PARAMS;
-  if (!fits(fj_nonadaptive_torque_work) || !fits(fj_reference_rk4_step_work))
+  if (!fits(fj_nonadaptive_torque_work) || !fits(reference_work(params->reference_form)))
     return FJ_ERR_WORKSPACE;
   memset(ctrl, 0, sizeof *ctrl);
-  ctrl->par = *params;
+  memcpy(&ctrl->par, params, sizeof ctrl->par);
   return FJ_OK;
 }
 
@@ -184,19 +239,21 @@ fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_meas
   double *res[FJ_MAX_RES];
   casadi_int iw[FJ_MAX_IW];
   double w[FJ_MAX_W];
-  double xm[4], xm_next[4], tau[FJ_N_LINKS];
+  double xm[4], xm_next[4], target[4], tau[FJ_N_LINKS];
   const fj_nonadaptive_params_t *par;
   fj_status_t status = step_inputs(ctrl, dt, m, tau_out);
   if (status != FJ_OK) return status;
   par = &ctrl->par;
   current_reference(xm, ctrl->started, ctrl->xm, m->um, par->reference_on_command);
+  fj_tracked_signal(par->tracks, xm, m->um, target);
   arg[0] = m->x;
-  arg[1] = par->tracks_reference ? xm : m->um;
+  arg[1] = target;
   arg[2] = par->g;
   arg[3] = par->p;
   res[0] = tau;
   if (fj_nonadaptive_torque(arg, res, iw, w, 0) != 0) return FJ_ERR_NONFINITE_OUTPUT;
-  if (reference_step(xm, m->um, par->r, dt, xm_next) != 0) return FJ_ERR_NONFINITE_OUTPUT;
+  if (reference_step(par->reference_form, xm, m->um, par->r, dt, xm_next) != 0)
+    return FJ_ERR_NONFINITE_OUTPUT;
   if (!all_finite(tau, FJ_N_LINKS) || !all_finite(xm_next, 4)) return FJ_ERR_NONFINITE_OUTPUT;
   memcpy(ctrl->xm, xm_next, sizeof xm_next);
   ctrl->started = 1;

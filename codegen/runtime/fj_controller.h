@@ -2,9 +2,11 @@
  * (Ulrich, Sasiadek, Barkana, eqs. 38-44), for a fixed-rate loop (e.g. 1 kHz).
  *
  * Static memory only: the caller owns every struct; no heap, no global mutable state,
- * no I/O. Each step: the reference model (eq. 49, second order) advances one RK4 step
- * with the command held; the MSAC integral gains K_Ie advance one explicit-Euler step of
- * eq. (43). Torques are meant to be held (zero-order hold) until the next step.
+ * no I/O. Each step: the reference model (eq. 49, in the form the parameters name)
+ * advances one RK4 step with the command held; the MSAC integral gains K_Ie advance one
+ * explicit-Euler step of eq. (43), projected onto [0, ki_max] when the bounds in g are
+ * finite (a gain at its bound does not grow; the paper's defaults have no bound).
+ * Torques are meant to be held (zero-order hold) until the next step.
  *
  * Packed orders (fjmodel.params / fjmodel.gains):
  *   x  = [q1, q2, dq1, dq2, qm1, qm2, dqm1, dqm2]        rad, rad/s
@@ -23,7 +25,7 @@ typedef enum {
   FJ_ERR_BAD_PARAMS = 2,       /* parameters non-finite or out of range (init) */
   FJ_ERR_NONFINITE_INPUT = 3,  /* a measurement or command entry is NaN or Inf */
   FJ_ERR_BAD_DT = 4,           /* dt <= 0 or not finite */
-  FJ_ERR_GAIN_BOUND = 5,       /* an adaptive gain would leave [-max_gain, max_gain] */
+  FJ_ERR_GAIN_BOUND = 5,       /* a gain of K_e = K_pe + K_Ie left [-max_gain, max_gain] */
   FJ_ERR_NONFINITE_OUTPUT = 6, /* the torque came out NaN or Inf */
   FJ_ERR_WORKSPACE = 7         /* a generated kernel needs more work memory than reserved */
 } fj_status_t;
@@ -35,11 +37,14 @@ typedef struct {
 
 typedef struct {
   double p[FJ_N_P];          /* arm parameters (for J(q) and the kinematics) */
-  double g[7];               /* [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv] */
+  double g[FJ_N_G_MSAC];     /* [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv,
+                                KIp_max, KId_max]: integral-gain bounds > 0, HUGE_VAL = none */
   double r[2];               /* reference model [wn, xi] */
-  int tracks_reference;      /* 1: e_y = y_m - y_p (eq. 50); 0: e_y = u_m - y_p */
+  int tracks;                /* FJ_TRACKS_*: e_y = target - y_p with target u_m, x_m, or
+                                [x_m, y_m, xdot_d, ydot_d] (the paper's, FJ_MSAC_TRACKS) */
+  int reference_form;        /* FJ_REFERENCE_*: the form of eq. (49) */
   int reference_on_command;  /* x_m(0) = u_m(0) (1), or u_m(0) at rest (0) */
-  double max_gain;           /* bound on |K_Ie| entries, > 0 */
+  double max_gain;           /* bound on |K_e| entries (K_pe + K_Ie), > 0 */
 } fj_msac_params_t;
 
 typedef struct {
@@ -52,9 +57,10 @@ typedef struct {
 
 typedef struct {
   double p[FJ_N_P];
-  double g[3];               /* [Kp, Kd, Kv] */
+  double g[FJ_N_G_NONADAPTIVE];  /* [Kp, Kd, Kv] */
   double r[2];
-  int tracks_reference;
+  int tracks;                /* FJ_TRACKS_* */
+  int reference_form;        /* FJ_REFERENCE_* */
   int reference_on_command;
 } fj_nonadaptive_params_t;
 
@@ -77,5 +83,9 @@ fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_meas
                                 double tau_out[FJ_N_LINKS]);
 
 const char *fj_status_name(fj_status_t status);
+
+/* The signal a law compares y_p with (FJ_TRACKS_*), from the reference state xm and the
+ * command um; returns 0, or -1 for an unknown code (out untouched). */
+int fj_tracked_signal(int tracks, const double xm[4], const double um[4], double out[4]);
 
 #endif

@@ -11,10 +11,11 @@
 #include "fj_nonadaptive_torque.h"
 #include "fj_nonlinear_msac_rk4_step.h"
 #include "fj_nonlinear_nonadaptive_rk4_step.h"
+#include "fj_controller.h"
 #include "fj_task_output.h"
 
 #define MAX_X 16
-#define MAX_P (FJ_N_P + 9)
+#define MAX_P (FJ_N_P + FJ_N_G_MSAC + 2)
 
 typedef int (*kernel_fn)(const double **, double **, casadi_int *, double *, int);
 
@@ -68,11 +69,12 @@ static void sample(const law_t *law, double t, const double *X, const double um[
   const double *arg[5];
   double *res[2];
   casadi_int iw[1];
-  double w[1], tau[2], ke[4];
+  double w[1], tau[2], ke[4], target[4];
   const double *xm = X + FJ_N_X;
   arg[0] = X;
+  arg[1] = target;
   if (law->adaptive) {
-    arg[1] = FJ_MSAC_TRACKS_REFERENCE ? xm : um;
+    fj_tracked_signal(FJ_MSAC_TRACKS, xm, um, target);
     arg[2] = X + FJ_N_X + 4;
     arg[3] = law->g;
     arg[4] = law->p;
@@ -80,7 +82,7 @@ static void sample(const law_t *law, double t, const double *X, const double um[
     res[1] = ke;
     fj_msac_torque(arg, res, iw, w, 0);
   } else {
-    arg[1] = FJ_NONADAPTIVE_TRACKS_REFERENCE ? xm : um;
+    fj_tracked_signal(FJ_NONADAPTIVE_TRACKS, xm, um, target);
     arg[2] = law->g;
     arg[3] = law->p;
     res[0] = tau;
@@ -92,7 +94,7 @@ static void sample(const law_t *law, double t, const double *X, const double um[
 int fj_square_run(int nonlinear, int adaptive, const double p[FJ_N_P], double dt, int laps,
                   double out_period, double *samples, int capacity, int *n_written) {
   double X[MAX_X], Xn[MAX_X], P[MAX_P], c[4], cn[4], um[4], s, sn, h;
-  const int ng = adaptive ? 7 : 3;
+  const int ng = adaptive ? FJ_N_G_MSAC : FJ_N_G_NONADAPTIVE;
   const int nX = FJ_N_X + 4 + (adaptive ? 4 : 0);
   const int on_command =
       adaptive ? FJ_MSAC_REFERENCE_ON_COMMAND : FJ_NONADAPTIVE_REFERENCE_ON_COMMAND;

@@ -7,10 +7,12 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from ..gains import Tracks
 from ..kinematics import jacobian, task_output
 from ..params import ParameterLayout
 
-__all__ = ["ControllerSymbols", "controller_symbols", "tracking_error", "fast_term"]
+__all__ = ["ControllerSymbols", "controller_symbols", "tracked_signal", "tracking_error",
+           "fast_term"]
 
 
 @dataclass(frozen=True)
@@ -37,6 +39,15 @@ def controller_symbols(n_links: int) -> ControllerSymbols:
     layout = ParameterLayout(n_links)
     return ControllerSymbols(n_links, ca.SX.sym("x", 4 * n_links), ca.SX.sym("target", 4),
                              ca.vertcat(*[ca.SX.sym(name) for name in layout.names]))
+
+
+def tracked_signal(tracks: Tracks, xm, um):
+    """What the law compares y_p with (``gains.Tracks``): u_m, x_m or [x_m, y_m, ẋ_d, ẏ_d]."""
+    if tracks is Tracks.COMMAND:
+        return um
+    if tracks is Tracks.REFERENCE:
+        return xm
+    return ca.vertcat(xm[:2], um[2:])
 
 
 def tracking_error(s: ControllerSymbols) -> tuple[ca.SX, ca.SX]:

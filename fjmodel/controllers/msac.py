@@ -8,7 +8,12 @@
 
 The four non-zero entries of K_Ie are the controller state k_I = [K_Ie11, K_Ie22,
 K_Ie13, K_Ie24] (``gains.MSAC_GAIN_STATE``), integrated with the plant. Settings
-g = [Γ_pp, Γ_pi, Γ_dp, Γ_di, σ_p, σ_d, K_v] (``MsacGains.pack``).
+g = [Γ_pp, Γ_pi, Γ_dp, Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id] (``gains.MSAC_SETTINGS``).
+
+Beyond the paper, the optional projection: with bounds K̄_Ip (on K_Ie11, K_Ie22) and K̄_Id
+(on K_Ie13, K_Ie24), a gain at or above its bound has its rate cut to min(rate, 0), so
+K_Ie never leaves [0, K̄] once inside it. With infinite bounds (the paper) the rate is
+eq. (43) exactly, bit for bit.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ..gains import MsacGains
+from ..gains import MSAC_SETTINGS, MsacGains
 from ..params import ArmParameters
 from .common import controller_symbols, fast_term, tracking_error
 
@@ -31,16 +36,19 @@ def msac_functions(n_links: int) -> dict[str, ca.Function]:
     ``fj_msac_gain_rate(x, target, kI, g, p) -> kI_dot`` and ``fj_msac_law`` giving all
     three; Ke = [K_p11, K_p22, K_d11, K_d22]."""
     s = controller_symbols(n_links)
-    kI, g = ca.SX.sym("kI", 4), ca.SX.sym("g", 7)
-    gpp, gpi, gdp, gdi, sp, sd, kv = (g[i] for i in range(7))
+    kI, g = ca.SX.sym("kI", 4), ca.SX.sym("g", len(MSAC_SETTINGS))
+    gpp, gpi, gdp, gdi, sp, sd, kv, kp_max, kd_max = (g[i] for i in range(len(MSAC_SETTINGS)))
     e, J = tracking_error(s)
     e2 = e * e
     kpe = ca.vertcat(e2[0] * gpp, e2[1] * gpp, e2[2] * gdp, e2[3] * gdp)       # eq. (42)
     ke = kpe + kI                                                              # eq. (41)
     force = ca.vertcat(ke[0] * e[0] + ke[2] * e[2], ke[1] * e[1] + ke[3] * e[3])
     tau = ca.mtimes(J.T, force) + fast_term(s, kv)                             # eq. (44)
-    kI_dot = ca.vertcat(e2[0] * gpi - sp * kI[0], e2[1] * gpi - sp * kI[1],     # eq. (43)
-                        e2[2] * gdi - sd * kI[2], e2[3] * gdi - sd * kI[3])
+    rate = [e2[0] * gpi - sp * kI[0], e2[1] * gpi - sp * kI[1],                 # eq. (43)
+            e2[2] * gdi - sd * kI[2], e2[3] * gdi - sd * kI[3]]
+    bound = [kp_max, kp_max, kd_max, kd_max]
+    kI_dot = ca.vertcat(*[ca.if_else(kI[i] >= bound[i], ca.fmin(rate[i], 0), rate[i])
+                          for i in range(4)])                                  # projection
     args, names = [s.x, s.target, kI, g, s.p], ["x", "target", "kI", "g", "p"]
     return {
         "torque": ca.Function("fj_msac_torque", args, [tau, ke], names, ["tau", "Ke"],

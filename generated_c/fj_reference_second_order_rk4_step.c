@@ -15,7 +15,7 @@ extern "C" {
   #define _CASADI_NAMESPACE_CONCAT(NS, ID) NS ## ID
   #define CASADI_PREFIX(ID) CASADI_NAMESPACE_CONCAT(CODEGEN_PREFIX, ID)
 #else
-  #define CASADI_PREFIX(ID) fj_reference_rk4_step_ ## ID
+  #define CASADI_PREFIX(ID) fj_reference_second_order_rk4_step_ ## ID
 #endif
 
 #include <math.h>
@@ -53,19 +53,19 @@ extern "C" {
 casadi_real casadi_sq(casadi_real x) { return x*x;}
 
 /* Configuration this file was compiled with */
-CASADI_SYMBOL_EXPORT void fj_reference_rk4_step_casadi_version(int* major, int* minor, int* patch) {
+CASADI_SYMBOL_EXPORT void fj_reference_second_order_rk4_step_casadi_version(int* major, int* minor, int* patch) {
   *major = 3;
   *minor = 8;
   *patch = 2;
 }
-CASADI_SYMBOL_EXPORT int fj_reference_rk4_step_casadi_int_size(void) { return (int) sizeof(casadi_int); }
-CASADI_SYMBOL_EXPORT int fj_reference_rk4_step_casadi_real_size(void) { return (int) sizeof(casadi_real); }
+CASADI_SYMBOL_EXPORT int fj_reference_second_order_rk4_step_casadi_int_size(void) { return (int) sizeof(casadi_int); }
+CASADI_SYMBOL_EXPORT int fj_reference_second_order_rk4_step_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
 static const casadi_int casadi_s0[3] = {4, 1, 1};
 static const casadi_int casadi_s1[3] = {2, 1, 1};
 static const casadi_int casadi_s2[3] = {1, 1, 1};
 
-/* fj_reference_rk4_step:(xm[4],um[4],r[2],h)->(xm_next[4]) */
+/* fj_reference_second_order_rk4_step:(xm[4],um[4],r[2],h)->(xm_next[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
@@ -178,34 +178,34 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int fj_reference_rk4_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int fj_reference_second_order_rk4_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f0(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int fj_reference_rk4_step_checkout(void) {
+CASADI_SYMBOL_EXPORT int fj_reference_second_order_rk4_step_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void fj_reference_rk4_step_release(int mem) {
+CASADI_SYMBOL_EXPORT void fj_reference_second_order_rk4_step_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void fj_reference_rk4_step_incref(void) {
+CASADI_SYMBOL_EXPORT void fj_reference_second_order_rk4_step_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void fj_reference_rk4_step_decref(void) {
+CASADI_SYMBOL_EXPORT void fj_reference_second_order_rk4_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int fj_reference_rk4_step_n_in(void) { return 4;}
+CASADI_SYMBOL_EXPORT casadi_int fj_reference_second_order_rk4_step_n_in(void) { return 4;}
 
-CASADI_SYMBOL_EXPORT casadi_int fj_reference_rk4_step_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int fj_reference_second_order_rk4_step_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real fj_reference_rk4_step_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real fj_reference_second_order_rk4_step_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* fj_reference_rk4_step_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* fj_reference_second_order_rk4_step_name_in(casadi_int i) {
   switch (i) {
     case 0: return "xm";
     case 1: return "um";
@@ -215,14 +215,14 @@ CASADI_SYMBOL_EXPORT const char* fj_reference_rk4_step_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* fj_reference_rk4_step_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* fj_reference_second_order_rk4_step_name_out(casadi_int i) {
   switch (i) {
     case 0: return "xm_next";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* fj_reference_rk4_step_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* fj_reference_second_order_rk4_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s0;
@@ -232,14 +232,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* fj_reference_rk4_step_sparsity_in(casadi_
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* fj_reference_rk4_step_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* fj_reference_second_order_rk4_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int fj_reference_rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int fj_reference_second_order_rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -247,7 +247,7 @@ CASADI_SYMBOL_EXPORT int fj_reference_rk4_step_work(casadi_int *sz_arg, casadi_i
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int fj_reference_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int fj_reference_second_order_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);

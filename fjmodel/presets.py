@@ -1,0 +1,50 @@
+"""The paper's set-up (Section VI), in one place.
+
+Every default of the library, the CLI, the generated ``fj_config.h``, the benchmarks and
+the README comes from here, so that ``simulate(build_model("linear"), square(),
+MsacGains())`` is the paper's adaptive run and ``NonadaptiveGains()`` its nonadaptive
+one, with no other argument.
+
+Printed in the paper: the gains (Γ, σ, K_p, K_d, K_v), the square (12.6 m, 15 s a side,
+counterclockwise from rest at the lower-right corner). Not printed, found by
+``fjm calibrate`` (the search and its evidence are stored in ``calibration.json``; a test
+checks that the two agree):
+
+* the elbow of the initial configuration (up: q2 > 0);
+* what each law compares the end effector with: the nonadaptive law the raw command u_m,
+  MSAC the reference model's position with the command's velocity,
+  y_m = [x_m, y_m, ẋ_d, ẏ_d] (``Tracks.REFERENCE_POSITION``);
+* the reference model of eq. (49): a second-order filter of x_d, y_d with the ω_n and ξ
+  below, started at rest on the first corner.
+
+This module holds numbers and names only (no imports), so every wing may read it.
+"""
+
+#: MSAC adaptation, eqs. (42)-(43): Γ_pp = Γ_pi = 150, Γ_dp = Γ_di = 25
+PAPER_GAMMA_PP = 150.0
+PAPER_GAMMA_PI = 150.0
+PAPER_GAMMA_DP = 25.0
+PAPER_GAMMA_DI = 25.0
+#: σ-modification of eq. (43)
+PAPER_SIGMA_P = 0.008
+PAPER_SIGMA_D = 0.023
+#: fast term of eq. (38), both laws [N·m·s/rad]
+PAPER_KV = 35.0
+#: nonadaptive slow term: K_p = diag(7) [N/m], K_d = diag(10) [N·s/m]
+PAPER_KP = 7.0
+PAPER_KD = 10.0
+
+#: the tracked signal of each law (``gains.Tracks`` values)
+PAPER_NONADAPTIVE_TRACKS = "command"
+PAPER_MSAC_TRACKS = "reference_position"
+#: the reference model, eq. (49) (``gains.ReferenceSettings`` fields)
+PAPER_REFERENCE_FORM = "second_order"
+PAPER_REFERENCE_WN = 9.3991          # rad/s
+PAPER_REFERENCE_XI = 0.8494
+PAPER_REFERENCE_INITIAL = "at_rest"
+#: inverse-kinematics branch of the start (``trajectory.Elbow`` value)
+PAPER_ELBOW = "up"
+
+#: the square: side [m], time per side [s] (0.84 m/s), centred on the base
+PAPER_SQUARE_SIDE = 12.6
+PAPER_TIME_PER_SIDE = 15.0
