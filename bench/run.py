@@ -206,6 +206,9 @@ def closed_loop_section(c_build) -> tuple[list, dict]:
 # --- 4. Monte-Carlo sweep ---------------------------------------------------------------
 
 SWEEP_DT = 5e-3
+#: where the 5-ms step is checked against cvodes (the softest joints of the range diverge
+#: under MSAC within one lap, cvodes too: they are counted, not checked)
+ACCURACY_STIFFNESS = (300.0, 800.0)
 
 
 def _stiff(k: float):
@@ -225,8 +228,7 @@ def sweep_section(n: int = 1000) -> tuple[list, dict]:
     rng = np.random.default_rng(2026)
     ks = rng.uniform(200.0, 800.0, n)
     run_square("nonlinear", "adaptive", fj.paper_parameters().pack())   # build once
-    results = {}
-    times = {}
+    results, times, diverged = {}, {}, {}
     for law in ("adaptive", "nonadaptive"):
         log(f"bench: sweep, {n} runs, {law}")
         t0 = time.perf_counter()
@@ -237,12 +239,12 @@ def sweep_section(n: int = 1000) -> tuple[list, dict]:
                 if (i + 1) % 200 == 0:
                     log(f"bench:   {i + 1}/{n}")
         times[law] = time.perf_counter() - t0
-        results[law] = np.array([o[2] for o in out])
-        assert not any(o[3] for o in out), "a sweep run diverged"
+        results[law] = np.array([o[2] for o in out if not o[3]])
+        diverged[law] = sorted(o[1] for o in out if o[3])
     # accuracy of the 5-ms step against cvodes, at the extremes of the range
     dev = 0.0
     gains, s = _gains("adaptive")
-    for k in (200.0, 800.0):
+    for k in ACCURACY_STIFFNESS:
         m = fj.build_model("nonlinear", _stiff(k))
         ref = simulate(m, square(), gains, s.reference, elbow=paper_interpretation().elbow, rtol=1e-11,
                        atol=1e-13)
@@ -250,6 +252,8 @@ def sweep_section(n: int = 1000) -> tuple[list, dict]:
         dev = max(dev, _dev(r.end_effector, ref))
     _histogram(results)
     rows = [(law, f"{n / times[law]:.0f}", f"{times[law]:.2f}",
+             f"{len(diverged[law])}" + (f" (k ≤ {max(diverged[law]):.0f})" if diverged[law]
+                                        else ""),
              *(f"{np.percentile(results[law], q):.4f}" for q in (5, 50, 95)),
              f"{results[law].max():.4f}") for law in ("adaptive", "nonadaptive")]
     return rows, {"seconds": times["adaptive"], "dev": dev}
@@ -373,9 +377,12 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
           f"1000 closed-loop runs per law on the nonlinear model, joint stiffness "
           f"k ~ U(200, 800) N·m/rad (seeded; a1 = a2 = k, as the paper's 500), through the compiled runner from Python (`codegen.native.run_square`, "
           f"RK4 at {SWEEP_DT * 1e3:g} ms, 2 processes). The 5-ms step stays within "
-          f"{sw['dev']:.1e} m of cvodes at rtol 1e-11 (checked at k = 200 and 800).", "",
-          "| law | runs/s | seconds | largest overshoot p5 [m] | p50 | p95 | max |",
-          "|---|---|---|---|---|---|---|"]
+          f"{sw['dev']:.1e} m of cvodes at rtol 1e-11 (checked at k = "
+          f"{' and '.join(f'{k:g}' for k in ACCURACY_STIFFNESS)}). A run that diverges is "
+          "counted (the paper's MSAC diverges within one lap on the softest nonlinear "
+          "joints, cvodes agrees), and the overshoot percentiles are over the others.", "",
+          "| law | runs/s | seconds | diverged | largest overshoot p5 [m] | p50 | p95 | max |",
+          "|---|---|---|---|---|---|---|---|"]
     L += [f"| {' | '.join(r)} |" for r in sw_rows]
     L += ["", "![overshoot histogram](bench/sweep_overshoot.png)", "",
           "## 5. make demo end to end", "",

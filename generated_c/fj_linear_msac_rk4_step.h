@@ -18,7 +18,7 @@
  *   X_next[16] = [q1, q2, dq1, dq2, qm1, qm2, dqm1, dqm2, x_m, y_m, xdot_m, ydot_m, KIe11, KIe22, KIe13, KIe24]  (plant rad, rad/s; reference m, m/s; gains as kI)
  *   s_next[1] = [s]  (s)
  * Call: fj_linear_msac_rk4_step(arg, res, iw, w, 0); size iw and w with fj_linear_msac_rk4_step_work().
- * Instructions: 881. No heap, no global state.
+ * Instructions: 849. No heap, no global state.
  */
 #ifdef __cplusplus
 extern "C" {

@@ -30,7 +30,7 @@ extern "C" {
 
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
-#define casadi_fmin CASADI_PREFIX(fmin)
+#define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
@@ -54,12 +54,12 @@ extern "C" {
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
 
-casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+casadi_real casadi_fmax(casadi_real x, casadi_real y) {
 /* Pre-c99 compatibility */
 #if __STDC_VERSION__ < 199901L
-  return x<y ? x : y;
+  return x>y ? x : y;
 #else
-  return fmin(x, y);
+  return fmax(x, y);
 #endif
 }
 
@@ -81,92 +81,84 @@ static const casadi_int casadi_s3[3] = {32, 1, 1};
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
-  a00=arg[3]? arg[3][7] : 0;
-  a01=arg[2]? arg[2][0] : 0;
-  a02=(a00<=a01);
-  a03=arg[1]? arg[1][0] : 0;
-  a04=arg[4]? arg[4][0] : 0;
-  a05=arg[0]? arg[0][0] : 0;
+  a00=arg[1]? arg[1][0] : 0;
+  a01=arg[4]? arg[4][0] : 0;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=cos(a02);
+  a03=(a01*a03);
+  a04=arg[4]? arg[4][16] : 0;
+  a05=arg[0]? arg[0][1] : 0;
+  a05=(a02+a05);
   a06=cos(a05);
   a06=(a04*a06);
-  a07=arg[4]? arg[4][16] : 0;
-  a08=arg[0]? arg[0][1] : 0;
-  a08=(a05+a08);
-  a09=cos(a08);
-  a09=(a07*a09);
-  a06=(a06+a09);
-  a03=(a03-a06);
-  a03=casadi_sq(a03);
-  a10=arg[3]? arg[3][1] : 0;
-  a03=(a03*a10);
-  a11=arg[3]? arg[3][4] : 0;
-  a01=(a11*a01);
-  a03=(a03-a01);
-  a01=0.;
-  a12=casadi_fmin(a03,a01);
-  a12=(a02?a12:0);
-  a02=(!a02);
-  a02=(a02?a03:0);
-  a12=(a12+a02);
-  if (res[0]!=0) res[0][0]=a12;
-  a12=arg[2]? arg[2][1] : 0;
-  a00=(a00<=a12);
-  a02=arg[1]? arg[1][1] : 0;
+  a03=(a03+a06);
+  a00=(a00-a03);
+  a00=casadi_sq(a00);
+  a07=arg[3]? arg[3][1] : 0;
+  a00=(a00*a07);
+  a08=arg[3]? arg[3][4] : 0;
+  a09=arg[2]? arg[2][0] : 0;
+  a10=(a08*a09);
+  a00=(a00-a10);
+  a10=arg[3]? arg[3][7] : 0;
+  a09=(a10<=a09);
+  a11=0.;
+  a12=casadi_fmax(a00,a11);
+  a09=(a09*a12);
+  a00=(a00-a09);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=arg[1]? arg[1][1] : 0;
+  a02=sin(a02);
+  a01=(a01*a02);
   a05=sin(a05);
   a04=(a04*a05);
-  a08=sin(a08);
-  a07=(a07*a08);
-  a04=(a04+a07);
-  a02=(a02-a04);
-  a02=casadi_sq(a02);
-  a02=(a02*a10);
-  a11=(a11*a12);
-  a02=(a02-a11);
-  a11=casadi_fmin(a02,a01);
-  a11=(a00?a11:0);
-  a00=(!a00);
-  a00=(a00?a02:0);
-  a11=(a11+a00);
-  if (res[0]!=0) res[0][1]=a11;
-  a11=arg[3]? arg[3][8] : 0;
-  a00=arg[2]? arg[2][2] : 0;
-  a02=(a11<=a00);
-  a12=arg[1]? arg[1][2] : 0;
+  a01=(a01+a04);
+  a00=(a00-a01);
+  a00=casadi_sq(a00);
+  a00=(a00*a07);
+  a07=arg[2]? arg[2][1] : 0;
+  a08=(a08*a07);
+  a00=(a00-a08);
+  a10=(a10<=a07);
+  a07=casadi_fmax(a00,a11);
+  a10=(a10*a07);
+  a00=(a00-a10);
+  if (res[0]!=0) res[0][1]=a00;
+  a00=arg[1]? arg[1][2] : 0;
   a10=arg[0]? arg[0][2] : 0;
-  a04=(a04*a10);
-  a08=arg[0]? arg[0][3] : 0;
-  a07=(a07*a08);
-  a04=(a04+a07);
-  a12=(a12+a04);
-  a12=casadi_sq(a12);
-  a04=arg[3]? arg[3][3] : 0;
-  a12=(a12*a04);
-  a07=arg[3]? arg[3][5] : 0;
-  a00=(a07*a00);
-  a12=(a12-a00);
-  a00=casadi_fmin(a12,a01);
-  a00=(a02?a00:0);
-  a02=(!a02);
-  a02=(a02?a12:0);
-  a00=(a00+a02);
+  a01=(a01*a10);
+  a07=arg[0]? arg[0][3] : 0;
+  a04=(a04*a07);
+  a01=(a01+a04);
+  a00=(a00+a01);
+  a00=casadi_sq(a00);
+  a01=arg[3]? arg[3][3] : 0;
+  a00=(a00*a01);
+  a04=arg[3]? arg[3][5] : 0;
+  a08=arg[2]? arg[2][2] : 0;
+  a05=(a04*a08);
+  a00=(a00-a05);
+  a05=arg[3]? arg[3][8] : 0;
+  a08=(a05<=a08);
+  a02=casadi_fmax(a00,a11);
+  a08=(a08*a02);
+  a00=(a00-a08);
   if (res[0]!=0) res[0][2]=a00;
-  a00=arg[2]? arg[2][3] : 0;
-  a11=(a11<=a00);
-  a02=arg[1]? arg[1][3] : 0;
-  a06=(a06*a10);
-  a09=(a09*a08);
-  a06=(a06+a09);
-  a02=(a02-a06);
-  a02=casadi_sq(a02);
-  a02=(a02*a04);
-  a07=(a07*a00);
-  a02=(a02-a07);
-  a01=casadi_fmin(a02,a01);
-  a01=(a11?a01:0);
-  a11=(!a11);
-  a11=(a11?a02:0);
-  a01=(a01+a11);
-  if (res[0]!=0) res[0][3]=a01;
+  a00=arg[1]? arg[1][3] : 0;
+  a03=(a03*a10);
+  a06=(a06*a07);
+  a03=(a03+a06);
+  a00=(a00-a03);
+  a00=casadi_sq(a00);
+  a00=(a00*a01);
+  a01=arg[2]? arg[2][3] : 0;
+  a04=(a04*a01);
+  a00=(a00-a04);
+  a05=(a05<=a01);
+  a11=casadi_fmax(a00,a11);
+  a05=(a05*a11);
+  a00=(a00-a05);
+  if (res[0]!=0) res[0][3]=a00;
   return 0;
 }
 

@@ -17,7 +17,7 @@
  * Outputs (res[i]):
  *   kI_dot[4] = [d(KIe11)/dt, d(KIe22)/dt, d(KIe13)/dt, d(KIe24)/dt]  (per s)
  * Call: fj_msac_gain_rate(arg, res, iw, w, 0); size iw and w with fj_msac_gain_rate_work().
- * Instructions: 86. No heap, no global state.
+ * Instructions: 78. No heap, no global state.
  */
 #ifdef __cplusplus
 extern "C" {

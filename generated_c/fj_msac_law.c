@@ -30,7 +30,7 @@ extern "C" {
 
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
-#define casadi_fmin CASADI_PREFIX(fmin)
+#define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
@@ -55,12 +55,12 @@ extern "C" {
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
 
-casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+casadi_real casadi_fmax(casadi_real x, casadi_real y) {
 /* Pre-c99 compatibility */
 #if __STDC_VERSION__ < 199901L
-  return x<y ? x : y;
+  return x>y ? x : y;
 #else
-  return fmin(x, y);
+  return fmax(x, y);
 #endif
 }
 
@@ -159,53 +159,45 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][1]=a07;
   if (res[1]!=0) res[1][2]=a13;
   if (res[1]!=0) res[1][3]=a14;
-  a14=arg[3]? arg[3][7] : 0;
-  a13=(a14<=a17);
-  a07=arg[3]? arg[3][1] : 0;
-  a02=(a02*a07);
-  a01=arg[3]? arg[3][4] : 0;
-  a17=(a01*a17);
+  a14=arg[3]? arg[3][1] : 0;
+  a02=(a02*a14);
+  a13=arg[3]? arg[3][4] : 0;
+  a07=(a13*a17);
+  a02=(a02-a07);
+  a07=arg[3]? arg[3][7] : 0;
+  a17=(a07<=a17);
+  a01=0.;
+  a05=casadi_fmax(a02,a01);
+  a17=(a17*a05);
   a02=(a02-a17);
-  a17=0.;
-  a05=casadi_fmin(a02,a17);
-  a05=(a13?a05:0);
-  a13=(!a13);
-  a13=(a13?a02:0);
-  a05=(a05+a13);
-  if (res[2]!=0) res[2][0]=a05;
-  a14=(a14<=a08);
-  a04=(a04*a07);
-  a01=(a01*a08);
-  a04=(a04-a01);
-  a01=casadi_fmin(a04,a17);
-  a01=(a14?a01:0);
-  a14=(!a14);
-  a14=(a14?a04:0);
-  a01=(a01+a14);
-  if (res[2]!=0) res[2][1]=a01;
-  a01=arg[3]? arg[3][8] : 0;
-  a14=(a01<=a20);
+  if (res[2]!=0) res[2][0]=a02;
+  a04=(a04*a14);
+  a13=(a13*a08);
+  a04=(a04-a13);
+  a07=(a07<=a08);
+  a08=casadi_fmax(a04,a01);
+  a07=(a07*a08);
+  a04=(a04-a07);
+  if (res[2]!=0) res[2][1]=a04;
   a04=arg[3]? arg[3][3] : 0;
   a19=(a19*a04);
-  a08=arg[3]? arg[3][5] : 0;
-  a20=(a08*a20);
+  a07=arg[3]? arg[3][5] : 0;
+  a08=(a07*a20);
+  a19=(a19-a08);
+  a08=arg[3]? arg[3][8] : 0;
+  a20=(a08<=a20);
+  a13=casadi_fmax(a19,a01);
+  a20=(a20*a13);
   a19=(a19-a20);
-  a20=casadi_fmin(a19,a17);
-  a20=(a14?a20:0);
-  a14=(!a14);
-  a14=(a14?a19:0);
-  a20=(a20+a14);
-  if (res[2]!=0) res[2][2]=a20;
-  a01=(a01<=a15);
+  if (res[2]!=0) res[2][2]=a19;
   a11=(a11*a04);
-  a08=(a08*a15);
+  a07=(a07*a15);
+  a11=(a11-a07);
+  a08=(a08<=a15);
+  a01=casadi_fmax(a11,a01);
+  a08=(a08*a01);
   a11=(a11-a08);
-  a17=casadi_fmin(a11,a17);
-  a17=(a01?a17:0);
-  a01=(!a01);
-  a01=(a01?a11:0);
-  a17=(a17+a01);
-  if (res[2]!=0) res[2][3]=a17;
+  if (res[2]!=0) res[2][3]=a11;
   return 0;
 }
 

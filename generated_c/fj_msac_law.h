@@ -19,7 +19,7 @@
  *   Ke[4] = [Kp11, Kp22, Kd11, Kd22]  (N/m, N/m, N*s/m, N*s/m)
  *   kI_dot[4] = [d(KIe11)/dt, d(KIe22)/dt, d(KIe13)/dt, d(KIe24)/dt]  (per s)
  * Call: fj_msac_law(arg, res, iw, w, 0); size iw and w with fj_msac_law_work().
- * Instructions: 123. No heap, no global state.
+ * Instructions: 115. No heap, no global state.
  */
 #ifdef __cplusplus
 extern "C" {

@@ -19,18 +19,8 @@
 #define FJ_MAX_W 16
 
 typedef int (*fj_work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
-typedef int (*fj_kernel_fn)(const double **, double **, casadi_int *, double *, int);
 
-/* The RK4 step of each reference form (FJ_REFERENCE_*); a switch, not a table of
- * pointers, so that the library keeps no relocated data. */
-static fj_kernel_fn reference_kernel(int form) {
-  switch (form) {
-    case FJ_REFERENCE_FEEDFORWARD: return fj_reference_feedforward_rk4_step;
-    case FJ_REFERENCE_PRINTED: return fj_reference_printed_rk4_step;
-    default: return fj_reference_second_order_rk4_step;
-  }
-}
-
+/* The work-size function of each reference form's RK4 step (FJ_REFERENCE_*). */
 static fj_work_fn reference_work(int form) {
   switch (form) {
     case FJ_REFERENCE_FEEDFORWARD: return fj_reference_feedforward_rk4_step_work;
@@ -95,7 +85,11 @@ static int reference_step(int form, const double xm[4], const double um[4], cons
   arg[2] = r;
   arg[3] = &dt;
   res[0] = xm_next;
-  return reference_kernel(form)(arg, res, iw, w, 0);
+  switch (form) {     /* direct calls: no table of pointers, no relocated data */
+    case FJ_REFERENCE_FEEDFORWARD: return fj_reference_feedforward_rk4_step(arg, res, iw, w, 0);
+    case FJ_REFERENCE_PRINTED: return fj_reference_printed_rk4_step(arg, res, iw, w, 0);
+    default: return fj_reference_second_order_rk4_step(arg, res, iw, w, 0);
+  }
 }
 
 const char *fj_status_name(fj_status_t status) {

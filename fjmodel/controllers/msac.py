@@ -47,8 +47,9 @@ def msac_functions(n_links: int) -> dict[str, ca.Function]:
     rate = [e2[0] * gpi - sp * kI[0], e2[1] * gpi - sp * kI[1],                 # eq. (43)
             e2[2] * gdi - sd * kI[2], e2[3] * gdi - sd * kI[3]]
     bound = [kp_max, kp_max, kd_max, kd_max]
-    kI_dot = ca.vertcat(*[ca.if_else(kI[i] >= bound[i], ca.fmin(rate[i], 0), rate[i])
-                          for i in range(4)])                                  # projection
+    # the projection: at or above its bound a gain's rate is min(rate, 0)
+    kI_dot = ca.vertcat(*[rate[i] - (kI[i] >= bound[i]) * ca.fmax(rate[i], 0)
+                          for i in range(4)])
     args, names = [s.x, s.target, kI, g, s.p], ["x", "target", "kI", "g", "p"]
     return {
         "torque": ca.Function("fj_msac_torque", args, [tau, ke], names, ["tau", "Ke"],
