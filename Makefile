@@ -1,12 +1,12 @@
-# fjmodel: make setup · demo · test · figures · calibrate · generate · check-generated ·
-#          build-c · check-c · c-report · bench
+# fjmodel: make setup · demo · test · docs · figures · calibrate · generate ·
+#          check-generated · build-c · check-c · c-report · bench
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test figures calibrate generate check-generated build-c check-c c-report \
-        bench clean
+.PHONY: setup demo test docs figures calibrate generate check-generated build-c check-c \
+        c-report bench clean
 
 # Creates the venv and installs the package with its dev extra; re-runs only when
 # pyproject.toml changes.
@@ -25,8 +25,15 @@ demo: setup
 	$(BIN)/fjm compare
 	$(BIN)/fjm reproduce --out reproduction
 
+# The tests, the docstring examples of the public API, and the examples/ scripts.
 test: setup
 	$(BIN)/python -m pytest -q
+
+# The API reference (pdoc) into docs/api/.
+docs: setup
+	$(BIN)/python -m pdoc fjmodel fjmodel.core fjmodel.control fjmodel.sim fjmodel.study \
+	    fjmodel.codegen fjmodel.testing fjmodel.files --docformat numpy -o docs/api
+	@echo "wrote docs/api/index.html"
 
 figures: setup
 	$(BIN)/fjm figures --out figures
@@ -57,7 +64,7 @@ c-report: setup
 # Measures fjmodel against numpy + scipy and CasADi from Python; writes BENCHMARKS.md
 # (a few minutes; not part of make test).
 bench: setup
-	$(BIN)/python bench/run.py
+	$(BIN)/python -m bench.run
 
 clean:
-	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache
+	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache docs/api

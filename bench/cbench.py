@@ -11,16 +11,16 @@ from pathlib import Path
 
 import casadi as ca
 
-from codegen.build import ROOT, build
-from codegen.footprint import bench
-from codegen.generate import CODEGEN_OPTIONS, _registry_files
-from codegen.registry import Export, Port, registry
-
-from handwritten import handwritten_forward_dynamics
+from bench.handwritten import handwritten_forward_dynamics
+from fjmodel.codegen.build import build
+from fjmodel.codegen.footprint import bench
+from fjmodel.codegen.generate import CODEGEN_OPTIONS, _registry_files
+from fjmodel.codegen.registry import Export, Port, registry
+from fjmodel.codegen.resources import build_root, codegen_dir, generated_dir
 
 __all__ = ["build_bench", "run_bench", "kernels"]
 
-OUT = ROOT / "build" / "bench"
+OUT = build_root() / "bench"
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2",
           "-Wno-unused-parameter"]
 
@@ -48,10 +48,10 @@ def build_bench(cc: str = "gcc") -> Path:
     (gen / "fj_registry.h").write_text(h)
     (gen / "fj_registry.c").write_text(c)
     exe = OUT / "fj_bench"
-    sources = [ROOT / "codegen" / "harness" / "fj_bench.c", gen / "fj_registry.c"] + \
+    sources = [codegen_dir() / "harness" / "fj_bench.c", gen / "fj_registry.c"] + \
         [gen / f"{e.name}.c" for e in exports[-2:]]
-    cmd = [cc, *STRICT, f"-I{gen}", f"-I{ROOT / 'generated_c'}",
-           f"-I{ROOT / 'codegen' / 'runtime'}", *map(str, sources), str(lib.static), "-lm",
+    cmd = [cc, *STRICT, f"-I{gen}", f"-I{generated_dir()}", f"-I{codegen_dir() / 'runtime'}",
+           f"-I{codegen_dir() / 'harness'}", *map(str, sources), str(lib.static), "-lm",
            "-o", str(exe)]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     return exe

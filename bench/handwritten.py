@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from fjmodel.params import ParameterLayout
+from fjmodel.core.params import ParameterLayout
 
 __all__ = ["handwritten_forward_dynamics"]
 

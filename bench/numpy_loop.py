@@ -7,12 +7,15 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from fjmodel import handcoded as hc
-from fjmodel.controllers.reference import reference_initial_state
-from fjmodel.gains import MsacGains, NonadaptiveGains, Tracks
-from fjmodel.params import ArmParameters
-from fjmodel.scenarios import LawSettings
-from fjmodel.trajectory import Elbow, inverse_kinematics, square
+from fjmodel.control.msac import MsacGains
+from fjmodel.control.nonadaptive import NonadaptiveGains
+from fjmodel.control.reference import reference_initial_state
+from fjmodel.control.settings import Tracks
+from fjmodel.core.kinematics import Elbow, inverse_kinematics
+from fjmodel.core.params import ArmParameters
+from fjmodel.sim.trajectory import square
+from fjmodel.study import handcoded as hc
+from fjmodel.study.scenarios import Reading
 
 __all__ = ["numpy_square_run"]
 
@@ -23,7 +26,7 @@ def _task(q, dq, l1, l2):
     return np.array([l1 * c1 + l2 * c12, l1 * s1 + l2 * s12]), J @ dq, J
 
 
-def _rhs(model: str, params: ArmParameters, law: str, settings: LawSettings, c: np.ndarray):
+def _rhs(model: str, params: ArmParameters, law: str, settings: Reading, c: np.ndarray):
     l1, l2 = params.links[0].length, params.links[1].length
     plant = hc.linear_forward_dynamics if model == "linear" else hc.nonlinear_forward_dynamics
     wn, xi = settings.reference.wn, settings.reference.xi
@@ -40,7 +43,7 @@ def _rhs(model: str, params: ArmParameters, law: str, settings: LawSettings, c: 
                   Tracks.REFERENCE_POSITION: np.concatenate([xm[:2], um[2:]])}[settings.tracks]
         e = target - np.concatenate([pos, vel])
         fast = (x[2:4] - x[6:8])
-        if law == "adaptive":
+        if law == "msac":
             kI = X[12:16]
             ke = e * e * rate_p + kI
             tau = J.T @ np.array([ke[0] * e[0] + ke[2] * e[2], ke[1] * e[1] + ke[3] * e[3]]) \
@@ -55,7 +58,7 @@ def _rhs(model: str, params: ArmParameters, law: str, settings: LawSettings, c: 
     return f
 
 
-def numpy_square_run(model: str, law: str, params: ArmParameters, settings: LawSettings,
+def numpy_square_run(model: str, law: str, params: ArmParameters, settings: Reading,
                      elbow: Elbow, method: str, rtol: float, atol: float,
                      dt_out: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
     """(t, end-effector xy) sampled every dt_out, integrated by solve_ivp(method)."""
@@ -64,7 +67,7 @@ def numpy_square_run(model: str, law: str, params: ArmParameters, settings: LawS
     q0 = inverse_kinematics(path.command(0.0)[:2], (l1, l2), elbow)
     um0 = path.command(0.0)
     X = np.concatenate([q0, [0, 0], q0, [0, 0], reference_initial_state(settings.reference, um0),
-                        np.zeros(4) if law == "adaptive" else []])
+                        np.zeros(4) if law == "msac" else []])
     ts, xys = [np.array([0.0])], [_task(q0, np.zeros(2), l1, l2)[0][None, :]]
     for seg in path.segments:
         dur = seg.t1 - seg.t0

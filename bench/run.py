@@ -20,26 +20,25 @@ import casadi as ca
 import numpy as np
 import scipy
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+import fjmodel as fj
+from bench.cbench import build_bench, run_bench
+from bench.handwritten import handwritten_forward_dynamics
+from bench.numpy_loop import numpy_square_run
+from fjmodel.codegen.build import build, run_harness
+from fjmodel.codegen.native import run_square
+from fjmodel.codegen.resources import source_tree
+from fjmodel.sim.metrics import corner_overshoots
+from fjmodel.sim.simulate import simulate
+from fjmodel.sim.trajectory import square
+from fjmodel.study import handcoded as hc
+from fjmodel.study.scenarios import STUDY_LAWS, paper_interpretation
 
-from cbench import build_bench, run_bench  # noqa: E402
-from handwritten import handwritten_forward_dynamics  # noqa: E402
-from numpy_loop import numpy_square_run  # noqa: E402
-
-import fjmodel as fj  # noqa: E402
-from codegen.build import ROOT, build, run_harness  # noqa: E402
-from codegen.native import run_square  # noqa: E402
-from fjmodel import handcoded as hc  # noqa: E402
-from fjmodel.gains import MsacGains, NonadaptiveGains  # noqa: E402
-from fjmodel.metrics import corner_overshoots  # noqa: E402
-from fjmodel.scenarios import paper_interpretation  # noqa: E402
-from fjmodel.simulate import simulate  # noqa: E402
-from fjmodel.trajectory import square  # noqa: E402
+ROOT = source_tree()
 
 REPS = 5
 ACCURACY = 1e-6          # [m] end-effector deviation from the tight reference run
-CASES = (("linear", "nonadaptive"), ("linear", "adaptive"), ("nonlinear", "nonadaptive"),
-         ("nonlinear", "adaptive"))
+CASES = (("linear", "nonadaptive"), ("linear", "msac"), ("nonlinear", "nonadaptive"),
+         ("nonlinear", "msac"))
 
 
 def log(msg: str) -> None:
@@ -141,8 +140,7 @@ def forward_dynamics_section(c_times: dict, pairs: dict, costs: dict) -> tuple[l
 
 def _gains(law: str):
     s = paper_interpretation().for_law(law)
-    return (MsacGains(tracks=s.tracks) if law == "adaptive" else
-            NonadaptiveGains(tracks=s.tracks)), s
+    return STUDY_LAWS[law](tracks=s.tracks), s
 
 
 def _dev(xy, ref) -> float:
@@ -186,14 +184,14 @@ def closed_loop_section(c_build) -> tuple[list, dict]:
         entries["fjmodel.simulate, rk4 1 ms"] = (
             timed(lambda: sim(integrator="rk4")),
             _dev(sim(integrator="rk4").end_effector[:, :2], ref))
-        p = model.p
+        params = model.params
         entries["C harness fj_sim, process wall time (RK4 1 ms)"] = (
             timed(lambda: run_harness(c_build.sim, model_name, law)),
             _dev(np.column_stack([(r := run_harness(c_build.sim, model_name, law))["x"],
                                   r["y"]]), ref))
         entries["C runner via ctypes (codegen.native, RK4 1 ms)"] = (
-            timed(lambda: run_square(model_name, law, p)),
-            _dev(run_square(model_name, law, p).end_effector, ref))
+            timed(lambda: run_square(model_name, law, params)),
+            _dev(run_square(model_name, law, params).end_effector, ref))
         for label, (t, dev) in entries.items():
             rows.append((f"{model_name} {law}", label, fmt(t, 1e3), f"{dev:.1e}"))
         lsoda = next(v for k, v in entries.items() if "LSODA" in k)[0][0]
@@ -219,17 +217,16 @@ def _stiff(k: float):
 
 def _sweep_one(args):
     law, k = args
-    p = _stiff(k).pack()
-    r = run_square("nonlinear", law, p, dt=SWEEP_DT)
+    r = run_square("nonlinear", law, _stiff(k), dt=SWEEP_DT)
     return law, k, max(corner_overshoots(r.t, r.end_effector, square())), r.diverged
 
 
 def sweep_section(n: int = 1000) -> tuple[list, dict]:
     rng = np.random.default_rng(2026)
     ks = rng.uniform(200.0, 800.0, n)
-    run_square("nonlinear", "adaptive", fj.paper_parameters().pack())   # build once
+    run_square("nonlinear", "msac", fj.paper_parameters())   # build once
     results, times, diverged = {}, {}, {}
-    for law in ("adaptive", "nonadaptive"):
+    for law in ("msac", "nonadaptive"):
         log(f"bench: sweep, {n} runs, {law}")
         t0 = time.perf_counter()
         out = []
@@ -243,20 +240,20 @@ def sweep_section(n: int = 1000) -> tuple[list, dict]:
         diverged[law] = sorted(o[1] for o in out if o[3])
     # accuracy of the 5-ms step against cvodes, at the extremes of the range
     dev = 0.0
-    gains, s = _gains("adaptive")
+    gains, s = _gains("msac")
     for k in ACCURACY_STIFFNESS:
         m = fj.build_model("nonlinear", _stiff(k))
         ref = simulate(m, square(), gains, s.reference, elbow=paper_interpretation().elbow, rtol=1e-11,
                        atol=1e-13)
-        r = run_square("nonlinear", "adaptive", m.p, dt=SWEEP_DT)
+        r = run_square("nonlinear", "msac", m.params, dt=SWEEP_DT)
         dev = max(dev, _dev(r.end_effector, ref))
     _histogram(results)
     rows = [(law, f"{n / times[law]:.0f}", f"{times[law]:.2f}",
              f"{len(diverged[law])}" + (f" (k ≤ {max(diverged[law]):.0f})" if diverged[law]
                                         else ""),
              *(f"{np.percentile(results[law], q):.4f}" for q in (5, 50, 95)),
-             f"{results[law].max():.4f}") for law in ("adaptive", "nonadaptive")]
-    return rows, {"seconds": times["adaptive"], "dev": dev}
+             f"{results[law].max():.4f}") for law in ("msac", "nonadaptive")]
+    return rows, {"seconds": times["msac"], "dev": dev}
 
 
 def _histogram(results: dict) -> None:
@@ -375,7 +372,7 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
         for k, v in cl_ratio.items()) + ".", "",
           "## 4. Monte-Carlo robustness sweep", "",
           f"1000 closed-loop runs per law on the nonlinear model, joint stiffness "
-          f"k ~ U(200, 800) N·m/rad (seeded; a1 = a2 = k, as the paper's 500), through the compiled runner from Python (`codegen.native.run_square`, "
+          f"k ~ U(200, 800) N·m/rad (seeded; a1 = a2 = k, as the paper's 500), through the compiled runner from Python (`fjmodel.codegen.native.run_square`, "
           f"RK4 at {SWEEP_DT * 1e3:g} ms, 2 processes). The 5-ms step stays within "
           f"{sw['dev']:.1e} m of cvodes at rtol 1e-11 (checked at k = "
           f"{' and '.join(f'{k:g}' for k in ACCURACY_STIFFNESS)}). A run that diverges is "

@@ -1,10 +1,13 @@
 # Builds the generated kernels, the embedded API and the C harness. Plain make, no Python.
-#   make -C codegen                 static + shared library, fj_sim, fj_bench, fj_api_test
+#   make -C codegen                 static + shared library, fj_sim, fj_bench, fj_api_test,
+#                                   and libfjharness.so (the square runner, for Python)
 #   make -C codegen CC=clang BUILD=../build/c-clang
 #   make -C codegen SAN=1 BUILD=../build/c-san   (-fsanitize=address,undefined)
+#   make -C codegen GEN=/path/to/generated       (C from fjm codegen --out DIR)
+#   make -C codegen kernels GEN=... BUILD=...    the kernels alone (any configuration)
 CC     ?= gcc
 BUILD  ?= ../build/c
-GEN    := ../generated_c
+GEN    ?= ../generated_c
 STRICT := -std=c99 -Wall -Wextra -Werror -pedantic
 OPT    ?= -O2
 # CasADi's generated functions take iw, w and mem arguments they do not use: the only
@@ -17,17 +20,24 @@ endif
 ifeq ($(STACK),1)
   OPT += -fstack-usage
 endif
-CFLAGS := $(STRICT) $(OPT) -fPIC -I$(GEN) -Iruntime
+CFLAGS := $(STRICT) $(OPT) -fPIC -I$(GEN) -Iruntime -Iharness
 
-# the registry (a table of every kernel) serves fj_bench and the tests, not the library
-GEN_SRC := $(sort $(filter-out $(GEN)/fj_registry.c,$(wildcard $(GEN)/fj_*.c)))
+# the registry and the closed-loop table (tables of pointers) serve the harness, not the
+# embedded library
+TABLES  := $(GEN)/fj_registry.c $(GEN)/fj_closed_loops.c
+GEN_SRC := $(sort $(filter-out $(TABLES),$(wildcard $(GEN)/fj_*.c)))
 GEN_OBJ := $(patsubst $(GEN)/%.c,$(BUILD)/gen/%.o,$(GEN_SRC))
-RT_OBJ  := $(BUILD)/rt/fj_controller.o $(BUILD)/rt/fj_square.o
-LIB_OBJ := $(GEN_OBJ) $(RT_OBJ)
+LIB_OBJ := $(GEN_OBJ) $(BUILD)/rt/fj_controller.o
+HARNESS_OBJ := $(BUILD)/harness/fj_square.o $(BUILD)/gen/fj_closed_loops.o
 
-.PHONY: all clean
-all: $(BUILD)/libfjmodel.a $(BUILD)/libfjmodel.so $(BUILD)/fj_sim $(BUILD)/fj_bench \
-     $(BUILD)/fj_api_test
+.PHONY: all kernels clean
+all: $(BUILD)/libfjmodel.a $(BUILD)/libfjmodel.so $(BUILD)/libfjharness.so $(BUILD)/fj_sim \
+     $(BUILD)/fj_bench $(BUILD)/fj_api_test
+
+kernels: $(BUILD)/libfjkernels.so
+
+$(BUILD)/libfjkernels.so: $(GEN_OBJ)
+	$(CC) -shared $(LDSAN) -o $@ $^ -lm
 
 $(BUILD)/gen/%.o: $(GEN)/%.c $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
@@ -37,7 +47,8 @@ $(BUILD)/rt/%.o: runtime/%.c $(wildcard runtime/*.h) $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
 
-$(BUILD)/harness/%.o: harness/%.c $(wildcard runtime/*.h) $(wildcard $(GEN)/*.h)
+$(BUILD)/harness/%.o: harness/%.c $(wildcard runtime/*.h) $(wildcard harness/*.h) \
+                      $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
 
@@ -48,7 +59,10 @@ $(BUILD)/libfjmodel.a: $(LIB_OBJ)
 $(BUILD)/libfjmodel.so: $(LIB_OBJ)
 	$(CC) -shared $(LDSAN) -o $@ $^ -lm
 
-$(BUILD)/fj_sim: $(BUILD)/harness/fj_sim.o $(BUILD)/libfjmodel.a
+$(BUILD)/libfjharness.so: $(HARNESS_OBJ) $(LIB_OBJ)
+	$(CC) -shared $(LDSAN) -o $@ $^ -lm
+
+$(BUILD)/fj_sim: $(BUILD)/harness/fj_sim.o $(HARNESS_OBJ) $(BUILD)/libfjmodel.a
 	$(CC) $(LDSAN) -o $@ $^ -lm
 
 $(BUILD)/fj_bench: $(BUILD)/harness/fj_bench.o $(BUILD)/gen/fj_registry.o $(BUILD)/libfjmodel.a

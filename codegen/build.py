@@ -1,17 +1,23 @@
-"""Build the C (``codegen/Makefile``) from Python, and run the harness."""
+"""Build the C (``codegen/Makefile``) from Python, and run the harness.
+
+Works the same from a source checkout and from an installed wheel (``resources``): the
+Makefile builds the C this package carries, or the C of another folder (``generated``,
+e.g. from ``fjm codegen --out DIR``), into a build folder of its own.
+"""
 
 from __future__ import annotations
 
 import shutil
 import subprocess
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["CBuild", "build", "ROOT", "run_harness"]
+from .resources import build_root, codegen_dir, generated_dir
 
-ROOT = Path(__file__).resolve().parent.parent
+__all__ = ["CBuild", "build", "run_harness", "fresh_build_dir"]
 
 
 @dataclass(frozen=True)
@@ -21,6 +27,14 @@ class CBuild:
     @property
     def shared(self) -> Path:
         return self.directory / "libfjmodel.so"
+
+    @property
+    def kernels(self) -> Path:
+        return self.directory / "libfjkernels.so"
+
+    @property
+    def harness_library(self) -> Path:
+        return self.directory / "libfjharness.so"
 
     @property
     def static(self) -> Path:
@@ -34,6 +48,10 @@ class CBuild:
     def bench(self) -> Path:
         return self.directory / "fj_bench"
 
+    @property
+    def api_test(self) -> Path:
+        return self.directory / "fj_api_test"
+
     def objects(self) -> list[Path]:
         """The objects archived in the static library (kernels and the embedded API)."""
         names = subprocess.run(["ar", "t", str(self.static)], capture_output=True, text=True,
@@ -42,13 +60,28 @@ class CBuild:
         return [found[n] for n in names]
 
 
-def build(name: str = "c", cc: str = "gcc", **make_vars: str) -> CBuild:
-    """``make -C codegen CC=cc BUILD=build/<name> VAR=value...``; raises on failure."""
+def fresh_build_dir(prefix: str = "fjmodel-c-") -> Path:
+    """A new, empty folder to build into (nothing cached from an earlier build)."""
+    return Path(tempfile.mkdtemp(prefix=prefix))
+
+
+def build(name: str = "c", cc: str = "gcc", *, directory: Path | None = None,
+          generated: Path | None = None, target: str = "all", **make_vars: str) -> CBuild:
+    """``make -C codegen TARGET CC=cc BUILD=<build root>/<name> GEN=<generated> VAR=...``;
+    raises on failure. ``directory`` overrides the build folder; ``target="kernels"``
+    builds the generated kernels alone (any ``ExportConfig``, no embedded API)."""
     if shutil.which(cc) is None:
         raise FileNotFoundError(f"C compiler {cc!r} not found")
-    directory = ROOT / "build" / name
-    args = ["make", "-s", "-C", str(ROOT / "codegen"), f"CC={cc}", f"BUILD={directory}"]
-    args += [f"{k}={v}" for k, v in make_vars.items()]
+    if shutil.which("make") is None:
+        raise FileNotFoundError("make not found: the C is built with make")
+    directory = Path(directory) if directory is not None else build_root() / name
+    gen = Path(generated) if generated is not None else generated_dir()
+    if not (gen / "MANIFEST.json").is_file():
+        raise FileNotFoundError(f"{gen} holds no generated C (no MANIFEST.json); run "
+                                "fjm codegen --out DIR first")
+    args = ["make", "-s", "-C", str(codegen_dir()), target, f"CC={cc}",
+            f"BUILD={directory.resolve()}", f"GEN={gen.resolve()}"] + \
+        [f"{k}={v}" for k, v in make_vars.items()]
     r = subprocess.run(args, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"C build failed ({' '.join(args)}):\n{r.stdout}\n{r.stderr}")
@@ -56,12 +89,15 @@ def build(name: str = "c", cc: str = "gcc", **make_vars: str) -> CBuild:
 
 
 def run_harness(sim: Path, model: str, law: str, *, mode: str = "continuous",
-                dt: float = 1e-3, stiffness: float | None = None, laps: int = 1,
+                steps: int | None = None, every: int | None = None,
+                stiffness: float | None = None, laps: int = 1,
                 wrapper: list[str] | None = None, out: Path | None = None) -> dict:
-    """Run ``fj_sim`` and load its CSV as {column: array}."""
+    """Run ``fj_sim`` and load its CSV as {column: array} (and its stderr)."""
     out = out or sim.parent / f"run_{model}_{law}_{mode}.csv"
-    args = [str(sim), "--model", model, "--law", law, "--mode", mode, "--dt", repr(dt),
-            "--laps", str(laps), "--out", str(out)]
+    args = [str(sim), "--model", model, "--law", law, "--mode", mode, "--laps", str(laps),
+            "--out", str(out)]
+    args += ["--steps", str(steps)] if steps is not None else []
+    args += ["--every", str(every)] if every is not None else []
     args += ["--stiffness", repr(stiffness)] if stiffness is not None else []
     r = subprocess.run((wrapper or []) + args, capture_output=True, text=True)
     if r.returncode != 0:

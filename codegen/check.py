@@ -2,12 +2,15 @@
 
 1. Kernels: every generated function, loaded back from the shared library with
    ``casadi.external``, against its CasADi Function at random inputs (random valid arm
-   parameters for ``p``): largest relative difference ‖c − py‖∞ / max(‖py‖∞, 1).
+   parameters for ``p``, ``fjmodel.testing``): largest relative difference
+   ‖c − py‖∞ / max(‖py‖∞, 1).
 2. Closed loop: the harness's continuous mode against ``fjmodel.simulate`` with the
    fixed-step RK4 of the same step (the same arithmetic: ≤ 1e-9 m expected), and against
    a tight cvodes run (the RK4 discretisation error).
 3. Sampling: the embedded API sampled at 1 kHz with zero-order hold against the
    continuous law: end-effector deviation and the change of the overshoots.
+
+All under an explicit ``ExportConfig`` (the one the C was generated with).
 """
 
 from __future__ import annotations
@@ -17,61 +20,63 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from fjmodel.compare import random_parameters
-from fjmodel.gains import MsacGains, NonadaptiveGains
-from fjmodel.metrics import corner_overshoots
-from fjmodel.models import build_model
-from fjmodel.params import paper_parameters
-from fjmodel.scenarios import paper_interpretation
-from fjmodel.simulate import simulate
-from fjmodel.trajectory import square
+from fjmodel.core.models import Model, ModelKind
+from fjmodel.sim.metrics import corner_overshoots
+from fjmodel.sim.simulate import simulate
+from fjmodel.sim.trajectory import square
+from fjmodel.testing import random_parameters
 
 from .build import CBuild, run_harness
-from .registry import N_LINKS, registry
+from .generate import harness_steps
+from .registry import ExportConfig, registry
 
-__all__ = ["kernel_differences", "closed_loop_differences", "LoopCheck", "CASES"]
+__all__ = ["kernel_differences", "closed_loop_differences", "LoopCheck", "KERNEL_TOLERANCE",
+           "RK4_TOLERANCE", "CVODES_TOLERANCE"]
 
-CASES = (("linear", "nonadaptive"), ("linear", "adaptive"), ("nonlinear", "nonadaptive"),
-         ("nonlinear", "adaptive"))
 KERNEL_TOLERANCE = 1e-13
 RK4_TOLERANCE = 1e-9
 #: what the RK4 at 1 ms may differ from cvodes at rtol 1e-10 [m]
 CVODES_TOLERANCE = 1e-5
 
 
-def _random_inputs(f: ca.Function, rng: np.random.Generator, n: int) -> list[np.ndarray]:
+def _random_inputs(f: ca.Function, rng: np.random.Generator, n: int,
+                   n_links: int) -> list[np.ndarray]:
     cols = []
     for i in range(f.n_in()):
         name, size = f.name_in(i), f.numel_in(i)
         if name in ("p", "P"):
-            ps = np.column_stack([random_parameters(rng, N_LINKS).pack() for _ in range(n)])
+            ps = np.column_stack([random_parameters(rng, n_links).pack() for _ in range(n)])
             if name == "P":
                 extra = size - ps.shape[0]
                 g = rng.uniform(0.0, 0.9, (extra, n))   # gains, sigma in [0, 1), r > 0
                 ps = np.vstack([ps, g + 0.05])
             cols.append(ps)
-        elif name == "h":
-            cols.append(rng.uniform(1e-4, 1e-2, (size, n)))
+        elif name in ("h", "on_command"):
+            cols.append(rng.uniform(1e-4, 1e-2, (size, n)) if name == "h"
+                        else rng.integers(0, 2, (size, n)).astype(float))
         else:
             cols.append(rng.uniform(-1.0, 1.0, (size, n)))
     return cols
 
 
-def kernel_differences(c: CBuild, n: int = 1000, seed: int = 0) -> dict[str, float]:
+def kernel_differences(c: CBuild, n: int = 1000, seed: int = 0,
+                       config: ExportConfig | None = None) -> dict[str, float]:
     """{name: largest relative difference} over ``n`` random inputs per kernel."""
+    config = config or ExportConfig.paper()
     rng = np.random.default_rng(seed)
     out = {}
-    for e in registry():
+    for e in registry(config):
         f = e.function
-        ext = ca.external(e.name, str(c.shared))
-        args = _random_inputs(f, rng, n)
-        ref = f.map(n)(*args)
-        got = ext.map(n)(*args)
+        ext = ca.external(e.name, str(c.shared if c.shared.exists() else c.harness_library))
+        args = _random_inputs(f, rng, n, config.n_links)
+        ref, got = f.map(n)(*args), ext.map(n)(*args)
         ref = ref if isinstance(ref, (list, tuple)) else [ref]
         got = got if isinstance(got, (list, tuple)) else [got]
         worst = 0.0
         for a, b in zip(ref, got):
             a, b = np.asarray(a), np.asarray(b)
+            if a.size == 0:
+                continue
             scale = np.maximum(np.abs(a).max(axis=0), 1.0)
             worst = max(worst, float((np.abs(a - b).max(axis=0) / scale).max()))
         out[e.name] = worst
@@ -89,13 +94,9 @@ class LoopCheck:
     overshoot_sampled_m: list[float]
 
 
-def _python_run(model: str, law: str, **options):
-    interp = paper_interpretation()
-    settings = interp.for_law(law)
-    gains = MsacGains(tracks=settings.tracks) if law == "adaptive" else \
-        NonadaptiveGains(tracks=settings.tracks)
-    m = build_model(model, paper_parameters())
-    return simulate(m, square(), gains, settings.reference, elbow=interp.elbow, **options)
+def _python_run(config: ExportConfig, kind: ModelKind, settings, **options):
+    m = Model(config.model(kind), config.params)
+    return simulate(m, square(), settings, config.reference, elbow=config.elbow, **options)
 
 
 def _deviation(c_run: dict, t: np.ndarray, xy: np.ndarray) -> float:
@@ -104,21 +105,27 @@ def _deviation(c_run: dict, t: np.ndarray, xy: np.ndarray) -> float:
     return float(np.hypot(c_run["x"] - xy[:, 0], c_run["y"] - xy[:, 1]).max())
 
 
-def closed_loop_differences(c: CBuild, dt: float = 1e-3) -> list[LoopCheck]:
+def closed_loop_differences(c: CBuild, dt: float = 1e-3,
+                            config: ExportConfig | None = None) -> list[LoopCheck]:
+    config = config or ExportConfig.paper()
     path = square()
+    steps, every = harness_steps(path.segments[0].t1 - path.segments[0].t0, dt, 0.01)
     out = []
-    for model, law in CASES:
-        cont = run_harness(c.sim, model, law, mode="continuous", dt=dt)
-        samp = run_harness(c.sim, model, law, mode="sampled", dt=dt)
-        rk4 = _python_run(model, law, integrator="rk4", rk4_step=dt)
-        tight = _python_run(model, law, rtol=1e-10, atol=1e-12)
-        xy_c = np.column_stack([cont["x"], cont["y"]])
-        xy_s = np.column_stack([samp["x"], samp["y"]])
-        out.append(LoopCheck(
-            model, law,
-            vs_python_rk4_m=_deviation(cont, rk4.t, rk4.end_effector[:, :2]),
-            vs_cvodes_m=_deviation(cont, tight.t, tight.end_effector[:, :2]),
-            sampled_vs_continuous_m=float(np.hypot(*(xy_s - xy_c).T).max()),
-            overshoot_continuous_m=corner_overshoots(cont["t"], xy_c, path),
-            overshoot_sampled_m=corner_overshoots(samp["t"], xy_s, path)))
+    for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR):
+        for settings in config.settings:
+            law = settings.law.name
+            cont = run_harness(c.sim, kind.value, law, steps=steps, every=every)
+            samp = run_harness(c.sim, kind.value, law, mode="sampled", steps=steps,
+                               every=every) if config.embedded_api else cont
+            rk4 = _python_run(config, kind, settings, integrator="rk4", rk4_step=dt)
+            tight = _python_run(config, kind, settings, rtol=1e-10, atol=1e-12)
+            xy_c = np.column_stack([cont["x"], cont["y"]])
+            xy_s = np.column_stack([samp["x"], samp["y"]])
+            out.append(LoopCheck(
+                kind.value, law,
+                vs_python_rk4_m=_deviation(cont, rk4.t, rk4.end_effector[:, :2]),
+                vs_cvodes_m=_deviation(cont, tight.t, tight.end_effector[:, :2]),
+                sampled_vs_continuous_m=float(np.hypot(*(xy_s - xy_c).T).max()),
+                overshoot_continuous_m=corner_overshoots(cont["t"], xy_c, path),
+                overshoot_sampled_m=corner_overshoots(samp["t"], xy_s, path)))
     return out

@@ -9,15 +9,17 @@ import subprocess
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from .build import ROOT, CBuild, build
+from .build import CBuild, build
+from .resources import generated_dir
 
 __all__ = ["Footprint", "footprint", "format_footprint", "bench", "as_json"]
 
 #: what each embedded-API step calls (for its worst-case stack)
 _REFERENCE_STEPS = ("fj_reference_second_order_rk4_step", "fj_reference_feedforward_rk4_step",
                     "fj_reference_printed_rk4_step")
-_API_CALLS = {"fj_msac_step": ("fj_msac_law",) + _REFERENCE_STEPS,
-              "fj_nonadaptive_step": ("fj_nonadaptive_torque",) + _REFERENCE_STEPS}
+_API_CALLS = {"fj_msac_step": ("fj_msac_law", "fj_reference_initial_state") + _REFERENCE_STEPS,
+              "fj_nonadaptive_step": ("fj_nonadaptive_torque", "fj_reference_initial_state")
+              + _REFERENCE_STEPS}
 
 
 @dataclass(frozen=True)
@@ -54,10 +56,12 @@ def bench(c: CBuild, min_ms: float = 20.0, reps: int = 7) -> dict[str, tuple[flo
             (line.split() for line in r.stdout.splitlines())}
 
 
-def footprint(min_ms: float = 20.0, reps: int = 7) -> list[Footprint]:
-    timed = bench(build("c"), min_ms, reps)
-    stack_build = build("c-stack", STACK="1")
-    manifest = json.loads((ROOT / "generated_c" / "MANIFEST.json").read_text())["functions"]
+def footprint(min_ms: float = 20.0, reps: int = 7, generated: Path | None = None
+              ) -> list[Footprint]:
+    gen = Path(generated) if generated is not None else generated_dir()
+    timed = bench(build("c", generated=gen), min_ms, reps)
+    stack_build = build("c-stack", generated=gen, STACK="1")
+    manifest = json.loads((gen / "MANIFEST.json").read_text())["functions"]
     kernels_stack, rows = {}, []
     for name in manifest:
         obj = stack_build.directory / "gen" / f"{name}.o"

@@ -1,41 +1,96 @@
 """What is exported to C: every Function with the packed order and units of its ports.
 
-Collect, then generate (``generate.py``): the registry is a pure function of the models,
-the controller settings and the calibration, and fixes each exported name:
+Collect, then generate (``generate.py``): the registry is a pure function of an explicit
+``ExportConfig`` (which laws, which reading of the reference, how many links, which
+parameters and set-up the header carries), and fixes each exported name:
 
-* per model (rigid, linear, nonlinear; two links): forward dynamics, mass matrix;
-  per flexible model a fixed-step RK4 step of the plant under a held torque;
+* per model (rigid, linear, nonlinear): forward dynamics, mass matrix; per flexible model
+  a fixed-step RK4 step of the plant under a held torque;
 * kinematics: Ω(q), J(q), y_p;
-* the reference model (eq. 49) in each form, and one RK4 step of each (the embedded API
-  runs the form its settings name);
-* the nonadaptive law; the MSAC law (torque and integral-gain rate);
-* one RK4 step of the whole closed loop (plant + reference + law + gains) for each
-  flexible model and law, with the tracked signal and reference form of the paper's
-  set-up (``fjmodel.presets``).
+* the reference model (eq. 49) in each form and one RK4 step of each (the embedded API
+  runs the form its settings name), and its initial state;
+* per law: its torque, its state rate (a law with a state) and both at once
+  (``fj_<law>_law``, what an embedded step evaluates);
+* per flexible model and law: one RK4 step of the whole closed loop (plant + reference +
+  law + its state) and its outputs (τ, the law's gains, y_p, the tracked signal), with
+  the tracked signal of the law's settings and the configuration's reference form.
 
-Port orders come from ``fjmodel.params`` / ``fjmodel.gains``, the single source.
+Port orders come from ``fjmodel.core.params``, the laws and ``fjmodel.control.settings``,
+the single source. ``ExportConfig.paper()`` is the paper's set-up (``control.presets``);
+nothing here imports the study.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import casadi as ca
 
-from fjmodel.closed_loop import Law, closed_loop
-from fjmodel.controllers import msac_functions, nonadaptive_functions, reference_functions
-from fjmodel.gains import (MSAC_GAIN_STATE, MSAC_SETTINGS, NONADAPTIVE_SETTINGS, TASK_SIGNAL,
-                           ClosedLoopLayout, ReferenceForm)
-from fjmodel.kinematics import kinematics_functions
-from fjmodel.models import ModelKind, symbolic_model
-from fjmodel.params import ParameterLayout, StateLayout
-from fjmodel.rk4 import rk4_step
-from fjmodel.scenarios import paper_interpretation
+from fjmodel.control.closed_loop import ClosedLoopLayout, closed_loop
+from fjmodel.control.law import Law
+from fjmodel.control.msac import MSAC
+from fjmodel.control.nonadaptive import NONADAPTIVE
+from fjmodel.control.reference import reference_functions, reference_start_function
+from fjmodel.control.settings import REFERENCE_SETTINGS, TASK_SIGNAL, ReferenceForm, \
+    ReferenceSettings
+from fjmodel.control import presets
+from fjmodel.core.energies import RotorCoupling
+from fjmodel.core.kinematics import Elbow, kinematics_functions
+from fjmodel.core.models import ModelKind, SymbolicModel, symbolic_model
+from fjmodel.core.params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
+from fjmodel.core.rk4 import rk4_step
 
-__all__ = ["Port", "Export", "registry", "N_LINKS"]
+__all__ = ["Port", "Export", "ExportConfig", "registry", "closed_loop_name"]
 
-N_LINKS = 2
+
+@dataclass(frozen=True)
+class ExportConfig:
+    """What to export, and the numbers ``fj_config.h`` carries.
+
+    laws: the laws to export (their settings objects: their defaults go into the header);
+    reference: the reference model beside every law; params: the arm (its packed vector
+    goes into the header; the kernels take any ``p`` at run time); couplings: the rotor
+    coupling of each flexible model; elbow: the start of the harness's square.
+    """
+
+    settings: tuple = field(default_factory=lambda: (NONADAPTIVE.settings_type(),
+                                                     MSAC.settings_type()))
+    reference: ReferenceSettings = field(default_factory=ReferenceSettings)
+    params: ArmParameters = field(default_factory=paper_parameters)
+    nonlinear_coupling: RotorCoupling = RotorCoupling.AS_PRINTED
+    elbow: Elbow = Elbow(presets.PAPER_ELBOW)
+
+    def __post_init__(self) -> None:
+        names = [s.law.name for s in self.settings]
+        if len(set(names)) != len(names):
+            raise ValueError(f"ExportConfig.settings: one settings object per law; got {names}")
+        if not self.settings:
+            raise ValueError("ExportConfig.settings: export at least one law")
+
+    @classmethod
+    def paper(cls) -> "ExportConfig":
+        """The paper's set-up: both laws with the paper's gains and reading."""
+        return cls()
+
+    @property
+    def n_links(self) -> int:
+        return self.params.n_links
+
+    @property
+    def laws(self) -> tuple[Law, ...]:
+        return tuple(s.law for s in self.settings)
+
+    def coupling(self, kind: ModelKind) -> RotorCoupling:
+        return self.nonlinear_coupling if kind is ModelKind.NONLINEAR else RotorCoupling.NONE
+
+    def model(self, kind: ModelKind) -> SymbolicModel:
+        return symbolic_model(kind, self.n_links, self.coupling(kind))
+
+    @property
+    def embedded_api(self) -> bool:
+        """The hand-written embedded API needs both of the paper's laws."""
+        return {NONADAPTIVE, MSAC} <= set(self.laws)
 
 
 @dataclass(frozen=True)
@@ -62,40 +117,36 @@ class Export:
         return self.function.name()
 
 
-def _p() -> Port:
-    lay = ParameterLayout(N_LINKS)
-    return Port("p", tuple(lay.names), "per name: " + ", ".join(
-        f"{n} {u}" for n, u in zip(lay.names[:16], lay.units[:16])) + "; link 2 likewise")
+def closed_loop_name(kind: ModelKind, law: Law, suffix: str) -> str:
+    """``fj_<model>_<law>_<suffix>``: the exported closed-loop kernels."""
+    return f"fj_{kind.value}_{law.name}_{suffix}"
 
 
-def _x(flexible: bool = True, name: str = "x") -> Port:
-    s = StateLayout(N_LINKS, flexible)
-    return Port(name, tuple(s.names), "rad, rad/s")
+class _Ports:
+    """The ports of one configuration (n links)."""
 
+    def __init__(self, n: int) -> None:
+        self.n = n
+        lay = ParameterLayout(n)
+        self.p = Port("p", tuple(lay.names), "per name: " + ", ".join(
+            f"{f.short} {f.unit}" for f in lay.FIELDS) + "; every link likewise")
+        self.h = Port("h", ("h",), "s")
+        self.r = Port("r", tuple(n for n, _ in REFERENCE_SETTINGS), "rad/s, 1")
 
-def _vec(name: str, prefix: str, units: str, n: int = N_LINKS) -> Port:
-    return Port(name, tuple(f"{prefix}{i + 1}" for i in range(n)), units)
+    def x(self, flexible: bool = True, name: str = "x") -> Port:
+        return Port(name, tuple(StateLayout(self.n, flexible).names), "rad, rad/s")
 
+    def vec(self, name: str, prefix: str, units: str) -> Port:
+        return Port(name, tuple(f"{prefix}{i + 1}" for i in range(self.n)), units)
 
-def _matrix(name: str, rows: int, cols: int, units: str) -> Port:
-    """Dense, column-major as CasADi stores it."""
-    return Port(name, tuple(f"{name}{i + 1}{j + 1}" for j in range(cols) for i in range(rows)),
-                units + ", column-major")
+    def matrix(self, name: str, rows: int, cols: int, units: str) -> Port:
+        """Dense, column-major as CasADi stores it."""
+        return Port(name, tuple(f"{name}{i + 1}{j + 1}" for j in range(cols)
+                                for i in range(rows)), units + ", column-major")
 
-
-_TASK_UNITS = "m, m, m/s, m/s"
-
-
-def _task(name: str, suffix: str = "") -> Port:
-    return Port(name, tuple(f"{e}{suffix}" for e in TASK_SIGNAL), _TASK_UNITS)
-
-
-_G_NONADAPTIVE = Port("g", NONADAPTIVE_SETTINGS, "N/m, N*s/m, N*m*s/rad")
-_G_MSAC = Port("g", MSAC_SETTINGS, "adaptation rates, 1/s (sigma), N*m*s/rad (Kv), integral-gain "
-               "bounds N/m and N*s/m (inf: none)")
-_KI = Port("kI", MSAC_GAIN_STATE, "N/m (K_Ie11, K_Ie22), N*s/m (K_Ie13, K_Ie24)")
-_R = Port("r", ("wn", "xi"), "rad/s, 1")
-_H = Port("h", ("h",), "s")
+    @staticmethod
+    def task(name: str, suffix: str = "") -> Port:
+        return Port(name, tuple(f"{e}{suffix}" for e in TASK_SIGNAL), "m, m, m/s, m/s")
 
 
 def _renamed(f: ca.Function, name: str) -> ca.Function:
@@ -104,102 +155,121 @@ def _renamed(f: ca.Function, name: str) -> ca.Function:
     return ca.Function(name, args, f(*args), f.name_in(), f.name_out(), {"cse": True})
 
 
-def _plant_rk4(kind: ModelKind) -> ca.Function:
+def _plant_rk4(m: SymbolicModel) -> ca.Function:
     """x_next = one RK4 step of the plant with τ held over the step (sampled mode)."""
-    m = symbolic_model(kind, N_LINKS, kind.default_coupling)
     f = m.functions["forward_dynamics"]
-    x, tau, p, h = ca.SX.sym("x", m.state.size), ca.SX.sym("tau", N_LINKS), \
+    x, tau, p, h = ca.SX.sym("x", m.state.size), ca.SX.sym("tau", m.n_links), \
         ca.SX.sym("p", m.p.shape[0]), ca.SX.sym("h")
-    return ca.Function(f"fj_{kind.value}_rk4_step", [x, tau, p, h],
+    return ca.Function(f"fj_{m.kind.value}_rk4_step", [x, tau, p, h],
                        [rk4_step(lambda x_: f(x_, tau, p), x, h)], ["x", "tau", "p", "h"],
                        ["x_next"], {"cse": True})
 
 
 def _reference_rk4(form: ReferenceForm) -> ca.Function:
     f = reference_functions(form)["reference"]
-    xm, um, r, h = ca.SX.sym("xm", 4), ca.SX.sym("um", 4), ca.SX.sym("r", 2), ca.SX.sym("h")
+    xm, um, h = ca.SX.sym("xm", 4), ca.SX.sym("um", 4), ca.SX.sym("h")
+    r = ca.SX.sym("r", len(REFERENCE_SETTINGS))
     return ca.Function(f"fj_reference_{form.value}_rk4_step", [xm, um, r, h],
                        [rk4_step(lambda x_: f(x_, um, r), xm, h)], ["xm", "um", "r", "h"],
                        ["xm_next"], {"cse": True})
 
 
-def _closed_loop_ports(law: Law) -> tuple[Port, Port]:
-    lay = ClosedLoopLayout(StateLayout(N_LINKS, True).size, law is Law.ADAPTIVE)
-    names = list(StateLayout(N_LINKS, True).names) + ["x_m", "y_m", "xdot_m", "ydot_m"]
-    if lay.adaptive:
-        names += list(MSAC_GAIN_STATE)
-    X = Port("X", tuple(names), "plant rad, rad/s; reference m, m/s; gains as kI")
-    g = _G_MSAC if lay.adaptive else _G_NONADAPTIVE
-    P = Port("P", tuple(ParameterLayout(N_LINKS).names) + g.entries + _R.entries,
-             "p, then g, then r (see those ports)")
-    return X, P
+def _model_exports(config: ExportConfig, ports: _Ports) -> list[Export]:
+    out = []
+    n = config.n_links
+    for kind in ModelKind:
+        m = config.model(kind)
+        fl = kind.flexible
+        xdot = Port("xdot", tuple(f"d({e})/dt" for e in StateLayout(n, fl).names),
+                    "rad/s, rad/s^2")
+        tau = ports.vec("tau", "tau", "N*m")
+        out.append(Export(m.functions["forward_dynamics"], (ports.x(fl), tau, ports.p), (xdot,),
+                          f"Forward dynamics of the {kind.value} model (rotor coupling "
+                          f"{m.coupling.value}): xdot = f(x, tau, p)."))
+        out.append(Export(m.functions["mass_matrix"], (ports.vec("q", "q", "rad"), ports.p),
+                          (ports.matrix("M", n, n, "kg*m^2"),),
+                          f"Link inertia matrix M(q) of the {kind.value} model, eq. (5)."))
+        if fl:
+            out.append(Export(_plant_rk4(m), (ports.x(), tau, ports.p, ports.h),
+                              (ports.x(name="x_next"),),
+                              f"One RK4 step of the {kind.value} plant, tau held over h."))
+    kin = kinematics_functions(n)
+    q = ports.vec("q", "q", "rad")
+    out += [Export(kin["fj_forward_kinematics"], (q, ports.p),
+                   (Port("position", ("x", "y"), "m"),), "End-effector position Omega(q), eq. (45)."),
+            Export(kin["fj_jacobian"], (q, ports.p), (ports.matrix("J", 2, n, "m/rad"),),
+                   "Analytical Jacobian J(q), eq. (47)."),
+            Export(kin["fj_task_output"], (q, ports.vec("dq", "dq", "rad/s"), ports.p),
+                   (ports.task("y_p", "_p"),), "Task-space output y_p, eq. (48).")]
+    return out
+
+
+def _reference_exports(ports: _Ports) -> list[Export]:
+    xm, um = ports.task("xm", "_m"), ports.task("um", "_d")
+    out = [Export(reference_start_function(),
+                  (um, Port("on_command", ("on_command",), "1: start on the command, 0: at rest")),
+                  (ports.task("xm0", "_m"),), "Initial state of the reference model.")]
+    for form in ReferenceForm:
+        ref = reference_functions(form)["reference"]
+        out += [Export(ref, (xm, um, ports.r), (ports.task("xm_dot", "_m'"),),
+                       f"Reference model, eq. (49), {form.value} form."),
+                Export(_reference_rk4(form), (xm, um, ports.r, ports.h),
+                       (ports.task("xm_next", "_m"),),
+                       f"One RK4 step of the reference model ({form.value}), um held.")]
+    return out
+
+
+def _law_exports(law: Law, ports: _Ports) -> list[Export]:
+    fns = law.functions(ports.n)
+    ins = [ports.x(), ports.task("target", "_target")]
+    if law.has_state:
+        ins.append(Port("z", law.state, f"the {law.name} law's state"))
+    ins += [Port("g", law.settings, f"the {law.name} law's settings"), ports.p]
+    tau = ports.vec("tau", "tau", "N*m")
+    monitor = Port("monitor", law.monitor, f"the {law.name} law's gains")
+    zdot = Port("z_dot", tuple(f"d({k})/dt" for k in law.state), "per s")
+    out = [Export(fns.torque, tuple(ins), (tau, monitor), f"{law.title}: torque and gains.")]
+    if law.has_state:
+        out.append(Export(fns.state_rate, tuple(ins), (zdot,), f"{law.title}: state rate."))
+    out.append(Export(fns.step, tuple(ins), (tau, monitor, zdot),
+                      f"{law.title}: torque, gains and state rate in one call (an embedded "
+                      "step)."))
+    return out
+
+
+def _closed_loop_exports(config: ExportConfig, ports: _Ports) -> list[Export]:
+    out = []
+    seg = Port("c", ("p0x", "p0y", "vx", "vy"), "m, m/s: u_m(s) = [p0 + v s, v]")
+    s_port = Port("s", ("s",), "s, time since the segment began")
+    for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR):
+        m = config.model(kind)
+        for settings in config.settings:
+            law = settings.law
+            cl = closed_loop(m, law, settings.tracks, config.reference.form)
+            lay = ClosedLoopLayout(config.n_links, law)
+            X = Port("X", tuple(lay.names), "plant rad, rad/s; reference m, m/s; law state")
+            P = Port("P", tuple(lay.parameter_names), "p, then the law's g, then r")
+            what = (f"{kind.value} plant, {law.name} law tracking the {settings.tracks.value}, "
+                    f"reference {config.reference.form.value}")
+            out.append(Export(_renamed(cl.rk4_step, closed_loop_name(kind, law, "rk4_step")),
+                              (X, s_port, seg, P, ports.h),
+                              (Port("X_next", X.entries, X.units), Port("s_next", ("s",), "s")),
+                              f"One RK4 step of the closed loop: {what}."))
+            out.append(Export(_renamed(cl.outputs, closed_loop_name(kind, law, "outputs")),
+                              (X, s_port, seg, P),
+                              (ports.vec("tau", "tau", "N*m"),
+                               Port("monitor", law.monitor, f"the {law.name} law's gains"),
+                               ports.task("y_p", "_p"), ports.task("target", "_target")),
+                              f"Outputs of the closed loop: {what}."))
+    return out
 
 
 @lru_cache(maxsize=None)
-def registry() -> tuple[Export, ...]:
-    """Every exported Function, in generation order."""
-    out: list[Export] = []
-    for kind in ModelKind:
-        m = symbolic_model(kind, N_LINKS, kind.default_coupling)
-        fl = kind.flexible
-        xdot = Port("xdot", tuple(f"d({e})/dt" for e in StateLayout(N_LINKS, fl).names),
-                    "rad/s, rad/s^2")
-        out.append(Export(m.functions["forward_dynamics"], (_x(fl), _vec("tau", "tau", "N*m"),
-                                                           _p()), (xdot,),
-                          f"Forward dynamics of the {kind.value} model (rotor coupling "
-                          f"{m.coupling.value}): xdot = f(x, tau, p)."))
-        out.append(Export(m.functions["mass_matrix"], (_vec("q", "q", "rad"), _p()),
-                          (_matrix("M", N_LINKS, N_LINKS, "kg*m^2"),),
-                          f"Link inertia matrix M(q) of the {kind.value} model, eq. (5)."))
-        if fl:
-            out.append(Export(_plant_rk4(kind), (_x(), _vec("tau", "tau", "N*m"), _p(), _H),
-                              (_x(name="x_next"),),
-                              f"One RK4 step of the {kind.value} plant, tau held over h."))
-    kin = kinematics_functions(N_LINKS)
-    q = _vec("q", "q", "rad")
-    out += [Export(kin["fj_forward_kinematics"], (q, _p()), (Port("position", ("x", "y"), "m"),),
-                   "End-effector position Omega(q), eq. (45)."),
-            Export(kin["fj_jacobian"], (q, _p()), (_matrix("J", 2, N_LINKS, "m/rad"),),
-                   "Analytical Jacobian J(q), eq. (47)."),
-            Export(kin["fj_task_output"], (q, _vec("dq", "dq", "rad/s"), _p()),
-                   (_task("y_p", "_p"),), "Task-space output y_p, eq. (48).")]
-    for form in ReferenceForm:
-        ref = reference_functions(form)["reference"]
-        out += [Export(ref, (_task("xm", "_m"), _task("um", "_d"), _R),
-                       (_task("xm_dot", "_m'"),),
-                       f"Reference model, eq. (49), {form.value} form."),
-                Export(_reference_rk4(form), (_task("xm", "_m"), _task("um", "_d"), _R, _H),
-                       (_task("xm_next", "_m"),),
-                       f"One RK4 step of the reference model ({form.value}), um held.")]
-    target = _task("target", "_target")
-    out.append(Export(nonadaptive_functions(N_LINKS)["torque"],
-                      (_x(), target, _G_NONADAPTIVE, _p()), (_vec("tau", "tau", "N*m"),),
-                      "Nonadaptive composite law: tau = J^T [Kp e_pos + Kd e_vel] + Kv (dq - dqm)."))
-    ms = msac_functions(N_LINKS)
-    ke = Port("Ke", ("Kp11", "Kp22", "Kd11", "Kd22"), "N/m, N/m, N*s/m, N*s/m")
-    kdot = Port("kI_dot", tuple(f"d({k})/dt" for k in MSAC_GAIN_STATE), "per s")
-    out += [Export(ms["torque"], (_x(), target, _KI, _G_MSAC, _p()),
-                   (_vec("tau", "tau", "N*m"), ke), "MSAC composite law, eqs. (39)-(44)."),
-            Export(ms["gain_rate"], (_x(), target, _KI, _G_MSAC, _p()), (kdot,),
-                   "MSAC integral-gain rate, eq. (43)."),
-            Export(ms["law"], (_x(), target, _KI, _G_MSAC, _p()),
-                   (_vec("tau", "tau", "N*m"), ke, kdot),
-                   "MSAC torque, total gains and integral-gain rate in one call (the "
-                   "embedded API's step).")]
-    interp = paper_interpretation()
-    for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR):
-        m = symbolic_model(kind, N_LINKS, kind.default_coupling)
-        for law in Law:
-            settings = interp.for_law(law.value)
-            cl = closed_loop(m, law, settings.tracks, settings.reference.form)
-            X, P = _closed_loop_ports(law)
-            short = "msac" if law is Law.ADAPTIVE else "nonadaptive"
-            seg = Port("c", ("p0x", "p0y", "vx", "vy"), "m, m/s: u_m(s) = [p0 + v s, v]")
-            out.append(Export(
-                _renamed(cl.rk4_step, f"fj_{kind.value}_{short}_rk4_step"),
-                (X, Port("s", ("s",), "s, time since the segment began"), seg, P, _H),
-                (Port("X_next", X.entries, X.units), Port("s_next", ("s",), "s")),
-                f"One RK4 step of the closed loop: {kind.value} plant, {law.value} law "
-                f"tracking the {settings.tracks.value}, reference "
-                f"{settings.reference.form.value}."))
-    return tuple(out)
+def registry(config: ExportConfig | None = None) -> tuple[Export, ...]:
+    """Every exported Function of ``config`` (default: the paper's), in generation order."""
+    config = config or ExportConfig.paper()
+    ports = _Ports(config.n_links)
+    out = _model_exports(config, ports) + _reference_exports(ports)
+    for law in config.laws:
+        out += _law_exports(law, ports)
+    return tuple(out + _closed_loop_exports(config, ports))

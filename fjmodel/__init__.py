@@ -1,18 +1,48 @@
 """fjmodel: flexible-joint manipulator models from energies, adaptive control, C export.
 
 Implements "Modeling and Direct Adaptive Control of a Flexible-Joint Manipulator"
-(Ulrich, Sasiadek, Barkana). Start with ``build_model`` and ``paper_parameters``.
+(Ulrich, Sasiadek, Barkana). The wings, lowest first (a lower one never imports a higher):
+
+* ``fjmodel.core``: parameters and packed orders, kinematics, energies, Euler–Lagrange,
+  the models, their printed equations;
+* ``fjmodel.control``: the law protocol, the paper's set-up (``presets``), the reference
+  model, the nonadaptive and MSAC laws, the closed loop, the stability analysis;
+* ``fjmodel.sim``: paths, ``simulate``, metrics, plots;
+* ``fjmodel.study`` (the paper's Section VI) and ``fjmodel.codegen`` (the C export), side
+  by side on top of the library; ``fjmodel.cli`` (``fjm``) on top of all.
+
+Start with ``build_model`` and ``paper_parameters``:
+
+>>> import fjmodel as fj
+>>> model = fj.build_model("linear")
+>>> model.mass_matrix([0.0, 0.0]).round(3).tolist()
+[[81.405, 25.439], [25.439, 10.176]]
+
+and the paper's closed loop, whose defaults are the paper's set-up:
+
+>>> run = fj.simulate(model, fj.square(), fj.MsacGains())
+>>> [round(v, 3) for v in fj.evaluate(run).overshoot_m]
+[0.107, 0.104, 0.082]
 """
 
-from .energies import RotorCoupling
-from .kinematics import Kinematics
-from .models import Model, ModelKind, build_model
-from .params import (ArmParameters, Friction, Joint, Link, ParameterLayout, Rotor, StateLayout,
-                     paper_parameters)
+__version__ = "0.2.0"
+
+from .control.msac import MSAC, MsacGains
+from .control.nonadaptive import NONADAPTIVE, NonadaptiveGains
+from .control.settings import ReferenceSettings, Tracks
+from .core.energies import RotorCoupling
+from .core.kinematics import Elbow, Kinematics
+from .core.models import Model, ModelKind, build_model
+from .core.params import (ArmParameters, Friction, Joint, Link, ParameterLayout, Rotor,
+                          StateLayout, paper_parameters)
+from .sim.metrics import evaluate
+from .sim.simulate import SimResult, SimulationDiverged, simulate
+from .sim.trajectory import square
 
 __all__ = [
-    "ArmParameters", "Friction", "Joint", "Kinematics", "Link", "Model", "ModelKind",
-    "ParameterLayout", "Rotor", "RotorCoupling", "StateLayout", "build_model",
-    "paper_parameters",
+    "ArmParameters", "Elbow", "Friction", "Joint", "Kinematics", "Link", "MSAC", "Model",
+    "ModelKind", "MsacGains", "NONADAPTIVE", "NonadaptiveGains", "ParameterLayout",
+    "ReferenceSettings", "Rotor", "RotorCoupling", "SimResult", "SimulationDiverged",
+    "StateLayout", "Tracks", "build_model", "evaluate", "paper_parameters", "simulate",
+    "square",
 ]
-__version__ = "0.1.0"

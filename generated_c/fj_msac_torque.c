@@ -69,7 +69,7 @@ static const casadi_int casadi_s2[3] = {9, 1, 1};
 static const casadi_int casadi_s3[3] = {32, 1, 1};
 static const casadi_int casadi_s4[3] = {2, 1, 1};
 
-/* fj_msac_torque:(x[8],target[4],kI[4],g[9],p[32])->(tau[2],Ke[4]) */
+/* fj_msac_torque:(x[8],target[4],z[4],g[9],p[32])->(tau[2],monitor[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
@@ -183,7 +183,7 @@ CASADI_SYMBOL_EXPORT const char* fj_msac_torque_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x";
     case 1: return "target";
-    case 2: return "kI";
+    case 2: return "z";
     case 3: return "g";
     case 4: return "p";
     default: return 0;
@@ -193,7 +193,7 @@ CASADI_SYMBOL_EXPORT const char* fj_msac_torque_name_in(casadi_int i) {
 CASADI_SYMBOL_EXPORT const char* fj_msac_torque_name_out(casadi_int i) {
   switch (i) {
     case 0: return "tau";
-    case 1: return "Ke";
+    case 1: return "monitor";
     default: return 0;
   }
 }

@@ -66,9 +66,10 @@ static const casadi_int casadi_s2[3] = {3, 1, 1};
 static const casadi_int casadi_s3[3] = {32, 1, 1};
 static const casadi_int casadi_s4[3] = {2, 1, 1};
 
-/* fj_nonadaptive_torque:(x[8],target[4],g[3],p[32])->(tau[2]) */
+/* fj_nonadaptive_torque:(x[8],target[4],g[3],p[32])->(tau[2],monitor[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12;
   a00=arg[3]? arg[3][0] : 0;
   a01=arg[0]? arg[0][0] : 0;
   a02=cos(a01);
@@ -101,30 +102,34 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a01=(a02*a07);
   a09=arg[1]? arg[1][0] : 0;
   a09=(a09-a02);
-  a06=(a06*a09);
-  a09=arg[1]? arg[1][2] : 0;
-  a02=(a00*a08);
-  a11=(a03*a10);
+  a09=(a06*a09);
+  a02=arg[1]? arg[1][2] : 0;
+  a11=(a00*a08);
+  a12=(a03*a10);
+  a11=(a11+a12);
   a02=(a02+a11);
+  a02=(a04*a02);
   a09=(a09+a02);
-  a04=(a04*a09);
-  a06=(a06+a04);
-  a00=(a00*a06);
+  a00=(a00*a09);
   a01=(a01-a00);
   a00=arg[2]? arg[2][2] : 0;
-  a04=arg[0]? arg[0][6] : 0;
-  a08=(a08-a04);
+  a02=arg[0]? arg[0][6] : 0;
+  a08=(a08-a02);
   a08=(a00*a08);
   a01=(a01+a08);
   if (res[0]!=0) res[0][0]=a01;
   a05=(a05*a07);
-  a03=(a03*a06);
+  a03=(a03*a09);
   a05=(a05-a03);
   a03=arg[0]? arg[0][7] : 0;
   a10=(a10-a03);
   a00=(a00*a10);
   a05=(a05+a00);
   if (res[0]!=0) res[0][1]=a05;
+  if (res[1]!=0) res[1][0]=a06;
+  if (res[1]!=0) res[1][1]=a06;
+  if (res[1]!=0) res[1][2]=a04;
+  if (res[1]!=0) res[1][3]=a04;
   return 0;
 }
 
@@ -147,7 +152,7 @@ CASADI_SYMBOL_EXPORT void fj_nonadaptive_torque_decref(void) {
 
 CASADI_SYMBOL_EXPORT casadi_int fj_nonadaptive_torque_n_in(void) { return 4;}
 
-CASADI_SYMBOL_EXPORT casadi_int fj_nonadaptive_torque_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int fj_nonadaptive_torque_n_out(void) { return 2;}
 
 CASADI_SYMBOL_EXPORT casadi_real fj_nonadaptive_torque_default_in(casadi_int i) {
   switch (i) {
@@ -168,6 +173,7 @@ CASADI_SYMBOL_EXPORT const char* fj_nonadaptive_torque_name_in(casadi_int i) {
 CASADI_SYMBOL_EXPORT const char* fj_nonadaptive_torque_name_out(casadi_int i) {
   switch (i) {
     case 0: return "tau";
+    case 1: return "monitor";
     default: return 0;
   }
 }
@@ -185,13 +191,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* fj_nonadaptive_torque_sparsity_in(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* fj_nonadaptive_torque_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s4;
+    case 1: return casadi_s1;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT int fj_nonadaptive_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4;
-  if (sz_res) *sz_res = 1;
+  if (sz_res) *sz_res = 2;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
   return 0;
@@ -199,7 +206,7 @@ CASADI_SYMBOL_EXPORT int fj_nonadaptive_torque_work(casadi_int *sz_arg, casadi_i
 
 CASADI_SYMBOL_EXPORT int fj_nonadaptive_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

@@ -6,12 +6,13 @@ import numpy as np
 import pytest
 
 from fjmodel import build_model, paper_parameters
-from fjmodel.analysis import (FrozenGains, kd_limit, linearize, msac_integral_bound,
-                              rest_states, spectral_abscissa_along, stability_map,
-                              STABILITY_TOLERANCE, _worst_abscissa, path_configurations)
-from fjmodel.gains import MsacGains
-from fjmodel.simulate import SimulationDiverged, simulate
-from fjmodel.trajectory import Elbow, square
+from fjmodel.control.analysis import (STABILITY_TOLERANCE, FrozenGains, _worst_abscissa,
+                                      kd_limit, linearize, msac_integral_bound, rest_states,
+                                      spectral_abscissa_along, stability_map)
+from fjmodel import MsacGains
+from fjmodel.sim.simulate import SimulationDiverged, simulate
+from fjmodel.core.kinematics import Elbow
+from fjmodel.sim.trajectory import path_configurations, square
 
 
 @pytest.fixture(scope="module")
@@ -34,8 +35,8 @@ def _fd_jacobian(f, x, h=1e-6):
 
 
 def test_linearization_matches_finite_differences(linear, rng):
-    from fjmodel.controllers import nonadaptive_functions
-    from fjmodel.kinematics import Kinematics
+    from fjmodel import NONADAPTIVE
+    from fjmodel.core.kinematics import Kinematics
     kin = Kinematics(linear.params)
     for _ in range(5):
         q = rng.uniform(-1, 1, 2)
@@ -46,8 +47,8 @@ def test_linearization_matches_finite_differences(linear, rng):
         lin = linearize(linear, x, target, [kp, kp, kd, kd], kv)
 
         def xdot(x_, t_=target):
-            tau = np.asarray(nonadaptive_functions(2)["torque"](x_, t_, [kp, kd, kv],
-                                                                linear.p)).ravel()
+            tau = np.asarray(NONADAPTIVE.functions(2).torque(x_, t_, [kp, kd, kv],
+                                                             linear.p)[0]).ravel()
             return linear.forward_dynamics(x_, tau)
         A = _fd_jacobian(xdot, x)
         B = _fd_jacobian(lambda t_: xdot(x, t_), target)
@@ -96,9 +97,12 @@ def test_to_control_statespace(linear):
     assert np.all(np.real(sys_.poles()) < 0)
 
 
+SQUARE_Q = path_configurations(square(), (4.5, 4.5), Elbow.UP, 24)
+
+
 def test_kd_limit_is_where_the_abscissa_changes_sign(linear):
-    lim = kd_limit(linear, 7.0)
-    q = path_configurations(linear, square(), Elbow.UP, 24)
+    lim = kd_limit(linear, 7.0, SQUARE_Q)
+    q = SQUARE_Q
     below = _worst_abscissa(linear, q, np.array([[7, 7, lim - 0.01, lim - 0.01]]).T, 35.0)
     above = _worst_abscissa(linear, q, np.array([[7, 7, lim + 0.01, lim + 0.01]]).T, 35.0)
     assert below[0] < STABILITY_TOLERANCE < above[0]
@@ -107,9 +111,9 @@ def test_kd_limit_is_where_the_abscissa_changes_sign(linear):
 
 
 def test_stability_map_agrees_with_kd_limit(linear):
-    m = stability_map(linear, [7.0], np.linspace(0, 40, 81))
+    m = stability_map(linear, [7.0], np.linspace(0, 40, 81), SQUARE_Q)
     edge = m.kd_limit(7.0)
-    assert abs(edge - kd_limit(linear, 7.0)) <= 0.5 + 1e-9      # the grid step
+    assert abs(edge - kd_limit(linear, 7.0, SQUARE_Q)) <= 0.5 + 1e-9      # the grid step
     assert m.stable[0, np.searchsorted(m.kd, 10.0)]             # K_d = 10, the paper's
 
 
@@ -120,7 +124,7 @@ def test_stability_map_agrees_with_kd_limit(linear):
 ])
 def test_stability_map_bad_grids(linear, kp, kd, message):
     with pytest.raises(ValueError, match=message):
-        stability_map(linear, kp, kd)
+        stability_map(linear, kp, kd, SQUARE_Q)
 
 
 def test_linearize_bad_inputs(linear):
@@ -130,6 +134,8 @@ def test_linearize_bad_inputs(linear):
         linearize(linear, np.zeros(8), np.zeros(4), [1, 2, np.inf, 3])
     with pytest.raises(ValueError, match="allowed: integral, total"):
         FrozenGains.parse("some")
+    with pytest.raises(ValueError, match="configurations: expected"):
+        stability_map(linear, [1.0], [1.0], np.zeros((3, 3)))
 
 
 def test_abscissa_turns_positive_where_the_long_run_diverges(soft):
@@ -146,28 +152,28 @@ def test_abscissa_turns_positive_where_the_long_run_diverges(soft):
 
 
 def test_bounded_adaptation_keeps_the_soft_arm_bounded(linear, soft):
-    kp_max, kd_max = msac_integral_bound([linear, soft])
+    kp_max, kd_max = msac_integral_bound([linear, soft], SQUARE_Q)
     assert kp_max == 10.0
-    assert kd_max == pytest.approx(0.8 * min(kd_limit(m, kp) for m in (linear, soft)
+    assert kd_max == pytest.approx(0.8 * min(kd_limit(m, kp, SQUARE_Q) for m in (linear, soft)
                                              for kp in (2.5, 5.0, 7.5, 10.0)))
-    q = path_configurations(linear, square(), Elbow.UP, 24)
+    q = SQUARE_Q
     for m in (linear, soft):      # the box's top is inside both plants' stable regions
         corner = _worst_abscissa(m, q, np.array([[kp_max, kp_max, kd_max, kd_max]]).T, 35.0)
         assert corner[0] < 0
     r = simulate(soft, square(repetitions=3), MsacGains(kp_integral_max=kp_max,
                                                         kd_integral_max=kd_max))
     # the projection is a switch in the ODE: cvodes steps across it within its tolerance
-    assert r.k_integral[:, :2].max() <= kp_max * (1 + 1e-5)
-    assert r.k_integral[:, 2:].max() <= kd_max * (1 + 1e-5)
-    assert r.k_integral[:, 2:].max() > kd_max - 1e-3           # the bound is reached
+    assert r.law_state[:, :2].max() <= kp_max * (1 + 1e-5)
+    assert r.law_state[:, 2:].max() <= kd_max * (1 + 1e-5)
+    assert r.law_state[:, 2:].max() > kd_max - 1e-3           # the bound is reached
 
 
 @pytest.mark.parametrize("args, message", [
-    (([],), "needs at least one"),
-    (("models", -1.0), "kp_bound"),
-    (("models", 10.0, 1.5), "margin"),
+    (([], "q"), "needs at least one"),
+    (("models", "q", -1.0), "kp_bound"),
+    (("models", "q", 10.0, 1.5), "margin"),
 ])
 def test_bound_bad_inputs(linear, args, message):
-    args = tuple([linear] if a == "models" else a for a in args)
+    args = tuple([linear] if a == "models" else SQUARE_Q if a == "q" else a for a in args)
     with pytest.raises(ValueError, match=message):
         msac_integral_bound(*args)

@@ -69,17 +69,17 @@ def test_simulate_json_and_csv(tmp_path, capsys):
 
 
 def test_simulate_text_output(capsys):
-    assert main(["simulate", "--model", "nonlinear", "--controller", "adaptive"]) == 0
+    assert main(["simulate", "--model", "nonlinear", "--controller", "msac"]) == 0
     out = capsys.readouterr().out
     assert "overshoot_m" in out and "peak_torque_Nm" in out
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["simulate", "--model", "linear", "--controller", "adaptive", "--stiffness", "-5"],
+    (["simulate", "--model", "linear", "--controller", "msac", "--stiffness", "-5"],
      "Joint.stiffness"),
-    (["simulate", "--model", "linear", "--controller", "adaptive", "--wn", "0"],
+    (["simulate", "--model", "linear", "--controller", "msac", "--wn", "0"],
      "ReferenceSettings.wn"),
-    (["simulate", "--model", "linear", "--controller", "adaptive", "--side", "13"],
+    (["simulate", "--model", "linear", "--controller", "msac", "--side", "13"],
      "leaves the workspace"),
 ])
 def test_simulate_bad_values(argv, message, capsys):
@@ -90,7 +90,7 @@ def test_simulate_bad_values(argv, message, capsys):
 def test_unknown_controller_exits_non_zero():
     r = subprocess.run([sys.executable, "-m", "fjmodel.cli", "simulate", "--model", "linear",
                         "--controller", "pid"], capture_output=True, text=True)
-    assert r.returncode != 0 and "adaptive" in r.stderr and "nonadaptive" in r.stderr
+    assert r.returncode != 0 and "msac" in r.stderr and "nonadaptive" in r.stderr
 
 
 def test_stability_prints_the_kd_limit(tmp_path, capsys):
@@ -107,12 +107,12 @@ def test_stability_prints_the_kd_limit(tmp_path, capsys):
     (["stability", "--model", "linear", "--kd=-3,2"], "kd = "),
     (["stability", "--model", "linear", "--kp", "a:b"], "--kp 'a:b'"),
     (["stability", "--model", "nonlinear", "--stiffness", "300"], "--stiffness sets"),
-    (["stability", "--model", "linear", "--plot", "map.pdf"], "allowed suffix .png"),
-    (["simulate", "--model", "nonlinear", "--controller", "adaptive", "--stiffness", "300"],
+    (["stability", "--model", "linear", "--plot", "map.pdf"], "allowed suffixes .png"),
+    (["simulate", "--model", "nonlinear", "--controller", "msac", "--stiffness", "300"],
      "--stiffness sets Spong's k"),
     (["simulate", "--model", "linear", "--controller", "nonadaptive",
       "--kd-integral-max", "5"], "the nonadaptive law has none"),
-    (["simulate", "--model", "linear", "--controller", "adaptive", "--kd-integral-max", "0"],
+    (["simulate", "--model", "linear", "--controller", "msac", "--kd-integral-max", "0"],
      "MsacGains.kd_integral_max"),
 ])
 def test_bad_values_are_one_line(argv, message, capsys):
@@ -122,7 +122,7 @@ def test_bad_values_are_one_line(argv, message, capsys):
 
 
 def test_diverging_run_is_one_line_with_its_own_exit_code(capsys):
-    assert main(["simulate", "--model", "linear", "--controller", "adaptive",
+    assert main(["simulate", "--model", "linear", "--controller", "msac",
                  "--stiffness", "200", "--repetitions", "2"]) == 3
     err = capsys.readouterr().err
     assert "diverged at t = 79" in err and "likely cause" in err
@@ -131,8 +131,60 @@ def test_diverging_run_is_one_line_with_its_own_exit_code(capsys):
 
 def test_simulate_reports_what_ran(capsys):
     import json
-    assert main(["simulate", "--model", "nonlinear", "--controller", "adaptive", "--json"]) == 0
+    assert main(["simulate", "--model", "nonlinear", "--controller", "msac", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)["settings"]
     assert s["joint"] == {"a1": 500.0, "a2": 500.0, "k_sw": 10.0, "a_sw": 3000.0}
     assert s["tracks"] == "reference_position" and s["elbow"] == "up"
     assert s["gains"]["kd_integral_max"] is None and s["gains"]["gamma_dp"] == 25.0
+
+
+def test_version(capsys):
+    import fjmodel
+    with pytest.raises(SystemExit) as err:
+        main(["--version"])
+    assert err.value.code == 0 and fjmodel.__version__ in capsys.readouterr().out
+
+
+def test_wings_never_import_upward():
+    """core < control < sim < {study, codegen} < cli: no module imports a higher wing,
+    and the export never imports the study."""
+    import ast
+    from pathlib import Path
+
+    import fjmodel
+    root = Path(fjmodel.__file__).parent
+    rank = {"core": 0, "control": 1, "sim": 2, "study": 3, "codegen": 3, "cli": 4}
+    wings = {p: p.relative_to(root).parts[0] for p in root.rglob("*.py")
+             if p.relative_to(root).parts[0] in rank}
+    from fjmodel.codegen import resources
+    for p in Path(resources.codegen_dir()).glob("*.py"):
+        wings[p] = "codegen"
+    for path, wing in wings.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                mod = node.module
+                if node.level:          # relative: resolve against the package
+                    pkg = path.relative_to(root).parts[:-1] if wing != "codegen" \
+                        else ("codegen",)
+                    base = list(pkg)[:len(pkg) - node.level + 1]
+                    target = (base + mod.split("."))[0] if base else mod.split(".")[0]
+                else:
+                    parts = mod.split(".")
+                    target = parts[1] if parts[0] == "fjmodel" and len(parts) > 1 else None
+                if target in rank:
+                    assert rank[target] <= rank[wing] and not (
+                        wing == "codegen" and target == "study"), \
+                        f"{path.name} ({wing}) imports {mod} ({target})"
+
+
+def test_api_reference_builds(tmp_path):
+    """make docs: pdoc renders every wing of the public API."""
+    pytest.importorskip("pdoc", reason="pdoc (dev extra) not installed")
+    r = subprocess.run([sys.executable, "-m", "pdoc", "fjmodel", "fjmodel.core",
+                        "fjmodel.control", "fjmodel.sim", "fjmodel.study", "fjmodel.codegen",
+                        "--docformat", "numpy", "-o", str(tmp_path)], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    for page in ("fjmodel.html", "fjmodel/core/models.html", "fjmodel/control/msac.html",
+                 "fjmodel/sim/simulate.html", "fjmodel/codegen/registry.html"):
+        assert (tmp_path / page).stat().st_size > 1000, page

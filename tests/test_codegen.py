@@ -5,22 +5,28 @@ import re
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
-from codegen.build import ROOT, build, run_harness
-from codegen.check import (CVODES_TOLERANCE, KERNEL_TOLERANCE, RK4_TOLERANCE,
-                           closed_loop_differences, kernel_differences)
-from codegen.generate import GENERATED_DIR, check_fresh
-from codegen.registry import registry
-
-needs_gcc = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
+from fjmodel import MsacGains, NonadaptiveGains, build_model, paper_parameters
+from fjmodel.codegen.build import build, fresh_build_dir, run_harness
+from fjmodel.codegen.check import (CVODES_TOLERANCE, KERNEL_TOLERANCE, RK4_TOLERANCE,
+                                   closed_loop_differences, kernel_differences)
+from fjmodel.codegen.generate import check_fresh
+from fjmodel.codegen.registry import registry
+from fjmodel.codegen.resources import codegen_dir, generated_dir
+from fjmodel.control.law import Controller
+from fjmodel.control.reference import reference_initial_state
+from fjmodel.control.settings import ReferenceSettings
+from fjmodel.sim.simulate import initial_state, simulate
+from fjmodel.sim.trajectory import square
 
 
 @pytest.fixture(scope="module")
 def gcc_build():
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
-    return build("test-gcc", cc="gcc")
+    return build("test-gcc", cc="gcc", directory=fresh_build_dir())
 
 
 def test_generated_c_is_fresh():
@@ -30,17 +36,18 @@ def test_generated_c_is_fresh():
 
 def test_manifest_records_version_and_hashes():
     import casadi as ca
-    m = json.loads((GENERATED_DIR / "MANIFEST.json").read_text())
+    m = json.loads((generated_dir() / "MANIFEST.json").read_text())
     assert m["casadi"] == ca.__version__
     names = {e.name for e in registry()}
     assert set(m["functions"]) == names
     for entry in m["functions"].values():
         assert re.fullmatch(r"[0-9a-f]{64}", entry["c_sha256"]) and entry["n_instructions"] > 0
+    assert m["configuration"]["laws"] == ["nonadaptive", "msac"]
 
 
 def test_headers_document_every_port():
     for e in registry():
-        text = (GENERATED_DIR / f"{e.name}.h").read_text()
+        text = (generated_dir() / f"{e.name}.h").read_text()
         assert "Inputs (arg[i], in this order):" in text and "do not edit" in text
         for port in e.inputs + e.outputs:
             assert f"{port.name}[{len(port.entries)}] = [{', '.join(port.entries)}]" in text
@@ -49,16 +56,19 @@ def test_headers_document_every_port():
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
 def test_strict_build_without_warnings(cc):
     """-std=c99 -Wall -Wextra -Werror -pedantic (plus -Wno-unused-parameter for the
-    generated files): any warning fails the build."""
+    generated files): any warning fails the build; into an empty folder every time."""
     if shutil.which(cc) is None:
-        pytest.skip(f"{cc} not installed (make setup / .ci/run install it from Debian)")
-    c = build(f"test-strict-{cc}", cc=cc)
-    for artefact in (c.static, c.shared, c.sim, c.bench):
+        pytest.skip(f"{cc} not installed (.ci/run installs it from Debian)")
+    out = fresh_build_dir()
+    c = build(f"strict-{cc}", cc=cc, directory=out)
+    for artefact in (c.static, c.shared, c.harness_library, c.sim, c.bench, c.api_test):
         assert artefact.exists()
+    assert len(list(out.glob("gen/*.o"))) >= len(registry())    # everything was compiled
+    shutil.rmtree(out)
 
 
 def test_library_has_no_heap_no_io_no_mutable_globals(gcc_build):
-    assert len(gcc_build.objects()) == len(registry()) + 2   # kernels, API, square runner
+    assert len(gcc_build.objects()) == len(registry()) + 1   # kernels and the embedded API
     forbidden = {"malloc", "calloc", "realloc", "free", "fopen", "fprintf", "printf", "puts",
                  "fwrite", "fputs", "putchar"}
     for obj in gcc_build.objects():
@@ -91,33 +101,58 @@ def test_harness_equals_python(gcc_build):
 
 def test_harness_csv_columns(gcc_build):
     run = run_harness(gcc_build.sim, "linear", "nonadaptive", stiffness=200.0)
-    for col in ("t", "x", "y", "x_d", "y_d", "tau1", "tau2"):
+    for col in ("t", "x", "y", "x_d", "y_d", "tau1", "tau2", "x_m", "y_m"):
         assert col in run
     assert run["t"][-1] == pytest.approx(60.0) and len(run["t"]) == 6001
 
 
-def test_harness_rejects_bad_arguments(gcc_build):
-    r = subprocess.run([str(gcc_build.sim), "--model", "elastic", "--law", "adaptive"],
-                       capture_output=True, text=True)
+@pytest.mark.parametrize("argv", [
+    ["--model", "elastic", "--law", "msac"],
+    ["--model", "linear", "--law", "msac", "--steps", "0"],
+    ["--model", "linear", "--law", "msac", "--laps", "1000"],
+    ["--model", "linear", "--law", "msac", "--stiffness", "-3"],
+    ["--model", "linear", "--law", "msac", "--every", "20", "--steps", "10"],
+])
+def test_harness_rejects_bad_arguments(gcc_build, argv):
+    r = subprocess.run([str(gcc_build.sim)] + argv, capture_output=True, text=True)
     assert r.returncode == 2 and "usage" in r.stderr
 
 
+def _first_torques() -> list[float]:
+    """Python's first-step torques at the harness's start (the C test's expectations)."""
+    params, path = paper_parameters(), square()
+    x0 = initial_state(build_model("linear"), path, "up")
+    um0 = path.command(0.0)
+    out = []
+    for gains in (MsacGains(), NonadaptiveGains()):
+        xm0 = reference_initial_state(ReferenceSettings(), um0)
+        target = np.concatenate([xm0[:2], um0[2:]]) if gains.tracks.value != "command" else um0
+        out += Controller(gains, params).torque(x0, target)[0].tolist()
+    return out
+
+
+def _api_test(c, wrapper=()):
+    return subprocess.run(list(wrapper) + [str(c.api_test)] + [repr(v) for v in _first_torques()],
+                          capture_output=True, text=True)
+
+
 def test_embedded_api_contract(gcc_build):
-    r = subprocess.run([str(gcc_build.directory / "fj_api_test")], capture_output=True,
-                       text=True)
+    r = _api_test(gcc_build)
     assert r.returncode == 0, r.stdout
     assert re.search(r"^\d+ passed, 0 failed$", r.stdout, flags=re.M), r.stdout
+    np.testing.assert_allclose(_first_torques()[:2], [93.4, 53.3], rtol=1e-3)   # the paper's
+    assert subprocess.run([str(gcc_build.api_test)], capture_output=True).returncode == 2
 
 
 def test_sanitizers_run_clean():
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
     c = build("test-san", cc="gcc", SAN="1")
-    for model, law, mode in (("nonlinear", "adaptive", "sampled"),
+    for model, law, mode in (("nonlinear", "msac", "sampled"),
                              ("linear", "nonadaptive", "continuous")):
         run = run_harness(c.sim, model, law, mode=mode)
         assert "runtime error" not in run["stderr"] and "Sanitizer" not in run["stderr"]
-    r = subprocess.run([str(c.directory / "fj_api_test")], capture_output=True, text=True)
+    r = _api_test(c)
     assert r.returncode == 0 and "Sanitizer" not in r.stderr, r.stderr
 
 
@@ -125,17 +160,16 @@ def test_valgrind_memcheck_reports_no_errors(gcc_build):
     if shutil.which("valgrind") is None:
         pytest.skip("valgrind not installed (apt-get install valgrind)")
     wrapper = ["valgrind", "--error-exitcode=9", "--leak-check=full", "-q"]
-    run = run_harness(gcc_build.sim, "nonlinear", "adaptive", mode="sampled", wrapper=wrapper)
+    run = run_harness(gcc_build.sim, "nonlinear", "msac", mode="sampled", wrapper=wrapper)
     assert "ERROR SUMMARY" not in run["stderr"] or "0 errors" in run["stderr"]
-    r = subprocess.run(wrapper + [str(gcc_build.directory / "fj_api_test")],
-                       capture_output=True, text=True)
+    r = _api_test(gcc_build, wrapper)
     assert r.returncode == 0, r.stderr
 
 
 def test_c_report_table():
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
-    from codegen.footprint import footprint, format_footprint
+    from fjmodel.codegen.footprint import footprint, format_footprint
     rows = footprint(min_ms=1.0, reps=3)
     names = {r.name for r in rows}
     assert {"fj_msac_step", "fj_nonlinear_forward_dynamics"} <= names
@@ -146,26 +180,21 @@ def test_c_report_table():
 
 def test_build_c_needs_no_python():
     """make -C codegen builds from the committed sources with make and a compiler only."""
-    recipes = [line for line in (ROOT / "codegen" / "Makefile").read_text().splitlines()
+    recipes = [line for line in (codegen_dir() / "Makefile").read_text().splitlines()
                if line.startswith("\t")]
     assert recipes and not any("python" in line.lower() for line in recipes)
 
 
 def test_native_runner_equals_python_rk4(gcc_build):
     """codegen.native.run_square (fj_square_run through ctypes) is the same closed loop."""
-    import numpy as np
-
-    from codegen.native import run_square
-    from fjmodel import build_model, paper_parameters
-    from fjmodel.gains import NonadaptiveGains
-    from fjmodel.simulate import simulate
-    from fjmodel.trajectory import square
+    from fjmodel.codegen.native import run_square
     p = paper_parameters().with_joints(stiffness=300.0)
-    r = run_square("linear", "nonadaptive", p.pack())
-    py = simulate(build_model("linear", p), square(), NonadaptiveGains(), elbow="up",
-                  integrator="rk4")
+    r = run_square("linear", "nonadaptive", p)
+    py = simulate(build_model("linear", p), square(), NonadaptiveGains(), integrator="rk4")
     assert not r.diverged and r.t.shape == py.t.shape
     assert np.abs(r.end_effector - py.end_effector[:, :2]).max() <= RK4_TOLERANCE
     np.testing.assert_allclose(r.tau, py.tau, rtol=1e-9, atol=1e-9)
-    with pytest.raises(ValueError, match="allowed linear"):
-        run_square("rigid", "adaptive", p.pack())
+    with pytest.raises(ValueError, match="closed loops linear|nonlinear"):
+        run_square("rigid", "msac", p)
+    with pytest.raises(ValueError, match="laps"):
+        run_square("linear", "msac", p, laps=0)

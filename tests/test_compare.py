@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from fjmodel import handcoded as hc
-from fjmodel.compare import TOLERANCE, compare_models, format_table, random_parameters, \
-    random_state
-from fjmodel.models import Model, ModelKind, RotorCoupling, symbolic_model
+from fjmodel.study import handcoded as hc
+from fjmodel.study.compare import TOLERANCE, compare_models, format_table
+from fjmodel.testing import random_parameters, random_state
+from fjmodel.core.models import Model, ModelKind, RotorCoupling, symbolic_model
 
 N_SAMPLES = 1000
 
@@ -60,17 +60,26 @@ def test_comparison_reports_the_explained_difference(rows):
     assert "differ as explained" in text and "omits" in text
 
 
-def test_a_wrong_printed_term_would_be_caught(rng):
-    """The comparison is not vacuous: a 1e-9 relative error in M is flagged."""
-    params = random_parameters(rng)
-    x = random_state(rng, 2, False)
-    m = Model(symbolic_model(ModelKind.RIGID, 2, RotorCoupling.NONE), params)
-    wrong = hc.mass_matrix(x[:2], params) * (1 + 1e-9)
-    rel = np.max(np.abs(m.mass_matrix(x[:2]) - wrong)) / np.max(np.abs(wrong))
-    assert rel > TOLERANCE
+def test_a_planted_fault_in_the_printed_equations_is_caught(monkeypatch):
+    """The comparison is not vacuous: plant a wrong term (M12 off by 1e-9 relative, as a
+    typo in a coefficient would be) into the hand-coded eq. (5), run the whole comparison,
+    and the rows that depend on it say MISMATCH."""
+    right = hc.mass_matrix
+
+    def planted(q, params):
+        M = right(q, params).copy()
+        M[0, 1] *= 1 + 1e-9
+        M[1, 0] = M[0, 1]
+        return M
+    monkeypatch.setattr(hc, "mass_matrix", planted)
+    rows = compare_models(n_samples=30, seed=1)
+    bad = {(r.model, r.quantity) for r in rows if r.verdict == "MISMATCH"}
+    assert ("rigid", "M") in bad and ("linear", "M") in bad and ("rigid", "xdot") in bad
+    assert ("rigid", "C") not in bad                    # the untouched terms still agree
+    assert not all(r.ok for r in rows)
 
 
 def test_printed_coupling_can_be_indefinite():
-    from fjmodel.compare import as_printed_indefinite_fraction
+    from fjmodel.study.compare import as_printed_indefinite_fraction
     share = as_printed_indefinite_fraction(400, seed=3)
     assert 0 < share < 0.5

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from fjmodel import Kinematics, paper_parameters
-from fjmodel.controllers import msac_functions, nonadaptive_functions, reference_functions
-from fjmodel.controllers.reference import reference_initial_state
-from fjmodel.gains import (MsacGains, NonadaptiveGains, ReferenceForm, ReferenceSettings,
-                           ReferenceStart)
+from fjmodel import MSAC, NONADAPTIVE, Kinematics, paper_parameters
+from fjmodel.control.reference import reference_functions, reference_initial_state
+from fjmodel.control.msac import MsacGains
+from fjmodel.control.nonadaptive import NonadaptiveGains
+from fjmodel.control.settings import ReferenceForm, ReferenceSettings, ReferenceStart
 
 
 def _v(a):
@@ -21,19 +21,19 @@ def _state(rng):
 
 def test_nonadaptive_torque_formula(rng):
     params = paper_parameters()
-    kin, f = Kinematics(params), nonadaptive_functions(2)["torque"]
+    kin, f = Kinematics(params), NONADAPTIVE.functions(2).torque
     g = NonadaptiveGains()
     for _ in range(50):
         x, target = _state(rng), rng.uniform(-5, 5, 4)
         e = target - kin.task_output(x[:2], x[2:4])
         expected = kin.jacobian(x[:2]).T @ (g.kp * e[:2] + g.kd * e[2:]) + g.kv * (x[2:4] - x[6:8])
-        np.testing.assert_allclose(_v(f(x, target, g.pack(), params.pack())), expected,
+        np.testing.assert_allclose(_v(f(x, target, g.pack(), params.pack())[0]), expected,
                                    rtol=1e-13, atol=1e-12)
 
 
 def test_msac_gains_and_torque_formula(rng):
     params = paper_parameters()
-    kin, fns = Kinematics(params), msac_functions(2)
+    kin, fns = Kinematics(params), MSAC.functions(2)
     g = MsacGains()
     for _ in range(50):
         x, target, kI = _state(rng), rng.uniform(-5, 5, 4), rng.uniform(0, 30, 4)
@@ -45,10 +45,10 @@ def test_msac_gains_and_torque_formula(rng):
         rate = e**2 * np.array([g.gamma_pi, g.gamma_pi, g.gamma_di, g.gamma_di]) \
             - np.array([g.sigma_p, g.sigma_p, g.sigma_d, g.sigma_d]) * kI        # eq. (43)
         args = (x, target, kI, g.pack(), params.pack())
-        t_out, ke_out = fns["torque"](*args)
+        t_out, ke_out = fns.torque(*args)
         np.testing.assert_allclose(_v(t_out), tau, rtol=1e-13, atol=1e-11)
         np.testing.assert_allclose(_v(ke_out), ke, rtol=1e-14)
-        np.testing.assert_allclose(_v(fns["gain_rate"](*args)), rate, rtol=1e-13,
+        np.testing.assert_allclose(_v(fns.state_rate(*args)), rate, rtol=1e-13,
                                    atol=1e-12)
 
 
@@ -103,22 +103,24 @@ def test_bad_controller_settings(make, field):
 
 
 def test_numpy_wrappers_match_the_functions(rng):
-    from fjmodel.controllers import MsacController, NonadaptiveController, ReferenceModel
+    from fjmodel.control.law import Controller
+    from fjmodel.control.reference import ReferenceModel
     params = paper_parameters()
     x, target, kI = _state(rng), rng.uniform(-5, 5, 4), rng.uniform(0, 30, 4)
-    na = NonadaptiveController(params)
-    np.testing.assert_array_equal(na.torque(x, target), _v(nonadaptive_functions(2)["torque"](
-        x, target, NonadaptiveGains().pack(), params.pack())))
-    ms = MsacController(params)
+    na = Controller(NonadaptiveGains(), params)
+    np.testing.assert_array_equal(na.torque(x, target)[0], _v(NONADAPTIVE.functions(2).torque(
+        x, target, NonadaptiveGains().pack(), params.pack())[0]))
+    assert na.state_rate(x, target).shape == (0,)
+    ms = Controller(MsacGains(), params)
     tau, ke = ms.torque(x, target, kI)
-    assert tau.shape == (2,) and ke.shape == (4,) and ms.gain_rate(x, target, kI).shape == (4,)
+    assert tau.shape == (2,) and ke.shape == (4,) and ms.state_rate(x, target, kI).shape == (4,)
     ref = ReferenceModel(ReferenceSettings(wn=2.0, xi=0.5))
     np.testing.assert_allclose(ref.derivative(np.zeros(4), [1, 0, 0, 0]), [0, 0, 4.0, 0])
 
 
 def test_projection_cuts_the_rate_at_the_bound_only(rng):
     params = paper_parameters()
-    f = msac_functions(2)["gain_rate"]
+    f = MSAC.functions(2).state_rate
     free, bounded = MsacGains(), MsacGains(kp_integral_max=5.0, kd_integral_max=8.0)
     for _ in range(50):
         x, target = _state(rng), rng.uniform(-5, 5, 4)
@@ -131,8 +133,8 @@ def test_projection_cuts_the_rate_at_the_bound_only(rng):
 
 
 def test_tracked_signals():
-    from fjmodel.controllers.common import tracked_signal
-    from fjmodel.gains import Tracks
+    from fjmodel.control.composite import tracked_signal
+    from fjmodel.control.settings import Tracks
     xm, um = np.array([1.0, 2.0, 3.0, 4.0]), np.array([5.0, 6.0, 7.0, 8.0])
     assert _v(tracked_signal(Tracks.COMMAND, xm, um)).tolist() == [5, 6, 7, 8]
     assert _v(tracked_signal(Tracks.REFERENCE, xm, um)).tolist() == [1, 2, 3, 4]

@@ -6,8 +6,8 @@ import pytest
 
 from conftest import integrate
 from fjmodel import Friction, build_model, paper_parameters
-from fjmodel.compare import random_parameters, random_state
-from fjmodel.models import ModelKind, RotorCoupling, symbolic_model
+from fjmodel.testing import random_parameters, random_state
+from fjmodel.core.models import ModelKind, RotorCoupling, symbolic_model
 
 CASES = [(ModelKind.RIGID, RotorCoupling.NONE, 2), (ModelKind.LINEAR, RotorCoupling.NONE, 2),
          (ModelKind.NONLINEAR, RotorCoupling.AS_PRINTED, 2),
@@ -167,10 +167,14 @@ def test_single_link_closed_form(rng):
                                              (tau[0] - tk) / R.inertia], rtol=1e-12, atol=1e-12)
 
 
-def test_derivation_is_fast():
-    import time
+def test_derivation_is_compact():
+    """The structure that makes the derivation and its C small (no wall clock: the
+    timings are in make bench): M(q) in q2 alone, the forward dynamics without a dense
+    symbolic inverse."""
     symbolic_model.cache_clear()
-    t0 = time.perf_counter()
     for kind in ModelKind:
-        symbolic_model(kind, 2, kind.default_coupling)
-    assert time.perf_counter() - t0 < 1.0
+        m = symbolic_model(kind, 2, kind.default_coupling)
+        M = m.functions["mass_matrix"]
+        assert M.n_instructions() <= 40
+        assert not ca.depends_on(m.eom.M[:2, :2], m.q[0])       # no q1 in M(q)
+        assert m.functions["forward_dynamics"].n_instructions() <= 200

@@ -6,9 +6,9 @@ import pytest
 import sympy as sp
 from matplotlib.mathtext import MathTextParser
 
-from fjmodel.compare import random_parameters, random_state
-from fjmodel.equations import Format, equations_text, simplify_entry, to_sympy
-from fjmodel.models import Model, ModelKind, RotorCoupling, symbolic_model
+from fjmodel.testing import random_parameters, random_state
+from fjmodel.core.equations import Format, equations_text, simplify_entry, to_sympy
+from fjmodel.core.models import Model, ModelKind, RotorCoupling, symbolic_model
 
 
 def _entries(text):
@@ -41,9 +41,18 @@ def test_printed_entries_evaluate_to_the_model(kind, rng):
 def test_mass_matrix_prints_as_eq_5():
     text = equations_text(symbolic_model(ModelKind.RIGID, 2, RotorCoupling.NONE), "text")
     e = _entries(text)
-    assert e["M11"] == "I_1 + I_2 + lc_1**2*m_1 + m_2*(l_1**2 + 2*l_1*lc_2*cos(q2) + lc_2**2)"
-    assert e["M22"] == "I_2 + lc_2**2*m_2"
-    assert e["C12"] == "-l_1*lc_2*m_2*(dq1 + dq2)*sin(q2)"
+    # structure, not sympy's spelling (sympy is not pinned): each entry equals eq. (5)/(6)
+    # and is as compact as the printed one
+    I1, I2, l1, lc1, lc2, m1, m2, q2, dq1, dq2 = sp.symbols(
+        "I_1 I_2 l_1 lc_1 lc_2 m_1 m_2 q2 dq1 dq2", real=True)
+    printed = {"M11": I1 + I2 + m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * sp.cos(q2)),
+               "M22": I2 + m2 * lc2**2,
+               "C12": -m2 * l1 * lc2 * sp.sin(q2) * (dq1 + dq2)}
+    names = {str(v): v for v in (I1, I2, l1, lc1, lc2, m1, m2, q2, dq1, dq2)}
+    for key, expected in printed.items():
+        ours = sp.sympify(e[key], locals=names)
+        assert sp.simplify(ours - expected) == 0, (key, e[key])
+        assert sp.count_ops(ours) <= sp.count_ops(expected), (key, e[key])
     assert "sin(q2)**2" not in text and "cos(q1)" not in text      # no swell, no q1
 
 
@@ -52,7 +61,10 @@ def test_no_float_noise_and_torsion_form():
                           "text")
     assert not re.search(r"\d\.\d+e-\d+", text)
     e = _entries(text)
-    assert e["tau_k1"] == "a1_1*delta_1**3 + a2_1*delta_1 - delta_1*ksw_1*exp(-asw_1*delta_1**2)"
+    d, a1, a2, ksw, asw = sp.symbols("delta_1 a1_1 a2_1 ksw_1 asw_1", real=True)
+    tau_k = sp.sympify(e["tau_k1"], locals={str(v): v for v in (d, a1, a2, ksw, asw)})
+    assert sp.simplify(tau_k - (a1 * d**3 + a2 * d - ksw * sp.exp(-asw * d**2) * d)) == 0
+    assert tau_k.free_symbols == {d, a1, a2, ksw, asw}            # written in the torsion
     assert e["S12"] == "Jm_2"
     assert "S12 ddqm2" in text and "S12 ddq1 + Jm2 ddqm2 + tau_k2 = tau2" in text
 

@@ -4,9 +4,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from fjmodel.compare import random_parameters, random_state
-from fjmodel.folding import fold_powers_of_two
-from fjmodel.models import ModelKind, symbolic_model
+from fjmodel.testing import random_parameters, random_state
+from fjmodel.core.folding import fold_powers_of_two
+from fjmodel.core.models import ModelKind, symbolic_model
 
 
 def test_small_expression():

@@ -1,7 +1,7 @@
 import numpy as np
 
 from fjmodel import Kinematics, paper_parameters
-from fjmodel.compare import random_parameters
+from fjmodel.testing import random_parameters
 
 
 def test_two_link_matches_eq_48(rng):

@@ -5,7 +5,7 @@ import pytest
 
 from fjmodel import (ArmParameters, Friction, Joint, Link, ParameterLayout, Rotor, StateLayout,
                      build_model, paper_parameters)
-from fjmodel.params import PAPER_FRICTION, PAPER_JOINT, PAPER_LINK, PAPER_ROTOR
+from fjmodel.core.params import PAPER_FRICTION, PAPER_JOINT, PAPER_LINK, PAPER_ROTOR
 
 
 def test_paper_values():
@@ -57,33 +57,36 @@ def _arm(**overrides):
 
 
 BAD = [
-    ("negative length", lambda: Link(-1.0, 1.0, 0.5, 0.1), "Link.length", "(0, inf)"),
-    ("zero mass", lambda: Link(1.0, 0.0, 0.5, 0.1), "Link.mass", "(0, inf)"),
-    ("negative mass", lambda: Link(1.0, -1.5, 0.5, 0.1), "Link.mass", "(0, inf)"),
+    ("negative length", lambda: Link(-1.0, 1.0, 0.5, 0.1), "Link.length", "(0, 1000] m"),
+    ("zero mass", lambda: Link(1.0, 0.0, 0.5, 0.1), "Link.mass", "(0, 1e+06] kg"),
+    ("negative mass", lambda: Link(1.0, -1.5, 0.5, 0.1), "Link.mass", "(0, 1e+06] kg"),
     ("NaN mass", lambda: Link(1.0, math.nan, 0.5, 0.1), "Link.mass", "not finite"),
     ("infinite length", lambda: Link(math.inf, 1.0, 0.5, 0.1), "Link.length", "not finite"),
-    ("com past the tip", lambda: Link(1.0, 1.0, 1.5, 0.1), "Link.com", "[0, 1]"),
-    ("zero inertia", lambda: Link(1.0, 1.0, 0.5, 0.0), "Link.inertia", "(0, inf)"),
-    ("zero rotor inertia", lambda: Rotor(0.0), "Rotor.inertia", "(0, inf)"),
-    ("zero stiffness", lambda: Joint(0.0, 1, 1, 0, 1), "Joint.stiffness", "(0, inf)"),
-    ("negative stiffness", lambda: Joint(-5.0, 1, 1, 0, 1), "Joint.stiffness", "(0, inf)"),
-    ("negative a1", lambda: Joint(1, -1, 1, 0, 1), "Joint.a1", "[0, inf)"),
-    ("zero a2", lambda: Joint(1, 1, 0, 0, 1), "Joint.a2", "(0, inf)"),
-    ("zero a_sw", lambda: Joint(1, 1, 1, 0, 0.0), "Joint.a_sw", "(0, inf)"),
-    ("negative a_sw", lambda: Joint(1, 1, 1, 0, -3000), "Joint.a_sw", "(0, inf)"),
-    ("negative k_sw", lambda: Joint(1, 1, 1, -1, 1), "Joint.k_sw", "[0, 1]"),
-    ("k_sw above a2", lambda: Joint(1, 1, 1, 2, 1), "Joint.k_sw", "[0, 1]"),
-    ("k_sw equal to a2", lambda: Joint(1, 1, 1, 1, 1), "Joint.k_sw", "[0, 1)"),
+    ("com past the tip", lambda: Link(1.0, 1.0, 1.5, 0.1), "Link.com", "<= Link.length = 1 (the centre of mass lies on its link)"),
+    ("zero inertia", lambda: Link(1.0, 1.0, 0.5, 0.0), "Link.inertia", "(0, 1e+09]"),
+    ("zero rotor inertia", lambda: Rotor(0.0), "Rotor.inertia", "(0, 1e+09]"),
+    ("zero stiffness", lambda: Joint(0.0, 1, 1, 0, 1), "Joint.stiffness", "(0, 1e+09]"),
+    ("negative stiffness", lambda: Joint(-5.0, 1, 1, 0, 1), "Joint.stiffness", "(0, 1e+09]"),
+    ("negative a1", lambda: Joint(1, -1, 1, 0, 1), "Joint.a1", "[0, 1e+09]"),
+    ("zero a2", lambda: Joint(1, 1, 0, 0, 1), "Joint.a2", "(0, 1e+09]"),
+    ("zero a_sw", lambda: Joint(1, 1, 1, 0, 0.0), "Joint.a_sw", "(0, 1e+09]"),
+    ("negative a_sw", lambda: Joint(1, 1, 1, 0, -3000), "Joint.a_sw", "(0, 1e+09]"),
+    ("negative k_sw", lambda: Joint(1, 1, 1, -1, 1), "Joint.k_sw", "[0, 1e+09]"),
+    ("k_sw above a2", lambda: Joint(1, 1, 1, 2, 1), "Joint.k_sw", "< Joint.a2 = 1"),
+    ("k_sw equal to a2", lambda: Joint(1, 1, 1, 1, 1), "Joint.k_sw",
+     "< Joint.a2 = 1 (the joint stays stiff at zero torsion"),
     ("negative friction", lambda: Friction(-0.5, 150, 50, 2, 100, 0.5), "Friction.gamma1",
-     "[0, inf)"),
-    ("anti-Stribeck friction", lambda: Friction(0.5, 10, 50, 2, 100, 0.5), "Friction.gamma2",
-     "[gamma3 = 50"),
+     "[0, 1e+06]"),
+    ("anti-Stribeck friction", lambda: Friction(0.5, 10, 50, 2, 100, 0.5), "Friction.gamma3",
+     "<= Friction.gamma2 = 10 (gamma2 >= gamma3 so that friction dissipates)"),
     ("not a number", lambda: Rotor("heavy"), "Rotor.inertia", "not a number"),
     ("wrong number of joints", lambda: _arm(joints=(PAPER_JOINT,) * 3), "ArmParameters.joints",
      "must equal the number of links (2)"),
     ("no links", lambda: _arm(links=(), rotors=(), joints=(), friction=()),
      "ArmParameters.links", "[1, inf)"),
     ("zero links", lambda: paper_parameters(n_links=0), "n_links", "[1, inf)"),
+    ("absurd rod", lambda: Link.uniform_rod(1e150, 1.0), "Link.length", "(0, 1000] m"),
+    ("bool length", lambda: Link(True, 1.0, 0.5, 0.1), "Link.length", "not a number"),
     ("wrong p length", lambda: ParameterLayout(2).unpack(np.ones(5)), "parameter vector",
      "expected 32"),
     ("unknown model", lambda: build_model("elastic"), "unknown model 'elastic'",

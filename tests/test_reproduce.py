@@ -6,13 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from fjmodel.calibrate import SearchGrid, calibrate, evaluate_candidate
-from fjmodel.gains import ReferenceForm, ReferenceStart, Tracks
-from fjmodel.paper import SCENARIOS, scenario
-from fjmodel.report import TOLERANCE_M, TOLERANCE_REL, reproduce
-from fjmodel.scenarios import (CALIBRATION_FILE, calibrated, paper_interpretation, run_scenario,
-                               score)
-from fjmodel.trajectory import Elbow
+from fjmodel.study.calibrate import SearchGrid, calibrate, evaluate_candidate
+from fjmodel.control.settings import ReferenceForm, ReferenceStart, Tracks
+from fjmodel.study.paper import SCENARIOS, scenario
+from fjmodel.study.report import TOLERANCE_M, TOLERANCE_REL, reproduce
+from fjmodel.study.scenarios import (CALIBRATION_FILE, Reading, calibrated, paper_interpretation,
+                                     run_scenario, score)
+from fjmodel.core.kinematics import Elbow
 
 
 def test_shortened_reproduce_writes_report_json_and_figures(tmp_path):
@@ -78,7 +78,7 @@ def test_every_adaptive_overshoot_reproduces_the_paper():
 
 
 def test_presets_are_the_calibration():
-    """fjmodel.presets carries fjm calibrate's best reading, not a hand-tuned one."""
+    """fjmodel.control.presets carries fjm calibrate's best reading, not a hand-tuned one."""
     assert paper_interpretation().reading() == calibrated().reading()
 
 
@@ -92,8 +92,8 @@ def test_stored_calibration_reproduces_its_own_score():
     settings, simulated again, give the score it records."""
     data = json.loads(CALIBRATION_FILE.read_text())
     interp = calibrated()
-    for law in ("nonadaptive", "adaptive"):
-        sc = scenario(f"linear_{law}")
+    for law, name in (("nonadaptive", "linear_nonadaptive"), ("msac", "linear_adaptive")):
+        sc = scenario(name)
         outcome = run_scenario(sc, interp, **data["search"]["simulation"])
         s, residuals = score(outcome)
         assert s == pytest.approx(data["fit"][law]["score"], rel=1e-6, abs=1e-9)
@@ -104,15 +104,14 @@ def test_stored_calibration_reproduces_its_own_score():
 def test_stored_calibration_beats_its_neighbours():
     data = json.loads(CALIBRATION_FILE.read_text())
     interp = calibrated()
-    law = interp.adaptive
-    if law.tracks is Tracks.COMMAND:
-        pytest.skip("the adaptive law does not track a reference model")
-    best = data["fit"]["adaptive"]["score"]
+    law = interp.for_law("msac")
+    assert law.tracks is not Tracks.COMMAND        # MSAC tracks a reference model
+    best = data["fit"]["msac"]["score"]
     ref = law.reference
     for dwn, dxi in ((1.05, 0), (1 / 1.05, 0), (1, 0.02), (1, -0.02)):
         settings = law.__class__(law.tracks, ref.__class__(ref.form, ref.wn * dwn,
                                                            ref.xi + dxi, ref.initial))
-        r = evaluate_candidate(("adaptive", interp.elbow, settings))
+        r = evaluate_candidate(("msac", interp.elbow, settings))
         assert r["score"] >= best - 1e-9
 
 
@@ -125,12 +124,12 @@ def test_calibrate_on_a_tiny_grid():
     assert rec["best"]["elbow"] == "up"
     assert rec["best"]["nonadaptive"]["tracks"] == "command"     # exact: 0.553 m, 52.9 N·m
     assert rec["fit"]["nonadaptive"]["score"] < 0.02
-    assert rec["best"]["adaptive"]["tracks"] == "reference_position"
-    ev = rec["readings"]["adaptive/command"]
+    assert rec["best"]["msac"]["tracks"] == "reference_position"
+    ev = rec["readings"]["msac/command"]
     assert ev["runs"] == 1 and ev["diverged"] == 1 and ev["verdict"].startswith("rejected")
-    assert rec["readings"]["adaptive/reference_position/second_order"]["verdict"] == "chosen"
+    assert rec["readings"]["msac/reference_position/second_order"]["verdict"] == "chosen"
     assert math.isinf(evaluate_candidate(
-        ("adaptive", Elbow.UP, calibrated().nonadaptive.__class__.from_dict(
+        ("msac", Elbow.UP, Reading.from_dict(
             {"tracks": "command", "reference": {"form": "second_order", "wn": 1, "xi": 1,
                                                 "initial": "at_rest"}})))["score"])
 

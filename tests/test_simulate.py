@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from fjmodel import build_model, paper_parameters
-from fjmodel.gains import MsacGains, NonadaptiveGains, ReferenceSettings, ReferenceStart
-from fjmodel.metrics import evaluate
-from fjmodel.simulate import SimulationDiverged, simulate
-from fjmodel.trajectory import circle, square
+from fjmodel import MsacGains, NonadaptiveGains
+from fjmodel.control.settings import ReferenceSettings, ReferenceStart
+from fjmodel.sim.metrics import evaluate
+from fjmodel.sim.simulate import SimulationDiverged, simulate
+from fjmodel.sim.trajectory import circle, square
 
 REF = ReferenceSettings(wn=1.0, xi=0.8, initial=ReferenceStart.ON_COMMAND)
 ADAPTIVE = MsacGains(tracks="reference")
@@ -38,15 +39,15 @@ def test_tracking_error_bounded_and_gains_bounded_over_five_laps(linear):
     lap_peaks = [r.gains[(r.t >= 60 * k) & (r.t < 60 * (k + 1))].max() for k in range(5)]
     assert max(lap_peaks) < 100
     assert lap_peaks[4] < 1.5 * lap_peaks[1]          # bounded, not growing lap after lap
-    assert (r.k_integral >= -1e-9).all()
+    assert (r.law_state >= -1e-9).all()
 
 
 def test_without_sigma_the_integral_gains_never_decrease(linear):
     g = MsacGains(sigma_p=0.0, sigma_d=0.0, tracks="reference")
     r = simulate(linear, square(), g, REF, elbow="up", t_end=20.0)
-    assert (np.diff(r.k_integral, axis=0) >= -1e-9).all()
+    assert (np.diff(r.law_state, axis=0) >= -1e-9).all()
     with_sigma = simulate(linear, square(), ADAPTIVE, REF, elbow="up", t_end=20.0)
-    assert (np.diff(with_sigma.k_integral, axis=0) < -1e-6).any()
+    assert (np.diff(with_sigma.law_state, axis=0) < -1e-6).any()
 
 
 def test_rk4_matches_cvodes(linear):
@@ -87,7 +88,7 @@ def test_divergence_is_detected(linear, gains, cause):
 
 @pytest.mark.parametrize("make, message", [
     (lambda m: simulate(m, square(side=13.0), NonadaptiveGains()), "leaves the workspace"),
-    (lambda m: simulate(m, square(), "pid"), "must be NonadaptiveGains or MsacGains"),
+    (lambda m: simulate(m, square(), "pid"), "must be the settings of a control law"),
     (lambda m: simulate(m, square(), NonadaptiveGains(), integrator="euler"),
      "allowed: cvodes, rk4"),
     (lambda m: simulate(build_model("rigid"), square(), NonadaptiveGains()),
@@ -103,7 +104,7 @@ def test_bad_inputs(linear, make, message):
 
 def test_library_defaults_are_the_paper(linear):
     """simulate(build_model("linear"), square(), MsacGains()) is Fig. 7 and
-    NonadaptiveGains() Fig. 6, with no other argument (fjmodel.presets)."""
+    NonadaptiveGains() Fig. 6, with no other argument (fjmodel.control.presets)."""
     m = evaluate(simulate(linear, square(), MsacGains()))
     np.testing.assert_allclose(m.overshoot_m, [0.107, 0.104, 0.082], atol=3e-3)
     np.testing.assert_allclose(m.peak_torque_Nm, [93.4, 53.3], rtol=1e-2)

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from fjmodel.trajectory import Elbow, check_workspace, circle, inverse_kinematics, line, square
+from fjmodel.core.kinematics import Elbow, inverse_kinematics
+from fjmodel.sim.trajectory import check_workspace, circle, line, square
 
 
 def test_square_geometry_and_timing():

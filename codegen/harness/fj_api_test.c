@@ -1,11 +1,18 @@
 /* fj_api_test: the embedded API's contract, checked in C.
+ *
+ *   fj_api_test MSAC_TAU1 MSAC_TAU2 NONADAPTIVE_TAU1 NONADAPTIVE_TAU2
+ *
  * Every error path returns its own status and leaves the controller and tau_out as
- * they were; a good step returns FJ_OK with a finite torque. Prints "N passed, M failed". */
+ * they were; a good step returns FJ_OK with a finite torque, equal to the expected
+ * first-step torques given on the command line (computed by Python from its own law, at
+ * the same state). Prints "N passed, M failed". */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "fj_controller.h"
+#include "fj_harness.h"
 
 static int passed, failed;
 
@@ -18,17 +25,19 @@ static void check(int ok, const char *what) {
   }
 }
 
+static double expected[4];     /* first-step torques: MSAC j1, j2, nonadaptive j1, j2 */
+
+/* At rest on the first corner, commanded along the first side (the square's start). */
 static fj_measurement_t sample(void) {
   fj_measurement_t m;
-  int i;
-  for (i = 0; i < FJ_N_X; ++i) m.x[i] = 0.0;
-  m.x[0] = m.x[4] = FJ_Q0[0];
-  m.x[1] = m.x[5] = FJ_Q0[1];
-  m.um[0] = FJ_SQUARE_START[0];
-  m.um[1] = FJ_SQUARE_START[1];
-  m.um[2] = 0.0;
-  m.um[3] = FJ_SQUARE_SIDE / FJ_SQUARE_TIME_PER_SIDE;
+  memcpy(m.x, FJ_X0_PLANT, sizeof m.x);
+  memcpy(m.um, FJ_SQUARE_SEGMENTS[0], sizeof m.um);
   return m;
+}
+
+static int close_to(const double tau[2], const double want[2]) {
+  return fabs(tau[0] - want[0]) <= 1e-9 * (1 + fabs(want[0])) &&
+         fabs(tau[1] - want[1]) <= 1e-9 * (1 + fabs(want[1]));
 }
 
 static void msac_errors(void) {
@@ -41,8 +50,7 @@ static void msac_errors(void) {
   check(fj_msac_init(&c, &par) == FJ_OK, "msac init with the defaults");
   check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK, "msac first step");
   check(isfinite(tau[0]) && isfinite(tau[1]) && fabs(tau[0]) > 1.0, "msac torque finite");
-  check(fabs(tau[0] - 93.35088) < 1e-3 && fabs(tau[1] - 53.34336) < 1e-3,
-        "msac initial torque = J^T K_e e (the paper's 93.4 / 53.3 N*m)");
+  check(close_to(tau, expected), "msac first torque equals Python's");
   before = c;
   tau[0] = tau[1] = -7.0;
   bad = m;
@@ -118,8 +126,7 @@ static void nonadaptive_errors(void) {
   fj_nonadaptive_default_params(&par);
   check(fj_nonadaptive_init(&c, &par) == FJ_OK, "nonadaptive init");
   check(fj_nonadaptive_step(&c, 1e-3, &m, tau) == FJ_OK, "nonadaptive step");
-  check(fabs(tau[0] - 52.92) < 1e-3 && fabs(tau[1] - 30.24) < 1e-3,
-        "nonadaptive initial torque (the paper's 52.9 / 30.24 N*m)");
+  check(close_to(tau, expected + 2), "nonadaptive first torque equals Python's");
   before = c;
   tau[0] = tau[1] = -7.0;
   bad = m;
@@ -133,7 +140,36 @@ static void nonadaptive_errors(void) {
         "status names");
 }
 
-int main(void) {
+static void parameter_table(void) {
+  double p[FJ_N_P];
+  memcpy(p, FJ_DEFAULT_P, sizeof p);
+  check(fj_params_valid(p), "the configuration's parameters are valid");
+  p[FJ_P_L] = 0.0;
+  check(!fj_params_valid(p), "a zero link length is refused");
+  memcpy(p, FJ_DEFAULT_P, sizeof p);
+  p[FJ_P_STRIDE + FJ_P_M] = -1.0;
+  check(!fj_params_valid(p), "a negative mass of link 2 is refused");
+  memcpy(p, FJ_DEFAULT_P, sizeof p);
+  p[FJ_P_LC] = p[FJ_P_L] * 1.01;
+  check(!fj_params_valid(p), "a centre of mass beyond its link is refused");
+  memcpy(p, FJ_DEFAULT_P, sizeof p);
+  p[FJ_P_KSW] = p[FJ_P_A2];
+  check(!fj_params_valid(p), "k_sw = a2 (no stiffness at zero torsion) is refused");
+  memcpy(p, FJ_DEFAULT_P, sizeof p);
+  p[FJ_P_L] = 1e150;
+  check(!fj_params_valid(p), "an absurd link length is refused");
+  check(!fj_params_valid(NULL), "NULL parameters are refused");
+}
+
+int main(int argc, char **argv) {
+  int i;
+  if (argc != 5) {
+    fprintf(stderr, "usage: fj_api_test MSAC_TAU1 MSAC_TAU2 NONADAPTIVE_TAU1 "
+                    "NONADAPTIVE_TAU2 (the first-step torques Python computes)\n");
+    return 2;
+  }
+  for (i = 0; i < 4; ++i) expected[i] = strtod(argv[i + 1], NULL);
+  parameter_table();
   msac_errors();
   msac_projection();
   nonadaptive_errors();

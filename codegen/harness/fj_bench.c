@@ -15,6 +15,7 @@
 
 #include "fj_config.h"
 #include "fj_controller.h"
+#include "fj_harness.h"
 #include "fj_registry.h"
 
 #define MAX_IO 8
@@ -53,15 +54,14 @@ static void fill(const fj_export_t *e, buffers_t *b) {
       seed = seed * 1103515245u + 12345u;
       b->in[i][j] = (((seed >> 8) % 1000) / 1000.0 - 0.5) / 10.0;
     }
-    if (!strcmp(name, "p") || !strcmp(name, "P")) memcpy(b->in[i], FJ_PAPER_P, sizeof FJ_PAPER_P);
+    if (!strcmp(name, "p") || !strcmp(name, "P")) memcpy(b->in[i], FJ_DEFAULT_P, sizeof FJ_DEFAULT_P);
     if (!strcmp(name, "P")) {          /* then g and r: MSAC or nonadaptive by size */
       if (n == FJ_N_P + FJ_N_G_MSAC + 2) {
         memcpy(b->in[i] + FJ_N_P, FJ_MSAC_G, sizeof FJ_MSAC_G);
-        memcpy(b->in[i] + FJ_N_P + FJ_N_G_MSAC, FJ_MSAC_R, sizeof FJ_MSAC_R);
+        memcpy(b->in[i] + FJ_N_P + FJ_N_G_MSAC, FJ_DEFAULT_R, sizeof FJ_DEFAULT_R);
       } else {
         memcpy(b->in[i] + FJ_N_P, FJ_NONADAPTIVE_G, sizeof FJ_NONADAPTIVE_G);
-        memcpy(b->in[i] + FJ_N_P + FJ_N_G_NONADAPTIVE, FJ_NONADAPTIVE_R,
-               sizeof FJ_NONADAPTIVE_R);
+        memcpy(b->in[i] + FJ_N_P + FJ_N_G_NONADAPTIVE, FJ_DEFAULT_R, sizeof FJ_DEFAULT_R);
       }
     }
     if (!strcmp(name, "h")) b->in[i][0] = 1e-3;
@@ -163,10 +163,7 @@ int main(int argc, char **argv) {
     double tau[2];
     int i;
     for (i = 0; i < FJ_N_X; ++i) m.x[i] = 0.1 * (i + 1);
-    m.um[0] = FJ_SQUARE_START[0];
-    m.um[1] = FJ_SQUARE_START[1];
-    m.um[2] = 0.0;
-    m.um[3] = FJ_SQUARE_SIDE / FJ_SQUARE_TIME_PER_SIDE;
+    memcpy(m.um, FJ_SQUARE_SEGMENTS[0], sizeof m.um);   /* the first corner's command */
     fj_msac_default_params(&mp);
     fj_nonadaptive_default_params(&np);
     for (r = 0; r < reps; ++r) {

@@ -1,5 +1,6 @@
 /* fjmodel embedded controller API (see fj_controller.h). Hand-written; calls the
- * generated kernels fj_msac_law, fj_nonadaptive_torque and fj_reference_<form>_rk4_step. */
+ * generated kernels fj_msac_law, fj_nonadaptive_torque, fj_reference_initial_state and
+ * fj_reference_<form>_rk4_step, and validates with the range tables of fj_config.h. */
 #include "fj_controller.h"
 
 #include <math.h>
@@ -9,6 +10,7 @@
 #include "fj_msac_law.h"
 #include "fj_nonadaptive_torque.h"
 #include "fj_reference_feedforward_rk4_step.h"
+#include "fj_reference_initial_state.h"
 #include "fj_reference_printed_rk4_step.h"
 #include "fj_reference_second_order_rk4_step.h"
 
@@ -19,15 +21,6 @@
 #define FJ_MAX_W 16
 
 typedef int (*fj_work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
-
-/* The work-size function of each reference form's RK4 step (FJ_REFERENCE_*). */
-static fj_work_fn reference_work(int form) {
-  switch (form) {
-    case FJ_REFERENCE_FEEDFORWARD: return fj_reference_feedforward_rk4_step_work;
-    case FJ_REFERENCE_PRINTED: return fj_reference_printed_rk4_step_work;
-    default: return fj_reference_second_order_rk4_step_work;
-  }
-}
 
 static int fits(fj_work_fn work) {
   casadi_int n_arg, n_res, n_iw, n_w;
@@ -42,15 +35,36 @@ static int all_finite(const double *v, size_t n) {
   return 1;
 }
 
-static int measurement_ok(const fj_measurement_t *m) {
-  return all_finite(m->x, FJ_N_X) && all_finite(m->um, 4);
+/* v within [low, high] with the FJ_RANGE_* flags of its table entry. */
+static int in_range(double v, double low, double high, int flags) {
+  if ((flags & FJ_RANGE_INF_OK) && isinf(high) && v == high) return 1;
+  if (!isfinite(v)) return 0;
+  if ((flags & FJ_RANGE_LOW_OPEN) ? !(v > low) : !(v >= low)) return 0;
+  if ((flags & FJ_RANGE_HIGH_OPEN) ? !(v < high) : !(v <= high)) return 0;
+  return 1;
 }
 
-static void reference_start(double xm[4], const double um[4], int on_command) {
-  xm[0] = um[0];
-  xm[1] = um[1];
-  xm[2] = on_command ? um[2] : 0.0;
-  xm[3] = on_command ? um[3] : 0.0;
+static int table_ok(const double *v, size_t n, const double *low, const double *high,
+                    const int *flags) {
+  size_t i;
+  for (i = 0; i < n; ++i)
+    if (!in_range(v[i], low[i], high[i], flags[i])) return 0;
+  return 1;
+}
+
+int fj_params_valid(const double p[FJ_N_P]) {
+  int link, k;
+  if (p == NULL) return 0;
+  for (link = 0; link < FJ_N_LINKS; ++link) {
+    const double *block = p + link * FJ_P_STRIDE;
+    if (!table_ok(block, FJ_P_STRIDE, FJ_P_FIELD_LOW, FJ_P_FIELD_HIGH, FJ_P_FIELD_FLAGS))
+      return 0;
+    for (k = 0; k < FJ_N_P_RELATIONS; ++k) {
+      double a = block[FJ_P_REL_LHS[k]], b = block[FJ_P_REL_RHS[k]];
+      if (FJ_P_REL_STRICT[k] ? !(a < b) : !(a <= b)) return 0;
+    }
+  }
+  return 1;
 }
 
 int fj_tracked_signal(int tracks, const double xm[4], const double um[4], double out[4]) {
@@ -73,6 +87,15 @@ static int options_ok(int tracks, int form, int on_command) {
          (on_command == 0 || on_command == 1);
 }
 
+/* The work-size function of each reference form's RK4 step (FJ_REFERENCE_*). */
+static fj_work_fn reference_work(int form) {
+  switch (form) {
+    case FJ_REFERENCE_FEEDFORWARD: return fj_reference_feedforward_rk4_step_work;
+    case FJ_REFERENCE_PRINTED: return fj_reference_printed_rk4_step_work;
+    default: return fj_reference_second_order_rk4_step_work;
+  }
+}
+
 /* One RK4 step of eq. (49) in the given form with the command held; 0 on success. */
 static int reference_step(int form, const double xm[4], const double um[4], const double r[2],
                           double dt, double xm_next[4]) {
@@ -92,6 +115,23 @@ static int reference_step(int form, const double xm[4], const double um[4], cons
   }
 }
 
+/* The reference-model state this step starts from (fj_reference_initial_state). */
+static void current_reference(double xm[4], int started, const double state[4],
+                              const double um[4], int on_command) {
+  const double *arg[FJ_MAX_ARG];
+  double *res[FJ_MAX_RES];
+  casadi_int iw[FJ_MAX_IW];
+  double w[FJ_MAX_W], on = on_command;
+  if (started) {
+    memcpy(xm, state, 4 * sizeof(double));
+    return;
+  }
+  arg[0] = um;
+  arg[1] = &on;
+  res[0] = xm;
+  fj_reference_initial_state(arg, res, iw, w, 0);
+}
+
 const char *fj_status_name(fj_status_t status) {
   switch (status) {
     case FJ_OK: return "ok";
@@ -109,24 +149,24 @@ const char *fj_status_name(fj_status_t status) {
 void fj_msac_default_params(fj_msac_params_t *out) {
   if (out == NULL) return;
   memset(out, 0, sizeof *out);
-  memcpy(out->p, FJ_PAPER_P, sizeof out->p);
+  memcpy(out->p, FJ_DEFAULT_P, sizeof out->p);
   memcpy(out->g, FJ_MSAC_G, sizeof out->g);
-  memcpy(out->r, FJ_MSAC_R, sizeof out->r);
+  memcpy(out->r, FJ_DEFAULT_R, sizeof out->r);
   out->tracks = FJ_MSAC_TRACKS;
-  out->reference_form = FJ_MSAC_REFERENCE_FORM;
-  out->reference_on_command = FJ_MSAC_REFERENCE_ON_COMMAND;
+  out->reference_form = FJ_DEFAULT_REFERENCE_FORM;
+  out->reference_on_command = FJ_DEFAULT_REFERENCE_ON_COMMAND;
   out->max_gain = FJ_MAX_GAIN;
 }
 
 void fj_nonadaptive_default_params(fj_nonadaptive_params_t *out) {
   if (out == NULL) return;
   memset(out, 0, sizeof *out);
-  memcpy(out->p, FJ_PAPER_P, sizeof out->p);
+  memcpy(out->p, FJ_DEFAULT_P, sizeof out->p);
   memcpy(out->g, FJ_NONADAPTIVE_G, sizeof out->g);
-  memcpy(out->r, FJ_NONADAPTIVE_R, sizeof out->r);
+  memcpy(out->r, FJ_DEFAULT_R, sizeof out->r);
   out->tracks = FJ_NONADAPTIVE_TRACKS;
-  out->reference_form = FJ_NONADAPTIVE_REFERENCE_FORM;
-  out->reference_on_command = FJ_NONADAPTIVE_REFERENCE_ON_COMMAND;
+  out->reference_form = FJ_DEFAULT_REFERENCE_FORM;
+  out->reference_on_command = FJ_DEFAULT_REFERENCE_ON_COMMAND;
 }
 
 /* The checks every step makes before touching anything: FJ_OK or the error status. */
@@ -134,36 +174,24 @@ static fj_status_t step_inputs(const void *ctrl, double dt, const fj_measurement
                                const double *tau_out) {
   if (ctrl == NULL || m == NULL || tau_out == NULL) return FJ_ERR_NULL;
   if (!(dt > 0.0) || !isfinite(dt)) return FJ_ERR_BAD_DT;
-  if (!measurement_ok(m)) return FJ_ERR_NONFINITE_INPUT;
+  if (!all_finite(m->x, FJ_N_X) || !all_finite(m->um, 4)) return FJ_ERR_NONFINITE_INPUT;
   return FJ_OK;
 }
 
-/* The reference-model state this step starts from. */
-static void current_reference(double xm[4], int started, const double state[4],
-                              const double um[4], int on_command) {
-  if (started) memcpy(xm, state, 4 * sizeof(double));
-  else reference_start(xm, um, on_command);
-}
-
-static int reference_params_ok(const double p[FJ_N_P], const double r[2]) {
-  return all_finite(p, FJ_N_P) && all_finite(r, 2) && r[0] > 0.0 && r[1] > 0.0;
+static int common_ok(const double *p, const double *r, int tracks, int form, int on_command) {
+  return fj_params_valid(p) && table_ok(r, 2, FJ_R_LOW, FJ_R_HIGH, FJ_R_FLAGS) &&
+         options_ok(tracks, form, on_command);
 }
 
 fj_status_t fj_msac_init(fj_msac_t *ctrl, const fj_msac_params_t *params) {
-  int i;
   if (ctrl == NULL || params == NULL) return FJ_ERR_NULL;
-  if (!reference_params_ok(params->p, params->r) || !all_finite(params->g, 7) ||
-      !(params->max_gain > 0.0) || !isfinite(params->max_gain) ||
-      !options_ok(params->tracks, params->reference_form, params->reference_on_command))
+  if (!common_ok(params->p, params->r, params->tracks, params->reference_form,
+                 params->reference_on_command) ||
+      !table_ok(params->g, FJ_N_G_MSAC, FJ_MSAC_G_LOW, FJ_MSAC_G_HIGH, FJ_MSAC_G_FLAGS) ||
+      !(params->max_gain > 0.0) || !isfinite(params->max_gain))
     return FJ_ERR_BAD_PARAMS;
-  for (i = 0; i < 4; ++i)
-    if (params->g[i] < 0.0) return FJ_ERR_BAD_PARAMS;          /* Gamma >= 0 */
-  if (params->g[4] < 0.0 || params->g[4] >= 1.0 || params->g[5] < 0.0 || params->g[5] >= 1.0 ||
-      params->g[6] < 0.0)
-    return FJ_ERR_BAD_PARAMS;                                   /* 0 <= sigma < 1, Kv >= 0 */
-  if (!(params->g[7] > 0.0) || !(params->g[8] > 0.0))
-    return FJ_ERR_BAD_PARAMS;                                   /* bounds > 0 (HUGE_VAL ok) */
-  if (!fits(fj_msac_law_work) || !fits(reference_work(params->reference_form)))
+  if (!fits(fj_msac_law_work) || !fits(reference_work(params->reference_form)) ||
+      !fits(fj_reference_initial_state_work))
     return FJ_ERR_WORKSPACE;
   memset(ctrl, 0, sizeof *ctrl);
   memcpy(&ctrl->par, params, sizeof ctrl->par);
@@ -213,14 +241,14 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
 }
 
 fj_status_t fj_nonadaptive_init(fj_nonadaptive_t *ctrl, const fj_nonadaptive_params_t *params) {
-  int i;
   if (ctrl == NULL || params == NULL) return FJ_ERR_NULL;
-  if (!reference_params_ok(params->p, params->r) || !all_finite(params->g, 3) ||
-      !options_ok(params->tracks, params->reference_form, params->reference_on_command))
+  if (!common_ok(params->p, params->r, params->tracks, params->reference_form,
+                 params->reference_on_command) ||
+      !table_ok(params->g, FJ_N_G_NONADAPTIVE, FJ_NONADAPTIVE_G_LOW, FJ_NONADAPTIVE_G_HIGH,
+                FJ_NONADAPTIVE_G_FLAGS))
     return FJ_ERR_BAD_PARAMS;
-  for (i = 0; i < 3; ++i)
-    if (params->g[i] < 0.0) return FJ_ERR_BAD_PARAMS;
-  if (!fits(fj_nonadaptive_torque_work) || !fits(reference_work(params->reference_form)))
+  if (!fits(fj_nonadaptive_torque_work) || !fits(reference_work(params->reference_form)) ||
+      !fits(fj_reference_initial_state_work))
     return FJ_ERR_WORKSPACE;
   memset(ctrl, 0, sizeof *ctrl);
   memcpy(&ctrl->par, params, sizeof ctrl->par);
@@ -233,7 +261,7 @@ fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_meas
   double *res[FJ_MAX_RES];
   casadi_int iw[FJ_MAX_IW];
   double w[FJ_MAX_W];
-  double xm[4], xm_next[4], target[4], tau[FJ_N_LINKS];
+  double xm[4], xm_next[4], target[4], tau[FJ_N_LINKS], ke[4];
   const fj_nonadaptive_params_t *par;
   fj_status_t status = step_inputs(ctrl, dt, m, tau_out);
   if (status != FJ_OK) return status;
@@ -245,6 +273,7 @@ fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_meas
   arg[2] = par->g;
   arg[3] = par->p;
   res[0] = tau;
+  res[1] = ke;
   if (fj_nonadaptive_torque(arg, res, iw, w, 0) != 0) return FJ_ERR_NONFINITE_OUTPUT;
   if (reference_step(par->reference_form, xm, m->um, par->r, dt, xm_next) != 0)
     return FJ_ERR_NONFINITE_OUTPUT;

@@ -8,12 +8,14 @@
  * finite (a gain at its bound does not grow; the paper's defaults have no bound).
  * Torques are meant to be held (zero-order hold) until the next step.
  *
- * Packed orders (fjmodel.params / fjmodel.gains):
+ * Packed orders (fjmodel.core.params, the laws, fjmodel.control.settings):
  *   x  = [q1, q2, dq1, dq2, qm1, qm2, dqm1, dqm2]        rad, rad/s
  *   um = [x_d, y_d, xdot_d, ydot_d]                       m, m/s (the command)
- *   p  = FJ_PAPER_P order (fj_config.h): per link l, m, lc, I, Jm, k, a1, a2, ksw, asw,
+ *   p  = FJ_DEFAULT_P order (fj_config.h): per link l, m, lc, I, Jm, k, a1, a2, ksw, asw,
  *        g1..g6
- * A step that returns an error leaves the controller and tau_out untouched. */
+ * Parameters are validated at init against the ranges of fj_config.h, generated from the
+ * Python validation (the same rules, one table). A step that returns an error leaves the
+ * controller and tau_out untouched. */
 #ifndef FJ_CONTROLLER_H
 #define FJ_CONTROLLER_H
 
@@ -40,11 +42,12 @@ typedef struct {
   double g[FJ_N_G_MSAC];     /* [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv,
                                 KIp_max, KId_max]: integral-gain bounds > 0, HUGE_VAL = none */
   double r[2];               /* reference model [wn, xi] */
+  double max_gain;           /* bound on |K_e| entries (K_pe + K_Ie), > 0 */
   int tracks;                /* FJ_TRACKS_*: e_y = target - y_p with target u_m, x_m, or
                                 [x_m, y_m, xdot_d, ydot_d] (the paper's, FJ_MSAC_TRACKS) */
   int reference_form;        /* FJ_REFERENCE_*: the form of eq. (49) */
   int reference_on_command;  /* x_m(0) = u_m(0) (1), or u_m(0) at rest (0) */
-  double max_gain;           /* bound on |K_e| entries (K_pe + K_Ie), > 0 */
+  int reserved;              /* 0 */
 } fj_msac_params_t;
 
 typedef struct {
@@ -53,6 +56,7 @@ typedef struct {
   double xm[4];              /* reference-model state */
   double ke[4];              /* last total gains K_e = [Kp11, Kp22, Kd11, Kd22] */
   int started;
+  int reserved;
 } fj_msac_t;
 
 typedef struct {
@@ -62,15 +66,17 @@ typedef struct {
   int tracks;                /* FJ_TRACKS_* */
   int reference_form;        /* FJ_REFERENCE_* */
   int reference_on_command;
+  int reserved;
 } fj_nonadaptive_params_t;
 
 typedef struct {
   fj_nonadaptive_params_t par;
   double xm[4];
   int started;
+  int reserved;
 } fj_nonadaptive_t;
 
-/* The paper's values and the calibrated interpretation (fj_config.h). */
+/* The exported configuration's values (fj_config.h; the paper's for make generate). */
 void fj_msac_default_params(fj_msac_params_t *out);
 void fj_nonadaptive_default_params(fj_nonadaptive_params_t *out);
 
@@ -83,6 +89,10 @@ fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_meas
                                 double tau_out[FJ_N_LINKS]);
 
 const char *fj_status_name(fj_status_t status);
+
+/* 1 if every entry of p lies in its range of fj_config.h and the relations within each
+ * link's block hold (the Python validation, fjmodel.core.params), else 0. */
+int fj_params_valid(const double p[FJ_N_P]);
 
 /* The signal a law compares y_p with (FJ_TRACKS_*), from the reference state xm and the
  * command um; returns 0, or -1 for an unknown code (out untouched). */

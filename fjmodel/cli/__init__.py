@@ -1,0 +1,73 @@
+"""The ``fjm`` command: one module per subcommand, each with ``add_arguments`` and ``run``.
+
+    fjm equations   the derived equations of motion, as text or LaTeX
+    fjm compare     energy-derived models against the paper's printed equations
+    fjm figures     Figs. 4 and 5
+    fjm simulate    one closed-loop run of the square, with its metrics
+    fjm stability   the constant-gain stability map of a plant
+    fjm calibrate   the search behind the paper's defaults
+    fjm reproduce   every scenario of Section VI, the long runs, report and figures
+    fjm codegen     the C kernels (generated_c/, or --out DIR)
+    fjm check-c     the generated C against the Python model
+    fjm c-report    object size, stack, instructions, ns per call
+
+Every failure is one line on stderr; exit codes: 0 success, 1 a check that did not pass,
+2 bad usage or a bad value, 3 a run that diverged, 4 a file that could not be read or
+written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .. import __version__
+
+__all__ = ["main", "parser", "EXIT_USAGE", "EXIT_DIVERGED", "EXIT_IO"]
+
+EXIT_USAGE, EXIT_DIVERGED, EXIT_IO = 2, 3, 4
+
+#: subcommand -> (module, help)
+COMMANDS = {
+    "equations": ("equations", "print M, C, S, joint torque, friction and the EOM"),
+    "compare": ("compare", "energy-derived models vs the printed equations"),
+    "figures": ("figures", "draw the paper's figures 4 and 5 as PNG"),
+    "simulate": ("simulate", "one closed-loop run of the square, with metrics"),
+    "stability": ("stability", "constant-gain stability map and K_d limit"),
+    "calibrate": ("calibrate", "search the readings that reproduce the paper"),
+    "reproduce": ("reproduce", "every scenario of Section VI: report and figures"),
+    "codegen": ("export", "generate the C kernels (generated_c/ or --out DIR)"),
+    "check-c": ("export", "the generated C against the Python model"),
+    "c-report": ("export", "footprint of the generated C"),
+}
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="fjm", description="Flexible-joint manipulator toolkit "
+                                 "(models from energies, MSAC control, C export).")
+    ap.add_argument("--version", action="version", version=f"fjm (fjmodel) {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True)
+    for name, (module, help_) in COMMANDS.items():
+        mod = importlib.import_module(f"{__name__}.{module}")
+        p = sub.add_parser(name, help=help_)
+        mod.add_arguments(p, name)
+        p.set_defaults(run=mod.run)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    from ..sim.simulate import SimulationDiverged
+
+    args = parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except ValueError as err:
+        print(f"fjm {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+    except SimulationDiverged as err:
+        print(f"fjm {args.command}: {err}", file=sys.stderr)
+        return EXIT_DIVERGED
+    except OSError as err:
+        print(f"fjm {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_IO

@@ -1,0 +1,8 @@
+"""``python -m fjmodel.cli``: the ``fjm`` command."""
+
+import sys
+
+from . import main
+
+if __name__ == "__main__":
+    sys.exit(main())

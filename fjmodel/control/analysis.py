@@ -1,0 +1,342 @@
+"""Stability analysis of the composite laws (paper Section V, made numerical).
+
+The paper's Lyapunov argument (eqs. 51–85) bounds the slow subsystem under assumptions
+(ASP, a slow rigid model) that a flexible arm with adaptive gains need not satisfy. This
+module checks stability directly, on the full flexible model, by linearization:
+
+* ``linearize``: the plant under the transpose-Jacobian composite law with its gains
+  frozen at K_e = [K_p11, K_p22, K_d11, K_d22] (eqs. 39, 44; constant for the
+  nonadaptive law, the adapted K_pe + K_Ie for MSAC), at a plant state x and a tracked
+  signal y_m. CasADi jacobians of the closed-loop right-hand side give
+
+      δẋ = A δx + B δy_m,   δy_p = C δx + D δy_m      (x = [q, q̇, q_m, q̇_m]),
+
+  with ``to_control()`` turning it into a python-control ``StateSpace`` (extra
+  ``control``).
+* ``stability_map``: the spectral abscissa max Re λ(A) of the constant-gain loop over a
+  (K_p, K_d) grid, at rest in a set of configurations (the worst of them; e.g. along the
+  square, ``sim.trajectory.path_configurations``): where the law is stable as a
+  constant-gain law.
+* ``spectral_abscissa_along``: the frozen-gain abscissa along a run (the gains of the run
+  at t, at rest in its configuration at t): positive where the adapted gains have left
+  the stable region.
+* ``kd_limit``, ``msac_integral_bound``: the upper edge of the stable K_d interval, and
+  from it the bounds of the MSAC projection (``MsacGains.kd_integral_max``) for a set of
+  design plants.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from ..core.choices import Choice
+from ..core.kinematics import kinematics_functions
+from ..core.models import Model, SymbolicModel
+from .composite import (GAIN_NAMES, controller_symbols, tracking_error,
+                        transpose_jacobian_torque)
+from .presets import PAPER_KV
+
+__all__ = ["Linearization", "linearize", "StabilityMap", "stability_map", "FrozenGains",
+           "spectral_abscissa_along", "kd_limit", "msac_integral_bound",
+           "frozen_gain_jacobians", "rest_states", "STABILITY_TOLERANCE"]
+
+#: an eigenvalue with real part above this [1/s] counts as unstable (a rigid-body mode
+#: without position feedback sits at 0 up to rounding)
+STABILITY_TOLERANCE = 1e-7
+
+
+@lru_cache(maxsize=None)
+def frozen_gain_jacobians(model: SymbolicModel) -> ca.Function:
+    """``fj_<kind>_frozen_gain_jacobians(x, target, ke, kv, p) -> (A, B, C, xdot)``: the
+    plant under τ = Jᵀ(K_p e_pos + K_d e_vel) + K_v(q̇ − q̇_m) with diagonal frozen gains
+    ke = [K_p11, K_p22, K_d11, K_d22], linearized in x and in the tracked signal."""
+    if not model.kind.flexible:
+        raise ValueError("the composite laws need a flexible-joint model (linear or "
+                         "nonlinear); the rigid model has no motor states")
+    n = model.n_links
+    s = controller_symbols(n)
+    ke, kv = ca.SX.sym("ke", 4), ca.SX.sym("kv")
+    e, J = tracking_error(s)
+    tau = transpose_jacobian_torque(s, e, J, ke, kv)
+    xdot = model.functions["forward_dynamics"](s.x, tau, s.p)
+    y_p = kinematics_functions(n)["fj_task_output"](s.q, s.dq, s.p)
+    return ca.Function(f"fj_{model.kind.value}_frozen_gain_jacobians",
+                       [s.x, s.target, ke, kv, s.p],
+                       [ca.jacobian(xdot, s.x), ca.jacobian(xdot, s.target),
+                        ca.jacobian(y_p, s.x), xdot],
+                       ["x", "target", "ke", "kv", "p"], ["A", "B", "C", "xdot"],
+                       {"cse": True})
+
+
+@dataclass(frozen=True)
+class Linearization:
+    """δẋ = A δx + B δu, δy = C δx + D δu about one operating point."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        return np.linalg.eigvals(self.A)
+
+    @property
+    def spectral_abscissa(self) -> float:
+        """max Re λ(A) [1/s]: negative means the frozen loop is exponentially stable."""
+        return float(self.eigenvalues.real.max())
+
+    def to_control(self):
+        """The python-control ``StateSpace`` (``pip install 'fjmodel[control]'``)."""
+        try:
+            import control
+        except ImportError:
+            raise ImportError("to_control() needs python-control: pip install "
+                              "'fjmodel[control]'") from None
+        return control.ss(self.A, self.B, self.C, self.D, states=list(self.states),
+                          inputs=list(self.inputs), outputs=list(self.outputs))
+
+
+def _gains_vector(ke) -> np.ndarray:
+    ke = np.asarray(ke, dtype=float).ravel()
+    if ke.shape != (4,) or not np.all(np.isfinite(ke)):
+        raise ValueError(f"ke = {ke.tolist()}: expected 4 finite gains {list(GAIN_NAMES)}")
+    return ke
+
+
+def linearize(model: Model, x, target, ke, kv: float = PAPER_KV) -> Linearization:
+    """The plant under the composite law with gains frozen at ``ke``, linearized at plant
+    state ``x`` and tracked signal ``target`` = [x, y, ẋ, ẏ]; inputs: the tracked
+    signal; outputs: y_p (eq. 48).
+
+    Examples
+    --------
+    At rest on the square's first corner under the paper's nonadaptive gains:
+
+    >>> from fjmodel import build_model
+    >>> from fjmodel.core.kinematics import inverse_kinematics
+    >>> m = build_model("linear")
+    >>> q = inverse_kinematics((6.3, -6.3), (4.5, 4.5), "up")
+    >>> X, T = rest_states(m, q[None, :])
+    >>> lin = linearize(m, X[:, 0], T[:, 0], [7, 7, 10, 10])
+    >>> lin.A.shape, lin.spectral_abscissa < 0
+    ((8, 8), True)
+    """
+    lay = model.state
+    x = np.asarray(x, dtype=float).ravel()
+    target = np.asarray(target, dtype=float).ravel()
+    if x.shape != (lay.size,) or not np.all(np.isfinite(x)):
+        raise ValueError(f"x has shape {x.shape}; expected ({lay.size},) finite values "
+                         f"{lay.names}")
+    if target.shape != (4,) or not np.all(np.isfinite(target)):
+        raise ValueError(f"target has shape {target.shape}; expected (4,) finite values "
+                         "[x, y, xdot, ydot]")
+    kv = float(kv)
+    if not (math.isfinite(kv) and kv >= 0):
+        raise ValueError(f"kv = {kv}: allowed range [0, inf) N·m·s/rad")
+    A, B, C, _ = frozen_gain_jacobians(model.symbolic)(x, target, _gains_vector(ke), kv,
+                                                        model.p)
+    names = ("x", "y", "xdot", "ydot")
+    return Linearization(np.asarray(A), np.asarray(B), np.asarray(C), np.zeros((4, 4)),
+                         tuple(lay.names), tuple(f"{v}_target" for v in names),
+                         tuple(f"{v}_p" for v in names))
+
+
+def _batched_abscissa(model: Model, X: np.ndarray, T: np.ndarray, KE: np.ndarray,
+                      kv: float) -> np.ndarray:
+    """max Re λ(A) for each column of (X, T, KE)."""
+    n = X.shape[1]
+    f = frozen_gain_jacobians(model.symbolic)
+    A = np.asarray(f.map(n)(X, T, KE, kv, np.tile(model.p[:, None], (1, n)))[0])
+    nx = X.shape[0]
+    stack = A.reshape(nx, n, nx).transpose(1, 0, 2)        # (n, nx, nx): columns side by side
+    return np.linalg.eigvals(stack).real.max(axis=1)
+
+
+def rest_states(model: Model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Plant states at rest (q̇ = 0, q_m = q) in the configurations ``q`` (N × n), and the
+    tracked signal that makes the error zero there (y_p, zero velocity): columns (4n, N)
+    and (4, N)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    N, n = q.shape
+    lay = model.state
+    X = np.column_stack([lay.compose(qi, np.zeros(n)) for qi in q])
+    kin = kinematics_functions(n)["fj_task_output"].map(N)
+    T = np.asarray(kin(q.T, np.zeros((n, N)), np.tile(model.p[:, None], (1, N))))
+    return X, T
+
+
+def _configurations(model: Model, q) -> np.ndarray:
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if q.ndim != 2 or q.shape[1] != model.n_links or q.shape[0] == 0 or \
+            not np.all(np.isfinite(q)):
+        raise ValueError(f"configurations: expected a (N, {model.n_links}) array of finite "
+                         f"link angles [rad], N >= 1; got shape {q.shape}")
+    return q
+
+
+def _worst_abscissa(model: Model, q: np.ndarray, KE: np.ndarray, kv: float) -> np.ndarray:
+    """For each gain column of KE (4, g): the largest abscissa over the configurations q."""
+    X, T = rest_states(model, q)
+    m, g = X.shape[1], KE.shape[1]
+    a = _batched_abscissa(model, np.repeat(X, g, axis=1), np.repeat(T, g, axis=1),
+                          np.tile(KE, (1, m)), kv)
+    return a.reshape(m, g).max(axis=0)
+
+
+def _grid(name: str, values) -> np.ndarray:
+    v = np.asarray(values, dtype=float).ravel()
+    if v.size == 0:
+        raise ValueError(f"{name} is empty: give at least one gain value")
+    if not np.all(np.isfinite(v)) or v.min() < 0:
+        raise ValueError(f"{name} = {v.tolist()}: allowed range [0, inf) (finite gains)")
+    return np.unique(v)
+
+
+@dataclass(frozen=True)
+class StabilityMap:
+    """Spectral abscissa [1/s] of the constant-gain loop, ``abscissa[i, j]`` at
+    K_p = ``kp[i]``, K_d = ``kd[j]``, the worst over the configurations sampled."""
+
+    kp: np.ndarray
+    kd: np.ndarray
+    kv: float
+    abscissa: np.ndarray
+    label: str = ""
+
+    @property
+    def stable(self) -> np.ndarray:
+        return self.abscissa < STABILITY_TOLERANCE
+
+    def kd_limit(self, kp: float) -> float:
+        """The upper edge of the first stable K_d interval of the grid, at the grid K_p
+        nearest ``kp`` (``kd_limit()`` bisects it precisely); nan when none is stable."""
+        i = int(np.argmin(np.abs(self.kp - kp)))
+        ok = self.stable[i]
+        if not ok.any():
+            return math.nan
+        j = int(np.argmax(ok))
+        while j + 1 < len(ok) and ok[j + 1]:
+            j += 1
+        return float(self.kd[j])
+
+
+def _kv(kv) -> float:
+    kv = float(kv)
+    if not (math.isfinite(kv) and kv >= 0):
+        raise ValueError(f"kv = {kv}: allowed range [0, inf) N·m·s/rad")
+    return kv
+
+
+def stability_map(model: Model, kp, kd, configurations, kv: float = PAPER_KV,
+                  label: str = "") -> StabilityMap:
+    """Worst spectral abscissa of the constant-gain composite law over the (K_p, K_d) grid,
+    at rest in each of ``configurations`` (N × n link angles)."""
+    kp, kd = _grid("kp", kp), _grid("kd", kd)
+    kv = _kv(kv)
+    q = _configurations(model, configurations)
+    P, D = np.meshgrid(kp, kd, indexing="ij")
+    KE = np.vstack([P.ravel(), P.ravel(), D.ravel(), D.ravel()])
+    return StabilityMap(kp, kd, kv, _worst_abscissa(model, q, KE, kv).reshape(P.shape), label)
+
+
+class FrozenGains(Choice):
+    """Which gains ``spectral_abscissa_along`` freezes: ``INTEGRAL``, the MSAC integral
+    gains K_Ie (the adaptation's memory, what the arm keeps between corners), or
+    ``TOTAL``, K_e = K_pe + K_Ie (with the error-driven spikes at the corners)."""
+
+    INTEGRAL = "integral"
+    TOTAL = "total"
+    label = classmethod(lambda cls: "frozen gains")
+
+
+def spectral_abscissa_along(model: Model, result, kv: float = PAPER_KV, every: float = 0.5,
+                            gains: FrozenGains | str = FrozenGains.INTEGRAL
+                            ) -> tuple[np.ndarray, np.ndarray]:
+    """(t, max Re λ) every ``every`` s of a run, and at its last sample: the constant-gain
+    loop with the gains the run has at t, at rest in the configuration it has at t.
+    Positive: the gains the adaptation has built no longer stabilize the arm there."""
+    if not (every > 0 and math.isfinite(every)):
+        raise ValueError(f"every = {every}: allowed range (0, inf) s")
+    which = FrozenGains.parse(gains)
+    law = result.law
+    if not law.transpose_jacobian:
+        raise ValueError(f"the frozen-gain analysis freezes the composite law's K_e; law "
+                         f"{law.name!r} reports none")
+    idx = np.searchsorted(result.t, np.arange(0.0, result.t[-1] + 1e-9, every))
+    idx = np.unique(np.append(idx[idx < len(result.t)], len(result.t) - 1))   # and the last
+    if which is FrozenGains.INTEGRAL and law.integral_gains is not None:
+        ke = law.integral_gains(result.law_state[idx])
+    else:
+        ke = result.gains[idx]
+    X, T = rest_states(model, result.x[idx, :model.n_links])
+    return result.t[idx], _batched_abscissa(model, X, T, ke.T, kv)
+
+
+def kd_limit(model: Model, kp: float, configurations, kv: float = PAPER_KV,
+             kd_max: float = 200.0, tol: float = 1e-3) -> float:
+    """The upper edge of the stable K_d interval at K_p = ``kp`` [N·s/m]: the constant-gain
+    loop is stable, at rest in every one of ``configurations``, for K_d just below it and
+    not just above it (a coarse scan, then bisection to ``tol``). nan if no K_d up to
+    ``kd_max`` is stable."""
+    if not (math.isfinite(kp) and kp >= 0):
+        raise ValueError(f"kp = {kp}: allowed range [0, inf) N/m")
+    kv = _kv(kv)
+    q = _configurations(model, configurations)
+
+    def stable(kd_values) -> np.ndarray:
+        kd_values = np.atleast_1d(kd_values)
+        KE = np.vstack([np.full_like(kd_values, kp), np.full_like(kd_values, kp),
+                        kd_values, kd_values])
+        return _worst_abscissa(model, q, KE, kv) < STABILITY_TOLERANCE
+
+    scan = np.linspace(0.0, kd_max, 401)
+    ok = stable(scan)
+    if not ok.any():
+        return math.nan
+    j = int(np.argmax(ok))
+    while j + 1 < len(ok) and ok[j + 1]:
+        j += 1
+    if j + 1 == len(ok):
+        return kd_max
+    lo, hi = scan[j], scan[j + 1]
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid)[0] else (lo, mid)
+    return float(lo)
+
+
+def msac_integral_bound(models: list[Model], configurations, kp_bound: float = 10.0,
+                        margin: float = 0.8, kv: float = PAPER_KV) -> tuple[float, float]:
+    """Bounds (K̄_Ip, K̄_Id) for the MSAC projection (``MsacGains.kp_integral_max``,
+    ``kd_integral_max``), from the constant-gain stability map of the design plants.
+
+    Between the corners the errors vanish, K_pe ≈ 0, and MSAC is the constant-gain law
+    with K_e = K_Ie. It stays stable while K_Ie stays in the stable region of the map;
+    the long runs leave it by the top: the derivative gains creep up (σ_d forgets slowly)
+    through the upper edge K_d,max(K_p). The bound keeps K_Ie in the box
+    [0, K̄_Ip] × [0, K̄_Id] with K̄_Id = ``margin`` · min over the plants and over
+    K_p ∈ [K̄_Ip/4, K̄_Ip] of K_d,max(K_p), so the box's top stays inside every design
+    plant's stable region. ``kp_bound`` is the designer's choice of K̄_Ip; the
+    ``configurations`` (N × n) are where the arm will work.
+    """
+    if not models:
+        raise ValueError("msac_integral_bound needs at least one design plant")
+    if not (math.isfinite(kp_bound) and kp_bound > 0):
+        raise ValueError(f"kp_bound = {kp_bound}: allowed range (0, inf) N/m")
+    if not (0 < margin <= 1):
+        raise ValueError(f"margin = {margin}: allowed range (0, 1]")
+    limits = [kd_limit(m, kp, configurations, kv) for m in models
+              for kp in np.linspace(kp_bound / 4, kp_bound, 4)]
+    if any(math.isnan(v) for v in limits):
+        raise ValueError(f"no stable K_d at some K_p in [{kp_bound / 4:g}, {kp_bound:g}] "
+                         "for one of the design plants: lower kp_bound")
+    return float(kp_bound), float(margin * min(limits))

@@ -1,0 +1,130 @@
+"""The closed loop as one ODE: plant + reference model + law (+ the law's state).
+
+State X = [x, x_m, z] (``ClosedLoopLayout``): the plant state, the reference-model state
+(eq. 49) and the law's state (the MSAC integral gains; none for a static law). On one
+constant-velocity segment of the path the command is u_m(s) = [p0 + v s, v] in local time
+s, so the ODE takes the segment ``c = [p0x, p0y, vx, vy]`` as a parameter and the
+simulator restarts at every breakpoint. Parameters P = [p (arm), g (law), r (reference:
+ω_n, ξ)].
+
+Built once per (model, law, tracked signal, reference form) and cached; everything is an
+SX expression, so the same graph serves cvodes, the fixed-step RK4 below and the C export.
+Nothing here depends on which law it is: the law object says (``law.Law``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+
+from ..core.kinematics import kinematics_functions
+from ..core.models import SymbolicModel
+from ..core.params import ParameterLayout, StateLayout
+from ..core.rk4 import rk4_step
+from .composite import tracked_signal
+from .law import Law
+from .reference import reference_functions
+from .settings import REFERENCE_SETTINGS, TASK_SIGNAL, ReferenceForm, Tracks
+
+__all__ = ["ClosedLoop", "ClosedLoopLayout", "closed_loop"]
+
+
+@dataclass(frozen=True)
+class ClosedLoopLayout:
+    """Order of the closed-loop state X = [x, x_m, z] and of its parameters
+    P = [p, g, r]."""
+
+    n_links: int
+    law: Law
+
+    @property
+    def n_plant(self) -> int:
+        return StateLayout(self.n_links, True).size
+
+    @property
+    def plant(self) -> slice:
+        return slice(0, self.n_plant)
+
+    @property
+    def reference(self) -> slice:
+        return slice(self.n_plant, self.n_plant + 4)
+
+    @property
+    def law_state(self) -> slice:
+        return slice(self.n_plant + 4, self.size)
+
+    @property
+    def size(self) -> int:
+        return self.n_plant + 4 + len(self.law.state)
+
+    @property
+    def names(self) -> list[str]:
+        return (StateLayout(self.n_links, True).names + [f"{v}_m" for v in TASK_SIGNAL]
+                + list(self.law.state))
+
+    @property
+    def parameter_names(self) -> list[str]:
+        return (ParameterLayout(self.n_links).names + list(self.law.settings)
+                + [n for n, _ in REFERENCE_SETTINGS])
+
+    @property
+    def n_params(self) -> int:
+        return len(self.parameter_names)
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoop:
+    """Named Functions of one closed loop.
+
+    ``ode(X, s, c, P) -> Xdot``; ``outputs(X, s, c, P) -> (tau, monitor, y_p, target)``
+    (monitor: the law's reported signals, ``law.monitor``);
+    ``rk4_step(X, s, c, P, h) -> (X_next, s + h)``.
+    """
+
+    layout: ClosedLoopLayout
+    name: str
+    ode: ca.Function
+    outputs: ca.Function
+    rk4_step: ca.Function
+
+    @property
+    def n_params(self) -> int:
+        return self.layout.n_params
+
+
+@lru_cache(maxsize=None)
+def closed_loop(model: SymbolicModel, law: Law, tracks: Tracks,
+                form: ReferenceForm) -> ClosedLoop:
+    if not model.kind.flexible:
+        raise ValueError("the composite laws need a flexible-joint model (linear or "
+                         "nonlinear); the rigid model has no motor states")
+    n = model.n_links
+    layout = ClosedLoopLayout(n, law)
+    X, s, c = ca.SX.sym("X", layout.size), ca.SX.sym("s"), ca.SX.sym("c", 4)
+    p = ca.SX.sym("p", model.p.shape[0])
+    g, r = ca.SX.sym("g", len(law.settings)), ca.SX.sym("r", len(REFERENCE_SETTINGS))
+    P = ca.vertcat(p, g, r)
+    x, xm, z = X[layout.plant], X[layout.reference], X[layout.law_state]
+    um = ca.vertcat(c[0] + c[2] * s, c[1] + c[3] * s, c[2], c[3])
+    target = tracked_signal(tracks, xm, um)
+    fns = law.functions(n)
+    args = fns.call_args(x, target, z, g, p)
+    tau, monitor = fns.torque(*args)
+    rates = [fns.state_rate(*args)] if law.has_state else []
+    xdot = model.functions["forward_dynamics"](x, tau, p)
+    xm_dot = reference_functions(form)["reference"](xm, um, r)
+    Xdot = ca.vertcat(xdot, xm_dot, *rates)
+    y_p = kinematics_functions(n)["fj_task_output"](x[:n], x[n:2 * n], p)
+    name = f"fj_{model.kind.value}_{law.name}_{tracks.value}_{form.value}"
+    opts = {"cse": True}
+    cl_args, names = [X, s, c, P], ["X", "s", "c", "P"]
+    ode = ca.Function(f"{name}_ode", cl_args, [Xdot], names, ["Xdot"], opts)
+    outputs = ca.Function(f"{name}_outputs", cl_args, [tau, monitor, y_p, target], names,
+                          ["tau", "monitor", "y_p", "target"], opts)
+    h = ca.SX.sym("h")
+    step = ca.Function(f"{name}_rk4_step", [X, s, c, P, h],
+                       [rk4_step(lambda X_, s_: ode(X_, s_, c, P), X, h, s), s + h],
+                       ["X", "s", "c", "P", "h"], ["X_next", "s_next"], opts)
+    return ClosedLoop(layout, name, ode, outputs, step)

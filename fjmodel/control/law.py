@@ -1,0 +1,202 @@
+"""A control law is one object: ``Law`` (the protocol) and one registry of them.
+
+A law says what it is once: its name (the same in the API, the CLI, JSON and as the
+prefix of its C kernels), the packed order of its settings g, of its state z (the MSAC
+integral gains; empty for a static law) and of the signals it reports beside the torque
+(its gains), and how to build its symbolic expressions
+
+    τ = τ(x, y_m, z, g, p),   ż = f_z(x, y_m, z, g, p)
+
+from the plant state x, the tracked signal y_m = [x, y, ẋ, ẏ], the packed arm
+parameters p. The closed loop, ``simulate``, the scenarios, the C export and the
+benchmarks ask the law; none branches on its name. A law's settings object (its gains,
+e.g. ``MsacGains``) names its law (``settings.law``), carries the tracked signal
+(``settings.tracks``) and packs itself (``settings.pack()``); ``simulate(model, path,
+settings)`` needs nothing else.
+
+Adding a law: one module with its settings dataclass and a ``Law``, registered with
+``register`` (``fjm`` then offers it); see ``tests/test_law_protocol.py`` for a law
+defined in a test file alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Callable, Protocol
+
+import casadi as ca
+import numpy as np
+
+from .composite import ControllerSymbols, controller_symbols
+from .settings import Tracks
+
+__all__ = ["Law", "LawSettings", "LawExpressions", "LawFunctions", "Controller", "register",
+           "law_named", "registered_laws"]
+
+
+class LawSettings(Protocol):
+    """What ``simulate`` needs of a law's settings object."""
+
+    tracks: Tracks
+
+    @property
+    def law(self) -> "Law": ...
+
+    def pack(self) -> np.ndarray: ...
+
+
+@dataclass(frozen=True)
+class LawExpressions:
+    """The symbolic law: torque τ (n), reported signals (``Law.monitor``), state rate ż."""
+
+    tau: ca.SX
+    monitor: ca.SX
+    state_rate: ca.SX
+
+
+@dataclass(frozen=True, eq=False)
+class LawFunctions:
+    """Named CasADi Functions of one law for n links.
+
+    ``torque(x, target, [z,] g, p) -> (tau, monitor)``, ``state_rate`` (laws with a state)
+    ``-> z_dot``, ``step`` (all three at once, what an embedded step evaluates)."""
+
+    torque: ca.Function
+    state_rate: ca.Function | None
+    step: ca.Function
+    has_state: bool
+
+    def call_args(self, x, target, z, g, p) -> list:
+        """The arguments in the Functions' order (z only for a law with a state)."""
+        return [x, target, z, g, p] if self.has_state else [x, target, g, p]
+
+
+@dataclass(frozen=True, eq=False)
+class Law:
+    """One control law. ``expressions(s, z, g)`` builds its ``LawExpressions`` from the
+    controller symbols ``s`` (x, target, p), its state z and settings g (CasADi SX)."""
+
+    name: str
+    title: str
+    settings: tuple[str, ...]
+    state: tuple[str, ...]
+    monitor: tuple[str, ...]
+    expressions: Callable[[ControllerSymbols, ca.SX, ca.SX], LawExpressions]
+    #: its settings dataclass: ``settings_type()`` are its defaults, ``tracks=`` a keyword
+    settings_type: type | None = None
+    #: the allowed range of each packed setting (the generated C checks them); () = any
+    settings_ranges: tuple = ()
+    #: (settings, reason) -> a likely cause of a divergence, or None for the generic one
+    divergence_hint: Callable[[object, str], str | None] | None = None
+    #: the monitor is the composite family's K_e = [K_p11, K_p22, K_d11, K_d22]
+    #: (``analysis`` can freeze it), and ``integral_gains`` maps z to the part of K_e
+    #: that persists between the corners (None: all of K_e)
+    transpose_jacobian: bool = False
+    integral_gains: Callable[[np.ndarray], np.ndarray] | None = None
+    #: bound on |monitor| entries past which a run is declared diverged (None: none)
+    monitor_bound: bool = False
+
+    def __post_init__(self) -> None:
+        if not self.name.isidentifier() or self.name != self.name.lower():
+            raise ValueError(f"law name {self.name!r} must be a lower-case identifier (it "
+                             "prefixes C functions)")
+        if self.settings_ranges and len(self.settings_ranges) != len(self.settings):
+            raise ValueError(f"law {self.name!r}: {len(self.settings_ranges)} settings ranges "
+                             f"for {len(self.settings)} settings")
+
+    def __repr__(self) -> str:
+        return f"Law({self.name!r})"
+
+    @property
+    def has_state(self) -> bool:
+        return bool(self.state)
+
+    def functions(self, n_links: int) -> LawFunctions:
+        return _functions(self, n_links)
+
+    def initial_state(self, settings) -> np.ndarray:
+        """z(0): zeros (the paper's K_Ie(0) = 0)."""
+        return np.zeros(len(self.state))
+
+
+@lru_cache(maxsize=None)
+def _functions(law: Law, n_links: int) -> LawFunctions:
+    s = controller_symbols(n_links)
+    z, g = ca.SX.sym("z", len(law.state)), ca.SX.sym("g", len(law.settings))
+    ex = law.expressions(s, z, g)
+    for name, expr, size in (("tau", ex.tau, n_links), ("monitor", ex.monitor, len(law.monitor)),
+                             ("state_rate", ex.state_rate, len(law.state))):
+        if expr.shape[0] != size:
+            raise ValueError(f"law {law.name!r}: {name} has {expr.shape[0]} entries; expected "
+                             f"{size}")
+    args = [s.x, s.target] + ([z] if law.has_state else []) + [g, s.p]
+    names = ["x", "target"] + (["z"] if law.has_state else []) + ["g", "p"]
+    opts = {"cse": True}
+    prefix = f"fj_{law.name}"
+    torque = ca.Function(f"{prefix}_torque", args, [ex.tau, ex.monitor], names,
+                         ["tau", "monitor"], opts)
+    rate = ca.Function(f"{prefix}_state_rate", args, [ex.state_rate], names, ["z_dot"], opts) \
+        if law.has_state else None
+    step = ca.Function(f"{prefix}_law", args, [ex.tau, ex.monitor, ex.state_rate], names,
+                       ["tau", "monitor", "z_dot"], opts)
+    return LawFunctions(torque, rate, step, law.has_state)
+
+
+_REGISTRY: dict[str, Law] = {}
+
+
+def register(law: Law) -> Law:
+    """Add ``law`` to the registry (the CLI's choices); returns it."""
+    if law.name in _REGISTRY and _REGISTRY[law.name] is not law:
+        raise ValueError(f"a law named {law.name!r} is registered already")
+    _REGISTRY[law.name] = law
+    return law
+
+
+def law_named(name) -> Law:
+    """The registered law of that name (or the law itself)."""
+    if isinstance(name, Law):
+        return name
+    try:
+        return _REGISTRY[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown controller {name!r}; allowed: "
+                         f"{', '.join(_REGISTRY)}") from None
+
+
+def registered_laws() -> tuple[Law, ...]:
+    return tuple(_REGISTRY.values())
+
+
+class Controller:
+    """numpy wrapper of one law for one arm: τ, its gains and its state rate.
+
+    >>> import numpy as np
+    >>> from fjmodel import paper_parameters, NonadaptiveGains
+    >>> c = Controller(NonadaptiveGains(), paper_parameters())
+    >>> tau, gains = c.torque(np.zeros(8), [9.0, 0.0, 0.0, 0.0])
+    >>> tau.round(6).tolist(), gains.tolist()
+    ([0.0, 0.0], [7.0, 7.0, 10.0, 10.0])
+    """
+
+    def __init__(self, settings: LawSettings, params) -> None:
+        self.law: Law = settings.law
+        self.functions = self.law.functions(params.n_links)
+        self.g, self.p = settings.pack(), params.pack()
+
+    def _args(self, x, target, z):
+        z = np.zeros(len(self.law.state)) if z is None else z
+        return self.functions.call_args(x, target, z, self.g, self.p)
+
+    def torque(self, x, target, z=None) -> tuple[np.ndarray, np.ndarray]:
+        """(τ [N·m], the law's gains) for plant state x, tracked signal and law state z."""
+        tau, monitor = self.functions.torque(*self._args(x, target, z))
+        return np.asarray(tau, dtype=float).ravel(), np.asarray(monitor, dtype=float).ravel()
+
+    def state_rate(self, x, target, z=None) -> np.ndarray:
+        """ż (empty for a law without a state)."""
+        if not self.law.has_state:
+            return np.zeros(0)
+        return np.asarray(self.functions.state_rate(*self._args(x, target, z)),
+                          dtype=float).ravel()

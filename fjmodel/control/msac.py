@@ -1,0 +1,131 @@
+"""The MSAC direct adaptive composite law, eqs. (39)–(44), decentralized (Section IV):
+
+    K_pe = [[x_e² Γ_pp, 0, ẋ_e² Γ_dp, 0], [0, y_e² Γ_pp, 0, ẏ_e² Γ_dp]]          eq. (42)
+    K̇_Ie = [[x_e² Γ_pi − σ_p K_Ie11, 0, ẋ_e² Γ_di − σ_d K_Ie13, 0],
+            [0, y_e² Γ_pi − σ_p K_Ie22, 0, ẏ_e² Γ_di − σ_d K_Ie24]]              eq. (43)
+    K_e = [K_p  K_d] = K_pe + K_Ie                                               eq. (41)
+    τ = J(q)ᵀ K_e e_y + K_v (q̇ − q̇_m)                                           eq. (44)
+
+The four non-zero entries of K_Ie are the law's state z = k_I = [K_Ie11, K_Ie22, K_Ie13,
+K_Ie24] (``MSAC_GAIN_STATE``), integrated with the plant. Settings g = [Γ_pp, Γ_pi, Γ_dp,
+Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id] (``MSAC_SETTINGS``). The law reports K_e.
+
+Beyond the paper, the optional projection: with bounds K̄_Ip (on K_Ie11, K_Ie22) and K̄_Id
+(on K_Ie13, K_Ie24), a gain at or above its bound has its rate cut to min(rate, 0), so
+K_Ie never leaves [0, K̄] once inside it. With infinite bounds (the paper) the rate is
+eq. (43) exactly, bit for bit.
+
+Examples
+--------
+>>> MSAC.name, MSAC.state
+('msac', ('KIe11', 'KIe22', 'KIe13', 'KIe24'))
+>>> MsacGains(sigma_p=1.0)
+Traceback (most recent call last):
+...
+ValueError: MsacGains.sigma_p = 1 is out of range; allowed range [0, 1)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..core.choices import Range
+from . import presets
+from .composite import GAIN_NAMES, tracking_error, transpose_jacobian_torque
+from .law import Law, LawExpressions, register
+from .settings import Tracks
+
+__all__ = ["MsacGains", "MSAC", "MSAC_GAIN_STATE", "MSAC_SETTINGS"]
+
+#: the law state k_I: the non-zero entries of K_Ie, eq. (43)
+MSAC_GAIN_STATE = ("KIe11", "KIe22", "KIe13", "KIe24")
+_RATE = Range(0, 1e6)
+_SIGMA = Range(0, 1, high_open=True)
+_BOUND = Range(0, math.inf, low_open=True, unit="N/m or N·s/m", inf_ok=True)
+#: packed settings g, with their ranges (a bound of inf is no bound: the paper)
+MSAC_SETTINGS = (("gamma_pp", _RATE), ("gamma_pi", _RATE), ("gamma_dp", _RATE),
+                 ("gamma_di", _RATE), ("sigma_p", _SIGMA), ("sigma_d", _SIGMA),
+                 ("Kv", Range(0, 1e6, unit="N·m·s/rad")), ("KIp_max", _BOUND),
+                 ("KId_max", _BOUND))
+
+
+@dataclass(frozen=True)
+class MsacGains:
+    """MSAC adaptation, eqs. (42)–(43), Section VI: Γ_pp = Γ_pi = 150, Γ_dp = Γ_di = 25,
+    σ_p = 0.008, σ_d = 0.023, K_v = diag(35), K_Ie(0) = 0, tracking the reference
+    model's position with the command's velocity (``presets``).
+
+    ``kp_integral_max``, ``kd_integral_max`` (beyond the paper; off, i.e. infinite, by
+    default): bounds on the integral gains K_Ie11, K_Ie22 and K_Ie13, K_Ie24. With a
+    finite bound eq. (43) is projected, so the adaptation stays bounded forever;
+    ``analysis.msac_integral_bound`` derives a bound from the stability map.
+    """
+
+    gamma_pp: float = presets.PAPER_GAMMA_PP
+    gamma_pi: float = presets.PAPER_GAMMA_PI
+    gamma_dp: float = presets.PAPER_GAMMA_DP
+    gamma_di: float = presets.PAPER_GAMMA_DI
+    sigma_p: float = presets.PAPER_SIGMA_P
+    sigma_d: float = presets.PAPER_SIGMA_D
+    kv: float = presets.PAPER_KV
+    tracks: Tracks = Tracks(presets.PAPER_MSAC_TRACKS)
+    kp_integral_max: float = math.inf
+    kd_integral_max: float = math.inf
+
+    _FIELDS = ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "sigma_p", "sigma_d", "kv",
+               "kp_integral_max", "kd_integral_max")
+
+    def __post_init__(self) -> None:
+        for attr, (_, rng) in zip(self._FIELDS, MSAC_SETTINGS):
+            object.__setattr__(self, attr, rng.check("MsacGains", attr, getattr(self, attr)))
+        object.__setattr__(self, "tracks", Tracks.parse(self.tracks))
+
+    @property
+    def law(self) -> Law:
+        return MSAC
+
+    @property
+    def bounded(self) -> bool:
+        """True when the integral gains are projected onto a bound."""
+        return math.isfinite(self.kp_integral_max) or math.isfinite(self.kd_integral_max)
+
+    def pack(self) -> np.ndarray:
+        """``MSAC_SETTINGS`` order: [Γ_pp, Γ_pi, Γ_dp, Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id]."""
+        return np.array([getattr(self, attr) for attr in self._FIELDS])
+
+
+def _expressions(s, kI, g) -> LawExpressions:
+    gpp, gpi, gdp, gdi, sp, sd, kv, kp_max, kd_max = (g[i] for i in range(len(MSAC_SETTINGS)))
+    e, J = tracking_error(s)
+    e2 = e * e
+    kpe = ca.vertcat(e2[0] * gpp, e2[1] * gpp, e2[2] * gdp, e2[3] * gdp)       # eq. (42)
+    ke = kpe + kI                                                              # eq. (41)
+    tau = transpose_jacobian_torque(s, e, J, ke, kv)                           # eq. (44)
+    rate = [e2[0] * gpi - sp * kI[0], e2[1] * gpi - sp * kI[1],                 # eq. (43)
+            e2[2] * gdi - sd * kI[2], e2[3] * gdi - sd * kI[3]]
+    bound = [kp_max, kp_max, kd_max, kd_max]
+    # the projection: at or above its bound a gain's rate is min(rate, 0)
+    kI_dot = ca.vertcat(*[rate[i] - (kI[i] >= bound[i]) * ca.fmax(rate[i], 0)
+                          for i in range(4)])
+    return LawExpressions(tau, ke, kI_dot)
+
+
+def _hint(gains: MsacGains, reason: str) -> str | None:
+    if gains.kv == 0:
+        return "no joint damping (K_v = 0): the elastic modes of the joints are undamped"
+    if "gain" in reason:
+        return "adaptive gains ran away (sigma too small or Gamma too large)"
+    return None
+
+
+MSAC = register(Law(
+    name="msac", title="MSAC direct adaptive composite law",
+    settings=tuple(n for n, _ in MSAC_SETTINGS),
+    settings_ranges=tuple(r for _, r in MSAC_SETTINGS), state=MSAC_GAIN_STATE, monitor=GAIN_NAMES,
+    expressions=_expressions, settings_type=MsacGains,
+    divergence_hint=_hint, transpose_jacobian=True,
+    integral_gains=lambda z: z, monitor_bound=True))

@@ -1,0 +1,78 @@
+"""The nonadaptive transpose-Jacobian composite law (Section VI):
+
+    τ = J(q)ᵀ [K_p e_pos + K_d e_vel] + K_v (q̇ − q̇_m)
+
+the slow term of eq. (39) with constant gains plus the fast term of eq. (38), where
+e = y_m − y_p and y_m is what ``NonadaptiveGains.tracks`` names (the paper: the command).
+Settings g = [K_p, K_d, K_v] (scalars times identity, ``NONADAPTIVE_SETTINGS``).
+
+Examples
+--------
+>>> NONADAPTIVE.name, NonadaptiveGains().pack().tolist()
+('nonadaptive', [7.0, 10.0, 35.0])
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.choices import Range
+from . import presets
+from .composite import GAIN_NAMES, tracking_error, transpose_jacobian_torque
+from .law import Law, LawExpressions, register
+from .settings import Tracks
+
+__all__ = ["NonadaptiveGains", "NONADAPTIVE", "NONADAPTIVE_SETTINGS"]
+
+#: packed settings g, with their ranges
+NONADAPTIVE_SETTINGS = (("Kp", Range(0, 1e6, unit="N/m")), ("Kd", Range(0, 1e6, unit="N·s/m")),
+                        ("Kv", Range(0, 1e6, unit="N·m·s/rad")))
+
+
+@dataclass(frozen=True)
+class NonadaptiveGains:
+    """Transpose-Jacobian composite law, Section VI: K_p = diag(7), K_d = diag(10),
+    K_v = diag(35) N·m·s/rad, tracking the command."""
+
+    kp: float = presets.PAPER_KP
+    kd: float = presets.PAPER_KD
+    kv: float = presets.PAPER_KV
+    tracks: Tracks = Tracks(presets.PAPER_NONADAPTIVE_TRACKS)
+
+    def __post_init__(self) -> None:
+        for attr, (_, rng) in zip(("kp", "kd", "kv"), NONADAPTIVE_SETTINGS):
+            object.__setattr__(self, attr, rng.check("NonadaptiveGains", attr,
+                                                     getattr(self, attr)))
+        object.__setattr__(self, "tracks", Tracks.parse(self.tracks))
+
+    @property
+    def law(self) -> Law:
+        return NONADAPTIVE
+
+    def pack(self) -> np.ndarray:
+        """``[K_p, K_d, K_v]``."""
+        return np.array([self.kp, self.kd, self.kv])
+
+
+def _expressions(s, z, g) -> LawExpressions:
+    e, J = tracking_error(s)
+    ke = ca.vertcat(g[0], g[0], g[1], g[1])
+    return LawExpressions(transpose_jacobian_torque(s, e, J, ke, g[2]), ke, ca.SX(0, 1))
+
+
+def _hint(gains: NonadaptiveGains, reason: str) -> str | None:
+    if gains.kv == 0:
+        return "no joint damping (K_v = 0): the elastic modes of the joints are undamped"
+    return None
+
+
+NONADAPTIVE = register(Law(
+    name="nonadaptive", title="nonadaptive transpose-Jacobian composite law",
+    settings=tuple(n for n, _ in NONADAPTIVE_SETTINGS),
+    settings_ranges=tuple(r for _, r in NONADAPTIVE_SETTINGS), state=(), monitor=GAIN_NAMES,
+    expressions=_expressions, settings_type=NonadaptiveGains,
+    divergence_hint=_hint, transpose_jacobian=True,
+    monitor_bound=True))

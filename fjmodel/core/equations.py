@@ -1,0 +1,269 @@
+"""Readable equations of motion: the derived CasADi expressions as text or LaTeX.
+
+CasADi has no LaTeX printer and applies no trigonometric identities, so the raw SX graph
+of M(q) carries sin² + cos² pairs that a hand derivation cancels. This module walks the
+SX graph into sympy (``to_sympy``), simplifies each entry (expand, trigsimp, collect on
+the masses), drops numerical noise by turning float constants into exact rationals, and
+prints with the paper's symbols: M(q) (eq. 5), S (eq. 16), C(q, q̇) (eq. 6), the joint
+torque k(q, q_m)(q_m − q) (eq. 12/18), friction f(q̇) (eq. 14) and the equations of motion
+row by row. ``latex`` output is one ``$…$`` line per equation, renderable by matplotlib's
+mathtext as well as by LaTeX.
+"""
+
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+
+import casadi as ca
+import sympy as sp
+
+from .models import ModelKind, SymbolicModel
+from .choices import Choice
+
+__all__ = ["Format", "to_sympy", "equations_text", "simplify_entry", "latex_name"]
+
+
+class Format(Choice):
+    TEXT = "text"
+    LATEX = "latex"
+    label = classmethod(lambda cls: "format")
+
+
+_UNARY = {ca.OP_SIN: sp.sin, ca.OP_COS: sp.cos, ca.OP_TAN: sp.tan, ca.OP_TANH: sp.tanh,
+          ca.OP_EXP: sp.exp, ca.OP_LOG: sp.log, ca.OP_SQRT: sp.sqrt,
+          ca.OP_NEG: lambda a: -a, ca.OP_SQ: lambda a: a**2, ca.OP_TWICE: lambda a: 2 * a,
+          ca.OP_INV: lambda a: 1 / a}
+_BINARY = {ca.OP_ADD: lambda a, b: a + b, ca.OP_SUB: lambda a, b: a - b,
+           ca.OP_MUL: lambda a, b: a * b, ca.OP_DIV: lambda a, b: a / b,
+           ca.OP_POW: lambda a, b: a**b, ca.OP_CONSTPOW: lambda a, b: a**b}
+
+
+def _constant(value: float) -> sp.Expr:
+    """Exact rational for 'nice' constants (0.5 → 1/2), so no 1e-17 noise survives."""
+    frac = Fraction(value).limit_denominator(10**6)
+    if abs(float(frac) - value) <= 1e-12 * max(1.0, abs(value)):
+        return sp.Rational(frac.numerator, frac.denominator)
+    return sp.Float(value)
+
+
+def to_sympy(expr: ca.SX, symbols: dict[str, sp.Symbol] | None = None) -> sp.Expr:
+    """One scalar SX expression as a sympy expression (symbols matched by name)."""
+    symbols = {} if symbols is None else symbols
+    memo: dict[int, sp.Expr] = {}
+
+    def walk(e: ca.SX) -> sp.Expr:
+        key = e.element_hash()
+        if key in memo:
+            return memo[key]
+        if e.is_symbolic():
+            name = e.name()
+            out = symbols.setdefault(name, sp.Symbol(name, real=True))
+        elif e.is_constant():
+            out = _constant(float(e))
+        elif e.op() in _UNARY:
+            out = _UNARY[e.op()](walk(e.dep(0)))
+        elif e.op() in _BINARY:
+            out = _BINARY[e.op()](walk(e.dep(0)), walk(e.dep(1)))
+        else:
+            raise ValueError(f"no sympy translation for CasADi operation {e.op()} in {e}")
+        memo[key] = out
+        return out
+
+    if expr.numel() != 1:
+        raise ValueError(f"to_sympy takes a scalar; got shape {expr.shape}")
+    return walk(expr[0, 0] if expr.is_dense() else ca.densify(expr)[0, 0])
+
+
+def simplify_entry(expr: sp.Expr, collect_on: list[sp.Symbol]) -> sp.Expr:
+    """Expand, cancel sin² + cos², then the shorter of: collected on ``collect_on`` (the
+    masses, as eq. 5 is written) or factored (as eq. 6 is written)."""
+    e = sp.expand(sp.trigsimp(sp.expand(expr, power_exp=False)), power_exp=False)
+    forms = [e, sp.factor(e)]
+    if collect_on:
+        forms.append(sp.collect(e, collect_on))
+    return min(forms, key=lambda f: (sp.count_ops(f), len(str(f))))
+
+
+_SUBSCRIPT = re.compile(r"^([a-zA-Z]+?)(\d*)_?(\d+)$")
+
+
+def latex_name(name: str) -> str:
+    """LaTeX for a model symbol: lc_2 → l_{c2}, dq1 → \\dot{q}_{1}, ksw_1 → k_{sw,1}."""
+    fixed = {"lc": ("l", "c"), "Jm": ("J", "m"), "ksw": ("k", "sw,"), "asw": ("a", "sw,")}
+    dotted = name.startswith("d") and name[1:2] == "q"
+    base = name[1:] if dotted else name
+    m = re.match(r"^([A-Za-z]+?)(\d?)_(\d+)$", base) or re.match(r"^([A-Za-z]+?)(\d+)$", base)
+    if not m:
+        return base
+    if len(m.groups()) == 3:
+        stem, index, link = m.groups()
+    else:
+        stem, index, link = m.group(1), "", m.group(2)
+    if stem in fixed:
+        letter, sub = fixed[stem]
+        out = f"{letter}_{{{sub}{link}}}"
+    elif stem == "qm":
+        out = f"q_{{m{link}}}"
+    elif stem == "g":
+        out = f"\\gamma_{{{index},{link}}}"
+    elif stem in ("tau", "delta"):
+        out = f"\\{stem}_{{{link}}}"
+    elif index:
+        out = f"{stem}_{{{index},{link}}}"
+    else:
+        out = f"{stem}_{{{link}}}"
+    if dotted:
+        letter, rest = out.split("_", 1)
+        out = f"\\dot{{{letter}}}_{rest}"
+    return out
+
+
+class _Printer:
+    def __init__(self, model: SymbolicModel, fmt: Format) -> None:
+        self.model, self.fmt = model, fmt
+        self.symbols: dict[str, sp.Symbol] = {}
+        n = model.n_links
+        self.masses = [self.symbol(f"m_{i + 1}") for i in range(n)]
+
+    def symbol(self, name: str) -> sp.Symbol:
+        return self.symbols.setdefault(name, sp.Symbol(name, real=True))
+
+    def entry(self, expr: ca.SX) -> sp.Expr:
+        return simplify_entry(to_sympy(expr, self.symbols), self.masses)
+
+    def torsion_entry(self, expr: ca.SX, i: int) -> sp.Expr:
+        """An entry written in the torsion δ_i = q_mi − q_i (q_mi eliminated)."""
+        delta = self.symbol(f"delta_{i + 1}")
+        e = to_sympy(expr, self.symbols).subs(self.symbol(f"qm{i + 1}"),
+                                              self.symbol(f"q{i + 1}") + delta)
+        return simplify_entry(e, [])
+
+    def render(self, expr: sp.Expr) -> str:
+        if self.fmt is Format.LATEX:
+            names = {s: latex_name(s.name) for s in expr.free_symbols}
+            return sp.latex(expr, symbol_names=names)
+        return sp.sstr(expr)
+
+    def line(self, lhs_text: str, lhs_latex: str, expr: sp.Expr) -> str:
+        if self.fmt is Format.LATEX:
+            return f"${lhs_latex} = {self.render(expr)}$"
+        return f"  {lhs_text} = {self.render(expr)}"
+
+    def heading(self, text: str) -> str:
+        return f"% {text}" if self.fmt is Format.LATEX else text
+
+
+def _matrix_lines(pr: _Printer, title: str, name: str, M: ca.SX, symmetric: bool) -> tuple:
+    """Lines for each non-zero entry of M, and the set of (i, j) that are non-zero."""
+    lines, nonzero = [pr.heading(title)], set()
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            if symmetric and j < i:
+                if (j, i) in nonzero:
+                    nonzero.add((i, j))
+                    lines.append(pr.line(f"{name}{i + 1}{j + 1}", f"{name}_{{{i + 1}{j + 1}}}",
+                                         sp.Symbol(f"{name}{j + 1}{i + 1}" if pr.fmt is
+                                                   Format.TEXT else
+                                                   f"{name}_{{{j + 1}{i + 1}}}")))
+                continue
+            e = pr.entry(M[i, j])
+            if e == 0:
+                continue
+            nonzero.add((i, j))
+            lines.append(pr.line(f"{name}{i + 1}{j + 1}", f"{name}_{{{i + 1}{j + 1}}}", e))
+    if len(lines) == 1:
+        lines.append("  (all zero)" if pr.fmt is Format.TEXT else "% (all zero)")
+    return lines, nonzero
+
+
+class _Names:
+    """Names of the printed entries, as text or LaTeX."""
+
+    def __init__(self, tex: bool) -> None:
+        self.tex = tex
+
+    def entry(self, s: str, i: int, j: int) -> str:
+        return f"{s}_{{{i + 1}{j + 1}}}" if self.tex else f"{s}{i + 1}{j + 1}"
+
+    def one(self, text: str, tex: str, i: int) -> str:
+        return tex.format(i + 1) if self.tex else f"{text}{i + 1}"
+
+    def ddq(self, i): return self.one("ddq", "\\ddot{{q}}_{{{}}}", i)
+    def ddqm(self, i): return self.one("ddqm", "\\ddot{{q}}_{{m{}}}", i)
+    def dq(self, i): return self.one("dq", "\\dot{{q}}_{{{}}}", i)
+    def f(self, i): return self.one("f", "f_{{{}}}", i)
+    def tau(self, i): return self.one("tau", "\\tau_{{{}}}", i)
+    def tau_k(self, i): return self.one("tau_k", "\\tau_{{k,{}}}", i)
+    def jm(self, i): return self.one("Jm", "J_{{m{}}}", i)
+
+
+def _eom_lines(pr: _Printer, m: SymbolicModel, nz: dict) -> list[str]:
+    """Equations of motion row by row, in terms of the named entries (eqs. 4, 10-11, 16-17)."""
+    n, nm = m.n_links, _Names(pr.fmt is Format.LATEX)
+    lines = [pr.heading("Equations of motion")]
+    for i in range(n):
+        terms = [f"{nm.entry('M', i, j)} {nm.ddq(j)}" for j in range(n) if (i, j) in nz["M"]]
+        if m.kind.flexible:
+            terms += [f"{nm.entry('S', i, j)} {nm.ddqm(j)}" for j in range(n)
+                      if (i, j) in nz["S"]]
+        terms += [f"{nm.entry('C', i, j)} {nm.dq(j)}" for j in range(n) if (i, j) in nz["C"]]
+        if m.kind is ModelKind.NONLINEAR:
+            terms.append(nm.f(i))
+        if m.kind.flexible:
+            lines.append(_row(nm.tex, terms, [nm.tau_k(i)], "0"))
+        else:
+            lines.append(_row(nm.tex, terms, [], nm.tau(i)))
+    if m.kind.flexible:
+        for i in range(n):
+            terms = [f"{nm.entry('S', j, i)} {nm.ddq(j)}" for j in range(n) if (j, i) in nz["S"]]
+            terms += [f"{nm.jm(i)} {nm.ddqm(i)}", nm.tau_k(i)]
+            lines.append(_row(nm.tex, terms, [], nm.tau(i)))
+    return lines
+
+
+def _row(tex: bool, plus: list[str], minus: list[str], rhs: str) -> str:
+    text = " + ".join(plus) + "".join(f" - {t}" for t in minus)
+    return f"${text} = {rhs}$" if tex else f"  {text} = {rhs}"
+
+
+def equations_text(model: SymbolicModel, fmt: Format | str = Format.TEXT) -> str:
+    """M, S, J_m, C, joint torque, friction and the equations of motion, printed."""
+    fmt = Format.parse(fmt)
+    pr = _Printer(model, fmt)
+    n, m, eom = model.n_links, model, model.eom
+    kind_ref = {ModelKind.RIGID: "eq. (4)", ModelKind.LINEAR: "eqs. (10)-(11)",
+                ModelKind.NONLINEAR: "eqs. (16)-(18)"}[m.kind]
+    state = m.state.names
+    out = [pr.heading(f"Model: {m.kind.value} ({kind_ref}), {n} link(s), rotor coupling: "
+                      f"{m.coupling.value}"),
+           pr.heading(f"State: x = [{', '.join(state)}]"),
+           pr.heading("Parameters: " + ", ".join(str(s) for s in m.p.nz)), ""]
+    nz = {}
+    lines, nz["M"] = _matrix_lines(pr, "Link inertia matrix M(q) (eq. 5)", "M", eom.M[:n, :n],
+                                   True)
+    out += lines + [""]
+    lines, nz["C"] = _matrix_lines(pr, "Coriolis matrix C(q, dq), Christoffel form (eq. 6)",
+                                   "C", eom.C[:n, :n], False)
+    out += lines + [""]
+    if m.kind.flexible:
+        lines, nz["S"] = _matrix_lines(pr, "Link-rotor coupling S (eq. 16)", "S",
+                                       eom.M[:n, n:], False)
+        out += lines + [""]
+        out.append(pr.heading("Rotor inertia J_m (eq. 8)"))
+        out.append(pr.line("Jm", "\\mathbf{J}_m", sp.Function("diag")(
+            *[pr.entry(eom.M[n + i, n + i]) for i in range(n)])))
+        out.append("")
+        out.append(pr.heading("Joint torque tau_k = k(q, qm)(qm - q) (eq. 12/18), "
+                              "torsion delta_i = qm_i - q_i"))
+        for i in range(n):
+            out.append(pr.line(f"tau_k{i + 1}", f"\\tau_{{k,{i + 1}}}",
+                               pr.torsion_entry(m.stiffness_torque[i], i)))
+        out.append("")
+    if m.kind is ModelKind.NONLINEAR:
+        out.append(pr.heading("Friction f(dq) (eq. 14)"))
+        for i in range(n):
+            out.append(pr.line(f"f{i + 1}", f"f_{{{i + 1}}}", pr.entry(m.friction[i])))
+        out.append("")
+    out += _eom_lines(pr, m, nz)
+    return "\n".join(out) + "\n"

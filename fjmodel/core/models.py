@@ -1,0 +1,270 @@
+"""The named models, built from their energies (paper Section II).
+
+* ``rigid``, eq. (4):          M(q) q̈ + C(q, q̇) q̇ = τ, x = [q, q̇];
+* ``linear`` (Spong), eqs. (10)–(11):
+      M(q) q̈ + C(q, q̇) q̇ − k (q_m − q) = 0,   J_m q̈_m + k (q_m − q) = τ;
+* ``nonlinear``, eqs. (16)–(18):
+      M(q) q̈ + S q̈_m + C(q, q̇) q̇ + f(q̇) − k(q, q_m)(q_m − q) = 0,
+      Sᵀ q̈ + J_m q̈_m + k(q, q_m)(q_m − q) = τ,
+  with cubic stiffness and soft-windup (eq. 18), Makkar friction (eq. 14) and the rotor
+  coupling S chosen by ``RotorCoupling`` (default ``as_printed``, eq. 16 exactly).
+
+Flexible models have state x = [q, q̇, q_m, q̇_m] (``params.StateLayout``). Every
+function takes the packed parameter vector ``p`` as its last input, so one compiled
+Function serves every parameter set; the symbolic derivation is cached per
+(kind, n_links, coupling).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from . import energies
+from .energies import RotorCoupling
+from .folding import fold_powers_of_two
+from .lagrange import EquationsOfMotion, derive
+from .choices import Choice
+from .params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
+
+__all__ = ["ModelKind", "RotorCoupling", "Model", "SymbolicModel", "build_model",
+           "symbolic_model"]
+
+
+class ModelKind(Choice):
+    RIGID = "rigid"
+    LINEAR = "linear"
+    NONLINEAR = "nonlinear"
+    label = classmethod(lambda cls: "model")
+
+
+    @property
+    def flexible(self) -> bool:
+        return self is not ModelKind.RIGID
+
+    @property
+    def default_coupling(self) -> RotorCoupling:
+        return RotorCoupling.AS_PRINTED if self is ModelKind.NONLINEAR else RotorCoupling.NONE
+
+
+@dataclass(frozen=True, eq=False)
+class SymbolicModel:
+    """The derivation of one model: named symbols, equations and CasADi Functions."""
+
+    kind: ModelKind
+    n_links: int
+    coupling: RotorCoupling
+    rotor_inertia: bool                  #: rigid only: H = M + J_m (eq. 37)
+    q: ca.SX
+    dq: ca.SX
+    qm: ca.SX | None
+    dqm: ca.SX | None
+    tau: ca.SX
+    p: ca.SX
+    x: ca.SX
+    eom: EquationsOfMotion
+    stiffness_torque: ca.SX              #: k(q, q_m)(q_m − q), eqs. (12)/(18); 0 if rigid
+    friction: ca.SX                      #: f(q̇), eq. (14); 0 unless nonlinear
+    functions: dict
+
+    @property
+    def state(self) -> StateLayout:
+        return StateLayout(self.n_links, self.kind.flexible)
+
+    @property
+    def name(self) -> str:
+        return f"fj_{self.kind.value}"
+
+
+def _symbols(prefix: str, n: int) -> ca.SX:
+    return ca.vertcat(*[ca.SX.sym(f"{prefix}{i + 1}") for i in range(n)])
+
+
+def _link_energy(q, dq, par) -> ca.SX:
+    return energies.link_kinetic_energy(q, dq, par["l"], par["m"], par["lc"], par["I"])
+
+
+@lru_cache(maxsize=None)
+def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
+                   rotor_inertia: bool = False) -> SymbolicModel:
+    """Derive one model from its energies (cached; parameters are symbolic)."""
+    n = n_links
+    layout = ParameterLayout(n)
+    p = ca.vertcat(*[ca.SX.sym(name) for name in layout.names])
+    par = layout.split(p)
+    q, dq, tau = _symbols("q", n), _symbols("dq", n), _symbols("tau", n)
+    zero = ca.SX.zeros(n)
+    if kind is ModelKind.RIGID:
+        T = _link_energy(q, dq, par)
+        if rotor_inertia:
+            T = T + energies.rigid_rotor_kinetic_energy(dq, par["Jm"])
+        eom = derive(q, dq, T, ca.SX(0), tau)
+        qm = dqm = None
+        x = ca.vertcat(q, dq)
+        xdot = ca.vertcat(dq, eom.ddz)
+        stiffness, friction = zero, zero
+    else:
+        qm, dqm = _symbols("qm", n), _symbols("dqm", n)
+        T = _link_energy(q, dq, par) + energies.rotor_kinetic_energy(dq, dqm, par["Jm"], coupling)
+        if kind is ModelKind.LINEAR:
+            U = energies.linear_spring_potential(q, qm, par["k"])
+            friction = zero
+        else:
+            U = energies.nonlinear_spring_potential(q, qm, par["a1"], par["a2"], par["ksw"],
+                                                    par["asw"])
+            friction = energies.makkar_friction(dq, [par[f"g{j}"] for j in range(1, 7)])
+        Q = ca.vertcat(-friction, tau)
+        eom = derive(ca.vertcat(q, qm), ca.vertcat(dq, dqm), T, U, Q, n_first=n)
+        stiffness = ca.gradient(U, qm)          # k(q, q_m)(q_m − q)
+        x = ca.vertcat(q, dq, qm, dqm)
+        xdot = ca.vertcat(dq, eom.ddz[:n], dqm, eom.ddz[n:])
+    name = f"fj_{kind.value}"
+    opts = {"cse": True}
+    fold = fold_powers_of_two      # exact: the same bits, fewer operations
+    Mq = eom.M[:n, :n]
+    fns = {
+        "forward_dynamics": ca.Function(f"{name}_forward_dynamics", [x, tau, p], [fold(xdot)],
+                                        ["x", "tau", "p"], ["xdot"], opts),
+        "mass_matrix": ca.Function(f"{name}_mass_matrix", [q, p], [fold(Mq)], ["q", "p"], ["M"], opts),
+        "coriolis": ca.Function(f"{name}_coriolis", [q, dq, p], [fold(eom.C[:n, :n])],
+                                ["q", "dq", "p"], ["C"], opts),
+        "coriolis_vector": ca.Function(f"{name}_coriolis_vector", [q, dq, p], [fold(eom.c[:n])],
+                                       ["q", "dq", "p"], ["c"], opts),
+        "energy": ca.Function(f"{name}_energy", [x, p], [fold(eom.T), fold(eom.U)], ["x", "p"], ["T", "U"],
+                              opts),
+    }
+    if kind.flexible:
+        fns["full_mass_matrix"] = ca.Function(f"{name}_full_mass_matrix", [q, p], [fold(eom.M)],
+                                              ["q", "p"], ["M_full"], opts)
+        fns["coupling"] = ca.Function(f"{name}_coupling", [q, p], [fold(eom.M[:n, n:])], ["q", "p"],
+                                      ["S"], opts)
+        fns["stiffness_torque"] = ca.Function(f"{name}_stiffness_torque", [q, qm, p],
+                                              [fold(stiffness)], ["q", "qm", "p"], ["tau_k"], opts)
+        fns["friction"] = ca.Function(f"{name}_friction", [dq, p], [fold(friction)], ["dq", "p"],
+                                      ["f"], opts)
+    return SymbolicModel(kind=kind, n_links=n, coupling=coupling, rotor_inertia=rotor_inertia,
+                         q=q, dq=dq, qm=qm, dqm=dqm, tau=tau, p=p, x=x, eom=eom,
+                         stiffness_torque=stiffness, friction=friction, functions=fns)
+
+
+def _vec(value) -> np.ndarray:
+    return np.asarray(value, dtype=float).ravel()
+
+
+class Model:
+    """A model bound to one parameter set, with numpy wrappers over its CasADi Functions."""
+
+    def __init__(self, symbolic: SymbolicModel, params: ArmParameters) -> None:
+        if params.n_links != symbolic.n_links:
+            raise ValueError(f"parameters have {params.n_links} links; the model has "
+                             f"{symbolic.n_links}")
+        self.symbolic = symbolic
+        self.params = params
+        self.p = params.pack()
+
+    kind = property(lambda self: self.symbolic.kind)
+    n_links = property(lambda self: self.symbolic.n_links)
+    rotor_coupling = property(lambda self: self.symbolic.coupling)
+    state = property(lambda self: self.symbolic.state)
+    functions = property(lambda self: self.symbolic.functions)
+
+    def __repr__(self) -> str:
+        return (f"Model(kind={self.kind.value!r}, n_links={self.n_links}, "
+                f"rotor_coupling={self.rotor_coupling.value!r})")
+
+    def _call(self, name: str, *args):
+        return self.functions[name](*args, self.p)
+
+    def forward_dynamics(self, x, tau) -> np.ndarray:
+        """ẋ for state x and motor torque τ [N·m]."""
+        return _vec(self._call("forward_dynamics", _vec(x), _vec(tau)))
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """Link inertia matrix M(q) [kg·m²], eq. (5)."""
+        return np.asarray(self._call("mass_matrix", _vec(q)))
+
+    def full_mass_matrix(self, q) -> np.ndarray:
+        """[[M(q), S], [Sᵀ, J_m]] of the flexible models (eqs. 16–17)."""
+        return np.asarray(self._call("full_mass_matrix", _vec(q)))
+
+    def coupling_matrix(self, q) -> np.ndarray:
+        """S, the link–rotor inertial coupling of eq. (16)."""
+        return np.asarray(self._call("coupling", _vec(q)))
+
+    def coriolis(self, q, dq) -> np.ndarray:
+        """C(q, q̇) in Christoffel form, eq. (6)."""
+        return np.asarray(self._call("coriolis", _vec(q), _vec(dq)))
+
+    def coriolis_vector(self, q, dq) -> np.ndarray:
+        """C(q, q̇) q̇ [N·m]."""
+        return _vec(self._call("coriolis_vector", _vec(q), _vec(dq)))
+
+    def stiffness_torque(self, q, qm) -> np.ndarray:
+        """k(q, q_m)(q_m − q) [N·m], eq. (12)/(18) (linear: k (q_m − q))."""
+        return _vec(self._call("stiffness_torque", _vec(q), _vec(qm)))
+
+    def friction(self, dq) -> np.ndarray:
+        """f(q̇) [N·m], eq. (14) (zero for the linear model)."""
+        return _vec(self._call("friction", _vec(dq)))
+
+    def energy(self, x) -> float:
+        """Total mechanical energy T + U [J]."""
+        T, U = self._call("energy", _vec(x))
+        return float(T) + float(U)
+
+    def kinetic_and_potential(self, x) -> tuple[float, float]:
+        T, U = self._call("energy", _vec(x))
+        return float(T), float(U)
+
+
+def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
+                n_links: int | None = None, rotor_coupling: RotorCoupling | str | None = None,
+                rotor_inertia: bool = False) -> Model:
+    """Build a model from its energies.
+
+    Parameters
+    ----------
+    kind : ModelKind or str
+        ``"rigid"`` (eq. 4), ``"linear"`` (Spong, eqs. 10–11) or ``"nonlinear"``
+        (eqs. 16–18).
+    params : ArmParameters, optional
+        Defaults to ``paper_parameters(n_links)``.
+    n_links : int, optional
+        Defaults to 2, or to the number of links of ``params``.
+    rotor_coupling : RotorCoupling or str, optional
+        ``"none"``, ``"as_printed"``, ``"energy"`` or ``"eq15_as_printed"`` (see
+        ``RotorCoupling``); defaults to ``as_printed`` for the nonlinear model and ``none``
+        otherwise.
+    rotor_inertia : bool
+        Rigid model only: add the locked rotors (H = M + J_m, eq. 37).
+
+    Returns
+    -------
+    Model
+        Numpy wrappers over the model's named CasADi Functions (``model.functions``).
+
+    Examples
+    --------
+    >>> m = build_model("nonlinear")
+    >>> m.state.names[:4], m.coupling_matrix([0.0, 0.0]).tolist()
+    (['q1', 'q2', 'dq1', 'dq2'], [[0.0, 1.0], [0.0, 0.0]])
+    >>> float(m.forward_dynamics([0.0] * 8, [1.0, 0.0])[6])     # q̈_m1 = τ1 / J_m1 at rest
+    1.0
+    """
+    kind = ModelKind.parse(kind)
+    if params is None:
+        params = paper_parameters(2 if n_links is None else n_links)
+    elif n_links is not None and n_links != params.n_links:
+        raise ValueError(f"n_links = {n_links} but params has {params.n_links} links")
+    coupling = kind.default_coupling if rotor_coupling is None else RotorCoupling.parse(
+        rotor_coupling)
+    if kind is ModelKind.RIGID and coupling is not RotorCoupling.NONE:
+        raise ValueError(f"rotor_coupling = {coupling.value!r} needs a flexible model; the "
+                         "rigid model allows only 'none'")
+    if rotor_inertia and kind is not ModelKind.RIGID:
+        raise ValueError("rotor_inertia applies to the rigid model only; flexible models "
+                         "always carry their rotors")
+    return Model(symbolic_model(kind, params.n_links, coupling, bool(rotor_inertia)), params)

@@ -1,0 +1,84 @@
+"""Writing files atomically: every output of the toolkit goes into a temporary sibling and
+is renamed into place, so an interrupted run leaves the previous complete file (or none),
+never a truncated one. ``check_output`` validates an output path before any work.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> d = pathlib.Path(tempfile.mkdtemp())
+>>> write_text(d / "a.txt", "hello") == d / "a.txt", (d / "a.txt").read_text()
+(True, 'hello')
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+__all__ = ["write_text", "write_bytes", "replacing", "replacing_dir", "check_output"]
+
+
+@contextlib.contextmanager
+def replacing(path: Path):
+    """Yield a temporary path beside ``path``; on success rename it onto ``path``."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_text(path: Path, text: str) -> Path:
+    with replacing(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)
+
+
+def write_bytes(path: Path, data: bytes) -> Path:
+    with replacing(path) as tmp:
+        tmp.write_bytes(data)
+    return Path(path)
+
+
+@contextlib.contextmanager
+def replacing_dir(path: Path):
+    """Yield a temporary directory beside ``path``; on success it replaces ``path`` whole
+    (the old one is removed only once the new one is complete)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    try:
+        yield tmp
+        old = None
+        if path.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))
+            os.replace(path, old / "x")
+        os.replace(tmp, path)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def check_output(path: str | Path, suffixes: tuple[str, ...], what: str) -> Path:
+    """``path`` as a Path if its suffix is allowed and its folder exists and is writable;
+    otherwise a ``ValueError`` naming the option, the path and what is allowed."""
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise ValueError(f"{what} {path}: allowed suffixes {', '.join(suffixes)}")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise ValueError(f"{what} {path}: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"{what} {path}: the folder {parent} is not writable")
+    if p.is_dir():
+        raise ValueError(f"{what} {path}: is a folder, not a file")
+    return p

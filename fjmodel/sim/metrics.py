@@ -1,0 +1,109 @@
+"""Performance figures of a closed-loop run (the numbers Section VI quotes).
+
+Overshoot at a direction change. At a corner C of the path, reached at time t_c, the
+motion turns from the unit direction d_in to d_out; the new side lies on the line through
+C along d_out. The overshoot is the largest excursion of the end effector beyond that
+line, in the old direction of motion,
+
+    overshoot = max(0, max_{t ∈ W} (p(t) − C) · d_in),
+
+over the window W = [t_c − T_in/4, t_c + T_out/2] (T_in, T_out: durations of the segments
+before and after the corner), so that each corner is judged on its own.
+
+The overshoot does not see a path that cuts the corner short, so the corner distance is
+reported beside it: the closest approach of the end effector to C within W.
+
+Peak torques are per joint, over the whole run and after the initial transient (the
+first quarter of the first segment, where the command's step from rest dominates), with
+the time at which each happens. RMS errors are of the end-effector position against the
+desired path u_m and against the reference model y_m. The torque rate is the finite
+difference of the sampled torques.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .simulate import SimResult
+from .trajectory import Path
+
+__all__ = ["Metrics", "corner_overshoots", "corner_distances", "evaluate"]
+
+
+def _corner_windows(t: np.ndarray, path: Path):
+    """(corner point, incoming direction, window mask) of each corner ``t`` covers."""
+    for tc in path.corner_times:
+        if tc >= t[-1]:
+            break
+        before, after = path.segment_at(tc - 1e-9), path.segment_at(tc)
+        w = (t >= tc - (before.t1 - before.t0) / 4) & (t <= tc + (after.t1 - after.t0) / 2)
+        yield np.asarray(after.position(tc)), path.direction_before(tc), w
+
+
+def corner_overshoots(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
+    """Overshoot [m] at each direction change of ``path`` that ``t`` covers."""
+    out = []
+    for corner, d_in, w in _corner_windows(t, path):
+        excursion = (position[w] - corner) @ d_in
+        out.append(float(max(0.0, excursion.max())) if excursion.size else 0.0)
+    return out
+
+
+def corner_distances(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
+    """Closest approach [m] of the end effector to each corner (corner cutting)."""
+    return [float(np.hypot(*(position[w] - corner).T).min()) if w.any() else float("nan")
+            for corner, _, w in _corner_windows(t, path)]
+
+
+@dataclass(frozen=True)
+class Metrics:
+    overshoot_m: list[float]
+    corner_distance_m: list[float]
+    peak_torque_Nm: list[float]
+    peak_torque_time_s: list[float]
+    peak_torque_after_transient_Nm: list[float]
+    peak_torque_after_transient_time_s: list[float]
+    rms_error_desired_m: float
+    rms_error_reference_m: float
+    peak_torque_rate_Nm_s: list[float]
+    final_gains: list[float]
+    peak_gains: list[float]
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def evaluate(result: SimResult) -> Metrics:
+    """All the figures of ``result``.
+
+    Examples
+    --------
+    >>> from fjmodel import NonadaptiveGains, build_model, simulate, square
+    >>> m = evaluate(simulate(build_model("linear"), square(), NonadaptiveGains()))
+    >>> [round(v, 3) for v in m.overshoot_m], [round(v, 2) for v in m.peak_torque_Nm]
+    ([0.553, 0.553, 0.553], [52.92, 30.24])
+    """
+    t, tau = result.t, result.tau
+    pos = result.end_effector[:, :2]
+    first = result.path.segments[0]
+    late = t >= first.t0 + (first.t1 - first.t0) / 4
+    abs_tau = np.abs(tau)
+    i_all = abs_tau.argmax(axis=0)
+    i_late = np.where(late[:, None], abs_tau, -np.inf).argmax(axis=0)
+    rate = np.abs(np.diff(tau, axis=0) / np.diff(t)[:, None])
+    return Metrics(
+        overshoot_m=corner_overshoots(t, pos, result.path),
+        corner_distance_m=corner_distances(t, pos, result.path),
+        peak_torque_Nm=abs_tau[i_all, range(tau.shape[1])].tolist(),
+        peak_torque_time_s=t[i_all].tolist(),
+        peak_torque_after_transient_Nm=abs_tau[i_late, range(tau.shape[1])].tolist(),
+        peak_torque_after_transient_time_s=t[i_late].tolist(),
+        rms_error_desired_m=float(np.sqrt(np.mean(np.sum((pos - result.desired[:, :2])**2, 1)))),
+        rms_error_reference_m=float(np.sqrt(np.mean(np.sum((pos - result.reference[:, :2])**2,
+                                                           1)))),
+        peak_torque_rate_Nm_s=rate.max(axis=0).tolist(),
+        final_gains=result.gains[-1].tolist(),
+        peak_gains=result.gains.max(axis=0).tolist(),
+    )

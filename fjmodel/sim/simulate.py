@@ -1,0 +1,353 @@
+"""Closed-loop simulation of the scenarios of Section VI.
+
+``simulate(model, path, gains, reference)`` integrates plant + reference model +
+controller (+ MSAC gains) as one ODE (``closed_loop.py``), segment by segment: the
+integrator restarts at every breakpoint of the path, where the commanded velocity jumps,
+so the jumps are never smeared. Two integrators:
+
+* ``cvodes`` (default): CasADi's CVODES, BDF, tolerances ``rtol``/``atol``;
+* ``rk4``: classic fixed-step Runge–Kutta, the step fitted to each segment
+  (h ≤ ``rk4_step``), run as one CasADi ``mapaccum`` per segment; the C export replays it.
+
+A run that diverges (non-finite state, a rate, torsion, tracking error or gain past its
+bound, or an integrator failure) raises ``SimulationDiverged`` with the time, the state
+and the likely cause: never a result with NaN in it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from ..control import presets
+from ..control.closed_loop import ClosedLoop, closed_loop
+from ..control.law import Law, LawSettings
+from ..control.reference import reference_initial_state
+from ..control.settings import ReferenceSettings
+from ..core.choices import Choice
+from ..core.kinematics import Elbow, inverse_kinematics
+from ..core.models import Model
+from .trajectory import Path, check_workspace
+
+__all__ = ["Integrator", "DivergenceBounds", "SimulationDiverged", "SimResult", "simulate",
+           "initial_state", "closed_loop_initial_state", "fixed_steps", "SAMPLE_SLACK"]
+
+#: relative slack of the fixed-step and sampling rules (a step count of 15 s / 1 ms is
+#: 15000, not 15001): the one place the rule's tolerance lives (the C harness is given
+#: the step counts Python computes with it)
+SAMPLE_SLACK = 1e-9
+
+
+class Integrator(Choice):
+    CVODES = "cvodes"
+    RK4 = "rk4"
+    label = classmethod(lambda cls: "integrator")
+
+
+@dataclass(frozen=True)
+class DivergenceBounds:
+    """Past any of these the run is declared diverged."""
+
+    max_rate: float = 50.0          #: |q̇|, |q̇_m| [rad/s]
+    max_torsion: float = 1.0        #: |q_m − q| [rad]
+    max_error: float = 5.0          #: end-effector distance from the target [m]
+    max_gain: float = 1e6           #: |monitor| entries (the composite laws' K_e)
+
+
+class SimulationDiverged(RuntimeError):
+    """The closed loop left its bounds; ``t`` and ``state`` say where, and ``partial``
+    holds the samples before it (a ``SimResult``, or None when there are none)."""
+
+    def __init__(self, t: float, state: np.ndarray, reason: str, cause: str,
+                 partial: "SimResult | None" = None) -> None:
+        self.t, self.state, self.reason, self.cause = t, state, reason, cause
+        self.partial = partial
+        with np.printoptions(precision=4, suppress=True, linewidth=10_000):
+            super().__init__(f"simulation diverged at t = {t:.4f} s: {reason}; state X = "
+                             f"{state}; likely cause: {cause}")
+
+
+@dataclass
+class SimResult:
+    """Sampled closed-loop run. Arrays have one row per output time ``t``.
+
+    x: plant state [q, q̇, q_m, q̇_m]; tau: motor torques [N·m]; gains: the law's reported
+    signals (``law.monitor``; for the composite laws K_e = [K_p11, K_p22, K_d11, K_d22],
+    eq. 41, constant for the nonadaptive law); law_state: the law's state z (the MSAC
+    integral gains k_I; None for a static law); reference: the reference-model state x_m
+    (eq. 49); desired: u_m; end_effector: y_p = [x, y, ẋ, ẏ] (eq. 48); target: what the
+    law compared y_p with. The settings the run used are its last fields.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    tau: np.ndarray
+    gains: np.ndarray
+    reference: np.ndarray
+    desired: np.ndarray
+    end_effector: np.ndarray
+    target: np.ndarray
+    law_state: np.ndarray | None
+    path: Path
+    law: Law
+    settings: LawSettings
+    reference_settings: ReferenceSettings
+    model: Model
+    elbow: Elbow
+    integrator: Integrator
+
+    @property
+    def corner_times(self) -> np.ndarray:
+        return self.path.corner_times
+
+    def head(self, n: int) -> "SimResult":
+        """The first ``n`` samples."""
+        cut = {f.name: getattr(self, f.name)[:n] for f in dataclasses.fields(self)
+               if isinstance(getattr(self, f.name), np.ndarray)}
+        return dataclasses.replace(self, **cut)
+
+
+def initial_state(model: Model, path: Path, elbow: Elbow | str) -> np.ndarray:
+    """Plant at rest on the first point of the path, q = q_m (inverse kinematics)."""
+    lengths = tuple(link.length for link in model.params.links)
+    q0 = inverse_kinematics(path.command(0.0)[:2], lengths, Elbow.parse(elbow))
+    return model.state.compose(q0, np.zeros(model.n_links))
+
+
+def closed_loop_initial_state(model: Model, path: Path, settings: LawSettings,
+                              reference: ReferenceSettings, elbow: Elbow | str) -> np.ndarray:
+    """X(0) = [x(0), x_m(0), z(0)] (``ClosedLoopLayout`` order)."""
+    return np.concatenate([initial_state(model, path, elbow),
+                           reference_initial_state(reference, path.command(0.0)),
+                           settings.law.initial_state(settings)])
+
+
+def fixed_steps(duration: float, h_max: float) -> int:
+    """Steps of a fixed-step integration of ``duration`` with steps of at most ``h_max``:
+    ceil(duration / h_max) with a relative slack of ``SAMPLE_SLACK``."""
+    return max(1, int(math.ceil(duration / h_max - SAMPLE_SLACK)))
+
+
+def _cause(law: Law, settings, reason: str) -> str:
+    hint = law.divergence_hint(settings, reason) if law.divergence_hint else None
+    if hint:
+        return hint
+    if "torsion" in reason or "rate" in reason:
+        return ("joint vibration grew without bound: gains too high for the joint stiffness "
+                "(or the joint damping too low)")
+    return "tracking lost: the gains cannot hold the arm on the path"
+
+
+class _Checker:
+    def __init__(self, n: int, bounds: DivergenceBounds, law: Law, settings):
+        self.n, self.bounds, self.law, self.settings = n, bounds, law, settings
+
+    def first_violation(self, t: np.ndarray, X: np.ndarray, err: np.ndarray,
+                        ke: np.ndarray) -> tuple[int, str] | None:
+        n, b = self.n, self.bounds
+        x = X[:, :4 * n]
+        tests = [
+            (~np.all(np.isfinite(X), axis=1), "non-finite state"),
+            (np.max(np.abs(np.c_[x[:, n:2 * n], x[:, 3 * n:]]), axis=1) > b.max_rate,
+             f"a joint or motor rate exceeds {b.max_rate:g} rad/s"),
+            (np.max(np.abs(x[:, 2 * n:3 * n] - x[:, :n]), axis=1) > b.max_torsion,
+             f"a joint torsion exceeds {b.max_torsion:g} rad"),
+            (err > b.max_error, f"the tracking error exceeds {b.max_error:g} m"),
+        ]
+        if self.law.monitor_bound and ke.shape[1]:
+            tests.append((np.max(np.abs(ke), axis=1) > b.max_gain,
+                          f"a gain exceeds {b.max_gain:g}"))
+        hits = [(int(np.argmax(bad)), why) for bad, why in tests if np.any(bad)]
+        return min(hits) if hits else None
+
+    def error(self, t, X, i, why, partial=None) -> SimulationDiverged:
+        return SimulationDiverged(float(t[i]), X[i], why,
+                                  _cause(self.law, self.settings, why), partial)
+
+
+@lru_cache(maxsize=64)
+def _cvodes(cl: ClosedLoop, grid: tuple, rtol: float, atol: float) -> ca.Function:
+    X, s, c, P = (ca.SX.sym(n, cl.ode.size1_in(i)) for i, n in enumerate("XscP"))
+    dae = {"x": X, "t": s, "p": ca.vertcat(c, P), "ode": cl.ode(X, s, c, P)}
+    return ca.integrator("fj_closed_loop", "cvodes", dae, 0.0, list(grid),
+                         {"abstol": atol, "reltol": rtol, "max_num_steps": 20000,
+                          "regularity_check": True, "disable_internal_warnings": True})
+
+
+@lru_cache(maxsize=64)
+def _mapped(f: ca.Function, n: int) -> ca.Function:
+    return f.map(n)
+
+
+@lru_cache(maxsize=64)
+def _rk4(cl: ClosedLoop, n_steps: int) -> ca.Function:
+    Z = ca.SX.sym("Z", cl.layout.size + 1)
+    c, P, h = ca.SX.sym("c", 4), ca.SX.sym("P", cl.n_params), ca.SX.sym("h")
+    X1, s1 = cl.rk4_step(Z[:-1], Z[-1], c, P, h)
+    step = ca.Function("fj_rk4_step_aug", [Z, ca.vertcat(c, P, h)], [ca.vertcat(X1, s1)])
+    return step.mapaccum("fj_rk4_segment", n_steps)
+
+
+def _segment_grid(duration: float, dt_out: float) -> np.ndarray:
+    """Local output times in (0, duration], ending exactly at the segment's end."""
+    k = int(np.floor(duration / dt_out + SAMPLE_SLACK))
+    grid = dt_out * np.arange(1, k + 1)
+    if k == 0 or duration - grid[-1] > SAMPLE_SLACK * duration:
+        grid = np.append(grid, duration)
+    else:
+        grid[-1] = duration
+    return grid
+
+
+def _integrate_segment(cl, X0, c, P, duration, dt_out, integrator, rtol, atol, rk4_step):
+    grid = _segment_grid(duration, dt_out)
+    if integrator is Integrator.CVODES:
+        F = _cvodes(cl, tuple(np.round(grid, 12)), rtol, atol)
+        Xs = np.asarray(F(x0=X0, p=np.concatenate([c, P]))["xf"]).T
+        return grid, Xs
+    n_steps = fixed_steps(duration, rk4_step)
+    h = duration / n_steps
+    Z = np.asarray(_rk4(cl, n_steps)(np.append(X0, 0.0), np.concatenate([c, P, [h]]))).T
+    times = h * np.arange(1, n_steps + 1)
+    idx = np.searchsorted(times, grid - SAMPLE_SLACK * duration)
+    return times[idx], Z[idx, :-1]
+
+
+def _locate_failure(checker, cl, X0, c, P, a, b, dt_out, rk4_step):
+    """After an integrator failure in [a, b]: replay the segment with fixed-step RK4; the
+    samples up to the first that leaves the bounds and its index, so the error names the
+    time (None when the replay stays in bounds)."""
+    t_loc, X = _integrate_segment(cl, X0, c, P, b - a, dt_out, Integrator.RK4, 0, 0,
+                                  min(rk4_step, 1e-3))
+    bad = checker.first_violation(a + t_loc, X, np.zeros(len(X)), np.zeros((len(X), 1)))
+    return (a + t_loc, X, bad) if bad else None
+
+
+def simulate(model: Model, path: Path, gains: LawSettings,
+             reference: ReferenceSettings | None = None, *,
+             elbow: Elbow | str = Elbow(presets.PAPER_ELBOW),
+             integrator: Integrator | str = Integrator.CVODES, dt_out: float = 0.01,
+             rtol: float = 1e-8, atol: float = 1e-10, rk4_step: float = 1e-3,
+             t_end: float | None = None, bounds: DivergenceBounds = DivergenceBounds(),
+             check_path: bool = True) -> SimResult:
+    """Simulate ``model`` following ``path`` under the law whose settings are ``gains``.
+
+    With no optional argument this is the paper's run (``control.presets``).
+
+    Parameters
+    ----------
+    model : Model
+        A flexible-joint model (``build_model("linear" | "nonlinear")``).
+    path : Path
+        The command u_m(t) (``square()``, ``circle``, ``line``).
+    gains : LawSettings
+        ``MsacGains()``, ``NonadaptiveGains()``, or any law's settings (``control.law``).
+    reference : ReferenceSettings, optional
+        The ideal model of eq. (49); default ``ReferenceSettings()``, the paper's.
+    elbow : Elbow or str
+        Inverse-kinematics branch of the initial configuration (default the paper's, up).
+    integrator : Integrator or str
+        ``"cvodes"`` (tolerances ``rtol``, ``atol``) or ``"rk4"`` (steps ≤ ``rk4_step`` s).
+    dt_out : float
+        Output period [s].
+    t_end : float, optional
+        Defaults to the path's duration (the command holds its last point afterwards).
+    bounds : DivergenceBounds
+        Past these the run is declared diverged.
+
+    Returns
+    -------
+    SimResult
+
+    Raises
+    ------
+    SimulationDiverged
+        Naming the time, the state and the likely cause; ``partial`` holds the samples
+        before it.
+
+    Examples
+    --------
+    >>> from fjmodel import NonadaptiveGains, build_model, square
+    >>> run = simulate(build_model("linear"), square(), NonadaptiveGains(), t_end=15.0)
+    >>> float(run.t[-1]), run.tau.shape, run.law.name
+    (15.0, (1501, 2), 'nonadaptive')
+    """
+    law = getattr(gains, "law", None)
+    if not isinstance(law, Law):
+        raise ValueError(f"gains must be the settings of a control law (MsacGains, "
+                         f"NonadaptiveGains, ...); got {type(gains).__name__}")
+    reference = reference or ReferenceSettings()
+    integrator = Integrator.parse(integrator)
+    elbow = Elbow.parse(elbow)
+    if dt_out <= 0 or rk4_step <= 0:
+        raise ValueError(f"dt_out = {dt_out} s and rk4_step = {rk4_step} s must be > 0")
+    if check_path:
+        check_workspace(path, tuple(link.length for link in model.params.links))
+    cl = closed_loop(model.symbolic, law, gains.tracks, reference.form)
+    P = np.concatenate([model.p, gains.pack(), reference.pack()])
+    X0 = closed_loop_initial_state(model, path, gains, reference, elbow)
+    t_end = path.duration if t_end is None else float(t_end)
+    edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
+    checker = _Checker(model.n_links, bounds, law, gains)
+    info = {"settings": gains, "reference_settings": reference, "model": model,
+            "elbow": elbow, "integrator": integrator}
+
+    def diverged(t_new, X_new, i, why) -> SimulationDiverged:
+        """The error at new sample i, with every sample before it as ``partial``."""
+        t_all = np.concatenate(ts + [t_new[:i]])
+        X_all = np.vstack(Xs + [X_new[:i]])
+        partial = _assemble(cl, path, t_all, X_all, P, info) \
+            if len(t_all) > 1 else None
+        return checker.error(t_new, X_new, i, why, partial)
+
+    ts, Xs = [np.array([0.0])], [X0[None, :]]
+    for a, b in zip(edges[:-1], edges[1:]):
+        seg = path.segment_at(a)
+        c = np.concatenate([seg.position(a), seg.v])
+        try:
+            t_loc, X = _integrate_segment(cl, Xs[-1][-1], c, P, b - a, dt_out, integrator,
+                                          rtol, atol, rk4_step)
+        except RuntimeError as err:
+            replay = _locate_failure(checker, cl, Xs[-1][-1], c, P, a, b, dt_out, rk4_step)
+            if replay:
+                raise diverged(replay[0], replay[1], *replay[2]) from None
+            flag = re.search(r'returned "(\w+)"', str(err))
+            why = (f"the {integrator.value} integrator failed in [{a:g}, {b:g}] s "
+                   f"({flag.group(1) if flag else err})")
+            raise diverged(np.array([a]), Xs[-1][-1:], 0, why) from None
+        bad = checker.first_violation(a + t_loc, X, np.zeros(len(X)), np.zeros((len(X), 1)))
+        if bad:
+            raise diverged(a + t_loc, X, *bad)
+        ts.append(a + t_loc)
+        Xs.append(X)
+    t, X = np.concatenate(ts), np.vstack(Xs)
+    result = _assemble(cl, path, t, X, P, info)
+    err = np.hypot(*(result.target[:, :2] - result.end_effector[:, :2]).T)
+    bad = checker.first_violation(t, X, err, result.gains)
+    if bad:
+        raise checker.error(t, X, bad[0], bad[1], result.head(bad[0]) if bad[0] > 1 else None)
+    return result
+
+
+def _assemble(cl: ClosedLoop, path: Path, t, X, P, info: dict) -> SimResult:
+    """Evaluate torques, gains and outputs at the samples: with the command in force at
+    each sample (right-continuous, so t = 0 and the corners show the step's torque),
+    except the last sample, which keeps the last segment rather than the hold after it."""
+    seg = path.segment_table(t)
+    if abs(t[-1] - path.duration) < 1e-9:
+        seg[-1] = path.segment_table(t[-1:], left=True)[0]
+    C, S = seg[:, 1:], t - seg[:, 0]
+    out = _mapped(cl.outputs, len(t))(X.T, S[None, :], C.T, np.tile(P[:, None], (1, len(t))))
+    tau, monitor, y_p, target = (np.asarray(o).T for o in out)
+    lay = cl.layout
+    return SimResult(t=t, x=X[:, lay.plant], tau=tau, gains=monitor.reshape(len(t), -1),
+                     reference=X[:, lay.reference], desired=path.command(t),
+                     end_effector=y_p, target=target,
+                     law_state=X[:, lay.law_state] if lay.law.has_state else None,
+                     path=path, law=lay.law, **info)

@@ -1,0 +1,199 @@
+"""Energy-derived models against the paper's printed equations (``handcoded.py``).
+
+Both sides are evaluated at many random states and random valid parameter sets. Each row
+of the table gives the largest absolute difference, the largest relative difference
+(‖a − b‖∞ / ‖b‖∞ per sample) and a verdict. Where the two differ by construction the
+printed side is amended by the term that explains the difference, and the row says so:
+the one such case is the rotor coupling of eq. (16) (see ``energies.RotorCoupling``):
+
+* ``energy``: ½ J_m2 (q̇_1 + q̇_m2)² gives the printed S and adds J_m2 to M_11;
+* ``eq15_as_printed``: eq. (15) adds J_m2 to M_11 and gives no S at all.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..core.energies import RotorCoupling
+from ..core.models import Model, ModelKind, symbolic_model
+from ..core.params import ArmParameters
+from ..testing import random_parameters, random_state
+from . import handcoded as hc
+
+__all__ = ["Row", "compare_models", "format_table", "as_printed_indefinite_fraction",
+           "TOLERANCE"]
+
+#: relative agreement demanded of the symbolic and the hand-coded side
+TOLERANCE = 1e-12
+
+
+@dataclass(frozen=True)
+class Row:
+    model: str
+    quantity: str
+    max_abs: float
+    max_rel: float
+    verdict: str
+    #: the explained term, and the relative residual once the printed side carries it
+    explanation: str = ""
+    residual_rel: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.verdict in ("agree", "differ as explained")
+
+
+@dataclass(frozen=True)
+class _Case:
+    label: str
+    kind: ModelKind
+    coupling: RotorCoupling
+    printed: Callable[[np.ndarray, np.ndarray, ArmParameters], dict]
+    amended: Callable[[np.ndarray, np.ndarray, ArmParameters], dict] | None = None
+    explanation: str = ""
+
+
+def _derived(model: Model, x, tau) -> dict:
+    n = model.n_links
+    q, dq = x[:n], x[n:2 * n]
+    out = {"M": model.mass_matrix(q), "C": model.coriolis(q, dq),
+           "C dq": model.coriolis(q, dq) @ dq, "c (vector form)": model.coriolis_vector(q, dq),
+           "xdot": model.forward_dynamics(x, tau)}
+    if model.kind.flexible:
+        out["S"] = model.coupling_matrix(q)
+        out["k(q,qm)(qm-q)"] = model.stiffness_torque(q, x[2 * n:3 * n])
+        if model.kind is ModelKind.NONLINEAR:
+            out["f(dq)"] = model.friction(dq)
+    return out
+
+
+def _printed_common(x, params) -> dict:
+    q, dq = x[:2], x[2:4]
+    C = hc.coriolis(q, dq, params)
+    return {"M": hc.mass_matrix(q, params), "C": C, "C dq": C @ dq, "c (vector form)": C @ dq}
+
+
+def _printed_rigid(x, tau, params) -> dict:
+    return {**_printed_common(x, params), "xdot": hc.rigid_forward_dynamics(x, tau, params)}
+
+
+def _printed_linear(x, tau, params) -> dict:
+    return {**_printed_common(x, params), "S": np.zeros((2, 2)),
+            "k(q,qm)(qm-q)": hc.linear_stiffness(x[:2], x[4:6], params),
+            "xdot": hc.linear_forward_dynamics(x, tau, params)}
+
+
+def _printed_nonlinear(x, tau, params) -> dict:
+    return {**_printed_common(x, params), "S": hc.coupling_matrix(params),
+            "k(q,qm)(qm-q)": hc.nonlinear_stiffness(x[:2], x[4:6], params),
+            "f(dq)": hc.friction(x[2:4], params),
+            "xdot": hc.nonlinear_forward_dynamics(x, tau, params)}
+
+
+def _amend_nonlinear(S_of: Callable[[ArmParameters], np.ndarray]):
+    """The printed nonlinear equations with J_m2 added to M_11 and S replaced."""
+    def amended(x, tau, params) -> dict:
+        out = _printed_nonlinear(x, tau, params)
+        dq, dqm = x[2:4], x[6:8]
+        M = out["M"] + np.diag([params.rotors[1].inertia, 0.0])
+        S = S_of(params)
+        tk = out["k(q,qm)(qm-q)"]
+        A = np.block([[M, S], [S.T, hc.rotor_inertia(params)]])
+        rhs = np.concatenate([tk - out["C dq"] - out["f(dq)"], np.asarray(tau) - tk])
+        acc = np.linalg.solve(A, rhs)
+        return {**out, "M": M, "S": S, "xdot": np.concatenate([dq, acc[:2], dqm, acc[2:]])}
+    return amended
+
+
+_CASES = (
+    _Case("rigid", ModelKind.RIGID, RotorCoupling.NONE, _printed_rigid),
+    _Case("linear", ModelKind.LINEAR, RotorCoupling.NONE, _printed_linear),
+    _Case("nonlinear/as_printed", ModelKind.NONLINEAR, RotorCoupling.AS_PRINTED,
+          _printed_nonlinear),
+    _Case("nonlinear/energy", ModelKind.NONLINEAR, RotorCoupling.ENERGY, _printed_nonlinear,
+          _amend_nonlinear(hc.coupling_matrix),
+          "rotor energy 1/2 Jm2 (dq1 + dqm2)^2 adds Jm2 to M11, which eq. (16) omits"),
+    _Case("nonlinear/eq15_as_printed", ModelKind.NONLINEAR, RotorCoupling.EQ15_AS_PRINTED,
+          _printed_nonlinear, _amend_nonlinear(lambda params: np.zeros((2, 2))),
+          "eq. (15) 1/2 Jm2 (dq1^2 + dqm2^2) adds Jm2 to M11 and yields S = 0, not the "
+          "printed S"),
+)
+
+
+def _rel(a, b) -> float:
+    scale = np.max(np.abs(b))
+    return float(np.max(np.abs(a - b)) / scale) if scale > 0 else float(np.max(np.abs(a)))
+
+
+def compare_models(n_samples: int = 1000, seed: int = 0) -> list[Row]:
+    """Evaluate every case at ``n_samples`` random (state, torque, parameter) triples."""
+    rng = np.random.default_rng(seed)
+    rows: list[Row] = []
+    for case in _CASES:
+        symbolic = symbolic_model(case.kind, 2, case.coupling)
+        stats: dict[str, list[float]] = {}
+        for _ in range(n_samples):
+            params = random_parameters(rng)
+            x = random_state(rng, 2, case.kind.flexible)
+            tau = rng.uniform(-50, 50, 2)
+            derived = _derived(Model(symbolic, params), x, tau)
+            printed = case.printed(x, tau, params)
+            amended = case.amended(x, tau, params) if case.amended else printed
+            for key, value in derived.items():
+                s = stats.setdefault(key, [0.0, 0.0, 0.0])
+                s[0] = max(s[0], float(np.max(np.abs(value - printed[key]))))
+                s[1] = max(s[1], _rel(value, printed[key]))
+                s[2] = max(s[2], _rel(value, amended[key]))
+        for key, (abs_, rel, residual) in stats.items():
+            if rel <= TOLERANCE:
+                verdict, why = "agree", ""
+            elif case.amended and residual <= TOLERANCE:
+                verdict, why = "differ as explained", case.explanation
+            else:
+                verdict, why = "MISMATCH", case.explanation
+            rows.append(Row(case.label, key, abs_, rel, verdict, why, residual))
+    return rows
+
+
+def format_table(rows: list[Row]) -> str:
+    """The comparison as a plain-text table, then the explanations."""
+    head = f"{'model':<27} {'quantity':<16} {'max |diff|':>11} {'max rel':>10}  verdict"
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r.model:<27} {r.quantity:<16} {r.max_abs:11.3e} {r.max_rel:10.3e}  "
+                     f"{r.verdict}")
+    notes = {(r.model, r.explanation, r.residual_rel) for r in rows if r.explanation and
+             r.verdict != "agree"}
+    if notes:
+        lines.append("")
+        for model in sorted({m for m, _, _ in notes}):
+            expl = next(e for m, e, _ in notes if m == model)
+            resid = max(res for m, _, res in notes if m == model)
+            lines.append(f"{model}: {expl}; with that term added to the printed equations "
+                         f"the residual is {resid:.1e} relative.")
+    lines.append(f"\nTolerance: {TOLERANCE:g} relative (max over samples of "
+                 "||derived - printed||_inf / ||printed||_inf).")
+    return "\n".join(lines)
+
+
+def as_printed_indefinite_fraction(n_samples: int = 1000, seed: int = 0) -> float:
+    """Share of random (parameter set, q) for which eq. (16)'s printed coupling makes the
+    kinetic energy indefinite.
+
+    With S = [[0, J_m2], [0, 0]] but no J_m2 in M_11, the full mass matrix
+    [[M, S], [Sᵀ, J_m]] is positive definite only while M(q) − J_m2 e1e1ᵀ is: a heavy
+    outer rotor on light links breaks it, and the model then has no forward dynamics
+    worth the name. The ``energy`` coupling never does.
+    """
+    rng = np.random.default_rng(seed)
+    model = symbolic_model(ModelKind.NONLINEAR, 2, RotorCoupling.AS_PRINTED)
+    full = model.functions["full_mass_matrix"]
+    bad = 0
+    for _ in range(n_samples):
+        p = random_parameters(rng).pack()
+        M = np.asarray(full(rng.uniform(-np.pi, np.pi, 2), p))
+        bad += np.linalg.eigvalsh(M).min() <= 0
+    return bad / n_samples

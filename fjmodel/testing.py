@@ -1,0 +1,45 @@
+"""Random valid parameter sets and states, shared by the tests, the comparison with the
+printed equations and the check of the generated C (one seeded source of test data).
+
+Examples
+--------
+>>> import numpy as np
+>>> p = random_parameters(np.random.default_rng(0), n_links=3)
+>>> p.n_links, random_state(np.random.default_rng(0), 3, True).shape
+(3, (12,))
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .core.params import ArmParameters, Friction, Joint, Link, Rotor
+
+__all__ = ["random_parameters", "random_state"]
+
+
+def random_parameters(rng: np.random.Generator, n_links: int = 2) -> ArmParameters:
+    """A random valid parameter set, broad enough to exercise every term."""
+    links, rotors, joints, frictions = [], [], [], []
+    for _ in range(n_links):
+        length, mass = rng.uniform(0.5, 5.0), rng.uniform(0.2, 5.0)
+        links.append(Link(length, mass, rng.uniform(0.2, 0.8) * length,
+                          mass * length**2 / 12 * rng.uniform(0.5, 2.0)))
+        rotors.append(Rotor(rng.uniform(0.05, 2.0)))
+        a2 = rng.uniform(50.0, 1000.0)
+        joints.append(Joint(rng.uniform(50.0, 2000.0), rng.uniform(0.0, 1000.0), a2,
+                            rng.uniform(0.0, 0.9) * a2, rng.uniform(100.0, 5000.0)))
+        g3 = rng.uniform(1.0, 100.0)
+        frictions.append(Friction(rng.uniform(0, 1), g3 + rng.uniform(0, 100), g3,
+                                  rng.uniform(0, 3), rng.uniform(1, 200), rng.uniform(0, 1)))
+    return ArmParameters(tuple(links), tuple(rotors), tuple(joints), tuple(frictions))
+
+
+def random_state(rng: np.random.Generator, n_links: int, flexible: bool) -> np.ndarray:
+    """x = [q, q̇, q_m, q̇_m] with torsions up to ±0.2 rad (rigid: [q, q̇])."""
+    q = rng.uniform(-np.pi, np.pi, n_links)
+    dq = rng.uniform(-3, 3, n_links)
+    if not flexible:
+        return np.concatenate([q, dq])
+    return np.concatenate([q, dq, q + rng.uniform(-0.2, 0.2, n_links),
+                           rng.uniform(-3, 3, n_links)])
