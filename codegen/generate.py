@@ -33,12 +33,12 @@ import numpy as np
 
 from fjmodel import __version__
 from fjmodel.control.closed_loop import ClosedLoopLayout
+from fjmodel.control.limits import LIMITS, OperatingLimits
 from fjmodel.control.settings import REFERENCE_SETTINGS, ReferenceForm, ReferenceStart, Tracks
 from fjmodel.core.models import Model, ModelKind
 from fjmodel.core.params import ParameterLayout
 from fjmodel.files import replacing_dir
-from fjmodel.sim.simulate import (DivergenceBounds, closed_loop_initial_state, fixed_steps,
-                                  initial_state)
+from fjmodel.sim.simulate import closed_loop_initial_state, fixed_steps, initial_state
 from fjmodel.sim.trajectory import square
 
 from .registry import Export, ExportConfig, closed_loop_name, registry
@@ -172,8 +172,12 @@ def _config_header(config: ExportConfig) -> str:
             f"#define FJ_DEFAULT_REFERENCE_FORM {choice_code(ref.form)}",
             f"#define FJ_DEFAULT_REFERENCE_ON_COMMAND "
             f"{int(ref.initial is ReferenceStart.ON_COMMAND)}",
-            "/* bound on |K_e| entries (fjmodel.sim.simulate.DivergenceBounds.max_gain) */",
-            f"#define FJ_MAX_GAIN {_c_number(DivergenceBounds().max_gain)}", ""]
+            "/* plausibility limits of a controller's inputs and outputs "
+            "(fjmodel.control.limits) */", f"#define FJ_N_LIMITS {len(LIMITS)}"]
+    out += [f"#define FJ_LIMIT_{name.upper()} {i}  /* {unit}: {what} */"
+            for i, (name, unit, what) in enumerate(LIMITS)]
+    out += [_c_array("FJ_DEFAULT_LIMITS", OperatingLimits().pack(), "the defaults")]
+    out += _range_table("LIMITS", OperatingLimits.ranges(), "range of each limit") + [""]
     for s in config.settings:
         law, up = s.law, s.law.name.upper()
         out += [f"/* the {law.name} law: settings g = [{', '.join(law.settings)}], state z = "

@@ -79,8 +79,28 @@ static const double FJ_DEFAULT_R[2] = {9.3991, 0.8494};
 
 #define FJ_DEFAULT_REFERENCE_FORM 0
 #define FJ_DEFAULT_REFERENCE_ON_COMMAND 0
-/* bound on |K_e| entries (fjmodel.sim.simulate.DivergenceBounds.max_gain) */
-#define FJ_MAX_GAIN 1000000.0
+/* plausibility limits of a controller's inputs and outputs (fjmodel.control.limits) */
+#define FJ_N_LIMITS 8
+#define FJ_LIMIT_MAX_DT 0  /* s: largest time step (and RK4 stability of the reference model) */
+#define FJ_LIMIT_MAX_RATE 1  /* rad/s: |dq|, |dqm| */
+#define FJ_LIMIT_MAX_ANGLE 2  /* rad: |q|, |qm| (unwrapped) */
+#define FJ_LIMIT_MAX_TORSION 3  /* rad: |qm - q| */
+#define FJ_LIMIT_COMMAND_MARGIN 4  /* m: the command stays this far inside the workspace annulus */
+#define FJ_LIMIT_MAX_COMMAND_SPEED 5  /* m/s: |(xdot_d, ydot_d)| */
+#define FJ_LIMIT_MAX_TORQUE 6  /* N*m: |tau| of every joint */
+#define FJ_LIMIT_MAX_GAIN 7  /* 1: |K_e| entries (K_pe + K_Ie) */
+/* the defaults */
+static const double FJ_DEFAULT_LIMITS[8] = {0.05, 50.0, 100.0, 1.0, 0.05, 10.0, 10000.0, 1000000.0};
+
+/* range of each limit: lower ends */
+static const double FJ_LIMITS_LOW[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+
+/* range of each limit: upper ends */
+static const double FJ_LIMITS_HIGH[8] = {1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0};
+
+/* FJ_RANGE_* flags of each entry */
+static const int FJ_LIMITS_FLAGS[8] = {1, 1, 1, 1, 0, 1, 1, 1};
+
 
 /* the nonadaptive law: settings g = [Kp, Kd, Kv], state z = [] */
 #define FJ_N_G_NONADAPTIVE 3

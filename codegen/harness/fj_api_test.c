@@ -1,11 +1,13 @@
-/* fj_api_test: the embedded API's contract, checked in C.
+/* fj_api_test: the embedded API's contract and its bad inputs, checked in C.
  *
  *   fj_api_test MSAC_TAU1 MSAC_TAU2 NONADAPTIVE_TAU1 NONADAPTIVE_TAU2
  *
- * Every error path returns its own status and leaves the controller and tau_out as
- * they were; a good step returns FJ_OK with a finite torque, equal to the expected
- * first-step torques given on the command line (computed by Python from its own law, at
- * the same state). Prints "N passed, M failed". */
+ * Every bad input returns its own status and leaves the controller and tau_out as they
+ * were; a good step returns FJ_OK with a finite torque, equal to the expected first-step
+ * torques given on the command line (computed by Python from its own law, at the same
+ * state); after a refused sample the next plausible one is served normally. Prints one
+ * line per failed check and "N passed, M failed". */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,6 +17,7 @@
 #include "fj_harness.h"
 
 static int passed, failed;
+static double expected[4];     /* first-step torques: MSAC j1, j2, nonadaptive j1, j2 */
 
 static void check(int ok, const char *what) {
   if (ok) {
@@ -24,8 +27,6 @@ static void check(int ok, const char *what) {
     printf("FAILED: %s\n", what);
   }
 }
-
-static double expected[4];     /* first-step torques: MSAC j1, j2, nonadaptive j1, j2 */
 
 /* At rest on the first corner, commanded along the first side (the square's start). */
 static fj_measurement_t sample(void) {
@@ -40,64 +41,169 @@ static int close_to(const double tau[2], const double want[2]) {
          fabs(tau[1] - want[1]) <= 1e-9 * (1 + fabs(want[1]));
 }
 
-static void msac_errors(void) {
+/* A bad sample: the given status, the controller byte-identical, tau_out untouched, and
+ * the next plausible sample served normally. */
+static void refused(fj_msac_t *c, double dt, const fj_measurement_t *bad, fj_status_t want,
+                    const char *what) {
+  fj_msac_t before = *c;
+  fj_measurement_t good = sample();
+  double tau[2] = {-7.0, -7.0};
+  char label[160];
+  int ok = fj_msac_step(c, dt, bad, tau) == want;
+  ok = ok && memcmp(c, &before, sizeof *c) == 0 && tau[0] == -7.0 && tau[1] == -7.0;
+  snprintf(label, sizeof label, "%s: refused with %s, nothing touched", what,
+           fj_status_name(want));
+  check(ok, label);
+  snprintf(label, sizeof label, "%s: the next nominal sample is served", what);
+  check(fj_msac_step(c, 1e-3, &good, tau) == FJ_OK && isfinite(tau[0]), label);
+}
+
+static void msac_steps(void) {
   fj_msac_params_t par;
-  fj_msac_t c, before;
+  fj_msac_t c;
   fj_measurement_t m = sample(), bad;
   double tau[2] = {-7.0, -7.0};
-  const double not_a_number = nan(""), inf = HUGE_VAL;
   fj_msac_default_params(&par);
   check(fj_msac_init(&c, &par) == FJ_OK, "msac init with the defaults");
   check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK, "msac first step");
-  check(isfinite(tau[0]) && isfinite(tau[1]) && fabs(tau[0]) > 1.0, "msac torque finite");
   check(close_to(tau, expected), "msac first torque equals Python's");
-  before = c;
-  tau[0] = tau[1] = -7.0;
-  bad = m;
-  bad.x[3] = not_a_number;
-  check(fj_msac_step(&c, 1e-3, &bad, tau) == FJ_ERR_NONFINITE_INPUT, "NaN state rejected");
-  bad = m;
-  bad.um[2] = inf;
-  check(fj_msac_step(&c, 1e-3, &bad, tau) == FJ_ERR_NONFINITE_INPUT, "Inf command rejected");
-  check(fj_msac_step(&c, 0.0, &m, tau) == FJ_ERR_BAD_DT, "dt = 0 rejected");
-  check(fj_msac_step(&c, -1e-3, &m, tau) == FJ_ERR_BAD_DT, "dt < 0 rejected");
-  check(fj_msac_step(&c, not_a_number, &m, tau) == FJ_ERR_BAD_DT, "dt NaN rejected");
-  check(fj_msac_step(&c, inf, &m, tau) == FJ_ERR_BAD_DT, "dt Inf rejected");
+  bad = m; bad.x[3] = nan("");
+  refused(&c, 1e-3, &bad, FJ_ERR_NONFINITE_INPUT, "NaN link rate");
+  bad = m; bad.um[2] = HUGE_VAL;
+  refused(&c, 1e-3, &bad, FJ_ERR_NONFINITE_INPUT, "Inf command velocity");
+  bad = m; bad.x[0] = DBL_MAX;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "|q| = DBL_MAX");
+  bad = m; bad.x[2] = 1e100;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "dq = 1e100");
+  bad = m; bad.x[7] = -60.0;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "motor rate -60 rad/s");
+  bad = m; bad.x[4] += 2.0;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "torsion 2 rad");
+  bad = m; bad.x[5] = -1e9;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "motor angle -1e9 rad");
+  bad = m; bad.um[0] = 1e10;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_COMMAND, "x_d = 1e10 m");
+  bad = m; bad.um[0] = 8.99; bad.um[1] = 0.0;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_COMMAND, "command at the reach limit");
+  bad = m; bad.um[0] = 0.01; bad.um[1] = 0.0;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_COMMAND, "command at the base");
+  bad = m; bad.um[3] = 1e3;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_COMMAND, "command speed 1 km/s");
+  refused(&c, 0.0, &m, FJ_ERR_BAD_DT, "dt = 0");
+  refused(&c, -1e-3, &m, FJ_ERR_BAD_DT, "dt < 0");
+  refused(&c, nan(""), &m, FJ_ERR_BAD_DT, "dt NaN");
+  refused(&c, HUGE_VAL, &m, FJ_ERR_BAD_DT, "dt Inf");
+  refused(&c, 10.0, &m, FJ_ERR_BAD_DT, "dt = 10 s");
+  refused(&c, 0.06, &m, FJ_ERR_BAD_DT, "dt above limits[FJ_LIMIT_MAX_DT]");
   check(fj_msac_step(NULL, 1e-3, &m, tau) == FJ_ERR_NULL, "NULL controller");
   check(fj_msac_step(&c, 1e-3, NULL, tau) == FJ_ERR_NULL, "NULL measurement");
   check(fj_msac_step(&c, 1e-3, &m, NULL) == FJ_ERR_NULL, "NULL torque");
-  check(memcmp(&c, &before, sizeof c) == 0, "errors leave the controller untouched");
-  check(tau[0] == -7.0 && tau[1] == -7.0, "errors leave tau_out untouched");
-  par.max_gain = 1e-9;
-  check(fj_msac_init(&c, &par) == FJ_OK, "init with a tiny gain bound");
-  check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_ERR_GAIN_BOUND, "gain bound enforced");
-  check(c.started == 0 && c.k_integral[3] == 0.0, "gain-bound error leaves the state");
-  fj_msac_default_params(&par);
-  par.tracks = 3;
-  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "unknown tracked signal rejected");
-  fj_msac_default_params(&par);
-  par.reference_form = -1;
-  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "unknown reference form rejected");
-  fj_msac_default_params(&par);
-  par.g[8] = 0.0;
-  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "zero integral-gain bound rejected");
-  fj_msac_default_params(&par);
-  par.g[4] = 1.0;
-  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "sigma_p = 1 rejected");
-  fj_msac_default_params(&par);
-  par.g[0] = -150.0;
-  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "negative Gamma rejected");
-  fj_msac_default_params(&par);
-  par.r[0] = 0.0;
-  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "wn = 0 rejected");
-  fj_msac_default_params(&par);
-  par.p[5] = not_a_number;
-  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "NaN parameter rejected");
-  check(fj_msac_init(NULL, &par) == FJ_ERR_NULL, "NULL init");
 }
 
-/* With finite bounds the integral gains stop at them: a constant velocity error drives
- * K_Ie13, K_Ie24 up at gamma_di * e^2 per second until they reach g[8]. */
+static void msac_bounds(void) {
+  fj_msac_params_t par;
+  fj_msac_t c;
+  fj_measurement_t m = sample();
+  double tau[2] = {-7.0, -7.0};
+  fj_msac_default_params(&par);
+  par.limits[FJ_LIMIT_MAX_GAIN] = 1e-9;
+  check(fj_msac_init(&c, &par) == FJ_OK, "init with a tiny gain bound");
+  check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_ERR_GAIN_BOUND, "gain bound enforced");
+  check(c.started == 0 && c.k_integral[3] == 0.0 && tau[0] == -7.0, "gain error: untouched");
+  fj_msac_default_params(&par);
+  par.limits[FJ_LIMIT_MAX_TORQUE] = 1.0;
+  check(fj_msac_init(&c, &par) == FJ_OK, "init with a 1 N*m torque limit");
+  check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_ERR_TORQUE_BOUND, "torque limit enforced");
+  check(c.started == 0 && tau[0] == -7.0, "torque error: untouched");
+  fj_msac_default_params(&par);
+  par.r[0] = 1000.0;            /* a valid wn, but RK4 at 10 ms cannot integrate it */
+  check(fj_msac_init(&c, &par) == FJ_OK, "init with wn = 1000 rad/s");
+  check(fj_msac_step(&c, 1e-2, &m, tau) == FJ_ERR_BAD_DT,
+        "a step RK4 cannot integrate the reference model at is refused");
+  check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK, "the same model at 1 ms is served");
+}
+
+static void uninitialized(void) {
+  static fj_msac_t zeroed;      /* static: zero-filled, never initialized */
+  static fj_nonadaptive_t zeroed_na;
+  fj_msac_t garbage, accepted;
+  fj_msac_params_t par;
+  fj_measurement_t m = sample();
+  double tau[2] = {-7.0, -7.0};
+  check(fj_msac_step(&zeroed, 1e-3, &m, tau) == FJ_ERR_NOT_INITIALIZED,
+        "a zero-filled MSAC controller is refused");
+  check(fj_nonadaptive_step(&zeroed_na, 1e-3, &m, tau) == FJ_ERR_NOT_INITIALIZED,
+        "a zero-filled nonadaptive controller is refused");
+  memset(&garbage, 0xAB, sizeof garbage);
+  check(fj_msac_step(&garbage, 1e-3, &m, tau) == FJ_ERR_NOT_INITIALIZED,
+        "a garbage-filled controller is refused");
+  fj_msac_default_params(&par);
+  fj_msac_init(&accepted, &par);
+  accepted.started = 7;
+  check(fj_msac_step(&accepted, 1e-3, &m, tau) == FJ_ERR_NOT_INITIALIZED,
+        "a corrupted controller is refused");
+  fj_msac_default_params(&par);
+  par.p[0] = -1.0;
+  check(fj_msac_init(&accepted, &par) == FJ_ERR_BAD_PARAMS &&
+            fj_msac_step(&accepted, 1e-3, &m, tau) == FJ_ERR_NOT_INITIALIZED,
+        "a controller whose init was refused stays refused");
+  check(tau[0] == -7.0, "refused controllers leave tau_out untouched");
+}
+
+/* init refuses, naming no torque: each parameter out of the range Python allows. */
+static void bad_params(void) {
+  fj_msac_params_t par;
+  fj_msac_t c;
+  int i;
+  struct { int index; double value; const char *what; } p_cases[] = {
+      {FJ_P_L, 0.0, "zero link length"}, {FJ_P_L, -4.5, "negative link length"},
+      {FJ_P_L, 1e150, "absurd link length"}, {FJ_P_M, -1.5, "negative mass"},
+      {FJ_P_M, 0.0, "zero mass"}, {FJ_P_LC, 4.6, "centre of mass beyond its link"},
+      {FJ_P_LC, -0.1, "negative centre of mass"}, {FJ_P_I, 0.0, "zero link inertia"},
+      {FJ_P_JM, 0.0, "zero rotor inertia"}, {FJ_P_K, 0.0, "zero stiffness"},
+      {FJ_P_K, -500.0, "negative stiffness"}, {FJ_P_A1, -1.0, "negative a1"},
+      {FJ_P_A2, 0.0, "zero a2"}, {FJ_P_KSW, 500.0, "k_sw = a2"},
+      {FJ_P_KSW, -1.0, "negative k_sw"}, {FJ_P_ASW, 0.0, "zero a_sw"},
+      {FJ_P_G1, -0.5, "negative friction g1"}, {FJ_P_G3, 200.0, "g3 above g2"},
+      {FJ_P_G6, HUGE_VAL, "infinite friction g6"},
+      {FJ_P_STRIDE + FJ_P_M, -1.0, "negative mass of link 2"},
+      {FJ_P_STRIDE + FJ_P_K, 0.0, "zero stiffness of joint 2"}};
+  struct { int index; double value; const char *what; } g_cases[] = {
+      {0, -150.0, "negative gamma_pp"}, {3, nan(""), "NaN gamma_di"},
+      {4, 1.0, "sigma_p = 1"}, {5, -0.01, "negative sigma_d"}, {6, -35.0, "negative Kv"},
+      {7, 0.0, "zero KIp bound"}, {8, -1.0, "negative KId bound"}};
+  for (i = 0; i < (int)(sizeof p_cases / sizeof p_cases[0]); ++i) {
+    fj_msac_default_params(&par);
+    par.p[p_cases[i].index] = p_cases[i].value;
+    check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, p_cases[i].what);
+  }
+  for (i = 0; i < (int)(sizeof g_cases / sizeof g_cases[0]); ++i) {
+    fj_msac_default_params(&par);
+    par.g[g_cases[i].index] = g_cases[i].value;
+    check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, g_cases[i].what);
+  }
+  fj_msac_default_params(&par); par.r[0] = 0.0;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "wn = 0");
+  fj_msac_default_params(&par); par.r[1] = -1.0;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "negative xi");
+  fj_msac_default_params(&par); par.r[0] = 1e5;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "wn above its range");
+  fj_msac_default_params(&par); par.tracks = 3;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "unknown tracked signal");
+  fj_msac_default_params(&par); par.reference_form = -1;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "unknown reference form");
+  fj_msac_default_params(&par); par.reference_on_command = 2;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "reference_on_command = 2");
+  fj_msac_default_params(&par); par.limits[FJ_LIMIT_MAX_DT] = 0.0;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "zero dt limit");
+  fj_msac_default_params(&par); par.limits[FJ_LIMIT_MAX_TORQUE] = nan("");
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "NaN torque limit");
+  fj_msac_default_params(&par); par.limits[FJ_LIMIT_COMMAND_MARGIN] = -1.0;
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "negative command margin");
+  check(fj_msac_init(NULL, &par) == FJ_ERR_NULL, "NULL init");
+  check(fj_msac_init(&c, NULL) == FJ_ERR_NULL, "NULL parameters");
+}
+
 static void msac_projection(void) {
   fj_msac_params_t par;
   fj_msac_t c;
@@ -118,7 +224,7 @@ static void msac_projection(void) {
   check(reached, "the derivative integral gain reaches its bound and stays there");
 }
 
-static void nonadaptive_errors(void) {
+static void nonadaptive(void) {
   fj_nonadaptive_params_t par;
   fj_nonadaptive_t c, before;
   fj_measurement_t m = sample(), bad;
@@ -129,14 +235,20 @@ static void nonadaptive_errors(void) {
   check(close_to(tau, expected + 2), "nonadaptive first torque equals Python's");
   before = c;
   tau[0] = tau[1] = -7.0;
-  bad = m;
-  bad.x[0] = nan("");
+  bad = m; bad.x[0] = nan("");
   check(fj_nonadaptive_step(&c, 1e-3, &bad, tau) == FJ_ERR_NONFINITE_INPUT, "NaN rejected");
+  bad = m; bad.um[1] = -1e10;
+  check(fj_nonadaptive_step(&c, 1e-3, &bad, tau) == FJ_ERR_IMPLAUSIBLE_COMMAND,
+        "implausible command rejected");
   check(fj_nonadaptive_step(&c, -1.0, &m, tau) == FJ_ERR_BAD_DT, "negative dt rejected");
   check(memcmp(&c, &before, sizeof c) == 0 && tau[0] == -7.0, "untouched after errors");
   par.g[1] = -1.0;
   check(fj_nonadaptive_init(&c, &par) == FJ_ERR_BAD_PARAMS, "negative Kd rejected");
-  check(strcmp(fj_status_name(FJ_ERR_GAIN_BOUND), "adaptive gain out of bound") == 0,
+  fj_nonadaptive_default_params(&par);
+  par.p[FJ_P_M] = -2.0;
+  check(fj_nonadaptive_init(&c, &par) == FJ_ERR_BAD_PARAMS, "negative mass rejected");
+  check(strcmp(fj_status_name(FJ_ERR_GAIN_BOUND), "adaptive gain out of bound") == 0 &&
+            strcmp(fj_status_name(FJ_ERR_NOT_INITIALIZED), "controller not initialized") == 0,
         "status names");
 }
 
@@ -144,20 +256,6 @@ static void parameter_table(void) {
   double p[FJ_N_P];
   memcpy(p, FJ_DEFAULT_P, sizeof p);
   check(fj_params_valid(p), "the configuration's parameters are valid");
-  p[FJ_P_L] = 0.0;
-  check(!fj_params_valid(p), "a zero link length is refused");
-  memcpy(p, FJ_DEFAULT_P, sizeof p);
-  p[FJ_P_STRIDE + FJ_P_M] = -1.0;
-  check(!fj_params_valid(p), "a negative mass of link 2 is refused");
-  memcpy(p, FJ_DEFAULT_P, sizeof p);
-  p[FJ_P_LC] = p[FJ_P_L] * 1.01;
-  check(!fj_params_valid(p), "a centre of mass beyond its link is refused");
-  memcpy(p, FJ_DEFAULT_P, sizeof p);
-  p[FJ_P_KSW] = p[FJ_P_A2];
-  check(!fj_params_valid(p), "k_sw = a2 (no stiffness at zero torsion) is refused");
-  memcpy(p, FJ_DEFAULT_P, sizeof p);
-  p[FJ_P_L] = 1e150;
-  check(!fj_params_valid(p), "an absurd link length is refused");
   check(!fj_params_valid(NULL), "NULL parameters are refused");
 }
 
@@ -170,9 +268,12 @@ int main(int argc, char **argv) {
   }
   for (i = 0; i < 4; ++i) expected[i] = strtod(argv[i + 1], NULL);
   parameter_table();
-  msac_errors();
+  msac_steps();
+  msac_bounds();
+  uninitialized();
+  bad_params();
   msac_projection();
-  nonadaptive_errors();
+  nonadaptive();
   printf("%d passed, %d failed\n", passed, failed);
   return failed != 0;
 }

@@ -14,6 +14,12 @@
 #include "fj_reference_printed_rk4_step.h"
 #include "fj_reference_second_order_rk4_step.h"
 
+/* Set by init in fj_guard_t.magic: a controller with another value was never accepted. */
+#define FJ_MAGIC 0x464A4D43UL /* "FJMC" */
+/* |lambda| h of eq. (49)'s fastest pole below which RK4 is stable (its stability region
+ * reaches 2.78 on the real axis and 2.83 on the imaginary one) */
+#define FJ_RK4_STABLE 2.5
+
 /* Work memory reserved for one kernel call; init checks each kernel's need against it. */
 #define FJ_MAX_ARG 8
 #define FJ_MAX_RES 4
@@ -81,6 +87,57 @@ int fj_tracked_signal(int tracks, const double xm[4], const double um[4], double
   }
 }
 
+/* The guard of an accepted controller: the workspace annulus of the arm, and the largest
+ * step that the limits and RK4 stability of the reference model allow. */
+static void make_guard(fj_guard_t *g, const double p[FJ_N_P], const double r[2],
+                       const double limits[FJ_N_LIMITS]) {
+  double reach = 0.0, longest = 0.0, wn = r[0], xi = r[1], fastest;
+  int link;
+  for (link = 0; link < FJ_N_LINKS; ++link) {
+    double l = p[link * FJ_P_STRIDE + FJ_P_L];
+    reach += l;
+    if (l > longest) longest = l;
+  }
+  fastest = xi > 1.0 ? wn * (xi + sqrt(xi * xi - 1.0)) : wn;
+  g->magic = FJ_MAGIC;
+  g->reach = reach;
+  g->inner = 2.0 * longest - reach > 0.0 ? 2.0 * longest - reach : 0.0;
+  g->max_dt = limits[FJ_LIMIT_MAX_DT] < FJ_RK4_STABLE / fastest ? limits[FJ_LIMIT_MAX_DT]
+                                                                : FJ_RK4_STABLE / fastest;
+}
+
+/* The plausibility of one sample: FJ_OK or the status that refuses it. */
+static fj_status_t plausible(const fj_guard_t *g, const double limits[FJ_N_LIMITS], double dt,
+                             const fj_measurement_t *m) {
+  const double *x = m->x, *um = m->um;
+  double r, speed;
+  int i;
+  if (!(dt > 0.0) || !(dt <= g->max_dt)) return FJ_ERR_BAD_DT;
+  if (!all_finite(x, FJ_N_X) || !all_finite(um, 4)) return FJ_ERR_NONFINITE_INPUT;
+  for (i = 0; i < FJ_N_LINKS; ++i) {
+    if (fabs(x[i]) > limits[FJ_LIMIT_MAX_ANGLE] ||
+        fabs(x[2 * FJ_N_LINKS + i]) > limits[FJ_LIMIT_MAX_ANGLE] ||
+        fabs(x[FJ_N_LINKS + i]) > limits[FJ_LIMIT_MAX_RATE] ||
+        fabs(x[3 * FJ_N_LINKS + i]) > limits[FJ_LIMIT_MAX_RATE] ||
+        fabs(x[2 * FJ_N_LINKS + i] - x[i]) > limits[FJ_LIMIT_MAX_TORSION])
+      return FJ_ERR_IMPLAUSIBLE_STATE;
+  }
+  r = sqrt(um[0] * um[0] + um[1] * um[1]);
+  speed = sqrt(um[2] * um[2] + um[3] * um[3]);
+  if (r > g->reach - limits[FJ_LIMIT_COMMAND_MARGIN] ||
+      r < g->inner + limits[FJ_LIMIT_COMMAND_MARGIN] ||
+      speed > limits[FJ_LIMIT_MAX_COMMAND_SPEED])
+    return FJ_ERR_IMPLAUSIBLE_COMMAND;
+  return FJ_OK;
+}
+
+static int torque_ok(const double tau[FJ_N_LINKS], const double limits[FJ_N_LIMITS]) {
+  int i;
+  for (i = 0; i < FJ_N_LINKS; ++i)
+    if (!isfinite(tau[i]) || fabs(tau[i]) > limits[FJ_LIMIT_MAX_TORQUE]) return 0;
+  return 1;
+}
+
 static int options_ok(int tracks, int form, int on_command) {
   return tracks >= FJ_TRACKS_COMMAND && tracks <= FJ_TRACKS_REFERENCE_POSITION &&
          form >= FJ_REFERENCE_SECOND_ORDER && form <= FJ_REFERENCE_PRINTED &&
@@ -142,6 +199,10 @@ const char *fj_status_name(fj_status_t status) {
     case FJ_ERR_GAIN_BOUND: return "adaptive gain out of bound";
     case FJ_ERR_NONFINITE_OUTPUT: return "non-finite torque";
     case FJ_ERR_WORKSPACE: return "kernel work memory too small";
+    case FJ_ERR_IMPLAUSIBLE_STATE: return "implausible measurement";
+    case FJ_ERR_IMPLAUSIBLE_COMMAND: return "implausible command";
+    case FJ_ERR_TORQUE_BOUND: return "torque beyond its limit";
+    case FJ_ERR_NOT_INITIALIZED: return "controller not initialized";
   }
   return "unknown status";
 }
@@ -155,7 +216,7 @@ void fj_msac_default_params(fj_msac_params_t *out) {
   out->tracks = FJ_MSAC_TRACKS;
   out->reference_form = FJ_DEFAULT_REFERENCE_FORM;
   out->reference_on_command = FJ_DEFAULT_REFERENCE_ON_COMMAND;
-  out->max_gain = FJ_MAX_GAIN;
+  memcpy(out->limits, FJ_DEFAULT_LIMITS, sizeof out->limits);
 }
 
 void fj_nonadaptive_default_params(fj_nonadaptive_params_t *out) {
@@ -167,34 +228,37 @@ void fj_nonadaptive_default_params(fj_nonadaptive_params_t *out) {
   out->tracks = FJ_NONADAPTIVE_TRACKS;
   out->reference_form = FJ_DEFAULT_REFERENCE_FORM;
   out->reference_on_command = FJ_DEFAULT_REFERENCE_ON_COMMAND;
+  memcpy(out->limits, FJ_DEFAULT_LIMITS, sizeof out->limits);
 }
 
 /* The checks every step makes before touching anything: FJ_OK or the error status. */
-static fj_status_t step_inputs(const void *ctrl, double dt, const fj_measurement_t *m,
+static fj_status_t step_inputs(const void *ctrl, const fj_guard_t *g, const double *limits,
+                               int started, double dt, const fj_measurement_t *m,
                                const double *tau_out) {
   if (ctrl == NULL || m == NULL || tau_out == NULL) return FJ_ERR_NULL;
-  if (!(dt > 0.0) || !isfinite(dt)) return FJ_ERR_BAD_DT;
-  if (!all_finite(m->x, FJ_N_X) || !all_finite(m->um, 4)) return FJ_ERR_NONFINITE_INPUT;
-  return FJ_OK;
+  if (g->magic != FJ_MAGIC || (started != 0 && started != 1)) return FJ_ERR_NOT_INITIALIZED;
+  return plausible(g, limits, dt, m);
 }
 
-static int common_ok(const double *p, const double *r, int tracks, int form, int on_command) {
+static int common_ok(const double *p, const double *r, const double *limits, int tracks,
+                     int form, int on_command) {
   return fj_params_valid(p) && table_ok(r, 2, FJ_R_LOW, FJ_R_HIGH, FJ_R_FLAGS) &&
+         table_ok(limits, FJ_N_LIMITS, FJ_LIMITS_LOW, FJ_LIMITS_HIGH, FJ_LIMITS_FLAGS) &&
          options_ok(tracks, form, on_command);
 }
 
 fj_status_t fj_msac_init(fj_msac_t *ctrl, const fj_msac_params_t *params) {
   if (ctrl == NULL || params == NULL) return FJ_ERR_NULL;
-  if (!common_ok(params->p, params->r, params->tracks, params->reference_form,
+  if (!common_ok(params->p, params->r, params->limits, params->tracks, params->reference_form,
                  params->reference_on_command) ||
-      !table_ok(params->g, FJ_N_G_MSAC, FJ_MSAC_G_LOW, FJ_MSAC_G_HIGH, FJ_MSAC_G_FLAGS) ||
-      !(params->max_gain > 0.0) || !isfinite(params->max_gain))
+      !table_ok(params->g, FJ_N_G_MSAC, FJ_MSAC_G_LOW, FJ_MSAC_G_HIGH, FJ_MSAC_G_FLAGS))
     return FJ_ERR_BAD_PARAMS;
   if (!fits(fj_msac_law_work) || !fits(reference_work(params->reference_form)) ||
       !fits(fj_reference_initial_state_work))
     return FJ_ERR_WORKSPACE;
   memset(ctrl, 0, sizeof *ctrl);
   memcpy(&ctrl->par, params, sizeof ctrl->par);
+  make_guard(&ctrl->guard, params->p, params->r, params->limits);
   return FJ_OK;
 }
 
@@ -207,7 +271,9 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
   double xm[4], xm_next[4], target[4], tau[FJ_N_LINKS], ke[4], kdot[4], k_next[4], bound;
   const fj_msac_params_t *par;
   int i;
-  fj_status_t status = step_inputs(ctrl, dt, m, tau_out);
+  fj_status_t status;
+  if (ctrl == NULL) return FJ_ERR_NULL;
+  status = step_inputs(ctrl, &ctrl->guard, ctrl->par.limits, ctrl->started, dt, m, tau_out);
   if (status != FJ_OK) return status;
   par = &ctrl->par;
   current_reference(xm, ctrl->started, ctrl->xm, m->um, par->reference_on_command);
@@ -225,7 +291,9 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
     return FJ_ERR_NONFINITE_OUTPUT;
   if (!all_finite(tau, FJ_N_LINKS) || !all_finite(xm_next, 4)) return FJ_ERR_NONFINITE_OUTPUT;
   for (i = 0; i < 4; ++i)
-    if (!isfinite(ke[i]) || fabs(ke[i]) > par->max_gain) return FJ_ERR_GAIN_BOUND;
+    if (!isfinite(ke[i]) || fabs(ke[i]) > par->limits[FJ_LIMIT_MAX_GAIN])
+      return FJ_ERR_GAIN_BOUND;
+  if (!torque_ok(tau, par->limits)) return FJ_ERR_TORQUE_BOUND;
   for (i = 0; i < 4; ++i) {
     bound = par->g[i < 2 ? 7 : 8];
     k_next[i] = ctrl->k_integral[i] + dt * kdot[i];        /* eq. (43), explicit Euler */
@@ -242,7 +310,7 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
 
 fj_status_t fj_nonadaptive_init(fj_nonadaptive_t *ctrl, const fj_nonadaptive_params_t *params) {
   if (ctrl == NULL || params == NULL) return FJ_ERR_NULL;
-  if (!common_ok(params->p, params->r, params->tracks, params->reference_form,
+  if (!common_ok(params->p, params->r, params->limits, params->tracks, params->reference_form,
                  params->reference_on_command) ||
       !table_ok(params->g, FJ_N_G_NONADAPTIVE, FJ_NONADAPTIVE_G_LOW, FJ_NONADAPTIVE_G_HIGH,
                 FJ_NONADAPTIVE_G_FLAGS))
@@ -252,6 +320,7 @@ fj_status_t fj_nonadaptive_init(fj_nonadaptive_t *ctrl, const fj_nonadaptive_par
     return FJ_ERR_WORKSPACE;
   memset(ctrl, 0, sizeof *ctrl);
   memcpy(&ctrl->par, params, sizeof ctrl->par);
+  make_guard(&ctrl->guard, params->p, params->r, params->limits);
   return FJ_OK;
 }
 
@@ -263,7 +332,9 @@ fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_meas
   double w[FJ_MAX_W];
   double xm[4], xm_next[4], target[4], tau[FJ_N_LINKS], ke[4];
   const fj_nonadaptive_params_t *par;
-  fj_status_t status = step_inputs(ctrl, dt, m, tau_out);
+  fj_status_t status;
+  if (ctrl == NULL) return FJ_ERR_NULL;
+  status = step_inputs(ctrl, &ctrl->guard, ctrl->par.limits, ctrl->started, dt, m, tau_out);
   if (status != FJ_OK) return status;
   par = &ctrl->par;
   current_reference(xm, ctrl->started, ctrl->xm, m->um, par->reference_on_command);
@@ -278,6 +349,7 @@ fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_meas
   if (reference_step(par->reference_form, xm, m->um, par->r, dt, xm_next) != 0)
     return FJ_ERR_NONFINITE_OUTPUT;
   if (!all_finite(tau, FJ_N_LINKS) || !all_finite(xm_next, 4)) return FJ_ERR_NONFINITE_OUTPUT;
+  if (!torque_ok(tau, par->limits)) return FJ_ERR_TORQUE_BOUND;
   memcpy(ctrl->xm, xm_next, sizeof xm_next);
   ctrl->started = 1;
   memcpy(tau_out, tau, sizeof tau);

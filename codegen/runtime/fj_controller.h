@@ -14,8 +14,11 @@
  *   p  = FJ_DEFAULT_P order (fj_config.h): per link l, m, lc, I, Jm, k, a1, a2, ksw, asw,
  *        g1..g6
  * Parameters are validated at init against the ranges of fj_config.h, generated from the
- * Python validation (the same rules, one table). A step that returns an error leaves the
- * controller and tau_out untouched. */
+ * Python validation (the same rules, one table). Every step checks its inputs against the
+ * plausibility limits of the parameters (FJ_LIMIT_*, defaults FJ_DEFAULT_LIMITS from
+ * fjmodel.control.limits) before it touches anything: a step that returns an error leaves
+ * the controller and tau_out untouched, and the next plausible sample is served normally.
+ * A controller that init did not accept (zero-filled, garbage) is refused by step. */
 #ifndef FJ_CONTROLLER_H
 #define FJ_CONTROLLER_H
 
@@ -29,7 +32,11 @@ typedef enum {
   FJ_ERR_BAD_DT = 4,           /* dt <= 0 or not finite */
   FJ_ERR_GAIN_BOUND = 5,       /* a gain of K_e = K_pe + K_Ie left [-max_gain, max_gain] */
   FJ_ERR_NONFINITE_OUTPUT = 6, /* the torque came out NaN or Inf */
-  FJ_ERR_WORKSPACE = 7         /* a generated kernel needs more work memory than reserved */
+  FJ_ERR_WORKSPACE = 7,        /* a generated kernel needs more work memory than reserved */
+  FJ_ERR_IMPLAUSIBLE_STATE = 8,   /* |q|, |dq|, or the torsion beyond its limit */
+  FJ_ERR_IMPLAUSIBLE_COMMAND = 9, /* the command outside the workspace or too fast */
+  FJ_ERR_TORQUE_BOUND = 10,    /* the torque would exceed limits[FJ_LIMIT_MAX_TORQUE] */
+  FJ_ERR_NOT_INITIALIZED = 11  /* the controller was not accepted by its init */
 } fj_status_t;
 
 typedef struct {
@@ -42,7 +49,7 @@ typedef struct {
   double g[FJ_N_G_MSAC];     /* [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv,
                                 KIp_max, KId_max]: integral-gain bounds > 0, HUGE_VAL = none */
   double r[2];               /* reference model [wn, xi] */
-  double max_gain;           /* bound on |K_e| entries (K_pe + K_Ie), > 0 */
+  double limits[FJ_N_LIMITS];  /* plausibility limits, FJ_LIMIT_* order (max_gain: |K_e|) */
   int tracks;                /* FJ_TRACKS_*: e_y = target - y_p with target u_m, x_m, or
                                 [x_m, y_m, xdot_d, ydot_d] (the paper's, FJ_MSAC_TRACKS) */
   int reference_form;        /* FJ_REFERENCE_*: the form of eq. (49) */
@@ -50,11 +57,19 @@ typedef struct {
   int reserved;              /* 0 */
 } fj_msac_params_t;
 
+/* What init derives once and every step checks against (do not touch). */
+typedef struct {
+  unsigned long magic;       /* set by init; any other value: not initialized */
+  double reach, inner;       /* the workspace annulus of the arm [m] */
+  double max_dt;             /* the smaller of the limit and RK4 stability of eq. (49) */
+} fj_guard_t;
+
 typedef struct {
   fj_msac_params_t par;
   double k_integral[4];      /* [K_Ie11, K_Ie22, K_Ie13, K_Ie24], K_Ie(0) = 0 */
   double xm[4];              /* reference-model state */
   double ke[4];              /* last total gains K_e = [Kp11, Kp22, Kd11, Kd22] */
+  fj_guard_t guard;
   int started;
   int reserved;
 } fj_msac_t;
@@ -63,6 +78,7 @@ typedef struct {
   double p[FJ_N_P];
   double g[FJ_N_G_NONADAPTIVE];  /* [Kp, Kd, Kv] */
   double r[2];
+  double limits[FJ_N_LIMITS];  /* plausibility limits, FJ_LIMIT_* order */
   int tracks;                /* FJ_TRACKS_* */
   int reference_form;        /* FJ_REFERENCE_* */
   int reference_on_command;
@@ -72,6 +88,7 @@ typedef struct {
 typedef struct {
   fj_nonadaptive_params_t par;
   double xm[4];
+  fj_guard_t guard;
   int started;
   int reserved;
 } fj_nonadaptive_t;

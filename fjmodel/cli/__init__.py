@@ -43,11 +43,19 @@ COMMANDS = {
 }
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: the problem and the allowed values, no usage block
+    (``fjm CMD --help`` shows it)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="fjm", description="Flexible-joint manipulator toolkit "
-                                 "(models from energies, MSAC control, C export).")
+    ap = _Parser(prog="fjm", description="Flexible-joint manipulator toolkit "
+                 "(models from energies, MSAC control, C export).")
     ap.add_argument("--version", action="version", version=f"fjm (fjmodel) {__version__}")
-    sub = ap.add_subparsers(dest="command", required=True)
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name, (module, help_) in COMMANDS.items():
         mod = importlib.import_module(f"{__name__}.{module}")
         p = sub.add_parser(name, help=help_)
@@ -71,3 +79,11 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as err:
         print(f"fjm {args.command}: error: {err}", file=sys.stderr)
         return EXIT_IO
+    except (RecursionError, MemoryError) as err:
+        print(f"fjm {args.command}: error: the problem is too large for this machine "
+              f"({type(err).__name__}); reduce it", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"fjm {args.command}: interrupted (outputs are written whole or not at all)",
+              file=sys.stderr)
+        return 130

@@ -21,7 +21,9 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
-__all__ = ["Choice", "Range", "check_range"]
+import numpy as np
+
+__all__ = ["Choice", "Range", "check_range", "vector"]
 
 
 class Choice(Enum):
@@ -96,3 +98,31 @@ def check_range(owner: str, name: str, value, *, low: float = -math.inf,
     """``Range(low, high, low_open, high_open, unit).check(owner, name, value)``."""
     return Range(low, high, low_open, high_open, unit).check(owner, name, value)
 
+
+
+def vector(value, size: int, what: str) -> np.ndarray:
+    """``value`` as a 1-D float array of ``size`` finite entries, or a ``ValueError``
+    naming ``what``, the shape it has and the one it needs (a scalar is never broadcast).
+
+    >>> vector([1, 2], 2, "q").tolist()
+    [1.0, 2.0]
+    >>> vector(0.1, 8, "x")
+    Traceback (most recent call last):
+    ...
+    ValueError: x: expected 8 finite numbers, got a scalar (0.1)
+    """
+    if value is None or isinstance(value, (str, bytes)):
+        raise ValueError(f"{what}: expected {size} finite numbers, got {value!r}")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: expected {size} finite numbers, got "
+                         f"{type(value).__name__}") from None
+    if arr.ndim == 0:
+        raise ValueError(f"{what}: expected {size} finite numbers, got a scalar ({value!r})")
+    flat = arr.reshape(-1) if arr.ndim == 1 or (arr.ndim == 2 and 1 in arr.shape) else None
+    if flat is None or flat.size != size:
+        raise ValueError(f"{what}: expected {size} finite numbers, got shape {arr.shape}")
+    if not np.all(np.isfinite(flat)):
+        raise ValueError(f"{what}: expected {size} finite numbers, got {flat.tolist()}")
+    return flat

@@ -227,9 +227,17 @@ def _row(tex: bool, plus: list[str], minus: list[str], rhs: str) -> str:
     return f"${text} = {rhs}$" if tex else f"  {text} = {rhs}"
 
 
+#: sympy's simplification of the printed entries grows fast with n (4 links: ~10 s)
+MAX_PRINTED_LINKS = 4
+
+
 def equations_text(model: SymbolicModel, fmt: Format | str = Format.TEXT) -> str:
     """M, S, J_m, C, joint torque, friction and the equations of motion, printed."""
     fmt = Format.parse(fmt)
+    if model.n_links > MAX_PRINTED_LINKS:
+        raise ValueError(f"n_links = {model.n_links}: the equations are printed for at most "
+                         f"{MAX_PRINTED_LINKS} links (sympy's simplification grows too fast "
+                         "beyond); use the model's CasADi Functions for more")
     pr = _Printer(model, fmt)
     n, m, eom = model.n_links, model, model.eom
     kind_ref = {ModelKind.RIGID: "eq. (4)", ModelKind.LINEAR: "eqs. (10)-(11)",

@@ -27,7 +27,7 @@ from . import energies
 from .energies import RotorCoupling
 from .folding import fold_powers_of_two
 from .lagrange import EquationsOfMotion, derive
-from .choices import Choice
+from .choices import Choice, vector
 from .params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
 
 __all__ = ["ModelKind", "RotorCoupling", "Model", "SymbolicModel", "build_model",
@@ -87,11 +87,24 @@ def _link_energy(q, dq, par) -> ca.SX:
     return energies.link_kinetic_energy(q, dq, par["l"], par["m"], par["lc"], par["I"])
 
 
+#: the most links a model is derived for: the symbolic graph grows as n³ (10 links: 1.2 s
+#: and 3758 instructions for the nonlinear forward dynamics), past this it is refused
+MAX_LINKS = 12
+
+
+def check_links(n_links) -> int:
+    if isinstance(n_links, bool) or not isinstance(n_links, (int, np.integer)) or \
+            not 1 <= n_links <= MAX_LINKS:
+        raise ValueError(f"n_links = {n_links!r} is out of range; allowed range [1, "
+                         f"{MAX_LINKS}] (an integer; the derivation grows as n^3)")
+    return int(n_links)
+
+
 @lru_cache(maxsize=None)
 def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
                    rotor_inertia: bool = False) -> SymbolicModel:
     """Derive one model from its energies (cached; parameters are symbolic)."""
-    n = n_links
+    n = check_links(n_links)
     layout = ParameterLayout(n)
     p = ca.vertcat(*[ca.SX.sym(name) for name in layout.names])
     par = layout.split(p)
@@ -176,47 +189,54 @@ class Model:
                 f"rotor_coupling={self.rotor_coupling.value!r})")
 
     def _call(self, name: str, *args):
-        return self.functions[name](*args, self.p)
+        """The Function ``name`` at checked arguments: each one of its input's size, finite
+        (a scalar is never broadcast into a state); the parameters last."""
+        if name not in self.functions:
+            raise ValueError(f"the {self.kind.value} model has no {name}")
+        f = self.functions[name]
+        checked = [vector(a, f.numel_in(i), f"{name}: {f.name_in(i)}")
+                   for i, a in enumerate(args)]
+        return f(*checked, self.p)
 
     def forward_dynamics(self, x, tau) -> np.ndarray:
         """ẋ for state x and motor torque τ [N·m]."""
-        return _vec(self._call("forward_dynamics", _vec(x), _vec(tau)))
+        return _vec(self._call("forward_dynamics", x, tau))
 
     def mass_matrix(self, q) -> np.ndarray:
         """Link inertia matrix M(q) [kg·m²], eq. (5)."""
-        return np.asarray(self._call("mass_matrix", _vec(q)))
+        return np.asarray(self._call("mass_matrix", q))
 
     def full_mass_matrix(self, q) -> np.ndarray:
         """[[M(q), S], [Sᵀ, J_m]] of the flexible models (eqs. 16–17)."""
-        return np.asarray(self._call("full_mass_matrix", _vec(q)))
+        return np.asarray(self._call("full_mass_matrix", q))
 
     def coupling_matrix(self, q) -> np.ndarray:
         """S, the link–rotor inertial coupling of eq. (16)."""
-        return np.asarray(self._call("coupling", _vec(q)))
+        return np.asarray(self._call("coupling", q))
 
     def coriolis(self, q, dq) -> np.ndarray:
         """C(q, q̇) in Christoffel form, eq. (6)."""
-        return np.asarray(self._call("coriolis", _vec(q), _vec(dq)))
+        return np.asarray(self._call("coriolis", q, dq))
 
     def coriolis_vector(self, q, dq) -> np.ndarray:
         """C(q, q̇) q̇ [N·m]."""
-        return _vec(self._call("coriolis_vector", _vec(q), _vec(dq)))
+        return _vec(self._call("coriolis_vector", q, dq))
 
     def stiffness_torque(self, q, qm) -> np.ndarray:
         """k(q, q_m)(q_m − q) [N·m], eq. (12)/(18) (linear: k (q_m − q))."""
-        return _vec(self._call("stiffness_torque", _vec(q), _vec(qm)))
+        return _vec(self._call("stiffness_torque", q, qm))
 
     def friction(self, dq) -> np.ndarray:
         """f(q̇) [N·m], eq. (14) (zero for the linear model)."""
-        return _vec(self._call("friction", _vec(dq)))
+        return _vec(self._call("friction", dq))
 
     def energy(self, x) -> float:
         """Total mechanical energy T + U [J]."""
-        T, U = self._call("energy", _vec(x))
+        T, U = self._call("energy", x)
         return float(T) + float(U)
 
     def kinetic_and_potential(self, x) -> tuple[float, float]:
-        T, U = self._call("energy", _vec(x))
+        T, U = self._call("energy", x)
         return float(T), float(U)
 
 

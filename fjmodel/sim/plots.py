@@ -9,7 +9,15 @@ import numpy as np
 
 from .simulate import SimResult
 
-__all__ = ["path_figure", "torque_comparison_figure"]
+__all__ = ["path_figure", "torque_comparison_figure", "stability_maps_figure", "save_figure"]
+
+
+def save_figure(fig, path: Path, dpi: int = 110) -> Path:
+    """Save ``fig`` as PNG atomically (a temporary sibling renamed into place)."""
+    from ..files import replacing
+    with replacing(Path(path)) as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png")
+    return Path(path)
 
 
 def _pyplot():
@@ -58,7 +66,7 @@ def path_figure(result: SimResult, title: str, out: Path) -> Path:
     ax.grid(True, alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(out, dpi=110)
+    save_figure(fig, out, dpi=110)
     plt.close(fig)
     return out
 
@@ -76,7 +84,7 @@ def torque_comparison_figure(runs: dict[str, SimResult], joint: int, title: str,
     ax.legend()
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out, dpi=110)
+    save_figure(fig, out, dpi=110)
     plt.close(fig)
     return out
 
@@ -106,6 +114,6 @@ def stability_maps_figure(maps, trajectories: dict, bounds, out: Path) -> Path:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="upper right")
     fig.colorbar(mesh, ax=axes[0].tolist(), label="spectral abscissa [1/s] (clipped ±2)")
-    fig.savefig(out, dpi=100)
+    save_figure(fig, out, dpi=100)
     plt.close(fig)
     return out

@@ -28,9 +28,10 @@ import numpy as np
 from ..control import presets
 from ..control.closed_loop import ClosedLoop, closed_loop
 from ..control.law import Law, LawSettings
+from ..control.limits import OperatingLimits
 from ..control.reference import reference_initial_state
 from ..control.settings import ReferenceSettings
-from ..core.choices import Choice
+from ..core.choices import Choice, Range
 from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.models import Model
 from .trajectory import Path, check_workspace
@@ -52,12 +53,41 @@ class Integrator(Choice):
 
 @dataclass(frozen=True)
 class DivergenceBounds:
-    """Past any of these the run is declared diverged."""
+    """Past any of these the run is declared diverged (checked at every output sample)."""
 
-    max_rate: float = 50.0          #: |q̇|, |q̇_m| [rad/s]
-    max_torsion: float = 1.0        #: |q_m − q| [rad]
+    max_rate: float = OperatingLimits().max_rate           #: |q̇|, |q̇_m| [rad/s]
+    max_torsion: float = OperatingLimits().max_torsion     #: |q_m − q| [rad]
     max_error: float = 5.0          #: end-effector distance from the target [m]
-    max_gain: float = 1e6           #: |monitor| entries (the composite laws' K_e)
+    max_gain: float = OperatingLimits().max_gain           #: |monitor| (the laws' K_e)
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            object.__setattr__(self, f.name, Range(0, math.inf, low_open=True).check(
+                "DivergenceBounds", f.name, getattr(self, f.name)))
+
+
+#: what one run may cost: output samples, fixed steps, bytes of samples kept
+MAX_SAMPLES = 5_000_000
+MAX_RK4_STEPS = 20_000_000
+MAX_SAMPLE_BYTES = 2 * 1024**3
+_STEP = Range(0, 10.0, low_open=True, unit="s")
+_TOL = Range(0, 0.1, low_open=True)
+_HORIZON = Range(0, 1e6, low_open=True, unit="s")
+
+
+def _plan(model: Model, path: Path, law: Law, t_end: float, dt_out: float,
+          integrator: "Integrator", rk4_step: float) -> None:
+    """Refuse, before any work, a run whose cost is beyond the stated limits."""
+    samples = t_end / dt_out + len(path.segments) + 1
+    width = model.state.size + 4 + len(law.state) + 2 * model.n_links + len(law.monitor) + 12
+    if samples > MAX_SAMPLES or samples * width * 8 > MAX_SAMPLE_BYTES:
+        raise ValueError(f"t_end / dt_out = {t_end:g} s / {dt_out:g} s asks for {samples:.3g} "
+                         f"samples; allowed up to {MAX_SAMPLES:.0e} samples and "
+                         f"{MAX_SAMPLE_BYTES / 1024**3:g} GiB: raise dt_out or shorten the run")
+    if integrator is Integrator.RK4 and t_end / rk4_step > MAX_RK4_STEPS:
+        raise ValueError(f"t_end / rk4_step = {t_end:g} s / {rk4_step:g} s asks for "
+                         f"{t_end / rk4_step:.3g} RK4 steps; allowed up to {MAX_RK4_STEPS:.0e}:"
+                         " raise rk4_step or shorten the run")
 
 
 class SimulationDiverged(RuntimeError):
@@ -282,17 +312,29 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     if not isinstance(law, Law):
         raise ValueError(f"gains must be the settings of a control law (MsacGains, "
                          f"NonadaptiveGains, ...); got {type(gains).__name__}")
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be a Model (build_model(...)); got {type(model).__name__}")
+    if not isinstance(path, Path):
+        raise ValueError(f"path must be a Path (square(), circle(...), line(...)); got "
+                         f"{type(path).__name__}")
+    if reference is not None and not isinstance(reference, ReferenceSettings):
+        raise ValueError(f"reference must be ReferenceSettings; got {type(reference).__name__}")
+    if not isinstance(bounds, DivergenceBounds):
+        raise ValueError(f"bounds must be DivergenceBounds; got {type(bounds).__name__}")
     reference = reference or ReferenceSettings()
     integrator = Integrator.parse(integrator)
     elbow = Elbow.parse(elbow)
-    if dt_out <= 0 or rk4_step <= 0:
-        raise ValueError(f"dt_out = {dt_out} s and rk4_step = {rk4_step} s must be > 0")
+    dt_out = _STEP.check("simulate", "dt_out", dt_out)
+    rk4_step = _STEP.check("simulate", "rk4_step", rk4_step)
+    rtol = _TOL.check("simulate", "rtol", rtol)
+    atol = _TOL.check("simulate", "atol", atol)
+    t_end = path.duration if t_end is None else _HORIZON.check("simulate", "t_end", t_end)
+    _plan(model, path, law, t_end, dt_out, integrator, rk4_step)
     if check_path:
         check_workspace(path, tuple(link.length for link in model.params.links))
     cl = closed_loop(model.symbolic, law, gains.tracks, reference.form)
     P = np.concatenate([model.p, gains.pack(), reference.pack()])
     X0 = closed_loop_initial_state(model, path, gains, reference, elbow)
-    t_end = path.duration if t_end is None else float(t_end)
     edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
     checker = _Checker(model.n_links, bounds, law, gains)
     info = {"settings": gains, "reference_settings": reference, "model": model,

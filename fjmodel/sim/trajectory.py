@@ -20,7 +20,8 @@ from functools import cached_property
 
 import numpy as np
 
-from ..control import presets
+from ..control import limits, presets
+from ..core.choices import Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 
 __all__ = ["Segment", "Path", "square", "circle", "line", "check_workspace",
@@ -31,7 +32,7 @@ __all__ = ["Segment", "Path", "square", "circle", "line", "check_workspace",
 PAPER_SQUARE_SIDE = presets.PAPER_SQUARE_SIDE
 PAPER_TIME_PER_SIDE = presets.PAPER_TIME_PER_SIDE
 #: how close to the reach limit (and to the inner limit |l1 − l2|) a path may come [m]
-WORKSPACE_MARGIN = 0.05
+WORKSPACE_MARGIN = limits.WORKSPACE_MARGIN
 
 
 @dataclass(frozen=True)
@@ -122,6 +123,25 @@ class Path:
         return self.command(np.linspace(0.0, self.duration, n))[:, :2]
 
 
+_LENGTH = Range(0, 1e3, low_open=True, unit="m")
+_DURATION = Range(0, 1e6, low_open=True, unit="s")
+_COORD = Range(-1e3, 1e3, unit="m")
+
+
+def _count(name: str, value, low: int, high: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or \
+            not low <= value <= high:
+        raise ValueError(f"{name} = {value!r}: allowed range [{low}, {high}] (an integer)")
+    return int(value)
+
+
+def _point(name: str, value) -> np.ndarray:
+    p = vector(value, 2, name)
+    for v in p:
+        _COORD.check("path", name, v)
+    return p
+
+
 def square(side: float = PAPER_SQUARE_SIDE, time_per_side: float = PAPER_TIME_PER_SIDE,
            repetitions: int = 1,
            center: tuple[float, float] = (0.0, 0.0)) -> Path:
@@ -133,13 +153,11 @@ def square(side: float = PAPER_SQUARE_SIDE, time_per_side: float = PAPER_TIME_PE
     >>> p.duration, p.corner_times.tolist(), p.command(0.0).tolist()
     (60.0, [15.0, 30.0, 45.0], [6.3, -6.3, 0.0, 0.84])
     """
-    if side <= 0 or time_per_side <= 0:
-        raise ValueError(f"square side = {side} m and time_per_side = {time_per_side} s must "
-                         "be > 0")
-    if repetitions < 1:
-        raise ValueError(f"repetitions = {repetitions}; allowed range [1, inf)")
+    side = _LENGTH.check("square", "side", side)
+    time_per_side = _DURATION.check("square", "time_per_side", time_per_side)
+    repetitions = _count("repetitions", repetitions, 1, 10_000)
     h = side / 2
-    cx, cy = center
+    cx, cy = _point("center", center)
     corners = [(cx + h, cy - h), (cx + h, cy + h), (cx - h, cy + h), (cx - h, cy - h)]
     segs, t = [], 0.0
     for _ in range(repetitions):
@@ -154,8 +172,11 @@ def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0
            repetitions: int = 1, pieces_per_turn: int = 720) -> Path:
     """Counterclockwise circle from its rightmost point, as a fine polygon (the simulator
     restarts at each vertex; 720 pieces keep the chord error below radius·1e-5)."""
-    if radius <= 0 or period <= 0 or pieces_per_turn < 3:
-        raise ValueError("circle needs radius > 0 m, period > 0 s and pieces_per_turn >= 3")
+    radius = _LENGTH.check("circle", "radius", radius)
+    period = _DURATION.check("circle", "period", period)
+    repetitions = _count("repetitions", repetitions, 1, 1_000)
+    pieces_per_turn = _count("pieces_per_turn", pieces_per_turn, 3, 100_000)
+    center = _point("center", center)
     n = pieces_per_turn * repetitions
     angles = np.linspace(0.0, 2 * np.pi * repetitions, n + 1)
     pts = np.column_stack([center[0] + radius * np.cos(angles),
@@ -168,9 +189,8 @@ def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0
 
 def line(start: tuple[float, float], end: tuple[float, float], duration: float) -> Path:
     """Straight line at constant speed from rest at ``start``."""
-    if duration <= 0:
-        raise ValueError(f"line duration = {duration} s must be > 0")
-    a, b = np.asarray(start, float), np.asarray(end, float)
+    duration = _DURATION.check("line", "duration", duration)
+    a, b = _point("start", start), _point("end", end)
     return Path((Segment(0.0, duration, tuple(a), tuple((b - a) / duration)),), name="line")
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from ..core.choices import Choice
 from ..core.models import build_model
 from ..core.params import ArmParameters, paper_parameters
+from ..sim.plots import save_figure
 
 __all__ = ["ModelFigure", "stiffness_figure", "friction_figure", "draw_model_figures",
            "long_run_figure"]
@@ -65,7 +66,7 @@ def stiffness_figure(path: Path, params: ArmParameters | None = None) -> Path:
     axes[0].set_title("Nonlinear joint stiffness (Fig. 4)")
     axes[1].set_title("Soft-windup region (cubic and saddle terms)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -84,7 +85,7 @@ def friction_figure(path: Path, params: ArmParameters | None = None) -> Path:
     ax.set_title("Makkar friction, eq. (14) (Fig. 5)")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -132,6 +133,6 @@ def long_run_figure(runs, out: Path) -> Path:
         for ax in (top, bottom):
             ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out, dpi=100)
+    save_figure(fig, out, dpi=100)
     plt.close(fig)
     return out
