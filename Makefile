@@ -6,7 +6,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
 .PHONY: setup demo test docs figures calibrate generate check-generated build-c check-c \
-        c-report bench clean
+        c-report bench fuzz clean
 
 # Creates the venv and installs the package with its dev extra; re-runs only when
 # pyproject.toml changes.
@@ -54,6 +54,13 @@ build-c:
 	$(MAKE) -C codegen CC=gcc
 	@if command -v clang >/dev/null; then $(MAKE) -C codegen CC=clang BUILD=../build/c-clang; \
 	else echo "clang not installed: built with gcc only (apt-get install clang)"; fi
+
+# The libFuzzer targets of the embedded API and the square runner, 10 M executions each
+# (needs clang; make test runs a short smoke of both).
+fuzz:
+	$(MAKE) -C codegen fuzz CC=clang BUILD=../build/fuzz
+	build/fuzz/fuzz_controller -runs=10000000 -seed=1
+	build/fuzz/fuzz_square -runs=10000000 -seed=1
 
 check-c: setup
 	$(BIN)/fjm check-c

@@ -5,6 +5,8 @@
 #   make -C codegen SAN=1 BUILD=../build/c-san   (-fsanitize=address,undefined)
 #   make -C codegen GEN=/path/to/generated       (C from fjm codegen --out DIR)
 #   make -C codegen kernels GEN=... BUILD=...    the kernels alone (any configuration)
+#   make -C codegen fuzz CC=clang BUILD=...      the libFuzzer targets (fuzz_controller,
+#                                                fuzz_square), with ASan and UBSan
 CC     ?= gcc
 BUILD  ?= ../build/c
 GEN    ?= ../generated_c
@@ -30,11 +32,24 @@ GEN_OBJ := $(patsubst $(GEN)/%.c,$(BUILD)/gen/%.o,$(GEN_SRC))
 LIB_OBJ := $(GEN_OBJ) $(BUILD)/rt/fj_controller.o
 HARNESS_OBJ := $(BUILD)/harness/fj_square.o $(BUILD)/gen/fj_closed_loops.o
 
-.PHONY: all kernels clean
+.PHONY: all kernels fuzz clean
 all: $(BUILD)/libfjmodel.a $(BUILD)/libfjmodel.so $(BUILD)/libfjharness.so $(BUILD)/fj_sim \
      $(BUILD)/fj_bench $(BUILD)/fj_api_test
 
 kernels: $(BUILD)/libfjkernels.so
+
+FUZZFLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+FUZZ_SRC  := $(GEN_SRC) runtime/fj_controller.c
+fuzz: $(BUILD)/fuzz_controller $(BUILD)/fuzz_square
+
+$(BUILD)/fuzz_controller: harness/fuzz_controller.c $(FUZZ_SRC)
+	@mkdir -p $(dir $@)
+	$(CC) $(STRICT) $(GENFLAGS) $(FUZZFLAGS) -I$(GEN) -Iruntime -Iharness -o $@ $^ -lm
+
+$(BUILD)/fuzz_square: harness/fuzz_square.c harness/fj_square.c $(GEN)/fj_closed_loops.c \
+                      $(FUZZ_SRC)
+	@mkdir -p $(dir $@)
+	$(CC) $(STRICT) $(GENFLAGS) $(FUZZFLAGS) -I$(GEN) -Iruntime -Iharness -o $@ $^ -lm
 
 $(BUILD)/libfjkernels.so: $(GEN_OBJ)
 	$(CC) -shared $(LDSAN) -o $@ $^ -lm

@@ -198,3 +198,20 @@ def test_native_runner_equals_python_rk4(gcc_build):
         run_square("rigid", "msac", p)
     with pytest.raises(ValueError, match="laps"):
         run_square("linear", "msac", p, laps=0)
+
+
+@pytest.fixture(scope="module")
+def fuzz_build():
+    if shutil.which("clang") is None:
+        pytest.skip("clang (with libFuzzer) not installed: .ci/run installs it from Debian")
+    return build("fuzz", cc="clang", directory=fresh_build_dir(), target="fuzz")
+
+
+@pytest.mark.parametrize("target, runs", [("fuzz_controller", 60000), ("fuzz_square", 20000)])
+def test_fuzz_smoke(fuzz_build, target, runs):
+    """A short, seeded libFuzzer run of each target (make fuzz runs 10 M executions):
+    no invariant broken, no sanitizer report."""
+    r = subprocess.run([str(fuzz_build.directory / target), f"-runs={runs}", "-seed=1",
+                        "-max_total_time=60"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert f"Done {runs} runs" in r.stderr
