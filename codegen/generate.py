@@ -35,7 +35,7 @@ from fjmodel import __version__
 from fjmodel.control.closed_loop import ClosedLoopLayout
 from fjmodel.control.limits import LIMITS, OperatingLimits
 from fjmodel.control.settings import REFERENCE_SETTINGS, ReferenceForm, ReferenceStart, Tracks
-from fjmodel.core.models import Model, ModelKind
+from fjmodel.core.models import Features, Model, ModelKind
 from fjmodel.core.params import ParameterLayout
 from fjmodel.files import replacing_dir
 from fjmodel.sim.simulate import closed_loop_initial_state, fixed_steps, initial_state
@@ -135,6 +135,18 @@ def _range_table(prefix: str, ranges, comment: str) -> list[str]:
             _c_array(f"FJ_{prefix}_FLAGS", flags, "FJ_RANGE_* flags of each entry", "int")]
 
 
+def _neutral_table(prefix: str, fields, features) -> list[str]:
+    """FJ_<prefix>_NEUTRAL_ONLY / _NEUTRAL: an entry whose effect the exported model does
+    not include (``Features``) must hold its neutral value (else the kernels would ignore
+    it silently)."""
+    only = [bool(f.feature) and not getattr(features, f.feature) for f in fields]
+    return [_c_array(f"FJ_{prefix}_NEUTRAL_ONLY", only, "1: its effect is not in the "
+                     f"exported model (features: {', '.join(features.names()) or 'none'})",
+                     "int"),
+            _c_array(f"FJ_{prefix}_NEUTRAL", [0.0 if f.neutral is None else f.neutral
+                                              for f in fields], "the neutral values")]
+
+
 def _config_header(config: ExportConfig) -> str:
     lay = ParameterLayout(config.n_links)
     short = [f.short for f in lay.FIELDS]
@@ -155,6 +167,14 @@ def _config_header(config: ExportConfig) -> str:
                          "p = [" + ", ".join(lay.names) + "]")]
     out += _range_table("P_FIELD", [f.range for f in lay.FIELDS],
                         "range of each field of a link's block")
+    features = Features.of(config.params)
+    out += _neutral_table("P_FIELD", lay.FIELDS, features)
+    out += [f"#define FJ_N_P_GLOBALS {len(lay.GLOBALS)}",
+            f"#define FJ_P_GLOBALS {lay.stride * config.n_links}  /* offset of the globals */"]
+    out += [f"#define FJ_P_{f.short.upper()} (FJ_P_GLOBALS + {i})" for i, f in
+            enumerate(lay.GLOBALS)]
+    out += _range_table("P_GLOBAL", [f.range for f in lay.GLOBALS], "range of each global")
+    out += _neutral_table("P_GLOBAL", lay.GLOBALS, features)
     rel = lay.RELATIONS
     out += [f"#define FJ_N_P_RELATIONS {len(rel)}",
             _c_array("FJ_P_REL_LHS", [short.index(r.lhs) for r in rel],

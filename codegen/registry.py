@@ -37,7 +37,7 @@ from fjmodel.control.settings import REFERENCE_SETTINGS, TASK_SIGNAL, ReferenceF
 from fjmodel.control import presets
 from fjmodel.core.energies import RotorCoupling
 from fjmodel.core.kinematics import Elbow, kinematics_functions
-from fjmodel.core.models import ModelKind, SymbolicModel, symbolic_model
+from fjmodel.core.models import Features, ModelKind, SymbolicModel, symbolic_model
 from fjmodel.core.params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
 from fjmodel.core.rk4 import rk4_step
 
@@ -84,8 +84,13 @@ class ExportConfig:
     def coupling(self, kind: ModelKind) -> RotorCoupling:
         return self.nonlinear_coupling if kind is ModelKind.NONLINEAR else RotorCoupling.NONE
 
+    @property
+    def features(self) -> Features:
+        """The effects beyond the paper the exported models include: those ``params`` use."""
+        return Features.of(self.params)
+
     def model(self, kind: ModelKind) -> SymbolicModel:
-        return symbolic_model(kind, self.n_links, self.coupling(kind))
+        return symbolic_model(kind, self.n_links, self.coupling(kind), False, self.features)
 
     @property
     def embedded_api(self) -> bool:

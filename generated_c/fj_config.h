@@ -10,9 +10,9 @@
 #include <math.h>
 
 #define FJ_N_LINKS 2
-#define FJ_N_P 32
+#define FJ_N_P 51
 #define FJ_N_X 8
-#define FJ_P_STRIDE 16  /* entries per link in p */
+#define FJ_P_STRIDE 25  /* entries per link in p */
 /* range flags (the tables FJ_*_FLAGS) */
 #define FJ_RANGE_LOW_OPEN 1
 #define FJ_RANGE_HIGH_OPEN 2
@@ -33,28 +33,61 @@
 #define FJ_P_G4 13  /* offset of g4 in a link's block */
 #define FJ_P_G5 14  /* offset of g5 in a link's block */
 #define FJ_P_G6 15  /* offset of g6 in a link's block */
+#define FJ_P_N 16  /* offset of N in a link's block */
+#define FJ_P_TAUMAX 17  /* offset of taumax in a link's block */
+#define FJ_P_D 18  /* offset of d in a link's block */
+#define FJ_P_GM1 19  /* offset of gm1 in a link's block */
+#define FJ_P_GM2 20  /* offset of gm2 in a link's block */
+#define FJ_P_GM3 21  /* offset of gm3 in a link's block */
+#define FJ_P_GM4 22  /* offset of gm4 in a link's block */
+#define FJ_P_GM5 23  /* offset of gm5 in a link's block */
+#define FJ_P_GM6 24  /* offset of gm6 in a link's block */
 
-/* p = [l_1, m_1, lc_1, I_1, Jm_1, k_1, a1_1, a2_1, ksw_1, asw_1, g1_1, g2_1, g3_1, g4_1, g5_1, g6_1, l_2, m_2, lc_2, I_2, Jm_2, k_2, a1_2, a2_2, ksw_2, asw_2, g1_2, g2_2, g3_2, g4_2, g5_2, g6_2] */
-static const double FJ_DEFAULT_P[32] = {4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5};
+/* p = [l_1, m_1, lc_1, I_1, Jm_1, k_1, a1_1, a2_1, ksw_1, asw_1, g1_1, g2_1, g3_1, g4_1, g5_1, g6_1, N_1, taumax_1, d_1, gm1_1, gm2_1, gm3_1, gm4_1, gm5_1, gm6_1, l_2, m_2, lc_2, I_2, Jm_2, k_2, a1_2, a2_2, ksw_2, asw_2, g1_2, g2_2, g3_2, g4_2, g5_2, g6_2, N_2, taumax_2, d_2, gm1_2, gm2_2, gm3_2, gm4_2, gm5_2, gm6_2, gravity] */
+static const double FJ_DEFAULT_P[51] = {4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 
 /* range of each field of a link's block: lower ends */
-static const double FJ_P_FIELD_LOW[16] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+static const double FJ_P_FIELD_LOW[25] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 
 /* range of each field of a link's block: upper ends */
-static const double FJ_P_FIELD_HIGH[16] = {1000.0, 1000000.0, 1000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0};
+static const double FJ_P_FIELD_HIGH[25] = {1000.0, 1000000.0, 1000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 10000.0, HUGE_VAL, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0};
 
 /* FJ_RANGE_* flags of each entry */
-static const int FJ_P_FIELD_FLAGS[16] = {1, 1, 0, 1, 1, 1, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0};
+static const int FJ_P_FIELD_FLAGS[25] = {1, 1, 0, 1, 1, 1, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0, 1, 5, 0, 0, 0, 0, 0, 0, 0};
 
-#define FJ_N_P_RELATIONS 3
-/* relations within a block: lhs <= rhs (strict: lhs < rhs); lc <= l (the centre of mass lies on its link); ksw < a2 (the joint stays stiff at zero torsion, a2 - k_sw > 0); g3 <= g2 (gamma2 >= gamma3 so that friction dissipates) */
-static const int FJ_P_REL_LHS[3] = {2, 8, 12};
+/* 1: its effect is not in the exported model (features: none) */
+static const int FJ_P_FIELD_NEUTRAL_ONLY[25] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+
+/* the neutral values */
+static const double FJ_P_FIELD_NEUTRAL[25] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+
+#define FJ_N_P_GLOBALS 1
+#define FJ_P_GLOBALS 50  /* offset of the globals */
+#define FJ_P_GRAVITY (FJ_P_GLOBALS + 0)
+/* range of each global: lower ends */
+static const double FJ_P_GLOBAL_LOW[1] = {0.0};
+
+/* range of each global: upper ends */
+static const double FJ_P_GLOBAL_HIGH[1] = {100.0};
+
+/* FJ_RANGE_* flags of each entry */
+static const int FJ_P_GLOBAL_FLAGS[1] = {0};
+
+/* 1: its effect is not in the exported model (features: none) */
+static const int FJ_P_GLOBAL_NEUTRAL_ONLY[1] = {1};
+
+/* the neutral values */
+static const double FJ_P_GLOBAL_NEUTRAL[1] = {0.0};
+
+#define FJ_N_P_RELATIONS 4
+/* relations within a block: lhs <= rhs (strict: lhs < rhs); lc <= l (the centre of mass lies on its link); ksw < a2 (the joint stays stiff at zero torsion, a2 - k_sw > 0); g3 <= g2 (gamma2 >= gamma3 so that friction dissipates); gm3 <= gm2 (gamma2 >= gamma3 so that motor friction dissipates) */
+static const int FJ_P_REL_LHS[4] = {2, 8, 12, 21};
 
 /* rhs offsets */
-static const int FJ_P_REL_RHS[3] = {0, 7, 11};
+static const int FJ_P_REL_RHS[4] = {0, 7, 11, 20};
 
 /* 1: strict */
-static const int FJ_P_REL_STRICT[3] = {0, 1, 0};
+static const int FJ_P_REL_STRICT[4] = {0, 1, 0, 0};
 
 /* range of the reference settings r = [wn, xi]: lower ends */
 static const double FJ_R_LOW[2] = {0.0, 0.0};

@@ -63,9 +63,9 @@ CASADI_SYMBOL_EXPORT int fj_linear_forward_dynamics_casadi_real_size(void) { ret
 
 static const casadi_int casadi_s0[3] = {8, 1, 1};
 static const casadi_int casadi_s1[3] = {2, 1, 1};
-static const casadi_int casadi_s2[3] = {32, 1, 1};
+static const casadi_int casadi_s2[3] = {51, 1, 1};
 
-/* fj_linear_forward_dynamics:(x[8],tau[2],p[32])->(xdot[8]) */
+/* fj_linear_forward_dynamics:(x[8],tau[2],p[51])->(xdot[8]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -73,9 +73,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][0]=a00;
   a01=arg[0]? arg[0][3] : 0;
   if (res[0]!=0) res[0][1]=a01;
-  a02=arg[2]? arg[2][19] : 0;
-  a03=arg[2]? arg[2][18] : 0;
-  a04=arg[2]? arg[2][17] : 0;
+  a02=arg[2]? arg[2][28] : 0;
+  a03=arg[2]? arg[2][27] : 0;
+  a04=arg[2]? arg[2][26] : 0;
   a05=(a04*a03);
   a06=(a03*a05);
   a02=(a02+a06);
@@ -106,7 +106,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a15=(a05+a02);
   a16=arg[0]? arg[0][5] : 0;
   a16=(a16-a09);
-  a09=arg[2]? arg[2][21] : 0;
+  a09=arg[2]? arg[2][30] : 0;
   a16=(a16*a09);
   a08=(a08*a00);
   a10=(a10*a08);
@@ -151,7 +151,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][6]=a05;
   a05=arg[1]? arg[1][1] : 0;
   a05=(a05-a16);
-  a16=arg[2]? arg[2][20] : 0;
+  a16=arg[2]? arg[2][29] : 0;
   a05=(a05/a16);
   if (res[0]!=0) res[0][7]=a05;
   return 0;

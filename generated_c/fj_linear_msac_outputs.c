@@ -66,10 +66,10 @@ CASADI_SYMBOL_EXPORT int fj_linear_msac_outputs_casadi_real_size(void) { return 
 static const casadi_int casadi_s0[3] = {16, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {43, 1, 1};
+static const casadi_int casadi_s3[3] = {62, 1, 1};
 static const casadi_int casadi_s4[3] = {2, 1, 1};
 
-/* fj_linear_msac_outputs:(X[16],s,c[4],P[43])->(tau[2],monitor[4],y_p[4],target[4]) */
+/* fj_linear_msac_outputs:(X[16],s,c[4],P[62])->(tau[2],monitor[4],y_p[4],target[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;
@@ -77,7 +77,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a01=arg[0]? arg[0][0] : 0;
   a02=cos(a01);
   a02=(a00*a02);
-  a03=arg[3]? arg[3][16] : 0;
+  a03=arg[3]? arg[3][25] : 0;
   a04=arg[0]? arg[0][1] : 0;
   a04=(a01+a04);
   a05=cos(a04);
@@ -91,7 +91,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a00=(a00+a03);
   a04=(a06-a00);
   a01=casadi_sq(a04);
-  a07=arg[3]? arg[3][32] : 0;
+  a07=arg[3]? arg[3][51] : 0;
   a01=(a01*a07);
   a08=arg[0]? arg[0][13] : 0;
   a01=(a01+a08);
@@ -104,7 +104,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a10=(a10+a12);
   a12=(a08-a10);
   a13=casadi_sq(a12);
-  a14=arg[3]? arg[3][34] : 0;
+  a14=arg[3]? arg[3][53] : 0;
   a13=(a13*a14);
   a15=arg[0]? arg[0][15] : 0;
   a13=(a13+a15);
@@ -131,7 +131,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a16=(a16+a19);
   a19=(a00*a16);
   a12=(a12-a19);
-  a19=arg[3]? arg[3][38] : 0;
+  a19=arg[3]? arg[3][57] : 0;
   a14=arg[0]? arg[0][6] : 0;
   a09=(a09-a14);
   a09=(a19*a09);

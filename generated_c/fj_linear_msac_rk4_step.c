@@ -75,9 +75,9 @@ CASADI_SYMBOL_EXPORT int fj_linear_msac_rk4_step_casadi_real_size(void) { return
 static const casadi_int casadi_s0[3] = {16, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {43, 1, 1};
+static const casadi_int casadi_s3[3] = {62, 1, 1};
 
-/* fj_linear_msac_rk4_step:(X[16],s,c[4],P[43],h)->(X_next[16],s_next) */
+/* fj_linear_msac_rk4_step:(X[16],s,c[4],P[62],h)->(X_next[16],s_next) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -94,9 +94,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a03=arg[0]? arg[0][2] : 0;
   a04=2.;
   a04=(a01/a04);
-  a05=arg[3]? arg[3][19] : 0;
-  a06=arg[3]? arg[3][18] : 0;
-  a07=arg[3]? arg[3][17] : 0;
+  a05=arg[3]? arg[3][28] : 0;
+  a06=arg[3]? arg[3][27] : 0;
+  a07=arg[3]? arg[3][26] : 0;
   a08=(a07*a06);
   a09=(a06*a08);
   a05=(a05+a09);
@@ -127,7 +127,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a23=(a22+a05);
   a24=arg[0]? arg[0][5] : 0;
   a25=(a24-a14);
-  a26=arg[3]? arg[3][21] : 0;
+  a26=arg[3]? arg[3][30] : 0;
   a25=(a25*a26);
   a13=(a13*a18);
   a15=(a15*a13);
@@ -222,7 +222,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a28=(a28+a32);
   a32=cos(a00);
   a32=(a12*a32);
-  a23=arg[3]? arg[3][16] : 0;
+  a23=arg[3]? arg[3][25] : 0;
   a41=(a00+a14);
   a42=cos(a41);
   a42=(a23*a42);
@@ -235,7 +235,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a44=(a44+a41);
   a45=(a43-a44);
   a46=casadi_sq(a45);
-  a47=arg[3]? arg[3][32] : 0;
+  a47=arg[3]? arg[3][51] : 0;
   a48=(a46*a47);
   a49=arg[0]? arg[0][13] : 0;
   a48=(a48+a49);
@@ -246,7 +246,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a50=(a50+a51);
   a50=(a45-a50);
   a51=casadi_sq(a50);
-  a52=arg[3]? arg[3][34] : 0;
+  a52=arg[3]? arg[3][53] : 0;
   a53=(a51*a52);
   a54=arg[0]? arg[0][15] : 0;
   a53=(a53+a54);
@@ -273,7 +273,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a56=(a56+a60);
   a44=(a44*a56);
   a53=(a53-a44);
-  a44=arg[3]? arg[3][38] : 0;
+  a44=arg[3]? arg[3][57] : 0;
   a60=(a03-a29);
   a60=(a44*a60);
   a53=(a53+a60);
@@ -321,7 +321,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a41=(a44*a41);
   a42=(a42+a41);
   a42=(a42-a25);
-  a25=arg[3]? arg[3][20] : 0;
+  a25=arg[3]? arg[3][29] : 0;
   a42=(a42/a25);
   a41=(a04*a42);
   a41=(a39+a41);
@@ -389,12 +389,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a19=(a69-a31);
   a65=casadi_sq(a19);
   a63=(a65*a47);
-  a38=arg[3]? arg[3][33] : 0;
+  a38=arg[3]? arg[3][52] : 0;
   a46=(a46*a38);
-  a48=arg[3]? arg[3][36] : 0;
+  a48=arg[3]? arg[3][55] : 0;
   a70=(a48*a49);
   a46=(a46-a70);
-  a70=arg[3]? arg[3][39] : 0;
+  a70=arg[3]? arg[3][58] : 0;
   a71=(a70<=a49);
   a72=0.;
   a73=casadi_fmax(a46,a72);
@@ -410,12 +410,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a19=(a45-a19);
   a73=casadi_sq(a19);
   a74=(a73*a52);
-  a75=arg[3]? arg[3][35] : 0;
+  a75=arg[3]? arg[3][54] : 0;
   a51=(a51*a75);
-  a76=arg[3]? arg[3][37] : 0;
+  a76=arg[3]? arg[3][56] : 0;
   a77=(a76*a54);
   a51=(a51-a77);
-  a77=arg[3]? arg[3][40] : 0;
+  a77=arg[3]? arg[3][59] : 0;
   a78=(a77<=a54);
   a79=casadi_fmax(a51,a72);
   a78=(a78*a79);
@@ -555,7 +555,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a22=cos(a64);
   a22=(a23*a22);
   a17=(a17+a22);
-  a08=arg[3]? arg[3][41] : 0;
+  a08=arg[3]? arg[3][60] : 0;
   a05=casadi_sq(a08);
   a89=arg[2]? arg[2][1] : 0;
   a86=arg[1]? arg[1][0] : 0;
@@ -564,7 +564,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a31=(a05*a31);
   a68=(a05*a43);
   a31=(a31-a68);
-  a68=arg[3]? arg[3][42] : 0;
+  a68=arg[3]? arg[3][61] : 0;
   a68=(2.*a68);
   a68=(a68*a08);
   a08=(a68*a28);

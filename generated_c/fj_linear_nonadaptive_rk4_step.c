@@ -65,9 +65,9 @@ CASADI_SYMBOL_EXPORT int fj_linear_nonadaptive_rk4_step_casadi_real_size(void) {
 static const casadi_int casadi_s0[3] = {12, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {37, 1, 1};
+static const casadi_int casadi_s3[3] = {56, 1, 1};
 
-/* fj_linear_nonadaptive_rk4_step:(X[12],s,c[4],P[37],h)->(X_next[12],s_next) */
+/* fj_linear_nonadaptive_rk4_step:(X[12],s,c[4],P[56],h)->(X_next[12],s_next) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -82,9 +82,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a03=arg[0]? arg[0][2] : 0;
   a04=2.;
   a04=(a01/a04);
-  a05=arg[3]? arg[3][19] : 0;
-  a06=arg[3]? arg[3][18] : 0;
-  a07=arg[3]? arg[3][17] : 0;
+  a05=arg[3]? arg[3][28] : 0;
+  a06=arg[3]? arg[3][27] : 0;
+  a07=arg[3]? arg[3][26] : 0;
   a08=(a07*a06);
   a09=(a06*a08);
   a05=(a05+a09);
@@ -115,7 +115,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a23=(a22+a05);
   a24=arg[0]? arg[0][5] : 0;
   a25=(a24-a14);
-  a26=arg[3]? arg[3][21] : 0;
+  a26=arg[3]? arg[3][30] : 0;
   a25=(a25*a26);
   a13=(a13*a18);
   a15=(a15*a13);
@@ -210,12 +210,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a28=(a28+a32);
   a32=cos(a00);
   a32=(a12*a32);
-  a23=arg[3]? arg[3][16] : 0;
+  a23=arg[3]? arg[3][25] : 0;
   a41=(a00+a14);
   a42=cos(a41);
   a42=(a23*a42);
   a32=(a32+a42);
-  a43=arg[3]? arg[3][32] : 0;
+  a43=arg[3]? arg[3][51] : 0;
   a44=arg[2]? arg[2][1] : 0;
   a45=arg[2]? arg[2][3] : 0;
   a46=arg[1]? arg[1][0] : 0;
@@ -228,7 +228,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a48=(a48+a41);
   a49=(a47-a48);
   a49=(a43*a49);
-  a50=arg[3]? arg[3][33] : 0;
+  a50=arg[3]? arg[3][52] : 0;
   a51=(a32*a03);
   a52=(a42*a17);
   a51=(a51+a52);
@@ -250,7 +250,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a32=(a32+a55);
   a48=(a48*a32);
   a51=(a51-a48);
-  a48=arg[3]? arg[3][34] : 0;
+  a48=arg[3]? arg[3][53] : 0;
   a55=(a03-a29);
   a55=(a48*a55);
   a51=(a51+a55);
@@ -298,7 +298,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a41=(a48*a41);
   a42=(a42+a41);
   a42=(a42-a25);
-  a25=arg[3]? arg[3][20] : 0;
+  a25=arg[3]? arg[3][29] : 0;
   a42=(a42/a25);
   a41=(a04*a42);
   a41=(a39+a41);
@@ -595,12 +595,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][7]=a39;
   a39=arg[0]? arg[0][8] : 0;
   a42=arg[0]? arg[0][10] : 0;
-  a60=arg[3]? arg[3][35] : 0;
+  a60=arg[3]? arg[3][54] : 0;
   a25=casadi_sq(a60);
   a54=(a25*a54);
   a18=(a25*a39);
   a54=(a54-a18);
-  a18=arg[3]? arg[3][36] : 0;
+  a18=arg[3]? arg[3][55] : 0;
   a18=(2.*a18);
   a18=(a18*a60);
   a60=(a18*a42);

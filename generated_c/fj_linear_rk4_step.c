@@ -64,10 +64,10 @@ CASADI_SYMBOL_EXPORT int fj_linear_rk4_step_casadi_real_size(void) { return (int
 
 static const casadi_int casadi_s0[3] = {8, 1, 1};
 static const casadi_int casadi_s1[3] = {2, 1, 1};
-static const casadi_int casadi_s2[3] = {32, 1, 1};
+static const casadi_int casadi_s2[3] = {51, 1, 1};
 static const casadi_int casadi_s3[3] = {1, 1, 1};
 
-/* fj_linear_rk4_step:(x[8],tau[2],p[32],h)->(x_next[8]) */
+/* fj_linear_rk4_step:(x[8],tau[2],p[51],h)->(x_next[8]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -81,9 +81,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a03=arg[0]? arg[0][2] : 0;
   a04=2.;
   a04=(a01/a04);
-  a05=arg[2]? arg[2][19] : 0;
-  a06=arg[2]? arg[2][18] : 0;
-  a07=arg[2]? arg[2][17] : 0;
+  a05=arg[2]? arg[2][28] : 0;
+  a06=arg[2]? arg[2][27] : 0;
+  a07=arg[2]? arg[2][26] : 0;
   a08=(a07*a06);
   a09=(a06*a08);
   a05=(a05+a09);
@@ -114,7 +114,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a23=(a22+a05);
   a24=arg[0]? arg[0][5] : 0;
   a25=(a24-a14);
-  a26=arg[2]? arg[2][21] : 0;
+  a26=arg[2]? arg[2][30] : 0;
   a25=(a25*a26);
   a13=(a13*a18);
   a15=(a15*a13);
@@ -247,7 +247,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a46=(a45+a05);
   a47=arg[1]? arg[1][1] : 0;
   a25=(a47-a25);
-  a48=arg[2]? arg[2][20] : 0;
+  a48=arg[2]? arg[2][29] : 0;
   a25=(a25/a48);
   a49=(a04*a25);
   a49=(a38+a49);

@@ -63,9 +63,9 @@ CASADI_SYMBOL_EXPORT int fj_nonlinear_forward_dynamics_casadi_real_size(void) { 
 
 static const casadi_int casadi_s0[3] = {8, 1, 1};
 static const casadi_int casadi_s1[3] = {2, 1, 1};
-static const casadi_int casadi_s2[3] = {32, 1, 1};
+static const casadi_int casadi_s2[3] = {51, 1, 1};
 
-/* fj_nonlinear_forward_dynamics:(x[8],tau[2],p[32])->(xdot[8]) */
+/* fj_nonlinear_forward_dynamics:(x[8],tau[2],p[51])->(xdot[8]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
@@ -73,9 +73,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][0]=a00;
   a01=arg[0]? arg[0][3] : 0;
   if (res[0]!=0) res[0][1]=a01;
-  a02=arg[2]? arg[2][19] : 0;
-  a03=arg[2]? arg[2][18] : 0;
-  a04=arg[2]? arg[2][17] : 0;
+  a02=arg[2]? arg[2][28] : 0;
+  a03=arg[2]? arg[2][27] : 0;
+  a04=arg[2]? arg[2][26] : 0;
   a05=(a04*a03);
   a06=(a03*a05);
   a02=(a02+a06);
@@ -136,20 +136,20 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a13=arg[1]? arg[1][1] : 0;
   a14=arg[0]? arg[0][5] : 0;
   a14=(a14-a10);
-  a15=arg[2]? arg[2][23] : 0;
+  a15=arg[2]? arg[2][32] : 0;
   a15=(a14*a15);
-  a16=arg[2]? arg[2][25] : 0;
+  a16=arg[2]? arg[2][34] : 0;
   a17=casadi_sq(a14);
   a18=(a16*a17);
   a18=(-a18);
   a18=exp(a18);
-  a19=arg[2]? arg[2][24] : 0;
+  a19=arg[2]? arg[2][33] : 0;
   a19=(a19/a16);
   a18=(a18*a19);
   a16=(a16*a18);
   a16=(a14*a16);
   a15=(a15-a16);
-  a16=arg[2]? arg[2][22] : 0;
+  a16=arg[2]? arg[2][31] : 0;
   a17=(a17*a16);
   a14=(a14*a17);
   a15=(a15+a14);
@@ -160,22 +160,22 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a05=(a10*a05);
   a05=(a09*a05);
   a17=(a05+a02);
-  a16=arg[2]? arg[2][26] : 0;
-  a18=arg[2]? arg[2][27] : 0;
+  a16=arg[2]? arg[2][35] : 0;
+  a18=arg[2]? arg[2][36] : 0;
   a18=(a18*a01);
   a18=tanh(a18);
-  a19=arg[2]? arg[2][28] : 0;
+  a19=arg[2]? arg[2][37] : 0;
   a19=(a19*a01);
   a19=tanh(a19);
   a18=(a18-a19);
   a16=(a16*a18);
-  a18=arg[2]? arg[2][29] : 0;
-  a19=arg[2]? arg[2][30] : 0;
+  a18=arg[2]? arg[2][38] : 0;
+  a19=arg[2]? arg[2][39] : 0;
   a19=(a19*a01);
   a19=tanh(a19);
   a18=(a18*a19);
   a16=(a16+a18);
-  a18=arg[2]? arg[2][31] : 0;
+  a18=arg[2]? arg[2][40] : 0;
   a18=(a18*a01);
   a16=(a16+a18);
   a08=(a08*a00);
@@ -201,7 +201,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a04=(a04*a09);
   a09=(a09*a04);
   a05=(a05+a09);
-  a09=arg[2]? arg[2][20] : 0;
+  a09=arg[2]? arg[2][29] : 0;
   a05=(a05-a09);
   a02=(a05*a02);
   a04=casadi_sq(a17);

@@ -59,21 +59,21 @@ CASADI_SYMBOL_EXPORT int fj_nonlinear_mass_matrix_casadi_int_size(void) { return
 CASADI_SYMBOL_EXPORT int fj_nonlinear_mass_matrix_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
 static const casadi_int casadi_s0[3] = {2, 1, 1};
-static const casadi_int casadi_s1[3] = {32, 1, 1};
+static const casadi_int casadi_s1[3] = {51, 1, 1};
 static const casadi_int casadi_s2[3] = {2, 2, 1};
 
-/* fj_nonlinear_mass_matrix:(q[2],p[32])->(M[2x2]) */
+/* fj_nonlinear_mass_matrix:(q[2],p[51])->(M[2x2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][1] : 0;
   a1=cos(a1);
-  a2=arg[1]? arg[1][17] : 0;
-  a3=arg[1]? arg[1][18] : 0;
+  a2=arg[1]? arg[1][26] : 0;
+  a3=arg[1]? arg[1][27] : 0;
   a4=(a2*a3);
   a5=(a1*a4);
   a5=(a0*a5);
-  a6=arg[1]? arg[1][19] : 0;
+  a6=arg[1]? arg[1][28] : 0;
   a4=(a3*a4);
   a6=(a6+a4);
   a1=(a1*a0);

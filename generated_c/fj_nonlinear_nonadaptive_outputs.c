@@ -63,10 +63,10 @@ CASADI_SYMBOL_EXPORT int fj_nonlinear_nonadaptive_outputs_casadi_real_size(void)
 static const casadi_int casadi_s0[3] = {12, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {37, 1, 1};
+static const casadi_int casadi_s3[3] = {56, 1, 1};
 static const casadi_int casadi_s4[3] = {2, 1, 1};
 
-/* fj_nonlinear_nonadaptive_outputs:(X[12],s,c[4],P[37])->(tau[2],monitor[4],y_p[4],target[4]) */
+/* fj_nonlinear_nonadaptive_outputs:(X[12],s,c[4],P[56])->(tau[2],monitor[4],y_p[4],target[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18;
@@ -74,13 +74,13 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a01=arg[0]? arg[0][0] : 0;
   a02=cos(a01);
   a02=(a00*a02);
-  a03=arg[3]? arg[3][16] : 0;
+  a03=arg[3]? arg[3][25] : 0;
   a04=arg[0]? arg[0][1] : 0;
   a04=(a01+a04);
   a05=cos(a04);
   a05=(a03*a05);
   a02=(a02+a05);
-  a06=arg[3]? arg[3][32] : 0;
+  a06=arg[3]? arg[3][51] : 0;
   a07=arg[2]? arg[2][1] : 0;
   a08=arg[2]? arg[2][3] : 0;
   a09=arg[1]? arg[1][0] : 0;
@@ -93,7 +93,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a00=(a00+a03);
   a04=(a07-a00);
   a04=(a06*a04);
-  a01=arg[3]? arg[3][33] : 0;
+  a01=arg[3]? arg[3][52] : 0;
   a10=arg[0]? arg[0][2] : 0;
   a11=(a02*a10);
   a12=arg[0]? arg[0][3] : 0;
@@ -117,7 +117,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a09=(a09+a17);
   a17=(a00*a09);
   a13=(a13-a17);
-  a17=arg[3]? arg[3][34] : 0;
+  a17=arg[3]? arg[3][53] : 0;
   a18=arg[0]? arg[0][6] : 0;
   a10=(a10-a18);
   a10=(a17*a10);

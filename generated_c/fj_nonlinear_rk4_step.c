@@ -64,10 +64,10 @@ CASADI_SYMBOL_EXPORT int fj_nonlinear_rk4_step_casadi_real_size(void) { return (
 
 static const casadi_int casadi_s0[3] = {8, 1, 1};
 static const casadi_int casadi_s1[3] = {2, 1, 1};
-static const casadi_int casadi_s2[3] = {32, 1, 1};
+static const casadi_int casadi_s2[3] = {51, 1, 1};
 static const casadi_int casadi_s3[3] = {1, 1, 1};
 
-/* fj_nonlinear_rk4_step:(x[8],tau[2],p[32],h)->(x_next[8]) */
+/* fj_nonlinear_rk4_step:(x[8],tau[2],p[51],h)->(x_next[8]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -82,9 +82,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a03=arg[0]? arg[0][2] : 0;
   a04=2.;
   a04=(a01/a04);
-  a05=arg[2]? arg[2][19] : 0;
-  a06=arg[2]? arg[2][18] : 0;
-  a07=arg[2]? arg[2][17] : 0;
+  a05=arg[2]? arg[2][28] : 0;
+  a06=arg[2]? arg[2][27] : 0;
+  a07=arg[2]? arg[2][26] : 0;
   a08=(a07*a06);
   a09=(a06*a08);
   a05=(a05+a09);
@@ -145,20 +145,20 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a29=arg[1]? arg[1][1] : 0;
   a30=arg[0]? arg[0][5] : 0;
   a31=(a30-a24);
-  a32=arg[2]? arg[2][23] : 0;
+  a32=arg[2]? arg[2][32] : 0;
   a33=(a31*a32);
-  a34=arg[2]? arg[2][25] : 0;
+  a34=arg[2]? arg[2][34] : 0;
   a35=casadi_sq(a31);
   a36=(a34*a35);
   a36=(-a36);
   a36=exp(a36);
-  a37=arg[2]? arg[2][24] : 0;
+  a37=arg[2]? arg[2][33] : 0;
   a37=(a37/a34);
   a36=(a36*a37);
   a36=(a34*a36);
   a36=(a31*a36);
   a33=(a33-a36);
-  a36=arg[2]? arg[2][22] : 0;
+  a36=arg[2]? arg[2][31] : 0;
   a35=(a35*a36);
   a31=(a31*a35);
   a33=(a33+a31);
@@ -169,22 +169,22 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a39=(a38*a08);
   a39=(a22*a39);
   a40=(a39+a05);
-  a41=arg[2]? arg[2][26] : 0;
-  a42=arg[2]? arg[2][27] : 0;
+  a41=arg[2]? arg[2][35] : 0;
+  a42=arg[2]? arg[2][36] : 0;
   a43=(a42*a27);
   a43=tanh(a43);
-  a44=arg[2]? arg[2][28] : 0;
+  a44=arg[2]? arg[2][37] : 0;
   a45=(a44*a27);
   a45=tanh(a45);
   a43=(a43-a45);
   a43=(a41*a43);
-  a45=arg[2]? arg[2][29] : 0;
-  a46=arg[2]? arg[2][30] : 0;
+  a45=arg[2]? arg[2][38] : 0;
+  a46=arg[2]? arg[2][39] : 0;
   a47=(a46*a27);
   a47=tanh(a47);
   a47=(a45*a47);
   a43=(a43+a47);
-  a47=arg[2]? arg[2][31] : 0;
+  a47=arg[2]? arg[2][40] : 0;
   a48=(a47*a27);
   a43=(a43+a48);
   a23=(a23*a28);
@@ -210,7 +210,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a26=(a26*a25);
   a25=(a25*a26);
   a39=(a39+a25);
-  a26=arg[2]? arg[2][20] : 0;
+  a26=arg[2]? arg[2][29] : 0;
   a39=(a39-a26);
   a23=(a39*a05);
   a28=casadi_sq(a40);

@@ -59,17 +59,17 @@ CASADI_SYMBOL_EXPORT int fj_task_output_casadi_int_size(void) { return (int) siz
 CASADI_SYMBOL_EXPORT int fj_task_output_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
 static const casadi_int casadi_s0[3] = {2, 1, 1};
-static const casadi_int casadi_s1[3] = {32, 1, 1};
+static const casadi_int casadi_s1[3] = {51, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
 
-/* fj_task_output:(q[2],dq[2],p[32])->(y_p[4]) */
+/* fj_task_output:(q[2],dq[2],p[51])->(y_p[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[2]? arg[2][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
   a2=cos(a1);
   a2=(a0*a2);
-  a3=arg[2]? arg[2][16] : 0;
+  a3=arg[2]? arg[2][25] : 0;
   a4=arg[0]? arg[0][1] : 0;
   a4=(a1+a4);
   a5=cos(a4);

@@ -45,7 +45,7 @@ PYTHON = {
         ("n_links 0", lambda: paper_parameters(0), "n_links"),
         ("n_links 2.5", lambda: paper_parameters(2.5), "n_links"),
         ("n_links True", lambda: ParameterLayout(True), "n_links"),
-        ("unpack NaN", lambda: ParameterLayout(2).unpack(np.full(32, np.nan)), "not finite"),
+        ("unpack NaN", lambda: ParameterLayout(2).unpack(np.full(51, np.nan)), "not finite"),
         ("with_joints negative", lambda: paper_parameters().with_joints(stiffness=-1),
          "Joint.stiffness"),
         ("limits negative", lambda: OperatingLimits(max_dt=-1), "OperatingLimits.max_dt"),

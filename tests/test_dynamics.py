@@ -7,7 +7,7 @@ import pytest
 from conftest import integrate
 from fjmodel import Friction, build_model, paper_parameters
 from fjmodel.testing import random_parameters, random_state
-from fjmodel.core.models import ModelKind, RotorCoupling, symbolic_model
+from fjmodel.core.models import Model, ModelKind, RotorCoupling, symbolic_model
 
 CASES = [(ModelKind.RIGID, RotorCoupling.NONE, 2), (ModelKind.LINEAR, RotorCoupling.NONE, 2),
          (ModelKind.NONLINEAR, RotorCoupling.AS_PRINTED, 2),
@@ -44,14 +44,30 @@ def test_as_printed_coupling_is_indefinite_for_a_heavy_outer_rotor():
     """Eq. (16)'s S without the J_m2 in M_11 gives an indefinite kinetic energy once
     J_m2 exceeds what the links can carry: M(q) − J_m2 e1e1ᵀ must stay positive."""
     base = paper_parameters()
-    m = build_model("nonlinear", base)
+    m = build_model("nonlinear", base, rotor_coupling="as_printed")
     assert np.linalg.eigvalsh(m.full_mass_matrix([0.0, np.pi])).min() > 0
     heavy = base.__class__(base.links, (base.rotors[0], base.rotors[0].__class__(50.0)),
                            base.joints, base.friction)
-    printed = build_model("nonlinear", heavy)
-    assert np.linalg.eigvalsh(printed.full_mass_matrix([0.0, np.pi])).min() < 0
-    energy = build_model("nonlinear", heavy, rotor_coupling="energy")
+    full = symbolic_model(ModelKind.NONLINEAR, 2, RotorCoupling.AS_PRINTED).functions[
+        "full_mass_matrix"]
+    assert np.linalg.eigvalsh(np.asarray(full([0.0, np.pi], heavy.pack()))).min() < 0
+    with pytest.raises(ValueError, match="kinetic energy is indefinite.*Jm_2 = 50"):
+        build_model("nonlinear", heavy, rotor_coupling="as_printed")   # refused, not built
+    energy = build_model("nonlinear", heavy)                # the default: energy, definite
+    assert energy.rotor_coupling is RotorCoupling.ENERGY
     assert np.linalg.eigvalsh(energy.full_mass_matrix([0.0, np.pi])).min() > 0
+
+
+def test_a_light_geared_arm_with_the_printed_coupling_is_refused():
+    """The issue's example: a 0.3 m, 0.2 kg link with a rotor of 0.05 kg·m²."""
+    from fjmodel import Link, Rotor
+    light = paper_parameters().__class__(
+        (Link.uniform_rod(0.3, 0.2),) * 2, (Rotor(0.05),) * 2,
+        paper_parameters().joints, paper_parameters().friction)
+    with pytest.raises(ValueError, match=r"eigenvalue -\d") as err:
+        build_model("nonlinear", light, rotor_coupling="as_printed")
+    assert "m_2 = 0.2 kg" in str(err.value) and "'energy'" in str(err.value)
+    assert np.linalg.eigvalsh(build_model("nonlinear", light).full_mass_matrix([0, np.pi])).min() > 0
 
 
 @pytest.mark.parametrize("kind, coupling, n", CASES, ids=IDS)
@@ -80,7 +96,7 @@ def test_mdot_minus_2c_is_skew(kind, coupling, n, rng):
 def test_coriolis_vector_equals_christoffel_matrix_times_rate(kind, coupling, n, rng):
     for _ in range(200):
         params = random_parameters(rng, n)
-        model = build_model(kind, params, rotor_coupling=coupling)
+        model = Model(symbolic_model(kind, n, coupling), params, check_definite=False)
         q, dq = rng.uniform(-np.pi, np.pi, n), rng.uniform(-3, 3, n)
         c = model.coriolis_vector(q, dq)
         np.testing.assert_allclose(c, model.coriolis(q, dq) @ dq, rtol=1e-12,

@@ -32,7 +32,7 @@ def test_pack_unpack_round_trip():
     p = paper_parameters(3).with_joints(stiffness=200)
     layout = ParameterLayout(3)
     v = p.pack()
-    assert v.shape == (layout.size,) == (48,)
+    assert v.shape == (layout.size,) == (3 * 25 + 1,)     # 25 per link, then gravity
     assert layout.unpack(v) == p
     assert v[layout.index("k", 2)] == 200
     assert layout.names[:3] == ["l_1", "m_1", "lc_1"]
@@ -88,7 +88,7 @@ BAD = [
     ("absurd rod", lambda: Link.uniform_rod(1e150, 1.0), "Link.length", "(0, 1000] m"),
     ("bool length", lambda: Link(True, 1.0, 0.5, 0.1), "Link.length", "not a number"),
     ("wrong p length", lambda: ParameterLayout(2).unpack(np.ones(5)), "parameter vector",
-     "expected 32"),
+     "expected 51"),
     ("unknown model", lambda: build_model("elastic"), "unknown model 'elastic'",
      "allowed: rigid, linear, nonlinear"),
     ("unknown coupling", lambda: build_model("nonlinear", rotor_coupling="both"),

@@ -167,6 +167,10 @@ static void bad_params(void) {
       {FJ_P_G1, -0.5, "negative friction g1"}, {FJ_P_G3, 200.0, "g3 above g2"},
       {FJ_P_G6, HUGE_VAL, "infinite friction g6"},
       {FJ_P_STRIDE + FJ_P_M, -1.0, "negative mass of link 2"},
+      {FJ_P_GRAVITY, 9.81, "gravity, which the exported model leaves out"},
+      {FJ_P_GRAVITY, -1.0, "negative gravity"},
+      {FJ_P_N, 50.0, "a gear ratio the exported model leaves out"},
+      {FJ_P_D, 1.0, "joint damping the exported model leaves out"},
       {FJ_P_STRIDE + FJ_P_K, 0.0, "zero stiffness of joint 2"}};
   struct { int index; double value; const char *what; } g_cases[] = {
       {0, -150.0, "negative gamma_pp"}, {3, nan(""), "NaN gamma_di"},

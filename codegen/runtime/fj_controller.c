@@ -58,19 +58,31 @@ static int table_ok(const double *v, size_t n, const double *low, const double *
   return 1;
 }
 
+/* Entries whose effect the exported model leaves out must hold their neutral value. */
+static int neutral_ok(const double *v, size_t n, const int *only, const double *neutral) {
+  size_t i;
+  for (i = 0; i < n; ++i)
+    if (only[i] && v[i] != neutral[i]) return 0;
+  return 1;
+}
+
 int fj_params_valid(const double p[FJ_N_P]) {
   int link, k;
   if (p == NULL) return 0;
   for (link = 0; link < FJ_N_LINKS; ++link) {
     const double *block = p + link * FJ_P_STRIDE;
-    if (!table_ok(block, FJ_P_STRIDE, FJ_P_FIELD_LOW, FJ_P_FIELD_HIGH, FJ_P_FIELD_FLAGS))
+    if (!table_ok(block, FJ_P_STRIDE, FJ_P_FIELD_LOW, FJ_P_FIELD_HIGH, FJ_P_FIELD_FLAGS) ||
+        !neutral_ok(block, FJ_P_STRIDE, FJ_P_FIELD_NEUTRAL_ONLY, FJ_P_FIELD_NEUTRAL))
       return 0;
     for (k = 0; k < FJ_N_P_RELATIONS; ++k) {
       double a = block[FJ_P_REL_LHS[k]], b = block[FJ_P_REL_RHS[k]];
       if (FJ_P_REL_STRICT[k] ? !(a < b) : !(a <= b)) return 0;
     }
   }
-  return 1;
+  return table_ok(p + FJ_P_GLOBALS, FJ_N_P_GLOBALS, FJ_P_GLOBAL_LOW, FJ_P_GLOBAL_HIGH,
+                  FJ_P_GLOBAL_FLAGS) &&
+         neutral_ok(p + FJ_P_GLOBALS, FJ_N_P_GLOBALS, FJ_P_GLOBAL_NEUTRAL_ONLY,
+                    FJ_P_GLOBAL_NEUTRAL);
 }
 
 int fj_tracked_signal(int tracks, const double xm[4], const double um[4], double out[4]) {

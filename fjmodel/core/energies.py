@@ -9,7 +9,15 @@ expressions; ``lagrange.py`` differentiates them.
   (``RotorCoupling``);
 * springs: the linear potential of eq. (9) and the nonlinear one whose derivative is
   eq. (18);
-* Makkar friction, eq. (14), acting on the link velocity.
+* gravity: U_g = Σ m_i g y_ci(q), y along the base frame's y axis (g acts along −y);
+* non-conservative forces as dissipative elements: a velocity v(ż) linear in the
+  generalized velocities and a force law f(v), giving Q = −Σ f(v) ∂v/∂ż
+  (``dissipative_forces``): Makkar friction, eq. (14), on the link velocity, the joint
+  damping d (q̇_m − q̇) (a Rayleigh function D = ½ d (q̇_m − q̇)²), motor friction on the
+  rotor's rate N q̇_m.
+
+Gears (``params``): q_m is the rotor angle over the gear ratio N, so the rotor's own rate
+is N q̇_m; its inertia J_m is the rotor's own (N² J_m as seen from the link side).
 """
 
 from __future__ import annotations
@@ -27,7 +35,9 @@ __all__ = [
     "rigid_rotor_kinetic_energy",
     "linear_spring_potential",
     "nonlinear_spring_potential",
+    "gravity_potential",
     "makkar_friction",
+    "dissipative_forces",
 ]
 
 
@@ -80,30 +90,56 @@ def link_kinetic_energy(q, dq, lengths, masses, coms, inertias) -> ca.SX:
     return energy
 
 
-def rotor_kinetic_energy(dq, dqm, rotor_inertias, coupling: RotorCoupling) -> ca.SX:
-    """Kinetic energy of the rotors, eq. (8) or a variant of eq. (15) (``RotorCoupling``)."""
+def rotor_kinetic_energy(dq, dqm, rotor_inertias, coupling: RotorCoupling,
+                         gear_ratios=None) -> ca.SX:
+    """Kinetic energy of the rotors, eq. (8) or a variant of eq. (15) (``RotorCoupling``);
+    with ``gear_ratios`` N the rotor's own rate is N q̇_m (None: N = 1, the paper)."""
     n = dqm.shape[0]
     theta_dot = absolute_angles(dq)          # θ̇_i = q̇_1 + … + q̇_i
     energy = 0
     for i in range(n):
         jm = rotor_inertias[i]
+        own = dqm[i] if gear_ratios is None else gear_ratios[i] * dqm[i]
         carrier = theta_dot[i - 1] if i > 0 else 0     # θ̇ of the link carrying rotor i
         if coupling is RotorCoupling.NONE:
-            energy = energy + 0.5 * jm * dqm[i] ** 2
+            energy = energy + 0.5 * jm * own ** 2
         elif coupling is RotorCoupling.AS_PRINTED:
-            energy = energy + 0.5 * jm * dqm[i] ** 2 + jm * carrier * dqm[i]
+            energy = energy + 0.5 * jm * own ** 2 + jm * carrier * own
         elif coupling is RotorCoupling.ENERGY:
-            energy = energy + 0.5 * jm * (carrier + dqm[i]) ** 2
+            energy = energy + 0.5 * jm * (carrier + own) ** 2
         elif coupling is RotorCoupling.EQ15_AS_PRINTED:
-            energy = energy + 0.5 * jm * (carrier**2 + dqm[i] ** 2)
+            energy = energy + 0.5 * jm * (carrier**2 + own ** 2)
         else:  # pragma: no cover - the Enum is closed
             raise ValueError(f"unknown rotor coupling {coupling!r}")
     return energy
 
 
-def rigid_rotor_kinetic_energy(dq, rotor_inertias) -> ca.SX:
-    """½ q̇ᵀ J_m q̇: rotors locked to their links (k → ∞), giving H = M + J_m of eq. (37)."""
-    return sum(0.5 * jm * dq[i] ** 2 for i, jm in enumerate(rotor_inertias))
+def rigid_rotor_kinetic_energy(dq, rotor_inertias, gear_ratios=None) -> ca.SX:
+    """½ Σ N² J_m q̇²: rotors locked to their links (k → ∞), giving H = M + N² J_m of
+    eq. (37) (N = 1 without ``gear_ratios``)."""
+    if gear_ratios is None:
+        return sum(0.5 * jm * dq[i] ** 2 for i, jm in enumerate(rotor_inertias))
+    return sum(0.5 * jm * (gear_ratios[i] * dq[i]) ** 2 for i, jm in enumerate(rotor_inertias))
+
+
+def gravity_potential(q, lengths, masses, coms, g) -> ca.SX:
+    """U_g = Σ m_i g y_ci: the height of each link's centre of mass in the base frame
+    (θ_i = q_1 + … + q_i; gravity along −y)."""
+    theta = absolute_angles(q)
+    energy, y_joint = 0, 0
+    for i in range(q.shape[0]):
+        energy = energy + masses[i] * g * (y_joint + coms[i] * ca.sin(theta[i]))
+        y_joint = y_joint + lengths[i] * ca.sin(theta[i])
+    return energy
+
+
+def dissipative_forces(dz: ca.SX, elements) -> ca.SX:
+    """Q = −Σ f(v) ∂v/∂ż over the elements (v, f(v)), each v linear in ż: the generalized
+    forces of friction and damping; their power ż·Q = −Σ v f(v) ≤ 0 for dissipative f."""
+    Q = ca.SX.zeros(dz.shape[0])
+    for v, f in elements:
+        Q = Q - f * ca.jacobian(v, dz).T
+    return Q
 
 
 def linear_spring_potential(q, qm, stiffness) -> ca.SX:

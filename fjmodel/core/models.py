@@ -47,7 +47,10 @@ class ModelKind(Choice):
 
     @property
     def default_coupling(self) -> RotorCoupling:
-        return RotorCoupling.AS_PRINTED if self is ModelKind.NONLINEAR else RotorCoupling.NONE
+        """ENERGY for the nonlinear model (physical: its kinetic energy is always positive
+        definite; the paper's printed coupling, ``as_printed``, is asked for by name, as
+        the paper preset does), Spong's NONE otherwise."""
+        return RotorCoupling.ENERGY if self is ModelKind.NONLINEAR else RotorCoupling.NONE
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,6 +61,7 @@ class SymbolicModel:
     n_links: int
     coupling: RotorCoupling
     rotor_inertia: bool                  #: rigid only: H = M + J_m (eq. 37)
+    features: "Features"                 #: the effects beyond the paper in the graph
     q: ca.SX
     dq: ca.SX
     qm: ca.SX | None
@@ -100,28 +104,87 @@ def check_links(n_links) -> int:
     return int(n_links)
 
 
+@dataclass(frozen=True)
+class Features:
+    """The effects beyond the paper that a derivation includes. Off, an effect's terms are
+    not in the graph at all (the paper's model, bit for bit, and none of their operations
+    in its C); on, its parameters in ``p`` take effect (``params`` states the conventions)."""
+
+    gravity: bool = False
+    gears: bool = False
+    joint_damping: bool = False
+    motor_friction: bool = False
+    torque_limits: bool = False
+
+    @classmethod
+    def of(cls, params: ArmParameters) -> "Features":
+        """The effects whose parameters in ``params`` differ from their neutral values."""
+        return cls(gravity=params.gravity != 0,
+                   gears=any(r.gear_ratio != 1 for r in params.rotors),
+                   joint_damping=any(j.damping != 0 for j in params.joints),
+                   motor_friction=any(f.gammas != (0,) * 6 for f in params.motor_friction),
+                   torque_limits=any(np.isfinite(r.torque_limit) for r in params.rotors))
+
+    def covers(self, other: "Features") -> bool:
+        return all(getattr(self, f) or not getattr(other, f) for f in self.__dataclass_fields__)
+
+    def names(self) -> list[str]:
+        return [f for f in self.__dataclass_fields__ if getattr(self, f)]
+
+
+def _saturated(tau, par, features: Features):
+    """τ limited to ±τ_max per joint (``Rotor.torque_limit``) when the feature is on."""
+    if not features.torque_limits:
+        return tau
+    lim = par["taumax"]
+    return ca.vertcat(*[ca.fmin(ca.fmax(tau[i], -lim[i]), lim[i]) for i in range(tau.shape[0])])
+
+
+def _gravity(q, par, features: Features):
+    if not features.gravity:
+        return 0
+    return energies.gravity_potential(q, par["l"], par["m"], par["lc"], par["gravity"])
+
+
+def _dissipation(dq, dqm, par, features: Features) -> list:
+    """The dissipative elements beyond link friction: (velocity, force) pairs."""
+    n = dq.shape[0]
+    out = []
+    if features.joint_damping:
+        out += [(dqm[i] - dq[i], par["d"][i] * (dqm[i] - dq[i])) for i in range(n)]
+    if features.motor_friction:
+        rate = [(par["N"][i] * dqm[i] if features.gears else dqm[i]) for i in range(n)]
+        f = energies.makkar_friction(ca.vertcat(*rate), [par[f"gm{j}"] for j in range(1, 7)])
+        out += [(rate[i], f[i]) for i in range(n)]
+    return out
+
+
 @lru_cache(maxsize=None)
 def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
-                   rotor_inertia: bool = False) -> SymbolicModel:
+                   rotor_inertia: bool = False, features: Features = Features()
+                   ) -> SymbolicModel:
     """Derive one model from its energies (cached; parameters are symbolic)."""
     n = check_links(n_links)
     layout = ParameterLayout(n)
     p = ca.vertcat(*[ca.SX.sym(name) for name in layout.names])
     par = layout.split(p)
     q, dq, tau = _symbols("q", n), _symbols("dq", n), _symbols("tau", n)
+    gears = par["N"] if features.gears else None
+    applied = _saturated(tau, par, features)
     zero = ca.SX.zeros(n)
     if kind is ModelKind.RIGID:
         T = _link_energy(q, dq, par)
         if rotor_inertia:
-            T = T + energies.rigid_rotor_kinetic_energy(dq, par["Jm"])
-        eom = derive(q, dq, T, ca.SX(0), tau)
+            T = T + energies.rigid_rotor_kinetic_energy(dq, par["Jm"], gears)
+        eom = derive(q, dq, T, ca.SX(_gravity(q, par, features)), applied)
         qm = dqm = None
         x = ca.vertcat(q, dq)
         xdot = ca.vertcat(dq, eom.ddz)
-        stiffness, friction = zero, zero
+        stiffness, friction, Q_extra = zero, zero, ca.SX.zeros(n)
     else:
         qm, dqm = _symbols("qm", n), _symbols("dqm", n)
-        T = _link_energy(q, dq, par) + energies.rotor_kinetic_energy(dq, dqm, par["Jm"], coupling)
+        T = _link_energy(q, dq, par) + energies.rotor_kinetic_energy(dq, dqm, par["Jm"],
+                                                                      coupling, gears)
         if kind is ModelKind.LINEAR:
             U = energies.linear_spring_potential(q, qm, par["k"])
             friction = zero
@@ -129,9 +192,14 @@ def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
             U = energies.nonlinear_spring_potential(q, qm, par["a1"], par["a2"], par["ksw"],
                                                     par["asw"])
             friction = energies.makkar_friction(dq, [par[f"g{j}"] for j in range(1, 7)])
-        Q = ca.vertcat(-friction, tau)
-        eom = derive(ca.vertcat(q, qm), ca.vertcat(dq, dqm), T, U, Q, n_first=n)
-        stiffness = ca.gradient(U, qm)          # k(q, q_m)(q_m − q)
+        U = U + _gravity(q, par, features)
+        dz = ca.vertcat(dq, dqm)
+        Q_extra = energies.dissipative_forces(dz, _dissipation(dq, dqm, par, features))
+        Q = ca.vertcat(-friction, applied)
+        if features.joint_damping or features.motor_friction:
+            Q = Q + Q_extra
+        eom = derive(ca.vertcat(q, qm), dz, T, U, Q, n_first=n)
+        stiffness = ca.gradient(U - _gravity(q, par, features), qm)   # k(q, q_m)(q_m − q)
         x = ca.vertcat(q, dq, qm, dqm)
         xdot = ca.vertcat(dq, eom.ddz[:n], dqm, eom.ddz[n:])
     name = f"fj_{kind.value}"
@@ -158,7 +226,13 @@ def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
                                               [fold(stiffness)], ["q", "qm", "p"], ["tau_k"], opts)
         fns["friction"] = ca.Function(f"{name}_friction", [dq, p], [fold(friction)], ["dq", "p"],
                                       ["f"], opts)
+        # every non-conservative force but the torque, and its power ż·Q (≤ 0)
+        Q_nc = eom.Q - ca.vertcat(zero, applied)
+        fns["dissipation"] = ca.Function(f"{name}_dissipation", [x, p],
+                                         [Q_nc, ca.dot(eom.dz, Q_nc)], ["x", "p"],
+                                         ["Q", "power"], opts)
     return SymbolicModel(kind=kind, n_links=n, coupling=coupling, rotor_inertia=rotor_inertia,
+                         features=features,
                          q=q, dq=dq, qm=qm, dqm=dqm, tau=tau, p=p, x=x, eom=eom,
                          stiffness_torque=stiffness, friction=friction, functions=fns)
 
@@ -167,16 +241,62 @@ def _vec(value) -> np.ndarray:
     return np.asarray(value, dtype=float).ravel()
 
 
-class Model:
-    """A model bound to one parameter set, with numpy wrappers over its CasADi Functions."""
+def _check_definite(model: "Model", samples: int = 256) -> None:
+    """Refuse parameters whose kinetic energy is indefinite somewhere in the joint range:
+    the full mass matrix [[M, S], [Sᵀ, N²J_m]] at a grid (two links) or seeded random set
+    (more) of q_2 … q_n in [−π, π] (M does not depend on q_1)."""
+    n = model.n_links
+    if n == 1:
+        return
+    rng = np.random.default_rng(0)
+    if n == 2:
+        q2 = np.linspace(-np.pi, np.pi, 73)[None, :]
+    else:
+        q2 = rng.uniform(-np.pi, np.pi, (n - 1, samples))
+        q2[:, 0], q2[:, 1] = 0.0, np.pi
+    Q = np.vstack([np.zeros((1, q2.shape[1])), q2])
+    f = model.functions["full_mass_matrix"].map(Q.shape[1])
+    Ms = np.asarray(f(Q, np.tile(model.p[:, None], (1, Q.shape[1]))))
+    Ms = Ms.reshape(2 * n, Q.shape[1], 2 * n).transpose(1, 0, 2)
+    eig = np.linalg.eigvalsh(Ms)
+    worst = int(np.argmin(eig[:, 0]))
+    if eig[worst, 0] <= 1e-12 * max(1.0, float(np.abs(eig).max())):
+        jm = ", ".join(f"Jm_{i + 1} = {r.inertia:g}" + (f" (N = {r.gear_ratio:g})"
+                                                       if r.gear_ratio != 1 else "")
+                       for i, r in enumerate(model.params.rotors) if i > 0)
+        links = ", ".join(f"m_{i + 1} = {lk.mass:g} kg, l_{i + 1} = {lk.length:g} m"
+                          for i, lk in enumerate(model.params.links))
+        raise ValueError(
+            f"the kinetic energy is indefinite with rotor_coupling "
+            f"'{model.rotor_coupling.value}' (mass-matrix eigenvalue {eig[worst, 0]:.3g} at "
+            f"q = {np.round(Q[:, worst], 3).tolist()}): the outer rotors ({jm}) are too heavy "
+            f"for the links ({links}); use rotor_coupling 'energy', which is always definite")
 
-    def __init__(self, symbolic: SymbolicModel, params: ArmParameters) -> None:
+
+class Model:
+    """A model bound to one parameter set, with numpy wrappers over its CasADi Functions.
+
+    A flexible model whose kinetic energy is indefinite somewhere in the joint range is
+    refused (``check_definite=False`` only to compare formulas, as ``fjm compare`` does)."""
+
+    def __init__(self, symbolic: SymbolicModel, params: ArmParameters, *,
+                 check_definite: bool = True) -> None:
+        if not isinstance(params, ArmParameters):
+            raise ValueError(f"params must be ArmParameters; got {type(params).__name__}")
         if params.n_links != symbolic.n_links:
             raise ValueError(f"parameters have {params.n_links} links; the model has "
                              f"{symbolic.n_links}")
+        needed = Features.of(params)
+        if not symbolic.features.covers(needed):
+            missing = [f for f in needed.names() if f not in symbolic.features.names()]
+            raise ValueError(f"the {symbolic.kind.value} model was derived without "
+                             f"{', '.join(missing)}, which these parameters use: build it "
+                             "for them (build_model(kind, params))")
         self.symbolic = symbolic
         self.params = params
         self.p = params.pack()
+        if symbolic.kind.flexible and check_definite:   # off only to compare formulas
+            _check_definite(self)
 
     kind = property(lambda self: self.symbolic.kind)
     n_links = property(lambda self: self.symbolic.n_links)
@@ -242,7 +362,7 @@ class Model:
 
 def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
                 n_links: int | None = None, rotor_coupling: RotorCoupling | str | None = None,
-                rotor_inertia: bool = False) -> Model:
+                rotor_inertia: bool = False, features: Features | None = None) -> Model:
     """Build a model from its energies.
 
     Parameters
@@ -256,10 +376,13 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
         Defaults to 2, or to the number of links of ``params``.
     rotor_coupling : RotorCoupling or str, optional
         ``"none"``, ``"as_printed"``, ``"energy"`` or ``"eq15_as_printed"`` (see
-        ``RotorCoupling``); defaults to ``as_printed`` for the nonlinear model and ``none``
-        otherwise.
+        ``RotorCoupling``); defaults to ``energy`` for the nonlinear model (physical;
+        the paper's ``as_printed`` is asked for by name) and ``none`` otherwise.
     rotor_inertia : bool
         Rigid model only: add the locked rotors (H = M + J_m, eq. 37).
+    features : Features, optional
+        The effects beyond the paper to derive (gravity, gears, joint damping, motor
+        friction, torque limits); default: those ``params`` uses.
 
     Returns
     -------
@@ -287,4 +410,6 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
     if rotor_inertia and kind is not ModelKind.RIGID:
         raise ValueError("rotor_inertia applies to the rigid model only; flexible models "
                          "always carry their rotors")
-    return Model(symbolic_model(kind, params.n_links, coupling, bool(rotor_inertia)), params)
+    features = Features.of(params) if features is None else features
+    return Model(symbolic_model(kind, params.n_links, coupling, bool(rotor_inertia), features),
+                 params)

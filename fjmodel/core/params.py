@@ -11,6 +11,22 @@ This module is the single place that fixes
 
 Units are SI throughout: m, kg, kg·m², rad, N·m.
 
+Conventions beyond the paper (each neutral value gives the paper's model exactly):
+
+* gravity ``g`` [m/s²] acts along −y of the base frame (0: the paper's horizontal arm);
+* a joint's gear ratio N (≥ 1 reduces): the state and the torques are on the link side
+  of the gearbox. The motor angle in the state is the rotor angle divided by N
+  (q_m = θ_rotor / N, so that the spring's torsion stays δ = q_m − q) and τ is the torque
+  the gearbox delivers to the joint (the motor's own torque is τ / N). The rotor inertia
+  ``Rotor.inertia`` is the rotor's own, on the rotor side: it is felt as N² J_m at the link
+  side (N = 1: the paper);
+* joint damping d [N·m·s/rad] acts on the joint's torsion rate, q̇_m − q̇ (a spring-damper
+  joint); motor friction (``ArmParameters.motor_friction``, the Makkar form of eq. 14,
+  viscous through γ6) acts on the rotor's own rate N q̇_m, and link friction (eq. 14) on
+  q̇ as in the paper;
+* ``Rotor.torque_limit`` [N·m, link side] saturates the torque every law commands
+  (inf: none).
+
 One assumption the paper does not state: the centre of mass of each link sits at its
 middle, ``l_ci = l_i / 2``. The paper gives ``I_i = m_i l_i² / 12`` (eq. 7), the inertia
 of a uniform rod about its centre, which implies it.
@@ -31,6 +47,7 @@ ValueError: Link.length = -1 is out of range; allowed range (0, 1000] m
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import ClassVar, Sequence
 
@@ -58,14 +75,19 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Field:
-    """One entry of a link's block of ``p``: short name, unit, the dataclass and attribute
-    it comes from, and its allowed range."""
+    """One entry of ``p``: short name, unit, the dataclass and attribute it comes from
+    (``owner``, validated there), the ``ArmParameters`` attribute holding it (``group``),
+    its allowed range and its neutral value (the value that switches its effect off)."""
 
     short: str
     unit: str
     owner: str
     attr: str
     range: Range
+    group: str = ""
+    neutral: float | None = None
+    #: the ``models.Features`` flag this entry needs when it is not neutral
+    feature: str = ""
 
 
 @dataclass(frozen=True)
@@ -87,7 +109,10 @@ def _block(short: str) -> Field:
 
 def _validate(obj, owner: str) -> None:
     """Check every field of ``obj`` against its range, then the relations among them."""
-    fields = {f.attr: f for f in ParameterLayout.FIELDS if f.owner == owner}
+    fields = {}
+    for f in ParameterLayout.FIELDS + ParameterLayout.GLOBALS:    # the first group of owner
+        if f.owner == owner and f.attr not in fields:
+            fields[f.attr] = f
     for name, f in fields.items():
         object.__setattr__(obj, name, f.range.check(owner, name, getattr(obj, name)))
     by_short = {f.short: f for f in fields.values()}
@@ -124,9 +149,13 @@ class Link:
 
 @dataclass(frozen=True)
 class Rotor:
-    """The rotor (motor shaft) driving one joint: inertia ``J_mi`` (eq. 8)."""
+    """The rotor (motor shaft) driving one joint: its own inertia ``J_mi`` (eq. 8, rotor
+    side), the gear ratio N between it and the joint, and the largest torque the drive
+    delivers to the joint (link side; inf: none)."""
 
     inertia: float
+    gear_ratio: float = 1.0
+    torque_limit: float = math.inf
 
     def __post_init__(self) -> None:
         _validate(self, "Rotor")
@@ -146,9 +175,16 @@ class Joint:
     a2: float
     k_sw: float
     a_sw: float
+    damping: float = 0.0
 
     def __post_init__(self) -> None:
         _validate(self, "Joint")
+
+    @classmethod
+    def linear(cls, stiffness: float, damping: float = 0.0) -> "Joint":
+        """A linear spring(-damper) joint; its nonlinear fields make eq. (18) the same
+        spring (a1 = k_sw = 0, a2 = k)."""
+        return cls(stiffness, 0.0, stiffness, 0.0, 1.0, damping)
 
 
 @dataclass(frozen=True)
@@ -181,21 +217,33 @@ class Friction:
 
 @dataclass(frozen=True)
 class ArmParameters:
-    """Parameters of an n-link planar chain, one entry per link/joint in base-to-tip order."""
+    """Parameters of an n-link planar chain, one entry per link/joint in base-to-tip order,
+    and the gravity acting on it (along −y of the base frame; 0: the paper's horizontal
+    arm). ``friction`` acts on the links (eq. 14), ``motor_friction`` on the rotors
+    (default: none)."""
 
     links: tuple[Link, ...]
     rotors: tuple[Rotor, ...]
     joints: tuple[Joint, ...]
     friction: tuple[Friction, ...]
+    motor_friction: tuple[Friction, ...] | None = None
+    gravity: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("links", "rotors", "joints", "friction"):
-            object.__setattr__(self, name, tuple(getattr(self, name)))
+        if self.motor_friction is None:
+            object.__setattr__(self, "motor_friction", (Friction.off(),) * len(self.links))
+        for name in ("links", "rotors", "joints", "friction", "motor_friction"):
+            try:
+                object.__setattr__(self, name, tuple(getattr(self, name)))
+            except TypeError:
+                raise ValueError(f"ArmParameters.{name}: expected a sequence, got "
+                                 f"{type(getattr(self, name)).__name__}") from None
         n = len(self.links)
         if n < 1:
             raise ValueError("ArmParameters.links: got 0 links; allowed range [1, inf) links")
+        _validate(self, "ArmParameters")
         for name, kind in (("links", Link), ("rotors", Rotor), ("joints", Joint),
-                           ("friction", Friction)):
+                           ("friction", Friction), ("motor_friction", Friction)):
             items = getattr(self, name)
             if len(items) != n:
                 raise ValueError(f"ArmParameters.{name}: got {len(items)} entries for {n} links; "
@@ -226,6 +274,11 @@ class ArmParameters:
         """Every joint with the same friction model."""
         return dataclasses.replace(self, friction=(friction,) * self.n_links)
 
+    def with_rotors(self, **changes: float) -> "ArmParameters":
+        """Every rotor with the given fields replaced, e.g. ``with_rotors(gear_ratio=50)``."""
+        return dataclasses.replace(
+            self, rotors=tuple(dataclasses.replace(r, **changes) for r in self.rotors))
+
 
 @dataclass(frozen=True)
 class ParameterLayout:
@@ -239,28 +292,50 @@ class ParameterLayout:
     #: one link's block: short name, unit, source, allowed range (the upper ends bound
     #: what a planar arm of this kind can plausibly be, so that 1e150 is an error, not NaN)
     FIELDS: ClassVar[tuple[Field, ...]] = (
-        Field("l", "m", "Link", "length", Range(0, 1e3, low_open=True, unit="m")),
-        Field("m", "kg", "Link", "mass", Range(0, 1e6, low_open=True, unit="kg")),
-        Field("lc", "m", "Link", "com", Range(0, 1e3, unit="m")),
-        Field("I", "kg*m^2", "Link", "inertia", Range(0, 1e9, low_open=True, unit="kg·m²")),
-        Field("Jm", "kg*m^2", "Rotor", "inertia", Range(0, 1e9, low_open=True, unit="kg·m²")),
+        Field("l", "m", "Link", "length", Range(0, 1e3, low_open=True, unit="m"), "links"),
+        Field("m", "kg", "Link", "mass", Range(0, 1e6, low_open=True, unit="kg"), "links"),
+        Field("lc", "m", "Link", "com", Range(0, 1e3, unit="m"), "links"),
+        Field("I", "kg*m^2", "Link", "inertia", Range(0, 1e9, low_open=True, unit="kg·m²"),
+              "links"),
+        Field("Jm", "kg*m^2", "Rotor", "inertia", Range(0, 1e9, low_open=True, unit="kg·m²"),
+              "rotors"),
         Field("k", "N*m/rad", "Joint", "stiffness", Range(0, 1e9, low_open=True,
-                                                          unit="N·m/rad")),
-        Field("a1", "N*m/rad^3", "Joint", "a1", Range(0, 1e9, unit="N·m/rad³")),
-        Field("a2", "N*m/rad", "Joint", "a2", Range(0, 1e9, low_open=True, unit="N·m/rad")),
-        Field("ksw", "N*m/rad", "Joint", "k_sw", Range(0, 1e9, unit="N·m/rad")),
-        Field("asw", "1/rad^2", "Joint", "a_sw", Range(0, 1e9, low_open=True, unit="1/rad²")),
-        Field("g1", "N*m", "Friction", "gamma1", Range(0, 1e6, unit="N·m")),
-        Field("g2", "s/rad", "Friction", "gamma2", Range(0, 1e6, unit="s/rad")),
-        Field("g3", "s/rad", "Friction", "gamma3", Range(0, 1e6, unit="s/rad")),
-        Field("g4", "N*m", "Friction", "gamma4", Range(0, 1e6, unit="N·m")),
-        Field("g5", "s/rad", "Friction", "gamma5", Range(0, 1e6, unit="s/rad")),
-        Field("g6", "N*m*s/rad", "Friction", "gamma6", Range(0, 1e6, unit="N·m·s/rad")))
+                                                          unit="N·m/rad"), "joints"),
+        Field("a1", "N*m/rad^3", "Joint", "a1", Range(0, 1e9, unit="N·m/rad³"), "joints"),
+        Field("a2", "N*m/rad", "Joint", "a2", Range(0, 1e9, low_open=True, unit="N·m/rad"),
+              "joints"),
+        Field("ksw", "N*m/rad", "Joint", "k_sw", Range(0, 1e9, unit="N·m/rad"), "joints"),
+        Field("asw", "1/rad^2", "Joint", "a_sw", Range(0, 1e9, low_open=True, unit="1/rad²"),
+              "joints"),
+        Field("g1", "N*m", "Friction", "gamma1", Range(0, 1e6, unit="N·m"), "friction"),
+        Field("g2", "s/rad", "Friction", "gamma2", Range(0, 1e6, unit="s/rad"), "friction"),
+        Field("g3", "s/rad", "Friction", "gamma3", Range(0, 1e6, unit="s/rad"), "friction"),
+        Field("g4", "N*m", "Friction", "gamma4", Range(0, 1e6, unit="N·m"), "friction"),
+        Field("g5", "s/rad", "Friction", "gamma5", Range(0, 1e6, unit="s/rad"), "friction"),
+        Field("g6", "N*m*s/rad", "Friction", "gamma6", Range(0, 1e6, unit="N·m·s/rad"),
+              "friction"),
+        # beyond the paper; the neutral value switches each effect off
+        Field("N", "1", "Rotor", "gear_ratio", Range(0, 1e4, low_open=True), "rotors", 1.0,
+              "gears"),
+        Field("taumax", "N*m", "Rotor", "torque_limit",
+              Range(0, math.inf, low_open=True, unit="N·m", inf_ok=True), "rotors", math.inf,
+              "torque_limits"),
+        Field("d", "N*m*s/rad", "Joint", "damping", Range(0, 1e6, unit="N·m·s/rad"), "joints",
+              0.0, "joint_damping"),
+        *(Field(f"gm{i}", u, "Friction", f"gamma{i}", Range(0, 1e6, unit=u), "motor_friction",
+                0.0, "motor_friction")
+          for i, u in ((1, "N·m"), (2, "s/rad"), (3, "s/rad"), (4, "N·m"), (5, "s/rad"),
+                       (6, "N·m·s/rad"))))
+    #: entries after the link blocks, one each
+    GLOBALS: ClassVar[tuple[Field, ...]] = (
+        Field("gravity", "m/s^2", "ArmParameters", "gravity", Range(0, 100, unit="m/s²"),
+              "", 0.0, "gravity"),)
     #: relations between fields of one block
     RELATIONS: ClassVar[tuple[Relation, ...]] = (
         Relation("lc", "<=", "l", "the centre of mass lies on its link"),
         Relation("ksw", "<", "a2", "the joint stays stiff at zero torsion, a2 - k_sw > 0"),
-        Relation("g3", "<=", "g2", "gamma2 >= gamma3 so that friction dissipates"))
+        Relation("g3", "<=", "g2", "gamma2 >= gamma3 so that friction dissipates"),
+        Relation("gm3", "<=", "gm2", "gamma2 >= gamma3 so that motor friction dissipates"))
 
     def __post_init__(self) -> None:
         if isinstance(self.n_links, bool) or not isinstance(self.n_links, (int, np.integer)) \
@@ -270,7 +345,7 @@ class ParameterLayout:
 
     @property
     def size(self) -> int:
-        return len(self.FIELDS) * self.n_links
+        return len(self.FIELDS) * self.n_links + len(self.GLOBALS)
 
     @property
     def stride(self) -> int:
@@ -278,32 +353,43 @@ class ParameterLayout:
 
     @property
     def names(self) -> list[str]:
-        return [f"{f.short}_{i + 1}" for i in range(self.n_links) for f in self.FIELDS]
+        return [f"{f.short}_{i + 1}" for i in range(self.n_links) for f in self.FIELDS] + \
+            [f.short for f in self.GLOBALS]
 
     @property
     def units(self) -> list[str]:
-        return [f.unit for _ in range(self.n_links) for f in self.FIELDS]
+        return [f.unit for _ in range(self.n_links) for f in self.FIELDS] + \
+            [f.unit for f in self.GLOBALS]
 
-    def index(self, field_name: str, link: int) -> int:
-        """Position of ``field_name`` of link ``link`` (0-based) in ``p``."""
+    @property
+    def fields(self) -> list[Field]:
+        """The Field of every entry of ``p``, in order."""
+        return [f for _ in range(self.n_links) for f in self.FIELDS] + list(self.GLOBALS)
+
+    def index(self, field_name: str, link: int | None = None) -> int:
+        """Position of ``field_name`` of link ``link`` (0-based) in ``p``, or of a global."""
         keys = [f.short for f in self.FIELDS]
-        return link * len(keys) + keys.index(field_name)
+        if field_name in keys:
+            return link * len(keys) + keys.index(field_name)
+        return self.n_links * len(keys) + [f.short for f in self.GLOBALS].index(field_name)
 
-    def split(self, p: Sequence) -> dict[str, list]:
-        """``{field: [value of link 1, ..., link n]}`` for a numeric or symbolic ``p``."""
+    def split(self, p: Sequence) -> dict:
+        """``{field: [value of link 1, ..., link n]}`` and ``{global: value}`` for a numeric
+        or symbolic ``p``."""
         if p.shape[0] != self.size:
             raise ValueError(f"parameter vector has {p.shape[0]} entries; expected {self.size} "
                              f"for {self.n_links} links")
-        return {f.short: [p[self.index(f.short, i)] for i in range(self.n_links)]
-                for f in self.FIELDS}
+        out = {f.short: [p[self.index(f.short, i)] for i in range(self.n_links)]
+               for f in self.FIELDS}
+        out.update({f.short: p[self.index(f.short)] for f in self.GLOBALS})
+        return out
 
     def pack(self, params: ArmParameters) -> np.ndarray:
         if params.n_links != self.n_links:
             raise ValueError(f"parameters have {params.n_links} links; layout has {self.n_links}")
-        owners = {"Link": params.links, "Rotor": params.rotors, "Joint": params.joints,
-                  "Friction": params.friction}
-        return np.asarray([getattr(owners[f.owner][i], f.attr) for i in range(self.n_links)
-                           for f in self.FIELDS], dtype=float)
+        return np.asarray([getattr(getattr(params, f.group)[i], f.attr)
+                           for i in range(self.n_links) for f in self.FIELDS] +
+                          [getattr(params, f.attr) for f in self.GLOBALS], dtype=float)
 
     def unpack(self, p: Sequence[float]) -> ArmParameters:
         """The validated ``ArmParameters`` of a numeric ``p`` (inverse of ``pack``)."""
@@ -311,11 +397,13 @@ class ParameterLayout:
         v = self.split(p)
         n = range(self.n_links)
 
-        def build(cls, owner):
-            return tuple(cls(**{f.attr: v[f.short][i] for f in self.FIELDS if f.owner == owner})
+        def build(cls, group):
+            return tuple(cls(**{f.attr: v[f.short][i] for f in self.FIELDS if f.group == group})
                          for i in n)
-        return ArmParameters(build(Link, "Link"), build(Rotor, "Rotor"), build(Joint, "Joint"),
-                             build(Friction, "Friction"))
+        return ArmParameters(build(Link, "links"), build(Rotor, "rotors"),
+                             build(Joint, "joints"), build(Friction, "friction"),
+                             build(Friction, "motor_friction"),
+                             **{f.attr: v[f.short] for f in self.GLOBALS})
 
 
 PAPER_LINK = Link.uniform_rod(length=4.5, mass=1.5075)

@@ -139,7 +139,7 @@ def compare_models(n_samples: int = 1000, seed: int = 0) -> list[Row]:
             params = random_parameters(rng)
             x = random_state(rng, 2, case.kind.flexible)
             tau = rng.uniform(-50, 50, 2)
-            derived = _derived(Model(symbolic, params), x, tau)
+            derived = _derived(Model(symbolic, params, check_definite=False), x, tau)
             printed = case.printed(x, tau, params)
             amended = case.amended(x, tau, params) if case.amended else printed
             for key, value in derived.items():
