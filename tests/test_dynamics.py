@@ -194,3 +194,121 @@ def test_derivation_is_compact():
         assert M.n_instructions() <= 40
         assert not ca.depends_on(m.eom.M[:2, :2], m.q[0])       # no q1 in M(q)
         assert m.functions["forward_dynamics"].n_instructions() <= 200
+
+
+# --- beyond the paper: gravity, gears, damping, motor friction, torque limits -----------
+
+def _vertical(n=3, **rotor):
+    """A plausible geared arm in the vertical plane (gravity along -y)."""
+    from fjmodel import ArmParameters, Joint, Link, Rotor
+    links = tuple(Link.uniform_rod(length, mass) for length, mass in
+                  ((0.6, 3.0), (0.45, 2.0), (0.3, 1.0))[:n])
+    rotors = (Rotor(2e-4, **rotor),) * n
+    joints = (Joint.linear(2000.0),) * n
+    return ArmParameters(links, rotors, joints, (Friction.off(),) * n, gravity=9.81)
+
+
+@pytest.mark.parametrize("kind, coupling", [("linear", "none"), ("nonlinear", "energy")])
+def test_energy_conserved_with_gravity_and_gears(kind, coupling, rng):
+    params = _vertical(gear_ratio=50.0)
+    model = build_model(kind, params, rotor_coupling=coupling)
+    assert model.symbolic.features.gravity and model.symbolic.features.gears
+    x0 = np.r_[0.3, -0.5, 0.4, 0, 0, 0, 0.3 + 1e-3, -0.5, 0.4 - 1e-3, 0, 0, 0]
+    _, xs = integrate(model, x0, np.zeros(3), 3.0, n_out=61)
+    E = np.array([model.energy(x) for x in xs])
+    assert np.abs(E - E[0]).max() / np.abs(E).max() < 1e-7
+    T, U = model.kinetic_and_potential(xs[-1])
+    assert abs(xs[-1, 0] - x0[0]) > 1e-2 and U < model.kinetic_and_potential(x0)[1]   # it fell
+
+
+def test_gravity_potential_is_the_centres_of_mass_height():
+    params = _vertical()
+    model = build_model("linear", params)
+    q = np.array([0.3, -0.5, 0.4])
+    th = np.cumsum(q)
+    y_joint, U = 0.0, 0.0
+    for link, t in zip(params.links, th):
+        U += link.mass * 9.81 * (y_joint + link.com * np.sin(t))
+        y_joint += link.length * np.sin(t)
+    assert model.kinetic_and_potential(np.r_[q, 0, 0, 0, q, 0, 0, 0])[1] == pytest.approx(U)
+
+
+def test_gear_ratio_reflects_the_rotor_inertia():
+    """At rest, a torque on the joint's drive accelerates q_m by τ / (N² J_m): the rotor's
+    own inertia as the link side feels it."""
+    params = _vertical(gear_ratio=50.0)
+    model = build_model("linear", params)
+    x = np.r_[0.0, 0.0, 0.0, 0, 0, 0, 0.0, 0.0, 0.0, 0, 0, 0]
+    xdot = model.forward_dynamics(x, [2.0, 0.0, 0.0])
+    assert xdot[9] == pytest.approx(2.0 / (50.0**2 * 2e-4), rel=1e-12)
+    np.testing.assert_allclose(model.full_mass_matrix(x[:3])[3:, 3:], np.eye(3) * 0.5,
+                               rtol=1e-14)
+
+
+def test_dissipation_power_is_the_rayleigh_rate(rng):
+    """Joint damping d (q̇_m − q̇): the power of its generalized forces is −2D with
+    D = ½ Σ d (q̇_m − q̇)²; and the energy's rate is τ·q̇_m + that power."""
+    from fjmodel import Joint
+    params = _vertical()
+    params = params.__class__(params.links, params.rotors,
+                              (Joint.linear(2000.0, damping=3.0),) * 3, params.friction,
+                              gravity=9.81)
+    model = build_model("nonlinear", params)
+    diss = model.functions["dissipation"]
+    xs, vs = ca.SX.sym("x", 12), ca.SX.sym("v", 12)     # exact dE/dt = ∇E · ẋ
+    T, U = model.functions["energy"](xs, model.p)
+    energy_rate = ca.Function("dE", [xs, vs], [ca.dot(ca.gradient(T + U, xs), vs)])
+    for _ in range(20):
+        x = rng.uniform(-1, 1, 12)
+        Q, power = (np.asarray(v).ravel() for v in diss(x, model.p))
+        D = 0.5 * 3.0 * np.sum((x[9:] - x[3:6]) ** 2)
+        assert power[0] == pytest.approx(-2 * D, rel=1e-12)
+        tau = rng.uniform(-5, 5, 3)
+        xdot = model.forward_dynamics(x, tau)
+        dE = float(energy_rate(x, xdot))
+        assert dE == pytest.approx(tau @ x[9:] + power[0], rel=1e-10, abs=1e-10)
+
+
+def test_motor_friction_only_dissipates(rng):
+    from fjmodel import ArmParameters
+    base = _vertical(gear_ratio=10.0)
+    params = ArmParameters(base.links, base.rotors, base.joints, base.friction,
+                           (Friction(0.01, 150, 50, 0.05, 100, 1e-3),) * 3, gravity=9.81)
+    model = build_model("linear", params)
+    assert model.symbolic.features.motor_friction
+    for _ in range(50):
+        power = float(model.functions["dissipation"](rng.uniform(-2, 2, 12), model.p)[1])
+        assert power <= 1e-15
+
+
+def test_rigid_limit_with_gravity_and_gears():
+    """k → ∞ with gravity and gears: the flexible arm approaches the rigid one with the
+    reflected rotors, H = M + N² J_m (eq. 37)."""
+    from fjmodel import Joint
+    base = _vertical(n=2, gear_ratio=20.0)
+    rigid = build_model("rigid", base, rotor_inertia=True)
+    x0 = np.array([0.2, -0.4, 0.0, 0.0])
+    _, xr = integrate(rigid, x0, np.zeros(2), 0.5, n_out=11)
+    errors = []
+    for k in (1e4, 1e5, 1e6):
+        soft = base.__class__(base.links, base.rotors, (Joint.linear(k),) * 2, base.friction,
+                              gravity=9.81)
+        model = build_model("linear", soft)
+        x = np.r_[x0[:2], 0, 0, x0[:2], 0, 0]          # at rest, springs untwisted
+        _, xs = integrate(model, x, np.zeros(2), 0.5, n_out=11, tol=1e-11)
+        errors.append(np.abs(xs[:, :2] - xr[:, :2]).max())
+    assert errors[0] > errors[1] > errors[2] and errors[2] < 1e-3
+
+
+def test_torque_limit_saturates_the_drive():
+    params = _vertical(torque_limit=1.5)
+    model = build_model("linear", params)
+    x = np.zeros(12)
+    a = model.forward_dynamics(x, [100.0, -100.0, 0.5])
+    b = model.forward_dynamics(x, [1.5, -1.5, 0.5])
+    np.testing.assert_array_equal(a, b)
+
+
+def test_a_model_without_a_feature_refuses_parameters_that_need_it():
+    with pytest.raises(ValueError, match="derived without gravity"):
+        Model(symbolic_model(ModelKind.LINEAR, 3, RotorCoupling.NONE), _vertical())

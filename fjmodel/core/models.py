@@ -180,7 +180,7 @@ def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
         qm = dqm = None
         x = ca.vertcat(q, dq)
         xdot = ca.vertcat(dq, eom.ddz)
-        stiffness, friction, Q_extra = zero, zero, ca.SX.zeros(n)
+        stiffness, friction = zero, zero
     else:
         qm, dqm = _symbols("qm", n), _symbols("dqm", n)
         T = _link_energy(q, dq, par) + energies.rotor_kinetic_energy(dq, dqm, par["Jm"],
@@ -194,10 +194,10 @@ def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
             friction = energies.makkar_friction(dq, [par[f"g{j}"] for j in range(1, 7)])
         U = U + _gravity(q, par, features)
         dz = ca.vertcat(dq, dqm)
-        Q_extra = energies.dissipative_forces(dz, _dissipation(dq, dqm, par, features))
-        Q = ca.vertcat(-friction, applied)
+        Q_nc = ca.vertcat(-friction, zero)          # every non-conservative force but τ
         if features.joint_damping or features.motor_friction:
-            Q = Q + Q_extra
+            Q_nc = Q_nc + energies.dissipative_forces(dz, _dissipation(dq, dqm, par, features))
+        Q = Q_nc + ca.vertcat(zero, applied)
         eom = derive(ca.vertcat(q, qm), dz, T, U, Q, n_first=n)
         stiffness = ca.gradient(U - _gravity(q, par, features), qm)   # k(q, q_m)(q_m − q)
         x = ca.vertcat(q, dq, qm, dqm)
@@ -227,7 +227,6 @@ def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
         fns["friction"] = ca.Function(f"{name}_friction", [dq, p], [fold(friction)], ["dq", "p"],
                                       ["f"], opts)
         # every non-conservative force but the torque, and its power ż·Q (≤ 0)
-        Q_nc = eom.Q - ca.vertcat(zero, applied)
         fns["dissipation"] = ca.Function(f"{name}_dissipation", [x, p],
                                          [Q_nc, ca.dot(eom.dz, Q_nc)], ["x", "p"],
                                          ["Q", "power"], opts)
