@@ -203,6 +203,7 @@ def _config_header(config: ExportConfig) -> str:
         out += [f"/* the {law.name} law: settings g = [{', '.join(law.settings)}], state z = "
                 f"[{', '.join(law.state)}] */",
                 f"#define FJ_N_G_{up} {len(law.settings)}", f"#define FJ_N_Z_{up} {len(law.state)}",
+                *(f"#define FJ_{up}_G_{name.upper()} {i}" for i, name in enumerate(law.settings)),
                 _c_array(f"FJ_{up}_G", s.pack(), "its settings (HUGE_VAL: no bound)"),
                 f"#define FJ_{up}_TRACKS {choice_code(s.tracks)}"]
         if law.settings_ranges:
@@ -219,7 +220,7 @@ def _harness_header(config: ExportConfig) -> str:
     steps, every = harness_steps(duration, HARNESS_DT, HARNESS_OUT_PERIOD)
     cols = sample_columns(config.n_links)
     x0 = initial_state(Model(config.model(ModelKind.LINEAR), config.params), path, config.elbow)
-    rows = ",\n    ".join("{" + ", ".join(_c_number(v) for v in (*s.p0, *s.v)) + "}"
+    rows = ",\n    ".join("{" + ", ".join(_c_number(v) for v in s.padded(1)) + "}"
                           for s in seg)
     return "\n".join([
         _BANNER.format(version=__version__),

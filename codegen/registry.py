@@ -27,7 +27,7 @@ from functools import lru_cache
 
 import casadi as ca
 
-from fjmodel.control.closed_loop import ClosedLoopLayout, closed_loop
+from fjmodel.control.closed_loop import ClosedLoopLayout, closed_loop, segment_entries
 from fjmodel.control.law import Law
 from fjmodel.control.msac import MSAC
 from fjmodel.control.nonadaptive import NONADAPTIVE
@@ -224,8 +224,8 @@ def _reference_exports(ports: _Ports) -> list[Export]:
     return out
 
 
-def _law_exports(law: Law, ports: _Ports) -> list[Export]:
-    fns = law.functions(ports.n)
+def _law_exports(law: Law, config: ExportConfig, ports: _Ports) -> list[Export]:
+    fns = law.functions(ports.n, config.features.gravity, config.features.torque_limits)
     ins = [ports.x(), ports.task("target", "_target")]
     if law.has_state:
         ins.append(Port("z", law.state, f"the {law.name} law's state"))
@@ -244,7 +244,7 @@ def _law_exports(law: Law, ports: _Ports) -> list[Export]:
 
 def _closed_loop_exports(config: ExportConfig, ports: _Ports) -> list[Export]:
     out = []
-    seg = Port("c", ("p0x", "p0y", "vx", "vy"), "m, m/s: u_m(s) = [p0 + v s, v]")
+    seg = Port("c", segment_entries(1), "m, m/s: u_m(s) = [p0 + v s, v]")
     s_port = Port("s", ("s",), "s, time since the segment began")
     for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR):
         m = config.model(kind)
@@ -276,5 +276,5 @@ def registry(config: ExportConfig | None = None) -> tuple[Export, ...]:
     ports = _Ports(config.n_links)
     out = _model_exports(config, ports) + _reference_exports(ports)
     for law in config.laws:
-        out += _law_exports(law, ports)
+        out += _law_exports(law, config, ports)
     return tuple(out + _closed_loop_exports(config, ports))

@@ -1,6 +1,7 @@
 """Writing files atomically: every output of the toolkit goes into a temporary sibling and
 is renamed into place, so an interrupted run leaves the previous complete file (or none),
-never a truncated one. ``check_output`` validates an output path before any work.
+never a truncated one. ``check_output`` validates an output path before any work;
+``read_toml`` reads the input files (parameters, gains, trajectories).
 
 Examples
 --------
@@ -15,10 +16,17 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_text", "write_bytes", "replacing", "replacing_dir", "check_output"]
+if sys.version_info >= (3, 11):
+    import tomllib
+else:                                                    # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["write_text", "write_bytes", "replacing", "replacing_dir", "check_output",
+           "read_toml"]
 
 
 @contextlib.contextmanager
@@ -82,3 +90,15 @@ def check_output(path: str | Path, suffixes: tuple[str, ...], what: str) -> Path
     if p.is_dir():
         raise ValueError(f"{what} {path}: is a folder, not a file")
     return p
+
+
+def read_toml(path) -> dict:
+    """The parsed TOML file at ``path``: a ``ValueError`` naming the file for text that is
+    not UTF-8 or not TOML, ``OSError`` for a file that cannot be read."""
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a UTF-8 text file") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"{path}: not valid TOML ({err})") from None

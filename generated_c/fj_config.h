@@ -135,36 +135,52 @@ static const double FJ_LIMITS_HIGH[8] = {1000000000000.0, 1000000000000.0, 10000
 static const int FJ_LIMITS_FLAGS[8] = {1, 1, 1, 1, 0, 1, 1, 1};
 
 
-/* the nonadaptive law: settings g = [Kp, Kd, Kv], state z = [] */
-#define FJ_N_G_NONADAPTIVE 3
+/* the nonadaptive law: settings g = [Kp, Kd, Kv, Kn, Gc], state z = [] */
+#define FJ_N_G_NONADAPTIVE 5
 #define FJ_N_Z_NONADAPTIVE 0
+#define FJ_NONADAPTIVE_G_KP 0
+#define FJ_NONADAPTIVE_G_KD 1
+#define FJ_NONADAPTIVE_G_KV 2
+#define FJ_NONADAPTIVE_G_KN 3
+#define FJ_NONADAPTIVE_G_GC 4
 /* its settings (HUGE_VAL: no bound) */
-static const double FJ_NONADAPTIVE_G[3] = {7.0, 10.0, 35.0};
+static const double FJ_NONADAPTIVE_G[5] = {7.0, 10.0, 35.0, 10.0, 1.0};
 
 #define FJ_NONADAPTIVE_TRACKS 0
 /* range of the nonadaptive settings: lower ends */
-static const double FJ_NONADAPTIVE_G_LOW[3] = {0.0, 0.0, 0.0};
+static const double FJ_NONADAPTIVE_G_LOW[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
 
 /* range of the nonadaptive settings: upper ends */
-static const double FJ_NONADAPTIVE_G_HIGH[3] = {1000000.0, 1000000.0, 1000000.0};
+static const double FJ_NONADAPTIVE_G_HIGH[5] = {1000000.0, 1000000.0, 1000000.0, 1000000.0, 1.0};
 
 /* FJ_RANGE_* flags of each entry */
-static const int FJ_NONADAPTIVE_G_FLAGS[3] = {0, 0, 0};
+static const int FJ_NONADAPTIVE_G_FLAGS[5] = {0, 0, 0, 0, 0};
 
-/* the msac law: settings g = [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv, KIp_max, KId_max], state z = [KIe11, KIe22, KIe13, KIe24] */
-#define FJ_N_G_MSAC 9
+/* the msac law: settings g = [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv, KIp_max, KId_max, Kn, Gc], state z = [KIe11, KIe22, KIe13, KIe24] */
+#define FJ_N_G_MSAC 11
 #define FJ_N_Z_MSAC 4
+#define FJ_MSAC_G_GAMMA_PP 0
+#define FJ_MSAC_G_GAMMA_PI 1
+#define FJ_MSAC_G_GAMMA_DP 2
+#define FJ_MSAC_G_GAMMA_DI 3
+#define FJ_MSAC_G_SIGMA_P 4
+#define FJ_MSAC_G_SIGMA_D 5
+#define FJ_MSAC_G_KV 6
+#define FJ_MSAC_G_KIP_MAX 7
+#define FJ_MSAC_G_KID_MAX 8
+#define FJ_MSAC_G_KN 9
+#define FJ_MSAC_G_GC 10
 /* its settings (HUGE_VAL: no bound) */
-static const double FJ_MSAC_G[9] = {150.0, 150.0, 25.0, 25.0, 0.008, 0.023, 35.0, HUGE_VAL, HUGE_VAL};
+static const double FJ_MSAC_G[11] = {150.0, 150.0, 25.0, 25.0, 0.008, 0.023, 35.0, HUGE_VAL, HUGE_VAL, 10.0, 1.0};
 
 #define FJ_MSAC_TRACKS 2
 /* range of the msac settings: lower ends */
-static const double FJ_MSAC_G_LOW[9] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+static const double FJ_MSAC_G_LOW[11] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 
 /* range of the msac settings: upper ends */
-static const double FJ_MSAC_G_HIGH[9] = {1000000.0, 1000000.0, 1000000.0, 1000000.0, 1.0, 1.0, 1000000.0, HUGE_VAL, HUGE_VAL};
+static const double FJ_MSAC_G_HIGH[11] = {1000000.0, 1000000.0, 1000000.0, 1000000.0, 1.0, 1.0, 1000000.0, HUGE_VAL, HUGE_VAL, 1000000.0, 1.0};
 
 /* FJ_RANGE_* flags of each entry */
-static const int FJ_MSAC_G_FLAGS[9] = {0, 0, 0, 0, 2, 2, 0, 5, 5};
+static const int FJ_MSAC_G_FLAGS[11] = {0, 0, 0, 0, 2, 2, 0, 5, 5, 0, 0};
 
 #endif

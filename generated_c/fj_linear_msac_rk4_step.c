@@ -75,9 +75,9 @@ CASADI_SYMBOL_EXPORT int fj_linear_msac_rk4_step_casadi_real_size(void) { return
 static const casadi_int casadi_s0[3] = {16, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {62, 1, 1};
+static const casadi_int casadi_s3[3] = {64, 1, 1};
 
-/* fj_linear_msac_rk4_step:(X[16],s,c[4],P[62],h)->(X_next[16],s_next) */
+/* fj_linear_msac_rk4_step:(X[16],s,c[4],P[64],h)->(X_next[16],s_next) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -555,7 +555,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a22=cos(a64);
   a22=(a23*a22);
   a17=(a17+a22);
-  a08=arg[3]? arg[3][60] : 0;
+  a08=arg[3]? arg[3][62] : 0;
   a05=casadi_sq(a08);
   a89=arg[2]? arg[2][1] : 0;
   a86=arg[1]? arg[1][0] : 0;
@@ -564,7 +564,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a31=(a05*a31);
   a68=(a05*a43);
   a31=(a31-a68);
-  a68=arg[3]? arg[3][61] : 0;
+  a68=arg[3]? arg[3][63] : 0;
   a68=(2.*a68);
   a68=(a68*a08);
   a08=(a68*a28);

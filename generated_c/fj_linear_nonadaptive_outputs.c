@@ -63,10 +63,10 @@ CASADI_SYMBOL_EXPORT int fj_linear_nonadaptive_outputs_casadi_real_size(void) { 
 static const casadi_int casadi_s0[3] = {12, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {56, 1, 1};
+static const casadi_int casadi_s3[3] = {58, 1, 1};
 static const casadi_int casadi_s4[3] = {2, 1, 1};
 
-/* fj_linear_nonadaptive_outputs:(X[12],s,c[4],P[56])->(tau[2],monitor[4],y_p[4],target[4]) */
+/* fj_linear_nonadaptive_outputs:(X[12],s,c[4],P[58])->(tau[2],monitor[4],y_p[4],target[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18;

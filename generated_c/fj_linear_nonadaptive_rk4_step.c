@@ -65,9 +65,9 @@ CASADI_SYMBOL_EXPORT int fj_linear_nonadaptive_rk4_step_casadi_real_size(void) {
 static const casadi_int casadi_s0[3] = {12, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {56, 1, 1};
+static const casadi_int casadi_s3[3] = {58, 1, 1};
 
-/* fj_linear_nonadaptive_rk4_step:(X[12],s,c[4],P[56],h)->(X_next[12],s_next) */
+/* fj_linear_nonadaptive_rk4_step:(X[12],s,c[4],P[58],h)->(X_next[12],s_next) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -595,12 +595,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][7]=a39;
   a39=arg[0]? arg[0][8] : 0;
   a42=arg[0]? arg[0][10] : 0;
-  a60=arg[3]? arg[3][54] : 0;
+  a60=arg[3]? arg[3][56] : 0;
   a25=casadi_sq(a60);
   a54=(a25*a54);
   a18=(a25*a39);
   a54=(a54-a18);
-  a18=arg[3]? arg[3][55] : 0;
+  a18=arg[3]? arg[3][57] : 0;
   a18=(2.*a18);
   a18=(a18*a60);
   a60=(a18*a42);

@@ -75,11 +75,11 @@ CASADI_SYMBOL_EXPORT int fj_msac_law_casadi_real_size(void) { return (int) sizeo
 
 static const casadi_int casadi_s0[3] = {8, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};
-static const casadi_int casadi_s2[3] = {9, 1, 1};
+static const casadi_int casadi_s2[3] = {11, 1, 1};
 static const casadi_int casadi_s3[3] = {51, 1, 1};
 static const casadi_int casadi_s4[3] = {2, 1, 1};
 
-/* fj_msac_law:(x[8],target[4],z[4],g[9],p[51])->(tau[2],monitor[4],z_dot[4]) */
+/* fj_msac_law:(x[8],target[4],z[4],g[11],p[51])->(tau[2],monitor[4],z_dot[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;

@@ -63,12 +63,12 @@ CASADI_SYMBOL_EXPORT int fj_nonadaptive_law_casadi_real_size(void) { return (int
 
 static const casadi_int casadi_s0[3] = {8, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};
-static const casadi_int casadi_s2[3] = {3, 1, 1};
+static const casadi_int casadi_s2[3] = {5, 1, 1};
 static const casadi_int casadi_s3[3] = {51, 1, 1};
 static const casadi_int casadi_s4[3] = {2, 1, 1};
 static const casadi_int casadi_s5[3] = {0, 1, 1};
 
-/* fj_nonadaptive_law:(x[8],target[4],g[3],p[51])->(tau[2],monitor[4],z_dot[0]) */
+/* fj_nonadaptive_law:(x[8],target[4],g[5],p[51])->(tau[2],monitor[4],z_dot[0]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;

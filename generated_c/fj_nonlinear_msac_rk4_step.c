@@ -75,9 +75,9 @@ CASADI_SYMBOL_EXPORT int fj_nonlinear_msac_rk4_step_casadi_real_size(void) { ret
 static const casadi_int casadi_s0[3] = {16, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {62, 1, 1};
+static const casadi_int casadi_s3[3] = {64, 1, 1};
 
-/* fj_nonlinear_msac_rk4_step:(X[16],s,c[4],P[62],h)->(X_next[16],s_next) */
+/* fj_nonlinear_msac_rk4_step:(X[16],s,c[4],P[64],h)->(X_next[16],s_next) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -567,7 +567,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a070=(a037+a073);
   a094=cos(a070);
   a094=(a029*a094);
-  a105=arg[3]? arg[3][60] : 0;
+  a105=arg[3]? arg[3][62] : 0;
   a106=casadi_sq(a105);
   a107=arg[2]? arg[2][1] : 0;
   a108=arg[1]? arg[1][0] : 0;
@@ -576,7 +576,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a109=(a106*a109);
   a110=(a106*a032);
   a109=(a109-a110);
-  a110=arg[3]? arg[3][61] : 0;
+  a110=arg[3]? arg[3][63] : 0;
   a110=(2.*a110);
   a110=(a110*a105);
   a105=(a110*a077);

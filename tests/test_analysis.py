@@ -47,7 +47,7 @@ def test_linearization_matches_finite_differences(linear, rng):
         lin = linearize(linear, x, target, [kp, kp, kd, kd], kv)
 
         def xdot(x_, t_=target):
-            tau = np.asarray(NONADAPTIVE.functions(2).torque(x_, t_, [kp, kd, kv],
+            tau = np.asarray(NONADAPTIVE.functions(2).torque(x_, t_, [kp, kd, kv, 10.0, 1.0],
                                                              linear.p)[0]).ravel()
             return linear.forward_dynamics(x_, tau)
         A = _fd_jacobian(xdot, x)
@@ -103,8 +103,8 @@ SQUARE_Q = path_configurations(square(), (4.5, 4.5), Elbow.UP, 24)
 def test_kd_limit_is_where_the_abscissa_changes_sign(linear):
     lim = kd_limit(linear, 7.0, SQUARE_Q)
     q = SQUARE_Q
-    below = _worst_abscissa(linear, q, np.array([[7, 7, lim - 0.01, lim - 0.01]]).T, 35.0)
-    above = _worst_abscissa(linear, q, np.array([[7, 7, lim + 0.01, lim + 0.01]]).T, 35.0)
+    below = _worst_abscissa(linear, q, np.array([[7, 7, lim - 0.01, lim - 0.01]]).T, np.array([35.0, 10.0, 1.0]))
+    above = _worst_abscissa(linear, q, np.array([[7, 7, lim + 0.01, lim + 0.01]]).T, np.array([35.0, 10.0, 1.0]))
     assert below[0] < STABILITY_TOLERANCE < above[0]
     # the paper's nonadaptive gains lie inside the band
     assert 10.0 < lim
@@ -158,7 +158,7 @@ def test_bounded_adaptation_keeps_the_soft_arm_bounded(linear, soft):
                                              for kp in (2.5, 5.0, 7.5, 10.0)))
     q = SQUARE_Q
     for m in (linear, soft):      # the box's top is inside both plants' stable regions
-        corner = _worst_abscissa(m, q, np.array([[kp_max, kp_max, kd_max, kd_max]]).T, 35.0)
+        corner = _worst_abscissa(m, q, np.array([[kp_max, kp_max, kd_max, kd_max]]).T, np.array([35.0, 10.0, 1.0]))
         assert corner[0] < 0
     r = simulate(soft, square(repetitions=3), MsacGains(kp_integral_max=kp_max,
                                                         kd_integral_max=kd_max))

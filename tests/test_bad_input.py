@@ -72,7 +72,8 @@ PYTHON = {
          "out of reach"),
         ("IK NaN point", lambda: inverse_kinematics((math.nan, 0.0), (4.5, 4.5), "up"),
          "out of reach"),
-        ("IK 3 links", lambda: inverse_kinematics((1.0, 0.0), (1, 1, 1), "up"), "two links"),
+        ("IK 3 links beyond reach", lambda: inverse_kinematics((3.5, 0.0), (1, 1, 1), "up"),
+         "out of reach"),
         ("IK bad elbow", lambda: inverse_kinematics((5.0, 0.0), (4.5, 4.5), "left"),
          "allowed: up, down"),
     ],
@@ -212,7 +213,7 @@ def test_python_api(area, name, make, message):
 CLI = [
     (["simulate", "--model", "x", "--controller", "msac"], "invalid choice", 2),
     (["simulate", "--model", "linear", "--controller", "pid"], "invalid choice", 2),
-    (["simulate", "--model", "linear"], "required", 2),
+    (["simulate", "--model", "linear"], "give --controller", 2),
     (["simulate", "--model", "linear", "--controller", "msac", "--repetitions", "0"],
      "integer >= 1", 2),
     (["simulate", "--model", "linear", "--controller", "msac", "--repetitions", "two"],

@@ -63,8 +63,12 @@ def test_simulate_json_and_csv(tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["settings"]["tracks"] == "command"
     assert np.allclose(data["metrics"]["overshoot_m"], 0.553, rtol=5e-3)
-    header = out.read_text().splitlines()[0].split(",")
-    assert header[:7] == ["t", "x", "y", "x_d", "y_d", "x_m", "y_m"] and "tau2" in header
+    lines = out.read_text().splitlines()
+    header, units = lines[0].split(","), lines[1].removeprefix("# units: ").split(",")
+    assert header[:9] == ["t", "x", "y", "xdot", "ydot", "x_d", "y_d", "xdot_d", "ydot_d"]
+    for name in ("x_m", "ydot_target", "tau2", "Kp11", "q1", "dq2", "qm1", "dqm2"):
+        assert name in header
+    assert dict(zip(header, units))["Kd22"] == "N*s/m" and len(units) == len(header)
     assert (tmp_path / "run.png").stat().st_size > 10_000
 
 
@@ -133,7 +137,8 @@ def test_simulate_reports_what_ran(capsys):
     import json
     assert main(["simulate", "--model", "nonlinear", "--controller", "msac", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)["settings"]
-    assert s["joint"] == {"a1": 500.0, "a2": 500.0, "k_sw": 10.0, "a_sw": 3000.0}
+    assert s["joints"] == [{"a1": 500.0, "a2": 500.0, "k_sw": 10.0, "a_sw": 3000.0}] * 2
+    assert s["rotor_coupling"] == "as_printed" and s["params"] == "paper"   # the preset
     assert s["tracks"] == "reference_position" and s["elbow"] == "up"
     assert s["gains"]["kd_integral_max"] is None and s["gains"]["gamma_dp"] == 25.0
 

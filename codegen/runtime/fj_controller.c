@@ -307,7 +307,7 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
       return FJ_ERR_GAIN_BOUND;
   if (!torque_ok(tau, par->limits)) return FJ_ERR_TORQUE_BOUND;
   for (i = 0; i < 4; ++i) {
-    bound = par->g[i < 2 ? 7 : 8];
+    bound = par->g[i < 2 ? FJ_MSAC_G_KIP_MAX : FJ_MSAC_G_KID_MAX];
     k_next[i] = ctrl->k_integral[i] + dt * kdot[i];        /* eq. (43), explicit Euler */
     if (kdot[i] > 0.0 && k_next[i] > bound) k_next[i] = bound;   /* the projection */
     if (!isfinite(k_next[i])) return FJ_ERR_GAIN_BOUND;

@@ -47,7 +47,9 @@ typedef struct {
 typedef struct {
   double p[FJ_N_P];          /* arm parameters (for J(q) and the kinematics) */
   double g[FJ_N_G_MSAC];     /* [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv,
-                                KIp_max, KId_max]: integral-gain bounds > 0, HUGE_VAL = none */
+                                KIp_max, KId_max, Kn, Gc] (FJ_MSAC_G_* indices): integral-gain
+                                bounds > 0, HUGE_VAL = none; Kn: null-space damping (n > 2);
+                                Gc: compensated fraction of gravity (an arm under gravity) */
   double r[2];               /* reference model [wn, xi] */
   double limits[FJ_N_LIMITS];  /* plausibility limits, FJ_LIMIT_* order (max_gain: |K_e|) */
   int tracks;                /* FJ_TRACKS_*: e_y = target - y_p with target u_m, x_m, or
@@ -76,7 +78,7 @@ typedef struct {
 
 typedef struct {
   double p[FJ_N_P];
-  double g[FJ_N_G_NONADAPTIVE];  /* [Kp, Kd, Kv] */
+  double g[FJ_N_G_NONADAPTIVE];  /* [Kp, Kd, Kv, Kn, Gc] (FJ_NONADAPTIVE_G_* indices) */
   double r[2];
   double limits[FJ_N_LIMITS];  /* plausibility limits, FJ_LIMIT_* order */
   int tracks;                /* FJ_TRACKS_* */

@@ -1,10 +1,21 @@
-"""Argument types shared by the ``fjm`` subcommands."""
+"""Argument types and the arm options shared by the ``fjm`` subcommands.
+
+Every command that builds a model takes ``--params FILE.toml`` (your arm,
+``fjmodel.load_parameters``); without it the model is the paper's arm, the paper preset:
+its parameters, Spong's k from ``--stiffness``, and for the nonlinear model the paper's
+printed rotor coupling (``presets.PAPER_NONLINEAR_COUPLING``). A file's arm uses the
+energy-consistent coupling unless ``--rotor-coupling`` says otherwise.
+"""
 
 from __future__ import annotations
 
 import argparse
 
-__all__ = ["positive_int", "paper_model"]
+from ..control import presets
+from ..core.energies import RotorCoupling
+
+__all__ = ["positive_int", "paper_model", "add_arm_arguments", "arm_model", "arm_parameters",
+           "number_list"]
 
 
 def positive_int(text: str) -> int:
@@ -15,6 +26,57 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
     return value
+
+
+def number_list(text: str) -> list[float]:
+    """'0.1,0.2,-0.3' → [0.1, 0.2, -0.3]."""
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") \
+            from None
+    if not values:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}")
+    return values
+
+
+def add_arm_arguments(p: argparse.ArgumentParser, stiffness: bool = True,
+                      coupling: bool = True) -> None:
+    p.add_argument("--params", metavar="FILE.toml", default=None,
+                   help="your arm's parameters (schema: fjmodel.core.param_files); "
+                        "default: the paper's arm")
+    if stiffness:
+        p.add_argument("--stiffness", type=float, default=None,
+                       help="the paper's arm: Spong's joint k [N·m/rad] of the linear model "
+                            "(default 500); the nonlinear joint is set by a1, a2, k_sw, a_sw")
+    if coupling:
+        p.add_argument("--rotor-coupling", default=None, choices=RotorCoupling.values(),
+                       help="nonlinear model: default as_printed for the paper's arm, energy "
+                            "for a --params arm")
+
+
+def arm_parameters(args: argparse.Namespace):
+    """The ``ArmParameters`` of ``--params``, or None (the paper's arm)."""
+    if getattr(args, "params", None) is None:
+        return None
+    from ..core.param_files import load_parameters
+    return load_parameters(args.params)
+
+
+def arm_model(kind: str, args: argparse.Namespace):
+    """The model ``kind`` of the arm the options name (``--params`` or the paper's)."""
+    from ..core.models import build_model
+
+    coupling = getattr(args, "rotor_coupling", None)
+    params = arm_parameters(args)
+    if params is None:
+        if coupling is None and kind == "nonlinear":
+            coupling = presets.PAPER_NONLINEAR_COUPLING
+        return paper_model(kind, getattr(args, "stiffness", None), coupling)
+    if getattr(args, "stiffness", None) is not None:
+        raise ValueError("--stiffness sets the paper's arm; a --params arm has its joint "
+                         "stiffness in its file")
+    return build_model(kind, params, rotor_coupling=coupling)
 
 
 def paper_model(kind: str, stiffness: float | None = None, rotor_coupling=None):

@@ -5,21 +5,38 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..control import presets
 from ..core.energies import RotorCoupling
 from ..core.equations import equations_text
-from ..core.models import ModelKind, build_model
-from .common import positive_int
+from ..core.models import Features, ModelKind, build_model
+from .common import arm_parameters, positive_int
 
 
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--model", required=True, choices=ModelKind.values())
-    p.add_argument("--n-links", type=positive_int, default=2)
+    p.add_argument("--n-links", type=positive_int, default=None,
+                   help="default 2, or the links of --params")
+    p.add_argument("--params", metavar="FILE.toml", default=None,
+                   help="your arm: its number of links and the effects it has (gravity, "
+                        "gears, damping, motor friction, torque limits) enter the equations")
     p.add_argument("--format", choices=["text", "latex"], default="text")
     p.add_argument("--rotor-coupling", choices=RotorCoupling.values(), default=None,
-                   help="default: as_printed for nonlinear, none otherwise")
+                   help="nonlinear model: default as_printed for the paper's arm, energy for "
+                        "a --params arm")
 
 
 def run(args: argparse.Namespace) -> int:
-    model = build_model(args.model, n_links=args.n_links, rotor_coupling=args.rotor_coupling)
+    params = arm_parameters(args)
+    coupling = args.rotor_coupling
+    if params is None:
+        if coupling is None and args.model == "nonlinear":
+            coupling = presets.PAPER_NONLINEAR_COUPLING
+        model = build_model(args.model, n_links=args.n_links or 2, rotor_coupling=coupling)
+    else:
+        if args.n_links is not None and args.n_links != params.n_links:
+            raise ValueError(f"--n-links {args.n_links} but {args.params} has "
+                             f"{params.n_links} links")
+        model = build_model(args.model, params, rotor_coupling=coupling,
+                            features=Features.of(params))
     sys.stdout.write(equations_text(model.symbolic, args.format))
     return 0

@@ -1,4 +1,11 @@
-"""``fjm simulate``: one closed-loop run of the square, metrics printed (or as JSON)."""
+"""``fjm simulate``: one closed-loop run, metrics printed (or as JSON), samples saved.
+
+Without files it is the paper's set-up: its arm, the law's paper gains and reading, the
+12.6 m square. Each part can be yours: ``--params`` (the arm, TOML), ``--gains`` (the law,
+its gains and reference model, TOML; ``fjmodel.control.settings_files``), ``--trajectory``
+(a CSV of samples or a TOML of waypoints; ``fjmodel.sim.moves``), ``--initial`` (link
+angles or the whole state).
+"""
 
 from __future__ import annotations
 
@@ -9,7 +16,6 @@ import math
 
 from ..control.law import law_named, registered_laws
 from ..control.settings import ReferenceForm, ReferenceSettings, ReferenceStart, Tracks
-from ..core.energies import RotorCoupling
 from ..core.kinematics import Elbow
 from ..files import check_output
 from ..sim.metrics import evaluate
@@ -17,19 +23,28 @@ from ..sim.output import SAMPLE_SUFFIXES, write_samples
 from ..sim.simulate import Integrator, simulate
 from ..sim.trajectory import PAPER_SQUARE_SIDE, square
 from ..study.scenarios import paper_interpretation
-from .common import paper_model, positive_int
+from .common import add_arm_arguments, arm_model, number_list, positive_int
 
 __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--model", required=True, choices=["linear", "nonlinear"])
-    p.add_argument("--controller", required=True, choices=[law.name for law in registered_laws()])
-    p.add_argument("--stiffness", type=float, default=None,
-                   help="Spong's joint k [N·m/rad] of the linear model (default: the paper's "
-                        "500); the nonlinear joint is set by a1, a2, k_sw, a_sw instead")
-    p.add_argument("--rotor-coupling", default=None, choices=RotorCoupling.values())
-    p.add_argument("--repetitions", type=positive_int, default=1)
+    p.add_argument("--controller", default=None, choices=[law.name for law in registered_laws()],
+                   help="the law (required unless --gains names it)")
+    add_arm_arguments(p)
+    p.add_argument("--gains", metavar="FILE.toml", default=None,
+                   help="the law, its gains and reference model (fjmodel.control."
+                        "settings_files); default: the paper's gains for --controller")
+    p.add_argument("--trajectory", metavar="FILE", default=None,
+                   help="a .csv of samples t,x,y[,vx,vy] or a .toml of waypoints "
+                        "(fjmodel.sim.moves); default: the square")
+    p.add_argument("--initial", type=number_list, default=None, metavar="Q1,Q2,...",
+                   help="start at rest with these link angles [rad], or give all 4n state "
+                        "entries q,dq,qm,dqm (default: at rest on the path's start, by "
+                        "inverse kinematics)")
+    p.add_argument("--t-end", type=float, default=None, help="default: the path's duration")
+    p.add_argument("--repetitions", type=positive_int, default=1, help="laps of the square")
     p.add_argument("--side", type=float, default=PAPER_SQUARE_SIDE, help="square side [m]")
     p.add_argument("--tracks", choices=Tracks.values(), default=None,
                    help="default: the paper's choice for this law (fjmodel.control.presets)")
@@ -40,7 +55,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--form", choices=ReferenceForm.values(), default=None)
     p.add_argument("--wn", type=float, default=None, help="reference ω_n [rad/s]")
     p.add_argument("--xi", type=float, default=None, help="reference ξ")
-    p.add_argument("--initial", choices=ReferenceStart.values(), default=None)
+    p.add_argument("--reference-start", choices=ReferenceStart.values(), default=None)
     p.add_argument("--elbow", choices=Elbow.values(), default=None)
     p.add_argument("--integrator", choices=Integrator.values(), default="cvodes")
     p.add_argument("--out", default=None, help="samples as .csv or .npz")
@@ -48,15 +63,25 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
 
 
-def _settings(args: argparse.Namespace, tracks: Tracks):
-    law = law_named(args.controller)
-    bounds = {k: v for k, v in (("kp_integral_max", args.kp_integral_max),
-                                ("kd_integral_max", args.kd_integral_max)) if v is not None}
-    fields = {f.name for f in dataclasses.fields(law.settings_type)}
-    if not set(bounds) <= fields:
+def _settings(args: argparse.Namespace):
+    """(law settings, reference from the gains file or None)."""
+    if args.gains:
+        from ..control.settings_files import load_settings
+        gains, reference = load_settings(args.gains)
+        if args.controller and args.controller != gains.law.name:
+            raise ValueError(f"--controller {args.controller} but --gains {args.gains} is for "
+                             f"the {gains.law.name} law")
+    elif args.controller:
+        gains, reference = law_named(args.controller).settings_type(), None
+    else:
+        raise ValueError("give --controller (the paper's gains) or --gains FILE")
+    changes = {k: v for k, v in (("kp_integral_max", args.kp_integral_max),
+                                 ("kd_integral_max", args.kd_integral_max)) if v is not None}
+    fields = {f.name for f in dataclasses.fields(gains)}
+    if not set(changes) <= fields:
         raise ValueError("--kp-integral-max / --kd-integral-max bound the MSAC integral "
-                         f"gains; the {law.name} law has none")
-    return law.settings_type(tracks=tracks, **bounds)
+                         f"gains; the {gains.law.name} law has none")
+    return gains, reference, changes
 
 
 def _gain_record(gains) -> dict:
@@ -69,47 +94,67 @@ def _gain_record(gains) -> dict:
     return out
 
 
-def _joint_record(model) -> dict:
-    """The joint parameters that the model actually uses."""
-    j = model.params.joints[0]
+def _joint_record(model) -> list[dict]:
+    """The joint parameters that the model actually uses, per joint."""
     if model.kind.value == "linear":
-        return {"stiffness": j.stiffness}
-    return {"a1": j.a1, "a2": j.a2, "k_sw": j.k_sw, "a_sw": j.a_sw}
+        return [{"stiffness": j.stiffness} for j in model.params.joints]
+    return [{"a1": j.a1, "a2": j.a2, "k_sw": j.k_sw, "a_sw": j.a_sw}
+            for j in model.params.joints]
+
+
+def _json_value(v):
+    if isinstance(v, list):
+        return [_json_value(x) for x in v]
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
 
 
 def run(args: argparse.Namespace) -> int:
     out = check_output(args.out, SAMPLE_SUFFIXES, "--out") if args.out else None
     plot = check_output(args.plot, (".png",), "--plot") if args.plot else None
+    gains, file_reference, changes = _settings(args)
     interp = paper_interpretation()
-    reading = interp.for_law(args.controller)
-    ref = reading.reference
+    reading = interp.for_law(gains.law.name) if gains.law.name in interp.readings else None
+    ref = file_reference or (reading.reference if reading else ReferenceSettings())
     reference = ReferenceSettings(args.form or ref.form, args.wn if args.wn is not None else
                                   ref.wn, args.xi if args.xi is not None else ref.xi,
-                                  args.initial or ref.initial)
-    tracks = Tracks(args.tracks) if args.tracks else reading.tracks
-    gains = _settings(args, tracks)
-    model = paper_model(args.model, args.stiffness, args.rotor_coupling)
-    result = simulate(model, square(side=args.side, repetitions=args.repetitions), gains,
-                      reference, elbow=args.elbow or interp.elbow, integrator=args.integrator)
-    metrics = evaluate(result).as_dict()
+                                  args.reference_start or ref.initial)
+    if args.tracks:
+        changes["tracks"] = Tracks(args.tracks)
+    elif not args.gains and reading is not None:
+        changes["tracks"] = reading.tracks
+    gains = dataclasses.replace(gains, **changes)
+    model = arm_model(args.model, args)
+    if args.trajectory:
+        from ..sim.moves import read_trajectory
+        path = read_trajectory(args.trajectory)
+    else:
+        path = square(side=args.side, repetitions=args.repetitions)
+    result = simulate(model, path, gains, reference, elbow=args.elbow or interp.elbow,
+                      integrator=args.integrator, t_end=args.t_end, initial=args.initial)
+    metrics = {k: _json_value(v) for k, v in evaluate(result).as_dict().items()}
     settings = {"model": args.model, "controller": result.law.name,
-                "joint": _joint_record(model), "rotor_coupling": model.rotor_coupling.value,
-                "tracks": tracks.value, "gains": _gain_record(gains),
+                "params": args.params or "paper", "n_links": model.n_links,
+                "joints": _joint_record(model), "rotor_coupling": model.rotor_coupling.value,
+                "tracks": gains.tracks.value, "gains": _gain_record(gains),
                 "reference": {"form": reference.form.value, "wn": reference.wn,
                               "xi": reference.xi, "initial": reference.initial.value},
-                "elbow": result.elbow.value, "integrator": result.integrator.value,
-                "repetitions": args.repetitions, "side": args.side}
+                "path": path.name, "elbow": result.elbow.value,
+                "integrator": result.integrator.value}
     if out:
         write_samples(result, out)
     if plot:
         from ..sim.plots import path_figure
-        path_figure(result, f"{result.law.name}, {args.model}, {settings['joint']}", plot)
+        path_figure(result, f"{result.law.name}, {args.model}, {path.name}", plot)
     if args.json:
         print(json.dumps({"settings": settings, "metrics": metrics}, indent=1))
     else:
         print(" ".join(f"{k}={v}" for k, v in settings.items()
-                       if k not in ("reference", "gains")), f"reference={settings['reference']}")
+                       if k not in ("reference", "gains", "joints")),
+              f"reference={settings['reference']}")
         for k, v in metrics.items():
-            shown = [round(x, 4) for x in v] if isinstance(v, list) else round(v, 4)
+            shown = [x if x is None else round(x, 4) for x in v] if isinstance(v, list) else \
+                (v if v is None else round(v, 4))
             print(f"  {k:<36} {shown}")
     return 0

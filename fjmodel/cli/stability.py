@@ -8,11 +8,11 @@ import json
 import numpy as np
 
 from ..control.analysis import kd_limit, stability_map
-from ..control.presets import PAPER_KP, PAPER_KV
+from ..control.presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KP, PAPER_KV
 from ..files import check_output
-from ..study.longrun import square_configurations
+from ..sim.trajectory import PAPER_SQUARE_SIDE, fitted_square_side, path_configurations, square
 from ..study.scenarios import paper_interpretation
-from .common import paper_model, positive_int
+from .common import add_arm_arguments, arm_model, positive_int
 
 __all__ = ["add_arguments", "run", "parse_range"]
 
@@ -34,11 +34,17 @@ def parse_range(text: str, name: str) -> np.ndarray:
 
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--model", required=True, choices=["linear", "nonlinear"])
-    p.add_argument("--stiffness", type=float, default=None,
-                   help="Spong's joint k [N·m/rad] of the linear model (default 500)")
+    add_arm_arguments(p)
     p.add_argument("--kp", default="0:40:41", help="K_p grid [N/m], START:STOP:COUNT or list")
     p.add_argument("--kd", default="0:40:81", help="K_d grid [N·s/m]")
     p.add_argument("--kv", type=float, default=PAPER_KV, help="fast-term gain [N·m·s/rad]")
+    p.add_argument("--kn", type=float, default=NULL_SPACE_DAMPING,
+                   help="null-space damping [N·m·s/rad] (n > 2 links)")
+    p.add_argument("--gc", type=float, default=GRAVITY_COMPENSATION,
+                   help="compensated fraction of gravity (an arm under gravity)")
+    p.add_argument("--side", type=float, default=None,
+                   help="square side [m] the configurations are sampled on (default: the "
+                        "paper's, or one fitted to a --params arm)")
     p.add_argument("--points", type=positive_int, default=24,
                    help="configurations sampled along the square")
     p.add_argument("--plot", default=None, help="the map as .png")
@@ -48,11 +54,17 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
 def run(args: argparse.Namespace) -> int:
     plot = check_output(args.plot, (".png",), "--plot") if args.plot else None
     kp, kd = parse_range(args.kp, "kp"), parse_range(args.kd, "kd")
-    model = paper_model(args.model, args.stiffness)
+    model = arm_model(args.model, args)
     label = args.model if args.stiffness is None else f"{args.model} k={args.stiffness:g}"
-    q = square_configurations(model, paper_interpretation(), args.points)
-    m = stability_map(model, kp, kd, q, args.kv, label=label)
-    limit = kd_limit(model, PAPER_KP, q, args.kv)
+    if args.params:
+        label += f" ({args.params})"
+    side = args.side if args.side is not None else (
+        PAPER_SQUARE_SIDE if not args.params else fitted_square_side(model.params))
+    q = path_configurations(square(side), tuple(lk.length for lk in model.params.links),
+                            paper_interpretation().elbow, args.points)
+    extra = {"kn": args.kn, "gc": args.gc}
+    m = stability_map(model, kp, kd, q, args.kv, label=label, **extra)
+    limit = kd_limit(model, PAPER_KP, q, args.kv, **extra)
     edges = {float(k): m.kd_limit(k) for k in kp}
     if plot:
         from ..sim.plots import stability_maps_figure

@@ -37,9 +37,10 @@ import numpy as np
 from ..core.choices import Choice
 from ..core.kinematics import kinematics_functions
 from ..core.models import Model, SymbolicModel
-from .composite import (GAIN_NAMES, controller_symbols, tracking_error,
+from .composite import (GAIN_NAMES, controller_symbols, saturated, tracking_error,
                         transpose_jacobian_torque)
-from .presets import PAPER_KV
+from .nonadaptive import NONADAPTIVE_SETTINGS
+from .presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KV
 
 __all__ = ["Linearization", "linearize", "StabilityMap", "stability_map", "FrozenGains",
            "spectral_abscissa_along", "kd_limit", "msac_integral_bound",
@@ -48,28 +49,32 @@ __all__ = ["Linearization", "linearize", "StabilityMap", "stability_map", "Froze
 #: an eigenvalue with real part above this [1/s] counts as unstable (a rigid-body mode
 #: without position feedback sits at 0 up to rounding)
 STABILITY_TOLERANCE = 1e-7
+#: the ranges of the gains the analysis holds fixed, K_v, K_n, G_c (the laws' own)
+FIXED_GAIN_RANGES = {"kv": dict(NONADAPTIVE_SETTINGS)["Kv"], "kn": dict(NONADAPTIVE_SETTINGS)["Kn"],
+                     "gc": dict(NONADAPTIVE_SETTINGS)["Gc"]}
 
 
 @lru_cache(maxsize=None)
 def frozen_gain_jacobians(model: SymbolicModel) -> ca.Function:
-    """``fj_<kind>_frozen_gain_jacobians(x, target, ke, kv, p) -> (A, B, C, xdot)``: the
-    plant under τ = Jᵀ(K_p e_pos + K_d e_vel) + K_v(q̇ − q̇_m) with diagonal frozen gains
-    ke = [K_p11, K_p22, K_d11, K_d22], linearized in x and in the tracked signal."""
+    """``fj_<kind>_frozen_gain_jacobians(x, target, ke, w, p) -> (A, B, C, xdot)``: the
+    plant under τ = Jᵀ(K_p e_pos + K_d e_vel) + K_v(q̇ − q̇_m) (+ the null-space and gravity
+    terms of ``composite``) with diagonal frozen gains ke = [K_p11, K_p22, K_d11, K_d22]
+    and w = [K_v, K_n, G_c], linearized in x and in the tracked signal."""
     if not model.kind.flexible:
         raise ValueError("the composite laws need a flexible-joint model (linear or "
                          "nonlinear); the rigid model has no motor states")
     n = model.n_links
-    s = controller_symbols(n)
-    ke, kv = ca.SX.sym("ke", 4), ca.SX.sym("kv")
+    s = controller_symbols(n, model.features.gravity, model.features.torque_limits)
+    ke, w = ca.SX.sym("ke", 4), ca.SX.sym("w", 3)
     e, J = tracking_error(s)
-    tau = transpose_jacobian_torque(s, e, J, ke, kv)
+    tau = saturated(s, transpose_jacobian_torque(s, e, J, ke, w[0], w[1], w[2]))
     xdot = model.functions["forward_dynamics"](s.x, tau, s.p)
     y_p = kinematics_functions(n)["fj_task_output"](s.q, s.dq, s.p)
     return ca.Function(f"fj_{model.kind.value}_frozen_gain_jacobians",
-                       [s.x, s.target, ke, kv, s.p],
+                       [s.x, s.target, ke, w, s.p],
                        [ca.jacobian(xdot, s.x), ca.jacobian(xdot, s.target),
                         ca.jacobian(y_p, s.x), xdot],
-                       ["x", "target", "ke", "kv", "p"], ["A", "B", "C", "xdot"],
+                       ["x", "target", "ke", "w", "p"], ["A", "B", "C", "xdot"],
                        {"cse": True})
 
 
@@ -112,10 +117,13 @@ def _gains_vector(ke) -> np.ndarray:
     return ke
 
 
-def linearize(model: Model, x, target, ke, kv: float = PAPER_KV) -> Linearization:
+def linearize(model: Model, x, target, ke, kv: float = PAPER_KV, *,
+              kn: float = NULL_SPACE_DAMPING,
+              gc: float = GRAVITY_COMPENSATION) -> Linearization:
     """The plant under the composite law with gains frozen at ``ke``, linearized at plant
     state ``x`` and tracked signal ``target`` = [x, y, ẋ, ẏ]; inputs: the tracked
-    signal; outputs: y_p (eq. 48).
+    signal; outputs: y_p (eq. 48). ``kn``, ``gc``: the null-space damping (n > 2) and
+    the compensated fraction of gravity (an arm under gravity) of ``composite``.
 
     Examples
     --------
@@ -139,11 +147,8 @@ def linearize(model: Model, x, target, ke, kv: float = PAPER_KV) -> Linearizatio
     if target.shape != (4,) or not np.all(np.isfinite(target)):
         raise ValueError(f"target has shape {target.shape}; expected (4,) finite values "
                          "[x, y, xdot, ydot]")
-    kv = float(kv)
-    if not (math.isfinite(kv) and kv >= 0):
-        raise ValueError(f"kv = {kv}: allowed range [0, inf) N·m·s/rad")
-    A, B, C, _ = frozen_gain_jacobians(model.symbolic)(x, target, _gains_vector(ke), kv,
-                                                        model.p)
+    A, B, C, _ = frozen_gain_jacobians(model.symbolic)(x, target, _gains_vector(ke),
+                                                        _fixed(kv, kn, gc), model.p)
     names = ("x", "y", "xdot", "ydot")
     return Linearization(np.asarray(A), np.asarray(B), np.asarray(C), np.zeros((4, 4)),
                          tuple(lay.names), tuple(f"{v}_target" for v in names),
@@ -151,11 +156,11 @@ def linearize(model: Model, x, target, ke, kv: float = PAPER_KV) -> Linearizatio
 
 
 def _batched_abscissa(model: Model, X: np.ndarray, T: np.ndarray, KE: np.ndarray,
-                      kv: float) -> np.ndarray:
-    """max Re λ(A) for each column of (X, T, KE)."""
+                      w: np.ndarray) -> np.ndarray:
+    """max Re λ(A) for each column of (X, T, KE), fixed gains w = [K_v, K_n, G_c]."""
     n = X.shape[1]
     f = frozen_gain_jacobians(model.symbolic)
-    A = np.asarray(f.map(n)(X, T, KE, kv, np.tile(model.p[:, None], (1, n)))[0])
+    A = np.asarray(f.map(n)(X, T, KE, w, np.tile(model.p[:, None], (1, n)))[0])
     nx = X.shape[0]
     stack = A.reshape(nx, n, nx).transpose(1, 0, 2)        # (n, nx, nx): columns side by side
     return np.linalg.eigvals(stack).real.max(axis=1)
@@ -183,12 +188,12 @@ def _configurations(model: Model, q) -> np.ndarray:
     return q
 
 
-def _worst_abscissa(model: Model, q: np.ndarray, KE: np.ndarray, kv: float) -> np.ndarray:
+def _worst_abscissa(model: Model, q: np.ndarray, KE: np.ndarray, w: np.ndarray) -> np.ndarray:
     """For each gain column of KE (4, g): the largest abscissa over the configurations q."""
     X, T = rest_states(model, q)
     m, g = X.shape[1], KE.shape[1]
     a = _batched_abscissa(model, np.repeat(X, g, axis=1), np.repeat(T, g, axis=1),
-                          np.tile(KE, (1, m)), kv)
+                          np.tile(KE, (1, m)), w)
     return a.reshape(m, g).max(axis=0)
 
 
@@ -229,23 +234,24 @@ class StabilityMap:
         return float(self.kd[j])
 
 
-def _kv(kv) -> float:
-    kv = float(kv)
-    if not (math.isfinite(kv) and kv >= 0):
-        raise ValueError(f"kv = {kv}: allowed range [0, inf) N·m·s/rad")
-    return kv
+def _fixed(kv, kn, gc) -> np.ndarray:
+    """w = [K_v, K_n, G_c], checked against the laws' ranges."""
+    return np.array([FIXED_GAIN_RANGES[name].check("analysis", name, v)
+                     for name, v in (("kv", kv), ("kn", kn), ("gc", gc))])
 
 
 def stability_map(model: Model, kp, kd, configurations, kv: float = PAPER_KV,
-                  label: str = "") -> StabilityMap:
+                  label: str = "", *, kn: float = NULL_SPACE_DAMPING,
+                  gc: float = GRAVITY_COMPENSATION) -> StabilityMap:
     """Worst spectral abscissa of the constant-gain composite law over the (K_p, K_d) grid,
     at rest in each of ``configurations`` (N × n link angles)."""
     kp, kd = _grid("kp", kp), _grid("kd", kd)
-    kv = _kv(kv)
+    w = _fixed(kv, kn, gc)
     q = _configurations(model, configurations)
     P, D = np.meshgrid(kp, kd, indexing="ij")
     KE = np.vstack([P.ravel(), P.ravel(), D.ravel(), D.ravel()])
-    return StabilityMap(kp, kd, kv, _worst_abscissa(model, q, KE, kv).reshape(P.shape), label)
+    return StabilityMap(kp, kd, float(w[0]), _worst_abscissa(model, q, KE, w).reshape(P.shape),
+                        label)
 
 
 class FrozenGains(Choice):
@@ -258,12 +264,13 @@ class FrozenGains(Choice):
     label = classmethod(lambda cls: "frozen gains")
 
 
-def spectral_abscissa_along(model: Model, result, kv: float = PAPER_KV, every: float = 0.5,
+def spectral_abscissa_along(model: Model, result, kv: float | None = None, every: float = 0.5,
                             gains: FrozenGains | str = FrozenGains.INTEGRAL
                             ) -> tuple[np.ndarray, np.ndarray]:
     """(t, max Re λ) every ``every`` s of a run, and at its last sample: the constant-gain
     loop with the gains the run has at t, at rest in the configuration it has at t.
-    Positive: the gains the adaptation has built no longer stabilize the arm there."""
+    Positive: the gains the adaptation has built no longer stabilize the arm there.
+    ``kv`` defaults to the run's own (its K_n and G_c are the run's)."""
     if not (every > 0 and math.isfinite(every)):
         raise ValueError(f"every = {every}: allowed range (0, inf) s")
     which = FrozenGains.parse(gains)
@@ -278,25 +285,29 @@ def spectral_abscissa_along(model: Model, result, kv: float = PAPER_KV, every: f
     else:
         ke = result.gains[idx]
     X, T = rest_states(model, result.x[idx, :model.n_links])
-    return result.t[idx], _batched_abscissa(model, X, T, ke.T, kv)
+    own = {name: float(v) for name, v in zip(law.settings, result.settings.pack())}
+    w = _fixed(own.get("Kv", PAPER_KV) if kv is None else kv,
+               own.get("Kn", NULL_SPACE_DAMPING), own.get("Gc", GRAVITY_COMPENSATION))
+    return result.t[idx], _batched_abscissa(model, X, T, ke.T, w)
 
 
 def kd_limit(model: Model, kp: float, configurations, kv: float = PAPER_KV,
-             kd_max: float = 200.0, tol: float = 1e-3) -> float:
+             kd_max: float = 200.0, tol: float = 1e-3, *, kn: float = NULL_SPACE_DAMPING,
+             gc: float = GRAVITY_COMPENSATION) -> float:
     """The upper edge of the stable K_d interval at K_p = ``kp`` [N·s/m]: the constant-gain
     loop is stable, at rest in every one of ``configurations``, for K_d just below it and
     not just above it (a coarse scan, then bisection to ``tol``). nan if no K_d up to
     ``kd_max`` is stable."""
     if not (math.isfinite(kp) and kp >= 0):
         raise ValueError(f"kp = {kp}: allowed range [0, inf) N/m")
-    kv = _kv(kv)
+    w = _fixed(kv, kn, gc)
     q = _configurations(model, configurations)
 
     def stable(kd_values) -> np.ndarray:
         kd_values = np.atleast_1d(kd_values)
         KE = np.vstack([np.full_like(kd_values, kp), np.full_like(kd_values, kp),
                         kd_values, kd_values])
-        return _worst_abscissa(model, q, KE, kv) < STABILITY_TOLERANCE
+        return _worst_abscissa(model, q, KE, w) < STABILITY_TOLERANCE
 
     scan = np.linspace(0.0, kd_max, 401)
     ok = stable(scan)
@@ -315,7 +326,9 @@ def kd_limit(model: Model, kp: float, configurations, kv: float = PAPER_KV,
 
 
 def msac_integral_bound(models: list[Model], configurations, kp_bound: float = 10.0,
-                        margin: float = 0.8, kv: float = PAPER_KV) -> tuple[float, float]:
+                        margin: float = 0.8, kv: float = PAPER_KV, *,
+                        kn: float = NULL_SPACE_DAMPING,
+                        gc: float = GRAVITY_COMPENSATION) -> tuple[float, float]:
     """Bounds (K̄_Ip, K̄_Id) for the MSAC projection (``MsacGains.kp_integral_max``,
     ``kd_integral_max``), from the constant-gain stability map of the design plants.
 
@@ -334,7 +347,7 @@ def msac_integral_bound(models: list[Model], configurations, kp_bound: float = 1
         raise ValueError(f"kp_bound = {kp_bound}: allowed range (0, inf) N/m")
     if not (0 < margin <= 1):
         raise ValueError(f"margin = {margin}: allowed range (0, 1]")
-    limits = [kd_limit(m, kp, configurations, kv) for m in models
+    limits = [kd_limit(m, kp, configurations, kv, kn=kn, gc=gc) for m in models
               for kp in np.linspace(kp_bound / 4, kp_bound, 4)]
     if any(math.isnan(v) for v in limits):
         raise ValueError(f"no stable K_d at some K_p in [{kp_bound / 4:g}, {kp_bound:g}] "

@@ -2,10 +2,12 @@
 
 State X = [x, x_m, z] (``ClosedLoopLayout``): the plant state, the reference-model state
 (eq. 49) and the law's state (the MSAC integral gains; none for a static law). On one
-constant-velocity segment of the path the command is u_m(s) = [p0 + v s, v] in local time
-s, so the ODE takes the segment ``c = [p0x, p0y, vx, vy]`` as a parameter and the
-simulator restarts at every breakpoint. Parameters P = [p (arm), g (law), r (reference:
-ω_n, ξ)].
+segment of the path the command is a polynomial of degree d in local time s,
+u_m(s) = [Σ a_k s^k, Σ k a_k s^(k−1)], so the ODE takes the segment
+``c = [a_0x, a_0y, a_1x, a_1y, …, a_dx, a_dy]`` as a parameter and the simulator restarts
+at every breakpoint. The paper's constant-velocity pieces are d = 1, c = [p0x, p0y, vx, vy],
+u_m(s) = [p0 + v s, v]; smooth moves and sampled paths use d = 5 (``sim.trajectory``).
+Parameters P = [p (arm), g (law), r (reference: ω_n, ξ)].
 
 Built once per (model, law, tracked signal, reference form) and cached; everything is an
 SX expression, so the same graph serves cvodes, the fixed-step RK4 below and the C export.
@@ -28,7 +30,31 @@ from .law import Law
 from .reference import reference_functions
 from .settings import REFERENCE_SETTINGS, TASK_SIGNAL, ReferenceForm, Tracks
 
-__all__ = ["ClosedLoop", "ClosedLoopLayout", "closed_loop"]
+__all__ = ["ClosedLoop", "ClosedLoopLayout", "closed_loop", "segment_command",
+           "segment_entries"]
+
+
+def segment_entries(degree: int) -> tuple[str, ...]:
+    """Names of the segment parameter c of a degree-d closed loop."""
+    if degree == 1:
+        return ("p0x", "p0y", "vx", "vy")
+    return tuple(f"a{k}{axis}" for k in range(degree + 1) for axis in "xy")
+
+
+def segment_command(c, s, degree: int):
+    """u_m(s) = [x, y, ẋ, ẏ] of the segment c (Horner; for d = 1 exactly
+    [p0 + v s, v])."""
+    out = []
+    for axis in range(2):
+        a = [c[2 * k + axis] for k in range(degree + 1)]
+        pos = a[degree]
+        for k in range(degree - 1, -1, -1):
+            pos = a[k] + pos * s
+        vel = degree * a[degree] if degree > 1 else a[1]
+        for k in range(degree - 1, 0, -1):
+            vel = (k * a[k] if k > 1 else a[k]) + vel * s
+        out.append((pos, vel))
+    return ca.vertcat(out[0][0], out[1][0], out[0][1], out[1][1])
 
 
 @dataclass(frozen=True)
@@ -38,6 +64,11 @@ class ClosedLoopLayout:
 
     n_links: int
     law: Law
+    degree: int = 1         #: the polynomial degree of the path's segments
+
+    @property
+    def n_segment(self) -> int:
+        return 2 * (self.degree + 1)
 
     @property
     def n_plant(self) -> int:
@@ -96,20 +127,20 @@ class ClosedLoop:
 
 @lru_cache(maxsize=None)
 def closed_loop(model: SymbolicModel, law: Law, tracks: Tracks,
-                form: ReferenceForm) -> ClosedLoop:
+                form: ReferenceForm, degree: int = 1) -> ClosedLoop:
     if not model.kind.flexible:
         raise ValueError("the composite laws need a flexible-joint model (linear or "
                          "nonlinear); the rigid model has no motor states")
     n = model.n_links
-    layout = ClosedLoopLayout(n, law)
-    X, s, c = ca.SX.sym("X", layout.size), ca.SX.sym("s"), ca.SX.sym("c", 4)
+    layout = ClosedLoopLayout(n, law, degree)
+    X, s, c = ca.SX.sym("X", layout.size), ca.SX.sym("s"), ca.SX.sym("c", layout.n_segment)
     p = ca.SX.sym("p", model.p.shape[0])
     g, r = ca.SX.sym("g", len(law.settings)), ca.SX.sym("r", len(REFERENCE_SETTINGS))
     P = ca.vertcat(p, g, r)
     x, xm, z = X[layout.plant], X[layout.reference], X[layout.law_state]
-    um = ca.vertcat(c[0] + c[2] * s, c[1] + c[3] * s, c[2], c[3])
+    um = segment_command(c, s, degree)
     target = tracked_signal(tracks, xm, um)
-    fns = law.functions(n)
+    fns = law.functions(n, model.features.gravity, model.features.torque_limits)
     args = fns.call_args(x, target, z, g, p)
     tau, monitor = fns.torque(*args)
     rates = [fns.state_rate(*args)] if law.has_state else []
@@ -117,7 +148,8 @@ def closed_loop(model: SymbolicModel, law: Law, tracks: Tracks,
     xm_dot = reference_functions(form)["reference"](xm, um, r)
     Xdot = ca.vertcat(xdot, xm_dot, *rates)
     y_p = kinematics_functions(n)["fj_task_output"](x[:n], x[n:2 * n], p)
-    name = f"fj_{model.kind.value}_{law.name}_{tracks.value}_{form.value}"
+    name = f"fj_{model.kind.value}_{law.name}_{tracks.value}_{form.value}" + \
+        (f"_d{degree}" if degree != 1 else "")
     opts = {"cse": True}
     cl_args, names = [X, s, c, P], ["X", "s", "c", "P"]
     ode = ca.Function(f"{name}_ode", cl_args, [Xdot], names, ["Xdot"], opts)

@@ -28,7 +28,7 @@ from typing import Callable, Protocol
 import casadi as ca
 import numpy as np
 
-from .composite import ControllerSymbols, controller_symbols
+from .composite import ControllerSymbols, controller_symbols, saturated
 from .settings import Tracks
 
 __all__ = ["Law", "LawSettings", "LawExpressions", "LawFunctions", "Controller", "register",
@@ -48,7 +48,8 @@ class LawSettings(Protocol):
 
 @dataclass(frozen=True)
 class LawExpressions:
-    """The symbolic law: torque τ (n), reported signals (``Law.monitor``), state rate ż."""
+    """The symbolic law: torque τ (n), reported signals (``Law.monitor``), state rate ż.
+    On an arm with torque limits the torque is saturated after the law (``Law.functions``)."""
 
     tau: ca.SX
     monitor: ca.SX
@@ -96,11 +97,19 @@ class Law:
     integral_gains: Callable[[np.ndarray], np.ndarray] | None = None
     #: bound on |monitor| entries past which a run is declared diverged (None: none)
     monitor_bound: bool = False
+    #: the units of the monitor and state entries (saved runs name them); () = "1"
+    monitor_units: tuple[str, ...] = ()
+    state_units: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier() or self.name != self.name.lower():
             raise ValueError(f"law name {self.name!r} must be a lower-case identifier (it "
                              "prefixes C functions)")
+        for what, units, names in (("monitor", self.monitor_units, self.monitor),
+                                   ("state", self.state_units, self.state)):
+            if units and len(units) != len(names):
+                raise ValueError(f"law {self.name!r}: {len(units)} {what} units for "
+                                 f"{len(names)} entries")
         if self.settings_ranges and len(self.settings_ranges) != len(self.settings):
             raise ValueError(f"law {self.name!r}: {len(self.settings_ranges)} settings ranges "
                              f"for {len(self.settings)} settings")
@@ -112,8 +121,18 @@ class Law:
     def has_state(self) -> bool:
         return bool(self.state)
 
-    def functions(self, n_links: int) -> LawFunctions:
-        return _functions(self, n_links)
+    def functions(self, n_links: int, gravity: bool = False,
+                  torque_limits: bool = False) -> LawFunctions:
+        """The law's Functions for n links; ``gravity``, ``torque_limits``: the arm's
+        effects its graph handles (``composite.ControllerSymbols``; an arm's are
+        ``Law.functions_for(params)``)."""
+        return _functions(self, n_links, bool(gravity), bool(torque_limits))
+
+    def functions_for(self, params) -> LawFunctions:
+        """The law's Functions for the arm ``params`` (its links and effects)."""
+        from ..core.models import Features
+        f = Features.of(params)
+        return self.functions(params.n_links, f.gravity, f.torque_limits)
 
     def initial_state(self, settings) -> np.ndarray:
         """z(0): zeros (the paper's K_Ie(0) = 0)."""
@@ -121,10 +140,11 @@ class Law:
 
 
 @lru_cache(maxsize=None)
-def _functions(law: Law, n_links: int) -> LawFunctions:
-    s = controller_symbols(n_links)
+def _functions(law: Law, n_links: int, gravity: bool, torque_limits: bool) -> LawFunctions:
+    s = controller_symbols(n_links, gravity, torque_limits)
     z, g = ca.SX.sym("z", len(law.state)), ca.SX.sym("g", len(law.settings))
     ex = law.expressions(s, z, g)
+    ex = LawExpressions(saturated(s, ex.tau), ex.monitor, ex.state_rate)  # ±τ_max, any law
     for name, expr, size in (("tau", ex.tau, n_links), ("monitor", ex.monitor, len(law.monitor)),
                              ("state_rate", ex.state_rate, len(law.state))):
         if expr.shape[0] != size:
@@ -182,7 +202,7 @@ class Controller:
 
     def __init__(self, settings: LawSettings, params) -> None:
         self.law: Law = settings.law
-        self.functions = self.law.functions(params.n_links)
+        self.functions = self.law.functions_for(params)
         self.g, self.p = settings.pack(), params.pack()
 
     def _args(self, x, target, z):

@@ -8,7 +8,9 @@
 
 The four non-zero entries of K_Ie are the law's state z = k_I = [K_Ie11, K_Ie22, K_Ie13,
 K_Ie24] (``MSAC_GAIN_STATE``), integrated with the plant. Settings g = [Γ_pp, Γ_pi, Γ_dp,
-Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id] (``MSAC_SETTINGS``). The law reports K_e.
+Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id, K_n, G_c] (``MSAC_SETTINGS``). The law reports K_e.
+K_n damps the self-motion of a redundant arm (n > 2, ``composite.null_space_term``), G_c
+is the compensated fraction of gravity (``composite.gravity_term``), both beyond the paper.
 
 Beyond the paper, the optional projection: with bounds K̄_Ip (on K_Ie11, K_Ie22) and K̄_Id
 (on K_Ie13, K_Ie24), a gain at or above its bound has its rate cut to min(rate, 0), so
@@ -35,7 +37,7 @@ import numpy as np
 
 from ..core.choices import Range
 from . import presets
-from .composite import GAIN_NAMES, tracking_error, transpose_jacobian_torque
+from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Law, LawExpressions, register
 from .settings import Tracks
 
@@ -50,7 +52,8 @@ _BOUND = Range(0, math.inf, low_open=True, unit="N/m or N·s/m", inf_ok=True)
 MSAC_SETTINGS = (("gamma_pp", _RATE), ("gamma_pi", _RATE), ("gamma_dp", _RATE),
                  ("gamma_di", _RATE), ("sigma_p", _SIGMA), ("sigma_d", _SIGMA),
                  ("Kv", Range(0, 1e6, unit="N·m·s/rad")), ("KIp_max", _BOUND),
-                 ("KId_max", _BOUND))
+                 ("KId_max", _BOUND), ("Kn", Range(0, 1e6, unit="N·m·s/rad")),
+                 ("Gc", Range(0, 1)))
 
 
 @dataclass(frozen=True)
@@ -62,7 +65,9 @@ class MsacGains:
     ``kp_integral_max``, ``kd_integral_max`` (beyond the paper; off, i.e. infinite, by
     default): bounds on the integral gains K_Ie11, K_Ie22 and K_Ie13, K_Ie24. With a
     finite bound eq. (43) is projected, so the adaptation stays bounded forever;
-    ``analysis.msac_integral_bound`` derives a bound from the stability map.
+    ``analysis.msac_integral_bound`` derives a bound from the stability map. ``kn``: the
+    null-space damping of a redundant arm (n > 2); ``gravity_compensation``: the fraction
+    G_c of gravity compensated (an arm under gravity); both beyond the paper.
     """
 
     gamma_pp: float = presets.PAPER_GAMMA_PP
@@ -75,9 +80,11 @@ class MsacGains:
     tracks: Tracks = Tracks(presets.PAPER_MSAC_TRACKS)
     kp_integral_max: float = math.inf
     kd_integral_max: float = math.inf
+    kn: float = presets.NULL_SPACE_DAMPING
+    gravity_compensation: float = presets.GRAVITY_COMPENSATION
 
     _FIELDS = ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "sigma_p", "sigma_d", "kv",
-               "kp_integral_max", "kd_integral_max")
+               "kp_integral_max", "kd_integral_max", "kn", "gravity_compensation")
 
     def __post_init__(self) -> None:
         for attr, (_, rng) in zip(self._FIELDS, MSAC_SETTINGS):
@@ -94,17 +101,19 @@ class MsacGains:
         return math.isfinite(self.kp_integral_max) or math.isfinite(self.kd_integral_max)
 
     def pack(self) -> np.ndarray:
-        """``MSAC_SETTINGS`` order: [Γ_pp, Γ_pi, Γ_dp, Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id]."""
+        """``MSAC_SETTINGS`` order: [Γ_pp, Γ_pi, Γ_dp, Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id, K_n,
+        G_c]."""
         return np.array([getattr(self, attr) for attr in self._FIELDS])
 
 
 def _expressions(s, kI, g) -> LawExpressions:
-    gpp, gpi, gdp, gdi, sp, sd, kv, kp_max, kd_max = (g[i] for i in range(len(MSAC_SETTINGS)))
+    gpp, gpi, gdp, gdi, sp, sd, kv, kp_max, kd_max, kn, gc = (g[i] for i in
+                                                              range(len(MSAC_SETTINGS)))
     e, J = tracking_error(s)
     e2 = e * e
     kpe = ca.vertcat(e2[0] * gpp, e2[1] * gpp, e2[2] * gdp, e2[3] * gdp)       # eq. (42)
     ke = kpe + kI                                                              # eq. (41)
-    tau = transpose_jacobian_torque(s, e, J, ke, kv)                           # eq. (44)
+    tau = transpose_jacobian_torque(s, e, J, ke, kv, kn, gc)                      # eq. (44)
     rate = [e2[0] * gpi - sp * kI[0], e2[1] * gpi - sp * kI[1],                 # eq. (43)
             e2[2] * gdi - sd * kI[2], e2[3] * gdi - sd * kI[3]]
     bound = [kp_max, kp_max, kd_max, kd_max]
@@ -128,4 +137,5 @@ MSAC = register(Law(
     settings_ranges=tuple(r for _, r in MSAC_SETTINGS), state=MSAC_GAIN_STATE, monitor=GAIN_NAMES,
     expressions=_expressions, settings_type=MsacGains,
     divergence_hint=_hint, transpose_jacobian=True,
-    integral_gains=lambda z: z, monitor_bound=True))
+    integral_gains=lambda z: z, monitor_bound=True, monitor_units=GAIN_UNITS,
+    state_units=GAIN_UNITS))

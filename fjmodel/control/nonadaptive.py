@@ -4,12 +4,14 @@
 
 the slow term of eq. (39) with constant gains plus the fast term of eq. (38), where
 e = y_m − y_p and y_m is what ``NonadaptiveGains.tracks`` names (the paper: the command).
-Settings g = [K_p, K_d, K_v] (scalars times identity, ``NONADAPTIVE_SETTINGS``).
+Settings g = [K_p, K_d, K_v, K_n, G_c] (scalars times identity, ``NONADAPTIVE_SETTINGS``);
+K_n damps the self-motion of a redundant arm (n > 2, ``composite.null_space_term``), G_c
+is the compensated fraction of gravity (``composite.gravity_term``), both beyond the paper.
 
 Examples
 --------
 >>> NONADAPTIVE.name, NonadaptiveGains().pack().tolist()
-('nonadaptive', [7.0, 10.0, 35.0])
+('nonadaptive', [7.0, 10.0, 35.0, 10.0, 1.0])
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import numpy as np
 
 from ..core.choices import Range
 from . import presets
-from .composite import GAIN_NAMES, tracking_error, transpose_jacobian_torque
+from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Law, LawExpressions, register
 from .settings import Tracks
 
@@ -29,21 +31,28 @@ __all__ = ["NonadaptiveGains", "NONADAPTIVE", "NONADAPTIVE_SETTINGS"]
 
 #: packed settings g, with their ranges
 NONADAPTIVE_SETTINGS = (("Kp", Range(0, 1e6, unit="N/m")), ("Kd", Range(0, 1e6, unit="N·s/m")),
-                        ("Kv", Range(0, 1e6, unit="N·m·s/rad")))
+                        ("Kv", Range(0, 1e6, unit="N·m·s/rad")),
+                        ("Kn", Range(0, 1e6, unit="N·m·s/rad")), ("Gc", Range(0, 1)))
 
 
 @dataclass(frozen=True)
 class NonadaptiveGains:
     """Transpose-Jacobian composite law, Section VI: K_p = diag(7), K_d = diag(10),
-    K_v = diag(35) N·m·s/rad, tracking the command."""
+    K_v = diag(35) N·m·s/rad, tracking the command. Beyond the paper: ``kn``, the
+    null-space damping of a redundant arm (n > 2), and ``gravity_compensation``, the
+    fraction G_c of gravity compensated (an arm under gravity)."""
 
     kp: float = presets.PAPER_KP
     kd: float = presets.PAPER_KD
     kv: float = presets.PAPER_KV
     tracks: Tracks = Tracks(presets.PAPER_NONADAPTIVE_TRACKS)
+    kn: float = presets.NULL_SPACE_DAMPING
+    gravity_compensation: float = presets.GRAVITY_COMPENSATION
+
+    _FIELDS = ("kp", "kd", "kv", "kn", "gravity_compensation")
 
     def __post_init__(self) -> None:
-        for attr, (_, rng) in zip(("kp", "kd", "kv"), NONADAPTIVE_SETTINGS):
+        for attr, (_, rng) in zip(self._FIELDS, NONADAPTIVE_SETTINGS):
             object.__setattr__(self, attr, rng.check("NonadaptiveGains", attr,
                                                      getattr(self, attr)))
         object.__setattr__(self, "tracks", Tracks.parse(self.tracks))
@@ -53,14 +62,14 @@ class NonadaptiveGains:
         return NONADAPTIVE
 
     def pack(self) -> np.ndarray:
-        """``[K_p, K_d, K_v]``."""
-        return np.array([self.kp, self.kd, self.kv])
+        """``[K_p, K_d, K_v, K_n, G_c]``."""
+        return np.array([getattr(self, attr) for attr in self._FIELDS])
 
 
 def _expressions(s, z, g) -> LawExpressions:
     e, J = tracking_error(s)
     ke = ca.vertcat(g[0], g[0], g[1], g[1])
-    return LawExpressions(transpose_jacobian_torque(s, e, J, ke, g[2]), ke, ca.SX(0, 1))
+    return LawExpressions(transpose_jacobian_torque(s, e, J, ke, g[2], g[3], g[4]), ke, ca.SX(0, 1))
 
 
 def _hint(gains: NonadaptiveGains, reason: str) -> str | None:
@@ -75,4 +84,4 @@ NONADAPTIVE = register(Law(
     settings_ranges=tuple(r for _, r in NONADAPTIVE_SETTINGS), state=(), monitor=GAIN_NAMES,
     expressions=_expressions, settings_type=NonadaptiveGains,
     divergence_hint=_hint, transpose_jacobian=True,
-    monitor_bound=True))
+    monitor_bound=True, monitor_units=GAIN_UNITS))

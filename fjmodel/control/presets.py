@@ -48,3 +48,14 @@ PAPER_ELBOW = "up"
 #: the square: side [m], time per side [s] (0.84 m/s), centred on the base
 PAPER_SQUARE_SIDE = 12.6
 PAPER_TIME_PER_SIDE = 15.0
+
+#: beyond the paper (its arm has two links, so it never uses it): the null-space damping
+#: K_n [N·m·s/rad] of both laws on a redundant arm (n > 2, ``composite.null_space_term``)
+NULL_SPACE_DAMPING = 10.0
+#: and the fraction G_c of gravity both laws compensate on an arm under gravity
+#: (``composite.gravity_term``; the paper's arm is horizontal)
+GRAVITY_COMPENSATION = 1.0
+
+#: the rotor coupling of the paper's nonlinear model: eq. (16) as printed
+#: (``core.energies.RotorCoupling``; a model built without one uses ``energy``)
+PAPER_NONLINEAR_COUPLING = "as_printed"

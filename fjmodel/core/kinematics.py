@@ -114,20 +114,67 @@ class Elbow(Choice):
     label = classmethod(lambda cls: "elbow")
 
 
-def inverse_kinematics(point, lengths: tuple[float, float], elbow: Elbow | str) -> np.ndarray:
-    """Link angles [q1, q2] placing a two-link tip at ``point`` (closed form).
+def inverse_kinematics(point, lengths: tuple[float, ...], elbow: Elbow | str) -> np.ndarray:
+    """Link angles placing the tip of a planar chain at ``point``.
+
+    Two links: the closed form, the branch ``elbow`` names. More links (a redundant arm:
+    a family of solutions), the *equal-bend* solution: every joint after the first bent
+    by the same angle b (of the sign ``elbow`` names, up: b > 0), the smallest |b| that
+    brings the tip to the point's distance, then q_1 turns the chain onto the point. It
+    is deterministic, smooth along a path and far from the singular stretched pose; any
+    other configuration is a ``simulate(..., initial=q)`` away.
 
     >>> inverse_kinematics((9.0, 0.0), (4.5, 4.5), "up").round(6).tolist()
     [0.0, 0.0]
+    >>> q = inverse_kinematics((0.8, 0.3), (0.6, 0.45, 0.3), "up")
+    >>> q.round(4).tolist()
+    [-0.474, 1.1606, 1.1606]
     """
-    if len(lengths) != 2:
-        raise ValueError(f"inverse kinematics is closed-form for two links; got {len(lengths)}")
-    x, y = point
-    l1, l2 = lengths
-    c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)
-    if not np.isfinite(c2) or abs(c2) > 1 + 1e-12:
-        raise ValueError(f"point ({x}, {y}) is out of reach (between {abs(l1 - l2):g} and "
-                         f"{l1 + l2:g} m from the base)")
-    q2 = np.arccos(np.clip(c2, -1.0, 1.0)) * (1 if Elbow.parse(elbow) is Elbow.UP else -1)
-    q1 = np.arctan2(y, x) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
-    return np.array([q1, q2])
+    lengths = tuple(float(v) for v in lengths)
+    sign = 1.0 if Elbow.parse(elbow) is Elbow.UP else -1.0
+    x, y = (float(v) for v in point)
+    if len(lengths) == 1:
+        if abs(np.hypot(x, y) - lengths[0]) > 1e-9 * lengths[0]:
+            raise ValueError(f"point ({x}, {y}) is out of reach: a one-link arm reaches only "
+                             f"the circle of radius {lengths[0]:g} m")
+        return np.array([np.arctan2(y, x)])
+    if len(lengths) == 2:
+        l1, l2 = lengths
+        c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+        if not np.isfinite(c2) or abs(c2) > 1 + 1e-12:
+            raise ValueError(f"point ({x}, {y}) is out of reach (between {abs(l1 - l2):g} and "
+                             f"{l1 + l2:g} m from the base)")
+        q2 = np.arccos(np.clip(c2, -1.0, 1.0)) * sign
+        q1 = np.arctan2(y, x) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+        return np.array([q1, q2])
+    return _equal_bend(x, y, np.asarray(lengths), sign)
+
+
+def _equal_bend(x: float, y: float, lengths: np.ndarray, sign: float) -> np.ndarray:
+    n = len(lengths)
+    rho = float(np.hypot(x, y))
+    k = np.arange(n)
+
+    def tip(b: float) -> complex:
+        return complex(np.sum(lengths * np.exp(1j * k * b)))
+
+    grid = np.linspace(0.0, np.pi, 4097)
+    r = np.abs(np.exp(1j * np.outer(grid, k)) @ lengths)
+    below = np.nonzero(r <= rho)[0]
+    if rho > r[0] * (1 + 1e-12) or below.size == 0:
+        raise ValueError(f"point ({x}, {y}) is out of reach of the equal-bend configuration "
+                         f"(between {r.min():.4g} and {r[0]:g} m from the base)")
+    j = int(below[0])
+    if j == 0:
+        b = 0.0
+    else:
+        lo, hi = grid[j - 1], grid[j]
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if abs(tip(mid)) > rho else (lo, mid)
+            if hi - lo <= 4e-16 * max(1.0, hi):
+                break
+        b = 0.5 * (lo + hi)
+    q = np.full(n, sign * b)
+    q[0] = np.arctan2(y, x) - np.angle(tip(sign * b))
+    return q

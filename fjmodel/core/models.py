@@ -31,7 +31,7 @@ from .choices import Choice, vector
 from .params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
 
 __all__ = ["ModelKind", "RotorCoupling", "Model", "SymbolicModel", "build_model",
-           "symbolic_model"]
+           "symbolic_model", "Features", "saturated_torque"]
 
 
 class ModelKind(Choice):
@@ -132,12 +132,15 @@ class Features:
         return [f for f in self.__dataclass_fields__ if getattr(self, f)]
 
 
+def saturated_torque(tau, limits) -> ca.SX:
+    """τ limited to ±τ_max per joint (``Rotor.torque_limit``): what the drive delivers
+    (the plant) and what the laws command."""
+    return ca.vertcat(*[ca.fmin(ca.fmax(tau[i], -limits[i]), limits[i])
+                        for i in range(tau.shape[0])])
+
+
 def _saturated(tau, par, features: Features):
-    """τ limited to ±τ_max per joint (``Rotor.torque_limit``) when the feature is on."""
-    if not features.torque_limits:
-        return tau
-    lim = par["taumax"]
-    return ca.vertcat(*[ca.fmin(ca.fmax(tau[i], -lim[i]), lim[i]) for i in range(tau.shape[0])])
+    return saturated_torque(tau, par["taumax"]) if features.torque_limits else tau
 
 
 def _gravity(q, par, features: Features):
@@ -226,6 +229,11 @@ def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
                                               [fold(stiffness)], ["q", "qm", "p"], ["tau_k"], opts)
         fns["friction"] = ca.Function(f"{name}_friction", [dq, p], [fold(friction)], ["dq", "p"],
                                       ["f"], opts)
+        # at rest: the links' balance ∂U/∂q (springs against gravity) and its q_m-Jacobian
+        balance = ca.gradient(eom.U, q)
+        fns["link_balance"] = ca.Function(f"{name}_link_balance", [q, qm, p],
+                                          [balance, ca.jacobian(balance, qm)],
+                                          ["q", "qm", "p"], ["r", "dr_dqm"], opts)
         # every non-conservative force but the torque, and its power ż·Q (≤ 0)
         fns["dissipation"] = ca.Function(f"{name}_dissipation", [x, p],
                                          [Q_nc, ca.dot(eom.dz, Q_nc)], ["x", "p"],
@@ -294,8 +302,17 @@ class Model:
         self.symbolic = symbolic
         self.params = params
         self.p = params.pack()
+        self._definite = not symbolic.kind.flexible
         if symbolic.kind.flexible and check_definite:   # off only to compare formulas
+            self.check_definite()
+
+    def check_definite(self) -> None:
+        """Refuse (``ValueError`` naming the parameters) a kinetic energy that is
+        indefinite somewhere in the joint range; ``simulate`` calls it on a model built
+        with ``check_definite=False``."""
+        if not self._definite:
             _check_definite(self)
+            self._definite = True
 
     kind = property(lambda self: self.symbolic.kind)
     n_links = property(lambda self: self.symbolic.n_links)
@@ -348,6 +365,31 @@ class Model:
     def friction(self, dq) -> np.ndarray:
         """f(q̇) [N·m], eq. (14) (zero for the linear model)."""
         return _vec(self._call("friction", dq))
+
+    def rest_state(self, q) -> np.ndarray:
+        """The state at rest in link configuration ``q`` with the joints' springs holding
+        the links against gravity: q̇ = q̇_m = 0 and q_m solving ∂U/∂q (q, q_m) = 0
+        (Newton; q_m = q without gravity). A rigid model: x = [q, 0].
+
+        >>> m = build_model("linear")
+        >>> m.rest_state([0.1, 0.2]).tolist()
+        [0.1, 0.2, 0.0, 0.0, 0.1, 0.2, 0.0, 0.0]
+        """
+        q = vector(q, self.n_links, "rest_state: q")
+        zeros = np.zeros(self.n_links)
+        if not self.kind.flexible:
+            return self.state.compose(q, zeros)
+        f = self.functions["link_balance"]
+        qm = q.copy()
+        for _ in range(50):
+            r, dr = (np.asarray(v, dtype=float) for v in f(q, qm, self.p))
+            step = np.linalg.solve(dr, r.ravel())
+            qm = qm - step
+            if np.all(np.abs(step) <= 1e-14 * (1 + np.abs(qm))):
+                return self.state.compose(q, zeros, qm, zeros)
+        raise ValueError(f"rest_state: no spring torsion holds the links at q = "
+                         f"{np.round(q, 4).tolist()} against gravity (Newton did not converge;"
+                         " the joints are too soft for the arm's weight)")
 
     def energy(self, x) -> float:
         """Total mechanical energy T + U [J]."""

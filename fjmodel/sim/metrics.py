@@ -11,13 +11,20 @@ over the window W = [t_c − T_in/4, t_c + T_out/2] (T_in, T_out: durations of t
 before and after the corner), so that each corner is judged on its own.
 
 The overshoot does not see a path that cuts the corner short, so the corner distance is
-reported beside it: the closest approach of the end effector to C within W.
+reported beside it: the closest approach of the end effector to C within W. Corners are
+the path's (``Path.corner_times``: turns of more than ``CORNER_ANGLE_DEG``).
+
+At a stop (``Path.stops``: a move ends at P in direction d and the command rests for a
+dwell, or to the end) the window is the rest [t_s, t_s + dwell]; the stop overshoot is
+max(0, max (p(t) − P) · d) over it and the settling time the time after t_s from which
+the end effector stays within ``SETTLING_FRACTION`` of the move's length of P (None: it
+does not settle within the window).
 
 Peak torques are per joint, over the whole run and after the initial transient (the
 first quarter of the first segment, where the command's step from rest dominates), with
 the time at which each happens. RMS errors are of the end-effector position against the
-desired path u_m and against the reference model y_m. The torque rate is the finite
-difference of the sampled torques.
+desired path u_m and against the reference model y_m, and their maxima. The torque rate
+is the finite difference of the sampled torques.
 """
 
 from __future__ import annotations
@@ -29,7 +36,11 @@ import numpy as np
 from .simulate import SimResult
 from .trajectory import Path
 
-__all__ = ["Metrics", "corner_overshoots", "corner_distances", "evaluate"]
+__all__ = ["Metrics", "corner_overshoots", "corner_distances", "stop_overshoots",
+           "settling_times", "evaluate", "SETTLING_FRACTION"]
+
+#: the settling band around a stop: this fraction of the move's length (the 2 % rule)
+SETTLING_FRACTION = 0.02
 
 
 def _corner_windows(t: np.ndarray, path: Path):
@@ -57,16 +68,53 @@ def corner_distances(t: np.ndarray, position: np.ndarray, path: Path) -> list[fl
             for corner, _, w in _corner_windows(t, path)]
 
 
+def _stop_windows(t: np.ndarray, path: Path):
+    """(stop, window mask) of each stop with samples after it."""
+    for stop in path.stops:
+        w = (t >= stop.t) & (t <= stop.t + stop.rest)
+        if np.count_nonzero(t > stop.t) and w.any():
+            yield stop, w
+
+
+def stop_overshoots(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
+    """Overshoot [m] beyond each stop point, along the move that ended there."""
+    return [float(max(0.0, ((position[w] - stop.point) @ np.asarray(stop.direction)).max()))
+            for stop, w in _stop_windows(t, path)]
+
+
+def settling_times(t: np.ndarray, position: np.ndarray, path: Path,
+                   fraction: float = SETTLING_FRACTION) -> list[float | None]:
+    """Time [s] after each stop from which the end effector stays within ``fraction`` of
+    the move's length of the stop point (None: not within the rest that follows)."""
+    out = []
+    for stop, w in _stop_windows(t, path):
+        band = fraction * max(stop.move_length, 1e-9)
+        dist = np.hypot(*(position[w] - stop.point).T)
+        outside = np.nonzero(dist > band)[0]
+        tw = t[w]
+        if outside.size == 0:
+            out.append(0.0)
+        elif outside[-1] == len(tw) - 1:
+            out.append(None)
+        else:
+            out.append(float(tw[outside[-1] + 1] - stop.t))
+    return out
+
+
 @dataclass(frozen=True)
 class Metrics:
     overshoot_m: list[float]
     corner_distance_m: list[float]
+    stop_overshoot_m: list[float]
+    settling_time_s: list[float | None]
     peak_torque_Nm: list[float]
     peak_torque_time_s: list[float]
     peak_torque_after_transient_Nm: list[float]
     peak_torque_after_transient_time_s: list[float]
     rms_error_desired_m: float
     rms_error_reference_m: float
+    max_error_desired_m: float
+    max_error_reference_m: float
     peak_torque_rate_Nm_s: list[float]
     final_gains: list[float]
     peak_gains: list[float]
@@ -92,17 +140,23 @@ def evaluate(result: SimResult) -> Metrics:
     abs_tau = np.abs(tau)
     i_all = abs_tau.argmax(axis=0)
     i_late = np.where(late[:, None], abs_tau, -np.inf).argmax(axis=0)
-    rate = np.abs(np.diff(tau, axis=0) / np.diff(t)[:, None])
+    rate = np.abs(np.diff(tau, axis=0) / np.diff(t)[:, None]) if len(t) > 1 else \
+        np.zeros((1, tau.shape[1]))
+    err_d = np.hypot(*(pos - result.desired[:, :2]).T)
+    err_r = np.hypot(*(pos - result.reference[:, :2]).T)
     return Metrics(
         overshoot_m=corner_overshoots(t, pos, result.path),
         corner_distance_m=corner_distances(t, pos, result.path),
+        stop_overshoot_m=stop_overshoots(t, pos, result.path),
+        settling_time_s=settling_times(t, pos, result.path),
         peak_torque_Nm=abs_tau[i_all, range(tau.shape[1])].tolist(),
         peak_torque_time_s=t[i_all].tolist(),
         peak_torque_after_transient_Nm=abs_tau[i_late, range(tau.shape[1])].tolist(),
         peak_torque_after_transient_time_s=t[i_late].tolist(),
-        rms_error_desired_m=float(np.sqrt(np.mean(np.sum((pos - result.desired[:, :2])**2, 1)))),
-        rms_error_reference_m=float(np.sqrt(np.mean(np.sum((pos - result.reference[:, :2])**2,
-                                                           1)))),
+        rms_error_desired_m=float(np.sqrt(np.mean(err_d**2))),
+        rms_error_reference_m=float(np.sqrt(np.mean(err_r**2))),
+        max_error_desired_m=float(err_d.max()),
+        max_error_reference_m=float(err_r.max()),
         peak_torque_rate_Nm_s=rate.max(axis=0).tolist(),
         final_gains=result.gains[-1].tolist(),
         peak_gains=result.gains.max(axis=0).tolist(),

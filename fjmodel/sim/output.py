@@ -1,11 +1,17 @@
 """Saving a run: the samples of a ``SimResult`` as CSV (with a units header) or NPZ,
 written atomically (``fjmodel.files``).
 
+The columns, in order (``samples_table``): t; the end effector y_p = [x, y, xdot, ydot];
+the command u_m (``_d``); the reference model x_m (``_m``); the signal the law tracked
+(``_target``); the torques; the law's reported gains; the law's state; the plant state
+[q, dq, qm, dqm]. The CSV's first row names them, the second (``# units: ...``) gives
+their units.
+
 Examples
 --------
 >>> from fjmodel.sim.output import sample_columns
->>> [name for name, _ in sample_columns()][:4]
-['t', 'x', 'y', 'x_d']
+>>> [name for name, _ in sample_columns()][:6]
+['t', 'x', 'y', 'xdot', 'ydot', 'x_d']
 """
 
 from __future__ import annotations
@@ -23,34 +29,35 @@ __all__ = ["sample_columns", "samples_table", "write_samples", "SAMPLE_SUFFIXES"
 SAMPLE_SUFFIXES = (".csv", ".npz")
 
 
+_TASK_UNITS = ("m", "m", "m/s", "m/s")
+
+
+def _task(suffix: str) -> list[tuple[str, str]]:
+    return [(f"{v}{suffix}", u) for v, u in zip(("x", "y", "xdot", "ydot"), _TASK_UNITS)]
+
+
 def sample_columns() -> list[tuple[str, str]]:
-    """(name, unit) of the leading columns every saved run has."""
-    return [("t", "s"), ("x", "m"), ("y", "m"), ("x_d", "m"), ("y_d", "m"), ("x_m", "m"),
-            ("y_m", "m")]
+    """(name, unit) of the task-space columns every saved run has, after ``t``."""
+    return [("t", "s")] + _task("") + _task("_d") + _task("_m") + _task("_target")
 
 
 def samples_table(result: SimResult) -> tuple[list[tuple[str, str]], np.ndarray]:
-    """Columns (name, unit) and the table: t, end effector, command, reference position,
-    torques, the law's reported gains, the law's state, the plant state."""
-    cols = [result.t, result.end_effector[:, 0], result.end_effector[:, 1],
-            result.desired[:, 0], result.desired[:, 1], result.reference[:, 0],
-            result.reference[:, 1]]
+    """Columns (name, unit) and the table (the module's order)."""
+    cols = [result.t[:, None], result.end_effector, result.desired, result.reference,
+            result.target]
     names = sample_columns()
-    for j in range(result.tau.shape[1]):
-        names.append((f"tau{j + 1}", "N*m"))
-        cols.append(result.tau[:, j])
-    for k, name in enumerate(result.law.monitor):
-        names.append((name, "gain"))
-        cols.append(result.gains[:, k])
+    law = result.law
+    names += [(f"tau{j + 1}", "N*m") for j in range(result.tau.shape[1])]
+    cols.append(result.tau)
+    names += list(zip(law.monitor, law.monitor_units or ("1",) * len(law.monitor)))
+    cols.append(result.gains)
     if result.law_state is not None:
-        for k, name in enumerate(result.law.state):
-            names.append((name, "gain"))
-            cols.append(result.law_state[:, k])
+        names += list(zip(law.state, law.state_units or ("1",) * len(law.state)))
+        cols.append(result.law_state)
     lay = result.model.state
-    for k, (name, unit) in enumerate(zip(lay.names, lay.units)):
-        names.append((name, unit))
-        cols.append(result.x[:, k])
-    return names, np.column_stack(cols)
+    names += list(zip(lay.names, lay.units))
+    cols.append(result.x)
+    return names, np.hstack(cols)
 
 
 def write_samples(result: SimResult, path: str | Path) -> Path:

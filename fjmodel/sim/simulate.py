@@ -31,7 +31,7 @@ from ..control.law import Law, LawSettings
 from ..control.limits import OperatingLimits
 from ..control.reference import reference_initial_state
 from ..control.settings import ReferenceSettings
-from ..core.choices import Choice, Range
+from ..core.choices import Choice, Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.models import Model
 from .trajectory import Path, check_workspace
@@ -143,17 +143,38 @@ class SimResult:
         return dataclasses.replace(self, **cut)
 
 
-def initial_state(model: Model, path: Path, elbow: Elbow | str) -> np.ndarray:
-    """Plant at rest on the first point of the path, q = q_m (inverse kinematics)."""
-    lengths = tuple(link.length for link in model.params.links)
-    q0 = inverse_kinematics(path.command(0.0)[:2], lengths, Elbow.parse(elbow))
-    return model.state.compose(q0, np.zeros(model.n_links))
+def initial_state(model: Model, path: Path, elbow: Elbow | str, initial=None) -> np.ndarray:
+    """The plant's x(0).
+
+    ``initial`` None: at rest on the path's first point, its link angles by inverse
+    kinematics (the branch ``elbow``; ``core.kinematics.inverse_kinematics``, the
+    equal-bend solution for n > 2); n numbers: at rest with those link angles [rad]; in
+    both cases the motor angles hold the links against gravity (``Model.rest_state``;
+    q_m = q without gravity). 4n numbers: the whole state [q, q̇, q_m, q̇_m], as given."""
+    n = model.n_links
+    if initial is None:
+        lengths = tuple(link.length for link in model.params.links)
+        return model.rest_state(inverse_kinematics(path.command(0.0)[:2], lengths,
+                                                   Elbow.parse(elbow)))
+    size = np.size(initial) if not isinstance(initial, (str, bytes)) else 0
+    if size == model.state.size:
+        return vector(initial, model.state.size, f"initial (the state {model.state.names})")
+    if size != n:
+        raise ValueError(f"initial: expected {n} link angles [rad] or the {model.state.size} "
+                         f"entries of the state {model.state.names}; got {initial!r}")
+    q = vector(initial, n, "initial (link angles [rad])")
+    limit = OperatingLimits().max_angle
+    if np.abs(q).max() > limit:
+        raise ValueError(f"initial: link angle {np.abs(q).max():g} rad is out of range; allowed "
+                         f"range [-{limit:g}, {limit:g}] rad")
+    return model.rest_state(q)
 
 
 def closed_loop_initial_state(model: Model, path: Path, settings: LawSettings,
-                              reference: ReferenceSettings, elbow: Elbow | str) -> np.ndarray:
-    """X(0) = [x(0), x_m(0), z(0)] (``ClosedLoopLayout`` order)."""
-    return np.concatenate([initial_state(model, path, elbow),
+                              reference: ReferenceSettings, elbow: Elbow | str,
+                              initial=None) -> np.ndarray:
+    """X(0) = [x(0), x_m(0), z(0)] (``ClosedLoopLayout`` order; x(0): ``initial_state``)."""
+    return np.concatenate([initial_state(model, path, elbow, initial),
                            reference_initial_state(reference, path.command(0.0)),
                            settings.law.initial_state(settings)])
 
@@ -218,7 +239,7 @@ def _mapped(f: ca.Function, n: int) -> ca.Function:
 @lru_cache(maxsize=64)
 def _rk4(cl: ClosedLoop, n_steps: int) -> ca.Function:
     Z = ca.SX.sym("Z", cl.layout.size + 1)
-    c, P, h = ca.SX.sym("c", 4), ca.SX.sym("P", cl.n_params), ca.SX.sym("h")
+    c, P, h = ca.SX.sym("c", cl.layout.n_segment), ca.SX.sym("P", cl.n_params), ca.SX.sym("h")
     X1, s1 = cl.rk4_step(Z[:-1], Z[-1], c, P, h)
     step = ca.Function("fj_rk4_step_aug", [Z, ca.vertcat(c, P, h)], [ca.vertcat(X1, s1)])
     return step.mapaccum("fj_rk4_segment", n_steps)
@@ -265,7 +286,7 @@ def simulate(model: Model, path: Path, gains: LawSettings,
              integrator: Integrator | str = Integrator.CVODES, dt_out: float = 0.01,
              rtol: float = 1e-8, atol: float = 1e-10, rk4_step: float = 1e-3,
              t_end: float | None = None, bounds: DivergenceBounds = DivergenceBounds(),
-             check_path: bool = True) -> SimResult:
+             check_path: bool = True, initial=None) -> SimResult:
     """Simulate ``model`` following ``path`` under the law whose settings are ``gains``.
 
     With no optional argument this is the paper's run (``control.presets``).
@@ -282,6 +303,10 @@ def simulate(model: Model, path: Path, gains: LawSettings,
         The ideal model of eq. (49); default ``ReferenceSettings()``, the paper's.
     elbow : Elbow or str
         Inverse-kinematics branch of the initial configuration (default the paper's, up).
+    initial : array-like, optional
+        The plant's start (``initial_state``): None, at rest on the path's first point
+        (inverse kinematics); n link angles [rad], at rest there; or the whole state
+        (4n). At rest, the motor angles hold the links against gravity.
     integrator : Integrator or str
         ``"cvodes"`` (tolerances ``rtol``, ``atol``) or ``"rk4"`` (steps ≤ ``rk4_step`` s).
     dt_out : float
@@ -321,6 +346,7 @@ def simulate(model: Model, path: Path, gains: LawSettings,
         raise ValueError(f"reference must be ReferenceSettings; got {type(reference).__name__}")
     if not isinstance(bounds, DivergenceBounds):
         raise ValueError(f"bounds must be DivergenceBounds; got {type(bounds).__name__}")
+    model.check_definite()                 # an indefinite model is never simulated
     reference = reference or ReferenceSettings()
     integrator = Integrator.parse(integrator)
     elbow = Elbow.parse(elbow)
@@ -332,9 +358,9 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     _plan(model, path, law, t_end, dt_out, integrator, rk4_step)
     if check_path:
         check_workspace(path, tuple(link.length for link in model.params.links))
-    cl = closed_loop(model.symbolic, law, gains.tracks, reference.form)
+    cl = closed_loop(model.symbolic, law, gains.tracks, reference.form, path.degree)
     P = np.concatenate([model.p, gains.pack(), reference.pack()])
-    X0 = closed_loop_initial_state(model, path, gains, reference, elbow)
+    X0 = closed_loop_initial_state(model, path, gains, reference, elbow, initial)
     edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
     checker = _Checker(model.n_links, bounds, law, gains)
     info = {"settings": gains, "reference_settings": reference, "model": model,
@@ -350,8 +376,7 @@ def simulate(model: Model, path: Path, gains: LawSettings,
 
     ts, Xs = [np.array([0.0])], [X0[None, :]]
     for a, b in zip(edges[:-1], edges[1:]):
-        seg = path.segment_at(a)
-        c = np.concatenate([seg.position(a), seg.v])
+        c = path.segment_at(a).padded(path.degree)
         try:
             t_loc, X = _integrate_segment(cl, Xs[-1][-1], c, P, b - a, dt_out, integrator,
                                           rtol, atol, rk4_step)

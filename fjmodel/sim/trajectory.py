@@ -1,4 +1,4 @@
-"""Desired task-space paths u_m(t) = [x_d, y_d, ẋ_d, ẏ_d] (paper Section VI).
+"""Desired task-space paths u_m(t) = [x_d, y_d, ẋ_d, ẏ_d] (paper Section VI, and yours).
 
 The benchmark is the 12.6 × 12.6 m square, 15 s per side (0.84 m/s), counterclockwise,
 starting at rest at the lower-right corner. The paper does not say where the square sits:
@@ -6,15 +6,28 @@ with the 9 m reach of two 4.5 m links, the only placement that fits is centred o
 base, with corners 6.3·√2 = 8.91 m out (a square placed anywhere else puts a corner
 beyond the reach). We use that placement.
 
-Every path here is piecewise linear in time: position and velocity on each segment are
-``p0 + v (t − t0)`` and ``v``. The segment boundaries (``breakpoints``) are where the
-commanded velocity jumps; the simulator restarts its integrator there, so the jumps are
-not smeared. The direction changes (``corner_times``) are what the overshoot metric looks
-at. After the last segment the command holds its final point at rest.
+A path is a sequence of polynomial segments in local time s = t − t0,
+
+    p(s) = Σ_k a_k s^k,   ṗ(s) = Σ_k k a_k s^(k−1),   a_k ∈ R²,   degree ≤ 5,
+
+contiguous in time and continuous in position: the paper's pieces are linear (a_0 = p0,
+a_1 = v), the smooth moves of ``sim.moves`` quintic, its sampled paths cubic. The segment
+boundaries (``breakpoints``) are where the command's velocity or acceleration may jump;
+the simulator restarts its integrator there. After the last segment the command holds its
+final point at rest.
+
+Two kinds of events are what the metrics judge (``sim.metrics``):
+
+* corners (``corner_times``): breakpoints where the direction of motion turns by more
+  than ``CORNER_ANGLE_DEG`` while moving on both sides (the square's four; none on a
+  720-piece circle, whose vertices turn by 0.5°);
+* stops (``stops``): breakpoints where the motion ends and the command rests (a dwell, or
+  the end of the path), with the point and the direction of the move that ended there.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -24,57 +37,191 @@ from ..control import limits, presets
 from ..core.choices import Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 
-__all__ = ["Segment", "Path", "square", "circle", "line", "check_workspace",
+__all__ = ["Segment", "Stop", "Path", "square", "fitted_square", "fitted_square_side", "circle",
+           "line", "check_workspace",
            "path_configurations", "WORKSPACE_MARGIN", "PAPER_SQUARE_SIDE",
-           "PAPER_TIME_PER_SIDE"]
+           "PAPER_TIME_PER_SIDE", "CORNER_ANGLE_DEG", "MAX_DEGREE"]
 
 #: the paper's square: side [m] and time per side [s] (0.84 m/s)
 PAPER_SQUARE_SIDE = presets.PAPER_SQUARE_SIDE
 PAPER_TIME_PER_SIDE = presets.PAPER_TIME_PER_SIDE
 #: how close to the reach limit (and to the inner limit |l1 − l2|) a path may come [m]
 WORKSPACE_MARGIN = limits.WORKSPACE_MARGIN
+#: a breakpoint is a corner when the direction of motion turns by more than this [deg]
+CORNER_ANGLE_DEG = 20.0
+#: the highest polynomial degree of a segment (quintic)
+MAX_DEGREE = 5
+
+_COORD = Range(-1e3, 1e3, unit="m")
+_TIME = Range(0, 1e6, unit="s")
+#: speeds below this [m/s] are rest
+_REST_SPEED = 1e-12
 
 
 @dataclass(frozen=True)
 class Segment:
-    """Constant-velocity piece: position p0 + v (t − t0) for t in [t0, t1)."""
+    """One polynomial piece for t in [t0, t1): position Σ_k a_k (t − t0)^k with
+    ``coefficients`` = ((a_0x, a_0y), (a_1x, a_1y), …)."""
 
     t0: float
     t1: float
-    p0: tuple[float, float]
-    v: tuple[float, float]
+    coefficients: tuple[tuple[float, float], ...]
+
+    def __post_init__(self) -> None:
+        t0 = _TIME.check("Segment", "t0", self.t0)
+        t1 = _TIME.check("Segment", "t1", self.t1)
+        if not t1 > t0:
+            raise ValueError(f"Segment: t1 = {t1:g} s must be after t0 = {t0:g} s")
+        a = np.asarray(self.coefficients, dtype=float)
+        if a.ndim != 2 or a.shape[1] != 2 or not 1 <= a.shape[0] <= MAX_DEGREE + 1 or \
+                not np.all(np.isfinite(a)):
+            raise ValueError(f"Segment.coefficients: expected 1 to {MAX_DEGREE + 1} finite "
+                             f"(x, y) pairs (degree <= {MAX_DEGREE}); got shape {a.shape}")
+        object.__setattr__(self, "t0", t0)
+        object.__setattr__(self, "t1", t1)
+        object.__setattr__(self, "coefficients", tuple(tuple(map(float, r)) for r in a))
+
+    @classmethod
+    def linear(cls, t0: float, t1: float, p0, v) -> "Segment":
+        """Constant velocity: p0 + v (t − t0)."""
+        return cls(t0, t1, (tuple(p0), tuple(v)))
+
+    @property
+    def degree(self) -> int:
+        return len(self.coefficients) - 1
+
+    @property
+    def duration(self) -> float:
+        return self.t1 - self.t0
+
+    @cached_property
+    def _a(self) -> np.ndarray:
+        return np.asarray(self.coefficients)
 
     def position(self, t) -> np.ndarray:
-        return np.asarray(self.p0) + np.multiply.outer(np.asarray(t) - self.t0,
-                                                       np.asarray(self.v))
+        s = np.asarray(t, dtype=float) - self.t0
+        return np.polynomial.polynomial.polyval(s, self._a).T
+
+    def velocity(self, t) -> np.ndarray:
+        s = np.asarray(t, dtype=float) - self.t0
+        d = np.polynomial.polynomial.polyder(self._a) if self.degree else np.zeros((1, 2))
+        return np.polynomial.polynomial.polyval(s, d).T
+
+    @property
+    def p0(self) -> np.ndarray:
+        return self._a[0]
+
+    @property
+    def end(self) -> np.ndarray:
+        return self.position(self.t1)
+
+    @property
+    def moves(self) -> bool:
+        """False for a dwell (the command at rest throughout)."""
+        return bool(self.degree and np.abs(self._a[1:]).max() > 0)
+
+    def padded(self, degree: int) -> np.ndarray:
+        """The closed loop's segment parameter c = [a_0x, a_0y, a_1x, a_1y, …] to
+        ``degree`` (the linear case: [p0x, p0y, vx, vy])."""
+        a = np.zeros((degree + 1, 2))
+        a[:self.degree + 1] = self._a
+        return a.ravel()
+
+
+@dataclass(frozen=True)
+class Stop:
+    """Where a move ends and the command rests: the time, the point, the unit direction
+    of the move that ended, its length [m] (from the previous rest), and how long the
+    command rests there before it moves again (inf: to the end)."""
+
+    t: float
+    point: tuple[float, float]
+    direction: tuple[float, float]
+    move_length: float
+    rest: float
 
 
 @dataclass(frozen=True)
 class Path:
-    """A desired path: segments in time order, then rest at the end point."""
+    """A desired path: segments in time order from t = 0, contiguous in time and
+    continuous in position, then rest at the end point."""
 
     segments: tuple[Segment, ...]
     name: str = "path"
 
+    def __post_init__(self) -> None:
+        segs = tuple(self.segments)
+        if not segs or not all(isinstance(s, Segment) for s in segs):
+            raise ValueError(f"path '{self.name}': expected at least one Segment")
+        if segs[0].t0 != 0.0:
+            raise ValueError(f"path '{self.name}' must start at t = 0; starts at {segs[0].t0:g} s")
+        for k, (a, b) in enumerate(zip(segs[:-1], segs[1:])):
+            if abs(b.t0 - a.t1) > 1e-9 * max(1.0, a.t1):
+                raise ValueError(f"path '{self.name}': segment {k + 1} starts at {b.t0:g} s, "
+                                 f"segment {k} ends at {a.t1:g} s; segments must be contiguous")
+            jump = float(np.hypot(*(b.p0 - a.end)))
+            if jump > 1e-9 * max(1.0, float(np.abs(a.end).max())):
+                raise ValueError(f"path '{self.name}': the position jumps by {jump:.3g} m at "
+                                 f"t = {b.t0:g} s (segment {k + 1}); a path must be continuous")
+        for s in segs:
+            for v in np.asarray(s.coefficients[0]):
+                _COORD.check(f"path '{self.name}'", "position", v)
+        object.__setattr__(self, "segments", segs)
+
     @property
     def duration(self) -> float:
         return self.segments[-1].t1
+
+    @cached_property
+    def degree(self) -> int:
+        """The largest degree of its segments (at least 1): the closed loop's."""
+        return max(1, max(s.degree for s in self.segments))
 
     @property
     def breakpoints(self) -> np.ndarray:
         """Times where the commanded velocity may jump (0, …, duration)."""
         return np.array([s.t0 for s in self.segments] + [self.duration])
 
-    @property
-    def corner_times(self) -> np.ndarray:
-        """Interior breakpoints where the direction of motion changes."""
-        out = []
+    def corners(self, angle_deg: float = CORNER_ANGLE_DEG) -> np.ndarray:
+        """Interior breakpoints where the motion turns by more than ``angle_deg`` while
+        moving on both sides."""
+        angle_deg = Range(0, 180, high_open=True, unit="deg").check("corners", "angle_deg",
+                                                                   angle_deg)
+        out, cos_max = [], math.cos(math.radians(angle_deg))
         for a, b in zip(self.segments[:-1], self.segments[1:]):
-            va, vb = np.asarray(a.v), np.asarray(b.v)
-            if np.linalg.norm(va) > 0 and np.linalg.norm(vb) > 0 and \
-                    abs(np.dot(va, vb) / (np.linalg.norm(va) * np.linalg.norm(vb)) - 1) > 1e-9:
+            va, vb = a.velocity(a.t1), b.velocity(b.t0)
+            na, nb = np.linalg.norm(va), np.linalg.norm(vb)
+            if na > _REST_SPEED and nb > _REST_SPEED and np.dot(va, vb) / (na * nb) < cos_max:
                 out.append(b.t0)
         return np.array(out)
+
+    @property
+    def corner_times(self) -> np.ndarray:
+        """``corners()`` at the default threshold, ``CORNER_ANGLE_DEG``."""
+        return self.corners()
+
+    @cached_property
+    def stops(self) -> tuple[Stop, ...]:
+        """Every place a move ends and the command rests (a dwell or the end)."""
+        out, travelled, segs = [], 0.0, self.segments
+        for k, seg in enumerate(segs):
+            if not seg.moves:
+                continue
+            travelled += _arc_length(seg)
+            nxt = segs[k + 1] if k + 1 < len(segs) else None
+            if nxt is not None and nxt.moves:
+                continue
+            rest = math.inf
+            for later in segs[k + 1:]:
+                if later.moves:
+                    rest = later.t0 - seg.t1
+                    break
+            move = seg.end - seg.p0
+            direction = move / np.linalg.norm(move) if np.linalg.norm(move) > 0 else \
+                seg.velocity(seg.t0) / max(np.linalg.norm(seg.velocity(seg.t0)), 1e-300)
+            out.append(Stop(seg.t1, tuple(seg.end), tuple(direction), travelled, rest))
+            travelled = 0.0
+        return tuple(out)
 
     def segment_at(self, t: float) -> Segment:
         """The segment in force at t (the last one holds at rest after the end)."""
@@ -89,16 +236,16 @@ class Path:
     @cached_property
     def _hold(self) -> Segment:
         last = self.segments[-1]
-        return Segment(last.t1, np.inf, tuple(last.position(last.t1)), (0.0, 0.0))
+        return Segment(last.t1, last.t1 + 1.0, (tuple(last.end),))
 
     @cached_property
     def _table(self) -> np.ndarray:
-        """Rows [t0, p0x, p0y, vx, vy] of every segment, then the hold."""
-        return np.array([[s.t0, *s.p0, *s.v] for s in self.segments + (self._hold,)])
+        """Rows [t0, c] of every segment, then the hold (c: ``Segment.padded``)."""
+        return np.array([[s.t0, *s.padded(self.degree)] for s in self.segments + (self._hold,)])
 
     def segment_table(self, t, left: bool = False) -> np.ndarray:
-        """For each time, [t0, p0x, p0y, vx, vy] of the segment in force (right-continuous,
-        or left-continuous with ``left``); shape (len(t), 5)."""
+        """For each time, [t0, c] of the segment in force (right-continuous, or
+        left-continuous with ``left``); shape (len(t), 1 + 2 (degree + 1))."""
         ts = np.atleast_1d(np.asarray(t, dtype=float))
         k = np.searchsorted(self._starts, ts, side="left" if left else "right") - 1
         k = np.where(ts >= self.duration if not left else ts > self.duration,
@@ -109,23 +256,41 @@ class Path:
         """u_m(t) = [x_d, y_d, ẋ_d, ẏ_d]; shape (4,) or (len(t), 4). Right-continuous."""
         seg = self.segment_table(t)
         ts = np.atleast_1d(np.asarray(t, dtype=float))
-        out = np.column_stack([seg[:, 1:3] + (ts - seg[:, 0])[:, None] * seg[:, 3:5],
-                               seg[:, 3:5]])
+        s = ts - seg[:, 0]
+        a = seg[:, 1:].reshape(len(ts), self.degree + 1, 2)
+        powers = s[:, None] ** np.arange(self.degree + 1)[None, :]
+        pos = np.einsum("nk,nkd->nd", powers, a)
+        k = np.arange(1, self.degree + 1)
+        vel = np.einsum("nk,nkd->nd", k * powers[:, :-1], a[:, 1:])
+        out = np.column_stack([pos, vel])
         return out[0] if np.ndim(t) == 0 else out
 
     def direction_before(self, t_corner: float) -> np.ndarray:
         """Unit direction of motion just before the corner at ``t_corner``."""
-        v = np.asarray(self.segment_at(t_corner - 1e-9).v)
+        seg = self.segment_at(t_corner - 1e-9)
+        v = seg.velocity(min(t_corner, seg.t1))
         return v / np.linalg.norm(v)
 
     def sample(self, n: int = 2000) -> np.ndarray:
-        """Positions along the whole path (for workspace checks and plots)."""
-        return self.command(np.linspace(0.0, self.duration, n))[:, :2]
+        """Positions along the whole path (for workspace checks and plots): ``n`` evenly
+        in time and every breakpoint."""
+        t = np.union1d(np.linspace(0.0, self.duration, n), self.breakpoints)
+        return self.command(t)[:, :2]
+
+    @property
+    def peak_speed(self) -> float:
+        """The largest commanded speed [m/s] (sampled, and at every breakpoint)."""
+        t = np.union1d(np.linspace(0.0, self.duration, 4001), self.breakpoints)
+        return float(np.hypot(*self.command(t)[:, 2:].T).max())
+
+
+def _arc_length(seg: Segment) -> float:
+    s = np.linspace(seg.t0, seg.t1, 65)
+    return float(np.sum(np.hypot(*np.diff(seg.position(s), axis=0).T)))
 
 
 _LENGTH = Range(0, 1e3, low_open=True, unit="m")
 _DURATION = Range(0, 1e6, low_open=True, unit="s")
-_COORD = Range(-1e3, 1e3, unit="m")
 
 
 def _count(name: str, value, low: int, high: int) -> int:
@@ -163,9 +328,31 @@ def square(side: float = PAPER_SQUARE_SIDE, time_per_side: float = PAPER_TIME_PE
     for _ in range(repetitions):
         for k in range(4):
             a, b = np.asarray(corners[k]), np.asarray(corners[(k + 1) % 4])
-            segs.append(Segment(t, t + time_per_side, tuple(a), tuple((b - a) / time_per_side)))
+            segs.append(Segment.linear(t, t + time_per_side, a, (b - a) / time_per_side))
             t += time_per_side
     return Path(tuple(segs), name=f"square {side:g} m x{repetitions}")
+
+
+#: a square fitted to an arm: its corners at this fraction of the reach, and its speed
+#: the paper's per metre of reach (0.84 m/s for 9 m)
+FITTED_CORNER_REACH = 0.8
+FITTED_SPEED_PER_REACH = PAPER_SQUARE_SIDE / PAPER_TIME_PER_SIDE / 9.0
+
+
+def fitted_square_side(params) -> float:
+    """The side [m] of the square centred on the base with its corners at
+    ``FITTED_CORNER_REACH`` of the arm's reach."""
+    reach = sum(link.length for link in params.links)
+    return FITTED_CORNER_REACH * reach * math.sqrt(2.0)
+
+
+def fitted_square(params, repetitions: int = 1) -> Path:
+    """The paper's square scaled to an arm (``params``): centred on the base, corners at
+    ``FITTED_CORNER_REACH`` of the reach, the paper's speed per metre of reach, from rest
+    at the lower-right corner. The paper's arm gets a 10.18 m square, 12.1 s per side."""
+    side = fitted_square_side(params)
+    speed = FITTED_SPEED_PER_REACH * sum(link.length for link in params.links)
+    return square(side, side / speed, repetitions)
 
 
 def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0),
@@ -182,7 +369,7 @@ def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0
     pts = np.column_stack([center[0] + radius * np.cos(angles),
                            center[1] + radius * np.sin(angles)])
     dt = period / pieces_per_turn
-    segs = tuple(Segment(k * dt, (k + 1) * dt, tuple(pts[k]), tuple((pts[k + 1] - pts[k]) / dt))
+    segs = tuple(Segment.linear(k * dt, (k + 1) * dt, pts[k], (pts[k + 1] - pts[k]) / dt)
                  for k in range(n))
     return Path(segs, name=f"circle r={radius:g} m")
 
@@ -191,7 +378,7 @@ def line(start: tuple[float, float], end: tuple[float, float], duration: float) 
     """Straight line at constant speed from rest at ``start``."""
     duration = _DURATION.check("line", "duration", duration)
     a, b = _point("start", start), _point("end", end)
-    return Path((Segment(0.0, duration, tuple(a), tuple((b - a) / duration)),), name="line")
+    return Path((Segment.linear(0.0, duration, a, (b - a) / duration),), name="line")
 
 
 def check_workspace(path: Path, lengths: tuple[float, ...],
@@ -213,11 +400,12 @@ def check_workspace(path: Path, lengths: tuple[float, ...],
                          f"paths must stay {inner + margin:g} m out")
 
 
-def path_configurations(path: Path, lengths: tuple[float, float], elbow: Elbow | str,
+def path_configurations(path: Path, lengths: tuple[float, ...], elbow: Elbow | str,
                         n_points: int) -> np.ndarray:
-    """Link angles (n_points × 2) at points spread along the path, by two-link inverse
-    kinematics (the configurations the stability analysis checks)."""
+    """Link angles (n_points × n) at points spread along the path, by inverse kinematics
+    (the configurations the stability analysis checks)."""
     if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)) or \
             n_points < 1:
         raise ValueError(f"n_points = {n_points!r}: allowed range [1, inf) (an integer)")
-    return np.array([inverse_kinematics(pt, lengths, elbow) for pt in path.sample(n_points)])
+    t = np.linspace(0.0, path.duration, n_points)
+    return np.array([inverse_kinematics(pt, lengths, elbow) for pt in path.command(t)[:, :2]])

@@ -1,0 +1,255 @@
+"""Your arm's parameters in a TOML file: ``load_parameters(path)`` and ``save_parameters``.
+
+The schema (version 1). Units SI; every number is a TOML float or integer; ``inf`` is
+allowed where a field says so. Links and joints are listed base to tip, one
+``[[links]]`` and one ``[[joints]]`` table per link::
+
+    schema = 1                 # optional; the only version so far
+    name = "my arm"            # optional
+    gravity = 9.81             # m/s², along −y of the base frame (0: a horizontal arm)
+
+    [[links]]
+    length = 0.6               # m                                      required
+    mass = 3.0                 # kg                                     required
+    com = 0.3                  # m from the joint       default: length / 2
+    inertia = 0.09             # kg·m² about the com    default: mass·length² / 12
+
+    [[joints]]
+    stiffness = 2000.0         # N·m/rad, Spong's k (eq. 9)             required
+    rotor_inertia = 2e-4       # kg·m², the rotor's own (rotor side)    required
+    gear_ratio = 50.0          # N ≥ 1 reduces; state on the link side  default 1
+    damping = 0.0              # N·m·s/rad on q̇_m − q̇                   default 0
+    torque_limit = inf         # N·m at the joint (link side)            default inf
+    a1 = 0.0                   # N·m/rad³, the nonlinear joint (eq. 18)  default 0
+    a2 = 2000.0                # N·m/rad                                default stiffness
+    k_sw = 0.0                 # N·m/rad, soft windup (eq. 13)           default 0
+    a_sw = 1.0                 # 1/rad²                                  default 1
+
+    [joints.friction]          # on the link rate (eq. 14); optional, default none
+    gamma1 = 0.5               # N·m      (gamma2, gamma3, gamma5: s/rad; gamma4: N·m;
+    ...                        #           gamma6: N·m·s/rad; every gamma defaults to 0)
+
+    [joints.motor_friction]    # the same form on the rotor's rate; optional
+
+The linear model uses ``stiffness``; the nonlinear model ``a1, a2, k_sw, a_sw`` (the
+defaults make it the same linear spring). The conventions (gear ratio, damping, motor
+friction) are ``core.params``'. A file that breaks the schema (an unknown key, a missing
+or mistyped field, a value out of range, a number of joints other than of links) is
+refused with one line naming the file, the key and the allowed range.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> from fjmodel import paper_parameters
+>>> f = pathlib.Path(tempfile.mkdtemp()) / "paper.toml"
+>>> _ = save_parameters(paper_parameters(), f, name="the paper's arm")
+>>> load_parameters(f) == paper_parameters()
+True
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ..files import read_toml, write_text
+from .choices import Range
+from .params import ArmParameters, Friction, Joint, Link, ParameterLayout, Rotor
+
+__all__ = ["load_parameters", "save_parameters", "parameters_from_dict", "SCHEMA_VERSION"]
+
+SCHEMA_VERSION = 1
+
+
+def _field(owner: str, attr: str, group: str | None = None):
+    return next(f for f in ParameterLayout.FIELDS + ParameterLayout.GLOBALS
+                if f.owner == owner and f.attr == attr and (group is None or f.group == group))
+
+
+#: TOML key -> the Field that gives its range (core.params), per table
+_LINK_KEYS = {"length": _field("Link", "length"), "mass": _field("Link", "mass"),
+              "com": _field("Link", "com"), "inertia": _field("Link", "inertia")}
+_JOINT_KEYS = {"stiffness": _field("Joint", "stiffness"),
+               "rotor_inertia": _field("Rotor", "inertia"),
+               "gear_ratio": _field("Rotor", "gear_ratio"),
+               "damping": _field("Joint", "damping"),
+               "torque_limit": _field("Rotor", "torque_limit"),
+               "a1": _field("Joint", "a1"), "a2": _field("Joint", "a2"),
+               "k_sw": _field("Joint", "k_sw"), "a_sw": _field("Joint", "a_sw")}
+_FRICTION_KEYS = {f"gamma{i}": _field("Friction", f"gamma{i}", "friction") for i in range(1, 7)}
+_TABLES = {"friction", "motor_friction"}
+_TOP_KEYS = {"schema", "name", "gravity", "links", "joints"}
+_REQUIRED = {"links": ("length", "mass"), "joints": ("stiffness", "rotor_inertia")}
+
+
+class _Reader:
+    """Checks one parsed file, naming it and the key in every error."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, message: str) -> ValueError:
+        return ValueError(f"{self.source}: {where}: {message}" if where else
+                          f"{self.source}: {message}")
+
+    def keys(self, where: str, table: dict, allowed) -> None:
+        unknown = sorted(set(table) - set(allowed))
+        if unknown:
+            raise self.fail(where, f"unknown key {unknown[0]!r}; allowed keys: "
+                            f"{', '.join(sorted(allowed))}")
+
+    def number(self, where: str, key: str, value, rng: Range) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(where, f"{key} = {value!r} is a {type(value).__name__}, not a "
+                            f"number; allowed range {rng.describe()}")
+        if not rng.contains(float(value)):
+            raise self.fail(where, f"{key} = {value!r} is out of range; allowed range "
+                            f"{rng.describe()}")
+        return float(value)
+
+    def values(self, where: str, table: dict, keys: dict) -> dict:
+        return {k: self.number(where, k, v, keys[k].range) for k, v in table.items()
+                if k in keys}
+
+    def array(self, data: dict, name: str) -> list:
+        if name not in data:
+            raise self.fail("", f"missing [[{name}]]: one table per link, base to tip")
+        items = data[name]
+        if not isinstance(items, list) or not items or \
+                not all(isinstance(t, dict) for t in items):
+            raise self.fail(name, f"expected an array of tables [[{name}]], one per link")
+        return items
+
+    def required(self, where: str, table: dict, group: str) -> None:
+        for key in _REQUIRED[group]:
+            if key not in table:
+                raise self.fail(where, f"missing key {key!r} ({_describe(group, key)})")
+
+    def friction(self, where: str, table) -> Friction:
+        if not isinstance(table, dict):
+            raise self.fail(where, "expected a table of gamma1 ... gamma6")
+        self.keys(where, table, _FRICTION_KEYS)
+        v = self.values(where, table, _FRICTION_KEYS)
+        return self.build(where, Friction, **{f"gamma{i}": v.get(f"gamma{i}", 0.0)
+                                              for i in range(1, 7)})
+
+    def build(self, where: str, cls, **kwargs):
+        try:
+            return cls(**kwargs)
+        except ValueError as err:          # a relation between fields (core.params)
+            raise self.fail(where, str(err)) from None
+
+
+def _describe(group: str, key: str) -> str:
+    keys = _LINK_KEYS if group == "links" else _JOINT_KEYS
+    return f"allowed range {keys[key].range.describe()}"
+
+
+def parameters_from_dict(data: dict, source: str = "parameters") -> ArmParameters:
+    """``ArmParameters`` from a parsed schema-1 mapping (what ``load_parameters`` reads);
+    ``source`` names it in errors."""
+    r = _Reader(source)
+    if not isinstance(data, dict):
+        raise r.fail("", "expected a table at the top level")
+    r.keys("", data, _TOP_KEYS)
+    if "schema" in data and (isinstance(data["schema"], bool) or
+                             data["schema"] != SCHEMA_VERSION):
+        raise r.fail("", f"schema = {data['schema']!r}; this version of fjmodel reads schema "
+                     f"{SCHEMA_VERSION}")
+    if "name" in data and not isinstance(data["name"], str):
+        raise r.fail("", f"name = {data['name']!r} must be a string")
+    gravity = r.number("", "gravity", data.get("gravity", 0.0),
+                       _field("ArmParameters", "gravity").range)
+    link_tables, joint_tables = r.array(data, "links"), r.array(data, "joints")
+    if len(link_tables) != len(joint_tables):
+        raise r.fail("", f"{len(link_tables)} [[links]] but {len(joint_tables)} [[joints]]; "
+                     "give one joint per link")
+    links = []
+    for i, t in enumerate(link_tables):
+        where = f"links[{i}]"
+        r.keys(where, t, _LINK_KEYS)
+        r.required(where, t, "links")
+        v = r.values(where, t, _LINK_KEYS)
+        com = v.get("com", v["length"] / 2)
+        inertia = v.get("inertia", v["mass"] * v["length"] ** 2 / 12)
+        links.append(r.build(where, Link, length=v["length"], mass=v["mass"], com=com,
+                             inertia=inertia))
+    rotors, joints, friction, motor = [], [], [], []
+    for i, t in enumerate(joint_tables):
+        where = f"joints[{i}]"
+        r.keys(where, t, set(_JOINT_KEYS) | _TABLES)
+        r.required(where, t, "joints")
+        v = r.values(where, t, _JOINT_KEYS)
+        rotors.append(r.build(where, Rotor, inertia=v["rotor_inertia"],
+                              gear_ratio=v.get("gear_ratio", 1.0),
+                              torque_limit=v.get("torque_limit", math.inf)))
+        joints.append(r.build(where, Joint, stiffness=v["stiffness"], a1=v.get("a1", 0.0),
+                              a2=v.get("a2", v["stiffness"]), k_sw=v.get("k_sw", 0.0),
+                              a_sw=v.get("a_sw", 1.0), damping=v.get("damping", 0.0)))
+        friction.append(r.friction(f"{where}.friction", t.get("friction", {})))
+        motor.append(r.friction(f"{where}.motor_friction", t.get("motor_friction", {})))
+    try:
+        return ArmParameters(tuple(links), tuple(rotors), tuple(joints), tuple(friction),
+                             tuple(motor), gravity=gravity)
+    except ValueError as err:
+        raise r.fail("", str(err)) from None
+
+
+def load_parameters(path) -> ArmParameters:
+    """The ``ArmParameters`` of a TOML file in the schema above.
+
+    Raises ``ValueError`` (one line: the file, the key, the allowed range) for a file that
+    breaks the schema, and ``OSError`` for one that cannot be read."""
+    path = Path(path)
+    data = read_toml(path)
+    return parameters_from_dict(data, str(path))
+
+
+def _number(v: float) -> str:
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return repr(float(v))
+
+
+def _friction_table(header: str, f: Friction) -> list[str]:
+    if f.gammas == (0.0,) * 6:
+        return []
+    return ["", f"[{header}]"] + [f"gamma{i} = {_number(g)}" for i, g in
+                                  enumerate(f.gammas, start=1)]
+
+
+def parameters_to_toml(params: ArmParameters, name: str | None = None) -> str:
+    """The schema-1 TOML text of ``params`` (every field written, numbers exact)."""
+    out = [f"# fjmodel arm parameters (schema {SCHEMA_VERSION}); SI units; links and joints "
+           "base to tip", f"schema = {SCHEMA_VERSION}"]
+    if name:
+        out.append(f"name = {_quoted(name)}")
+    out.append(f"gravity = {_number(params.gravity)}    # m/s², along -y of the base frame")
+    for link in params.links:
+        out += ["", "[[links]]", f"length = {_number(link.length)}",
+                f"mass = {_number(link.mass)}", f"com = {_number(link.com)}",
+                f"inertia = {_number(link.inertia)}"]
+    for rotor, joint, fr, mf in zip(params.rotors, params.joints, params.friction,
+                                    params.motor_friction):
+        out += ["", "[[joints]]", f"stiffness = {_number(joint.stiffness)}",
+                f"rotor_inertia = {_number(rotor.inertia)}",
+                f"gear_ratio = {_number(rotor.gear_ratio)}",
+                f"damping = {_number(joint.damping)}",
+                f"torque_limit = {_number(rotor.torque_limit)}",
+                f"a1 = {_number(joint.a1)}", f"a2 = {_number(joint.a2)}",
+                f"k_sw = {_number(joint.k_sw)}", f"a_sw = {_number(joint.a_sw)}"]
+        out += _friction_table("joints.friction", fr) + \
+            _friction_table("joints.motor_friction", mf)
+    return "\n".join(out) + "\n"
+
+
+def _quoted(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
+
+def save_parameters(params: ArmParameters, path, name: str | None = None) -> Path:
+    """Write ``params`` as a schema-1 TOML file (atomically); ``load_parameters`` reads it
+    back equal."""
+    if not isinstance(params, ArmParameters):
+        raise ValueError(f"params must be ArmParameters; got {type(params).__name__}")
+    return write_text(Path(path), parameters_to_toml(params, name))
