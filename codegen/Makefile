@@ -5,6 +5,7 @@
 #   make -C codegen SAN=1 BUILD=../build/c-san   (-fsanitize=address,undefined)
 #   make -C codegen GEN=/path/to/generated       (C from fjm codegen --out DIR)
 #   make -C codegen kernels GEN=... BUILD=...    the kernels alone (any configuration)
+#   make -C codegen library GEN=... BUILD=...    libfjmodel.a: kernels + embedded API
 #   make -C codegen fuzz CC=clang BUILD=...      the libFuzzer targets (fuzz_controller,
 #                                                fuzz_square), with ASan and UBSan
 CC     ?= gcc
@@ -32,11 +33,13 @@ GEN_OBJ := $(patsubst $(GEN)/%.c,$(BUILD)/gen/%.o,$(GEN_SRC))
 LIB_OBJ := $(GEN_OBJ) $(BUILD)/rt/fj_controller.o
 HARNESS_OBJ := $(BUILD)/harness/fj_square.o $(BUILD)/gen/fj_closed_loops.o
 
-.PHONY: all kernels fuzz clean
+.PHONY: all kernels library fuzz clean
 all: $(BUILD)/libfjmodel.a $(BUILD)/libfjmodel.so $(BUILD)/libfjharness.so $(BUILD)/fj_sim \
      $(BUILD)/fj_bench $(BUILD)/fj_api_test
 
 kernels: $(BUILD)/libfjkernels.so
+
+library: $(BUILD)/libfjmodel.a
 
 FUZZFLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 FUZZ_SRC  := $(GEN_SRC) runtime/fj_controller.c

@@ -15,15 +15,20 @@ All under an explicit ``ExportConfig`` (the one the C was generated with).
 
 from __future__ import annotations
 
+import json
+import subprocess
 from dataclasses import dataclass
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from fjmodel.control.law import Controller
+from fjmodel.control.reference import reference_initial_state
+from fjmodel.control.settings import Tracks
 from fjmodel.core.models import Model, ModelKind
 from fjmodel.sim.metrics import corner_overshoots
-from fjmodel.sim.simulate import simulate
-from fjmodel.sim.trajectory import square
+from fjmodel.sim.simulate import initial_state, simulate
 from fjmodel.testing import random_parameters
 
 from .build import CBuild, run_harness
@@ -31,7 +36,8 @@ from .generate import harness_steps
 from .registry import ExportConfig, registry
 
 __all__ = ["kernel_differences", "closed_loop_differences", "LoopCheck", "KERNEL_TOLERANCE",
-           "RK4_TOLERANCE", "CVODES_TOLERANCE"]
+           "RK4_TOLERANCE", "CVODES_TOLERANCE", "api_expected_torques", "api_contract",
+           "check_manifest"]
 
 KERNEL_TOLERANCE = 1e-13
 RK4_TOLERANCE = 1e-9
@@ -96,7 +102,7 @@ class LoopCheck:
 
 def _python_run(config: ExportConfig, kind: ModelKind, settings, **options):
     m = Model(config.model(kind), config.params)
-    return simulate(m, square(), settings, config.reference, elbow=config.elbow, **options)
+    return simulate(m, config.square, settings, config.reference, elbow=config.elbow, **options)
 
 
 def _deviation(c_run: dict, t: np.ndarray, xy: np.ndarray) -> float:
@@ -108,7 +114,7 @@ def _deviation(c_run: dict, t: np.ndarray, xy: np.ndarray) -> float:
 def closed_loop_differences(c: CBuild, dt: float = 1e-3,
                             config: ExportConfig | None = None) -> list[LoopCheck]:
     config = config or ExportConfig.paper()
-    path = square()
+    path = config.square
     steps, every = harness_steps(path.segments[0].t1 - path.segments[0].t0, dt, 0.01)
     out = []
     for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR):
@@ -129,3 +135,42 @@ def closed_loop_differences(c: CBuild, dt: float = 1e-3,
                 overshoot_continuous_m=corner_overshoots(cont["t"], xy_c, path),
                 overshoot_sampled_m=corner_overshoots(samp["t"], xy_s, path)))
     return out
+
+
+def api_expected_torques(config: ExportConfig) -> list[float]:
+    """Python's first-step torques of the embedded API at the harness's start (the
+    nonadaptive and MSAC laws' defaults of ``config``): what ``fj_api_test`` expects."""
+    path = config.square
+    x0 = initial_state(Model(config.model(ModelKind.LINEAR), config.params), path,
+                       config.elbow)
+    um0 = path.command(0.0)
+    xm0 = reference_initial_state(config.reference, um0)
+    by_law = {s.law.name: s for s in config.settings}
+    out = []
+    for name in ("msac", "nonadaptive"):
+        gains = by_law[name]
+        target = {Tracks.COMMAND: um0, Tracks.REFERENCE: xm0,
+                  Tracks.REFERENCE_POSITION: np.concatenate([xm0[:2], um0[2:]])}[gains.tracks]
+        out += Controller(gains, config.params).torque(x0, target)[0].tolist()
+    return out
+
+
+def api_contract(c: CBuild, config: ExportConfig | None = None,
+                 wrapper: tuple = ()) -> subprocess.CompletedProcess:
+    """Run ``fj_api_test`` of the build with the expected torques of ``config``."""
+    config = config or ExportConfig.paper()
+    return subprocess.run(list(wrapper) + [str(c.api_test)] +
+                          [repr(v) for v in api_expected_torques(config)],
+                          capture_output=True, text=True)
+
+
+def check_manifest(generated, config: ExportConfig) -> None:
+    """Refuse a folder of generated C made for another arm or set-up than ``config``."""
+    have = json.loads((Path(generated) / "MANIFEST.json").read_text())["configuration"]
+    want = {"n_links": config.n_links, "laws": [law.name for law in config.laws],
+            "p": config.params.pack().tolist(),
+            "nonlinear_coupling": config.nonlinear_coupling.value}
+    for key, value in want.items():
+        if have.get(key) != value:
+            raise ValueError(f"{generated} was generated for another configuration ({key} "
+                             f"differs): pass the --params and --gains it was generated with")

@@ -39,7 +39,6 @@ from fjmodel.core.models import Features, Model, ModelKind
 from fjmodel.core.params import ParameterLayout
 from fjmodel.files import replacing_dir
 from fjmodel.sim.simulate import closed_loop_initial_state, fixed_steps, initial_state
-from fjmodel.sim.trajectory import square
 
 from .registry import Export, ExportConfig, closed_loop_name, registry
 from .resources import generated_dir
@@ -214,12 +213,13 @@ def _config_header(config: ExportConfig) -> str:
 
 
 def _harness_header(config: ExportConfig) -> str:
-    path = square()
+    path = config.square
     seg = path.segments[:4]
     duration = seg[0].t1 - seg[0].t0
     steps, every = harness_steps(duration, HARNESS_DT, HARNESS_OUT_PERIOD)
     cols = sample_columns(config.n_links)
     x0 = initial_state(Model(config.model(ModelKind.LINEAR), config.params), path, config.elbow)
+    # (at rest on the first corner; under gravity the motor angles hold the links)
     rows = ",\n    ".join("{" + ", ".join(_c_number(v) for v in s.padded(1)) + "}"
                           for s in seg)
     return "\n".join([
@@ -243,7 +243,7 @@ def _harness_header(config: ExportConfig) -> str:
 
 
 def _closed_loop_files(config: ExportConfig) -> tuple[str, str]:
-    path = square()
+    path = config.square
     entries, arrays, includes = [], [], []
     for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR):
         model = Model(config.model(kind), config.params)
@@ -335,7 +335,11 @@ def _generate_into(out: Path, config: ExportConfig) -> None:
                           "tracks": {s.law.name: s.tracks.value for s in config.settings},
                           "reference_form": config.reference.form.value,
                           "nonlinear_coupling": config.nonlinear_coupling.value,
-                          "embedded_api": config.embedded_api},
+                          "embedded_api": config.embedded_api,
+                          "features": config.features.names(),
+                          "square": {"side": config.square_side,
+                                     "time_per_side": config.time_per_side},
+                          "p": config.params.pack().tolist()},
         "functions": {e.name: {"c_sha256": _sha(out / f"{e.name}.c"),
                                "h_sha256": _sha(out / f"{e.name}.h"),
                                "n_instructions": e.function.n_instructions(),

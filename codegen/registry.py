@@ -40,6 +40,7 @@ from fjmodel.core.kinematics import Elbow, kinematics_functions
 from fjmodel.core.models import Features, ModelKind, SymbolicModel, symbolic_model
 from fjmodel.core.params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
 from fjmodel.core.rk4 import rk4_step
+from fjmodel.sim.trajectory import Path, fitted_square_dimensions, square
 
 __all__ = ["Port", "Export", "ExportConfig", "registry", "closed_loop_name"]
 
@@ -50,16 +51,20 @@ class ExportConfig:
 
     laws: the laws to export (their settings objects: their defaults go into the header);
     reference: the reference model beside every law; params: the arm (its packed vector
-    goes into the header; the kernels take any ``p`` at run time); couplings: the rotor
-    coupling of each flexible model; elbow: the start of the harness's square.
+    goes into the header; the kernels take any ``p`` at run time, and the effects it uses,
+    ``Features``, are in their graphs); couplings: the rotor coupling of each flexible
+    model; elbow and the square (side, time per side): what the harness runs.
+    ``for_arm(params)`` is the set-up for your arm.
     """
 
     settings: tuple = field(default_factory=lambda: (NONADAPTIVE.settings_type(),
                                                      MSAC.settings_type()))
     reference: ReferenceSettings = field(default_factory=ReferenceSettings)
     params: ArmParameters = field(default_factory=paper_parameters)
-    nonlinear_coupling: RotorCoupling = RotorCoupling.AS_PRINTED
+    nonlinear_coupling: RotorCoupling = RotorCoupling(presets.PAPER_NONLINEAR_COUPLING)
     elbow: Elbow = Elbow(presets.PAPER_ELBOW)
+    square_side: float = presets.PAPER_SQUARE_SIDE
+    time_per_side: float = presets.PAPER_TIME_PER_SIDE
 
     def __post_init__(self) -> None:
         names = [s.law.name for s in self.settings]
@@ -72,6 +77,22 @@ class ExportConfig:
     def paper(cls) -> "ExportConfig":
         """The paper's set-up: both laws with the paper's gains and reading."""
         return cls()
+
+    @classmethod
+    def for_arm(cls, params: ArmParameters, settings: tuple | None = None,
+                reference: ReferenceSettings | None = None) -> "ExportConfig":
+        """Your arm: its parameters and effects, the energy-consistent rotor coupling, the
+        given laws' settings (default both laws' defaults) and the square fitted to its
+        reach (``sim.trajectory.fitted_square``) for the harness."""
+        side, time_per_side = fitted_square_dimensions(params)
+        return cls(settings=settings or cls().settings, reference=reference or
+                   ReferenceSettings(), params=params, nonlinear_coupling=RotorCoupling.ENERGY,
+                   square_side=side, time_per_side=time_per_side)
+
+    @property
+    def square(self) -> Path:
+        """The square the harness runs and ``fjm check-c`` checks (one lap)."""
+        return square(self.square_side, self.time_per_side)
 
     @property
     def n_links(self) -> int:

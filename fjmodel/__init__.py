@@ -32,7 +32,8 @@ from .control.nonadaptive import NONADAPTIVE, NonadaptiveGains
 from .control.settings import ReferenceSettings, Tracks
 from .control.settings_files import load_settings, save_settings
 from .core.energies import RotorCoupling
-from .core.kinematics import Elbow, Kinematics
+from .control.analysis import linearize
+from .core.kinematics import Elbow, Kinematics, inverse_kinematics
 from .core.models import Model, ModelKind, build_model
 from .core.param_files import load_parameters, save_parameters
 from .core.params import (ArmParameters, Friction, Joint, Link, ParameterLayout, Rotor,
@@ -42,13 +43,14 @@ from .sim.moves import point_to_point, read_trajectory, sampled_path
 from .sim.output import samples_table, write_samples
 from .sim.simulate import SimResult, SimulationDiverged, simulate
 from .sim.trajectory import Path, circle, fitted_square, line, square
+from .study.candidate import compare
 
 __all__ = [
     "ArmParameters", "Elbow", "Friction", "Joint", "Kinematics", "Link", "MSAC", "Model",
     "ModelKind", "MsacGains", "NONADAPTIVE", "NonadaptiveGains", "ParameterLayout", "Path",
     "ReferenceSettings", "Rotor", "RotorCoupling", "SimResult", "SimulationDiverged",
-    "StateLayout", "Tracks", "build_model", "circle", "evaluate", "fitted_square", "line",
-    "load_parameters", "load_settings", "paper_parameters", "point_to_point",
-    "read_trajectory", "samples_table", "sampled_path", "save_parameters", "save_settings",
-    "simulate", "square", "write_samples",
+    "StateLayout", "Tracks", "build_model", "circle", "compare", "evaluate", "fitted_square",
+    "inverse_kinematics", "line", "linearize", "load_parameters", "load_settings",
+    "paper_parameters", "point_to_point", "read_trajectory", "samples_table", "sampled_path",
+    "save_parameters", "save_settings", "simulate", "square", "write_samples",
 ]

@@ -12,7 +12,6 @@ import sys
 import numpy as np
 import pytest
 
-import fjmodel as fj
 from fjmodel import MsacGains, NonadaptiveGains, ReferenceSettings, build_model, square
 from fjmodel.cli import main
 from fjmodel.control.analysis import FrozenGains, kd_limit, linearize, stability_map

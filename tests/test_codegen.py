@@ -8,17 +8,15 @@ import subprocess
 import numpy as np
 import pytest
 
-from fjmodel import MsacGains, NonadaptiveGains, build_model, paper_parameters
+from fjmodel import NonadaptiveGains, build_model, paper_parameters
 from fjmodel.codegen.build import build, fresh_build_dir, run_harness
 from fjmodel.codegen.check import (CVODES_TOLERANCE, KERNEL_TOLERANCE, RK4_TOLERANCE,
+                                   api_contract, api_expected_torques,
                                    closed_loop_differences, kernel_differences)
 from fjmodel.codegen.generate import check_fresh
-from fjmodel.codegen.registry import registry
+from fjmodel.codegen.registry import ExportConfig, registry
 from fjmodel.codegen.resources import codegen_dir, generated_dir
-from fjmodel.control.law import Controller
-from fjmodel.control.reference import reference_initial_state
-from fjmodel.control.settings import ReferenceSettings
-from fjmodel.sim.simulate import initial_state, simulate
+from fjmodel.sim.simulate import simulate
 from fjmodel.sim.trajectory import square
 
 
@@ -119,21 +117,11 @@ def test_harness_rejects_bad_arguments(gcc_build, argv):
 
 
 def _first_torques() -> list[float]:
-    """Python's first-step torques at the harness's start (the C test's expectations)."""
-    params, path = paper_parameters(), square()
-    x0 = initial_state(build_model("linear"), path, "up")
-    um0 = path.command(0.0)
-    out = []
-    for gains in (MsacGains(), NonadaptiveGains()):
-        xm0 = reference_initial_state(ReferenceSettings(), um0)
-        target = np.concatenate([xm0[:2], um0[2:]]) if gains.tracks.value != "command" else um0
-        out += Controller(gains, params).torque(x0, target)[0].tolist()
-    return out
+    return api_expected_torques(ExportConfig.paper())
 
 
 def _api_test(c, wrapper=()):
-    return subprocess.run(list(wrapper) + [str(c.api_test)] + [repr(v) for v in _first_torques()],
-                          capture_output=True, text=True)
+    return api_contract(c, ExportConfig.paper(), wrapper)
 
 
 def test_embedded_api_contract(gcc_build):

@@ -281,7 +281,7 @@ def test_stop_metrics_on_a_known_excursion():
 
 def test_gains_files(tmp_path):
     gains, ref = fj.load_settings(ROOT / "examples" / "gains" / "vertical_3link_msac.toml")
-    assert gains.law is fj.MSAC and gains.kn == 2.0 and ref.wn == pytest.approx(9.3991)
+    assert gains.law is fj.MSAC and gains.kn == 2.0 and ref.wn == 30.0 and ref.form.value == "feedforward"
     f = fj.save_settings(gains, tmp_path / "g.toml", ref)
     assert fj.load_settings(f) == (gains, ref)
     for text, msg in (('law = "pid"', "unknown controller 'pid'"),
@@ -292,3 +292,44 @@ def test_gains_files(tmp_path):
         f.write_text(text)
         with pytest.raises(ValueError, match=msg):
             fj.load_settings(f)
+
+
+# --- the done-when: a 3-link vertical arm from a TOML file, through the CLI only ----------
+
+def test_the_vertical_arm_from_its_file_to_compiled_c(tmp_path, capsys):
+    """Equations, a simulation (its gains and trajectory files, CSV out), the hand-coded
+    comparison, the C export and its check: ``fjm`` alone, no Python internals."""
+    import shutil
+
+    from fjmodel.cli import main
+    arm = str(VERTICAL)
+    gains = [str(ROOT / "examples" / "gains" / f"vertical_3link_{law}.toml")
+             for law in ("nonadaptive", "msac")]
+    assert main(["equations", "--model", "nonlinear", "--params", arm]) == 0
+    assert "gravity" in capsys.readouterr().out
+    csv = tmp_path / "run.csv"
+    assert main(["simulate", "--model", "nonlinear", "--params", arm, "--gains", gains[1],
+                 "--trajectory", str(ROOT / "examples" / "trajectories" / "pick_and_place.toml"),
+                 "--initial=1.25,-0.9,-1.0", "--t-end", "3", "--out", str(csv), "--json"]) == 0
+    import json
+    out = json.loads(capsys.readouterr().out)
+    assert out["settings"]["n_links"] == 3 and out["settings"]["controller"] == "msac"
+    assert 0.2 < out["metrics"]["max_error_desired_m"] < 0.25     # the start is 0.22 m off
+    header = csv.read_text().splitlines()[0].split(",")
+    assert {"q3", "dq3", "qm3", "dqm3", "tau3", "KIe24", "x_m", "x_target"} <= set(header)
+    assert main(["compare", "--against", f"{ROOT / 'examples' / 'handcoded_arm.py'}:xdot",
+                 "--model", "linear", "--params", arm, "--samples", "20"]) == 0
+    capsys.readouterr()
+    if shutil.which("gcc") is None:
+        pytest.skip("no C compiler")
+    gen = tmp_path / "gen"
+    config = ["--params", arm, "--gains", gains[0], "--gains", gains[1]]
+    assert main(["codegen", *config, "--out", str(gen)]) == 0
+    assert "3 links" in capsys.readouterr().out
+    header = (gen / "fj_config.h").read_text()
+    assert "#define FJ_N_LINKS 3" in header and "#define FJ_N_X 12" in header
+    assert main(["check-c", *config, "--generated", str(gen), "--samples", "20"]) == 0
+    out = capsys.readouterr().out
+    assert "all met" in out and "0 failed" in out
+    assert main(["check-c", "--generated", str(gen), "--samples", "20"]) == 2   # not paper's
+    assert "generated for another configuration" in capsys.readouterr().err

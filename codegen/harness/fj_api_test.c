@@ -1,7 +1,9 @@
 /* fj_api_test: the embedded API's contract and its bad inputs, checked in C.
  *
- *   fj_api_test MSAC_TAU1 MSAC_TAU2 NONADAPTIVE_TAU1 NONADAPTIVE_TAU2
+ *   fj_api_test MSAC_TAU1 ... MSAC_TAUn NONADAPTIVE_TAU1 ... NONADAPTIVE_TAUn
  *
+ * For the configuration the C was generated for (FJ_N_LINKS links, fj_config.h): the
+ * paper's, or an arm of fjm codegen --params.
  * Every bad input returns its own status and leaves the controller and tau_out as they
  * were; a good step returns FJ_OK with a finite torque, equal to the expected first-step
  * torques given on the command line (computed by Python from its own law, at the same
@@ -17,7 +19,8 @@
 #include "fj_harness.h"
 
 static int passed, failed;
-static double expected[4];     /* first-step torques: MSAC j1, j2, nonadaptive j1, j2 */
+#define N FJ_N_LINKS
+static double expected[2 * N]; /* first-step torques: MSAC j1..jn, nonadaptive j1..jn */
 
 static void check(int ok, const char *what) {
   if (ok) {
@@ -36,9 +39,31 @@ static fj_measurement_t sample(void) {
   return m;
 }
 
-static int close_to(const double tau[2], const double want[2]) {
-  return fabs(tau[0] - want[0]) <= 1e-9 * (1 + fabs(want[0])) &&
-         fabs(tau[1] - want[1]) <= 1e-9 * (1 + fabs(want[1]));
+static int close_to(const double tau[N], const double want[N]) {
+  int j;
+  for (j = 0; j < N; ++j)
+    if (!(fabs(tau[j] - want[j]) <= 1e-9 * (1 + fabs(want[j])))) return 0;
+  return 1;
+}
+
+static void fill(double tau[N], double v) {
+  int j;
+  for (j = 0; j < N; ++j) tau[j] = v;
+}
+
+static int all_equal(const double tau[N], double v) {
+  int j;
+  for (j = 0; j < N; ++j)
+    if (tau[j] != v) return 0;
+  return 1;
+}
+
+/* the reach of the configuration's arm [m] */
+static double reach(void) {
+  double r = 0.0;
+  int j;
+  for (j = 0; j < N; ++j) r += FJ_DEFAULT_P[j * FJ_P_STRIDE + FJ_P_L];
+  return r;
 }
 
 /* A bad sample: the given status, the controller byte-identical, tau_out untouched, and
@@ -47,10 +72,12 @@ static void refused(fj_msac_t *c, double dt, const fj_measurement_t *bad, fj_sta
                     const char *what) {
   fj_msac_t before = *c;
   fj_measurement_t good = sample();
-  double tau[2] = {-7.0, -7.0};
+  double tau[N];
   char label[160];
-  int ok = fj_msac_step(c, dt, bad, tau) == want;
-  ok = ok && memcmp(c, &before, sizeof *c) == 0 && tau[0] == -7.0 && tau[1] == -7.0;
+  int ok;
+  fill(tau, -7.0);
+  ok = fj_msac_step(c, dt, bad, tau) == want;
+  ok = ok && memcmp(c, &before, sizeof *c) == 0 && all_equal(tau, -7.0);
   snprintf(label, sizeof label, "%s: refused with %s, nothing touched", what,
            fj_status_name(want));
   check(ok, label);
@@ -62,28 +89,29 @@ static void msac_steps(void) {
   fj_msac_params_t par;
   fj_msac_t c;
   fj_measurement_t m = sample(), bad;
-  double tau[2] = {-7.0, -7.0};
+  double tau[N];
+  fill(tau, -7.0);
   fj_msac_default_params(&par);
   check(fj_msac_init(&c, &par) == FJ_OK, "msac init with the defaults");
   check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK, "msac first step");
   check(close_to(tau, expected), "msac first torque equals Python's");
-  bad = m; bad.x[3] = nan("");
+  bad = m; bad.x[N + 1] = nan("");
   refused(&c, 1e-3, &bad, FJ_ERR_NONFINITE_INPUT, "NaN link rate");
   bad = m; bad.um[2] = HUGE_VAL;
   refused(&c, 1e-3, &bad, FJ_ERR_NONFINITE_INPUT, "Inf command velocity");
   bad = m; bad.x[0] = DBL_MAX;
   refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "|q| = DBL_MAX");
-  bad = m; bad.x[2] = 1e100;
+  bad = m; bad.x[N] = 1e100;
   refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "dq = 1e100");
-  bad = m; bad.x[7] = -60.0;
+  bad = m; bad.x[4 * N - 1] = -60.0;
   refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "motor rate -60 rad/s");
-  bad = m; bad.x[4] += 2.0;
+  bad = m; bad.x[2 * N] += 2.0;
   refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "torsion 2 rad");
-  bad = m; bad.x[5] = -1e9;
+  bad = m; bad.x[2 * N + 1] = -1e9;
   refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "motor angle -1e9 rad");
   bad = m; bad.um[0] = 1e10;
   refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_COMMAND, "x_d = 1e10 m");
-  bad = m; bad.um[0] = 8.99; bad.um[1] = 0.0;
+  bad = m; bad.um[0] = reach() - 0.01; bad.um[1] = 0.0;
   refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_COMMAND, "command at the reach limit");
   bad = m; bad.um[0] = 0.01; bad.um[1] = 0.0;
   refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_COMMAND, "command at the base");
@@ -104,7 +132,8 @@ static void msac_bounds(void) {
   fj_msac_params_t par;
   fj_msac_t c;
   fj_measurement_t m = sample();
-  double tau[2] = {-7.0, -7.0};
+  double tau[N];
+  fill(tau, -7.0);
   fj_msac_default_params(&par);
   par.limits[FJ_LIMIT_MAX_GAIN] = 1e-9;
   check(fj_msac_init(&c, &par) == FJ_OK, "init with a tiny gain bound");
@@ -129,7 +158,8 @@ static void uninitialized(void) {
   fj_msac_t garbage, accepted;
   fj_msac_params_t par;
   fj_measurement_t m = sample();
-  double tau[2] = {-7.0, -7.0};
+  double tau[N];
+  fill(tau, -7.0);
   check(fj_msac_step(&zeroed, 1e-3, &m, tau) == FJ_ERR_NOT_INITIALIZED,
         "a zero-filled MSAC controller is refused");
   check(fj_nonadaptive_step(&zeroed_na, 1e-3, &m, tau) == FJ_ERR_NOT_INITIALIZED,
@@ -155,31 +185,56 @@ static void bad_params(void) {
   fj_msac_params_t par;
   fj_msac_t c;
   int i;
+  const double *p0 = FJ_DEFAULT_P;
   struct { int index; double value; const char *what; } p_cases[] = {
       {FJ_P_L, 0.0, "zero link length"}, {FJ_P_L, -4.5, "negative link length"},
       {FJ_P_L, 1e150, "absurd link length"}, {FJ_P_M, -1.5, "negative mass"},
-      {FJ_P_M, 0.0, "zero mass"}, {FJ_P_LC, 4.6, "centre of mass beyond its link"},
+      {FJ_P_M, 0.0, "zero mass"}, {FJ_P_LC, 0.0, "centre of mass beyond its link"},
       {FJ_P_LC, -0.1, "negative centre of mass"}, {FJ_P_I, 0.0, "zero link inertia"},
       {FJ_P_JM, 0.0, "zero rotor inertia"}, {FJ_P_K, 0.0, "zero stiffness"},
       {FJ_P_K, -500.0, "negative stiffness"}, {FJ_P_A1, -1.0, "negative a1"},
-      {FJ_P_A2, 0.0, "zero a2"}, {FJ_P_KSW, 500.0, "k_sw = a2"},
+      {FJ_P_A2, 0.0, "zero a2"}, {FJ_P_KSW, 0.0, "k_sw = a2"},
       {FJ_P_KSW, -1.0, "negative k_sw"}, {FJ_P_ASW, 0.0, "zero a_sw"},
-      {FJ_P_G1, -0.5, "negative friction g1"}, {FJ_P_G3, 200.0, "g3 above g2"},
+      {FJ_P_G1, -0.5, "negative friction g1"}, {FJ_P_G3, 0.0, "g3 above g2"},
       {FJ_P_G6, HUGE_VAL, "infinite friction g6"},
       {FJ_P_STRIDE + FJ_P_M, -1.0, "negative mass of link 2"},
-      {FJ_P_GRAVITY, 9.81, "gravity, which the exported model leaves out"},
       {FJ_P_GRAVITY, -1.0, "negative gravity"},
-      {FJ_P_N, 50.0, "a gear ratio the exported model leaves out"},
-      {FJ_P_D, 1.0, "joint damping the exported model leaves out"},
+      {FJ_P_N, 0.0, "zero gear ratio"}, {FJ_P_D, -1.0, "negative joint damping"},
+      {FJ_P_TAUMAX, 0.0, "zero torque limit"},
       {FJ_P_STRIDE + FJ_P_K, 0.0, "zero stiffness of joint 2"}};
+  /* an effect the exported model leaves out must hold its neutral value */
+  struct { int index; int neutral_only; double value; const char *what; } left_out[] = {
+      {FJ_P_GRAVITY, 0, 9.81, "gravity the model leaves out"},
+      {FJ_P_N, 0, 50.0, "a gear ratio the model leaves out"},
+      {FJ_P_D, 0, 1.0, "joint damping the model leaves out"},
+      {FJ_P_GM6, 0, 1.0, "motor friction the model leaves out"}};
   struct { int index; double value; const char *what; } g_cases[] = {
-      {0, -150.0, "negative gamma_pp"}, {3, nan(""), "NaN gamma_di"},
-      {4, 1.0, "sigma_p = 1"}, {5, -0.01, "negative sigma_d"}, {6, -35.0, "negative Kv"},
-      {7, 0.0, "zero KIp bound"}, {8, -1.0, "negative KId bound"}};
+      {FJ_MSAC_G_GAMMA_PP, -150.0, "negative gamma_pp"},
+      {FJ_MSAC_G_GAMMA_DI, 0.0, "NaN gamma_di"}, {FJ_MSAC_G_SIGMA_P, 1.0, "sigma_p = 1"},
+      {FJ_MSAC_G_SIGMA_D, -0.01, "negative sigma_d"}, {FJ_MSAC_G_KV, -35.0, "negative Kv"},
+      {FJ_MSAC_G_KIP_MAX, 0.0, "zero KIp bound"},
+      {FJ_MSAC_G_KID_MAX, -1.0, "negative KId bound"},
+      {FJ_MSAC_G_KN, -1.0, "negative null-space damping"},
+      {FJ_MSAC_G_GC, 1.5, "gravity compensation above 1"}};
+  /* values that depend on the configuration's arm (C99: set after the initializers) */
+  p_cases[5].value = p0[FJ_P_L] + 0.1;         /* beyond its link */
+  p_cases[13].value = p0[FJ_P_A2];             /* k_sw = a2 */
+  p_cases[17].value = p0[FJ_P_G2] + 1.0;       /* g3 above g2 */
+  g_cases[1].value = nan("");
+  left_out[0].neutral_only = FJ_P_GLOBAL_NEUTRAL_ONLY[0];
+  left_out[1].neutral_only = FJ_P_FIELD_NEUTRAL_ONLY[FJ_P_N];
+  left_out[2].neutral_only = FJ_P_FIELD_NEUTRAL_ONLY[FJ_P_D];
+  left_out[3].neutral_only = FJ_P_FIELD_NEUTRAL_ONLY[FJ_P_GM6];
   for (i = 0; i < (int)(sizeof p_cases / sizeof p_cases[0]); ++i) {
     fj_msac_default_params(&par);
     par.p[p_cases[i].index] = p_cases[i].value;
     check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, p_cases[i].what);
+  }
+  for (i = 0; i < (int)(sizeof left_out / sizeof left_out[0]); ++i) {
+    fj_msac_default_params(&par);
+    par.p[left_out[i].index] = left_out[i].value;
+    check(fj_msac_init(&c, &par) == (left_out[i].neutral_only ? FJ_ERR_BAD_PARAMS : FJ_OK),
+          left_out[i].what);
   }
   for (i = 0; i < (int)(sizeof g_cases / sizeof g_cases[0]); ++i) {
     fj_msac_default_params(&par);
@@ -212,11 +267,11 @@ static void msac_projection(void) {
   fj_msac_params_t par;
   fj_msac_t c;
   fj_measurement_t m = sample();
-  double tau[2];
+  double tau[N];
   int k, ok = 1, reached = 0;
   fj_msac_default_params(&par);
-  par.g[7] = 0.5;
-  par.g[8] = 0.25;
+  par.g[FJ_MSAC_G_KIP_MAX] = 0.5;
+  par.g[FJ_MSAC_G_KID_MAX] = 0.25;
   check(fj_msac_init(&c, &par) == FJ_OK, "init with integral-gain bounds");
   for (k = 0; k < 2000 && ok; ++k) {
     ok = fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK;
@@ -232,13 +287,14 @@ static void nonadaptive(void) {
   fj_nonadaptive_params_t par;
   fj_nonadaptive_t c, before;
   fj_measurement_t m = sample(), bad;
-  double tau[2] = {-7.0, -7.0};
+  double tau[N];
+  fill(tau, -7.0);
   fj_nonadaptive_default_params(&par);
   check(fj_nonadaptive_init(&c, &par) == FJ_OK, "nonadaptive init");
   check(fj_nonadaptive_step(&c, 1e-3, &m, tau) == FJ_OK, "nonadaptive step");
-  check(close_to(tau, expected + 2), "nonadaptive first torque equals Python's");
+  check(close_to(tau, expected + N), "nonadaptive first torque equals Python's");
   before = c;
-  tau[0] = tau[1] = -7.0;
+  fill(tau, -7.0);
   bad = m; bad.x[0] = nan("");
   check(fj_nonadaptive_step(&c, 1e-3, &bad, tau) == FJ_ERR_NONFINITE_INPUT, "NaN rejected");
   bad = m; bad.um[1] = -1e10;
@@ -246,7 +302,7 @@ static void nonadaptive(void) {
         "implausible command rejected");
   check(fj_nonadaptive_step(&c, -1.0, &m, tau) == FJ_ERR_BAD_DT, "negative dt rejected");
   check(memcmp(&c, &before, sizeof c) == 0 && tau[0] == -7.0, "untouched after errors");
-  par.g[1] = -1.0;
+  par.g[FJ_NONADAPTIVE_G_KD] = -1.0;
   check(fj_nonadaptive_init(&c, &par) == FJ_ERR_BAD_PARAMS, "negative Kd rejected");
   fj_nonadaptive_default_params(&par);
   par.p[FJ_P_M] = -2.0;
@@ -265,12 +321,12 @@ static void parameter_table(void) {
 
 int main(int argc, char **argv) {
   int i;
-  if (argc != 5) {
-    fprintf(stderr, "usage: fj_api_test MSAC_TAU1 MSAC_TAU2 NONADAPTIVE_TAU1 "
-                    "NONADAPTIVE_TAU2 (the first-step torques Python computes)\n");
+  if (argc != 1 + 2 * N) {
+    fprintf(stderr, "usage: fj_api_test MSAC_TAU1 ... MSAC_TAU%d NONADAPTIVE_TAU1 ... "
+                    "NONADAPTIVE_TAU%d (the first-step torques Python computes)\n", N, N);
     return 2;
   }
-  for (i = 0; i < 4; ++i) expected[i] = strtod(argv[i + 1], NULL);
+  for (i = 0; i < 2 * N; ++i) expected[i] = strtod(argv[i + 1], NULL);
   parameter_table();
   msac_steps();
   msac_bounds();

@@ -160,7 +160,7 @@ int main(int argc, char **argv) {
     fj_msac_params_t mp;
     fj_nonadaptive_params_t np;
     fj_measurement_t m;
-    double tau[2];
+    double tau[FJ_N_LINKS];
     int i;
     for (i = 0; i < FJ_N_X; ++i) m.x[i] = 0.1 * (i + 1);
     memcpy(m.um, FJ_SQUARE_SEGMENTS[0], sizeof m.um);   /* the first corner's command */

@@ -1,5 +1,6 @@
-"""``fjm codegen``, ``fjm check-c``, ``fjm c-report``: the C export of the paper's set-up
-(``fjmodel.codegen``, configured with ``ExportConfig.paper()``)."""
+"""``fjm codegen``, ``fjm check-c``, ``fjm c-report``: the C export (``fjmodel.codegen``)
+of the paper's set-up (``ExportConfig.paper()``), or of your arm with ``--params FILE``
+(and ``--gains FILE`` per law: ``ExportConfig.for_arm``), sized for its links and effects."""
 
 from __future__ import annotations
 
@@ -9,14 +10,56 @@ from pathlib import Path
 from .common import positive_int
 
 
+def _add_config(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--params", metavar="FILE.toml", default=None,
+                   help="your arm (default: the paper's set-up)")
+    p.add_argument("--gains", metavar="FILE.toml", action="append", default=[],
+                   help="a law's gains and reference model (once per law; the others keep "
+                        "their defaults)")
+
+
+def export_config(args: argparse.Namespace):
+    """The ``ExportConfig`` the options name."""
+    from ..codegen.registry import ExportConfig
+    from ..control.settings_files import load_settings
+    from .common import arm_parameters
+
+    if not args.params and not args.gains:
+        return ExportConfig.paper()
+    base = ExportConfig()
+    by_law = {s.law.name: s for s in base.settings}
+    references = set()
+    for file in args.gains:
+        settings, reference = load_settings(file)
+        if settings.law.name not in by_law:
+            raise ValueError(f"{file}: the export carries the laws {', '.join(by_law)}; "
+                             f"not {settings.law.name}")
+        by_law[settings.law.name] = settings
+        if reference is not None:
+            references.add(reference)
+    if len(references) > 1:
+        raise ValueError("--gains: the files give different reference models; the export "
+                         "runs one beside every law")
+    params = arm_parameters(args)
+    reference = references.pop() if references else None
+    if params is None:
+        import dataclasses
+        return dataclasses.replace(base, settings=tuple(by_law.values()),
+                                   reference=reference or base.reference)
+    return ExportConfig.for_arm(params, tuple(by_law.values()), reference)
+
+
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     if name == "codegen":
         p.add_argument("--out", default=None,
-                       help="an empty or new folder (default: the checkout's generated_c/)")
+                       help="an empty or new folder (default: the checkout's generated_c/; "
+                            "required with --params or --gains)")
+        _add_config(p)
     elif name == "check-c":
         p.add_argument("--samples", type=positive_int, default=1000)
         p.add_argument("--generated", default=None,
                        help="check the C of this folder (from fjm codegen --out DIR)")
+        _add_config(p)
     else:
         p.add_argument("--json", action="store_true")
         p.add_argument("--generated", default=None)
@@ -31,23 +74,36 @@ def run(args: argparse.Namespace) -> int:
 def _codegen(args: argparse.Namespace) -> int:
     from ..codegen.generate import generate
 
-    files = generate(Path(args.out) if args.out else None)
-    print(f"wrote {len(files)} files into {files[0].parent}")
+    if (args.params or args.gains) and not args.out:
+        raise ValueError("--params / --gains export your set-up: give --out DIR (the "
+                         "checkout's generated_c/ holds the paper's)")
+    config = export_config(args)
+    files = generate(Path(args.out) if args.out else None, config)
+    print(f"wrote {len(files)} files into {files[0].parent} ({config.n_links} links, laws "
+          f"{', '.join(law.name for law in config.laws)}; effects: "
+          f"{', '.join(config.features.names()) or 'none beyond the paper'})")
     return 0
 
 
 def _check_c(args: argparse.Namespace) -> int:
     from ..codegen.build import build
+    from ..codegen.registry import ExportConfig
     from ..codegen.check import (CVODES_TOLERANCE, KERNEL_TOLERANCE, RK4_TOLERANCE,
-                                 closed_loop_differences, kernel_differences)
+                                 api_contract, check_manifest, closed_loop_differences,
+                                 kernel_differences)
 
     gen = Path(args.generated) if args.generated else None
+    config = export_config(args)
+    if (args.params or args.gains) and gen is None:
+        raise ValueError("--params / --gains: give --generated DIR, the C generated for them")
+    if gen is not None:
+        check_manifest(gen, config)
     c = build("check" if gen else "c", generated=gen)
-    kernels = kernel_differences(c, n=args.samples)
+    kernels = kernel_differences(c, n=args.samples, config=config)
     print(f"{'kernel':<36} max rel. difference C vs CasADi ({args.samples} random inputs)")
     for name, d in kernels.items():
         print(f"{name:<36} {d:.1e}")
-    loops = closed_loop_differences(c)
+    loops = closed_loop_differences(c, config=config)
     print(f"\n{'closed loop, 60 s':<26} {'C vs Python RK4':>16} {'C vs cvodes':>12} "
           f"{'1 kHz sampled':>14}  overshoot continuous -> sampled [m]")
     for r in loops:
@@ -55,11 +111,19 @@ def _check_c(args: argparse.Namespace) -> int:
                            zip(r.overshoot_continuous_m, r.overshoot_sampled_m))
         print(f"{r.model + ' ' + r.law:<26} {r.vs_python_rk4_m:16.1e} {r.vs_cvodes_m:12.1e} "
               f"{r.sampled_vs_continuous_m:14.1e}  {shifts}")
-    ok = all(d <= KERNEL_TOLERANCE for d in kernels.values()) and all(
-        r.vs_python_rk4_m <= RK4_TOLERANCE and r.vs_cvodes_m <= CVODES_TOLERANCE for r in loops)
+    api_ok = True
+    if config.embedded_api:
+        r = api_contract(c, config)
+        api_ok = r.returncode == 0
+        print(f"\nembedded API contract (fj_api_test): {r.stdout.strip().splitlines()[-1]}")
+    paper = config == ExportConfig.paper()
+    ok = api_ok and all(d <= KERNEL_TOLERANCE for d in kernels.values()) and all(
+        r.vs_python_rk4_m <= RK4_TOLERANCE and (r.vs_cvodes_m <= CVODES_TOLERANCE or not paper)
+        for r in loops)
+    cvodes = (f"RK4 (1 ms) vs cvodes {CVODES_TOLERANCE:g} m" if paper else
+              "RK4 (1 ms) vs cvodes: the fixed step's own error on this arm, reported")
     print(f"\ntolerances: kernels {KERNEL_TOLERANCE:g} relative, C vs Python RK4 "
-          f"{RK4_TOLERANCE:g} m, RK4 (1 ms) vs cvodes {CVODES_TOLERANCE:g} m: "
-          f"{'all met' if ok else 'NOT MET'}")
+          f"{RK4_TOLERANCE:g} m, {cvodes}: {'all met' if ok else 'NOT MET'}")
     return 0 if ok else 1
 
 

@@ -42,7 +42,8 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--initial", type=number_list, default=None, metavar="Q1,Q2,...",
                    help="start at rest with these link angles [rad], or give all 4n state "
                         "entries q,dq,qm,dqm (default: at rest on the path's start, by "
-                        "inverse kinematics)")
+                        "inverse kinematics; write --initial=-0.2,... when the first is "
+                        "negative)")
     p.add_argument("--t-end", type=float, default=None, help="default: the path's duration")
     p.add_argument("--repetitions", type=positive_int, default=1, help="laps of the square")
     p.add_argument("--side", type=float, default=PAPER_SQUARE_SIDE, help="square side [m]")

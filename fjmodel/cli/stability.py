@@ -10,7 +10,8 @@ import numpy as np
 from ..control.analysis import kd_limit, stability_map
 from ..control.presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KP, PAPER_KV
 from ..files import check_output
-from ..sim.trajectory import PAPER_SQUARE_SIDE, fitted_square_side, path_configurations, square
+from ..sim.trajectory import (PAPER_SQUARE_SIDE, fitted_square_dimensions, path_configurations,
+                              square)
 from ..study.scenarios import paper_interpretation
 from .common import add_arm_arguments, arm_model, positive_int
 
@@ -59,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     if args.params:
         label += f" ({args.params})"
     side = args.side if args.side is not None else (
-        PAPER_SQUARE_SIDE if not args.params else fitted_square_side(model.params))
+        PAPER_SQUARE_SIDE if not args.params else fitted_square_dimensions(model.params)[0])
     q = path_configurations(square(side), tuple(lk.length for lk in model.params.links),
                             paper_interpretation().elbow, args.points)
     extra = {"kn": args.kn, "gc": args.gc}

@@ -37,7 +37,7 @@ from ..control import limits, presets
 from ..core.choices import Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 
-__all__ = ["Segment", "Stop", "Path", "square", "fitted_square", "fitted_square_side", "circle",
+__all__ = ["Segment", "Stop", "Path", "square", "fitted_square", "fitted_square_dimensions", "circle",
            "line", "check_workspace",
            "path_configurations", "WORKSPACE_MARGIN", "PAPER_SQUARE_SIDE",
            "PAPER_TIME_PER_SIDE", "CORNER_ANGLE_DEG", "MAX_DEGREE"]
@@ -339,20 +339,20 @@ FITTED_CORNER_REACH = 0.8
 FITTED_SPEED_PER_REACH = PAPER_SQUARE_SIDE / PAPER_TIME_PER_SIDE / 9.0
 
 
-def fitted_square_side(params) -> float:
-    """The side [m] of the square centred on the base with its corners at
-    ``FITTED_CORNER_REACH`` of the arm's reach."""
+def fitted_square_dimensions(params) -> tuple[float, float]:
+    """(side [m], time per side [s]) of the square fitted to an arm: centred on the base,
+    corners at ``FITTED_CORNER_REACH`` of the reach, the paper's speed per metre of reach,
+    the time rounded to 0.1 s (so a 1 ms step and a 10 ms sample period divide it)."""
     reach = sum(link.length for link in params.links)
-    return FITTED_CORNER_REACH * reach * math.sqrt(2.0)
+    side = FITTED_CORNER_REACH * reach * math.sqrt(2.0)
+    return side, max(0.1, round(side / (FITTED_SPEED_PER_REACH * reach), 1))
 
 
 def fitted_square(params, repetitions: int = 1) -> Path:
-    """The paper's square scaled to an arm (``params``): centred on the base, corners at
-    ``FITTED_CORNER_REACH`` of the reach, the paper's speed per metre of reach, from rest
-    at the lower-right corner. The paper's arm gets a 10.18 m square, 12.1 s per side."""
-    side = fitted_square_side(params)
-    speed = FITTED_SPEED_PER_REACH * sum(link.length for link in params.links)
-    return square(side, side / speed, repetitions)
+    """The paper's square scaled to an arm (``params``, ``fitted_square_dimensions``),
+    counterclockwise from rest at the lower-right corner. The paper's arm would get a
+    10.18 m square, 12.1 s per side."""
+    return square(*fitted_square_dimensions(params), repetitions)
 
 
 def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0),

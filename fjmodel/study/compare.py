@@ -40,6 +40,12 @@ class Row:
     #: the explained term, and the relative residual once the printed side carries it
     explanation: str = ""
     residual_rel: float = 0.0
+    #: where a candidate departs (``study.candidate``): the entries past the tolerance,
+    #: the first samples where they are, the sample of the largest difference
+    entries: tuple[str, ...] = ()
+    samples: tuple[int, ...] = ()
+    worst_sample: int = -1
+    tolerance: float = 1e-12
 
     @property
     def ok(self) -> bool:
@@ -154,16 +160,17 @@ def compare_models(n_samples: int = 1000, seed: int = 0) -> list[Row]:
                 verdict, why = "differ as explained", case.explanation
             else:
                 verdict, why = "MISMATCH", case.explanation
-            rows.append(Row(case.label, key, abs_, rel, verdict, why, residual))
+            rows.append(Row(case.label, key, abs_, rel, verdict, why, residual,
+                            tolerance=TOLERANCE))
     return rows
 
 
 def format_table(rows: list[Row]) -> str:
     """The comparison as a plain-text table, then the explanations."""
-    head = f"{'model':<27} {'quantity':<16} {'max |diff|':>11} {'max rel':>10}  verdict"
+    head = f"{'model':<30} {'quantity':<16} {'max |diff|':>11} {'max rel':>10}  verdict"
     lines = [head, "-" * len(head)]
     for r in rows:
-        lines.append(f"{r.model:<27} {r.quantity:<16} {r.max_abs:11.3e} {r.max_rel:10.3e}  "
+        lines.append(f"{r.model:<30} {r.quantity:<16} {r.max_abs:11.3e} {r.max_rel:10.3e}  "
                      f"{r.verdict}")
     notes = {(r.model, r.explanation, r.residual_rel) for r in rows if r.explanation and
              r.verdict != "agree"}
@@ -174,8 +181,9 @@ def format_table(rows: list[Row]) -> str:
             resid = max(res for m, _, res in notes if m == model)
             lines.append(f"{model}: {expl}; with that term added to the printed equations "
                          f"the residual is {resid:.1e} relative.")
-    lines.append(f"\nTolerance: {TOLERANCE:g} relative (max over samples of "
-                 "||derived - printed||_inf / ||printed||_inf).")
+    tol = max((r.tolerance for r in rows), default=TOLERANCE)
+    lines.append(f"\nTolerance: {tol:g} relative (max over samples of "
+                 "||derived - other||_inf / ||other||_inf).")
     return "\n".join(lines)
 
 

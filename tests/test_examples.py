@@ -1,0 +1,52 @@
+"""The examples a user starts from (examples/*.py) run, and say what they should."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _run(script: str, *args) -> str:
+    r = subprocess.run([sys.executable, str(EXAMPLES / script), *map(str, args)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return r.stdout
+
+
+def test_equations_of_the_vertical_arm(tmp_path):
+    out = _run("equations_vertical_3link.py", tmp_path)
+    assert "M33 = I_3 + lc_3**2*m_3" in out and "rotor_coupling='energy'" in out
+    tex = (tmp_path / "vertical_3link_equations.tex").read_text()
+    assert "\\cos" in tex and "g" in tex
+
+
+def test_check_my_model():
+    out = _run("check_my_model.py")
+    assert out.count("agree") == 2 and "departs in d(dq1)/dt, d(dq2)/dt, d(dq3)/dt" in out
+
+
+def test_linearize_my_arm(tmp_path):
+    pytest.importorskip("control")
+    out = _run("linearize_my_arm.py", tmp_path)
+    assert "12 poles" in out and "DC gain x -> x: 1.0000" in out
+    assert (tmp_path / "bode_vertical_3link.png").stat().st_size > 10_000
+
+
+def test_pick_and_place(tmp_path):
+    out = _run("pick_and_place.py", tmp_path)
+    assert "at the 5 stops" in out and out.count("max error") == 2
+    for law in ("nonadaptive", "msac"):
+        assert (tmp_path / f"pick_and_place_{law}.png").exists()
+        assert (tmp_path / f"pick_and_place_{law}.csv").stat().st_size > 100_000
+
+
+def test_c_controller(tmp_path):
+    if shutil.which("gcc") is None and shutil.which("cc") is None:
+        pytest.skip("no C compiler")
+    out = _run("c_controller.py", tmp_path)
+    assert "largest gap to Python's continuous-time run" in out
+    assert (tmp_path / "gen" / "MANIFEST.json").exists() and (tmp_path / "c_loop").exists()
