@@ -333,3 +333,31 @@ def test_the_vertical_arm_from_its_file_to_compiled_c(tmp_path, capsys):
     assert "all met" in out and "0 failed" in out
     assert main(["check-c", "--generated", str(gen), "--samples", "20"]) == 2   # not paper's
     assert "generated for another configuration" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("text, message", [
+    ('profile = "cubic"\n[[waypoints]]\nx = 0.5\ny = 0.5\n[[waypoints]]\nx = 0.6\ny = 0.5\n'
+     'duration = 1.0', "unknown profile 'cubic'"),
+    ('[[waypoints]]\nx = 0.5\ny = 0.5', "at least two [[waypoints]]"),
+    ('[[waypoints]]\nx = 0.5\ny = 0.5\n[[waypoints]]\nx = 0.6\ny = 0.5',
+     "waypoints[1]: missing key 'duration'"),
+    ('[[waypoints]]\nx = 0.5\ny = 0.5\nduration = 1.0\n[[waypoints]]\nx = 0.6\ny = 0.5\n'
+     'duration = 1.0', "waypoints[0]: unknown key 'duration'"),
+    ('[[waypoints]]\nx = 0.5\ny = "up"\n[[waypoints]]\nx = 0.6\ny = 0.5\nduration = 1.0',
+     "waypoints[0]: y = 'up' is not a number"),
+    ('[[waypoints]]\nx = 0.5\ny = 0.5\n[[waypoints]]\nx = 0.6\ny = 0.5\nduration = -1.0',
+     "durations[0] = -1 is out of range"),
+    ('speed = 3\n[[waypoints]]\nx = 0.5\ny = 0.5', "unknown key 'speed'"),
+])
+def test_a_bad_waypoint_file_is_one_line(tmp_path, text, message):
+    f = tmp_path / "moves.toml"
+    f.write_text(text)
+    with pytest.raises(ValueError) as err:
+        read_trajectory(f)
+    assert message in str(err.value) and str(err.value).startswith(str(f))
+    assert "\n" not in str(err.value)
+
+
+def test_a_trajectory_file_needs_a_known_suffix(tmp_path):
+    with pytest.raises(ValueError, match="a .csv of samples or a .toml of waypoints"):
+        read_trajectory(tmp_path / "path.txt")
