@@ -6,6 +6,10 @@
 #   make -C codegen GEN=/path/to/generated       (C from fjm codegen --out DIR)
 #   make -C codegen kernels GEN=... BUILD=...    the kernels alone (any configuration)
 #   make -C codegen library GEN=... BUILD=...    libfjmodel.a: kernels + embedded API
+#   make -C codegen shared GEN=... BUILD=...     libfjmodel.so: the same, shared
+#   make -C codegen single GEN=... BUILD=...     a --precision single export: libfjmodel.a
+#                                                with -Wdouble-promotion -Wfloat-conversion
+#                                                (no double anywhere), and fj_api_test
 #   make -C codegen fuzz CC=clang BUILD=...      the libFuzzer targets (fuzz_controller,
 #                                                fuzz_square), with ASan and UBSan
 CC     ?= gcc
@@ -23,7 +27,8 @@ endif
 ifeq ($(STACK),1)
   OPT += -fstack-usage
 endif
-CFLAGS := $(STRICT) $(OPT) -fPIC -I$(GEN) -Iruntime -Iharness
+WARN   ?=
+CFLAGS := $(STRICT) $(WARN) $(OPT) -fPIC -I$(GEN) -Iruntime -Iharness
 
 # the registry and the closed-loop table (tables of pointers) serve the harness, not the
 # embedded library
@@ -33,13 +38,19 @@ GEN_OBJ := $(patsubst $(GEN)/%.c,$(BUILD)/gen/%.o,$(GEN_SRC))
 LIB_OBJ := $(GEN_OBJ) $(BUILD)/rt/fj_controller.o
 HARNESS_OBJ := $(BUILD)/harness/fj_square.o $(BUILD)/gen/fj_closed_loops.o
 
-.PHONY: all kernels library fuzz clean
+.PHONY: all kernels library shared single fuzz clean
 all: $(BUILD)/libfjmodel.a $(BUILD)/libfjmodel.so $(BUILD)/libfjharness.so $(BUILD)/fj_sim \
      $(BUILD)/fj_bench $(BUILD)/fj_api_test
 
 kernels: $(BUILD)/libfjkernels.so
 
 library: $(BUILD)/libfjmodel.a
+
+shared: $(BUILD)/libfjmodel.so
+
+single:
+	$(MAKE) library $(BUILD)/libfjmodel.so WARN="-Wdouble-promotion -Wfloat-conversion"
+	$(MAKE) $(BUILD)/fj_api_test
 
 FUZZFLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 FUZZ_SRC  := $(GEN_SRC) runtime/fj_controller.c

@@ -169,7 +169,8 @@ def check_manifest(generated, config: ExportConfig) -> None:
     have = json.loads((Path(generated) / "MANIFEST.json").read_text())["configuration"]
     want = {"n_links": config.n_links, "laws": [law.name for law in config.laws],
             "p": config.params.pack().tolist(),
-            "nonlinear_coupling": config.nonlinear_coupling.value}
+            "nonlinear_coupling": config.nonlinear_coupling.value,
+            "precision": config.precision.value}
     for key, value in want.items():
         if have.get(key) != value:
             raise ValueError(f"{generated} was generated for another configuration ({key} "

@@ -42,6 +42,8 @@ from fjmodel.core.params import ArmParameters, ParameterLayout, StateLayout, pap
 from fjmodel.core.rk4 import rk4_step
 from fjmodel.sim.trajectory import Path, fitted_square_dimensions, square
 
+from .precision import Precision
+
 __all__ = ["Port", "Export", "ExportConfig", "registry", "closed_loop_name"]
 
 
@@ -53,7 +55,8 @@ class ExportConfig:
     reference: the reference model beside every law; params: the arm (its packed vector
     goes into the header; the kernels take any ``p`` at run time, and the effects it uses,
     ``Features``, are in their graphs); couplings: the rotor coupling of each flexible
-    model; elbow and the square (side, time per side): what the harness runs.
+    model; elbow and the square (side, time per side): what the harness runs; precision:
+    the real type of the C (``codegen.precision``: double, or single for an MCU).
     ``for_arm(params)`` is the set-up for your arm.
     """
 
@@ -65,8 +68,10 @@ class ExportConfig:
     elbow: Elbow = Elbow(presets.PAPER_ELBOW)
     square_side: float = presets.PAPER_SQUARE_SIDE
     time_per_side: float = presets.PAPER_TIME_PER_SIDE
+    precision: Precision = Precision.DOUBLE
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "precision", Precision.parse(self.precision))
         names = [s.law.name for s in self.settings]
         if len(set(names)) != len(names):
             raise ValueError(f"ExportConfig.settings: one settings object per law; got {names}")

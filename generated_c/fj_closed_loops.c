@@ -3,6 +3,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "fj_config.h"
 #include "fj_closed_loops.h"
 #include "fj_linear_nonadaptive_rk4_step.h"
 #include "fj_linear_nonadaptive_outputs.h"
@@ -14,28 +15,28 @@
 #include "fj_nonlinear_msac_outputs.h"
 
 /* fj_linear_nonadaptive: X(0) */
-static const double FJ_LINEAR_NONADAPTIVE_X0[12] = {-0.9272952180016125, 0.28379410920832837, 0.0, 0.0, -0.9272952180016125, 0.28379410920832837, 0.0, 0.0, 6.3, -6.3, 0.0, 0.0};
+static const fj_real FJ_LINEAR_NONADAPTIVE_X0[12] = {FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(6.3), FJ_R(-6.3), FJ_R(0.0), FJ_R(0.0)};
 
 /* fj_linear_nonadaptive: P = [p, g, r] */
-static const double FJ_LINEAR_NONADAPTIVE_P[58] = {4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 7.0, 10.0, 35.0, 10.0, 1.0, 9.3991, 0.8494};
+static const fj_real FJ_LINEAR_NONADAPTIVE_P[58] = {FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(7.0), FJ_R(10.0), FJ_R(35.0), FJ_R(10.0), FJ_R(1.0), FJ_R(9.3991), FJ_R(0.8494)};
 
 /* fj_linear_msac: X(0) */
-static const double FJ_LINEAR_MSAC_X0[16] = {-0.9272952180016125, 0.28379410920832837, 0.0, 0.0, -0.9272952180016125, 0.28379410920832837, 0.0, 0.0, 6.3, -6.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+static const fj_real FJ_LINEAR_MSAC_X0[16] = {FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(6.3), FJ_R(-6.3), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
 
 /* fj_linear_msac: P = [p, g, r] */
-static const double FJ_LINEAR_MSAC_P[64] = {4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 150.0, 150.0, 25.0, 25.0, 0.008, 0.023, 35.0, HUGE_VAL, HUGE_VAL, 10.0, 1.0, 9.3991, 0.8494};
+static const fj_real FJ_LINEAR_MSAC_P[64] = {FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(150.0), FJ_R(150.0), FJ_R(25.0), FJ_R(25.0), FJ_R(0.008), FJ_R(0.023), FJ_R(35.0), FJ_HUGE, FJ_HUGE, FJ_R(10.0), FJ_R(1.0), FJ_R(9.3991), FJ_R(0.8494)};
 
 /* fj_nonlinear_nonadaptive: X(0) */
-static const double FJ_NONLINEAR_NONADAPTIVE_X0[12] = {-0.9272952180016125, 0.28379410920832837, 0.0, 0.0, -0.9272952180016125, 0.28379410920832837, 0.0, 0.0, 6.3, -6.3, 0.0, 0.0};
+static const fj_real FJ_NONLINEAR_NONADAPTIVE_X0[12] = {FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(6.3), FJ_R(-6.3), FJ_R(0.0), FJ_R(0.0)};
 
 /* fj_nonlinear_nonadaptive: P = [p, g, r] */
-static const double FJ_NONLINEAR_NONADAPTIVE_P[58] = {4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 7.0, 10.0, 35.0, 10.0, 1.0, 9.3991, 0.8494};
+static const fj_real FJ_NONLINEAR_NONADAPTIVE_P[58] = {FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(7.0), FJ_R(10.0), FJ_R(35.0), FJ_R(10.0), FJ_R(1.0), FJ_R(9.3991), FJ_R(0.8494)};
 
 /* fj_nonlinear_msac: X(0) */
-static const double FJ_NONLINEAR_MSAC_X0[16] = {-0.9272952180016125, 0.28379410920832837, 0.0, 0.0, -0.9272952180016125, 0.28379410920832837, 0.0, 0.0, 6.3, -6.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+static const fj_real FJ_NONLINEAR_MSAC_X0[16] = {FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(6.3), FJ_R(-6.3), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
 
 /* fj_nonlinear_msac: P = [p, g, r] */
-static const double FJ_NONLINEAR_MSAC_P[64] = {4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 150.0, 150.0, 25.0, 25.0, 0.008, 0.023, 35.0, HUGE_VAL, HUGE_VAL, 10.0, 1.0, 9.3991, 0.8494};
+static const fj_real FJ_NONLINEAR_MSAC_P[64] = {FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(150.0), FJ_R(150.0), FJ_R(25.0), FJ_R(25.0), FJ_R(0.008), FJ_R(0.023), FJ_R(35.0), FJ_HUGE, FJ_HUGE, FJ_R(10.0), FJ_R(1.0), FJ_R(9.3991), FJ_R(0.8494)};
 
 const fj_closed_loop_t FJ_CLOSED_LOOPS[FJ_N_CLOSED_LOOPS] = {
   {"linear", "nonadaptive", fj_linear_nonadaptive_rk4_step, fj_linear_nonadaptive_outputs, 12, 58, 4, FJ_LINEAR_NONADAPTIVE_X0, FJ_LINEAR_NONADAPTIVE_P},

@@ -4,7 +4,7 @@
 #define FJ_CLOSED_LOOPS_H
 
 /* Every exported closed loop, for the generic square runner (harness). */
-typedef int (*fj_kernel_t)(const double **arg, double **res, long long *iw, double *w, int mem);
+typedef int (*fj_kernel_t)(const double **arg, double **res, long long int *iw, double *w, int mem);
 typedef struct {
   const char *model;
   const char *law;

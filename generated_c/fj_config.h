@@ -9,6 +9,17 @@
 
 #include <math.h>
 
+/* the real type of this export (fjm codegen --precision double) */
+typedef double fj_real;
+#define FJ_PRECISION_SINGLE 0
+#define FJ_R(x) x  /* a real literal */
+#define FJ_HUGE HUGE_VAL
+#define FJ_SQRT sqrt
+#define FJ_FABS fabs
+#define FJ_FLOOR floor
+/* the relative resolution of fj_real */
+#define FJ_EPSILON FJ_R(2.220446049250313e-16)
+
 #define FJ_N_LINKS 2
 #define FJ_N_P 51
 #define FJ_N_X 8
@@ -44,13 +55,13 @@
 #define FJ_P_GM6 24  /* offset of gm6 in a link's block */
 
 /* p = [l_1, m_1, lc_1, I_1, Jm_1, k_1, a1_1, a2_1, ksw_1, asw_1, g1_1, g2_1, g3_1, g4_1, g5_1, g6_1, N_1, taumax_1, d_1, gm1_1, gm2_1, gm3_1, gm4_1, gm5_1, gm6_1, l_2, m_2, lc_2, I_2, Jm_2, k_2, a1_2, a2_2, ksw_2, asw_2, g1_2, g2_2, g3_2, g4_2, g5_2, g6_2, N_2, taumax_2, d_2, gm1_2, gm2_2, gm3_2, gm4_2, gm5_2, gm6_2, gravity] */
-static const double FJ_DEFAULT_P[51] = {4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.5, 1.5075, 2.25, 2.54390625, 1.0, 500.0, 500.0, 500.0, 10.0, 3000.0, 0.5, 150.0, 50.0, 2.0, 100.0, 0.5, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+static const fj_real FJ_DEFAULT_P[51] = {FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
 
 /* range of each field of a link's block: lower ends */
-static const double FJ_P_FIELD_LOW[25] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+static const fj_real FJ_P_FIELD_LOW[25] = {FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
 
 /* range of each field of a link's block: upper ends */
-static const double FJ_P_FIELD_HIGH[25] = {1000.0, 1000000.0, 1000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 10000.0, HUGE_VAL, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0, 1000000.0};
+static const fj_real FJ_P_FIELD_HIGH[25] = {FJ_R(1000.0), FJ_R(1000000.0), FJ_R(1000.0), FJ_R(1000000000.0), FJ_R(1000000000.0), FJ_R(1000000000.0), FJ_R(1000000000.0), FJ_R(1000000000.0), FJ_R(1000000000.0), FJ_R(1000000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(10000.0), FJ_HUGE, FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0)};
 
 /* FJ_RANGE_* flags of each entry */
 static const int FJ_P_FIELD_FLAGS[25] = {1, 1, 0, 1, 1, 1, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0, 1, 5, 0, 0, 0, 0, 0, 0, 0};
@@ -59,16 +70,16 @@ static const int FJ_P_FIELD_FLAGS[25] = {1, 1, 0, 1, 1, 1, 0, 1, 0, 1, 0, 0, 0, 
 static const int FJ_P_FIELD_NEUTRAL_ONLY[25] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1};
 
 /* the neutral values */
-static const double FJ_P_FIELD_NEUTRAL[25] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, HUGE_VAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+static const fj_real FJ_P_FIELD_NEUTRAL[25] = {FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
 
 #define FJ_N_P_GLOBALS 1
 #define FJ_P_GLOBALS 50  /* offset of the globals */
 #define FJ_P_GRAVITY (FJ_P_GLOBALS + 0)
 /* range of each global: lower ends */
-static const double FJ_P_GLOBAL_LOW[1] = {0.0};
+static const fj_real FJ_P_GLOBAL_LOW[1] = {FJ_R(0.0)};
 
 /* range of each global: upper ends */
-static const double FJ_P_GLOBAL_HIGH[1] = {100.0};
+static const fj_real FJ_P_GLOBAL_HIGH[1] = {FJ_R(100.0)};
 
 /* FJ_RANGE_* flags of each entry */
 static const int FJ_P_GLOBAL_FLAGS[1] = {0};
@@ -77,7 +88,7 @@ static const int FJ_P_GLOBAL_FLAGS[1] = {0};
 static const int FJ_P_GLOBAL_NEUTRAL_ONLY[1] = {1};
 
 /* the neutral values */
-static const double FJ_P_GLOBAL_NEUTRAL[1] = {0.0};
+static const fj_real FJ_P_GLOBAL_NEUTRAL[1] = {FJ_R(0.0)};
 
 #define FJ_N_P_RELATIONS 4
 /* relations within a block: lhs <= rhs (strict: lhs < rhs); lc <= l (the centre of mass lies on its link); ksw < a2 (the joint stays stiff at zero torsion, a2 - k_sw > 0); g3 <= g2 (gamma2 >= gamma3 so that friction dissipates); gm3 <= gm2 (gamma2 >= gamma3 so that motor friction dissipates) */
@@ -90,10 +101,10 @@ static const int FJ_P_REL_RHS[4] = {0, 7, 11, 20};
 static const int FJ_P_REL_STRICT[4] = {0, 1, 0, 0};
 
 /* range of the reference settings r = [wn, xi]: lower ends */
-static const double FJ_R_LOW[2] = {0.0, 0.0};
+static const fj_real FJ_R_LOW[2] = {FJ_R(0.0), FJ_R(0.0)};
 
 /* range of the reference settings r = [wn, xi]: upper ends */
-static const double FJ_R_HIGH[2] = {10000.0, 100.0};
+static const fj_real FJ_R_HIGH[2] = {FJ_R(10000.0), FJ_R(100.0)};
 
 /* FJ_RANGE_* flags of each entry */
 static const int FJ_R_FLAGS[2] = {1, 1};
@@ -108,7 +119,7 @@ static const int FJ_R_FLAGS[2] = {1, 1};
 #define FJ_REFERENCE_PRINTED 2
 
 /* reference r = [wn, xi] */
-static const double FJ_DEFAULT_R[2] = {9.3991, 0.8494};
+static const fj_real FJ_DEFAULT_R[2] = {FJ_R(9.3991), FJ_R(0.8494)};
 
 #define FJ_DEFAULT_REFERENCE_FORM 0
 #define FJ_DEFAULT_REFERENCE_ON_COMMAND 0
@@ -123,13 +134,13 @@ static const double FJ_DEFAULT_R[2] = {9.3991, 0.8494};
 #define FJ_LIMIT_MAX_TORQUE 6  /* N*m: |tau| of every joint */
 #define FJ_LIMIT_MAX_GAIN 7  /* 1: |K_e| entries (K_pe + K_Ie) */
 /* the defaults */
-static const double FJ_DEFAULT_LIMITS[8] = {0.05, 50.0, 100.0, 1.0, 0.05, 10.0, 10000.0, 1000000.0};
+static const fj_real FJ_DEFAULT_LIMITS[8] = {FJ_R(0.05), FJ_R(50.0), FJ_R(100.0), FJ_R(1.0), FJ_R(0.05), FJ_R(10.0), FJ_R(10000.0), FJ_R(1000000.0)};
 
 /* range of each limit: lower ends */
-static const double FJ_LIMITS_LOW[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+static const fj_real FJ_LIMITS_LOW[8] = {FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
 
 /* range of each limit: upper ends */
-static const double FJ_LIMITS_HIGH[8] = {1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0, 1000000000000.0};
+static const fj_real FJ_LIMITS_HIGH[8] = {FJ_R(1000000000000.0), FJ_R(1000000000000.0), FJ_R(1000000000000.0), FJ_R(1000000000000.0), FJ_R(1000000000000.0), FJ_R(1000000000000.0), FJ_R(1000000000000.0), FJ_R(1000000000000.0)};
 
 /* FJ_RANGE_* flags of each entry */
 static const int FJ_LIMITS_FLAGS[8] = {1, 1, 1, 1, 0, 1, 1, 1};
@@ -143,15 +154,15 @@ static const int FJ_LIMITS_FLAGS[8] = {1, 1, 1, 1, 0, 1, 1, 1};
 #define FJ_NONADAPTIVE_G_KV 2
 #define FJ_NONADAPTIVE_G_KN 3
 #define FJ_NONADAPTIVE_G_GC 4
-/* its settings (HUGE_VAL: no bound) */
-static const double FJ_NONADAPTIVE_G[5] = {7.0, 10.0, 35.0, 10.0, 1.0};
+/* its settings (FJ_HUGE: no bound) */
+static const fj_real FJ_NONADAPTIVE_G[5] = {FJ_R(7.0), FJ_R(10.0), FJ_R(35.0), FJ_R(10.0), FJ_R(1.0)};
 
 #define FJ_NONADAPTIVE_TRACKS 0
 /* range of the nonadaptive settings: lower ends */
-static const double FJ_NONADAPTIVE_G_LOW[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
+static const fj_real FJ_NONADAPTIVE_G_LOW[5] = {FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
 
 /* range of the nonadaptive settings: upper ends */
-static const double FJ_NONADAPTIVE_G_HIGH[5] = {1000000.0, 1000000.0, 1000000.0, 1000000.0, 1.0};
+static const fj_real FJ_NONADAPTIVE_G_HIGH[5] = {FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1.0)};
 
 /* FJ_RANGE_* flags of each entry */
 static const int FJ_NONADAPTIVE_G_FLAGS[5] = {0, 0, 0, 0, 0};
@@ -170,15 +181,15 @@ static const int FJ_NONADAPTIVE_G_FLAGS[5] = {0, 0, 0, 0, 0};
 #define FJ_MSAC_G_KID_MAX 8
 #define FJ_MSAC_G_KN 9
 #define FJ_MSAC_G_GC 10
-/* its settings (HUGE_VAL: no bound) */
-static const double FJ_MSAC_G[11] = {150.0, 150.0, 25.0, 25.0, 0.008, 0.023, 35.0, HUGE_VAL, HUGE_VAL, 10.0, 1.0};
+/* its settings (FJ_HUGE: no bound) */
+static const fj_real FJ_MSAC_G[11] = {FJ_R(150.0), FJ_R(150.0), FJ_R(25.0), FJ_R(25.0), FJ_R(0.008), FJ_R(0.023), FJ_R(35.0), FJ_HUGE, FJ_HUGE, FJ_R(10.0), FJ_R(1.0)};
 
 #define FJ_MSAC_TRACKS 2
 /* range of the msac settings: lower ends */
-static const double FJ_MSAC_G_LOW[11] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+static const fj_real FJ_MSAC_G_LOW[11] = {FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
 
 /* range of the msac settings: upper ends */
-static const double FJ_MSAC_G_HIGH[11] = {1000000.0, 1000000.0, 1000000.0, 1000000.0, 1.0, 1.0, 1000000.0, HUGE_VAL, HUGE_VAL, 1000000.0, 1.0};
+static const fj_real FJ_MSAC_G_HIGH[11] = {FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1.0), FJ_R(1.0), FJ_R(1000000.0), FJ_HUGE, FJ_HUGE, FJ_R(1000000.0), FJ_R(1.0)};
 
 /* FJ_RANGE_* flags of each entry */
 static const int FJ_MSAC_G_FLAGS[11] = {0, 0, 0, 0, 2, 2, 0, 5, 5, 0, 0};

@@ -8,16 +8,16 @@
 #include "fj_config.h"
 
 #define FJ_SQUARE_N_SEGMENTS 4
-#define FJ_SQUARE_TIME_PER_SIDE 15.0
+#define FJ_SQUARE_TIME_PER_SIDE FJ_R(15.0)
 /* segment k of a lap: [p0x, p0y, vx, vy], u_m(s) = [p0 + v s, v] */
-static const double FJ_SQUARE_SEGMENTS[4][4] = {
-    {6.3, -6.3, 0.0, 0.84},
-    {6.3, 6.3, -0.84, 0.0},
-    {-6.3, 6.3, 0.0, -0.84},
-    {-6.3, -6.3, 0.84, 0.0}};
+static const fj_real FJ_SQUARE_SEGMENTS[4][4] = {
+    {FJ_R(6.3), FJ_R(-6.3), FJ_R(0.0), FJ_R(0.84)},
+    {FJ_R(6.3), FJ_R(6.3), FJ_R(-0.84), FJ_R(0.0)},
+    {FJ_R(-6.3), FJ_R(6.3), FJ_R(0.0), FJ_R(-0.84)},
+    {FJ_R(-6.3), FJ_R(-6.3), FJ_R(0.84), FJ_R(0.0)}};
 
 /* plant at rest on the first corner (elbow up), x = [q, dq, qm, dqm] */
-static const double FJ_X0_PLANT[8] = {-0.9272952180016125, 0.28379410920832837, 0.0, 0.0, -0.9272952180016125, 0.28379410920832837, 0.0, 0.0};
+static const fj_real FJ_X0_PLANT[8] = {FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0)};
 
 /* per side at dt = 0.001 s, and the steps between samples (every 0.01 s) */
 #define FJ_DEFAULT_STEPS_PER_SIDE 15000

@@ -6,13 +6,13 @@
 /* Every exported function, for generic loops (benchmarks, tests). */
 typedef struct {
   const char *name;
-  int (*eval)(const double **arg, double **res, long long *iw, double *w, int mem);
-  int (*work)(long long *sz_arg, long long *sz_res, long long *sz_iw, long long *sz_w);
-  long long (*n_in)(void);
-  long long (*n_out)(void);
-  const long long *(*sparsity_in)(long long i);
-  const long long *(*sparsity_out)(long long i);
-  const char *(*name_in)(long long i);
+  int (*eval)(const double **arg, double **res, long long int *iw, double *w, int mem);
+  int (*work)(long long int *sz_arg, long long int *sz_res, long long int *sz_iw, long long int *sz_w);
+  long long int (*n_in)(void);
+  long long int (*n_out)(void);
+  const long long int *(*sparsity_in)(long long int i);
+  const long long int *(*sparsity_out)(long long int i);
+  const char *(*name_in)(long long int i);
 } fj_export_t;
 
 #define FJ_N_EXPORTS 31

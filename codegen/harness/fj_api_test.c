@@ -20,6 +20,15 @@
 
 static int passed, failed;
 #define N FJ_N_LINKS
+/* how close the first torques must come to Python's (double), and the largest finite
+ * value of fj_real */
+#if FJ_PRECISION_SINGLE
+#define TORQUE_TOL 2e-5
+#define REAL_MAX FLT_MAX
+#else
+#define TORQUE_TOL 1e-9
+#define REAL_MAX DBL_MAX
+#endif
 static double expected[2 * N]; /* first-step torques: MSAC j1..jn, nonadaptive j1..jn */
 
 static void check(int ok, const char *what) {
@@ -39,19 +48,19 @@ static fj_measurement_t sample(void) {
   return m;
 }
 
-static int close_to(const double tau[N], const double want[N]) {
+static int close_to(const fj_real tau[N], const double want[N]) {
   int j;
   for (j = 0; j < N; ++j)
-    if (!(fabs(tau[j] - want[j]) <= 1e-9 * (1 + fabs(want[j])))) return 0;
+    if (!(fabs(tau[j] - want[j]) <= TORQUE_TOL * (1 + fabs(want[j])))) return 0;
   return 1;
 }
 
-static void fill(double tau[N], double v) {
+static void fill(fj_real tau[N], double v) {
   int j;
-  for (j = 0; j < N; ++j) tau[j] = v;
+  for (j = 0; j < N; ++j) tau[j] = (fj_real)v;
 }
 
-static int all_equal(const double tau[N], double v) {
+static int all_equal(const fj_real tau[N], double v) {
   int j;
   for (j = 0; j < N; ++j)
     if (tau[j] != v) return 0;
@@ -68,11 +77,11 @@ static double reach(void) {
 
 /* A bad sample: the given status, the controller byte-identical, tau_out untouched, and
  * the next plausible sample served normally. */
-static void refused(fj_msac_t *c, double dt, const fj_measurement_t *bad, fj_status_t want,
+static void refused(fj_msac_t *c, fj_real dt, const fj_measurement_t *bad, fj_status_t want,
                     const char *what) {
   fj_msac_t before = *c;
   fj_measurement_t good = sample();
-  double tau[N];
+  fj_real tau[N];
   char label[160];
   int ok;
   fill(tau, -7.0);
@@ -89,7 +98,7 @@ static void msac_steps(void) {
   fj_msac_params_t par;
   fj_msac_t c;
   fj_measurement_t m = sample(), bad;
-  double tau[N];
+  fj_real tau[N];
   fill(tau, -7.0);
   fj_msac_default_params(&par);
   check(fj_msac_init(&c, &par) == FJ_OK, "msac init with the defaults");
@@ -99,10 +108,10 @@ static void msac_steps(void) {
   refused(&c, 1e-3, &bad, FJ_ERR_NONFINITE_INPUT, "NaN link rate");
   bad = m; bad.um[2] = HUGE_VAL;
   refused(&c, 1e-3, &bad, FJ_ERR_NONFINITE_INPUT, "Inf command velocity");
-  bad = m; bad.x[0] = DBL_MAX;
-  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "|q| = DBL_MAX");
-  bad = m; bad.x[N] = 1e100;
-  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "dq = 1e100");
+  bad = m; bad.x[0] = REAL_MAX;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "|q| = the largest finite real");
+  bad = m; bad.x[N] = 1e30;
+  refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "dq = 1e30");
   bad = m; bad.x[4 * N - 1] = -60.0;
   refused(&c, 1e-3, &bad, FJ_ERR_IMPLAUSIBLE_STATE, "motor rate -60 rad/s");
   bad = m; bad.x[2 * N] += 2.0;
@@ -128,11 +137,28 @@ static void msac_steps(void) {
   check(fj_msac_step(&c, 1e-3, &m, NULL) == FJ_ERR_NULL, "NULL torque");
 }
 
+/* The controller keeps a pointer to its parameters: changing them after init is refused
+ * (their checksum), and re-init accepts them again. */
+static void params_changed(void) {
+  fj_msac_params_t par;
+  fj_msac_t c;
+  fj_measurement_t m = sample();
+  fj_real tau[N];
+  fill(tau, -7.0);
+  fj_msac_default_params(&par);
+  check(fj_msac_init(&c, &par) == FJ_OK, "init before a change");
+  par.g[FJ_MSAC_G_KV] *= 2;
+  check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_ERR_PARAMS_CHANGED && all_equal(tau, -7.0),
+        "parameters changed after init are refused");
+  check(fj_msac_init(&c, &par) == FJ_OK && fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK,
+        "re-init accepts the changed parameters");
+}
+
 static void msac_bounds(void) {
   fj_msac_params_t par;
   fj_msac_t c;
   fj_measurement_t m = sample();
-  double tau[N];
+  fj_real tau[N];
   fill(tau, -7.0);
   fj_msac_default_params(&par);
   par.limits[FJ_LIMIT_MAX_GAIN] = 1e-9;
@@ -158,7 +184,7 @@ static void uninitialized(void) {
   fj_msac_t garbage, accepted;
   fj_msac_params_t par;
   fj_measurement_t m = sample();
-  double tau[N];
+  fj_real tau[N];
   fill(tau, -7.0);
   check(fj_msac_step(&zeroed, 1e-3, &m, tau) == FJ_ERR_NOT_INITIALIZED,
         "a zero-filled MSAC controller is refused");
@@ -185,10 +211,10 @@ static void bad_params(void) {
   fj_msac_params_t par;
   fj_msac_t c;
   int i;
-  const double *p0 = FJ_DEFAULT_P;
+  const fj_real *p0 = FJ_DEFAULT_P;
   struct { int index; double value; const char *what; } p_cases[] = {
       {FJ_P_L, 0.0, "zero link length"}, {FJ_P_L, -4.5, "negative link length"},
-      {FJ_P_L, 1e150, "absurd link length"}, {FJ_P_M, -1.5, "negative mass"},
+      {FJ_P_L, 1e30, "absurd link length"}, {FJ_P_M, -1.5, "negative mass"},
       {FJ_P_M, 0.0, "zero mass"}, {FJ_P_LC, 0.0, "centre of mass beyond its link"},
       {FJ_P_LC, -0.1, "negative centre of mass"}, {FJ_P_I, 0.0, "zero link inertia"},
       {FJ_P_JM, 0.0, "zero rotor inertia"}, {FJ_P_K, 0.0, "zero stiffness"},
@@ -267,7 +293,7 @@ static void msac_projection(void) {
   fj_msac_params_t par;
   fj_msac_t c;
   fj_measurement_t m = sample();
-  double tau[N];
+  fj_real tau[N];
   int k, ok = 1, reached = 0;
   fj_msac_default_params(&par);
   par.g[FJ_MSAC_G_KIP_MAX] = 0.5;
@@ -287,7 +313,7 @@ static void nonadaptive(void) {
   fj_nonadaptive_params_t par;
   fj_nonadaptive_t c, before;
   fj_measurement_t m = sample(), bad;
-  double tau[N];
+  fj_real tau[N];
   fill(tau, -7.0);
   fj_nonadaptive_default_params(&par);
   check(fj_nonadaptive_init(&c, &par) == FJ_OK, "nonadaptive init");
@@ -313,7 +339,7 @@ static void nonadaptive(void) {
 }
 
 static void parameter_table(void) {
-  double p[FJ_N_P];
+  fj_real p[FJ_N_P];
   memcpy(p, FJ_DEFAULT_P, sizeof p);
   check(fj_params_valid(p), "the configuration's parameters are valid");
   check(!fj_params_valid(NULL), "NULL parameters are refused");
@@ -330,6 +356,7 @@ int main(int argc, char **argv) {
   parameter_table();
   msac_steps();
   msac_bounds();
+  params_changed();
   uninitialized();
   bad_params();
   msac_projection();

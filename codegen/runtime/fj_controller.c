@@ -18,13 +18,16 @@
 #define FJ_MAGIC 0x464A4D43UL /* "FJMC" */
 /* |lambda| h of eq. (49)'s fastest pole below which RK4 is stable (its stability region
  * reaches 2.78 on the real axis and 2.83 on the imaginary one) */
-#define FJ_RK4_STABLE 2.5
+#define FJ_RK4_STABLE FJ_R(2.5)
 
-/* Work memory reserved for one kernel call; init checks each kernel's need against it. */
-#define FJ_MAX_ARG 8
-#define FJ_MAX_RES 4
-#define FJ_MAX_IW 4
-#define FJ_MAX_W 16
+/* Work memory reserved for one kernel call (the generated SX kernels need their ports
+ * and no work vectors); init checks each kernel's need against it. */
+#define FJ_MAX_ARG 5
+#define FJ_MAX_RES 3
+#define FJ_MAX_IW 1
+#define FJ_MAX_W 1
+#define FJ_TWO_PI FJ_R(6.283185307179586)
+#define FJ_PI FJ_R(3.141592653589793)
 
 typedef int (*fj_work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
 
@@ -34,7 +37,7 @@ static int fits(fj_work_fn work) {
   return n_arg <= FJ_MAX_ARG && n_res <= FJ_MAX_RES && n_iw <= FJ_MAX_IW && n_w <= FJ_MAX_W;
 }
 
-static int all_finite(const double *v, size_t n) {
+static int all_finite(const fj_real *v, size_t n) {
   size_t i;
   for (i = 0; i < n; ++i)
     if (!isfinite(v[i])) return 0;
@@ -42,7 +45,7 @@ static int all_finite(const double *v, size_t n) {
 }
 
 /* v within [low, high] with the FJ_RANGE_* flags of its table entry. */
-static int in_range(double v, double low, double high, int flags) {
+static int in_range(fj_real v, fj_real low, fj_real high, int flags) {
   if ((flags & FJ_RANGE_INF_OK) && isinf(high) && v == high) return 1;
   if (!isfinite(v)) return 0;
   if ((flags & FJ_RANGE_LOW_OPEN) ? !(v > low) : !(v >= low)) return 0;
@@ -50,7 +53,7 @@ static int in_range(double v, double low, double high, int flags) {
   return 1;
 }
 
-static int table_ok(const double *v, size_t n, const double *low, const double *high,
+static int table_ok(const fj_real *v, size_t n, const fj_real *low, const fj_real *high,
                     const int *flags) {
   size_t i;
   for (i = 0; i < n; ++i)
@@ -59,23 +62,23 @@ static int table_ok(const double *v, size_t n, const double *low, const double *
 }
 
 /* Entries whose effect the exported model leaves out must hold their neutral value. */
-static int neutral_ok(const double *v, size_t n, const int *only, const double *neutral) {
+static int neutral_ok(const fj_real *v, size_t n, const int *only, const fj_real *neutral) {
   size_t i;
   for (i = 0; i < n; ++i)
     if (only[i] && v[i] != neutral[i]) return 0;
   return 1;
 }
 
-int fj_params_valid(const double p[FJ_N_P]) {
+int fj_params_valid(const fj_real p[FJ_N_P]) {
   int link, k;
   if (p == NULL) return 0;
   for (link = 0; link < FJ_N_LINKS; ++link) {
-    const double *block = p + link * FJ_P_STRIDE;
+    const fj_real *block = p + link * FJ_P_STRIDE;
     if (!table_ok(block, FJ_P_STRIDE, FJ_P_FIELD_LOW, FJ_P_FIELD_HIGH, FJ_P_FIELD_FLAGS) ||
         !neutral_ok(block, FJ_P_STRIDE, FJ_P_FIELD_NEUTRAL_ONLY, FJ_P_FIELD_NEUTRAL))
       return 0;
     for (k = 0; k < FJ_N_P_RELATIONS; ++k) {
-      double a = block[FJ_P_REL_LHS[k]], b = block[FJ_P_REL_RHS[k]];
+      fj_real a = block[FJ_P_REL_LHS[k]], b = block[FJ_P_REL_RHS[k]];
       if (FJ_P_REL_STRICT[k] ? !(a < b) : !(a <= b)) return 0;
     }
   }
@@ -85,10 +88,10 @@ int fj_params_valid(const double p[FJ_N_P]) {
                     FJ_P_GLOBAL_NEUTRAL);
 }
 
-int fj_tracked_signal(int tracks, const double xm[4], const double um[4], double out[4]) {
+int fj_tracked_signal(int tracks, const fj_real xm[4], const fj_real um[4], fj_real out[4]) {
   switch (tracks) {
-    case FJ_TRACKS_COMMAND: memcpy(out, um, 4 * sizeof(double)); return 0;
-    case FJ_TRACKS_REFERENCE: memcpy(out, xm, 4 * sizeof(double)); return 0;
+    case FJ_TRACKS_COMMAND: memcpy(out, um, 4 * sizeof(fj_real)); return 0;
+    case FJ_TRACKS_REFERENCE: memcpy(out, xm, 4 * sizeof(fj_real)); return 0;
     case FJ_TRACKS_REFERENCE_POSITION:
       out[0] = xm[0];
       out[1] = xm[1];
@@ -99,43 +102,66 @@ int fj_tracked_signal(int tracks, const double xm[4], const double um[4], double
   }
 }
 
+/* A checksum of a parameter struct (rotate-and-add over its bytes): cheap enough for
+ * every step, and it catches parameters changed after init. */
+static unsigned long checksum(const void *data, size_t n) {
+  const unsigned char *b = (const unsigned char *)data;
+  unsigned long h = 0x9E3779B9UL;
+  size_t i;
+  for (i = 0; i < n; ++i) h = (((h << 5) | ((h & 0xFFFFFFFFUL) >> 27)) + b[i]) & 0xFFFFFFFFUL;
+  return h;
+}
+
 /* The guard of an accepted controller: the workspace annulus of the arm, and the largest
  * step that the limits and RK4 stability of the reference model allow. */
-static void make_guard(fj_guard_t *g, const double p[FJ_N_P], const double r[2],
-                       const double limits[FJ_N_LIMITS]) {
-  double reach = 0.0, longest = 0.0, wn = r[0], xi = r[1], fastest;
+static void make_guard(fj_guard_t *g, const fj_real p[FJ_N_P], const fj_real r[2],
+                       const fj_real limits[FJ_N_LIMITS], unsigned long params_sum) {
+  fj_real reach = FJ_R(0.0), longest = FJ_R(0.0), wn = r[0], xi = r[1], fastest;
   int link;
   for (link = 0; link < FJ_N_LINKS; ++link) {
-    double l = p[link * FJ_P_STRIDE + FJ_P_L];
+    fj_real l = p[link * FJ_P_STRIDE + FJ_P_L];
     reach += l;
     if (l > longest) longest = l;
   }
-  fastest = xi > 1.0 ? wn * (xi + sqrt(xi * xi - 1.0)) : wn;
+  fastest = xi > FJ_R(1.0) ? wn * (xi + FJ_SQRT(xi * xi - FJ_R(1.0))) : wn;
   g->magic = FJ_MAGIC;
+  g->params_sum = params_sum;
   g->reach = reach;
-  g->inner = 2.0 * longest - reach > 0.0 ? 2.0 * longest - reach : 0.0;
+  g->inner = FJ_R(2.0) * longest - reach > FJ_R(0.0) ? FJ_R(2.0) * longest - reach : FJ_R(0.0);
   g->max_dt = limits[FJ_LIMIT_MAX_DT] < FJ_RK4_STABLE / fastest ? limits[FJ_LIMIT_MAX_DT]
                                                                 : FJ_RK4_STABLE / fastest;
 }
 
-/* The plausibility of one sample: FJ_OK or the status that refuses it. */
-static fj_status_t plausible(const fj_guard_t *g, const double limits[FJ_N_LIMITS], double dt,
-                             const fj_measurement_t *m) {
-  const double *x = m->x, *um = m->um;
-  double r, speed;
+/* The state the laws see: the link angles wrapped to [-pi, pi). The laws depend on them
+ * only through sin and cos (J(q), y_p, gravity), so this is exact, and it keeps the sines'
+ * arguments below n pi: the large-argument range reduction of the math library (the
+ * deepest stack of a step on an MCU) is never entered. */
+static void law_state(const fj_real x[FJ_N_X], fj_real out[FJ_N_X]) {
   int i;
-  if (!(dt > 0.0) || !(dt <= g->max_dt)) return FJ_ERR_BAD_DT;
+  memcpy(out, x, FJ_N_X * sizeof(fj_real));
+  for (i = 0; i < FJ_N_LINKS; ++i)
+    if (out[i] < -FJ_PI || out[i] >= FJ_PI)
+      out[i] -= FJ_TWO_PI * FJ_FLOOR((out[i] + FJ_PI) / FJ_TWO_PI);
+}
+
+/* The plausibility of one sample: FJ_OK or the status that refuses it. */
+static fj_status_t plausible(const fj_guard_t *g, const fj_real limits[FJ_N_LIMITS], fj_real dt,
+                             const fj_measurement_t *m) {
+  const fj_real *x = m->x, *um = m->um;
+  fj_real r, speed;
+  int i;
+  if (!(dt > FJ_R(0.0)) || !(dt <= g->max_dt)) return FJ_ERR_BAD_DT;
   if (!all_finite(x, FJ_N_X) || !all_finite(um, 4)) return FJ_ERR_NONFINITE_INPUT;
   for (i = 0; i < FJ_N_LINKS; ++i) {
-    if (fabs(x[i]) > limits[FJ_LIMIT_MAX_ANGLE] ||
-        fabs(x[2 * FJ_N_LINKS + i]) > limits[FJ_LIMIT_MAX_ANGLE] ||
-        fabs(x[FJ_N_LINKS + i]) > limits[FJ_LIMIT_MAX_RATE] ||
-        fabs(x[3 * FJ_N_LINKS + i]) > limits[FJ_LIMIT_MAX_RATE] ||
-        fabs(x[2 * FJ_N_LINKS + i] - x[i]) > limits[FJ_LIMIT_MAX_TORSION])
+    if (FJ_FABS(x[i]) > limits[FJ_LIMIT_MAX_ANGLE] ||
+        FJ_FABS(x[2 * FJ_N_LINKS + i]) > limits[FJ_LIMIT_MAX_ANGLE] ||
+        FJ_FABS(x[FJ_N_LINKS + i]) > limits[FJ_LIMIT_MAX_RATE] ||
+        FJ_FABS(x[3 * FJ_N_LINKS + i]) > limits[FJ_LIMIT_MAX_RATE] ||
+        FJ_FABS(x[2 * FJ_N_LINKS + i] - x[i]) > limits[FJ_LIMIT_MAX_TORSION])
       return FJ_ERR_IMPLAUSIBLE_STATE;
   }
-  r = sqrt(um[0] * um[0] + um[1] * um[1]);
-  speed = sqrt(um[2] * um[2] + um[3] * um[3]);
+  r = FJ_SQRT(um[0] * um[0] + um[1] * um[1]);
+  speed = FJ_SQRT(um[2] * um[2] + um[3] * um[3]);
   if (r > g->reach - limits[FJ_LIMIT_COMMAND_MARGIN] ||
       r < g->inner + limits[FJ_LIMIT_COMMAND_MARGIN] ||
       speed > limits[FJ_LIMIT_MAX_COMMAND_SPEED])
@@ -143,10 +169,10 @@ static fj_status_t plausible(const fj_guard_t *g, const double limits[FJ_N_LIMIT
   return FJ_OK;
 }
 
-static int torque_ok(const double tau[FJ_N_LINKS], const double limits[FJ_N_LIMITS]) {
+static int torque_ok(const fj_real tau[FJ_N_LINKS], const fj_real limits[FJ_N_LIMITS]) {
   int i;
   for (i = 0; i < FJ_N_LINKS; ++i)
-    if (!isfinite(tau[i]) || fabs(tau[i]) > limits[FJ_LIMIT_MAX_TORQUE]) return 0;
+    if (!isfinite(tau[i]) || FJ_FABS(tau[i]) > limits[FJ_LIMIT_MAX_TORQUE]) return 0;
   return 1;
 }
 
@@ -166,12 +192,12 @@ static fj_work_fn reference_work(int form) {
 }
 
 /* One RK4 step of eq. (49) in the given form with the command held; 0 on success. */
-static int reference_step(int form, const double xm[4], const double um[4], const double r[2],
-                          double dt, double xm_next[4]) {
-  const double *arg[FJ_MAX_ARG];
-  double *res[FJ_MAX_RES];
+static int reference_step(int form, const fj_real xm[4], const fj_real um[4], const fj_real r[2],
+                          fj_real dt, fj_real xm_next[4]) {
+  const fj_real *arg[FJ_MAX_ARG];
+  fj_real *res[FJ_MAX_RES];
   casadi_int iw[FJ_MAX_IW];
-  double w[FJ_MAX_W];
+  fj_real w[FJ_MAX_W];
   arg[0] = xm;
   arg[1] = um;
   arg[2] = r;
@@ -185,14 +211,14 @@ static int reference_step(int form, const double xm[4], const double um[4], cons
 }
 
 /* The reference-model state this step starts from (fj_reference_initial_state). */
-static void current_reference(double xm[4], int started, const double state[4],
-                              const double um[4], int on_command) {
-  const double *arg[FJ_MAX_ARG];
-  double *res[FJ_MAX_RES];
+static void current_reference(fj_real xm[4], int started, const fj_real state[4],
+                              const fj_real um[4], int on_command) {
+  const fj_real *arg[FJ_MAX_ARG];
+  fj_real *res[FJ_MAX_RES];
   casadi_int iw[FJ_MAX_IW];
-  double w[FJ_MAX_W], on = on_command;
+  fj_real w[FJ_MAX_W], on = (fj_real)on_command;
   if (started) {
-    memcpy(xm, state, 4 * sizeof(double));
+    memcpy(xm, state, 4 * sizeof(fj_real));
     return;
   }
   arg[0] = um;
@@ -215,6 +241,7 @@ const char *fj_status_name(fj_status_t status) {
     case FJ_ERR_IMPLAUSIBLE_COMMAND: return "implausible command";
     case FJ_ERR_TORQUE_BOUND: return "torque beyond its limit";
     case FJ_ERR_NOT_INITIALIZED: return "controller not initialized";
+    case FJ_ERR_PARAMS_CHANGED: return "parameters changed after init";
   }
   return "unknown status";
 }
@@ -244,15 +271,16 @@ void fj_nonadaptive_default_params(fj_nonadaptive_params_t *out) {
 }
 
 /* The checks every step makes before touching anything: FJ_OK or the error status. */
-static fj_status_t step_inputs(const void *ctrl, const fj_guard_t *g, const double *limits,
-                               int started, double dt, const fj_measurement_t *m,
-                               const double *tau_out) {
-  if (ctrl == NULL || m == NULL || tau_out == NULL) return FJ_ERR_NULL;
-  if (g->magic != FJ_MAGIC || (started != 0 && started != 1)) return FJ_ERR_NOT_INITIALIZED;
-  return plausible(g, limits, dt, m);
+static fj_status_t step_inputs(const void *par, size_t par_size, const fj_guard_t *g,
+                               int started, const fj_measurement_t *m, const fj_real *tau_out) {
+  if (m == NULL || tau_out == NULL) return FJ_ERR_NULL;
+  if (g->magic != FJ_MAGIC || par == NULL || (started != 0 && started != 1))
+    return FJ_ERR_NOT_INITIALIZED;
+  if (checksum(par, par_size) != g->params_sum) return FJ_ERR_PARAMS_CHANGED;
+  return FJ_OK;
 }
 
-static int common_ok(const double *p, const double *r, const double *limits, int tracks,
+static int common_ok(const fj_real *p, const fj_real *r, const fj_real *limits, int tracks,
                      int form, int on_command) {
   return fj_params_valid(p) && table_ok(r, 2, FJ_R_LOW, FJ_R_HIGH, FJ_R_FLAGS) &&
          table_ok(limits, FJ_N_LIMITS, FJ_LIMITS_LOW, FJ_LIMITS_HIGH, FJ_LIMITS_FLAGS) &&
@@ -269,28 +297,33 @@ fj_status_t fj_msac_init(fj_msac_t *ctrl, const fj_msac_params_t *params) {
       !fits(fj_reference_initial_state_work))
     return FJ_ERR_WORKSPACE;
   memset(ctrl, 0, sizeof *ctrl);
-  memcpy(&ctrl->par, params, sizeof ctrl->par);
-  make_guard(&ctrl->guard, params->p, params->r, params->limits);
+  ctrl->par = params;
+  make_guard(&ctrl->guard, params->p, params->r, params->limits,
+             checksum(params, sizeof *params));
   return FJ_OK;
 }
 
-fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
-                         double tau_out[FJ_N_LINKS]) {
-  const double *arg[FJ_MAX_ARG];
-  double *res[FJ_MAX_RES];
+fj_status_t fj_msac_step(fj_msac_t *ctrl, fj_real dt, const fj_measurement_t *m,
+                         fj_real tau_out[FJ_N_LINKS]) {
+  const fj_real *arg[FJ_MAX_ARG];
+  fj_real *res[FJ_MAX_RES];
   casadi_int iw[FJ_MAX_IW];
-  double w[FJ_MAX_W];
-  double xm[4], xm_next[4], target[4], tau[FJ_N_LINKS], ke[4], kdot[4], k_next[4], bound;
+  fj_real w[FJ_MAX_W];
+  fj_real x[FJ_N_X], xm[4], xm_next[4], target[4], tau[FJ_N_LINKS], ke[4], kdot[4], k_next[4];
+  fj_real bound;
   const fj_msac_params_t *par;
   int i;
   fj_status_t status;
   if (ctrl == NULL) return FJ_ERR_NULL;
-  status = step_inputs(ctrl, &ctrl->guard, ctrl->par.limits, ctrl->started, dt, m, tau_out);
+  status = step_inputs(ctrl->par, sizeof *ctrl->par, &ctrl->guard, ctrl->started, m, tau_out);
   if (status != FJ_OK) return status;
-  par = &ctrl->par;
+  par = ctrl->par;
+  status = plausible(&ctrl->guard, par->limits, dt, m);
+  if (status != FJ_OK) return status;
   current_reference(xm, ctrl->started, ctrl->xm, m->um, par->reference_on_command);
   fj_tracked_signal(par->tracks, xm, m->um, target);
-  arg[0] = m->x;
+  law_state(m->x, x);
+  arg[0] = x;
   arg[1] = target;
   arg[2] = ctrl->k_integral;
   arg[3] = par->g;
@@ -303,13 +336,13 @@ fj_status_t fj_msac_step(fj_msac_t *ctrl, double dt, const fj_measurement_t *m,
     return FJ_ERR_NONFINITE_OUTPUT;
   if (!all_finite(tau, FJ_N_LINKS) || !all_finite(xm_next, 4)) return FJ_ERR_NONFINITE_OUTPUT;
   for (i = 0; i < 4; ++i)
-    if (!isfinite(ke[i]) || fabs(ke[i]) > par->limits[FJ_LIMIT_MAX_GAIN])
+    if (!isfinite(ke[i]) || FJ_FABS(ke[i]) > par->limits[FJ_LIMIT_MAX_GAIN])
       return FJ_ERR_GAIN_BOUND;
   if (!torque_ok(tau, par->limits)) return FJ_ERR_TORQUE_BOUND;
   for (i = 0; i < 4; ++i) {
     bound = par->g[i < 2 ? FJ_MSAC_G_KIP_MAX : FJ_MSAC_G_KID_MAX];
     k_next[i] = ctrl->k_integral[i] + dt * kdot[i];        /* eq. (43), explicit Euler */
-    if (kdot[i] > 0.0 && k_next[i] > bound) k_next[i] = bound;   /* the projection */
+    if (kdot[i] > FJ_R(0.0) && k_next[i] > bound) k_next[i] = bound;   /* the projection */
     if (!isfinite(k_next[i])) return FJ_ERR_GAIN_BOUND;
   }
   memcpy(ctrl->k_integral, k_next, sizeof k_next);
@@ -331,27 +364,31 @@ fj_status_t fj_nonadaptive_init(fj_nonadaptive_t *ctrl, const fj_nonadaptive_par
       !fits(fj_reference_initial_state_work))
     return FJ_ERR_WORKSPACE;
   memset(ctrl, 0, sizeof *ctrl);
-  memcpy(&ctrl->par, params, sizeof ctrl->par);
-  make_guard(&ctrl->guard, params->p, params->r, params->limits);
+  ctrl->par = params;
+  make_guard(&ctrl->guard, params->p, params->r, params->limits,
+             checksum(params, sizeof *params));
   return FJ_OK;
 }
 
-fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, double dt, const fj_measurement_t *m,
-                                double tau_out[FJ_N_LINKS]) {
-  const double *arg[FJ_MAX_ARG];
-  double *res[FJ_MAX_RES];
+fj_status_t fj_nonadaptive_step(fj_nonadaptive_t *ctrl, fj_real dt, const fj_measurement_t *m,
+                                fj_real tau_out[FJ_N_LINKS]) {
+  const fj_real *arg[FJ_MAX_ARG];
+  fj_real *res[FJ_MAX_RES];
   casadi_int iw[FJ_MAX_IW];
-  double w[FJ_MAX_W];
-  double xm[4], xm_next[4], target[4], tau[FJ_N_LINKS], ke[4];
+  fj_real w[FJ_MAX_W];
+  fj_real x[FJ_N_X], xm[4], xm_next[4], target[4], tau[FJ_N_LINKS], ke[4];
   const fj_nonadaptive_params_t *par;
   fj_status_t status;
   if (ctrl == NULL) return FJ_ERR_NULL;
-  status = step_inputs(ctrl, &ctrl->guard, ctrl->par.limits, ctrl->started, dt, m, tau_out);
+  status = step_inputs(ctrl->par, sizeof *ctrl->par, &ctrl->guard, ctrl->started, m, tau_out);
   if (status != FJ_OK) return status;
-  par = &ctrl->par;
+  par = ctrl->par;
+  status = plausible(&ctrl->guard, par->limits, dt, m);
+  if (status != FJ_OK) return status;
   current_reference(xm, ctrl->started, ctrl->xm, m->um, par->reference_on_command);
   fj_tracked_signal(par->tracks, xm, m->um, target);
-  arg[0] = m->x;
+  law_state(m->x, x);
+  arg[0] = x;
   arg[1] = target;
   arg[2] = par->g;
   arg[3] = par->p;

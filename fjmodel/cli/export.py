@@ -1,6 +1,8 @@
 """``fjm codegen``, ``fjm check-c``, ``fjm c-report``: the C export (``fjmodel.codegen``)
 of the paper's set-up (``ExportConfig.paper()``), or of your arm with ``--params FILE``
-(and ``--gains FILE`` per law: ``ExportConfig.for_arm``), sized for its links and effects."""
+(and ``--gains FILE`` per law: ``ExportConfig.for_arm``), sized for its links and effects;
+``--precision single`` for an MCU's single-precision FPU, ``fjm c-report --target
+cortex-m4f`` for what it costs there."""
 
 from __future__ import annotations
 
@@ -16,16 +18,21 @@ def _add_config(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gains", metavar="FILE.toml", action="append", default=[],
                    help="a law's gains and reference model (once per law; the others keep "
                         "their defaults)")
+    p.add_argument("--precision", choices=["double", "single"], default="double",
+                   help="the real type of the C (single: float throughout, for an MCU)")
 
 
 def export_config(args: argparse.Namespace):
     """The ``ExportConfig`` the options name."""
+    import dataclasses
+
     from ..codegen.registry import ExportConfig
     from ..control.settings_files import load_settings
     from .common import arm_parameters
 
+    precision = getattr(args, "precision", "double")
     if not args.params and not args.gains:
-        return ExportConfig.paper()
+        return dataclasses.replace(ExportConfig.paper(), precision=precision)
     base = ExportConfig()
     by_law = {s.law.name: s for s in base.settings}
     references = set()
@@ -43,10 +50,11 @@ def export_config(args: argparse.Namespace):
     params = arm_parameters(args)
     reference = references.pop() if references else None
     if params is None:
-        import dataclasses
-        return dataclasses.replace(base, settings=tuple(by_law.values()),
-                                   reference=reference or base.reference)
-    return ExportConfig.for_arm(params, tuple(by_law.values()), reference)
+        config = dataclasses.replace(base, settings=tuple(by_law.values()),
+                                     reference=reference or base.reference)
+    else:
+        config = ExportConfig.for_arm(params, tuple(by_law.values()), reference)
+    return dataclasses.replace(config, precision=precision)
 
 
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
@@ -65,6 +73,10 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
         p.add_argument("--generated", default=None)
         p.add_argument("--min-ms", type=float, default=20.0,
                        help="time each kernel for at least this long per repetition")
+        p.add_argument("--target", choices=["host", "cortex-m4f"], default="host",
+                       help="cortex-m4f: the single-precision controller cross-compiled "
+                            "(arm-none-eabi-gcc): code, stack, state, double helpers")
+        _add_config(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -74,12 +86,13 @@ def run(args: argparse.Namespace) -> int:
 def _codegen(args: argparse.Namespace) -> int:
     from ..codegen.generate import generate
 
-    if (args.params or args.gains) and not args.out:
-        raise ValueError("--params / --gains export your set-up: give --out DIR (the "
-                         "checkout's generated_c/ holds the paper's)")
+    if (args.params or args.gains or args.precision != "double") and not args.out:
+        raise ValueError("--params / --gains / --precision export your set-up: give --out DIR "
+                         "(the checkout's generated_c/ holds the paper's, in double)")
     config = export_config(args)
     files = generate(Path(args.out) if args.out else None, config)
-    print(f"wrote {len(files)} files into {files[0].parent} ({config.n_links} links, laws "
+    print(f"wrote {len(files)} files into {files[0].parent} ({config.n_links} links, "
+          f"{config.precision.value} precision, laws "
           f"{', '.join(law.name for law in config.laws)}; effects: "
           f"{', '.join(config.features.names()) or 'none beyond the paper'})")
     return 0
@@ -94,10 +107,13 @@ def _check_c(args: argparse.Namespace) -> int:
 
     gen = Path(args.generated) if args.generated else None
     config = export_config(args)
-    if (args.params or args.gains) and gen is None:
-        raise ValueError("--params / --gains: give --generated DIR, the C generated for them")
+    if (args.params or args.gains or args.precision != "double") and gen is None:
+        raise ValueError("--params / --gains / --precision: give --generated DIR, the C "
+                         "generated for them")
     if gen is not None:
         check_manifest(gen, config)
+    if config.precision.value == "single":
+        return _check_single(args, config, gen)
     c = build("check" if gen else "c", generated=gen)
     kernels = kernel_differences(c, n=args.samples, config=config)
     print(f"{'kernel':<36} max rel. difference C vs CasADi ({args.samples} random inputs)")
@@ -127,8 +143,60 @@ def _check_c(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def _check_single(args: argparse.Namespace, config, gen: Path) -> int:
+    """A single-precision export: the float kernels against CasADi, its embedded API's
+    contract, and the float controller against the double one on the double plant."""
+    import dataclasses
+    import tempfile
+
+    from ..codegen.build import build
+    from ..codegen.check import api_contract
+    from ..codegen.generate import generate
+    from ..codegen.single import (OVERSHOOT_TOLERANCE_M, PEAK_TORQUE_TOLERANCE,
+                                  SINGLE_KERNEL_TOLERANCE, float_kernel_differences,
+                                  precision_effect)
+
+    single = build("check-single", generated=gen, target="single")
+    kernels = float_kernel_differences(single.shared, config, n=min(args.samples, 200))
+    print(f"{'kernel (float)':<36} max rel. difference from CasADi (double)")
+    for name, d in kernels.items():
+        print(f"{name:<36} {d:.1e}")
+    api = api_contract(single, config)
+    print(f"\nembedded API contract, single precision (fj_api_test): "
+          f"{api.stdout.strip().splitlines()[-1]}")
+    twin = Path(tempfile.mkdtemp(prefix="fjmodel-double-")) / "gen"
+    generate(twin, dataclasses.replace(config, precision="double"))
+    shared = build("check-double-twin", generated=twin, target="shared").shared
+    effects = precision_effect(shared, single.shared, config)
+    print(f"\n{'1 kHz on the double plant':<26} overshoots double -> single [m]"
+          f"{'':>18}peak torque shift")
+    for e in effects:
+        shifts = ", ".join(f"{a:.5f}->{b:.5f}" for a, b in
+                           zip(e.overshoot_double_m, e.overshoot_single_m))
+        print(f"{e.model + ' ' + e.law:<26} {shifts}  {100 * e.peak_torque_shift:.4f} %")
+    ok = api.returncode == 0 and all(d <= SINGLE_KERNEL_TOLERANCE for d in kernels.values()) \
+        and all(e.ok for e in effects)
+    print(f"\ntolerances: float kernels {SINGLE_KERNEL_TOLERANCE:g} relative, overshoots "
+          f"{1000 * OVERSHOOT_TOLERANCE_M:g} mm, torque peaks {100 * PEAK_TORQUE_TOLERANCE:g} %: "
+          f"{'all met' if ok else 'NOT MET'}")
+    return 0 if ok else 1
+
+
 def _c_report(args: argparse.Namespace) -> int:
     from ..codegen.footprint import as_json, footprint, format_footprint
+
+    if args.target != "host":
+        from ..codegen.mcu import format_mcu_report, mcu_report
+        report = mcu_report(args.target, export_config(args))
+        if args.json:
+            import dataclasses
+            import json
+            print(json.dumps({**dataclasses.asdict(report),
+                              "step_code_bytes": report.step_code_bytes,
+                              "meets_targets": report.meets_targets}, indent=1))
+        else:
+            print(format_mcu_report(report))
+        return 0 if report.meets_targets else 1
 
     if not 0 < args.min_ms <= 10_000:
         raise ValueError(f"--min-ms {args.min_ms}: allowed range (0, 10000] ms")
