@@ -45,6 +45,7 @@ from .registry import Export, ExportConfig, closed_loop_name, registry
 from .resources import generated_dir
 
 __all__ = ["generate", "check_fresh", "CODEGEN_OPTIONS", "sample_columns", "choice_code",
+           "write_function", "config_header", "harness_header",
            "harness_steps"]
 
 #: the double export's options (``Precision.codegen_options`` for each precision):
@@ -90,7 +91,8 @@ def _check_ports(e: Export) -> None:
                                  f"entries; the Function has {size(i)}")
 
 
-def _write_function(e: Export, out: Path, precision: Precision) -> None:
+def write_function(e: Export, out: Path, precision: Precision) -> None:
+    """``NAME.c`` and ``NAME.h`` of one export into ``out`` (its ports documented)."""
     _check_ports(e)
     cg = ca.CodeGenerator(f"{e.name}.c", precision.codegen_options)
     cg.add(e.function)
@@ -152,7 +154,8 @@ def _neutral_table(prefix: str, fields, features) -> list[str]:
                                               for f in fields], "the neutral values")]
 
 
-def _config_header(config: ExportConfig) -> str:
+def config_header(config: ExportConfig) -> str:
+    """The text of fj_config.h."""
     lay = ParameterLayout(config.n_links)
     short = [f.short for f in lay.FIELDS]
     out = [_BANNER.format(version=__version__),
@@ -219,7 +222,8 @@ def _config_header(config: ExportConfig) -> str:
     return "\n".join(out)
 
 
-def _harness_header(config: ExportConfig) -> str:
+def harness_header(config: ExportConfig) -> str:
+    """The text of fj_harness.h."""
     path = config.square
     seg = path.segments[:4]
     duration = seg[0].t1 - seg[0].t0
@@ -330,8 +334,8 @@ _SUPPORT = ("fj_config.h", "fj_harness.h", "fj_closed_loops.h", "fj_closed_loops
 def _generate_into(out: Path, config: ExportConfig) -> None:
     exports = registry(config)
     for e in exports:
-        _write_function(e, out, config.precision)
-    texts = {"fj_config.h": _config_header(config), "fj_harness.h": _harness_header(config)}
+        write_function(e, out, config.precision)
+    texts = {"fj_config.h": config_header(config), "fj_harness.h": harness_header(config)}
     texts["fj_closed_loops.h"], texts["fj_closed_loops.c"] = _closed_loop_files(config)
     texts["fj_registry.h"], texts["fj_registry.c"] = _registry_files(exports, config.precision)
     for name, text in texts.items():

@@ -29,6 +29,12 @@ __all__ = ["write_text", "write_bytes", "replacing", "replacing_dir", "check_out
            "read_toml"]
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 @contextlib.contextmanager
 def replacing(path: Path):
     """Yield a temporary path beside ``path``; on success rename it onto ``path``."""
@@ -37,6 +43,7 @@ def replacing(path: Path):
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())        # as an ordinary new file, not mkstemp's 0600
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -1,0 +1,434 @@
+"""FMI 2.0 FMUs (Model Exchange and Co-Simulation) of the plant, the controller and the
+closed loop, for Simulink, OpenModelica, Dymola and FMPy users (``fjm fmu``).
+
+One table of variables per FMU (``fmu_variables``) gives both the ``modelDescription.xml``
+and the C header of the FMU's wrapper (``fj_fmu_model.h``: names, value references, roles,
+start values, ranges), so the two cannot disagree. Parameters are the arm's packed vector
+``p`` (``core.params.ParameterLayout``: names, units, the validated ranges, the arm's
+values as start), the law's settings ``g`` and the reference model's ``r``: a user changes
+a stiffness in their tool before initialization, and an out-of-range value is an
+``fmi2Error`` naming the variable.
+
+An FMU carries ``sources/`` (the generated kernels, the embedded API, the wrapper
+``codegen/fmu/*.c`` and the FMI 2.0 headers as FMPy ships them, BSD-licensed: not
+retyped) beside ``binaries/linux64/`` (built with gcc at the toolkit's strict flags), so a
+Windows or macOS user rebuilds it (``fmpy.build.build_platform_binary``, a test does).
+
+Kinds:
+
+* ``plant``: input the motor torques τ; states and outputs [q, q̇, q_m, q̇_m], outputs the
+  end effector (x_p, y_p). ME: the derived forward dynamics; CS: RK4 steps ≤ 1 ms.
+* ``controller``: inputs the measured state and the command u_m; outputs τ, sampled every
+  ``sample_period`` (ME: a time event per sample; CS: the samples in each step).
+* ``closed_loop``: plant + reference + law on the export's square; outputs the end
+  effector, the command, τ and the law's gains (ME: its ODE, events at the corners; CS:
+  RK4 steps ≤ 1 ms restarting at the corners).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import shutil
+import subprocess
+import tempfile
+import uuid
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import casadi as ca
+
+from fjmodel import __version__
+from fjmodel.control.closed_loop import ClosedLoopLayout, closed_loop
+from fjmodel.control.law import law_named
+from fjmodel.control.limits import OperatingLimits
+from fjmodel.control.settings import REFERENCE_SETTINGS
+from fjmodel.core.choices import Choice, Range
+from fjmodel.core.models import Model, ModelKind
+from fjmodel.core.params import ParameterLayout, StateLayout
+from fjmodel.files import replacing
+from fjmodel.sim.simulate import closed_loop_initial_state, initial_state
+
+from .generate import config_header, harness_header, write_function
+from .precision import Precision
+from .registry import Export, ExportConfig, Port, closed_loop_name, registry
+from .resources import codegen_dir
+
+__all__ = ["FmuKind", "Variable", "fmu_variables", "write_fmu", "fmi_headers",
+           "MAX_STEP", "FMU_KERNELS"]
+
+#: the largest internal RK4 step of the plant and closed-loop FMUs in Co-Simulation [s]
+MAX_STEP = 1e-3
+ROLES = ("parameter", "input", "output", "state", "derivative")
+#: the kernels the embedded API links (the controller FMU carries the API)
+FMU_KERNELS = ("fj_msac_law", "fj_nonadaptive_torque", "fj_reference_initial_state",
+               "fj_reference_second_order_rk4_step", "fj_reference_feedforward_rk4_step",
+               "fj_reference_printed_rk4_step")
+_STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-fPIC"]
+
+
+class FmuKind(Choice):
+    PLANT = "plant"
+    CONTROLLER = "controller"
+    CLOSED_LOOP = "closed_loop"
+    label = classmethod(lambda cls: "FMU kind")
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    role: str                  #: one of ROLES
+    start: float | None
+    unit: str = ""
+    range: Range = Range()
+    description: str = ""
+
+
+def _unit(text: str) -> str:
+    return text.replace("·", "*").replace("²", "^2").replace("³", "^3")
+
+
+def _parameters(config: ExportConfig, law=None) -> list[Variable]:
+    lay = ParameterLayout(config.n_links)
+    p = config.params.pack()
+    out = [Variable(name, "parameter", float(v), _unit(f.unit), f.range,
+                    f"{f.owner}.{f.attr}") for name, f, v in zip(lay.names, lay.fields, p)]
+    if law is not None:
+        settings = {s.law.name: s for s in config.settings}[law.name]
+        out += [Variable(name, "parameter", float(v), _unit(rng.unit), rng,
+                         f"the {law.name} law's setting {name}")
+                for name, rng, v in zip(law.settings, law.settings_ranges, settings.pack())]
+        out += [Variable(name, "parameter", float(v), _unit(rng.unit), rng,
+                         "the reference model, eq. (49)")
+                for (name, rng), v in zip(REFERENCE_SETTINGS, config.reference.pack())]
+    return out
+
+
+def _states(names, units, starts) -> tuple[list[Variable], list[Variable]]:
+    states = [Variable(n, "state", float(v), u, Range(), "state") for n, u, v in
+              zip(names, units, starts)]
+    ders = [Variable(f"der({n})", "derivative", None, f"{u}/s" if u else "1/s", Range(),
+                     f"d({n})/dt") for n, u in zip(names, units)]
+    return states, ders
+
+
+def fmu_variables(kind: FmuKind | str, config: ExportConfig, model: ModelKind | str,
+                  law: str = "msac", sample_period: float = 1e-3):
+    """(variables in value-reference order, offsets {block: first value reference})."""
+    kind, model = FmuKind.parse(kind), ModelKind.parse(model)
+    n = config.n_links
+    lim = OperatingLimits()
+    blocks: list[tuple[str, list[Variable]]] = []
+    if kind is FmuKind.PLANT:
+        m = Model(config.model(model), config.params)
+        lay = StateLayout(n, True)
+        states, ders = _states(lay.names, lay.units, initial_state(m, config.square,
+                                                                   config.elbow))
+        states = [Variable(v.name, "state", v.start, v.unit, v.range,
+                           "plant state, an output") for v in states]
+        taus = [Variable(f"tau{j + 1}", "input", 0.0, "N*m",
+                         Range(-lim.max_torque, lim.max_torque), "motor torque (link side)")
+                for j in range(n)]
+        outs = [Variable(f"{a}_p", "output", None, "m", Range(), "end effector") for a in "xy"]
+        blocks = [("STATES", states), ("DERIVATIVES", ders), ("INPUTS", taus),
+                  ("OUTPUTS", outs), ("P", _parameters(config))]
+    elif kind is FmuKind.CONTROLLER:
+        the_law = law_named(law)
+        lay = StateLayout(n, True)
+        rate = Range(-lim.max_rate, lim.max_rate)
+        angle = Range(-lim.max_angle, lim.max_angle)
+        meas = [Variable(f"{name}_meas", "input", None, unit,
+                         angle if unit == "rad" else rate, "measured plant state")
+                for name, unit in zip(lay.names, lay.units)]
+        x0 = initial_state(Model(config.model(model), config.params), config.square,
+                           config.elbow)
+        meas = [Variable(v.name, v.role, float(s), v.unit, v.range, v.description)
+                for v, s in zip(meas, x0)]
+        um0 = config.square.command(0.0)
+        cmd = [Variable(name, "input", float(v), unit, rng, "command u_m")
+               for name, unit, rng, v in zip(("x_d", "y_d", "xdot_d", "ydot_d"),
+                                             ("m", "m", "m/s", "m/s"),
+                                             (Range(-1e3, 1e3),) * 2 +
+                                             (Range(-lim.max_command_speed,
+                                                    lim.max_command_speed),) * 2, um0)]
+        taus = [Variable(f"tau{j + 1}", "output", None, "N*m", Range(), "motor torque")
+                for j in range(n)]
+        params = _parameters(config, the_law)
+        lp = ParameterLayout(n).size
+        blocks = [("INPUTS", meas + cmd), ("OUTPUTS", taus), ("P", params[:lp]),
+                  ("G", params[lp:lp + len(the_law.settings)]),
+                  ("R", params[lp + len(the_law.settings):]),
+                  ("SAMPLE_PERIOD", [Variable("sample_period", "parameter", sample_period,
+                                              "s", Range(0, lim.max_dt, low_open=True),
+                                              "the controller's period")])]
+    else:
+        the_law = law_named(law)
+        settings = {s.law.name: s for s in config.settings}[the_law.name]
+        cl_lay = ClosedLoopLayout(n, the_law)
+        m = Model(config.model(model), config.params)
+        X0 = closed_loop_initial_state(m, config.square, settings, config.reference,
+                                       config.elbow)
+        units = StateLayout(n, True).units + ["m", "m", "m/s", "m/s"] + \
+            list(the_law.state_units or ("1",) * len(the_law.state))
+        states, ders = _states(cl_lay.names, units, X0)
+        outs = [Variable(name, "output", None, "m", Range(), what) for name, what in
+                (("x_p", "end effector"), ("y_p", "end effector"), ("x_d", "command"),
+                 ("y_d", "command"))]
+        outs += [Variable(f"tau{j + 1}", "output", None, "N*m", Range(), "motor torque")
+                 for j in range(n)]
+        outs += [Variable(name, "output", None, unit, Range(), f"the {the_law.name} law's gain")
+                 for name, unit in zip(the_law.monitor, the_law.monitor_units or
+                                       ("1",) * len(the_law.monitor))]
+        blocks = [("STATES", states), ("DERIVATIVES", ders), ("OUTPUTS", outs),
+                  ("P", _parameters(config, the_law))]
+    variables, offsets = [], {}
+    for block, vs in blocks:
+        offsets[block] = len(variables)
+        variables += vs
+    return variables, offsets
+
+
+def fmi_headers() -> list[Path]:
+    """The FMI 2.0 headers FMPy ships (the standard's files, 2-clause BSD)."""
+    try:
+        import fmpy
+    except ImportError:
+        raise ImportError("writing FMUs needs the FMI 2.0 headers that FMPy ships: pip "
+                          "install 'fjmodel[fmi]'") from None
+    folder = Path(fmpy.__file__).parent / "c-code"
+    files = [folder / f for f in ("fmi2Functions.h", "fmi2FunctionTypes.h",
+                                  "fmi2TypesPlatform.h")]
+    missing = [f.name for f in files if not f.is_file()]
+    if missing:
+        raise FileNotFoundError(f"FMPy at {folder} lacks {', '.join(missing)}")
+    return files
+
+
+def _c_real(v: float) -> str:
+    if v == math.inf:
+        return "HUGE_VAL"
+    if v == -math.inf:
+        return "-HUGE_VAL"
+    return repr(float(v))
+
+
+def _model_header(kind: FmuKind, ident: str, guid: str, variables, offsets, config,
+                  model: ModelKind, law: str) -> str:
+    n = len(variables)
+    starts = [0.0 if v.start is None else v.start for v in variables]
+    lows = [v.range.low for v in variables]
+    highs = [v.range.high if not v.range.inf_ok else math.inf for v in variables]
+    flags = [int(v.range.low_open) + 2 * int(v.range.high_open and not v.range.inf_ok) +
+             4 * int(v.range.inf_ok) for v in variables]
+    n_states = sum(v.role == "state" for v in variables)
+    out = [f"/* Generated by fjm fmu (fjmodel {__version__}); the variables of "
+           f"modelDescription.xml. */", "#ifndef FJ_FMU_MODEL_H", "#define FJ_FMU_MODEL_H", "",
+           "#include <math.h>", "", '#include "fj_config.h"', "",
+           f'#define FJ_FMU_MODEL_IDENTIFIER "{ident}"', f'#define FJ_FMU_GUID "{guid}"',
+           f"#define FJ_FMU_KIND {list(FmuKind).index(kind) + 1}",
+           "#define FJ_FMU_MODEL_EXCHANGE 1", "#define FJ_FMU_CO_SIMULATION 1",
+           f"#define FJ_FMU_MAX_STEP {MAX_STEP!r}", f"#define FJ_FMU_N_REAL {n}",
+           f"#define FJ_FMU_N_STATES {n_states}",
+           f"#define FJ_FMU_N_OUTPUTS {sum(v.role == 'output' for v in variables)}"]
+    out += [f"#define FJ_FMU_VR_{block} {first}" for block, first in offsets.items()]
+    if "STATES" not in offsets:
+        out += ["#define FJ_FMU_VR_STATES 0", "#define FJ_FMU_VR_DERIVATIVES 0"]
+    if kind is FmuKind.PLANT:
+        out += [f"#define FJ_FMU_DYNAMICS fj_{model.value}_forward_dynamics",
+                f"#define FJ_FMU_RK4_STEP fj_{model.value}_rk4_step",
+                f'#include "fj_{model.value}_forward_dynamics.h"',
+                f'#include "fj_{model.value}_rk4_step.h"', '#include "fj_task_output.h"']
+    elif kind is FmuKind.CONTROLLER:
+        out += [f"#define FJ_FMU_LAW {law}"]
+    else:
+        stem = closed_loop_name(model, law_named(law), "")[:-1]
+        out += [f"#define FJ_FMU_ODE {stem}_ode", f"#define FJ_FMU_RK4_STEP {stem}_rk4_step",
+                f"#define FJ_FMU_OUTPUTS {stem}_outputs",
+                f"#define FJ_FMU_VR_TAU (FJ_FMU_VR_OUTPUTS + 4)",
+                f"#define FJ_FMU_VR_GAINS (FJ_FMU_VR_OUTPUTS + 4 + {config.n_links})",
+                f'#include "{stem}_ode.h"', f'#include "{stem}_rk4_step.h"',
+                f'#include "{stem}_outputs.h"']
+
+    def array(ctype, name, values, fmt):
+        return f"static const {ctype} {name}[{n}] = {{{', '.join(fmt(v) for v in values)}}};"
+    out += ["", array("char *const", "FJ_FMU_REAL_NAME", [v.name for v in variables],
+                      lambda s: '"' + s + '"'),
+            array("int", "FJ_FMU_REAL_ROLE", [ROLES.index(v.role) for v in variables], str),
+            array("double", "FJ_FMU_REAL_START", starts, _c_real),
+            array("double", "FJ_FMU_REAL_LOW", lows, _c_real),
+            array("double", "FJ_FMU_REAL_HIGH", highs, _c_real),
+            array("int", "FJ_FMU_REAL_FLAGS", flags, str), "", "#endif", ""]
+    return "\n".join(out)
+
+
+def _xml_number(v: float) -> str:
+    """xs:double (infinities are INF, -INF)."""
+    v = float(v)
+    return "INF" if v == math.inf else "-INF" if v == -math.inf else repr(v)
+
+
+def _model_description(kind: FmuKind, ident: str, guid: str, variables, sources,
+                       description: str, stop_time: float) -> str:
+    units = sorted({v.unit for v in variables if v.unit})
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f'<fmiModelDescription fmiVersion="2.0" modelName={quoteattr(ident)} '
+             f'guid={quoteattr(guid)} description={quoteattr(description)} '
+             f'generationTool={quoteattr(f"fjmodel {__version__}")} '
+             f'variableNamingConvention="structured" numberOfEventIndicators="0">']
+    files = "".join(f'<File name="{f}"/>' for f in sources)
+    lines += [f'  <ModelExchange modelIdentifier="{ident}">',
+              f"    <SourceFiles>{files}</SourceFiles>", "  </ModelExchange>",
+              f'  <CoSimulation modelIdentifier="{ident}" '
+              'canHandleVariableCommunicationStepSize="true">',
+              f"    <SourceFiles>{files}</SourceFiles>", "  </CoSimulation>"]
+    if units:
+        lines.append("  <UnitDefinitions>")
+        lines += [f"    <Unit name={quoteattr(u)}/>" for u in units]
+        lines.append("  </UnitDefinitions>")
+    lines.append(f'  <DefaultExperiment startTime="0" stopTime="{stop_time!r}" '
+                 f'stepSize="{MAX_STEP!r}"/>')
+    lines.append("  <ModelVariables>")
+    index = {v.name: i + 1 for i, v in enumerate(variables)}
+    discrete = kind is FmuKind.CONTROLLER
+    for vr, v in enumerate(variables):
+        attrs = {"parameter": 'causality="parameter" variability="fixed" initial="exact"',
+                 "input": 'causality="input" variability="continuous"',
+                 "output": ('causality="output" variability="discrete" initial="calculated"'
+                            if discrete else
+                            'causality="output" variability="continuous" initial="calculated"'),
+                 "state": 'causality="output" variability="continuous" initial="exact"'
+                 if kind is FmuKind.PLANT else
+                 'causality="local" variability="continuous" initial="exact"',
+                 "derivative": 'causality="local" variability="continuous" initial="calculated"'
+                 }[v.role]
+        real = []
+        if v.role == "derivative":
+            real.append(f'derivative="{index[v.name[4:-1]]}"')
+        if v.start is not None and v.role in ("parameter", "input", "state"):
+            real.append(f'start="{_xml_number(v.start)}"')
+        if v.role in ("parameter", "input"):
+            if math.isfinite(v.range.low):
+                real.append(f'min="{_xml_number(v.range.low)}"')
+            if math.isfinite(v.range.high):
+                real.append(f'max="{_xml_number(v.range.high)}"')
+        if v.unit:
+            real.append(f"unit={quoteattr(v.unit)}")
+        lines.append(f"    <ScalarVariable name={quoteattr(v.name)} valueReference=\"{vr}\" "
+                     f"description={quoteattr(v.description)} {attrs}>"
+                     f"<Real {' '.join(real)}/></ScalarVariable>")
+    lines.append("  </ModelVariables>")
+    outputs = [i + 1 for i, v in enumerate(variables) if v.role == "output" or
+               (v.role == "state" and kind is FmuKind.PLANT)]
+    ders = [i + 1 for i, v in enumerate(variables) if v.role == "derivative"]
+    initial = [i + 1 for i, v in enumerate(variables) if v.role in ("output", "derivative")]
+    lines.append("  <ModelStructure>")
+    for tag, indices in (("Outputs", outputs), ("Derivatives", ders),
+                         ("InitialUnknowns", initial)):
+        if indices:
+            lines.append(f"    <{tag}>" + "".join(f'<Unknown index="{i}"/>' for i in indices)
+                         + f"</{tag}>")
+    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def _exports(kind: FmuKind, config: ExportConfig, model: ModelKind, law: str) -> list[Export]:
+    by_name = {e.name: e for e in registry(config)}
+    names = {FmuKind.PLANT: [f"fj_{model.value}_forward_dynamics", f"fj_{model.value}_rk4_step",
+                             "fj_task_output"],
+             FmuKind.CONTROLLER: list(FMU_KERNELS), FmuKind.CLOSED_LOOP: []}[kind]
+    out = [by_name[k] for k in names]
+    if kind is FmuKind.CLOSED_LOOP:
+        the_law = law_named(law)
+        settings = {s.law.name: s for s in config.settings}[the_law.name]
+        for suffix in ("rk4_step", "outputs"):
+            out.append(by_name[closed_loop_name(model, the_law, suffix)])
+        cl = closed_loop(config.model(model), the_law, settings.tracks, config.reference.form)
+        X = by_name[closed_loop_name(model, the_law, "rk4_step")].inputs[0]
+        ode = cl.ode
+        args = [ca.SX.sym(ode.name_in(i), ode.sparsity_in(i)) for i in range(ode.n_in())]
+        renamed = ca.Function(closed_loop_name(model, the_law, "ode"), args, [ode(*args)],
+                              ode.name_in(), ode.name_out(), {"cse": True})
+        ins = by_name[closed_loop_name(model, the_law, "outputs")].inputs
+        out.append(Export(renamed, ins, (Port("Xdot", tuple(f"d({e})/dt" for e in X.entries),
+                                              "per s"),),
+                          "The closed loop's right-hand side (the FMU's Model Exchange)."))
+    return out
+
+
+def write_fmu(path, kind: FmuKind | str = FmuKind.PLANT, config: ExportConfig | None = None,
+              model: ModelKind | str = ModelKind.NONLINEAR, law: str = "msac",
+              sample_period: float = 1e-3, cc: str = "gcc") -> Path:
+    """Write one FMU (``.fmu``, atomically) of ``kind`` for ``config`` (default the paper's
+    set-up): the model ``model`` and, for a controller or closed loop, the law ``law``."""
+    kind, model = FmuKind.parse(kind), ModelKind.parse(model)
+    config = config or ExportConfig.paper()
+    if config.precision is not Precision.DOUBLE:
+        raise ValueError("FMUs are double precision (FMI 2.0 Reals are doubles)")
+    if not model.flexible:
+        raise ValueError("the FMUs are of the flexible-joint models: linear or nonlinear")
+    law_named(law)
+    if law not in [s.law.name for s in config.settings]:
+        raise ValueError(f"law {law!r} is not in the export ({', '.join(s.law.name for s in config.settings)})")
+    Range(0, OperatingLimits().max_dt, low_open=True).check("fmu", "sample_period",
+                                                          sample_period)
+    path = Path(path)
+    if path.suffix != ".fmu":
+        raise ValueError(f"{path}: an FMU file ends in .fmu")
+    if shutil.which(cc) is None:
+        raise FileNotFoundError(f"C compiler {cc!r} not found")
+    headers = fmi_headers()
+    variables, offsets = fmu_variables(kind, config, model, law, sample_period)
+    ident = "fjm_" + kind.value + ("" if kind is FmuKind.CONTROLLER else f"_{model.value}") + \
+        ("" if kind is FmuKind.PLANT else f"_{law}")
+    digest = hashlib.sha256(repr((ident, [(v.name, v.role, v.start) for v in variables],
+                                  config.params.pack().tolist())).encode()).hexdigest()
+    guid = "{" + str(uuid.UUID(digest[:32])) + "}"
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp) / "fmu"
+        src = root / "sources"
+        src.mkdir(parents=True)
+        for e in _exports(kind, config, model, law):
+            write_function(e, src, Precision.DOUBLE)
+        (src / "fj_config.h").write_text(config_header(config))
+        (src / "fj_harness.h").write_text(harness_header(config))
+        (src / "fj_fmu_model.h").write_text(_model_header(kind, ident, guid, variables,
+                                                          offsets, config, model, law))
+        fmu_dir, runtime = codegen_dir() / "fmu", codegen_dir() / "runtime"
+        api = [runtime / "fj_controller.c", runtime / "fj_controller.h"] \
+            if kind is FmuKind.CONTROLLER else []
+        for f in [fmu_dir / "fj_fmu.c", fmu_dir / "fj_fmu_util.c", fmu_dir / "fj_fmu_kind.h",
+                  fmu_dir / f"fj_fmu_{kind.value}.c", *api, *headers]:
+            shutil.copy(f, src / f.name)
+        sources = sorted(p.name for p in src.glob("*.c"))
+        description = {FmuKind.PLANT: f"flexible-joint arm, {model.value} model",
+                       FmuKind.CONTROLLER: f"the {law} law, sampled",
+                       FmuKind.CLOSED_LOOP: f"{model.value} arm under the {law} law on the "
+                                            "square"}[kind]
+        (root / "modelDescription.xml").write_text(_model_description(
+            kind, ident, guid, variables, sources, description, config.square.duration))
+        binary = root / "binaries" / "linux64" / f"{ident}.so"
+        binary.parent.mkdir(parents=True)
+        kernels = [str(src / s) for s in sources if s.startswith("fj_") and
+                   not s.startswith(("fj_fmu", "fj_controller"))]
+        own = [str(src / s) for s in sources if s not in {Path(k).name for k in kernels}]
+        objects = []
+        for i, f in enumerate(kernels + own):
+            obj = Path(tmp) / f"{i}.o"
+            extra = ["-Wno-unused-parameter"] if f in kernels else []
+            r = subprocess.run([cc, *_STRICT, *extra, f"-I{src}", "-c", f, "-o", str(obj)],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                raise RuntimeError(f"compiling {Path(f).name} for the FMU failed:\n{r.stderr}")
+            objects.append(str(obj))
+        r = subprocess.run([cc, "-shared", "-o", str(binary), *objects, "-lm"],
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"linking the FMU failed:\n{r.stderr}")
+        with replacing(path) as out:
+            with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
+                for f in sorted(root.rglob("*")):
+                    if f.is_file():
+                        z.write(f, f.relative_to(root).as_posix())
+    return path

@@ -1,0 +1,50 @@
+/* Helpers every fjmodel FMU kind shares. */
+#include <math.h>
+
+#include "fj_fmu_kind.h"
+
+int fj_fmu_call(fj_fmu_kernel_t f, const double **arg, double **res) {
+  long long iw[1];
+  double w[1];
+  return f(arg, res, iw, w, 0);
+}
+
+long fj_fmu_steps(double duration, double h_max) {
+  long n = (long)ceil(duration / h_max - 1e-9);
+  return n < 1 ? 1 : n;
+}
+
+/* The arm's parameters (at value reference p0) as a whole: the relations within a link's
+ * block and the effects the exported model leaves out, each error naming the variables
+ * (the per-entry ranges were checked when they were set). */
+int fj_fmu_check_params(fj_fmu_t *inst, int p0) {
+  int link, k, i;
+  const double *p = inst->r + p0;
+  for (link = 0; link < FJ_N_LINKS; ++link) {
+    int base = link * FJ_P_STRIDE;
+    for (k = 0; k < FJ_N_P_RELATIONS; ++k) {
+      int a = base + FJ_P_REL_LHS[k], b = base + FJ_P_REL_RHS[k];
+      if (FJ_P_REL_STRICT[k] ? !(p[a] < p[b]) : !(p[a] <= p[b])) {
+        fj_fmu_log_error(inst, "%s = %g must be %s %s = %g", FJ_FMU_REAL_NAME[p0 + a], p[a],
+                         FJ_P_REL_STRICT[k] ? "<" : "<=", FJ_FMU_REAL_NAME[p0 + b], p[b]);
+        return 0;
+      }
+    }
+    for (i = 0; i < FJ_P_STRIDE; ++i)
+      if (FJ_P_FIELD_NEUTRAL_ONLY[i] && p[base + i] != FJ_P_FIELD_NEUTRAL[i]) {
+        fj_fmu_log_error(inst, "%s = %g: the FMU's model leaves this effect out (exported "
+                         "for an arm without it); allowed only %g", FJ_FMU_REAL_NAME[p0 + base + i],
+                         p[base + i], FJ_P_FIELD_NEUTRAL[i]);
+        return 0;
+      }
+  }
+  for (i = 0; i < FJ_N_P_GLOBALS; ++i)
+    if (FJ_P_GLOBAL_NEUTRAL_ONLY[i] && p[FJ_P_GLOBALS + i] != FJ_P_GLOBAL_NEUTRAL[i]) {
+      fj_fmu_log_error(inst, "%s = %g: the FMU's model leaves this effect out (exported for "
+                       "an arm without it); allowed only %g",
+                       FJ_FMU_REAL_NAME[p0 + FJ_P_GLOBALS + i], p[FJ_P_GLOBALS + i],
+                       FJ_P_GLOBAL_NEUTRAL[i]);
+      return 0;
+    }
+  return 1;
+}
