@@ -15,8 +15,10 @@ from bench.handwritten import handwritten_forward_dynamics
 from fjmodel.codegen.build import build
 from fjmodel.codegen.footprint import bench
 from fjmodel.codegen.generate import CODEGEN_OPTIONS, _registry_files
+from fjmodel.codegen.precision import Precision
 from fjmodel.codegen.registry import Export, Port, registry
 from fjmodel.codegen.resources import build_root, codegen_dir, generated_dir
+from fjmodel.core.params import ParameterLayout
 
 __all__ = ["build_bench", "run_bench", "kernels"]
 
@@ -29,7 +31,8 @@ def kernels() -> list[Export]:
     """The registry's kernels and the hand-written forward dynamics."""
     hw = [Export(handwritten_forward_dynamics(k), (Port("x", ("",) * 8, ""),
                                                    Port("tau", ("",) * 2, ""),
-                                                   Port("p", ("",) * 32, "")),
+                                                   Port("p", ("",) * ParameterLayout(2).size,
+                                                        "")),
                  (Port("xdot", ("",) * 8, ""),), f"hand-written {k}") for k in
           ("linear", "nonlinear")]
     return list(registry()) + hw
@@ -44,7 +47,7 @@ def build_bench(cc: str = "gcc") -> Path:
         cg = ca.CodeGenerator(f"{e.name}.c", CODEGEN_OPTIONS)
         cg.add(e.function)
         cg.generate(str(gen) + "/")
-    h, c = _registry_files(exports)
+    h, c = _registry_files(exports, Precision.DOUBLE)
     (gen / "fj_registry.h").write_text(h)
     (gen / "fj_registry.c").write_text(c)
     exe = OUT / "fj_bench"

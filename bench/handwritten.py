@@ -32,7 +32,7 @@ def _printed_terms(x, p):
 
 def handwritten_forward_dynamics(kind: str) -> ca.Function:
     """``fj_hw_<kind>_forward_dynamics(x, tau, p) -> xdot`` for kind linear or nonlinear."""
-    x, tau, p = ca.SX.sym("x", 8), ca.SX.sym("tau", 2), ca.SX.sym("p", 32)
+    x, tau, p = ca.SX.sym("x", 8), ca.SX.sym("tau", 2), ca.SX.sym("p", ParameterLayout(2).size)
     par, (m11, m12, m22), (cq1, cq2) = _printed_terms(x, p)
     d = [x[4] - x[0], x[5] - x[1]]
     if kind == "linear":                                                    # eqs. (10)-(11)

@@ -13,7 +13,6 @@ import platform
 import subprocess
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import casadi as ca
@@ -27,7 +26,6 @@ from bench.numpy_loop import numpy_square_run
 from fjmodel.codegen.build import build, run_harness
 from fjmodel.codegen.native import run_square
 from fjmodel.codegen.resources import source_tree
-from fjmodel.sim.metrics import corner_overshoots
 from fjmodel.sim.simulate import simulate
 from fjmodel.sim.trajectory import square
 from fjmodel.study import handcoded as hc
@@ -179,8 +177,11 @@ def closed_loop_section(c_build) -> tuple[list, dict]:
                                 (1e-6, 1e-7, 1e-8, 1e-9))
             entries[f"scipy solve_ivp {method} + numpy RHS (rtol {tol:g})"] = (
                 timed(lambda: scipy_run(method, tol)), dev)
-        entries["fjmodel.simulate, cvodes (default rtol 1e-8)"] = (
-            timed(lambda: sim()), _dev(sim().end_effector[:, :2], ref))
+        entries["fjmodel.simulate, compiled (the default, rtol 1e-8), warm"] = (
+            timed(lambda: sim(), reps=9), _dev(sim().end_effector[:, :2], ref))
+        entries["fjmodel.simulate, cvodes (rtol 1e-8)"] = (
+            timed(lambda: sim(integrator="cvodes")),
+            _dev(sim(integrator="cvodes").end_effector[:, :2], ref))
         entries["fjmodel.simulate, rk4 1 ms"] = (
             timed(lambda: sim(integrator="rk4")),
             _dev(sim(integrator="rk4").end_effector[:, :2], ref))
@@ -195,65 +196,126 @@ def closed_loop_section(c_build) -> tuple[list, dict]:
         for label, (t, dev) in entries.items():
             rows.append((f"{model_name} {law}", label, fmt(t, 1e3), f"{dev:.1e}"))
         lsoda = next(v for k, v in entries.items() if "LSODA" in k)[0][0]
-        default = entries["fjmodel.simulate, cvodes (default rtol 1e-8)"]
+        default = entries["fjmodel.simulate, compiled (the default, rtol 1e-8), warm"]
+        cvodes = entries["fjmodel.simulate, cvodes (rtol 1e-8)"]
         ratio[f"{model_name} {law}"] = {"simulate_vs_lsoda": lsoda / default[0][0],
-                                        "simulate_dev": default[1]}
+                                        "simulate_dev": default[1],
+                                        "simulate_ms": default[0][0] * 1e3,
+                                        "cvodes_vs_compiled": cvodes[0][0] / default[0][0]}
+    ratio["cold_s"] = _cold_compile()
+    ratio["process_s"] = timed(lambda: subprocess.run(
+        [str(ROOT / ".venv" / "bin" / "fjm"), "simulate", "--model", "nonlinear",
+         "--controller", "msac"], check=True, capture_output=True))
     return rows, ratio
 
 
-# --- 4. Monte-Carlo sweep ---------------------------------------------------------------
+def _cold_compile() -> float:
+    """The first simulate of a closed loop with an empty cache: generate + compile + load."""
+    import os
+    import tempfile
 
-SWEEP_DT = 5e-3
-#: where the 5-ms step is checked against cvodes (the softest joints of the range diverge
-#: under MSAC within one lap, cvodes too: they are counted, not checked)
-ACCURACY_STIFFNESS = (300.0, 800.0)
-
-
-def _stiff(k: float):
-    """The paper's nonlinear joint scaled to stiffness k: a1 = a2 = k (as 500 in the
-    paper), soft-windup unchanged; k itself too, for the linear parts that read it."""
-    return fj.paper_parameters().with_joints(stiffness=k, a1=k, a2=k)
-
-
-def _sweep_one(args):
-    law, k = args
-    r = run_square("nonlinear", law, _stiff(k), dt=SWEEP_DT)
-    return law, k, max(corner_overshoots(r.t, r.end_effector, square())), r.diverged
-
-
-def sweep_section(n: int = 1000) -> tuple[list, dict]:
-    rng = np.random.default_rng(2026)
-    ks = rng.uniform(200.0, 800.0, n)
-    run_square("nonlinear", "msac", fj.paper_parameters())   # build once
-    results, times, diverged = {}, {}, {}
-    for law in ("msac", "nonadaptive"):
-        log(f"bench: sweep, {n} runs, {law}")
+    from fjmodel.sim import compiled
+    old = os.environ.get("FJMODEL_CACHE")
+    with tempfile.TemporaryDirectory() as tmp:
+        os.environ["FJMODEL_CACHE"] = tmp
+        compiled.compiled_loop.cache_clear()
+        model = fj.build_model("nonlinear")
+        gains, s = _gains("msac")
         t0 = time.perf_counter()
-        out = []
-        with ProcessPoolExecutor(2) as pool:
-            for i, r in enumerate(pool.map(_sweep_one, [(law, k) for k in ks], chunksize=25)):
-                out.append(r)
-                if (i + 1) % 200 == 0:
-                    log(f"bench:   {i + 1}/{n}")
-        times[law] = time.perf_counter() - t0
-        results[law] = np.array([o[2] for o in out if not o[3]])
-        diverged[law] = sorted(o[1] for o in out if o[3])
-    # accuracy of the 5-ms step against cvodes, at the extremes of the range
+        simulate(model, square(), gains, s.reference)
+        seconds = time.perf_counter() - t0
+    if old is None:
+        del os.environ["FJMODEL_CACHE"]
+    else:
+        os.environ["FJMODEL_CACHE"] = old
+    compiled.compiled_loop.cache_clear()
+    return seconds
+
+
+# --- 4. Monte-Carlo sweep on Dask ---------------------------------------------------------
+
+SWEEP_RUNS, BIG_SWEEP_RUNS = 1000, 100_000
+#: the sweep's stiffness range and where its accuracy is checked against cvodes
+SWEEP_K = (200.0, 800.0)
+
+
+def _sweep_spec(law: str, runs: int, seed: int = 2026):
+    from fjmodel.sim.sweep import Distribution, SweepSpec
+    return SweepSpec(runs=runs, seed=seed, model="linear", controller=law,
+                     vary={"joints.stiffness": Distribution("uniform", SWEEP_K)})
+
+
+def _rss(client) -> list[float]:
+    import psutil
+    return sorted(v / 2**20 for v in client.run(lambda: psutil.Process().memory_info().rss)
+                  .values())
+
+
+def _timed_sweep(spec, client) -> tuple[float, object]:
+    import tempfile
+
+    from fjmodel.sim.sweep import read_results, sweep
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        sweep(spec, tmp, client=client, progress=False, figure=False)
+        seconds = time.perf_counter() - t0
+        return seconds, read_results(tmp)
+
+
+def sweep_section() -> tuple[list, dict]:
+    from distributed import Client, LocalCluster
+
+    out = {}
+    for workers in (1, 2):
+        t0 = time.perf_counter()
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+        client = Client(cluster)
+        out[f"startup_{workers}"] = time.perf_counter() - t0
+        _timed_sweep(_sweep_spec("msac", 60, seed=1), client)        # warm: derive, load
+        for law in ("msac", "nonadaptive") if workers == 2 else ("msac",):
+            log(f"bench: sweep, {SWEEP_RUNS} runs, {law}, {workers} worker(s)")
+            seconds, table = _timed_sweep(_sweep_spec(law, SWEEP_RUNS), client)
+            out[f"{law}_{workers}"] = (seconds, table)
+        if workers == 2:
+            log(f"bench: sweep, {BIG_SWEEP_RUNS} runs, 2 workers")
+            rss0 = _rss(client)
+            seconds, table = _timed_sweep(_sweep_spec("msac", BIG_SWEEP_RUNS, seed=7), client)
+            out["big"] = (seconds, table.num_rows, rss0, _rss(client))
+        client.close()
+        cluster.close()
+    # accuracy of the sweep's runs (compiled, rtol 1e-7) against cvodes at rtol 1e-11
     dev = 0.0
     gains, s = _gains("msac")
-    for k in ACCURACY_STIFFNESS:
-        m = fj.build_model("nonlinear", _stiff(k))
-        ref = simulate(m, square(), gains, s.reference, elbow=paper_interpretation().elbow, rtol=1e-11,
-                       atol=1e-13)
-        r = run_square("nonlinear", "msac", m.params, dt=SWEEP_DT)
-        dev = max(dev, _dev(r.end_effector, ref))
-    _histogram(results)
-    rows = [(law, f"{n / times[law]:.0f}", f"{times[law]:.2f}",
-             f"{len(diverged[law])}" + (f" (k ≤ {max(diverged[law]):.0f})" if diverged[law]
-                                        else ""),
-             *(f"{np.percentile(results[law], q):.4f}" for q in (5, 50, 95)),
-             f"{results[law].max():.4f}") for law in ("msac", "nonadaptive")]
-    return rows, {"seconds": times["msac"], "dev": dev}
+    for k in SWEEP_K:
+        m = fj.build_model("linear", fj.paper_parameters().with_joints(stiffness=k))
+        kw = dict(elbow=paper_interpretation().elbow)
+        ref = simulate(m, square(), gains, s.reference, rtol=1e-11, atol=1e-13,
+                       integrator="cvodes", **kw)
+        r = simulate(m, square(), gains, s.reference, rtol=1e-7, atol=1e-9, **kw)
+        dev = max(dev, _dev(r.end_effector[:, :2], ref))
+    results = {law: out[f"{law}_2"][1] for law in ("msac", "nonadaptive")}
+    _histogram({law: _ok_column(t, "overshoot_max_m") for law, t in results.items()})
+    rows = []
+    for law, t in results.items():
+        seconds = out[f"{law}_2"][0]
+        v = _ok_column(t, "overshoot_max_m")
+        status = t.column("status").to_pylist()
+        ks = [k for k, st in zip(t.column("vary:joints.stiffness").to_pylist(), status)
+              if st == "diverged"]
+        rows.append((law, f"{SWEEP_RUNS / seconds:.0f}", f"{seconds:.2f}",
+                     f"{len(ks)}" + (f" (k ≤ {max(ks):.0f})" if ks else ""),
+                     *(f"{np.percentile(v, q):.4f}" for q in (5, 50, 95)), f"{v.max():.4f}"))
+    big_s, big_n, rss0, rss1 = out["big"]
+    return rows, {"seconds": out["msac_2"][0], "seconds_1": out["msac_1"][0],
+                  "scaling": out["msac_1"][0] / out["msac_2"][0], "dev": dev,
+                  "startup": out["startup_2"], "big_seconds": big_s, "big_runs": big_n,
+                  "per_worker": big_n / big_s / 2, "rss_before": rss0, "rss_after": rss1}
+
+
+def _ok_column(table, name: str) -> np.ndarray:
+    v = np.asarray(table.column(name).to_pylist(), dtype=float)
+    return v[np.isfinite(v)]
 
 
 def _histogram(results: dict) -> None:
@@ -265,7 +327,8 @@ def _histogram(results: dict) -> None:
         ax.hist(v, bins=40, alpha=0.6, label=law)
     ax.set_xlabel("largest overshoot of the run [m]")
     ax.set_ylabel("runs")
-    ax.set_title("Nonlinear joints, k ~ U(200, 800) N·m/rad, 1000 runs per law")
+    ax.set_title(f"Linear joints, k ~ U(200, 800) N·m/rad, {SWEEP_RUNS} runs per law "
+                 "(fjm sweep)")
     ax.legend()
     fig.tight_layout()
     fig.savefig(ROOT / "bench" / "sweep_overshoot.png", dpi=110)
@@ -322,7 +385,9 @@ def main() -> int:
 def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, sw, demo,
                  total) -> None:
     msac, na = c_times["fj_msac_step"], c_times["fj_nonadaptive_step"]
-    worst_cl = min(r["simulate_vs_lsoda"] for r in cl_ratio.values())
+    cases = {k: v for k, v in cl_ratio.items() if isinstance(v, dict)}
+    worst_cl = min(r["simulate_vs_lsoda"] for r in cases.values())
+    nl = cases["nonlinear msac"]
     L = ["# Benchmarks", "",
          f"Measured by `make bench` (`bench/run.py`) in one run of {total:.0f} s on: "
          f"{machine()}.", "",
@@ -338,9 +403,17 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
         L.append(f"| energy-derived C within 1.2x of the operation-count estimate ({kind}) | "
                  f"{r['energy_vs_bound']:.2f}x | {verdict(r['energy_vs_bound'] <= 1.2)} |")
     L += [f"| MSAC controller step <= 60 ns | {msac[0]:.1f} ns | {verdict(msac[0] <= 60)} |",
-          f"| fjmodel.simulate >= 30x faster than LSODA + numpy, at <= 1e-6 m | "
-          f"{worst_cl:.0f}x (worst case) | {verdict(worst_cl >= 30)} |",
-          f"| 1000-run sweep <= 10 s | {sw['seconds']:.1f} s | {verdict(sw['seconds'] <= 10)} |",
+          f"| fjmodel.simulate >= 60x faster than LSODA + numpy, at <= 1e-6 m | "
+          f"{worst_cl:.0f}x (worst case) | {verdict(worst_cl >= 60)} |",
+          f"| 60-s nonlinear adaptive run through simulate, warm, <= 5 ms | "
+          f"{nl['simulate_ms']:.1f} ms (deviation {nl['simulate_dev']:.1e} m) | "
+          f"{verdict(nl['simulate_ms'] <= 5 and nl['simulate_dev'] <= 1e-6)} |",
+          f"| `fjm simulate` as a process, warm cache, <= 0.5 s | "
+          f"{cl_ratio['process_s'][0]:.2f} s | {verdict(cl_ratio['process_s'][0] <= 0.5)} |",
+          f"| 1000-run sweep <= 2 s on two cores (Dask, warm cluster) | {sw['seconds']:.1f} s | "
+          f"{verdict(sw['seconds'] <= 2)} |",
+          f"| sweep scaling 1 -> 2 workers >= 1.8x | {sw['scaling']:.2f}x | "
+          f"{verdict(sw['scaling'] >= 1.8)} |",
           f"| make demo <= 60 s | {demo:.1f} s | {verdict(demo <= 60)} |", "",
           "## 1. One forward-dynamics evaluation", "", "ns per call; Python rows: 5 x 2000 "
           "calls, C rows: 9 x >= 30 ms.", "", "| model | implementation | ns/call |",
@@ -367,17 +440,31 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
           f"that keeps it within {ACCURACY:g} m. ms per run, {REPS} runs.", "",
           "| case | method | ms/run | deviation [m] |", "|---|---|---|---|"]
     L += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in cl_rows]
-    L += ["", "fjmodel.simulate (defaults) against LSODA + numpy, same run: " + "; ".join(
-        f"{k} {v['simulate_vs_lsoda']:.0f}x (deviation {v['simulate_dev']:.1e} m)"
-        for k, v in cl_ratio.items()) + ".", "",
-          "## 4. Monte-Carlo robustness sweep", "",
-          f"1000 closed-loop runs per law on the nonlinear model, joint stiffness "
-          f"k ~ U(200, 800) N·m/rad (seeded; a1 = a2 = k, as the paper's 500), through the compiled runner from Python (`fjmodel.codegen.native.run_square`, "
-          f"RK4 at {SWEEP_DT * 1e3:g} ms, 2 processes). The 5-ms step stays within "
-          f"{sw['dev']:.1e} m of cvodes at rtol 1e-11 (checked at k = "
-          f"{' and '.join(f'{k:g}' for k in ACCURACY_STIFFNESS)}). A run that diverges is "
-          "counted (the paper's MSAC diverges within one lap on the softest nonlinear "
-          "joints, cvodes agrees), and the overshoot percentiles are over the others.", "",
+    L += ["", "fjmodel.simulate (defaults: the compiled closed loop, warm cache) against "
+          "LSODA + numpy, same run: " + "; ".join(
+              f"{k} {v['simulate_vs_lsoda']:.0f}x (deviation {v['simulate_dev']:.1e} m; "
+              f"{v['cvodes_vs_compiled']:.1f}x faster than simulate over cvodes)"
+              for k, v in cases.items()) + ".", "",
+          f"The first call of a closed loop with an empty cache (generate the C, compile with "
+          f"gcc -O2, load): {cl_ratio['cold_s']:.2f} s, once per model, law, reading and "
+          f"path degree; later processes load the cached library. `fjm simulate --model "
+          f"nonlinear --controller msac` as a whole process (Python start, imports, the "
+          f"model's derivation, the run, the printout), warm cache: "
+          f"{fmt(cl_ratio['process_s'], 1, ' s', 2)}.", "",
+          "## 4. Monte-Carlo robustness sweep (`fjm sweep`, Dask)", "",
+          f"{SWEEP_RUNS} closed-loop runs per law on the linear model, joint stiffness "
+          f"k ~ U(200, 800) N·m/rad (the paper's 500 ± 60 %, seeded per run), through "
+          f"`fjmodel.sweep` on a Dask LocalCluster of 2 worker processes (started in "
+          f"{sw['startup']:.1f} s, warmed by one small sweep: not in the times), results "
+          f"streamed to Parquet. Each run is `simulate` with the compiled closed loop at "
+          f"rtol 1e-7, within {sw['dev']:.1e} m of cvodes at rtol 1e-11 (checked at k = "
+          f"200 and 800). One worker: {sw['seconds_1']:.2f} s for the same {SWEEP_RUNS} "
+          f"runs, so two workers scale {sw['scaling']:.2f}x. {sw['big_runs']:,} runs: "
+          f"{sw['big_seconds']:.0f} s, {sw['per_worker']:.0f} runs/s per worker; worker "
+          f"memory {', '.join(f'{v:.0f}' for v in sw['rss_before'])} MiB before it and "
+          f"{', '.join(f'{v:.0f}' for v in sw['rss_after'])} MiB after (the rows go to "
+          "disk as each batch ends, nothing accumulates). A run that diverges is a row "
+          "(counted here), and the overshoot percentiles are over the others.", "",
           "| law | runs/s | seconds | diverged | largest overshoot p5 [m] | p50 | p95 | max |",
           "|---|---|---|---|---|---|---|---|"]
     L += [f"| {' | '.join(r)} |" for r in sw_rows]

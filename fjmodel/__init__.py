@@ -42,6 +42,7 @@ from .sim.metrics import evaluate
 from .sim.moves import point_to_point, read_trajectory, sampled_path
 from .sim.output import samples_table, write_samples
 from .sim.simulate import SimResult, SimulationDiverged, simulate
+from .sim.sweep import SweepSpec, load_sweep, sweep
 from .sim.trajectory import Path, circle, fitted_square, line, square
 from .study.candidate import compare
 
@@ -52,5 +53,6 @@ __all__ = [
     "StateLayout", "Tracks", "build_model", "circle", "compare", "evaluate", "fitted_square",
     "inverse_kinematics", "line", "linearize", "load_parameters", "load_settings",
     "paper_parameters", "point_to_point", "read_trajectory", "samples_table", "sampled_path",
-    "save_parameters", "save_settings", "simulate", "square", "write_samples",
+    "save_parameters", "save_settings", "simulate", "square", "sweep", "SweepSpec",
+    "load_sweep", "write_samples",
 ]

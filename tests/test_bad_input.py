@@ -110,7 +110,7 @@ PYTHON = {
         ("rtol -1", lambda: _sim(rtol=-1), "simulate.rtol"),
         ("rtol 1", lambda: _sim(rtol=1.0), "simulate.rtol"),
         ("atol nan", lambda: _sim(atol=math.nan), "simulate.atol"),
-        ("integrator euler", lambda: _sim(integrator="euler"), "allowed: cvodes, rk4"),
+        ("integrator euler", lambda: _sim(integrator="euler"), "allowed: auto, compiled, cvodes, rk4"),
         ("elbow sideways", lambda: _sim(elbow="sideways"), "allowed: up, down"),
         ("gains a string", lambda: simulate(LIN, square(), "pid"), "settings of a control law"),
         ("model a string", lambda: simulate("linear", square(), NonadaptiveGains()),

@@ -90,7 +90,7 @@ def test_divergence_is_detected(linear, gains, cause):
     (lambda m: simulate(m, square(side=13.0), NonadaptiveGains()), "leaves the workspace"),
     (lambda m: simulate(m, square(), "pid"), "must be the settings of a control law"),
     (lambda m: simulate(m, square(), NonadaptiveGains(), integrator="euler"),
-     "allowed: cvodes, rk4"),
+     "allowed: auto, compiled, cvodes, rk4"),
     (lambda m: simulate(build_model("rigid"), square(), NonadaptiveGains()),
      "flexible-joint model"),
     (lambda m: simulate(m, square(), NonadaptiveGains(), elbow="sideways"), "allowed: up, down"),

@@ -58,7 +58,9 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--xi", type=float, default=None, help="reference ξ")
     p.add_argument("--reference-start", choices=ReferenceStart.values(), default=None)
     p.add_argument("--elbow", choices=Elbow.values(), default=None)
-    p.add_argument("--integrator", choices=Integrator.values(), default="cvodes")
+    p.add_argument("--integrator", choices=Integrator.values(), default="auto",
+                   help="auto (the default): the closed loop compiled to C where a compiler "
+                        "is found, else cvodes")
     p.add_argument("--out", default=None, help="samples as .csv or .npz")
     p.add_argument("--plot", default=None, help="figure as .png")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")

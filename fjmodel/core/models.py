@@ -251,10 +251,13 @@ def _vec(value) -> np.ndarray:
 def _check_definite(model: "Model", samples: int = 256) -> None:
     """Refuse parameters whose kinetic energy is indefinite somewhere in the joint range:
     the full mass matrix [[M, S], [Sᵀ, N²J_m]] at a grid (two links) or seeded random set
-    (more) of q_2 … q_n in [−π, π] (M does not depend on q_1)."""
+    (more) of q_2 … q_n in [−π, π] (M does not depend on q_1). The ``none`` and ``energy``
+    couplings write T as a sum of (positive) masses and inertias times squares of true
+    velocities: definite by construction (a test samples them), so only the printed
+    couplings are sampled."""
     n = model.n_links
-    if n == 1:
-        return
+    if n == 1 or model.rotor_coupling in (RotorCoupling.NONE, RotorCoupling.ENERGY):
+        return      # a sum of squares of true velocities: positive definite by construction
     rng = np.random.default_rng(0)
     if n == 2:
         q2 = np.linspace(-np.pi, np.pi, 73)[None, :]

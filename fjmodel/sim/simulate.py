@@ -3,9 +3,13 @@
 ``simulate(model, path, gains, reference)`` integrates plant + reference model +
 controller (+ MSAC gains) as one ODE (``closed_loop.py``), segment by segment: the
 integrator restarts at every breakpoint of the path, where the commanded velocity jumps,
-so the jumps are never smeared. Two integrators:
+so the jumps are never smeared. The integrators:
 
-* ``cvodes`` (default): CasADi's CVODES, BDF, tolerances ``rtol``/``atol``;
+* ``compiled`` (what ``auto``, the default, picks where a C compiler is found): the closed
+  loop generated to C and cached on disk (``sim.compiled``), Dormand–Prince 5(4) with dense
+  output in one C call, every output in another; tolerances ``rtol``/``atol``;
+* ``cvodes`` (``auto`` without a compiler): CasADi's CVODES, BDF, over CasADi's virtual
+  machine;
 * ``rk4``: classic fixed-step Runge–Kutta, the step fitted to each segment
   (h ≤ ``rk4_step``), run as one CasADi ``mapaccum`` per segment; the C export replays it.
 
@@ -34,6 +38,7 @@ from ..control.settings import ReferenceSettings
 from ..core.choices import Choice, Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.models import Model
+from .compiled import compiled_loop
 from .trajectory import Path, check_workspace
 
 __all__ = ["Integrator", "DivergenceBounds", "SimulationDiverged", "SimResult", "simulate",
@@ -46,6 +51,8 @@ SAMPLE_SLACK = 1e-9
 
 
 class Integrator(Choice):
+    AUTO = "auto"
+    COMPILED = "compiled"
     CVODES = "cvodes"
     RK4 = "rk4"
     label = classmethod(lambda cls: "integrator")
@@ -203,18 +210,17 @@ class _Checker:
                         ke: np.ndarray) -> tuple[int, str] | None:
         n, b = self.n, self.bounds
         x = X[:, :4 * n]
+        rates = np.maximum(np.abs(x[:, n:2 * n]).max(axis=1), np.abs(x[:, 3 * n:]).max(axis=1))
         tests = [
-            (~np.all(np.isfinite(X), axis=1), "non-finite state"),
-            (np.max(np.abs(np.c_[x[:, n:2 * n], x[:, 3 * n:]]), axis=1) > b.max_rate,
-             f"a joint or motor rate exceeds {b.max_rate:g} rad/s"),
-            (np.max(np.abs(x[:, 2 * n:3 * n] - x[:, :n]), axis=1) > b.max_torsion,
+            (~np.isfinite(X).all(axis=1), "non-finite state"),
+            (rates > b.max_rate, f"a joint or motor rate exceeds {b.max_rate:g} rad/s"),
+            (np.abs(x[:, 2 * n:3 * n] - x[:, :n]).max(axis=1) > b.max_torsion,
              f"a joint torsion exceeds {b.max_torsion:g} rad"),
             (err > b.max_error, f"the tracking error exceeds {b.max_error:g} m"),
         ]
         if self.law.monitor_bound and ke.shape[1]:
-            tests.append((np.max(np.abs(ke), axis=1) > b.max_gain,
-                          f"a gain exceeds {b.max_gain:g}"))
-        hits = [(int(np.argmax(bad)), why) for bad, why in tests if np.any(bad)]
+            tests.append((np.abs(ke).max(axis=1) > b.max_gain, f"a gain exceeds {b.max_gain:g}"))
+        hits = [(int(np.argmax(bad)), why) for bad, why in tests if bad.any()]
         return min(hits) if hits else None
 
     def error(self, t, X, i, why, partial=None) -> SimulationDiverged:
@@ -283,7 +289,7 @@ def _locate_failure(checker, cl, X0, c, P, a, b, dt_out, rk4_step):
 def simulate(model: Model, path: Path, gains: LawSettings,
              reference: ReferenceSettings | None = None, *,
              elbow: Elbow | str = Elbow(presets.PAPER_ELBOW),
-             integrator: Integrator | str = Integrator.CVODES, dt_out: float = 0.01,
+             integrator: Integrator | str = Integrator.AUTO, dt_out: float = 0.01,
              rtol: float = 1e-8, atol: float = 1e-10, rk4_step: float = 1e-3,
              t_end: float | None = None, bounds: DivergenceBounds = DivergenceBounds(),
              check_path: bool = True, initial=None) -> SimResult:
@@ -308,6 +314,7 @@ def simulate(model: Model, path: Path, gains: LawSettings,
         (inverse kinematics); n link angles [rad], at rest there; or the whole state
         (4n). At rest, the motor angles hold the links against gravity.
     integrator : Integrator or str
+        ``"auto"`` (``"compiled"``, or ``"cvodes"`` without a C compiler), ``"compiled"``,
         ``"cvodes"`` (tolerances ``rtol``, ``atol``) or ``"rk4"`` (steps ≤ ``rk4_step`` s).
     dt_out : float
         Output period [s].
@@ -359,6 +366,13 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     if check_path:
         check_workspace(path, tuple(link.length for link in model.params.links))
     cl = closed_loop(model.symbolic, law, gains.tracks, reference.form, path.degree)
+    loop = None
+    if integrator in (Integrator.AUTO, Integrator.COMPILED):
+        loop = compiled_loop(cl)
+        if loop is None and integrator is Integrator.COMPILED:
+            raise ValueError("integrator 'compiled' needs a C compiler (gcc, cc, clang or "
+                             "$CC); allowed without one: auto, cvodes, rk4")
+        integrator = Integrator.COMPILED if loop is not None else Integrator.CVODES
     P = np.concatenate([model.p, gains.pack(), reference.pack()])
     X0 = closed_loop_initial_state(model, path, gains, reference, elbow, initial)
     edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
@@ -370,11 +384,31 @@ def simulate(model: Model, path: Path, gains: LawSettings,
         """The error at new sample i, with every sample before it as ``partial``."""
         t_all = np.concatenate(ts + [t_new[:i]])
         X_all = np.vstack(Xs + [X_new[:i]])
-        partial = _assemble(cl, path, t_all, X_all, P, info) \
+        partial = _assemble(cl, path, t_all, X_all, P, info, loop) \
             if len(t_all) > 1 else None
         return checker.error(t_new, X_new, i, why, partial)
 
     ts, Xs = [np.array([0.0])], [X0[None, :]]
+    if loop is not None:
+        rows, grids = [], []
+        for a, b in zip(edges[:-1], edges[1:]):
+            rows.append(np.r_[a, b, path.segment_at(a).padded(path.degree)])
+            grids.append(a + _segment_grid(b - a, dt_out))
+        t_new = np.concatenate(grids)
+        rc, X, t_stop, _ = loop.integrate(X0, np.array(rows), P, t_new, rtol, atol)
+        bad = checker.first_violation(t_new[:len(X)], X, np.zeros(len(X)),
+                                      np.zeros((len(X), 1))) if rc != 0 and len(X) else None
+        if bad:                       # (a complete run is checked whole below)
+            raise diverged(t_new, X, *bad)
+        if rc != 0:
+            why = {1: "non-finite state", 3: "a kernel error"}.get(
+                rc, "the step size of the compiled integrator underflowed")
+            raise diverged(np.append(t_new[:len(X)], t_stop),
+                           np.vstack([X, np.full((1, X0.size), np.nan)]), len(X),
+                           f"{why} at t = {t_stop:.4f} s")
+        ts.append(t_new)
+        Xs.append(X)
+        edges = []
     for a, b in zip(edges[:-1], edges[1:]):
         c = path.segment_at(a).padded(path.degree)
         try:
@@ -394,7 +428,7 @@ def simulate(model: Model, path: Path, gains: LawSettings,
         ts.append(a + t_loc)
         Xs.append(X)
     t, X = np.concatenate(ts), np.vstack(Xs)
-    result = _assemble(cl, path, t, X, P, info)
+    result = _assemble(cl, path, t, X, P, info, loop)
     err = np.hypot(*(result.target[:, :2] - result.end_effector[:, :2]).T)
     bad = checker.first_violation(t, X, err, result.gains)
     if bad:
@@ -402,16 +436,21 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     return result
 
 
-def _assemble(cl: ClosedLoop, path: Path, t, X, P, info: dict) -> SimResult:
+def _assemble(cl: ClosedLoop, path: Path, t, X, P, info: dict, loop=None) -> SimResult:
     """Evaluate torques, gains and outputs at the samples: with the command in force at
     each sample (right-continuous, so t = 0 and the corners show the step's torque),
-    except the last sample, which keeps the last segment rather than the hold after it."""
+    except the last sample, which keeps the last segment rather than the hold after it.
+    Compiled (``loop``) where the run was, else CasADi's mapped outputs."""
     seg = path.segment_table(t)
     if abs(t[-1] - path.duration) < 1e-9:
         seg[-1] = path.segment_table(t[-1:], left=True)[0]
     C, S = seg[:, 1:], t - seg[:, 0]
-    out = _mapped(cl.outputs, len(t))(X.T, S[None, :], C.T, np.tile(P[:, None], (1, len(t))))
-    tau, monitor, y_p, target = (np.asarray(o).T for o in out)
+    if loop is not None:
+        tau, monitor, y_p, target = loop.outputs(X, S, C, P)
+    else:
+        out = _mapped(cl.outputs, len(t))(X.T, S[None, :], C.T,
+                                          np.tile(P[:, None], (1, len(t))))
+        tau, monitor, y_p, target = (np.asarray(o).T for o in out)
     lay = cl.layout
     return SimResult(t=t, x=X[:, lay.plant], tau=tau, gains=monitor.reshape(len(t), -1),
                      reference=X[:, lay.reference], desired=path.command(t),

@@ -102,10 +102,13 @@ class Segment:
         s = np.asarray(t, dtype=float) - self.t0
         return np.polynomial.polynomial.polyval(s, self._a).T
 
+    @cached_property
+    def _da(self) -> np.ndarray:
+        return np.polynomial.polynomial.polyder(self._a) if self.degree else np.zeros((1, 2))
+
     def velocity(self, t) -> np.ndarray:
         s = np.asarray(t, dtype=float) - self.t0
-        d = np.polynomial.polynomial.polyder(self._a) if self.degree else np.zeros((1, 2))
-        return np.polynomial.polynomial.polyval(s, d).T
+        return np.polynomial.polynomial.polyval(s, self._da).T
 
     @property
     def p0(self) -> np.ndarray:
@@ -195,7 +198,7 @@ class Path:
                 out.append(b.t0)
         return np.array(out)
 
-    @property
+    @cached_property
     def corner_times(self) -> np.ndarray:
         """``corners()`` at the default threshold, ``CORNER_ANGLE_DEG``."""
         return self.corners()

@@ -47,7 +47,7 @@ __all__ = ["SearchGrid", "calibrate", "evaluate_candidate", "to_json", "reading_
 
 LAWS = tuple(STUDY_LAWS)
 _FIT = {scenario(n).law.name: scenario(n) for n in FIT_SCENARIOS}
-_SIM = {"rtol": 1e-7, "atol": 1e-9}
+_SIM = {"rtol": 1e-7, "atol": 1e-9, "integrator": "cvodes"}
 #: a residual larger than this (relative) is named as a reason to reject a reading
 _REASON_THRESHOLD = 0.1
 

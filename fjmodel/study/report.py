@@ -207,7 +207,8 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None, *,
         results = {
             "generated_by": f"fjm reproduce (fjmodel {__version__}, casadi {ca.__version__})",
             "interpretation": {**interp.as_dict(), "source": "fjmodel.control.presets"},
-            "simulation": {"integrator": sim_options.get("integrator", "cvodes"),
+            "simulation": {"integrator": (outcomes[0].result.integrator.value if outcomes
+                                          else sim_options.get("integrator", "auto")),
                            **{k: v for k, v in sim_options.items() if k != "integrator"}},
             "tolerance": {"overshoot_relative": TOLERANCE_REL, "overshoot_m": TOLERANCE_M},
             "scenarios": [scenario_record(o) for o in outcomes],

@@ -1,0 +1,171 @@
+"""The closed loop compiled to C for ``simulate`` (integrator ``"compiled"``, the default
+where a C compiler is found).
+
+The closed loop's ODE and its output map (``control.closed_loop``) are generated to C once
+per model, law, tracked signal, reference form and path degree, compiled with
+``native/dopri5.c`` (Dormand–Prince 5(4) with dense output, a restart at every
+breakpoint) into a shared library, and cached on disk under a hash of the generated source,
+the compiler and its flags (``FJMODEL_CACHE`` or ``~/.cache/fjmodel/compiled``): a warm
+process loads it with ctypes and integrates a 60-s run in one C call, then evaluates every
+output at every sample in a second. Without a C compiler ``simulate`` falls back to CasADi's
+cvodes, saying so once.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ..control.closed_loop import ClosedLoop
+
+__all__ = ["CompiledLoop", "compiled_loop", "cache_dir", "compiler", "CompileError",
+           "COMPILER_FLAGS"]
+
+COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
+_SOURCE = Path(__file__).parent / "native" / "dopri5.c"
+_NOTICE_SHOWN = []
+
+
+class CompileError(RuntimeError):
+    pass
+
+
+def cache_dir() -> Path:
+    """Where compiled closed loops are kept (``FJMODEL_CACHE``, else ~/.cache/fjmodel)."""
+    root = os.environ.get("FJMODEL_CACHE") or Path.home() / ".cache" / "fjmodel"
+    return Path(root) / "compiled"
+
+
+@lru_cache(maxsize=None)
+def compiler() -> str | None:
+    """The C compiler (``CC`` or gcc, cc, clang), or None."""
+    for name in filter(None, (os.environ.get("CC"), "gcc", "cc", "clang")):
+        if shutil.which(name):
+            return name
+    return None
+
+
+def _version(cc: str) -> str:
+    r = subprocess.run([cc, "--version"], capture_output=True, text=True)
+    return r.stdout.splitlines()[0] if r.returncode == 0 and r.stdout else cc
+
+
+def _kernel_source(cl: ClosedLoop) -> str:
+    def renamed(f: ca.Function, name: str) -> ca.Function:
+        args = [ca.SX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
+        out = f(*args)
+        out = list(out) if isinstance(out, (list, tuple)) else [out]
+        return ca.Function(name, args, out, f.name_in(), f.name_out(), {"cse": True})
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator("fj_loop.c", {"with_header": False, "casadi_real": "double"})
+        cg.add(renamed(cl.ode, "fj_loop_ode"))
+        cg.add(renamed(cl.outputs, "fj_loop_outputs"))
+        cg.generate(tmp + "/")
+        return (Path(tmp) / "fj_loop.c").read_text()
+
+
+@dataclass(frozen=True, eq=False)
+class CompiledLoop:
+    """A compiled closed loop: ``integrate`` and ``outputs`` (ctypes over the library)."""
+
+    library: Path
+    nx: int
+    nc: int
+    ntau: int
+    nmon: int
+
+    def __post_init__(self) -> None:
+        lib = ctypes.CDLL(str(self.library))
+        dp, ip, lp = (ctypes.POINTER(t) for t in (ctypes.c_double, ctypes.c_int, ctypes.c_long))
+        lib.fj_integrate.restype = ctypes.c_int
+        lib.fj_integrate.argtypes = [dp, ctypes.c_int, dp, dp, dp, ctypes.c_int, dp,
+                                     ctypes.c_int, dp, ctypes.c_double, ctypes.c_double,
+                                     ctypes.c_double, ctypes.c_long, dp, ip, dp, lp]
+        lib.fj_outputs.restype = ctypes.c_int
+        lib.fj_outputs.argtypes = [ctypes.c_int, dp, dp, dp, ctypes.c_int, dp, dp, dp, dp, dp]
+        object.__setattr__(self, "_lib", lib)
+
+    def integrate(self, x0, segments: np.ndarray, P, t_samples, rtol: float, atol: float,
+                  h_max: float = np.inf, max_steps: int = 50_000_000):
+        """(status, X at the samples reached, t_stop, number of right-hand sides) for the
+        segment rows [a, b, c...]."""
+        dp = ctypes.POINTER(ctypes.c_double)
+        seg = np.ascontiguousarray(segments, dtype=float)
+        a, b = np.ascontiguousarray(seg[:, 0]), np.ascontiguousarray(seg[:, 1])
+        c = np.ascontiguousarray(seg[:, 2:])
+        x0, P = (np.ascontiguousarray(v, dtype=float) for v in (x0, P))
+        ts = np.ascontiguousarray(t_samples, dtype=float)
+        X = np.empty((len(ts) + 1, self.nx))
+        n_out, t_stop, n_rhs = ctypes.c_int(0), ctypes.c_double(np.nan), ctypes.c_long(0)
+        rc = self._lib.fj_integrate(x0.ctypes.data_as(dp), len(seg), a.ctypes.data_as(dp),
+                                    b.ctypes.data_as(dp), c.ctypes.data_as(dp), c.shape[1],
+                                    P.ctypes.data_as(dp), len(ts), ts.ctypes.data_as(dp),
+                                    rtol, atol, h_max if np.isfinite(h_max) else 1e300,
+                                    max_steps, X.ctypes.data_as(dp), ctypes.byref(n_out),
+                                    ctypes.byref(t_stop), ctypes.byref(n_rhs))
+        n = n_out.value
+        return rc, X[:n + (1 if rc == 1 else 0)], t_stop.value, n_rhs.value
+
+    def outputs(self, X, S, C, P):
+        """(tau, monitor, y_p, target) at every sample."""
+        dp = ctypes.POINTER(ctypes.c_double)
+        n = len(X)
+        X, S, C, P = (np.ascontiguousarray(v, dtype=float) for v in (X, S, C, P))
+        tau, mon = np.empty((n, self.ntau)), np.empty((n, max(self.nmon, 1)))
+        y, target = np.empty((n, 4)), np.empty((n, 4))
+        rc = self._lib.fj_outputs(n, X.ctypes.data_as(dp), S.ctypes.data_as(dp),
+                                  C.ctypes.data_as(dp), C.shape[1], P.ctypes.data_as(dp),
+                                  tau.ctypes.data_as(dp), mon.ctypes.data_as(dp),
+                                  y.ctypes.data_as(dp), target.ctypes.data_as(dp))
+        if rc != 0:
+            raise CompileError("the compiled outputs failed")
+        return tau, mon[:, :self.nmon], y, target
+
+
+def _build(source: str, sizes: dict, cc: str, target: Path) -> None:
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
+        src = Path(tmp) / "fj_loop.c"
+        src.write_text(source)
+        defines = [f"-D{k}={v}" for k, v in sizes.items()]
+        out = Path(tmp) / target.name
+        r = subprocess.run([cc, *COMPILER_FLAGS, *defines, "-o", str(out), str(src),
+                            str(_SOURCE), "-lm"], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise CompileError(f"compiling the closed loop failed: {r.stderr.strip()[:500]}")
+        os.replace(out, target)                   # atomic: a reader never sees half a file
+
+
+@lru_cache(maxsize=64)
+def compiled_loop(cl: ClosedLoop) -> CompiledLoop | None:
+    """The compiled closed loop (built, or loaded from the cache), or None without a C
+    compiler (with a one-line notice, once)."""
+    cc = compiler()
+    if cc is None:
+        if not _NOTICE_SHOWN:
+            print("fjmodel: no C compiler found (gcc, cc, clang or $CC): simulate uses "
+                  "CasADi's cvodes, slower", file=sys.stderr)
+            _NOTICE_SHOWN.append(True)
+        return None
+    lay = cl.layout
+    sizes = {"FJ_ODE": "fj_loop_ode", "FJ_OUTPUTS": "fj_loop_outputs", "FJ_NX": lay.size,
+             "FJ_NC": lay.n_segment, "FJ_NTAU": lay.n_links, "FJ_NMON": len(lay.law.monitor)}
+    source = _kernel_source(cl)
+    key = hashlib.sha256("\n".join([source, _SOURCE.read_text(), _version(cc),
+                                    " ".join(COMPILER_FLAGS), repr(sorted(sizes.items()))])
+                         .encode()).hexdigest()[:24]
+    library = cache_dir() / f"{cl.name}-{key}.so"
+    if not library.is_file():
+        _build(source, sizes, cc, library)
+    return CompiledLoop(library, lay.size, lay.n_segment, lay.n_links, len(lay.law.monitor))

@@ -1,0 +1,202 @@
+/* The closed loop of fjmodel.sim.simulate, integrated in C: Dormand-Prince 5(4) with its
+ * order-4 continuous extension (Hairer, Norsett & Wanner, DOPRI5) and a PI step-size
+ * controller, over the path's segments one by one (a restart at every breakpoint, where
+ * the command's velocity may jump), emitting the state at the requested sample times by
+ * dense output; then every output at every sample in one call.
+ *
+ * Compiled by fjmodel.sim.compiled together with the generated kernels FJ_ODE
+ * (X, s, c, P) -> Xdot and FJ_OUTPUTS (X, s, c, P) -> (tau, monitor, y_p, target) of one
+ * closed loop; FJ_NX, FJ_NC, FJ_NTAU, FJ_NMON are its sizes (-D at compile time). */
+#include <math.h>
+#include <string.h>
+
+typedef long long casadi_int_t;
+int FJ_ODE(const double **arg, double **res, casadi_int_t *iw, double *w, int mem);
+int FJ_OUTPUTS(const double **arg, double **res, casadi_int_t *iw, double *w, int mem);
+
+#define NX FJ_NX
+
+static int rhs(double s, const double *x, const double *c, const double *P, double *dx,
+               long *n_rhs) {
+  const double *arg[4];
+  double *res[1];
+  casadi_int_t iw[1];
+  double w[1];
+  arg[0] = x;
+  arg[1] = &s;
+  arg[2] = c;
+  arg[3] = P;
+  res[0] = dx;
+  ++*n_rhs;
+  return FJ_ODE(arg, res, iw, w, 0);
+}
+
+static int finite(const double *v, int n) {
+  int i;
+  for (i = 0; i < n; ++i)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+/* the Dormand-Prince tableau */
+static const double C2 = 0.2, C3 = 0.3, C4 = 0.8, C5 = 8.0 / 9.0;
+static const double A21 = 0.2, A31 = 3.0 / 40.0, A32 = 9.0 / 40.0, A41 = 44.0 / 45.0,
+                    A42 = -56.0 / 15.0, A43 = 32.0 / 9.0, A51 = 19372.0 / 6561.0,
+                    A52 = -25360.0 / 2187.0, A53 = 64448.0 / 6561.0, A54 = -212.0 / 729.0,
+                    A61 = 9017.0 / 3168.0, A62 = -355.0 / 33.0, A63 = 46732.0 / 5247.0,
+                    A64 = 49.0 / 176.0, A65 = -5103.0 / 18656.0, A71 = 35.0 / 384.0,
+                    A73 = 500.0 / 1113.0, A74 = 125.0 / 192.0, A75 = -2187.0 / 6784.0,
+                    A76 = 11.0 / 84.0;
+static const double E1 = 71.0 / 57600.0, E3 = -71.0 / 16695.0, E4 = 71.0 / 1920.0,
+                    E5 = -17253.0 / 339200.0, E6 = 22.0 / 525.0, E7 = -1.0 / 40.0;
+static const double D1 = -12715105075.0 / 11282082432.0, D3 = 87487479700.0 / 32700410799.0,
+                    D4 = -10690763975.0 / 1880347072.0, D5 = 701980252875.0 / 199316789632.0,
+                    D6 = -1453857185.0 / 822651844.0, D7 = 69997945.0 / 29380423.0;
+
+/* Integrate segment by segment. Segment k spans [seg_a[k], seg_b[k]] with parameter
+ * seg_c[k * nc ...]; samples t_samples (sorted, each in some (a, b]) are written to
+ * X_out (n_samples x NX). Returns 0, 1 (a non-finite state: *t_stop is where), 2 (the step
+ * size underflowed or max_steps were taken: *t_stop is where), 3 (a kernel error). */
+int fj_integrate(const double *x0, int n_seg, const double *seg_a, const double *seg_b,
+                 const double *seg_c, int nc, const double *P, int n_samples,
+                 const double *t_samples, double rtol, double atol, double h_max,
+                 long max_steps, double *X_out, int *n_out, double *t_stop, long *n_rhs) {
+  double y[NX], y1[NX], k1[NX], k2[NX], k3[NX], k4[NX], k5[NX], k6[NX], k7[NX], yt[NX];
+  double r2[NX], r3[NX], r4[NX], r5[NX];
+  int seg, i, j = 0;
+  long steps = 0;
+  memcpy(y, x0, sizeof y);
+  *n_rhs = 0;
+  *n_out = 0;
+  for (seg = 0; seg < n_seg; ++seg) {
+    const double *c = seg_c + (long)seg * nc;
+    double a = seg_a[seg], b = seg_b[seg], len = b - a, s = 0.0, h, facold = 1e-4;
+    int last = 0;
+    if (rhs(0.0, y, c, P, k1, n_rhs)) return 3;
+    /* initial step (Hairer's hinit, simplified): from the scale of y and y' */
+    {
+      double d0 = 0.0, d1 = 0.0, sk;
+      for (i = 0; i < NX; ++i) {
+        sk = atol + rtol * fabs(y[i]);
+        d0 += (y[i] / sk) * (y[i] / sk);
+        d1 += (k1[i] / sk) * (k1[i] / sk);
+      }
+      d0 = sqrt(d0 / NX);
+      d1 = sqrt(d1 / NX);
+      h = (d0 <= 1e-10 || d1 <= 1e-10) ? 1e-6 : 0.01 * d0 / d1;
+      if (h > h_max) h = h_max;
+      if (h > len) h = len;
+    }
+    while (!last) {
+      double err = 0.0, fac11, fac, sk;
+      if (++steps > max_steps) {
+        *t_stop = a + s;
+        return 2;
+      }
+      if (s + h >= len * (1.0 - 1e-13)) {
+        h = len - s;
+        last = 1;
+      }
+      if (h <= 1e-14 * (1.0 + fabs(a + s))) {
+        *t_stop = a + s;
+        return 2;
+      }
+      for (i = 0; i < NX; ++i) yt[i] = y[i] + h * A21 * k1[i];
+      if (rhs(s + C2 * h, yt, c, P, k2, n_rhs)) return 3;
+      for (i = 0; i < NX; ++i) yt[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+      if (rhs(s + C3 * h, yt, c, P, k3, n_rhs)) return 3;
+      for (i = 0; i < NX; ++i) yt[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+      if (rhs(s + C4 * h, yt, c, P, k4, n_rhs)) return 3;
+      for (i = 0; i < NX; ++i)
+        yt[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+      if (rhs(s + C5 * h, yt, c, P, k5, n_rhs)) return 3;
+      for (i = 0; i < NX; ++i)
+        yt[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] +
+                            A65 * k5[i]);
+      if (rhs(s + h, yt, c, P, k6, n_rhs)) return 3;
+      for (i = 0; i < NX; ++i)
+        y1[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] +
+                            A76 * k6[i]);
+      if (rhs(s + h, y1, c, P, k7, n_rhs)) return 3;
+      for (i = 0; i < NX; ++i) {
+        double e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] +
+                        E7 * k7[i]);
+        double m = fabs(y[i]) > fabs(y1[i]) ? fabs(y[i]) : fabs(y1[i]);
+        sk = atol + rtol * m;
+        err += (e / sk) * (e / sk);
+      }
+      err = sqrt(err / NX);
+      if (!isfinite(err)) {
+        if (!finite(y1, NX)) {
+          *t_stop = a + s + h;
+          memcpy(X_out + (long)*n_out * NX, y1, sizeof y1);   /* the offending state */
+          return 1;
+        }
+        err = 1e10;
+      }
+      fac11 = pow(err, 0.2 - 0.04 * 0.75);
+      if (err <= 1.0) {
+        /* dense output of the accepted step: the samples in (s, s + h] */
+        double tb = a + s + h;
+        for (i = 0; i < NX; ++i) {
+          r2[i] = y1[i] - y[i];
+          r3[i] = h * k1[i] - r2[i];
+          r4[i] = r2[i] - h * k7[i] - r3[i];
+          r5[i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] +
+                       D7 * k7[i]);
+        }
+        while (j < n_samples && t_samples[j] <= tb + 1e-12 * (1.0 + fabs(tb))) {
+          double *out = X_out + (long)j * NX;
+          if (last && fabs(t_samples[j] - b) <= 1e-9 * (1.0 + fabs(b))) {
+            memcpy(out, y1, sizeof y1);
+          } else {
+            double th = (t_samples[j] - (a + s)) / h, th1 = 1.0 - th;
+            for (i = 0; i < NX; ++i)
+              out[i] = y[i] + th * (r2[i] + th1 * (r3[i] + th * (r4[i] + th1 * r5[i])));
+          }
+          ++j;
+        }
+        *n_out = j;
+        memcpy(y, y1, sizeof y);
+        memcpy(k1, k7, sizeof k1);                        /* first same as last */
+        s = last ? len : s + h;
+        fac = fac11 / pow(facold, 0.04);
+        fac = fac / 0.9;
+        if (fac < 0.1) fac = 0.1;                          /* grow at most 10x */
+        if (fac > 5.0) fac = 5.0;                          /* shrink at most 5x */
+        facold = err > 1e-4 ? err : 1e-4;
+        h = h / fac;
+        if (h > h_max) h = h_max;
+      } else {
+        double shrink = fac11 / 0.9;
+        last = 0;
+        h = h / (shrink < 5.0 ? shrink : 5.0);
+      }
+    }
+  }
+  return 0;
+}
+
+/* Every output at every sample: tau (n x FJ_NTAU), monitor (n x FJ_NMON), y_p and the
+ * tracked signal (n x 4), from X (n x NX), the local times S and segment parameters C
+ * (n x nc). Returns 0, or 3 after a kernel error. */
+int fj_outputs(int n, const double *X, const double *S, const double *C, int nc,
+               const double *P, double *tau, double *monitor, double *y_p, double *target) {
+  const double *arg[4];
+  double *res[4];
+  casadi_int_t iw[1];
+  double w[1];
+  int k;
+  for (k = 0; k < n; ++k) {
+    arg[0] = X + (long)k * NX;
+    arg[1] = S + k;
+    arg[2] = C + (long)k * nc;
+    arg[3] = P;
+    res[0] = tau + (long)k * FJ_NTAU;
+    res[1] = FJ_NMON ? monitor + (long)k * FJ_NMON : monitor;
+    res[2] = y_p + (long)k * 4;
+    res[3] = target + (long)k * 4;
+    if (FJ_OUTPUTS(arg, res, iw, w, 0)) return 3;
+  }
+  return 0;
+}

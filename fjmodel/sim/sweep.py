@@ -1,0 +1,406 @@
+"""Monte-Carlo sweeps of the closed loop on Dask (``fjm sweep``, ``fjmodel.sweep``).
+
+A sweep is a ``SweepSpec``: the arm, the law and its gains, the reference model, the path,
+and the distributions of what varies::
+
+    runs = 1000
+    seed = 1
+    model = "nonlinear"                      # linear | nonlinear
+    controller = "msac"                      # any registered law
+    params = "examples/arms/paper_2link.toml"   # optional; default the paper's arm
+    laps = 1                                 # laps of the paper's square (optional)
+    t_end = 60.0                             # optional; default the path's duration
+    [vary]
+    "joints.stiffness" = {uniform = [200.0, 800.0]}     # every joint, one value per run
+    "joints[1].a2" = {normal = [500.0, 50.0]}           # one joint
+    "links.mass" = {lognormal = [0.4, 0.1]}             # ln-mean, ln-sd
+    "rotors.inertia" = {choice = [0.5, 1.0, 2.0]}
+    "gains.gamma_pp" = {uniform = [100.0, 200.0]}       # the law's settings (MsacGains)
+    "reference.wn" = {uniform = [5.0, 15.0]}            # the reference model
+
+Run k draws its values from ``numpy.random.default_rng([seed, k])``: the same run gets the
+same values whatever the cluster, the order or a resumption. Runs go to **Dask
+distributed** in batches (a ``LocalCluster`` of processes by default, or the scheduler at
+``scheduler``); each finished batch is written at once, atomically, as a Parquet part
+(pyarrow) of the output folder, one row per run (its index, seed, drawn values, status,
+divergence time and cause, metrics): results stream to disk, a killed worker's batch is
+recomputed by Dask and written once, and a re-run of an interrupted sweep skips the parts
+already written. A run that diverges is a row (``status = "diverged"``), not a failure of
+the sweep. At the end: ``summary.json`` and ``histogram.png``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..core.choices import Range
+from ..files import read_toml, replacing, write_text
+
+__all__ = ["Distribution", "SweepSpec", "load_sweep", "run_one", "run_batch", "sweep",
+           "SweepResult", "read_results", "BATCH_SIZE"]
+
+#: runs per Dask task (large enough to amortize scheduling, small enough to balance)
+BATCH_SIZE = 25
+_KINDS = {"uniform": 2, "normal": 2, "lognormal": 2, "choice": None, "fixed": 1}
+_TARGETS = ("joints", "links", "rotors", "friction", "motor_friction", "gains", "reference",
+            "gravity")
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """What one varied quantity draws from: uniform [a, b], normal (mean, sd), lognormal
+    (mean, sd of its logarithm), choice (values), fixed (value)."""
+
+    kind: str
+    args: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if self.kind not in _KINDS:
+            raise ValueError(f"distribution {self.kind!r}: allowed {', '.join(_KINDS)}")
+        n = _KINDS[self.kind]
+        if (n is not None and len(self.args) != n) or (n is None and not self.args):
+            raise ValueError(f"{self.kind} needs {n or 'one or more'} numbers; got "
+                             f"{list(self.args)}")
+        if not all(isinstance(a, (int, float)) and not isinstance(a, bool) and
+                   math.isfinite(a) for a in self.args):
+            raise ValueError(f"{self.kind}: expected finite numbers; got {list(self.args)}")
+        if self.kind == "uniform" and not self.args[0] <= self.args[1]:
+            raise ValueError(f"uniform [{self.args[0]}, {self.args[1]}]: the low end must not "
+                             "exceed the high end")
+        if self.kind in ("normal", "lognormal") and self.args[1] < 0:
+            raise ValueError(f"{self.kind}: the standard deviation must be >= 0")
+
+    def draw(self, rng: np.random.Generator) -> float:
+        a = self.args
+        if self.kind == "uniform":
+            return float(rng.uniform(a[0], a[1]))
+        if self.kind == "normal":
+            return float(rng.normal(a[0], a[1]))
+        if self.kind == "lognormal":
+            return float(rng.lognormal(a[0], a[1]))
+        if self.kind == "choice":
+            return float(a[int(rng.integers(len(a)))])
+        return float(a[0])
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    runs: int
+    seed: int = 0
+    model: str = "nonlinear"
+    controller: str = "msac"
+    params: str | None = None
+    laps: int = 1
+    t_end: float | None = None
+    rtol: float = 1e-7
+    atol: float = 1e-9
+    vary: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.runs, bool) or not isinstance(self.runs, int) or \
+                not 1 <= self.runs <= 10_000_000:
+            raise ValueError(f"runs = {self.runs!r}: allowed range [1, 1e7] (an integer)")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed = {self.seed!r}: allowed a non-negative integer")
+        if isinstance(self.laps, bool) or not isinstance(self.laps, int) or \
+                not 1 <= self.laps <= 1000:
+            raise ValueError(f"laps = {self.laps!r}: allowed range [1, 1000] (an integer)")
+        if self.model not in ("linear", "nonlinear"):
+            raise ValueError(f"model = {self.model!r}: allowed linear, nonlinear")
+        from ..control.law import law_named
+        law_named(self.controller)
+        if self.t_end is not None:
+            Range(0, 1e6, low_open=True, unit="s").check("sweep", "t_end", self.t_end)
+        for name in self.vary:
+            _parse_target(name)
+
+    def to_json(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["vary"] = {k: {v.kind: list(v.args)} for k, v in self.vary.items()}
+        return d
+
+
+def _parse_target(name: str) -> tuple[str, int | None, str]:
+    """'joints[1].a2' -> ('joints', 1, 'a2'); 'gravity' -> ('gravity', None, '')."""
+    head, _, attr = name.partition(".")
+    index = None
+    if "[" in head:
+        head, _, rest = head.partition("[")
+        if not rest.endswith("]") or not rest[:-1].isdigit():
+            raise ValueError(f"vary: {name!r}: write group[index].field, e.g. joints[0].stiffness")
+        index = int(rest[:-1])
+    if head not in _TARGETS:
+        raise ValueError(f"vary: {name!r}: allowed groups {', '.join(_TARGETS)}")
+    if (head == "gravity") != (attr == ""):
+        raise ValueError(f"vary: {name!r}: write group.field (gravity alone for gravity)")
+    return head, index, attr
+
+
+def load_sweep(path) -> SweepSpec:
+    """A ``SweepSpec`` from a TOML file (the schema above); one line per error."""
+    path = Path(path)
+    data = read_toml(path)
+    known = {f.name for f in dataclasses.fields(SweepSpec)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ValueError(f"{path}: unknown key {unknown[0]!r}; allowed keys: "
+                         f"{', '.join(sorted(known))}")
+    vary = {}
+    for name, d in (data.get("vary") or {}).items():
+        if not isinstance(d, dict) or len(d) != 1:
+            raise ValueError(f"{path}: vary.{name}: expected one distribution, e.g. "
+                             "{uniform = [200.0, 800.0]}")
+        (kind, args), = d.items()
+        args = args if isinstance(args, list) else [args]
+        try:
+            vary[name] = Distribution(kind, tuple(args))
+        except ValueError as err:
+            raise ValueError(f"{path}: vary.{name}: {err}") from None
+    try:
+        return SweepSpec(**{**data, "vary": vary})
+    except (ValueError, TypeError) as err:
+        raise ValueError(f"{path}: {err}") from None
+
+
+def _draw(spec: SweepSpec, index: int) -> dict:
+    rng = np.random.default_rng([spec.seed, index])
+    return {name: d.draw(rng) for name, d in sorted(spec.vary.items())}
+
+
+def _apply(spec: SweepSpec, values: dict):
+    """(params, gains, reference) with the drawn values."""
+    from ..control.law import law_named
+    from ..control.settings import ReferenceSettings
+    from ..core.param_files import load_parameters
+    from ..core.params import paper_parameters
+
+    params = load_parameters(spec.params) if spec.params else paper_parameters()
+    law = law_named(spec.controller)
+    gains, ref = {}, {}
+    groups = {g: list(getattr(params, g)) for g in ("links", "rotors", "joints", "friction",
+                                                     "motor_friction")}
+    gravity = params.gravity
+    for name, value in values.items():
+        head, index, attr = _parse_target(name)
+        if head == "gains":
+            gains[attr] = value
+        elif head == "reference":
+            ref[attr] = value
+        elif head == "gravity":
+            gravity = value
+        else:
+            items = groups[head]
+            picks = range(len(items)) if index is None else [index]
+            for i in picks:
+                if i >= len(items):
+                    raise ValueError(f"vary: {name!r}: the arm has {len(items)} {head}")
+                if not hasattr(items[i], attr):
+                    raise ValueError(f"vary: {name!r}: {type(items[i]).__name__} has no "
+                                     f"field {attr!r}")
+                items[i] = dataclasses.replace(items[i], **{attr: value})
+    params = dataclasses.replace(params, **groups, gravity=gravity)
+    settings = law.settings_type(**gains)
+    reference = ReferenceSettings(**ref) if ref else ReferenceSettings()
+    return params, settings, reference
+
+
+def run_one(spec: SweepSpec, index: int) -> dict:
+    """One run of the sweep: its row (never raises for a run that diverges or whose draw
+    is out of range: the row says so)."""
+    from ..core.models import build_model
+    from .metrics import evaluate
+    from .simulate import SimulationDiverged, simulate
+    from .trajectory import square
+
+    values = _draw(spec, index)
+    row = {"run": index, "seed": spec.seed, **{f"vary:{k}": v for k, v in values.items()},
+           "status": "ok", "diverged_at_s": math.nan, "cause": ""}
+    try:
+        params, settings, reference = _apply(spec, values)
+        model = build_model(spec.model, params)
+        result = simulate(model, square(repetitions=spec.laps), settings, reference,
+                          t_end=spec.t_end,
+                          rtol=spec.rtol, atol=spec.atol)
+    except SimulationDiverged as err:
+        return {**row, "status": "diverged", "diverged_at_s": err.t, "cause": err.reason,
+                **_metrics(None)}
+    except ValueError as err:
+        return {**row, "status": "invalid", "cause": str(err), **_metrics(None)}
+    return {**row, **_metrics(evaluate(result))}
+
+
+_METRIC_COLUMNS = ("overshoot_max_m", "rms_error_desired_m", "max_error_desired_m",
+                   "peak_torque_Nm", "peak_torque_after_transient_Nm", "final_gain_max")
+
+
+def _metrics(m) -> dict:
+    if m is None:
+        return {k: math.nan for k in _METRIC_COLUMNS}
+    return {"overshoot_max_m": max(m.overshoot_m, default=0.0),
+            "rms_error_desired_m": m.rms_error_desired_m,
+            "max_error_desired_m": m.max_error_desired_m,
+            "peak_torque_Nm": max(m.peak_torque_Nm),
+            "peak_torque_after_transient_Nm": max(m.peak_torque_after_transient_Nm),
+            "final_gain_max": max(m.final_gains, default=math.nan)}
+
+
+def run_batch(spec: SweepSpec, batch: int, size: int = BATCH_SIZE) -> list[dict]:
+    """The rows of batch ``batch`` (runs batch·size … min(runs, (batch+1)·size) − 1)."""
+    first = batch * size
+    return [run_one(spec, k) for k in range(first, min(spec.runs, first + size))]
+
+
+def _part(out: Path, batch: int) -> Path:
+    return out / f"part-{batch:06d}.parquet"
+
+
+def _write_part(out: Path, batch: int, rows: list[dict]) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    table = pa.Table.from_pylist(rows)
+    with replacing(_part(out, batch)) as tmp:
+        pq.write_table(table, tmp)
+
+
+def read_results(out) -> "pyarrow.Table":
+    """Every row written so far (all parts of the folder), by run."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    parts = sorted(Path(out).glob("part-*.parquet"))
+    if not parts:
+        return pa.table({"run": pa.array([], pa.int64())})
+    table = pa.concat_tables([pq.read_table(p) for p in parts], promote_options="default")
+    return table.sort_by("run")
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    out: Path
+    runs: int
+    written: int
+    diverged: int
+    invalid: int
+    seconds: float
+    skipped_batches: int
+
+    def as_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["out"] = str(self.out)
+        return d
+
+
+def _progress(done: int, total: int, diverged: int, t0: float, stream) -> None:
+    if stream is None:
+        return
+    width = 30
+    filled = int(width * done / max(total, 1))
+    rate = done / max(time.time() - t0, 1e-9)
+    stream.write(f"\rsweep: [{'#' * filled}{'-' * (width - filled)}] {done}/{total} runs, "
+                 f"{diverged} diverged, {rate:.0f} runs/s")
+    stream.flush()
+
+
+def sweep(spec: SweepSpec, out, *, scheduler: str | None = None, client=None,
+          n_workers: int = 2, batch_size: int = BATCH_SIZE, progress=True,
+          figure: bool = True) -> SweepResult:
+    """Run the sweep on Dask into the folder ``out`` (resuming what is there), then write
+    ``summary.json`` (and ``histogram.png``). ``client``: a ``distributed.Client`` to use;
+    else ``scheduler`` (an address) or a ``LocalCluster`` of ``n_workers`` processes."""
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ImportError("sweeps run on Dask: pip install 'fjmodel[sweep]'") from None
+    if not isinstance(spec, SweepSpec):
+        raise ValueError(f"spec must be a SweepSpec (load_sweep(file)); got "
+                         f"{type(spec).__name__}")
+    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
+        raise ValueError(f"batch_size = {batch_size!r}: allowed an integer >= 1")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    manifest = out / "sweep.json"
+    if manifest.exists():
+        have = json.loads(manifest.read_text())
+        if have.get("spec") != spec.to_json() or have.get("batch_size") != batch_size:
+            raise ValueError(f"{out} holds another sweep (its sweep.json differs); give a new "
+                             "folder or the same spec and batch size")
+    else:
+        write_text(manifest, json.dumps({"spec": spec.to_json(), "batch_size": batch_size},
+                                        indent=1) + "\n")
+    n_batches = -(-spec.runs // batch_size)
+    todo = [b for b in range(n_batches) if not _part(out, b).exists()]
+    stream = sys.stderr if progress is True else (progress or None)
+    t0 = time.time()
+    own = None
+    if client is None:
+        if scheduler:
+            client = own = Client(scheduler)
+        else:
+            cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=":0")
+            client = own = Client(cluster)
+    try:
+        done = (n_batches - len(todo)) * batch_size
+        diverged = 0
+        futures = [client.submit(run_batch, spec, b, batch_size, key=f"fjm-sweep-{b}-"
+                                 f"{spec.seed}", pure=False) for b in todo]
+        index = {f.key: b for f, b in zip(futures, todo)}
+        for future in as_completed(futures):
+            rows = future.result()
+            _write_part(out, index[future.key], rows)
+            done += len(rows)
+            diverged += sum(r["status"] == "diverged" for r in rows)
+            _progress(min(done, spec.runs), spec.runs, diverged, t0, stream)
+            future.release()
+        if stream is not None:
+            stream.write("\n")
+    finally:
+        if own is not None:
+            cluster = getattr(own, "cluster", None)
+            own.close()
+            if cluster is not None:
+                cluster.close()
+    table = read_results(out)
+    statuses = table.column("status").to_pylist() if table.num_rows else []
+    result = SweepResult(out, spec.runs, table.num_rows, statuses.count("diverged"),
+                         statuses.count("invalid"), time.time() - t0,
+                         n_batches - len(todo))
+    _summary(out, table, result, figure)
+    return result
+
+
+def _summary(out: Path, table, result: SweepResult, figure: bool) -> None:
+    cols = {}
+    for name in _METRIC_COLUMNS:
+        if table.num_rows and name in table.column_names:
+            v = np.asarray(table.column(name).to_pylist(), dtype=float)
+            v = v[np.isfinite(v)]
+            if v.size:
+                cols[name] = {"min": float(v.min()), "p05": float(np.percentile(v, 5)),
+                              "median": float(np.median(v)),
+                              "p95": float(np.percentile(v, 95)), "max": float(v.max())}
+    write_text(out / "summary.json", json.dumps({**result.as_dict(), "metrics": cols},
+                                                indent=1) + "\n")
+    if figure and table.num_rows:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from .plots import save_figure
+        fig, axes = plt.subplots(1, 3, figsize=(12, 3.4))
+        for ax, name in zip(axes, ("overshoot_max_m", "rms_error_desired_m",
+                                   "peak_torque_Nm")):
+            v = np.asarray(table.column(name).to_pylist(), dtype=float)
+            ax.hist(v[np.isfinite(v)], bins=40, color="tab:blue")
+            ax.set_xlabel(name)
+        axes[0].set_ylabel("runs")
+        fig.suptitle(f"{result.written} runs, {result.diverged} diverged")
+        fig.tight_layout()
+        save_figure(fig, out / "histogram.png")
+        plt.close(fig)

@@ -1,0 +1,110 @@
+"""Monte-Carlo sweeps on Dask: seeded runs, streamed Parquet parts, resumption, divergence
+rows, and a worker killed mid-sweep losing and duplicating nothing."""
+
+import os
+import signal
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("distributed")
+pytest.importorskip("pyarrow")
+
+from distributed import Client, LocalCluster  # noqa: E402
+
+from fjmodel.cli import main  # noqa: E402
+from fjmodel.sim.sweep import (Distribution, SweepSpec, load_sweep, read_results,  # noqa: E402
+                               run_one, sweep)
+
+SPEC = SweepSpec(runs=40, seed=7, model="linear", controller="nonadaptive", t_end=20.0,
+                 vary={"joints.stiffness": Distribution("uniform", (300.0, 700.0)),
+                       "links.mass": Distribution("normal", (1.5075, 0.05))})
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")
+    c = Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def test_a_run_is_its_seed(client):
+    a, b = run_one(SPEC, 3), run_one(SPEC, 3)
+    assert a == b and a["status"] == "ok" and 300 <= a["vary:joints.stiffness"] <= 700
+    assert run_one(SPEC, 4)["vary:joints.stiffness"] != a["vary:joints.stiffness"]
+
+
+def test_sweep_writes_every_run_once_and_resumes(client, tmp_path):
+    r = sweep(SPEC, tmp_path, client=client, batch_size=5, progress=False)
+    t = read_results(tmp_path)
+    assert r.written == 40 and t.column("run").to_pylist() == list(range(40))
+    assert (tmp_path / "summary.json").exists() and (tmp_path / "histogram.png").exists()
+    first = t.to_pylist()
+    for part in sorted(tmp_path.glob("part-*.parquet"))[::3]:      # an interrupted sweep
+        part.unlink()
+    r2 = sweep(SPEC, tmp_path, client=client, batch_size=5, progress=False)
+    assert r2.skipped_batches == 5 and repr(read_results(tmp_path).to_pylist()) == repr(first)
+    other = SweepSpec(runs=41, seed=7, model="linear", controller="nonadaptive")
+    with pytest.raises(ValueError, match="holds another sweep"):
+        sweep(other, tmp_path, client=client, progress=False)
+
+
+def test_a_diverging_run_is_a_row(client, tmp_path):
+    spec = SweepSpec(runs=4, seed=1, model="linear", controller="msac", laps=2,
+                     vary={"joints.stiffness": Distribution("uniform", (180.0, 200.0))})
+    sweep(spec, tmp_path, client=client, batch_size=2, progress=False)
+    rows = read_results(tmp_path).to_pylist()
+    assert [r["status"] for r in rows] == ["diverged"] * 4
+    assert all(60 < r["diverged_at_s"] < 120 and r["cause"] for r in rows)
+    assert all(np.isnan(r["overshoot_max_m"]) for r in rows)
+
+
+def test_killing_a_worker_loses_and_duplicates_no_run(tmp_path):
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")
+    c = Client(cluster)
+    try:
+        spec = SweepSpec(runs=120, seed=2, model="linear", controller="nonadaptive",
+                         t_end=30.0, vary={"joints.stiffness": Distribution("uniform",
+                                                                            (300.0, 700.0))})
+        pids = list(c.run(os.getpid).values())
+        killed = []
+
+        def kill_one():
+            while len(list(tmp_path.glob("part-*.parquet"))) < 2:
+                time.sleep(0.01)
+            os.kill(pids[0], signal.SIGKILL)
+            killed.append(pids[0])
+        threading.Thread(target=kill_one, daemon=True).start()
+        r = sweep(spec, tmp_path, client=c, batch_size=4, progress=False)
+        runs = read_results(tmp_path).column("run").to_pylist()
+        assert killed and r.written == 120 and runs == list(range(120))
+        assert len(set(runs)) == len(runs)
+    finally:
+        c.close()
+        cluster.close()
+
+
+def test_the_spec_file_and_the_cli(tmp_path, capsys):
+    spec = load_sweep(Path(__file__).resolve().parents[1] / "examples" / "sweeps" /
+                      "stiffness_uncertainty.toml")
+    assert spec.runs == 1000 and spec.vary["joints.stiffness"].args == (200.0, 800.0)
+    f = tmp_path / "s.toml"
+    f.write_text('runs = 6\nseed = 1\nmodel = "linear"\ncontroller = "nonadaptive"\n'
+                 't_end = 10.0\n[vary]\n"joints.stiffness" = {uniform = [400.0, 600.0]}\n')
+    assert main(["sweep", str(f), "--out", str(tmp_path / "o"), "--workers", "1",
+                 "--batch-size", "3", "--no-progress"]) == 0
+    assert "6/6 runs" in capsys.readouterr().out
+    for text, msg in (('runs = 0', "runs = 0"), ('runs = 5\nspeed = 1', "unknown key 'speed'"),
+                      ('runs = 5\n[vary]\n"joints.k" = {gauss = [1, 2]}', "distribution 'gauss'"),
+                      ('runs = 5\n[vary]\n"arms.k" = {uniform = [1, 2]}', "allowed groups"),
+                      ('runs = 5\n[vary]\n"joints.k" = {uniform = [2, 1]}', "low end")):
+        f.write_text(text)
+        with pytest.raises(ValueError, match=msg):
+            load_sweep(f)
