@@ -72,7 +72,7 @@ def numpy_square_run(model: str, law: str, params: ArmParameters, settings: Read
     for seg in path.segments:
         dur = seg.t1 - seg.t0
         grid = np.linspace(dt_out, dur, int(round(dur / dt_out)))
-        c = np.concatenate([seg.p0, seg.v])
+        c = seg.padded(1)
         sol = solve_ivp(_rhs(model, params, law, settings, c), (0.0, dur), X, method=method,
                         t_eval=grid, rtol=rtol, atol=atol)
         if not sol.success:

@@ -24,6 +24,7 @@ from bench.cbench import build_bench, run_bench
 from bench.handwritten import handwritten_forward_dynamics
 from bench.numpy_loop import numpy_square_run
 from fjmodel.codegen.build import build, run_harness
+from fjmodel.control.presets import PAPER_NONLINEAR_COUPLING
 from fjmodel.codegen.native import run_square
 from fjmodel.codegen.resources import source_tree
 from fjmodel.sim.simulate import simulate
@@ -105,13 +106,21 @@ def op_bound(counts: dict[str, int], costs: dict[str, float]) -> float:
     return total
 
 
+def paper_model(kind: str, params=None):
+    """The paper's model: its rotor coupling for the nonlinear joint (the exported kernels',
+    the hand-written ones' and the C harness's), not the energy-consistent default."""
+    return fj.build_model(kind, params, rotor_coupling=None if kind == "linear" else
+                          PAPER_NONLINEAR_COUPLING)
+
+
 def forward_dynamics_section(c_times: dict, pairs: dict, costs: dict) -> tuple[list, dict]:
     rows, ratios = [], {}
     params = fj.paper_parameters()
     x = np.array([0.3, 0.5, 0.1, -0.2, 0.31, 0.49, 0.12, -0.21])
     tau = np.array([1.0, -0.5])
     for kind in ("linear", "nonlinear"):
-        model = fj.build_model(kind, params)
+        # the paper's coupling (the exported kernels' and the hand-written ones')
+        model = paper_model(kind, params)
         f = model.functions["forward_dynamics"]
         hand = getattr(hc, f"{kind}_forward_dynamics")
         hw = handwritten_forward_dynamics(kind)
@@ -160,7 +169,7 @@ def closed_loop_section(c_build) -> tuple[list, dict]:
     path = square()
     for model_name, law in CASES:
         log(f"bench: closed loop {model_name} {law}")
-        model = fj.build_model(model_name)
+        model = paper_model(model_name)
         gains, s = _gains(law)
         ref = simulate(model, path, gains, s.reference, elbow=interp.elbow, rtol=1e-12,
                        atol=1e-14)
@@ -219,7 +228,7 @@ def _cold_compile() -> float:
     with tempfile.TemporaryDirectory() as tmp:
         os.environ["FJMODEL_CACHE"] = tmp
         compiled.compiled_loop.cache_clear()
-        model = fj.build_model("nonlinear")
+        model = paper_model("nonlinear")
         gains, s = _gains("msac")
         t0 = time.perf_counter()
         simulate(model, square(), gains, s.reference)

@@ -83,6 +83,12 @@ def kernel_differences(c: CBuild, n: int = 1000, seed: int = 0,
             a, b = np.asarray(a), np.asarray(b)
             if a.size == 0:
                 continue
+            fa, fb = np.isfinite(a), np.isfinite(b)
+            if not (np.array_equal(fa, fb) and np.array_equal(np.isnan(a), np.isnan(b))
+                    and np.array_equal(a[np.isinf(a)], b[np.isinf(b)])):
+                worst = np.inf         # non-finite in one and not the other: never equal
+                continue
+            a, b = np.where(fa, a, 0.0), np.where(fb, b, 0.0)
             scale = np.maximum(np.abs(a).max(axis=0), 1.0)
             worst = max(worst, float((np.abs(a - b).max(axis=0) / scale).max()))
         out[e.name] = worst
@@ -121,19 +127,22 @@ def closed_loop_differences(c: CBuild, dt: float = 1e-3,
         for settings in config.settings:
             law = settings.law.name
             cont = run_harness(c.sim, kind.value, law, steps=steps, every=every)
+            sampled = config.embedded_api and config.has_embedded_api(settings.law)
             samp = run_harness(c.sim, kind.value, law, mode="sampled", steps=steps,
-                               every=every) if config.embedded_api else cont
+                               every=every) if sampled else None
             rk4 = _python_run(config, kind, settings, integrator="rk4", rk4_step=dt)
             tight = _python_run(config, kind, settings, rtol=1e-10, atol=1e-12)
             xy_c = np.column_stack([cont["x"], cont["y"]])
-            xy_s = np.column_stack([samp["x"], samp["y"]])
+            xy_s = xy_c if samp is None else np.column_stack([samp["x"], samp["y"]])
             out.append(LoopCheck(
                 kind.value, law,
                 vs_python_rk4_m=_deviation(cont, rk4.t, rk4.end_effector[:, :2]),
                 vs_cvodes_m=_deviation(cont, tight.t, tight.end_effector[:, :2]),
-                sampled_vs_continuous_m=float(np.hypot(*(xy_s - xy_c).T).max()),
+                sampled_vs_continuous_m=float(np.hypot(*(xy_s - xy_c).T).max())
+                if samp is not None else float("nan"),
                 overshoot_continuous_m=corner_overshoots(cont["t"], xy_c, path),
-                overshoot_sampled_m=corner_overshoots(samp["t"], xy_s, path)))
+                overshoot_sampled_m=corner_overshoots(cont["t"], xy_s, path)
+                if samp is not None else []))
     return out
 
 

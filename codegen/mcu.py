@@ -216,7 +216,11 @@ def mcu_report(target: str = "cortex-m4f", config: ExportConfig | None = None,
     t = TARGETS[target]
     if shutil.which(t.cc) is None:
         raise FileNotFoundError(f"{t.cc} not found: install Debian's {t.package}")
-    config = replace(config or ExportConfig.paper(), precision=Precision.parse(precision))
+    precision = Precision.parse(precision)
+    config = config or ExportConfig()
+    config = replace(config, precision=precision, settings=tuple(
+        s for s in config.settings
+        if precision is Precision.DOUBLE or not s.law.double_only))
     work = Path(work) if work is not None else Path(tempfile.mkdtemp(prefix="fjmodel-mcu-"))
     gen = work / "gen"
     generate(gen, config)

@@ -31,6 +31,7 @@ from fjmodel.control.closed_loop import ClosedLoopLayout, closed_loop, segment_e
 from fjmodel.control.law import Law
 from fjmodel.control.msac import MSAC
 from fjmodel.control.nonadaptive import NONADAPTIVE
+from fjmodel.control.sli import SLI
 from fjmodel.control.reference import reference_functions, reference_start_function
 from fjmodel.control.settings import REFERENCE_SETTINGS, TASK_SIGNAL, ReferenceForm, \
     ReferenceSettings
@@ -44,7 +45,13 @@ from fjmodel.sim.trajectory import Path, fitted_square_dimensions, square
 
 from .precision import Precision
 
-__all__ = ["Port", "Export", "ExportConfig", "registry", "closed_loop_name"]
+__all__ = ["Port", "Export", "ExportConfig", "registry", "closed_loop_name",
+           "EMBEDDED_API_LAWS", "EXPORTED_LAWS"]
+
+#: the laws of the hand-written embedded API (``runtime/fj_controller.h``)
+EMBEDDED_API_LAWS = (NONADAPTIVE, MSAC)
+#: the laws an export carries by default (those built for the arm and the precision)
+EXPORTED_LAWS = (NONADAPTIVE, MSAC, SLI)
 
 
 @dataclass(frozen=True)
@@ -60,8 +67,9 @@ class ExportConfig:
     ``for_arm(params)`` is the set-up for your arm.
     """
 
-    settings: tuple = field(default_factory=lambda: (NONADAPTIVE.settings_type(),
-                                                     MSAC.settings_type()))
+    #: None: the defaults of every law of ``EXPORTED_LAWS`` built for the arm's links and
+    #: offered at the precision
+    settings: tuple | None = None
     reference: ReferenceSettings = field(default_factory=ReferenceSettings)
     params: ArmParameters = field(default_factory=paper_parameters)
     nonlinear_coupling: RotorCoupling = RotorCoupling(presets.PAPER_NONLINEAR_COUPLING)
@@ -72,11 +80,21 @@ class ExportConfig:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "precision", Precision.parse(self.precision))
+        if self.settings is None:
+            object.__setattr__(self, "settings", tuple(
+                law.settings_type() for law in EXPORTED_LAWS
+                if law.supports(self.n_links) and not (
+                    self.precision is Precision.SINGLE and law.double_only)))
         names = [s.law.name for s in self.settings]
         if len(set(names)) != len(names):
             raise ValueError(f"ExportConfig.settings: one settings object per law; got {names}")
         if not self.settings:
             raise ValueError("ExportConfig.settings: export at least one law")
+        if self.precision is Precision.SINGLE:
+            for law in self.laws:
+                if law.double_only:
+                    raise ValueError(f"the {law.name} law is exported in double precision "
+                                     f"only: {law.double_only}")
 
     @classmethod
     def paper(cls) -> "ExportConfig":
@@ -85,14 +103,16 @@ class ExportConfig:
 
     @classmethod
     def for_arm(cls, params: ArmParameters, settings: tuple | None = None,
-                reference: ReferenceSettings | None = None) -> "ExportConfig":
+                reference: ReferenceSettings | None = None,
+                precision: Precision | str = Precision.DOUBLE) -> "ExportConfig":
         """Your arm: its parameters and effects, the energy-consistent rotor coupling, the
-        given laws' settings (default both laws' defaults) and the square fitted to its
-        reach (``sim.trajectory.fitted_square``) for the harness."""
+        given laws' settings (default: the defaults of every law built for its number of
+        links and the precision) and the square fitted to its reach
+        (``sim.trajectory.fitted_square``) for the harness."""
         side, time_per_side = fitted_square_dimensions(params)
-        return cls(settings=settings or cls().settings, reference=reference or
+        return cls(settings=settings, reference=reference or
                    ReferenceSettings(), params=params, nonlinear_coupling=RotorCoupling.ENERGY,
-                   square_side=side, time_per_side=time_per_side)
+                   square_side=side, time_per_side=time_per_side, precision=precision)
 
     @property
     def square(self) -> Path:
@@ -121,7 +141,14 @@ class ExportConfig:
     @property
     def embedded_api(self) -> bool:
         """The hand-written embedded API needs both of the paper's laws."""
-        return {NONADAPTIVE, MSAC} <= set(self.laws)
+        return set(EMBEDDED_API_LAWS) <= set(self.laws)
+
+    @staticmethod
+    def has_embedded_api(law: Law) -> bool:
+        """True for the laws the hand-written embedded API serves (a sampled 1 kHz
+        controller, ``fj_controller.h``); every law's kernels and closed loops are
+        generated and checked either way."""
+        return law in EMBEDDED_API_LAWS
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ and the paper's closed loop, whose defaults are the paper's set-up:
 __version__ = "0.2.0"
 
 from .control.msac import MSAC, MsacGains
+from .control.sli import SLI, SliGains
 from .control.nonadaptive import NONADAPTIVE, NonadaptiveGains
 from .control.settings import ReferenceSettings, Tracks
 from .control.settings_files import load_settings, save_settings
@@ -48,7 +49,7 @@ from .study.candidate import compare
 
 __all__ = [
     "ArmParameters", "Elbow", "Friction", "Joint", "Kinematics", "Link", "MSAC", "Model",
-    "ModelKind", "MsacGains", "NONADAPTIVE", "NonadaptiveGains", "ParameterLayout", "Path",
+    "ModelKind", "MsacGains", "SLI", "SliGains", "NONADAPTIVE", "NonadaptiveGains", "ParameterLayout", "Path",
     "ReferenceSettings", "Rotor", "RotorCoupling", "SimResult", "SimulationDiverged",
     "StateLayout", "Tracks", "build_model", "circle", "compare", "evaluate", "fitted_square",
     "inverse_kinematics", "line", "linearize", "load_parameters", "load_settings",

@@ -9,10 +9,14 @@
 #include "fj_linear_nonadaptive_outputs.h"
 #include "fj_linear_msac_rk4_step.h"
 #include "fj_linear_msac_outputs.h"
+#include "fj_linear_sli_rk4_step.h"
+#include "fj_linear_sli_outputs.h"
 #include "fj_nonlinear_nonadaptive_rk4_step.h"
 #include "fj_nonlinear_nonadaptive_outputs.h"
 #include "fj_nonlinear_msac_rk4_step.h"
 #include "fj_nonlinear_msac_outputs.h"
+#include "fj_nonlinear_sli_rk4_step.h"
+#include "fj_nonlinear_sli_outputs.h"
 
 /* fj_linear_nonadaptive: X(0) */
 static const fj_real FJ_LINEAR_NONADAPTIVE_X0[12] = {FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(6.3), FJ_R(-6.3), FJ_R(0.0), FJ_R(0.0)};
@@ -26,6 +30,12 @@ static const fj_real FJ_LINEAR_MSAC_X0[16] = {FJ_R(-0.9272952180016125), FJ_R(0.
 /* fj_linear_msac: P = [p, g, r] */
 static const fj_real FJ_LINEAR_MSAC_P[64] = {FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(150.0), FJ_R(150.0), FJ_R(25.0), FJ_R(25.0), FJ_R(0.008), FJ_R(0.023), FJ_R(35.0), FJ_HUGE, FJ_HUGE, FJ_R(10.0), FJ_R(1.0), FJ_R(9.3991), FJ_R(0.8494)};
 
+/* fj_linear_sli: X(0) */
+static const fj_real FJ_LINEAR_SLI_X0[17] = {FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(6.3), FJ_R(-6.3), FJ_R(0.0), FJ_R(0.0), FJ_R(5.087812500000009), FJ_R(20.851250000000014), FJ_R(1.6959374999999997), FJ_R(5.087812500000003), FJ_R(0.5000000000000001)};
+
+/* fj_linear_sli: P = [p, g, r] */
+static const fj_real FJ_LINEAR_SLI_P[58] = {FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(10.0), FJ_R(20.0), FJ_R(0.1), FJ_R(35.0), FJ_R(1.0), FJ_R(9.3991), FJ_R(0.8494)};
+
 /* fj_nonlinear_nonadaptive: X(0) */
 static const fj_real FJ_NONLINEAR_NONADAPTIVE_X0[12] = {FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(6.3), FJ_R(-6.3), FJ_R(0.0), FJ_R(0.0)};
 
@@ -38,11 +48,19 @@ static const fj_real FJ_NONLINEAR_MSAC_X0[16] = {FJ_R(-0.9272952180016125), FJ_R
 /* fj_nonlinear_msac: P = [p, g, r] */
 static const fj_real FJ_NONLINEAR_MSAC_P[64] = {FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(150.0), FJ_R(150.0), FJ_R(25.0), FJ_R(25.0), FJ_R(0.008), FJ_R(0.023), FJ_R(35.0), FJ_HUGE, FJ_HUGE, FJ_R(10.0), FJ_R(1.0), FJ_R(9.3991), FJ_R(0.8494)};
 
+/* fj_nonlinear_sli: X(0) */
+static const fj_real FJ_NONLINEAR_SLI_X0[17] = {FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(-0.9272952180016125), FJ_R(0.28379410920832837), FJ_R(0.0), FJ_R(0.0), FJ_R(6.3), FJ_R(-6.3), FJ_R(0.0), FJ_R(0.0), FJ_R(5.087812500000009), FJ_R(20.851250000000014), FJ_R(1.6959374999999997), FJ_R(5.087812500000003), FJ_R(0.5000000000000001)};
+
+/* fj_nonlinear_sli: P = [p, g, r] */
+static const fj_real FJ_NONLINEAR_SLI_P[58] = {FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(4.5), FJ_R(1.5075), FJ_R(2.25), FJ_R(2.54390625), FJ_R(1.0), FJ_R(500.0), FJ_R(500.0), FJ_R(500.0), FJ_R(10.0), FJ_R(3000.0), FJ_R(0.5), FJ_R(150.0), FJ_R(50.0), FJ_R(2.0), FJ_R(100.0), FJ_R(0.5), FJ_R(1.0), FJ_HUGE, FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(10.0), FJ_R(20.0), FJ_R(0.1), FJ_R(35.0), FJ_R(1.0), FJ_R(9.3991), FJ_R(0.8494)};
+
 const fj_closed_loop_t FJ_CLOSED_LOOPS[FJ_N_CLOSED_LOOPS] = {
   {"linear", "nonadaptive", fj_linear_nonadaptive_rk4_step, fj_linear_nonadaptive_outputs, 12, 58, 4, FJ_LINEAR_NONADAPTIVE_X0, FJ_LINEAR_NONADAPTIVE_P},
   {"linear", "msac", fj_linear_msac_rk4_step, fj_linear_msac_outputs, 16, 64, 4, FJ_LINEAR_MSAC_X0, FJ_LINEAR_MSAC_P},
+  {"linear", "sli", fj_linear_sli_rk4_step, fj_linear_sli_outputs, 17, 58, 2, FJ_LINEAR_SLI_X0, FJ_LINEAR_SLI_P},
   {"nonlinear", "nonadaptive", fj_nonlinear_nonadaptive_rk4_step, fj_nonlinear_nonadaptive_outputs, 12, 58, 4, FJ_NONLINEAR_NONADAPTIVE_X0, FJ_NONLINEAR_NONADAPTIVE_P},
   {"nonlinear", "msac", fj_nonlinear_msac_rk4_step, fj_nonlinear_msac_outputs, 16, 64, 4, FJ_NONLINEAR_MSAC_X0, FJ_NONLINEAR_MSAC_P},
+  {"nonlinear", "sli", fj_nonlinear_sli_rk4_step, fj_nonlinear_sli_outputs, 17, 58, 2, FJ_NONLINEAR_SLI_X0, FJ_NONLINEAR_SLI_P},
 };
 
 const fj_closed_loop_t *fj_closed_loop(const char *model, const char *law) {

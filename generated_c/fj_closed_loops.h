@@ -17,7 +17,7 @@ typedef struct {
   const double *P;        /* the configuration's P */
 } fj_closed_loop_t;
 
-#define FJ_N_CLOSED_LOOPS 4
+#define FJ_N_CLOSED_LOOPS 6
 extern const fj_closed_loop_t FJ_CLOSED_LOOPS[FJ_N_CLOSED_LOOPS];
 /* The entry of (model, law), or NULL. */
 const fj_closed_loop_t *fj_closed_loop(const char *model, const char *law);

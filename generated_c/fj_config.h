@@ -194,4 +194,25 @@ static const fj_real FJ_MSAC_G_HIGH[11] = {FJ_R(1000000.0), FJ_R(1000000.0), FJ_
 /* FJ_RANGE_* flags of each entry */
 static const int FJ_MSAC_G_FLAGS[11] = {0, 0, 0, 0, 2, 2, 0, 5, 5, 0, 0};
 
+/* the sli law: settings g = [Lambda, KD, Gamma, Kv, elbow], state z = [theta_h_1, theta_Izz_1, theta_h_2, theta_Izz_2, theta_Jr_2] */
+#define FJ_N_G_SLI 5
+#define FJ_N_Z_SLI 5
+#define FJ_SLI_G_LAMBDA 0
+#define FJ_SLI_G_KD 1
+#define FJ_SLI_G_GAMMA 2
+#define FJ_SLI_G_KV 3
+#define FJ_SLI_G_ELBOW 4
+/* its settings (FJ_HUGE: no bound) */
+static const fj_real FJ_SLI_G[5] = {FJ_R(10.0), FJ_R(20.0), FJ_R(0.1), FJ_R(35.0), FJ_R(1.0)};
+
+#define FJ_SLI_TRACKS 2
+/* range of the sli settings: lower ends */
+static const fj_real FJ_SLI_G_LOW[5] = {FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(-1.0)};
+
+/* range of the sli settings: upper ends */
+static const fj_real FJ_SLI_G_HIGH[5] = {FJ_R(10000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1000000.0), FJ_R(1.0)};
+
+/* FJ_RANGE_* flags of each entry */
+static const int FJ_SLI_G_FLAGS[5] = {1, 1, 1, 0, 0};
+
 #endif

@@ -24,14 +24,21 @@
 #include "fj_msac_torque.h"
 #include "fj_msac_state_rate.h"
 #include "fj_msac_law.h"
+#include "fj_sli_torque.h"
+#include "fj_sli_state_rate.h"
+#include "fj_sli_law.h"
 #include "fj_linear_nonadaptive_rk4_step.h"
 #include "fj_linear_nonadaptive_outputs.h"
 #include "fj_linear_msac_rk4_step.h"
 #include "fj_linear_msac_outputs.h"
+#include "fj_linear_sli_rk4_step.h"
+#include "fj_linear_sli_outputs.h"
 #include "fj_nonlinear_nonadaptive_rk4_step.h"
 #include "fj_nonlinear_nonadaptive_outputs.h"
 #include "fj_nonlinear_msac_rk4_step.h"
 #include "fj_nonlinear_msac_outputs.h"
+#include "fj_nonlinear_sli_rk4_step.h"
+#include "fj_nonlinear_sli_outputs.h"
 
 const fj_export_t FJ_EXPORTS[FJ_N_EXPORTS] = {
   {"fj_rigid_forward_dynamics", fj_rigid_forward_dynamics, fj_rigid_forward_dynamics_work, fj_rigid_forward_dynamics_n_in, fj_rigid_forward_dynamics_n_out, fj_rigid_forward_dynamics_sparsity_in, fj_rigid_forward_dynamics_sparsity_out, fj_rigid_forward_dynamics_name_in},
@@ -57,12 +64,19 @@ const fj_export_t FJ_EXPORTS[FJ_N_EXPORTS] = {
   {"fj_msac_torque", fj_msac_torque, fj_msac_torque_work, fj_msac_torque_n_in, fj_msac_torque_n_out, fj_msac_torque_sparsity_in, fj_msac_torque_sparsity_out, fj_msac_torque_name_in},
   {"fj_msac_state_rate", fj_msac_state_rate, fj_msac_state_rate_work, fj_msac_state_rate_n_in, fj_msac_state_rate_n_out, fj_msac_state_rate_sparsity_in, fj_msac_state_rate_sparsity_out, fj_msac_state_rate_name_in},
   {"fj_msac_law", fj_msac_law, fj_msac_law_work, fj_msac_law_n_in, fj_msac_law_n_out, fj_msac_law_sparsity_in, fj_msac_law_sparsity_out, fj_msac_law_name_in},
+  {"fj_sli_torque", fj_sli_torque, fj_sli_torque_work, fj_sli_torque_n_in, fj_sli_torque_n_out, fj_sli_torque_sparsity_in, fj_sli_torque_sparsity_out, fj_sli_torque_name_in},
+  {"fj_sli_state_rate", fj_sli_state_rate, fj_sli_state_rate_work, fj_sli_state_rate_n_in, fj_sli_state_rate_n_out, fj_sli_state_rate_sparsity_in, fj_sli_state_rate_sparsity_out, fj_sli_state_rate_name_in},
+  {"fj_sli_law", fj_sli_law, fj_sli_law_work, fj_sli_law_n_in, fj_sli_law_n_out, fj_sli_law_sparsity_in, fj_sli_law_sparsity_out, fj_sli_law_name_in},
   {"fj_linear_nonadaptive_rk4_step", fj_linear_nonadaptive_rk4_step, fj_linear_nonadaptive_rk4_step_work, fj_linear_nonadaptive_rk4_step_n_in, fj_linear_nonadaptive_rk4_step_n_out, fj_linear_nonadaptive_rk4_step_sparsity_in, fj_linear_nonadaptive_rk4_step_sparsity_out, fj_linear_nonadaptive_rk4_step_name_in},
   {"fj_linear_nonadaptive_outputs", fj_linear_nonadaptive_outputs, fj_linear_nonadaptive_outputs_work, fj_linear_nonadaptive_outputs_n_in, fj_linear_nonadaptive_outputs_n_out, fj_linear_nonadaptive_outputs_sparsity_in, fj_linear_nonadaptive_outputs_sparsity_out, fj_linear_nonadaptive_outputs_name_in},
   {"fj_linear_msac_rk4_step", fj_linear_msac_rk4_step, fj_linear_msac_rk4_step_work, fj_linear_msac_rk4_step_n_in, fj_linear_msac_rk4_step_n_out, fj_linear_msac_rk4_step_sparsity_in, fj_linear_msac_rk4_step_sparsity_out, fj_linear_msac_rk4_step_name_in},
   {"fj_linear_msac_outputs", fj_linear_msac_outputs, fj_linear_msac_outputs_work, fj_linear_msac_outputs_n_in, fj_linear_msac_outputs_n_out, fj_linear_msac_outputs_sparsity_in, fj_linear_msac_outputs_sparsity_out, fj_linear_msac_outputs_name_in},
+  {"fj_linear_sli_rk4_step", fj_linear_sli_rk4_step, fj_linear_sli_rk4_step_work, fj_linear_sli_rk4_step_n_in, fj_linear_sli_rk4_step_n_out, fj_linear_sli_rk4_step_sparsity_in, fj_linear_sli_rk4_step_sparsity_out, fj_linear_sli_rk4_step_name_in},
+  {"fj_linear_sli_outputs", fj_linear_sli_outputs, fj_linear_sli_outputs_work, fj_linear_sli_outputs_n_in, fj_linear_sli_outputs_n_out, fj_linear_sli_outputs_sparsity_in, fj_linear_sli_outputs_sparsity_out, fj_linear_sli_outputs_name_in},
   {"fj_nonlinear_nonadaptive_rk4_step", fj_nonlinear_nonadaptive_rk4_step, fj_nonlinear_nonadaptive_rk4_step_work, fj_nonlinear_nonadaptive_rk4_step_n_in, fj_nonlinear_nonadaptive_rk4_step_n_out, fj_nonlinear_nonadaptive_rk4_step_sparsity_in, fj_nonlinear_nonadaptive_rk4_step_sparsity_out, fj_nonlinear_nonadaptive_rk4_step_name_in},
   {"fj_nonlinear_nonadaptive_outputs", fj_nonlinear_nonadaptive_outputs, fj_nonlinear_nonadaptive_outputs_work, fj_nonlinear_nonadaptive_outputs_n_in, fj_nonlinear_nonadaptive_outputs_n_out, fj_nonlinear_nonadaptive_outputs_sparsity_in, fj_nonlinear_nonadaptive_outputs_sparsity_out, fj_nonlinear_nonadaptive_outputs_name_in},
   {"fj_nonlinear_msac_rk4_step", fj_nonlinear_msac_rk4_step, fj_nonlinear_msac_rk4_step_work, fj_nonlinear_msac_rk4_step_n_in, fj_nonlinear_msac_rk4_step_n_out, fj_nonlinear_msac_rk4_step_sparsity_in, fj_nonlinear_msac_rk4_step_sparsity_out, fj_nonlinear_msac_rk4_step_name_in},
   {"fj_nonlinear_msac_outputs", fj_nonlinear_msac_outputs, fj_nonlinear_msac_outputs_work, fj_nonlinear_msac_outputs_n_in, fj_nonlinear_msac_outputs_n_out, fj_nonlinear_msac_outputs_sparsity_in, fj_nonlinear_msac_outputs_sparsity_out, fj_nonlinear_msac_outputs_name_in},
+  {"fj_nonlinear_sli_rk4_step", fj_nonlinear_sli_rk4_step, fj_nonlinear_sli_rk4_step_work, fj_nonlinear_sli_rk4_step_n_in, fj_nonlinear_sli_rk4_step_n_out, fj_nonlinear_sli_rk4_step_sparsity_in, fj_nonlinear_sli_rk4_step_sparsity_out, fj_nonlinear_sli_rk4_step_name_in},
+  {"fj_nonlinear_sli_outputs", fj_nonlinear_sli_outputs, fj_nonlinear_sli_outputs_work, fj_nonlinear_sli_outputs_n_in, fj_nonlinear_sli_outputs_n_out, fj_nonlinear_sli_outputs_sparsity_in, fj_nonlinear_sli_outputs_sparsity_out, fj_nonlinear_sli_outputs_name_in},
 };

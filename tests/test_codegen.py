@@ -40,7 +40,7 @@ def test_manifest_records_version_and_hashes():
     assert set(m["functions"]) == names
     for entry in m["functions"].values():
         assert re.fullmatch(r"[0-9a-f]{64}", entry["c_sha256"]) and entry["n_instructions"] > 0
-    assert m["configuration"]["laws"] == ["nonadaptive", "msac"]
+    assert m["configuration"]["laws"] == ["nonadaptive", "msac", "sli"]
 
 
 def test_headers_document_every_port():
@@ -92,6 +92,9 @@ def test_harness_equals_python(gcc_build):
         # sampling at 1 kHz with zero-order hold costs under 5 mm, and the overshoots
         # move by under 2 mm (reported by fjm check-c: 1.5 mm at the first corner of the
         # adaptive linear run, where the command's velocity step enters K_pe at full size)
+        if r.law not in ("nonadaptive", "msac"):     # no embedded API: no sampled run
+            assert np.isnan(r.sampled_vs_continuous_m) and not r.overshoot_sampled_m, r
+            continue
         assert 0 < r.sampled_vs_continuous_m < 5e-3, r
         for a, b in zip(r.overshoot_continuous_m, r.overshoot_sampled_m):
             assert abs(a - b) < 2e-3, r

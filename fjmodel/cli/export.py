@@ -31,13 +31,22 @@ def export_config(args: argparse.Namespace):
     from .common import arm_parameters
 
     precision = getattr(args, "precision", "double")
-    if not args.params and not args.gains:
-        return dataclasses.replace(ExportConfig.paper(), precision=precision)
-    base = ExportConfig()
+    params = arm_parameters(args) if args.params else None
+    base = ExportConfig(precision=precision) if params is None else \
+        ExportConfig.for_arm(params, precision=precision)
+    if not args.gains:
+        return base
+    n_links = base.n_links
     by_law = {s.law.name: s for s in base.settings}
     references = set()
     for file in args.gains:
         settings, reference = load_settings(file)
+        if not settings.law.supports(n_links):
+            raise ValueError(f"{file}: the {settings.law.name} law is built for at most "
+                             f"{settings.law.max_links} links; the arm has {n_links}")
+        if settings.law.double_only and precision == "single":
+            raise ValueError(f"{file}: the {settings.law.name} law is exported in double "
+                             f"precision only: {settings.law.double_only}")
         if settings.law.name not in by_law:
             raise ValueError(f"{file}: the export carries the laws {', '.join(by_law)}; "
                              f"not {settings.law.name}")
@@ -47,14 +56,9 @@ def export_config(args: argparse.Namespace):
     if len(references) > 1:
         raise ValueError("--gains: the files give different reference models; the export "
                          "runs one beside every law")
-    params = arm_parameters(args)
     reference = references.pop() if references else None
-    if params is None:
-        config = dataclasses.replace(base, settings=tuple(by_law.values()),
-                                     reference=reference or base.reference)
-    else:
-        config = ExportConfig.for_arm(params, tuple(by_law.values()), reference)
-    return dataclasses.replace(config, precision=precision)
+    return dataclasses.replace(base, settings=tuple(by_law.values()),
+                               reference=reference or base.reference)
 
 
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
@@ -124,7 +128,8 @@ def _check_c(args: argparse.Namespace) -> int:
           f"{'1 kHz sampled':>14}  overshoot continuous -> sampled [m]")
     for r in loops:
         shifts = ", ".join(f"{a:.4f}->{b:.4f}" for a, b in
-                           zip(r.overshoot_continuous_m, r.overshoot_sampled_m))
+                           zip(r.overshoot_continuous_m, r.overshoot_sampled_m)) or \
+            "(no embedded API for this law: its kernels and closed loops only)"
         print(f"{r.model + ' ' + r.law:<26} {r.vs_python_rk4_m:16.1e} {r.vs_cvodes_m:12.1e} "
               f"{r.sampled_vs_continuous_m:14.1e}  {shifts}")
     api_ok = True

@@ -100,6 +100,15 @@ class Law:
     #: the units of the monitor and state entries (saved runs name them); () = "1"
     monitor_units: tuple[str, ...] = ()
     state_units: tuple[str, ...] = ()
+    #: the most links the law is built for (None: any number)
+    max_links: int | None = None
+    #: why the law is exported in double precision only (None: single is offered too)
+    double_only: str | None = None
+    #: (settings, params) -> z(0) (None: zeros, the paper's K_Ie(0) = 0)
+    initial: Callable[[object, object], np.ndarray] | None = None
+    #: (settings, model, path, x0) -> None, or a ValueError naming why the law cannot run
+    #: this path on this arm from this start (None: every law can)
+    check: Callable[[object, object, object, np.ndarray], None] | None = None
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier() or self.name != self.name.lower():
@@ -121,6 +130,10 @@ class Law:
     def has_state(self) -> bool:
         return bool(self.state)
 
+    def supports(self, n_links: int) -> bool:
+        """True when the law is built for an arm of ``n_links`` links."""
+        return self.max_links is None or n_links <= self.max_links
+
     def functions(self, n_links: int, gravity: bool = False,
                   torque_limits: bool = False) -> LawFunctions:
         """The law's Functions for n links; ``gravity``, ``torque_limits``: the arm's
@@ -134,9 +147,14 @@ class Law:
         f = Features.of(params)
         return self.functions(params.n_links, f.gravity, f.torque_limits)
 
-    def initial_state(self, settings) -> np.ndarray:
-        """z(0): zeros (the paper's K_Ie(0) = 0)."""
-        return np.zeros(len(self.state))
+    def initial_state(self, settings, params=None) -> np.ndarray:
+        """z(0) for the arm ``params``: the law's ``initial`` (a stated prior), else zeros
+        (the paper's K_Ie(0) = 0)."""
+        if self.initial is None:
+            return np.zeros(len(self.state))
+        if params is None:
+            raise ValueError(f"the {self.name} law's initial state needs the arm's parameters")
+        return np.asarray(self.initial(settings, params), dtype=float).ravel()
 
 
 @lru_cache(maxsize=None)

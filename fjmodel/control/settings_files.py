@@ -76,8 +76,10 @@ def settings_from_dict(data: dict, source: str = "gains"):
         raise fail(f"gains: unknown key {unknown[0]!r} for the {law.name} law; allowed keys: "
                    f"{', '.join(allowed)}")
     for key, value in gains.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise fail(f"gains: {key} = {value!r} is not a number")
+        items = value if isinstance(value, list) else [value]
+        if not items or any(isinstance(v, bool) or not isinstance(v, (int, float))
+                            for v in items):
+            raise fail(f"gains: {key} = {value!r} is not a number (or a list of numbers)")
     kwargs = dict(gains)
     if "tracks" in data:
         kwargs["tracks"] = data["tracks"]
@@ -109,6 +111,8 @@ def load_settings(path):
 
 
 def _value(v) -> str:
+    if isinstance(v, (tuple, list)):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
     if isinstance(v, float) and math.isinf(v):
         return "inf" if v > 0 else "-inf"
     if isinstance(v, (ReferenceForm, ReferenceStart, Tracks)):
@@ -124,7 +128,7 @@ def save_settings(settings, path, reference: ReferenceSettings | None = None) ->
                          f"...); got {type(settings).__name__}")
     out = [f'law = "{law.name}"', f'tracks = "{settings.tracks.value}"', "", "[gains]"]
     out += [f"{name} = {_value(getattr(settings, name))}" for name in
-            _gain_fields(law.settings_type)]
+            _gain_fields(law.settings_type) if getattr(settings, name) is not None]
     if reference is not None:
         out += ["", "[reference]"] + [f"{name} = {_value(getattr(reference, name))}"
                                       for name in ("form", "wn", "xi", "initial")]

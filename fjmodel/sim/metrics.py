@@ -37,7 +37,7 @@ from .simulate import SimResult
 from .trajectory import Path
 
 __all__ = ["Metrics", "corner_overshoots", "corner_distances", "stop_overshoots",
-           "settling_times", "evaluate", "SETTLING_FRACTION"]
+           "settling_times", "side_oscillations", "evaluate", "SETTLING_FRACTION"]
 
 #: the settling band around a stop: this fraction of the move's length (the 2 % rule)
 SETTLING_FRACTION = 0.02
@@ -66,6 +66,23 @@ def corner_distances(t: np.ndarray, position: np.ndarray, path: Path) -> list[fl
     """Closest approach [m] of the end effector to each corner (corner cutting)."""
     return [float(np.hypot(*(position[w] - corner).T).min()) if w.any() else float("nan")
             for corner, _, w in _corner_windows(t, path)]
+
+
+def side_oscillations(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
+    """RMS [m] of the end effector's distance to each straight side's line over the second
+    half of the side (after the corner transient): the sustained oscillation a law leaves
+    along a side (Section VI's "fail to properly converge ... along each side"). One
+    number per constant-velocity segment that ``t`` covers to its end."""
+    out = []
+    for seg in path.segments:
+        if seg.degree != 1 or not seg.moves or seg.t1 > t[-1] + 1e-9:
+            continue
+        w = (t >= seg.t0 + seg.duration / 2) & (t <= seg.t1)
+        d = np.asarray(seg.coefficients[1]) / np.hypot(*seg.coefficients[1])
+        normal = np.array([-d[1], d[0]])
+        off = (position[w] - seg.p0) @ normal
+        out.append(float(np.sqrt(np.mean(off ** 2))) if off.size else float("nan"))
+    return out
 
 
 def _stop_windows(t: np.ndarray, path: Path):

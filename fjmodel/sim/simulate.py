@@ -183,7 +183,7 @@ def closed_loop_initial_state(model: Model, path: Path, settings: LawSettings,
     """X(0) = [x(0), x_m(0), z(0)] (``ClosedLoopLayout`` order; x(0): ``initial_state``)."""
     return np.concatenate([initial_state(model, path, elbow, initial),
                            reference_initial_state(reference, path.command(0.0)),
-                           settings.law.initial_state(settings)])
+                           settings.law.initial_state(settings, model.params)])
 
 
 def fixed_steps(duration: float, h_max: float) -> int:
@@ -365,6 +365,8 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     _plan(model, path, law, t_end, dt_out, integrator, rk4_step)
     if check_path:
         check_workspace(path, tuple(link.length for link in model.params.links))
+    if law.check is not None:          # before anything is built or compiled
+        law.check(gains, model, path, initial_state(model, path, elbow, initial))
     cl = closed_loop(model.symbolic, law, gains.tracks, reference.form, path.degree)
     loop = None
     if integrator in (Integrator.AUTO, Integrator.COMPILED):

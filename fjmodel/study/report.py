@@ -37,6 +37,7 @@ from .longrun import (LONG_RUN_LAPS, LONG_RUN_SCENARIOS, long_runs, scenario_mod
 from .paper import FIT_SCENARIOS, SCENARIOS, scenario
 from .report_text import markdown
 from .scenarios import Interpretation, Outcome, paper_interpretation, run_scenario
+from .sli import comparison, sli_comparison_figure
 
 __all__ = ["reproduce", "scenario_record", "TOLERANCE_M", "TOLERANCE_REL"]
 
@@ -178,8 +179,10 @@ def _check_out_dir(out_dir: Path) -> None:
 
 def reproduce(out_dir: Path, interpretation: Interpretation | None = None, *,
               only: list[str] | None = None, figures: bool = True, long: bool = True,
-              laps: int = LONG_RUN_LAPS, progress=_stderr, **sim_options) -> dict:
-    """Run the scenarios (and, with ``long``, the long runs and the stability analysis);
+              laps: int = LONG_RUN_LAPS, progress=_stderr, compare: bool | None = None,
+              **sim_options) -> dict:
+    """Run the scenarios (and, with ``long``, the long runs and the stability analysis;
+    with ``compare``, default ``long``, the comparison with Slotine–Li, ``study.sli``);
     write report.md, results.json and the figures into ``out_dir``.
 
     Everything is written into a temporary sibling folder that replaces ``out_dir`` only
@@ -200,6 +203,12 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None, *,
             progress("reproduce: drawing figures")
             written += draw_model_figures(tmp) + _scenario_figures(outcomes, tmp)
         beyond = {}
+        if compare if compare is not None else long:
+            beyond["sli_comparison"] = comparison(interp, progress, **sim_options)
+            if figures:
+                written.append(sli_comparison_figure(interp, beyond["sli_comparison"],
+                                                     tmp / "sli_comparison.png",
+                                                     **sim_options))
         if long:
             beyond, figs = _beyond_the_paper(interp, laps, progress, tmp if figures else None,
                                              **sim_options)

@@ -127,7 +127,9 @@ int fj_integrate(const double *x0, int n_seg, const double *seg_a, const double 
       }
       err = sqrt(err / NX);
       if (!isfinite(err)) {
-        if (!finite(y1, NX)) {
+        /* a trial step that leaves the domain (NaN, Inf) is rejected and shrunk like any
+         * other; only one that does so at a vanishing step is a divergence */
+        if (!finite(y1, NX) && h <= 1e-9 * (1.0 + fabs(a + s))) {
           *t_stop = a + s + h;
           memcpy(X_out + (long)*n_out * NX, y1, sizeof y1);   /* the offending state */
           return 1;
