@@ -188,6 +188,12 @@ def closed_loop_section(c_build) -> tuple[list, dict]:
                 timed(lambda: scipy_run(method, tol)), dev)
         entries["fjmodel.simulate, compiled (the default, rtol 1e-8), warm"] = (
             timed(lambda: sim(), reps=9), _dev(sim().end_effector[:, :2], ref))
+        # the same rule as scipy's: the loosest tolerance within ACCURACY of the reference
+        loose, _ = _loosest(lambda t: _dev(sim(rtol=t, atol=t * 1e-2).end_effector[:, :2], ref),
+                            (1e-6, 1e-7, 1e-8))
+        entries[f"fjmodel.simulate, compiled (rtol {loose:g}), warm"] = (
+            timed(lambda: sim(rtol=loose, atol=loose * 1e-2), reps=9),
+            _dev(sim(rtol=loose, atol=loose * 1e-2).end_effector[:, :2], ref))
         entries["fjmodel.simulate, cvodes (rtol 1e-8)"] = (
             timed(lambda: sim(integrator="cvodes")),
             _dev(sim(integrator="cvodes").end_effector[:, :2], ref))
@@ -206,10 +212,14 @@ def closed_loop_section(c_build) -> tuple[list, dict]:
             rows.append((f"{model_name} {law}", label, fmt(t, 1e3), f"{dev:.1e}"))
         lsoda = next(v for k, v in entries.items() if "LSODA" in k)[0][0]
         default = entries["fjmodel.simulate, compiled (the default, rtol 1e-8), warm"]
+        equal = entries[f"fjmodel.simulate, compiled (rtol {loose:g}), warm"]
         cvodes = entries["fjmodel.simulate, cvodes (rtol 1e-8)"]
         ratio[f"{model_name} {law}"] = {"simulate_vs_lsoda": lsoda / default[0][0],
                                         "simulate_dev": default[1],
                                         "simulate_ms": default[0][0] * 1e3,
+                                        "equal_ms": equal[0][0] * 1e3, "equal_dev": equal[1],
+                                        "equal_rtol": loose,
+                                        "equal_vs_lsoda": lsoda / equal[0][0],
                                         "cvodes_vs_compiled": cvodes[0][0] / default[0][0]}
     ratio["cold_s"] = _cold_compile()
     ratio["process_s"] = timed(lambda: subprocess.run(
@@ -414,9 +424,10 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
     L += [f"| MSAC controller step <= 60 ns | {msac[0]:.1f} ns | {verdict(msac[0] <= 60)} |",
           f"| fjmodel.simulate >= 60x faster than LSODA + numpy, at <= 1e-6 m | "
           f"{worst_cl:.0f}x (worst case) | {verdict(worst_cl >= 60)} |",
-          f"| 60-s nonlinear adaptive run through simulate, warm, <= 5 ms | "
-          f"{nl['simulate_ms']:.1f} ms (deviation {nl['simulate_dev']:.1e} m) | "
-          f"{verdict(nl['simulate_ms'] <= 5 and nl['simulate_dev'] <= 1e-6)} |",
+          f"| 60-s nonlinear adaptive run through simulate, warm, <= 5 ms, <= 1e-6 m | "
+          f"{nl['equal_ms']:.1f} ms at rtol {nl['equal_rtol']:g} (deviation "
+          f"{nl['equal_dev']:.1e} m; {nl['simulate_ms']:.1f} ms at the default 1e-8) | "
+          f"{verdict(nl['equal_ms'] <= 5 and nl['equal_dev'] <= 1e-6)} |",
           f"| `fjm simulate` as a process, warm cache, <= 0.5 s | "
           f"{cl_ratio['process_s'][0]:.2f} s | {verdict(cl_ratio['process_s'][0] <= 0.5)} |",
           f"| 1000-run sweep <= 2 s on two cores (Dask, warm cluster) | {sw['seconds']:.1f} s | "
@@ -452,6 +463,7 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
     L += ["", "fjmodel.simulate (defaults: the compiled closed loop, warm cache) against "
           "LSODA + numpy, same run: " + "; ".join(
               f"{k} {v['simulate_vs_lsoda']:.0f}x (deviation {v['simulate_dev']:.1e} m; "
+              f"{v['equal_vs_lsoda']:.0f}x at rtol {v['equal_rtol']:g}; "
               f"{v['cvodes_vs_compiled']:.1f}x faster than simulate over cvodes)"
               for k, v in cases.items()) + ".", "",
           f"The first call of a closed loop with an empty cache (generate the C, compile with "

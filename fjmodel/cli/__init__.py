@@ -55,23 +55,29 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def parser() -> argparse.ArgumentParser:
+def parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The ``fjm`` parser. With ``argv``, only the command it names imports its module
+    (and what that needs: ``fjm simulate`` never loads scipy.optimize or sympy); without,
+    every command's."""
     ap = _Parser(prog="fjm", description="Flexible-joint manipulator toolkit "
                  "(models from energies, MSAC control, C export).")
     ap.add_argument("--version", action="version", version=f"fjm (fjmodel) {__version__}")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    chosen = None if argv is None else next((a for a in argv if not a.startswith("-")), "")
     for name, (module, help_) in COMMANDS.items():
-        mod = importlib.import_module(f"{__name__}.{module}")
         p = sub.add_parser(name, help=help_)
-        mod.add_arguments(p, name)
-        p.set_defaults(run=mod.run)
+        if chosen is None or chosen == name:
+            mod = importlib.import_module(f"{__name__}.{module}")
+            mod.add_arguments(p, name)
+            p.set_defaults(run=mod.run)
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
     from ..sim.simulate import SimulationDiverged
 
-    args = parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser(argv).parse_args(argv)
     try:
         return args.run(args)
     except ValueError as err:

@@ -210,6 +210,14 @@ class _Checker:
                         ke: np.ndarray) -> tuple[int, str] | None:
         n, b = self.n, self.bounds
         x = X[:, :4 * n]
+        # one pass per quantity over the whole run first: a run inside its bounds (the
+        # usual case) is cleared without locating anything
+        peak = np.abs(x).max(axis=0)
+        if np.isfinite(X).all() and max(peak[n:2 * n].max(), peak[3 * n:].max()) <= \
+                b.max_rate and np.abs(x[:, 2 * n:3 * n] - x[:, :n]).max() <= b.max_torsion \
+                and not (err > b.max_error).any() and not (
+                    self.law.monitor_bound and ke.shape[1] and np.abs(ke).max() > b.max_gain):
+            return None
         rates = np.maximum(np.abs(x[:, n:2 * n]).max(axis=1), np.abs(x[:, 3 * n:]).max(axis=1))
         tests = [
             (~np.isfinite(X).all(axis=1), "non-finite state"),

@@ -36,6 +36,7 @@ import json
 import math
 import sys
 import time
+from functools import lru_cache
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -212,21 +213,27 @@ def _apply(spec: SweepSpec, values: dict):
     return params, settings, reference
 
 
+@lru_cache(maxsize=8)
+def _square(laps: int):
+    """The sweep's path, built once per worker (a Path is immutable; its derived tables,
+    the corners and the workspace samples, are then computed once, not per run)."""
+    from .trajectory import square
+    return square(repetitions=laps)
+
+
 def run_one(spec: SweepSpec, index: int) -> dict:
     """One run of the sweep: its row (never raises for a run that diverges or whose draw
     is out of range: the row says so)."""
     from ..core.models import build_model
     from .metrics import evaluate
     from .simulate import SimulationDiverged, simulate
-    from .trajectory import square
-
     values = _draw(spec, index)
     row = {"run": index, "seed": spec.seed, **{f"vary:{k}": v for k, v in values.items()},
            "status": "ok", "diverged_at_s": math.nan, "cause": ""}
     try:
         params, settings, reference = _apply(spec, values)
         model = build_model(spec.model, params)
-        result = simulate(model, square(repetitions=spec.laps), settings, reference,
+        result = simulate(model, _square(spec.laps), settings, reference,
                           t_end=spec.t_end,
                           rtol=spec.rtol, atol=spec.atol)
     except SimulationDiverged as err:
@@ -394,8 +401,10 @@ def _summary(out: Path, table, result: SweepResult, figure: bool) -> None:
         import matplotlib.pyplot as plt
         from .plots import save_figure
         fig, axes = plt.subplots(1, 3, figsize=(12, 3.4))
+        # the later peak torque: the initial one is set by the start's geometry and the
+        # command's step, the same in every run of a parameter sweep
         for ax, name in zip(axes, ("overshoot_max_m", "rms_error_desired_m",
-                                   "peak_torque_Nm")):
+                                   "peak_torque_after_transient_Nm")):
             v = np.asarray(table.column(name).to_pylist(), dtype=float)
             ax.hist(v[np.isfinite(v)], bins=40, color="tab:blue")
             ax.set_xlabel(name)

@@ -260,6 +260,11 @@ class Path:
         seg = self.segment_table(t)
         ts = np.atleast_1d(np.asarray(t, dtype=float))
         s = ts - seg[:, 0]
+        if self.degree == 1:                     # p0 + v s, v (the paper's pieces)
+            out = np.empty((len(ts), 4))
+            out[:, :2] = seg[:, 1:3] + s[:, None] * seg[:, 3:5]
+            out[:, 2:] = seg[:, 3:5]
+            return out[0] if np.ndim(t) == 0 else out
         a = seg[:, 1:].reshape(len(ts), self.degree + 1, 2)
         powers = s[:, None] ** np.arange(self.degree + 1)[None, :]
         pos = np.einsum("nk,nkd->nd", powers, a)
@@ -277,10 +282,17 @@ class Path:
     def sample(self, n: int = 2000) -> np.ndarray:
         """Positions along the whole path (for workspace checks and plots): ``n`` evenly
         in time and every breakpoint."""
+        if n == 2000:
+            return self._sample_2000.copy()
         t = np.union1d(np.linspace(0.0, self.duration, n), self.breakpoints)
         return self.command(t)[:, :2]
 
-    @property
+    @cached_property
+    def _sample_2000(self) -> np.ndarray:
+        t = np.union1d(np.linspace(0.0, self.duration, 2000), self.breakpoints)
+        return self.command(t)[:, :2]
+
+    @cached_property
     def peak_speed(self) -> float:
         """The largest commanded speed [m/s] (sampled, and at every breakpoint)."""
         t = np.union1d(np.linspace(0.0, self.duration, 4001), self.breakpoints)
