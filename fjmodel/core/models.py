@@ -382,6 +382,8 @@ class Model:
         zeros = np.zeros(self.n_links)
         if not self.kind.flexible:
             return self.state.compose(q, zeros)
+        if not self.symbolic.features.gravity:   # the springs hold nothing: zero torsion
+            return self.state.compose(q, zeros, q.copy(), zeros)
         f = self.functions["link_balance"]
         qm = q.copy()
         for _ in range(50):

@@ -49,8 +49,18 @@ def _corner_windows(t: np.ndarray, path: Path):
         if tc >= t[-1]:
             break
         before, after = path.segment_at(tc - 1e-9), path.segment_at(tc)
-        w = (t >= tc - (before.t1 - before.t0) / 4) & (t <= tc + (after.t1 - after.t0) / 2)
+        w = _window(t, tc - (before.t1 - before.t0) / 4, tc + (after.t1 - after.t0) / 2)
         yield np.asarray(after.position(tc)), path.direction_before(tc), w
+
+
+def _window(t: np.ndarray, a: float, b: float) -> slice:
+    """The samples with a <= t <= b (t ascending), as a slice."""
+    return slice(int(np.searchsorted(t, a, side="left")),
+                 int(np.searchsorted(t, b, side="right")))
+
+
+def _nonempty(w: slice) -> bool:
+    return w.stop > w.start
 
 
 def corner_overshoots(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
@@ -64,7 +74,7 @@ def corner_overshoots(t: np.ndarray, position: np.ndarray, path: Path) -> list[f
 
 def corner_distances(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
     """Closest approach [m] of the end effector to each corner (corner cutting)."""
-    return [float(np.hypot(*(position[w] - corner).T).min()) if w.any() else float("nan")
+    return [float(np.hypot(*(position[w] - corner).T).min()) if _nonempty(w) else float("nan")
             for corner, _, w in _corner_windows(t, path)]
 
 
@@ -88,8 +98,8 @@ def side_oscillations(t: np.ndarray, position: np.ndarray, path: Path) -> list[f
 def _stop_windows(t: np.ndarray, path: Path):
     """(stop, window mask) of each stop with samples after it."""
     for stop in path.stops:
-        w = (t >= stop.t) & (t <= stop.t + stop.rest)
-        if np.count_nonzero(t > stop.t) and w.any():
+        w = _window(t, stop.t, stop.t + stop.rest)
+        if t[-1] > stop.t and _nonempty(w):
             yield stop, w
 
 

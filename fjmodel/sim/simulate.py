@@ -452,6 +452,7 @@ def _assemble(cl: ClosedLoop, path: Path, t, X, P, info: dict, loop=None) -> Sim
     except the last sample, which keeps the last segment rather than the hold after it.
     Compiled (``loop``) where the run was, else CasADi's mapped outputs."""
     seg = path.segment_table(t)
+    desired = path.command_on(seg, t)          # right-continuous, the hold at the end
     if abs(t[-1] - path.duration) < 1e-9:
         seg[-1] = path.segment_table(t[-1:], left=True)[0]
     C, S = seg[:, 1:], t - seg[:, 0]
@@ -463,7 +464,7 @@ def _assemble(cl: ClosedLoop, path: Path, t, X, P, info: dict, loop=None) -> Sim
         tau, monitor, y_p, target = (np.asarray(o).T for o in out)
     lay = cl.layout
     return SimResult(t=t, x=X[:, lay.plant], tau=tau, gains=monitor.reshape(len(t), -1),
-                     reference=X[:, lay.reference], desired=path.command(t),
+                     reference=X[:, lay.reference], desired=desired,
                      end_effector=y_p, target=target,
                      law_state=X[:, lay.law_state] if lay.law.has_state else None,
                      path=path, law=lay.law, **info)

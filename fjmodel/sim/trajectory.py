@@ -257,7 +257,11 @@ class Path:
 
     def command(self, t) -> np.ndarray:
         """u_m(t) = [x_d, y_d, ẋ_d, ẏ_d]; shape (4,) or (len(t), 4). Right-continuous."""
-        seg = self.segment_table(t)
+        return self.command_on(self.segment_table(t), t)
+
+    def command_on(self, seg: np.ndarray, t) -> np.ndarray:
+        """u_m(t) on the rows ``seg`` of ``segment_table(t)`` (computed once by a caller
+        that needs both)."""
         ts = np.atleast_1d(np.asarray(t, dtype=float))
         s = ts - seg[:, 0]
         if self.degree == 1:                     # p0 + v s, v (the paper's pieces)
