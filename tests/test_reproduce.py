@@ -60,10 +60,14 @@ def test_long_runs_section(tmp_path):
     assert linear_rows and all(all(s["overshoot_within_tolerance"]) for s in linear_rows)
     report = (tmp_path / "report.md").read_text()
     for heading in ("## After the paper stops: long runs", "## Stability map",
-                    "## A remedy: bounded adaptation", "rejected: "):
+                    "## A remedy: bounded adaptation", "rejected: ",
+                    "## The comparison with Slotine–Li (ref. [56])", "| k500 | sli | "):
         assert heading in report
-    for png in ("long_runs.png", "stability_maps.png"):
+    for png in ("long_runs.png", "stability_maps.png", "sli_comparison.png"):
         assert (tmp_path / png).read_bytes()[:4] == b"\x89PNG"
+    # the comparison rides along with the long runs (both in results.json)
+    laws = {(r["plant"], r["law"]) for r in res["sli_comparison"]["rows"]}
+    assert ("k200", "sli") in laws and ("nonlinear", "msac") in laws
 
 
 def test_every_adaptive_overshoot_reproduces_the_paper():

@@ -1,5 +1,6 @@
-"""``fjm reproduce``: every scenario of Section VI, the long runs and the stability
-analysis, written as report.md, results.json and the figures (``study.report``)."""
+"""``fjm reproduce``: every scenario of Section VI, the long runs, the stability analysis
+and the comparison with Slotine-Li, written as report.md, results.json and the figures
+(``study.report``)."""
 
 from __future__ import annotations
 
@@ -16,7 +17,8 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--only", default="", help="comma-separated scenario names")
     p.add_argument("--no-figures", action="store_true")
     p.add_argument("--no-long", action="store_true",
-                   help="skip the long runs, the stability maps and the bounded adaptation")
+                   help="skip the long runs, the stability maps, the bounded adaptation "
+                        "and the comparison with Slotine-Li")
     p.add_argument("--laps", type=positive_int, default=LONG_RUN_LAPS,
                    help="laps of the long runs")
 

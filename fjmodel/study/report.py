@@ -210,8 +210,9 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None, *,
                                                      tmp / "sli_comparison.png",
                                                      **sim_options))
         if long:
-            beyond, figs = _beyond_the_paper(interp, laps, progress, tmp if figures else None,
+            record, figs = _beyond_the_paper(interp, laps, progress, tmp if figures else None,
                                              **sim_options)
+            beyond.update(record)
             written += figs
         results = {
             "generated_by": f"fjm reproduce (fjmodel {__version__}, casadi {ca.__version__})",

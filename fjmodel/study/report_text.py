@@ -184,7 +184,8 @@ def _sli_section(results: dict) -> list[str]:
              f"{g['tracks']} (as MSAC), chosen by the rule of `study.sli.gain_rule` (the grid "
              "point that completes a lap on all three plants with the smallest worst "
              "overshoot). 'Side oscillation': RMS distance to each side over its second half, "
-             "sides 1–4.", "",
+             "sides 1–4 (a steady offset counts too: the nonadaptive law's on the nonlinear "
+             "joint is friction, not oscillation).", "",
              "| plant | law | overshoots [m] | peak torques [N·m] | peak torque rates [N·m/s] | "
              "side oscillation [m] |", "|---|---|---|---|---|---|"]
     for r in cmp["rows"]:
@@ -203,14 +204,16 @@ def _sli_section(results: dict) -> list[str]:
                      f"{_row_text(r, 'side_oscillation_m', 4)} | {change} |")
     lines += ["", "Where this agrees with the paper and where it cannot be compared: SLI's "
               "oscillation along the sides grows from side to side on every plant while "
-              "MSAC's stays flat, and an adaptation fast enough to move θ̂ substantially "
-              "within a lap (Γ ten times ours) drives the flexible joints unstable: the "
-              "'sustained oscillations that fail to converge' the paper reports. Our "
-              "overshoots are not the paper's: with our gains SLI overshoots less than MSAC "
-              "on k = 500 and the nonlinear joints and more on k = 200; the paper's torques "
-              "of 10⁶ N·m belong to gains four to five orders above any that keeps these "
-              "flexible joints stable here, so they cannot be reproduced without ref. [56]'s "
-              "gains.", "", "![SLI comparison](sli_comparison.png)", ""]
+              "MSAC's does not, and a faster adaptation (Γ ten times ours) drives the linear "
+              "joints unstable within the lap (the nonlinear joint, its friction damping it, "
+              "stays bounded while θ̂ moves by several times its prior): the 'sustained "
+              "oscillations that fail to properly converge' the paper reports. Our "
+              "overshoots are not the paper's: with these gains SLI overshoots less than "
+              "MSAC on k = 500 and on the nonlinear joint and more on k = 200. The quoted "
+              "10⁶ N·m torques are four orders above anything a run that completes the lap "
+              "produces here (≤ 151 N·m in the tables above); ref. [56]'s gains are not "
+              "printed, so those torques cannot be reproduced or explained from the paper.",
+              "", "![SLI comparison](sli_comparison.png)", ""]
     return lines
 
 
