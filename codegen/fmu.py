@@ -246,7 +246,7 @@ def _model_header(kind: FmuKind, ident: str, guid: str, variables, offsets, conf
         stem = closed_loop_name(model, law_named(law), "")[:-1]
         out += [f"#define FJ_FMU_ODE {stem}_ode", f"#define FJ_FMU_RK4_STEP {stem}_rk4_step",
                 f"#define FJ_FMU_OUTPUTS {stem}_outputs",
-                f"#define FJ_FMU_VR_TAU (FJ_FMU_VR_OUTPUTS + 4)",
+                "#define FJ_FMU_VR_TAU (FJ_FMU_VR_OUTPUTS + 4)",
                 f"#define FJ_FMU_VR_GAINS (FJ_FMU_VR_OUTPUTS + 4 + {config.n_links})",
                 f'#include "{stem}_ode.h"', f'#include "{stem}_rk4_step.h"',
                 f'#include "{stem}_outputs.h"']

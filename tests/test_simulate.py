@@ -128,3 +128,41 @@ def test_divergence_carries_the_samples_before_it(linear):
     p = err.value.partial
     assert p is not None and p.t[-1] < err.value.t and np.isfinite(p.x).all()
     assert p.tau.shape == (len(p.t), 2)
+
+
+@pytest.fixture
+def fresh_compiled(monkeypatch):
+    """The compiled path as if nothing were compiled or decided in this process yet."""
+    from fjmodel.sim import compiled
+    compiled.compiled_loop.cache_clear()
+    monkeypatch.setattr(compiled, "_UNAVAILABLE", [])
+    yield compiled
+    compiled.compiled_loop.cache_clear()
+
+
+def _short_run(integrator):
+    return simulate(build_model("linear"), square(), NonadaptiveGains(), t_end=2.0,
+                    integrator=integrator)
+
+
+def test_without_a_compiler_auto_falls_back_with_one_notice(fresh_compiled, monkeypatch,
+                                                            capsys):
+    monkeypatch.setattr(fresh_compiled, "compiler", lambda: None)
+    run = _short_run("auto")
+    assert run.integrator.value == "cvodes"
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no C compiler found" in err
+    with pytest.raises(ValueError, match=r"^integrator 'compiled' is unavailable: no C "
+                                         r"compiler found .*; allowed without it: auto"):
+        _short_run("compiled")
+
+
+def test_an_unwritable_cache_falls_back_naming_it(fresh_compiled, monkeypatch, tmp_path,
+                                                  capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    monkeypatch.setenv("FJMODEL_CACHE", str(blocker / "cache"))
+    assert _short_run("auto").integrator.value == "cvodes"
+    assert "set FJMODEL_CACHE to a writable folder" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="cannot write the compiled closed loop into"):
+        _short_run("compiled")

@@ -1,7 +1,5 @@
 """The Slotine–Li law (``control.sli``) and the paper's comparison with it (``study.sli``)."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -13,8 +11,8 @@ from fjmodel.core.kinematics import inverse_kinematics
 from fjmodel.core.regressor import base_parameters, base_structure
 from fjmodel.sim.metrics import side_oscillations
 from fjmodel.study.scenarios import paper_interpretation
-from fjmodel.study.sli import (COMPARISON_PLANTS, GAIN_GRID, compare_laws, gain_rule,
-                               lateral_error, sli_settings)
+from fjmodel.sim.metrics import lateral_error
+from fjmodel.study.sli import COMPARISON_PLANTS, GAIN_GRID, compare_laws, gain_rule, sli_settings
 
 
 def test_the_state_is_the_derived_base_parameters():
@@ -130,8 +128,7 @@ def test_the_comparison_shows_the_sustained_oscillation():
 def test_lateral_error_is_zero_on_the_path():
     run = fj.simulate(fj.build_model("linear"), fj.square(), fj.NonadaptiveGains(),
                       t_end=5.0)
-    run = dataclasses.replace(run, end_effector=run.desired.copy())
-    assert np.abs(lateral_error(run)).max() < 1e-12
+    assert np.abs(lateral_error(run.t, run.desired[:, :2], run.path)).max() < 1e-12
 
 
 @pytest.mark.parametrize("kwargs,message", [
@@ -183,3 +180,23 @@ def test_sli_settings_follow_the_interpretation():
     interp = paper_interpretation()
     s = sli_settings(interp)
     assert s.tracks == interp.for_law("msac").tracks and s.elbow == 1.0
+
+
+def test_the_export_refuses_sli_where_it_is_not_built(tmp_path, capsys):
+    """`--gains sli.toml` for a three-link arm, or with --precision single: one line each,
+    exit 2; without --gains such exports simply leave the law out."""
+    from fjmodel.cli import main
+    gains = save_settings(fj.SliGains(), tmp_path / "sli.toml")
+    arm = "examples/arms/vertical_3link.toml"
+    assert main(["codegen", "--params", arm, "--gains", str(gains), "--out",
+                 str(tmp_path / "a")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "the sli law is built for 2 links; the arm has 3" in err
+    assert main(["codegen", "--precision", "single", "--gains", str(gains), "--out",
+                 str(tmp_path / "b")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "exported in double precision only" in err
+    from fjmodel.codegen.registry import ExportConfig
+    assert "sli" not in [law.name for law in ExportConfig(precision="single").laws]
+    assert "sli" not in [law.name for law in ExportConfig.for_arm(
+        fj.load_parameters(arm)).laws]

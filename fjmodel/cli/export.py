@@ -42,8 +42,9 @@ def export_config(args: argparse.Namespace):
     for file in args.gains:
         settings, reference = load_settings(file)
         if not settings.law.supports(n_links):
-            raise ValueError(f"{file}: the {settings.law.name} law is built for at most "
-                             f"{settings.law.max_links} links; the arm has {n_links}")
+            raise ValueError(f"{file}: the {settings.law.name} law is built for "
+                             f"{', '.join(map(str, settings.law.link_counts))} links; the "
+                             f"arm has {n_links}")
         if settings.law.double_only and precision == "single":
             raise ValueError(f"{file}: the {settings.law.name} law is exported in double "
                              f"precision only: {settings.law.double_only}")

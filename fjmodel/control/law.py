@@ -100,8 +100,8 @@ class Law:
     #: the units of the monitor and state entries (saved runs name them); () = "1"
     monitor_units: tuple[str, ...] = ()
     state_units: tuple[str, ...] = ()
-    #: the most links the law is built for (None: any number)
-    max_links: int | None = None
+    #: the numbers of links the law is built for (None: any)
+    link_counts: tuple[int, ...] | None = None
     #: why the law is exported in double precision only (None: single is offered too)
     double_only: str | None = None
     #: (settings, params) -> z(0) (None: zeros, the paper's K_Ie(0) = 0)
@@ -132,7 +132,7 @@ class Law:
 
     def supports(self, n_links: int) -> bool:
         """True when the law is built for an arm of ``n_links`` links."""
-        return self.max_links is None or n_links <= self.max_links
+        return self.link_counts is None or n_links in self.link_counts
 
     def functions(self, n_links: int, gravity: bool = False,
                   torque_limits: bool = False) -> LawFunctions:

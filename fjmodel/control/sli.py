@@ -203,7 +203,7 @@ def singularity_margin(path, lengths, samples_per_second: float = 20.0):
     """(min |sin q_2| along the path's command, the time it is reached) for two links."""
     t = np.linspace(0.0, path.duration, max(2, int(path.duration * samples_per_second)) + 1)
     t = np.unique(np.concatenate([t, path.breakpoints]))
-    pts = np.array([path.command(ti)[:2] for ti in t])
+    pts = path.command(t)[:, :2]
     l1, l2 = lengths
     c2 = (np.sum(pts ** 2, axis=1) - l1 ** 2 - l2 ** 2) / (2 * l1 * l2)
     sin2 = np.sqrt(np.clip(1 - c2 ** 2, 0.0, None))
@@ -244,6 +244,6 @@ SLI = register(Law(
     settings_ranges=tuple(r for _, r in SLI_SETTINGS), state=SLI_STATE, monitor=("s1", "s2"),
     expressions=_expressions, settings_type=SliGains, divergence_hint=_hint,
     monitor_units=("rad/s", "rad/s"), state_units=_STATE_UNITS,
-    max_links=2, initial=_initial, check=_check,
+    link_counts=(2,), initial=_initial, check=_check,
     double_only="its float kernels lose up to three digits where J(q_d) is ill-conditioned "
                 "(1.2e-3 relative at random inputs; the other laws stay below 2e-4)"))

@@ -30,11 +30,12 @@ import numpy as np
 from ..control.closed_loop import ClosedLoop
 
 __all__ = ["CompiledLoop", "compiled_loop", "cache_dir", "compiler", "CompileError",
-           "COMPILER_FLAGS"]
+           "COMPILER_FLAGS", "unavailable_reason"]
 
 COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
 _SOURCE = Path(__file__).parent / "native" / "dopri5.c"
-_NOTICE_SHOWN = []
+#: why the compiled path is unavailable, once known (the notice is printed once)
+_UNAVAILABLE: list[str] = []
 
 
 class CompileError(RuntimeError):
@@ -147,17 +148,26 @@ def _build(source: str, sizes: dict, cc: str, target: Path) -> None:
         os.replace(out, target)                   # atomic: a reader never sees half a file
 
 
+def _unavailable(why: str) -> None:
+    """Record why the compiled path is off and say so once on stderr; None."""
+    if not _UNAVAILABLE:
+        print(f"fjmodel: {why}: simulate uses CasADi's cvodes, slower", file=sys.stderr)
+    _UNAVAILABLE[:] = [why]
+    return None
+
+
+def unavailable_reason() -> str:
+    """Why ``compiled_loop`` last returned None ('' when it never did)."""
+    return _UNAVAILABLE[0] if _UNAVAILABLE else ""
+
+
 @lru_cache(maxsize=64)
 def compiled_loop(cl: ClosedLoop) -> CompiledLoop | None:
     """The compiled closed loop (built, or loaded from the cache), or None without a C
     compiler (with a one-line notice, once)."""
     cc = compiler()
     if cc is None:
-        if not _NOTICE_SHOWN:
-            print("fjmodel: no C compiler found (gcc, cc, clang or $CC): simulate uses "
-                  "CasADi's cvodes, slower", file=sys.stderr)
-            _NOTICE_SHOWN.append(True)
-        return None
+        return _unavailable("no C compiler found (gcc, cc, clang or $CC)")
     lay = cl.layout
     sizes = {"FJ_ODE": "fj_loop_ode", "FJ_OUTPUTS": "fj_loop_outputs", "FJ_NX": lay.size,
              "FJ_NC": lay.n_segment, "FJ_NTAU": lay.n_links, "FJ_NMON": len(lay.law.monitor)}
@@ -167,5 +177,10 @@ def compiled_loop(cl: ClosedLoop) -> CompiledLoop | None:
                          .encode()).hexdigest()[:24]
     library = cache_dir() / f"{cl.name}-{key}.so"
     if not library.is_file():
-        _build(source, sizes, cc, library)
+        try:
+            _build(source, sizes, cc, library)
+        except OSError as err:
+            return _unavailable(f"cannot write the compiled closed loop into {library.parent} "
+                                f"({err.strerror or err}); set FJMODEL_CACHE to a writable "
+                                "folder")
     return CompiledLoop(library, lay.size, lay.n_segment, lay.n_links, len(lay.law.monitor))

@@ -37,7 +37,8 @@ from .simulate import SimResult
 from .trajectory import Path
 
 __all__ = ["Metrics", "corner_overshoots", "corner_distances", "stop_overshoots",
-           "settling_times", "side_oscillations", "evaluate", "SETTLING_FRACTION"]
+           "settling_times", "side_oscillations", "lateral_error", "evaluate",
+           "SETTLING_FRACTION"]
 
 #: the settling band around a stop: this fraction of the move's length (the 2 % rule)
 SETTLING_FRACTION = 0.02
@@ -87,11 +88,25 @@ def side_oscillations(t: np.ndarray, position: np.ndarray, path: Path) -> list[f
     for seg in path.segments:
         if seg.degree != 1 or not seg.moves or seg.t1 > t[-1] + 1e-9:
             continue
-        w = (t >= seg.t0 + seg.duration / 2) & (t <= seg.t1)
-        d = np.asarray(seg.coefficients[1]) / np.hypot(*seg.coefficients[1])
-        normal = np.array([-d[1], d[0]])
-        off = (position[w] - seg.p0) @ normal
+        w = _window(t, seg.t0 + seg.duration / 2, seg.t1)
+        off = (position[w] - seg.p0) @ _normal(seg)
         out.append(float(np.sqrt(np.mean(off ** 2))) if off.size else float("nan"))
+    return out
+
+
+def _normal(seg) -> np.ndarray:
+    """The unit normal (left of the motion) of a segment's line at its start."""
+    v = np.asarray(seg.velocity(seg.t0))
+    return np.array([-v[1], v[0]]) / max(np.hypot(*v), 1e-12)
+
+
+def lateral_error(t: np.ndarray, position: np.ndarray, path: Path) -> np.ndarray:
+    """Signed distance [m] of the end effector to the line of the segment in force (NaN
+    after the path's end)."""
+    out = np.full(len(t), np.nan)
+    for seg in path.segments:
+        w = _window(t, seg.t0, seg.t1)
+        out[w] = (position[w] - seg.p0) @ _normal(seg)
     return out
 
 

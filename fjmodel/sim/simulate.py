@@ -38,7 +38,7 @@ from ..control.settings import ReferenceSettings
 from ..core.choices import Choice, Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.models import Model
-from .compiled import compiled_loop
+from .compiled import compiled_loop, unavailable_reason
 from .trajectory import Path, check_workspace
 
 __all__ = ["Integrator", "DivergenceBounds", "SimulationDiverged", "SimResult", "simulate",
@@ -380,8 +380,8 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     if integrator in (Integrator.AUTO, Integrator.COMPILED):
         loop = compiled_loop(cl)
         if loop is None and integrator is Integrator.COMPILED:
-            raise ValueError("integrator 'compiled' needs a C compiler (gcc, cc, clang or "
-                             "$CC); allowed without one: auto, cvodes, rk4")
+            raise ValueError(f"integrator 'compiled' is unavailable: {unavailable_reason()}; "
+                             "allowed without it: auto, cvodes, rk4")
         integrator = Integrator.COMPILED if loop is not None else Integrator.CVODES
     P = np.concatenate([model.p, gains.pack(), reference.pack()])
     X0 = closed_loop_initial_state(model, path, gains, reference, elbow, initial)

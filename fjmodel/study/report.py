@@ -204,11 +204,10 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None, *,
             written += draw_model_figures(tmp) + _scenario_figures(outcomes, tmp)
         beyond = {}
         if compare if compare is not None else long:
-            beyond["sli_comparison"] = comparison(interp, progress, **sim_options)
+            runs: dict = {}
+            beyond["sli_comparison"] = comparison(interp, progress, runs, **sim_options)
             if figures:
-                written.append(sli_comparison_figure(interp, beyond["sli_comparison"],
-                                                     tmp / "sli_comparison.png",
-                                                     **sim_options))
+                written.append(sli_comparison_figure(runs, tmp / "sli_comparison.png"))
         if long:
             record, figs = _beyond_the_paper(interp, laps, progress, tmp if figures else None,
                                              **sim_options)

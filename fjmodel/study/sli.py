@@ -30,14 +30,14 @@ from ..control.msac import MsacGains
 from ..control.nonadaptive import NonadaptiveGains
 from ..control.settings import Tracks
 from ..control.sli import SliGains
-from ..sim.metrics import evaluate, side_oscillations
+from ..sim.metrics import evaluate, lateral_error, side_oscillations
 from ..sim.simulate import SimulationDiverged, simulate
 from ..sim.trajectory import square
 from .longrun import scenario_model
 from .paper import scenario
 from .scenarios import Interpretation
 
-__all__ = ["sli_comparison_figure", "lateral_error", "COMPARISON_PLANTS", "GAIN_GRID", "SENSITIVITY", "PAPER_SLI_OVERSHOOT_M",
+__all__ = ["sli_comparison_figure", "COMPARISON_PLANTS", "GAIN_GRID", "SENSITIVITY", "PAPER_SLI_OVERSHOOT_M",
            "PAPER_SLI_PEAK_TORQUE_NM", "sli_settings", "run_row", "gain_rule",
            "compare_laws", "sensitivity", "comparison"]
 
@@ -70,14 +70,20 @@ def _run(plant: str, settings, interpretation: Interpretation, **sim_options):
                     **sim_options)
 
 
-def run_row(plant: str, settings, interpretation: Interpretation, **sim_options) -> dict:
-    """One law on one plant, one lap: its figures, or its divergence."""
+def run_row(plant: str, settings, interpretation: Interpretation, runs: dict | None = None,
+            **sim_options) -> dict:
+    """One law on one plant, one lap: its figures, or its divergence. ``runs``: a dict that
+    receives the run (or a diverged run's samples before it) under (plant, law)."""
     law = settings.law.name
     row = {"plant": plant, "law": law}
     try:
         run = _run(plant, settings, interpretation, **sim_options)
     except SimulationDiverged as err:
+        if runs is not None:
+            runs[plant, law] = err.partial
         return {**row, "diverged_at_s": round(err.t, 3), "cause": err.reason}
+    if runs is not None:
+        runs[plant, law] = run
     m = evaluate(run)
     osc = side_oscillations(run.t, run.end_effector[:, :2], run.path)
     row.update({"overshoot_m": [round(v, 4) for v in m.overshoot_m],
@@ -117,12 +123,13 @@ def gain_rule(interpretation: Interpretation, progress=lambda msg: None,
 
 
 def compare_laws(interpretation: Interpretation, sli: SliGains | None = None,
-                 **sim_options) -> list[dict]:
-    """Nonadaptive, MSAC and SLI on each plant (the library's readings and defaults)."""
+                 runs: dict | None = None, **sim_options) -> list[dict]:
+    """Nonadaptive, MSAC and SLI on each plant (the library's readings and defaults);
+    ``runs`` receives the runs (``run_row``)."""
     sli = sli or sli_settings(interpretation)
     laws = [NonadaptiveGains(tracks=interpretation.for_law("nonadaptive").tracks),
             MsacGains(tracks=interpretation.for_law("msac").tracks), sli]
-    return [run_row(plant, settings, interpretation, **sim_options)
+    return [run_row(plant, settings, interpretation, runs, **sim_options)
             for plant, _ in COMPARISON_PLANTS for settings in laws]
 
 
@@ -141,12 +148,12 @@ def sensitivity(interpretation: Interpretation, sli: SliGains | None = None,
 
 
 def comparison(interpretation: Interpretation, progress=lambda msg: None,
-               **sim_options) -> dict:
+               runs: dict | None = None, **sim_options) -> dict:
     """The record ``fjm reproduce`` writes: the laws side by side, the sensitivity, the
-    paper's quoted numbers."""
+    paper's quoted numbers; ``runs`` receives the side-by-side runs (for the figure)."""
     progress("reproduce: the Slotine-Li comparison")
     sli = sli_settings(interpretation)
-    rows = compare_laws(interpretation, sli, **sim_options)
+    rows = compare_laws(interpretation, sli, runs, **sim_options)
     progress("reproduce: SLI sensitivity to Lambda, K_D, Gamma")
     return {"sli_gains": {"lam": sli.lam, "kd": sli.kd, "gamma": sli.gamma, "kv": sli.kv,
                           "prior_fraction": sli.prior_fraction,
@@ -156,41 +163,24 @@ def comparison(interpretation: Interpretation, progress=lambda msg: None,
                       "peak_torque_Nm": list(PAPER_SLI_PEAK_TORQUE_NM)}}
 
 
-def lateral_error(run) -> np.ndarray:
-    """Signed distance [m] of the end effector to the line of the side it is on."""
-    out = np.empty(len(run.t))
-    for seg in run.path.segments:
-        w = (run.t >= seg.t0) & (run.t <= seg.t1)
-        v = np.asarray(seg.velocity(seg.t0))
-        normal = np.array([-v[1], v[0]]) / max(np.hypot(*v), 1e-12)
-        out[w] = (run.end_effector[w, :2] - seg.p0) @ normal
-    return out
-
-
-def sli_comparison_figure(interpretation: Interpretation, record: dict, out,
-                          **sim_options):
-    """Per plant: the distance to the side and the joint-1 torque of the three laws."""
+def sli_comparison_figure(runs: dict, out):
+    """Per plant: the distance to the side and the joint-1 torque of each law, from the
+    runs ``comparison`` collected ({(plant, law): SimResult or None})."""
     from ..sim.plots import save_figure
     from .figures import _pyplot
     plt = _pyplot()
-    g = record["sli_gains"]
-    sli = sli_settings(interpretation, lam=g["lam"], kd=g["kd"], gamma=g["gamma"],
-                       kv=g["kv"], prior_fraction=g["prior_fraction"])
-    laws = [NonadaptiveGains(tracks=interpretation.for_law("nonadaptive").tracks),
-            MsacGains(tracks=interpretation.for_law("msac").tracks), sli]
+    laws = list(dict.fromkeys(law for _, law in runs))
     fig, axes = plt.subplots(2, len(COMPARISON_PLANTS), figsize=(15, 7), squeeze=False)
     for j, (plant, _) in enumerate(COMPARISON_PLANTS):
         top, bottom = axes[0][j], axes[1][j]
-        for k, settings in enumerate(laws):
-            try:
-                run = _run(plant, settings, interpretation, **sim_options)
-            except SimulationDiverged as err:
-                run = err.partial
-                if run is None:
-                    continue
-            label = settings.law.name
-            top.plot(run.t, lateral_error(run), lw=0.8, color=f"C{k}", label=label)
-            bottom.plot(run.t, run.tau[:, 0], lw=0.8, color=f"C{k}", label=label)
+        for k, law in enumerate(laws):
+            run = runs.get((plant, law))
+            if run is None:
+                continue
+            pos = run.end_effector[:, :2]
+            top.plot(run.t, lateral_error(run.t, pos, run.path), lw=0.8, color=f"C{k}",
+                     label=law)
+            bottom.plot(run.t, run.tau[:, 0], lw=0.8, color=f"C{k}", label=law)
         top.set_title(f"{plant}: distance to the side")
         top.set_ylabel("[m] (jumps at corners: the side changes)")
         top.set_ylim(-0.3, 0.3)
