@@ -7,6 +7,7 @@ e.g. from ``fjm codegen --out DIR``), into a build folder of its own.
 
 from __future__ import annotations
 
+import hashlib
 import shutil
 import subprocess
 import tempfile
@@ -60,6 +61,23 @@ class CBuild:
         return [found[n] for n in names]
 
 
+def content_key(gen: Path, cc: str, target: str, make_vars: dict) -> str:
+    """A digest of everything a build reads: the generated folder, the C this package
+    carries (runtime, harness, FMU wrapper, Makefile), the compiler (its version) and the
+    make target and variables. Builds of different inputs never share a folder, so no
+    object of another export or flag set is ever linked."""
+    h = hashlib.sha256()
+    roots = [Path(gen), codegen_dir()]
+    for root in roots:
+        for f in sorted(p for p in root.rglob("*") if p.is_file() and p.suffix in
+                        (".c", ".h", ".json", "") and "__pycache__" not in p.parts):
+            h.update(str(f.relative_to(root)).encode())
+            h.update(f.read_bytes())
+    version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout
+    h.update(f"{cc}\n{version}\n{target}\n{sorted(make_vars.items())}".encode())
+    return h.hexdigest()[:16]
+
+
 def fresh_build_dir(prefix: str = "fjmodel-c-") -> Path:
     """A new, empty folder to build into (nothing cached from an earlier build)."""
     return Path(tempfile.mkdtemp(prefix=prefix))
@@ -67,18 +85,21 @@ def fresh_build_dir(prefix: str = "fjmodel-c-") -> Path:
 
 def build(name: str = "c", cc: str = "gcc", *, directory: Path | None = None,
           generated: Path | None = None, target: str = "all", **make_vars: str) -> CBuild:
-    """``make -C codegen TARGET CC=cc BUILD=<build root>/<name> GEN=<generated> VAR=...``;
-    raises on failure. ``directory`` overrides the build folder; ``target="kernels"``
-    builds the generated kernels alone (any ``ExportConfig``, no embedded API)."""
+    """``make -C codegen TARGET CC=cc BUILD=<build root>/<name>-<content key> GEN=<generated>
+    VAR=...``; raises on failure. The folder is keyed by the digest of what goes in
+    (``content_key``); ``directory`` overrides it; ``target="kernels"`` builds the
+    generated kernels alone (any ``ExportConfig``, no embedded API)."""
     if shutil.which(cc) is None:
         raise FileNotFoundError(f"C compiler {cc!r} not found")
     if shutil.which("make") is None:
         raise FileNotFoundError("make not found: the C is built with make")
-    directory = Path(directory) if directory is not None else build_root() / name
     gen = Path(generated) if generated is not None else generated_dir()
     if not (gen / "MANIFEST.json").is_file():
         raise FileNotFoundError(f"{gen} holds no generated C (no MANIFEST.json); run "
                                 "fjm codegen --out DIR first")
+    if directory is None:
+        directory = build_root() / f"{name}-{content_key(gen, cc, target, make_vars)}"
+    directory = Path(directory)
     args = ["make", "-s", "-C", str(codegen_dir()), target, f"CC={cc}",
             f"BUILD={directory.resolve()}", f"GEN={gen.resolve()}"] + \
         [f"{k}={v}" for k, v in make_vars.items()]

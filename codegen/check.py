@@ -33,7 +33,8 @@ from fjmodel.testing import random_parameters
 
 from .build import CBuild, run_harness
 from .generate import harness_steps
-from .registry import ExportConfig, registry
+
+from .registry import HARNESS_DT, ExportConfig, registry
 
 __all__ = ["kernel_differences", "closed_loop_differences", "LoopCheck", "KERNEL_TOLERANCE",
            "RK4_TOLERANCE", "CVODES_TOLERANCE", "api_expected_torques", "api_contract",
@@ -117,19 +118,24 @@ def _deviation(c_run: dict, t: np.ndarray, xy: np.ndarray) -> float:
     return float(np.hypot(c_run["x"] - xy[:, 0], c_run["y"] - xy[:, 1]).max())
 
 
-def closed_loop_differences(c: CBuild, dt: float = 1e-3,
+def closed_loop_differences(c: CBuild, dt: float | None = None,
                             config: ExportConfig | None = None) -> list[LoopCheck]:
+    """The C closed loops against Python's RK4 at the harness's step (``dt``, default
+    ``config.harness_dt``: 1 ms, sub-stepped where the arm needs it) and against cvodes."""
     config = config or ExportConfig.paper()
+    dt = config.harness_dt if dt is None else dt
     path = config.square
-    steps, every = harness_steps(path.segments[0].t1 - path.segments[0].t0, dt, 0.01)
+    duration = path.segments[0].t1 - path.segments[0].t0
+    steps, every = harness_steps(duration, dt, 0.01)
+    sampled_steps, sampled_every = harness_steps(duration, HARNESS_DT, 0.01)  # 1 kHz
     out = []
     for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR):
         for settings in config.settings:
             law = settings.law.name
             cont = run_harness(c.sim, kind.value, law, steps=steps, every=every)
             sampled = config.embedded_api and config.has_embedded_api(settings.law)
-            samp = run_harness(c.sim, kind.value, law, mode="sampled", steps=steps,
-                               every=every) if sampled else None
+            samp = run_harness(c.sim, kind.value, law, mode="sampled", steps=sampled_steps,
+                               every=sampled_every) if sampled else None
             rk4 = _python_run(config, kind, settings, integrator="rk4", rk4_step=dt)
             tight = _python_run(config, kind, settings, rtol=1e-10, atol=1e-12)
             xy_c = np.column_stack([cont["x"], cont["y"]])

@@ -49,7 +49,8 @@ from fjmodel.core.choices import Choice, Range
 from fjmodel.core.models import Model, ModelKind
 from fjmodel.core.params import ParameterLayout, StateLayout
 from fjmodel.files import replacing
-from fjmodel.sim.simulate import closed_loop_initial_state, initial_state
+from fjmodel.sim.simulate import closed_loop_initial_state, initial_state, substep
+from fjmodel.sim.step_rule import plant_step, run_step
 
 from .generate import config_header, harness_header, write_function
 from .precision import Precision
@@ -106,6 +107,19 @@ def _parameters(config: ExportConfig, law=None) -> list[Variable]:
     return out
 
 
+#: the controller FMU's sample period [s]: 1 µs (a 1 MHz loop) to the limits' max_dt
+SAMPLE_PERIOD_RANGE = Range(1e-6, OperatingLimits().max_dt, unit="s")
+
+
+def _rk4_step(rule) -> Variable:
+    """The Co-Simulation step parameter: at most ``MAX_STEP``, by default the step the
+    arm's fastest mode allows (``fjmodel.sim.step_rule``, 1 ms divided into equal parts)."""
+    return Variable("rk4_step", "parameter", substep(MAX_STEP, rule.h_max), "s",
+                    Range(0, MAX_STEP, low_open=True),
+                    "Co-Simulation: the largest RK4 step [s] (default: "
+                    f"{rule.describe()})")
+
+
 def _states(names, units, starts) -> tuple[list[Variable], list[Variable]]:
     states = [Variable(n, "state", float(v), u, Range(), "state") for n, u, v in
               zip(names, units, starts)]
@@ -133,7 +147,8 @@ def fmu_variables(kind: FmuKind | str, config: ExportConfig, model: ModelKind | 
                 for j in range(n)]
         outs = [Variable(f"{a}_p", "output", None, "m", Range(), "end effector") for a in "xy"]
         blocks = [("STATES", states), ("DERIVATIVES", ders), ("INPUTS", taus),
-                  ("OUTPUTS", outs), ("P", _parameters(config))]
+                  ("OUTPUTS", outs), ("P", _parameters(config)),
+                  ("RK4_STEP", [_rk4_step(plant_step(m, config.square))])]
     elif kind is FmuKind.CONTROLLER:
         the_law = law_named(law)
         lay = StateLayout(n, True)
@@ -161,7 +176,7 @@ def fmu_variables(kind: FmuKind | str, config: ExportConfig, model: ModelKind | 
                   ("G", params[lp:lp + len(the_law.settings)]),
                   ("R", params[lp + len(the_law.settings):]),
                   ("SAMPLE_PERIOD", [Variable("sample_period", "parameter", sample_period,
-                                              "s", Range(0, lim.max_dt, low_open=True),
+                                              "s", SAMPLE_PERIOD_RANGE,
                                               "the controller's period")])]
     else:
         the_law = law_named(law)
@@ -182,7 +197,9 @@ def fmu_variables(kind: FmuKind | str, config: ExportConfig, model: ModelKind | 
                  for name, unit in zip(the_law.monitor, the_law.monitor_units or
                                        ("1",) * len(the_law.monitor))]
         blocks = [("STATES", states), ("DERIVATIVES", ders), ("OUTPUTS", outs),
-                  ("P", _parameters(config, the_law))]
+                  ("P", _parameters(config, the_law)),
+                  ("RK4_STEP", [_rk4_step(run_step(m, config.square, settings,
+                                                   config.reference, config.elbow))])]
     variables, offsets = [], {}
     for block, vs in blocks:
         offsets[block] = len(variables)
@@ -371,8 +388,7 @@ def write_fmu(path, kind: FmuKind | str = FmuKind.PLANT, config: ExportConfig | 
     law_named(law)
     if law not in [s.law.name for s in config.settings]:
         raise ValueError(f"law {law!r} is not in the export ({', '.join(s.law.name for s in config.settings)})")
-    Range(0, OperatingLimits().max_dt, low_open=True).check("fmu", "sample_period",
-                                                          sample_period)
+    SAMPLE_PERIOD_RANGE.check("fmu", "sample_period", sample_period)
     path = Path(path)
     if path.suffix != ".fmu":
         raise ValueError(f"{path}: an FMU file ends in .fmu")

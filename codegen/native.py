@@ -18,6 +18,7 @@ from fjmodel.core.kinematics import Elbow
 from fjmodel.core.models import Model, ModelKind, build_model
 from fjmodel.core.params import ArmParameters
 from fjmodel.sim.simulate import closed_loop_initial_state
+from fjmodel.sim.step_rule import run_step
 from fjmodel.sim.trajectory import square
 
 from .build import build
@@ -94,6 +95,7 @@ def run_square(model: ModelKind | str, law: Law | str, params: ArmParameters, se
     m: Model = build_model(kind, params, rotor_coupling=cfg["nonlinear_coupling"]
                            if kind is ModelKind.NONLINEAR else None)
     path = square()
+    run_step(m, path, settings, reference, elbow).check(dt, "dt")   # refused, never unstable
     steps, every = harness_steps(path.segments[0].t1 - path.segments[0].t0, dt, out_period)
     X0 = np.ascontiguousarray(closed_loop_initial_state(m, path, settings, reference, elbow))
     P = np.ascontiguousarray(np.concatenate([m.p, settings.pack(), reference.pack()]))

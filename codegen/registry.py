@@ -38,7 +38,7 @@ from fjmodel.control.settings import REFERENCE_SETTINGS, TASK_SIGNAL, ReferenceF
 from fjmodel.control import presets
 from fjmodel.core.energies import RotorCoupling
 from fjmodel.core.kinematics import Elbow, kinematics_functions
-from fjmodel.core.models import Features, ModelKind, SymbolicModel, symbolic_model
+from fjmodel.core.models import Features, Model, ModelKind, SymbolicModel, symbolic_model
 from fjmodel.core.params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
 from fjmodel.core.rk4 import rk4_step
 from fjmodel.sim.trajectory import Path, fitted_square_dimensions, square
@@ -52,6 +52,20 @@ __all__ = ["Port", "Export", "ExportConfig", "registry", "closed_loop_name",
 EMBEDDED_API_LAWS = (NONADAPTIVE, MSAC)
 #: the laws an export carries by default (those built for the arm and the precision)
 EXPORTED_LAWS = (NONADAPTIVE, MSAC, SLI)
+
+
+#: the harness's fixed step and output period [s] (the step divides where the arm needs it)
+HARNESS_DT, HARNESS_OUT_PERIOD = 1e-3, 0.01
+
+
+@lru_cache(maxsize=None)
+def _harness_dt(config: "ExportConfig") -> float:
+    from fjmodel.sim.simulate import substep
+    from fjmodel.sim.step_rule import run_step
+    h = min(run_step(Model(config.model(kind), config.params), config.square, settings,
+                     config.reference, config.elbow).h_max
+            for kind in (ModelKind.LINEAR, ModelKind.NONLINEAR) for settings in config.settings)
+    return substep(HARNESS_DT, h)
 
 
 @dataclass(frozen=True)
@@ -129,6 +143,13 @@ class ExportConfig:
 
     def coupling(self, kind: ModelKind) -> RotorCoupling:
         return self.nonlinear_coupling if kind is ModelKind.NONLINEAR else RotorCoupling.NONE
+
+    @property
+    def harness_dt(self) -> float:
+        """The harness's fixed step [s]: ``HARNESS_DT`` (1 ms), divided into equal sub-steps
+        where the arm's fastest mode needs it (``fjmodel.sim.step_rule``: every exported
+        closed loop at its law's settings, at rest over the square)."""
+        return _harness_dt(self)
 
     @property
     def features(self) -> Features:

@@ -22,7 +22,7 @@ def main(out: Path) -> None:
     params = fj.load_parameters(ARM)
     model = fj.build_model("nonlinear", params)
     text = equations_text(model.symbolic, "text")
-    print(text[:1500] + ("\n[...]" if len(text) > 1500 else ""))
+    print(text[:2600] + ("\n[...]" if len(text) > 2600 else ""))
     latex = out / "vertical_3link_equations.tex"
     latex.write_text(equations_text(model.symbolic, "latex"))
     print(f"\n{model}: {len(text.splitlines())} lines of equations; LaTeX in {latex}")

@@ -3,10 +3,10 @@ write one without fjmodel: numpy, the centre-of-mass Jacobians, Spong's joint.
 
 For n links in the vertical plane (gravity g along −y), geared rotors (the state on the
 link side, rotor inertia N² J_m), linear joint springs k with viscous damping d on the
-torsion rate, Makkar friction on each rotor's own rate N q̇_m, and the drive's torque
-limit:
+torsion rate, Makkar friction (eq. 14) on each link's rate q̇ and on each rotor's own rate
+N q̇_m, and the drive's torque limit:
 
-    M(q) q̈ + h(q, q̇) + G(q) = k (q_m − q) + d (q̇_m − q̇)
+    M(q) q̈ + h(q, q̇) + G(q) + f(q̇) = k (q_m − q) + d (q̇_m − q̇)
     N² J_m q̈_m + k (q_m − q) + d (q̇_m − q̇) + N f_m(N q̇_m) = sat(τ)
 
 with M = Σ m_i J_viᵀ J_vi + I_i J_ωiᵀ J_ωi, h = Σ m_i J_viᵀ (J̇_vi q̇) and
@@ -82,7 +82,8 @@ def xdot(x, tau, params):
     limit = np.array([r.torque_limit for r in params.rotors])
     applied = np.clip(np.asarray(tau, dtype=float), -limit, limit)
     spring = k * (qm - q) + d * (dqm - dq)
-    ddq = np.linalg.solve(mass_matrix(q, params), spring - _bias(q, dq, params))
+    link_friction = np.array([_makkar(dq[i], params.friction[i]) for i in range(n)])
+    ddq = np.linalg.solve(mass_matrix(q, params), spring - _bias(q, dq, params) - link_friction)
     motor_friction = np.array([N[i] * _makkar(N[i] * dqm[i], params.motor_friction[i])
                                for i in range(n)])
     ddqm = (applied - spring - motor_friction) / (N ** 2 * Jm)

@@ -26,7 +26,7 @@ else:                                                    # pragma: no cover
     import tomli as tomllib
 
 __all__ = ["write_text", "write_bytes", "replacing", "replacing_dir", "check_output",
-           "read_toml"]
+           "read_toml", "input_path"]
 
 
 def _umask() -> int:
@@ -39,12 +39,22 @@ def _umask() -> int:
 def replacing(path: Path):
     """Yield a temporary path beside ``path``; on success rename it onto ``path``."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as err:                   # named by the file asked for, not a temporary
+        raise OSError(err.errno, f"cannot write {path}: {err.strerror}") from None
     os.close(fd)
     try:
         yield Path(tmp)
         os.chmod(tmp, 0o666 & ~_umask())        # as an ordinary new file, not mkstemp's 0600
-        os.replace(tmp, path)
+        try:
+            os.replace(tmp, path)
+        except OSError as err:
+            raise OSError(err.errno, f"cannot write {path}: {err.strerror}") from None
+    except OSError as err:
+        if str(tmp) in str(err):
+            raise OSError(err.errno, f"cannot write {path}: {err.strerror}") from None
+        raise
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -99,10 +109,18 @@ def check_output(path: str | Path, suffixes: tuple[str, ...], what: str) -> Path
     return p
 
 
+def input_path(path, what: str = "file") -> Path:
+    """``path`` as a Path, or a ``ValueError`` naming what was given instead of a path."""
+    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
+        raise ValueError(f"{what}: expected a file path (str or pathlib.Path); got "
+                         f"{type(path).__name__}")
+    return Path(path)
+
+
 def read_toml(path) -> dict:
     """The parsed TOML file at ``path``: a ``ValueError`` naming the file for text that is
     not UTF-8 or not TOML, ``OSError`` for a file that cannot be read."""
-    path = Path(path)
+    path = input_path(path)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except UnicodeDecodeError:

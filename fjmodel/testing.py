@@ -13,13 +13,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from .core.params import ArmParameters, Friction, Joint, Link, Rotor
+from .core.params import ArmParameters, Friction, FrictionScope, Joint, Link, Rotor
 
 __all__ = ["random_parameters", "random_state"]
 
 
-def random_parameters(rng: np.random.Generator, n_links: int = 2) -> ArmParameters:
-    """A random valid parameter set, broad enough to exercise every term."""
+def random_parameters(rng: np.random.Generator, n_links: int = 2,
+                      friction_scope: FrictionScope | str = FrictionScope.NONLINEAR
+                      ) -> ArmParameters:
+    """A random valid parameter set, broad enough to exercise every term; its link
+    friction enters the nonlinear model only, as the paper's does (``friction_scope="all"``:
+    every model)."""
     links, rotors, joints, frictions = [], [], [], []
     for _ in range(n_links):
         length, mass = rng.uniform(0.5, 5.0), rng.uniform(0.2, 5.0)
@@ -32,7 +36,8 @@ def random_parameters(rng: np.random.Generator, n_links: int = 2) -> ArmParamete
         g3 = rng.uniform(1.0, 100.0)
         frictions.append(Friction(rng.uniform(0, 1), g3 + rng.uniform(0, 100), g3,
                                   rng.uniform(0, 3), rng.uniform(1, 200), rng.uniform(0, 1)))
-    return ArmParameters(tuple(links), tuple(rotors), tuple(joints), tuple(frictions))
+    return ArmParameters(tuple(links), tuple(rotors), tuple(joints), tuple(frictions),
+                         friction_scope=friction_scope)
 
 
 def random_state(rng: np.random.Generator, n_links: int, flexible: bool) -> np.ndarray:

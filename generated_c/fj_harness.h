@@ -22,6 +22,13 @@ static const fj_real FJ_X0_PLANT[8] = {FJ_R(-0.9272952180016125), FJ_R(0.2837941
 /* per side at dt = 0.001 s, and the steps between samples (every 0.01 s) */
 #define FJ_DEFAULT_STEPS_PER_SIDE 15000
 #define FJ_DEFAULT_SAMPLE_EVERY 10
+/* software in the loop: the controller every 0.001 s, the plant in RK4 sub-steps (4, or what the arm's fastest mode needs: fjmodel.sim.step_rule) */
+#define FJ_SAMPLED_STEPS_PER_SIDE 15000
+#define FJ_SAMPLED_SAMPLE_EVERY 10
+#define FJ_PLANT_SUBSTEPS 4
+/* the largest closed loop of the export: what the square runner's buffers hold */
+#define FJ_SQUARE_MAX_STATE 17
+#define FJ_SQUARE_MAX_PARAMS 64
 #define FJ_SAMPLE_COLUMNS 9
 #define FJ_SAMPLE_HEADER "t,x,y,x_d,y_d,tau1,tau2,x_m,y_m"
 

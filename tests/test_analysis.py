@@ -120,7 +120,7 @@ def test_stability_map_agrees_with_kd_limit(linear):
 @pytest.mark.parametrize("kp, kd, message", [
     ([7.0], [-1.0, 5.0], "kd = .*allowed range"),
     ([], [5.0], "kp is empty"),
-    ([7.0], [np.nan], "kd = .*finite"),
+    ([7.0], [np.nan], r"kd = \[nan\]: allowed range \[0, 1e\+06\]"),
 ])
 def test_stability_map_bad_grids(linear, kp, kd, message):
     with pytest.raises(ValueError, match=message):

@@ -10,7 +10,7 @@ def test_equations_prints_the_model(capsys):
     assert main(["equations", "--model", "nonlinear"]) == 0
     out = capsys.readouterr().out
     for promised in ("Link inertia matrix M(q)", "Coriolis matrix", "Link-rotor coupling S",
-                     "Joint torque", "Friction f(dq)", "Equations of motion"):
+                     "Joint torque", "Link friction f(dq)", "Equations of motion"):
         assert promised in out
 
 

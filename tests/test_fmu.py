@@ -250,3 +250,71 @@ def test_your_arm_as_an_fmu(tmp_path):
 def test_fmu_cli_refuses(tmp_path, capsys):
     assert main(["fmu", "--out", str(tmp_path), "--precision", "single"]) == 2
     assert "double precision" in capsys.readouterr().err
+
+
+def test_do_step_only_while_stepping(fmus):
+    """Before: fmi2DoStep before initialization or after fmi2Terminate returned fmi2OK."""
+    messages = []
+    s, vr = _slave(fmus["fjm_plant_nonlinear"], messages)
+    with pytest.raises(Exception):
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    assert "allowed only in Co-Simulation between fmi2ExitInitializationMode and " \
+           "fmi2Terminate (the FMU is not initialized)" in messages[-1]
+    s, vr = _slave(fmus["fjm_plant_nonlinear"], messages)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    s.terminate()
+    with pytest.raises(Exception):
+        s.doStep(currentCommunicationPoint=1e-3, communicationStepSize=1e-3)
+    assert "(the FMU is terminated)" in messages[-1]
+
+
+@pytest.mark.parametrize("kind", ["fjm_plant_nonlinear", "fjm_closed_loop_nonlinear_msac",
+                                  "fjm_controller_msac"])
+def test_the_work_of_one_call_is_bounded(fmus, kind):
+    """Before: a 1e9 s step never returned, and beyond 9.2e15 s the step count overflowed
+    `long` (fmi2OK with q1 = 1e120 rad)."""
+    messages = []
+    s, vr = _slave(fmus[kind], messages)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    for h in (1e9, 1e16, 1e300):
+        s, vr = _slave(fmus[kind], messages)
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        with pytest.raises(Exception):
+            s.doStep(currentCommunicationPoint=0.0, communicationStepSize=h)
+        assert "allowed at most 10000000 per call" in messages[-1], messages[-1]
+
+
+def test_a_sample_period_that_would_hang_is_refused(fmus):
+    messages = []
+    s, vr = _slave(fmus["fjm_controller_msac"], messages)
+    for bad in (1e-300, 1e-7, 0.0):
+        with pytest.raises(Exception):
+            s.setReal([vr["sample_period"]], [bad])
+        assert "sample_period" in messages[-1] and "[1e-06, " in messages[-1]
+
+
+def test_cosimulation_of_a_stiff_arm_matches_model_exchange(tmp_path):
+    """The lab arm's Coulomb motor friction (mode −41,700 1/s): the CS FMU's rk4_step
+    defaults to the step rule's 1 ms / 19 and co-simulation agrees with model exchange;
+    before, a fixed 1 ms step left it 13.7 mm off."""
+    lab = fj.load_parameters(Path(__file__).resolve().parents[1] / "examples" / "arms" /
+                             "lab_2link.toml")
+    path = write_fmu(tmp_path / "loop.fmu", "closed_loop", ExportConfig.for_arm(lab),
+                     "nonlinear", "nonadaptive")
+    step = next(v for v in read_model_description(path).modelVariables
+                if v.name == "rk4_step")
+    assert float(step.start) == pytest.approx(1e-3 / 19) and "fastest mode" in \
+        step.description
+    me = simulate_fmu(str(path), fmi_type="ModelExchange", stop_time=0.5, output_interval=0.01,
+                      solver="CVode", relative_tolerance=1e-10, output=["x_p", "y_p"])
+    cs = simulate_fmu(str(path), fmi_type="CoSimulation", stop_time=0.5, output_interval=0.01,
+                      output=["x_p", "y_p"])
+    n = min(len(me), len(cs))
+    assert np.hypot(me["x_p"][:n] - cs["x_p"][:n], me["y_p"][:n] - cs["y_p"][:n]).max() < 1e-8

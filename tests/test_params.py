@@ -33,7 +33,7 @@ def test_pack_unpack_round_trip():
     layout = ParameterLayout(3)
     v = p.pack()
     assert v.shape == (layout.size,) == (3 * 25 + 1,)     # 25 per link, then gravity
-    assert layout.unpack(v) == p
+    assert layout.unpack(v, p.friction_scope) == p
     assert v[layout.index("k", 2)] == 200
     assert layout.names[:3] == ["l_1", "m_1", "lc_1"]
     assert len(set(layout.names)) == layout.size

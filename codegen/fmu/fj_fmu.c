@@ -451,6 +451,15 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_se
   fj_fmu_t *inst = checked(c, "fmi2DoStep");
   (void)no_set_prior;
   if (inst == NULL) return fmi2Error;
+  if (inst->type != fmi2CoSimulation || inst->phase != PHASE_STEP) {
+    fj_fmu_log_error(inst, "fmi2DoStep: allowed only in Co-Simulation between "
+                     "fmi2ExitInitializationMode and fmi2Terminate (the FMU is %s)",
+                     inst->type != fmi2CoSimulation ? "a Model Exchange instance" :
+                     inst->phase == PHASE_TERMINATED ? "terminated" :
+                     inst->phase == PHASE_INSTANTIATED ? "not initialized" :
+                     inst->phase == PHASE_INIT ? "in initialization mode" : "not stepping");
+    return fmi2Error;
+  }
   if (!(h > 0.0) || !isfinite(h) || !isfinite(t)) {
     fj_fmu_log_error(inst, "fmi2DoStep: communication step %g at t = %g: allowed h > 0", h, t);
     return fmi2Error;

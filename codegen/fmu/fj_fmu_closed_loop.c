@@ -2,7 +2,8 @@
  * then the command holds its end point). No inputs; outputs the end effector, the
  * command, the torques and the law's gains. Model Exchange: the closed loop's ODE, with a
  * time event at every corner (where the command's velocity jumps); Co-Simulation: fixed
- * RK4 steps of at most FJ_FMU_MAX_STEP s that restart at the corners. */
+ * RK4 steps of at most rk4_step s (a parameter; by default what the arm's fastest mode allows,
+ * fjmodel.sim.step_rule) that restart at the corners. */
 #include <math.h>
 #include <string.h>
 
@@ -85,7 +86,7 @@ fmi2Status fj_fmu_kind_do_step(fj_fmu_t *inst, double t, double h) {
     const double *arg[5];
     double *res[2];
     if (t0 < FJ_SQUARE_N_SEGMENTS * T && t0 + T < b) b = t0 + T;   /* restart at a corner */
-    n = fj_fmu_steps(b - a, FJ_FMU_MAX_STEP);
+    if (!fj_fmu_steps(inst, b - a, inst->r[FJ_FMU_VR_RK4_STEP], &n)) return fmi2Error;
     hs = (b - a) / (double)n;
     s = a - t0;
     arg[0] = inst->r + FJ_FMU_VR_STATES;

@@ -66,6 +66,14 @@ fmi2Status fj_fmu_kind_event(fj_fmu_t *inst, fmi2EventInfo *info) {
 }
 
 fmi2Status fj_fmu_kind_do_step(fj_fmu_t *inst, double t, double h) {
+  double samples = (t + h - inst->next_sample) / inst->r[FJ_FMU_VR_SAMPLE_PERIOD];
+  if (!(samples <= (double)FJ_FMU_MAX_CALL_STEPS)) {
+    fj_fmu_log_error(inst, "fmi2DoStep: a communication step of %g s holds %g controller "
+                     "samples of %g s; allowed at most %ld per call: take shorter "
+                     "communication steps", h, samples, inst->r[FJ_FMU_VR_SAMPLE_PERIOD],
+                     FJ_FMU_MAX_CALL_STEPS);
+    return fmi2Error;
+  }
   while (inst->next_sample < t + h - 1e-9 * (1.0 + fabs(t + h))) {
     inst->time = inst->next_sample > t ? inst->next_sample : t;
     if (sample(inst) != fmi2OK) return fmi2Error;

@@ -61,7 +61,12 @@ int fj_fmu_call(fj_fmu_kernel_t f, const double **arg, double **res);
 /* the arm's parameters at value reference p0 as a whole; 0 after logging what is wrong */
 int fj_fmu_check_params(fj_fmu_t *inst, int p0);
 
-/* the fixed-step rule of fjmodel.sim.simulate.fixed_steps: ceil(duration / h_max) */
-long fj_fmu_steps(double duration, double h_max);
+/* the most fixed steps (or controller samples) one call may take: a call that would take
+ * more is an fmi2Error naming what it asks, never a hang */
+#define FJ_FMU_MAX_CALL_STEPS 10000000L
+
+/* the fixed-step rule of fjmodel.sim.simulate.fixed_steps: *n = ceil(duration / h_max);
+ * 0 (after logging what) where that is more than FJ_FMU_MAX_CALL_STEPS */
+int fj_fmu_steps(fj_fmu_t *inst, double duration, double h_max, long *n);
 
 #endif

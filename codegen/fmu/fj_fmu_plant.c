@@ -1,6 +1,7 @@
 /* The plant FMU: the flexible-joint arm, inputs the motor torques, states and outputs
  * [q, dq, qm, dqm], and the end effector's position. Model Exchange: the derived forward
- * dynamics; Co-Simulation: fixed RK4 steps of at most FJ_FMU_MAX_STEP s, torques held. */
+ * dynamics; Co-Simulation: fixed RK4 steps of at most rk4_step s (a parameter; its default
+ * is what the arm's fastest mode allows, fjmodel.sim.step_rule), torques held. */
 #include <string.h>
 
 #include "fj_fmu_kind.h"
@@ -45,11 +46,13 @@ fmi2Status fj_fmu_kind_event(fj_fmu_t *inst, fmi2EventInfo *info) {
 }
 
 fmi2Status fj_fmu_kind_do_step(fj_fmu_t *inst, double t, double h) {
-  long k, n = fj_fmu_steps(h, FJ_FMU_MAX_STEP);
-  double hs = h / (double)n, next[FJ_N_X];
+  long k, n;
+  double hs, next[FJ_N_X];
   const double *arg[4];
   double *res[1];
   (void)t;
+  if (!fj_fmu_steps(inst, h, inst->r[FJ_FMU_VR_RK4_STEP], &n)) return fmi2Error;
+  hs = h / (double)n;
   if (!fj_fmu_all_finite(inst, FJ_FMU_VR_INPUTS, FJ_N_LINKS, "input")) return fmi2Error;
   arg[0] = inst->r + FJ_FMU_VR_STATES;
   arg[1] = inst->r + FJ_FMU_VR_INPUTS;

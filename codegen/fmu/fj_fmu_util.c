@@ -9,9 +9,16 @@ int fj_fmu_call(fj_fmu_kernel_t f, const double **arg, double **res) {
   return f(arg, res, iw, w, 0);
 }
 
-long fj_fmu_steps(double duration, double h_max) {
-  long n = (long)ceil(duration / h_max - 1e-9);
-  return n < 1 ? 1 : n;
+int fj_fmu_steps(fj_fmu_t *inst, double duration, double h_max, long *n) {
+  double steps = ceil(duration / h_max - 1e-9);   /* in double: no long overflows */
+  if (!(steps <= (double)FJ_FMU_MAX_CALL_STEPS)) {
+    fj_fmu_log_error(inst, "fmi2DoStep: a communication step of %g s needs %g RK4 steps of "
+                     "at most %g s (rk4_step); allowed at most %ld per call: take shorter "
+                     "communication steps", duration, steps, h_max, FJ_FMU_MAX_CALL_STEPS);
+    return 0;
+  }
+  *n = steps < 1.0 ? 1 : (long)steps;
+  return 1;
 }
 
 /* The arm's parameters (at value reference p0) as a whole: the relations within a link's

@@ -298,6 +298,11 @@ static void msac_projection(void) {
   fj_msac_default_params(&par);
   par.g[FJ_MSAC_G_KIP_MAX] = 0.5;
   par.g[FJ_MSAC_G_KID_MAX] = 0.25;
+  /* fast adaptation, so that the bound is reached within the 2 s for any arm's speed
+   * (the command's speed is the velocity error at rest: 0.84 m/s on the paper's arm,
+   * 0.07 m/s on a 0.7 m lab arm) */
+  par.g[FJ_MSAC_G_GAMMA_PI] = 1e4;
+  par.g[FJ_MSAC_G_GAMMA_DI] = 1e4;
   check(fj_msac_init(&c, &par) == FJ_OK, "init with integral-gain bounds");
   for (k = 0; k < 2000 && ok; ++k) {
     ok = fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK;

@@ -8,11 +8,13 @@
  *   at the corners, N steps per side), exactly as fjmodel.simulate(..., integrator="rk4")
  *   does with the same step.
  * sampled: software in the loop: the embedded API (fj_controller.h) sampled every
- *   15 s / N, its torque held (zero-order hold) while the plant advances in 4 RK4
- *   substeps.
- * Defaults (fj_harness.h, from Python's fixed-step rule): N = FJ_DEFAULT_STEPS_PER_SIDE
- * (1 ms), a sample every FJ_DEFAULT_SAMPLE_EVERY steps (10 ms). Writes CSV with the header
- * FJ_SAMPLE_HEADER. Exit status: 0, 1 diverged or failed, 2 bad usage. */
+ *   side / N, its torque held (zero-order hold) while the plant advances in
+ *   FJ_PLANT_SUBSTEPS RK4 substeps (4, or what the arm's fastest mode needs).
+ * Defaults (fj_harness.h, from Python's fixed-step rule): continuous, N =
+ * FJ_DEFAULT_STEPS_PER_SIDE (1 ms, sub-stepped where the arm needs it), a sample every
+ * FJ_DEFAULT_SAMPLE_EVERY steps (10 ms); sampled, N = FJ_SAMPLED_STEPS_PER_SIDE (1 ms),
+ * every FJ_SAMPLED_SAMPLE_EVERY. Writes CSV with the header FJ_SAMPLE_HEADER. Exit
+ * status: 0, 1 diverged or failed, 2 bad usage. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -25,7 +27,7 @@
 #include "fj_square.h"
 #include "fj_task_output.h"
 
-#define N_SUB 4
+#define N_SUB FJ_PLANT_SUBSTEPS
 #define MAX_LAPS 20
 
 typedef int (*kernel_fn)(const double **, double **, casadi_int *, double *, int);
@@ -174,8 +176,7 @@ int main(int argc, char **argv) {
   FILE *f = stdout;
   int i, rc;
   memset(&o, 0, sizeof o);
-  o.steps = FJ_DEFAULT_STEPS_PER_SIDE;
-  o.every = FJ_DEFAULT_SAMPLE_EVERY;
+  o.steps = o.every = 0;        /* 0: the mode's default */
   o.laps = 1;
   o.model = o.law = "";
   memcpy(o.p, FJ_DEFAULT_P, sizeof o.p);
@@ -190,9 +191,9 @@ int main(int argc, char **argv) {
       o.sampled = !strcmp(v, "sampled");
       if (!o.sampled && strcmp(v, "continuous")) return usage();
     } else if (!strcmp(a, "--steps")) {
-      if ((o.steps = whole(v, 1, 15000)) < 0) return usage();
+      if ((o.steps = whole(v, 1, FJ_SQUARE_MAX_STEPS_PER_SIDE)) < 0) return usage();
     } else if (!strcmp(a, "--every")) {
-      if ((o.every = whole(v, 1, 15000)) < 0) return usage();
+      if ((o.every = whole(v, 1, FJ_SQUARE_MAX_STEPS_PER_SIDE)) < 0) return usage();
     } else if (!strcmp(a, "--stiffness")) {
       char *end;
       double k = strtod(v, &end);
@@ -207,6 +208,8 @@ int main(int argc, char **argv) {
       return usage();
     }
   }
+  if (o.steps == 0) o.steps = o.sampled ? FJ_SAMPLED_STEPS_PER_SIDE : FJ_DEFAULT_STEPS_PER_SIDE;
+  if (o.every == 0) o.every = o.sampled ? FJ_SAMPLED_SAMPLE_EVERY : FJ_DEFAULT_SAMPLE_EVERY;
   cl = fj_closed_loop(o.model, o.law);
   if (cl == NULL || o.every > o.steps || !fj_params_valid(o.p)) return usage();
   if (o.sampled && strcmp(o.law, "msac") && strcmp(o.law, "nonadaptive")) return usage();

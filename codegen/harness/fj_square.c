@@ -6,13 +6,15 @@
 #include <string.h>
 
 void fj_square_segment(long k, double c[4]) {
-  memcpy(c, FJ_SQUARE_SEGMENTS[k % FJ_SQUARE_N_SEGMENTS], 4 * sizeof(double));
+  long i = k % FJ_SQUARE_N_SEGMENTS;     /* laps repeat: segment -1 is the last one */
+  if (i < 0) i += FJ_SQUARE_N_SEGMENTS;
+  memcpy(c, FJ_SQUARE_SEGMENTS[i], 4 * sizeof(double));
 }
 
 size_t fj_square_samples(long steps_per_side, long every, long laps) {
   size_t per_side, sides;
   if (steps_per_side < 1 || every < 1 || laps < 1) return 0;
-  per_side = (size_t)((steps_per_side + every - 1) / every);
+  per_side = (size_t)(steps_per_side / every + (steps_per_side % every != 0));  /* no overflow */
   sides = (size_t)laps * FJ_SQUARE_N_SEGMENTS;
   if (per_side > ((size_t)-1 - 1) / sides) return 0;
   return per_side * sides + 1;
@@ -69,7 +71,8 @@ fj_square_status_t fj_square_run(const fj_closed_loop_t *cl, const double *P, co
   if (cl == NULL || samples == NULL || n_written == NULL) return FJ_SQUARE_BAD_ARGS;
   if (steps_per_side < 1 || steps_per_side > FJ_SQUARE_MAX_STEPS_PER_SIDE || every < 1 ||
       every > steps_per_side || laps < 1 || laps > FJ_SQUARE_MAX_LAPS ||
-      cl->n_state > FJ_SQUARE_MAX_STATE || cl->n_params > FJ_SQUARE_MAX_PARAMS)
+      cl->n_state < 1 || cl->n_state > FJ_SQUARE_MAX_STATE || cl->n_params < 1 ||
+      cl->n_params > FJ_SQUARE_MAX_PARAMS || cl->n_monitor < 0)
     return FJ_SQUARE_BAD_ARGS;
   need = fj_square_samples(steps_per_side, every, laps);
   if (need == 0 || capacity < need) return FJ_SQUARE_BAD_ARGS;

@@ -16,11 +16,10 @@
 #include "fj_closed_loops.h"
 #include "fj_harness.h"
 
-/* limits of the arguments (a larger run is refused, not attempted) */
+/* limits of the arguments (a larger run is refused, not attempted); the buffers'
+ * FJ_SQUARE_MAX_STATE and FJ_SQUARE_MAX_PARAMS come from the export (fj_harness.h) */
 #define FJ_SQUARE_MAX_STEPS_PER_SIDE 10000000
 #define FJ_SQUARE_MAX_LAPS 100000
-#define FJ_SQUARE_MAX_STATE 64
-#define FJ_SQUARE_MAX_PARAMS 256
 
 typedef enum {
   FJ_SQUARE_OK = 0,
@@ -29,7 +28,8 @@ typedef enum {
   FJ_SQUARE_KERNEL = 3      /* a generated kernel returned an error */
 } fj_square_status_t;
 
-/* Segment k (0-based, any lap) of the square: c = [start x, start y, vx, vy]. */
+/* Segment k (0-based, any lap; the laps repeat, so k < 0 counts back from the first) of
+ * the square: c = [start x, start y, vx, vy]. */
 void fj_square_segment(long k, double c[4]);
 
 /* Samples a run writes: 1 + 4 laps ceil(steps_per_side / every); 0 when that overflows. */

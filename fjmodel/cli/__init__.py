@@ -5,6 +5,7 @@
     fjm figures     Figs. 4 and 5
     fjm simulate    one closed-loop run of the square, with its metrics
     fjm stability   the constant-gain stability map of a plant
+    fjm rest        the arm at rest in a configuration, held against gravity
     fjm calibrate   the search behind the paper's defaults
     fjm reproduce   every scenario of Section VI, the long runs, report and figures
     fjm codegen     the C kernels (generated_c/, or --out DIR)
@@ -37,6 +38,7 @@ COMMANDS = {
     "figures": ("figures", "draw the paper's figures 4 and 5 as PNG"),
     "simulate": ("simulate", "one closed-loop run of the square, with metrics"),
     "stability": ("stability", "constant-gain stability map and K_d limit"),
+    "rest": ("rest", "the arm at rest: motor angles, torsions, holding torque"),
     "calibrate": ("calibrate", "search the readings that reproduce the paper"),
     "reproduce": ("reproduce", "every scenario of Section VI: report and figures"),
     "codegen": ("export", "generate the C kernels (generated_c/ or --out DIR)"),
@@ -64,8 +66,10 @@ def parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     ap.add_argument("--version", action="version", version=f"fjm (fjmodel) {__version__}")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
     chosen = None if argv is None else next((a for a in argv if not a.startswith("-")), "")
+    ap.commands = {}
     for name, (module, help_) in COMMANDS.items():
         p = sub.add_parser(name, help=help_)
+        ap.commands[name] = p
         if chosen is None or chosen == name:
             mod = importlib.import_module(f"{__name__}.{module}")
             mod.add_arguments(p, name)
@@ -73,11 +77,29 @@ def parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     return ap
 
 
+def _unknown_options(ap: argparse.ArgumentParser, argv: list[str]) -> None:
+    """An option the command does not have is named first (argparse would name a missing
+    required option instead)."""
+    name = next((a for a in argv if not a.startswith("-")), None)
+    if name not in getattr(ap, "commands", {}):
+        return
+    known = ap.commands[name]._option_string_actions
+    rest = argv[argv.index(name) + 1:]
+    for a in rest:
+        if a == "--":
+            return
+        opt = a.split("=", 1)[0]
+        if a.startswith("--") and not any(k.startswith(opt) for k in known):  # abbreviations
+            ap.commands[name].error(f"unrecognized argument {opt}")
+
+
 def main(argv: list[str] | None = None) -> int:
     from ..sim.simulate import SimulationDiverged
 
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = parser(argv).parse_args(argv)
+    ap = parser(argv)
+    _unknown_options(ap, argv)
+    args = ap.parse_args(argv)
     try:
         return args.run(args)
     except ValueError as err:

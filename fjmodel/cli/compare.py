@@ -12,10 +12,21 @@ from ..study.compare import as_printed_indefinite_fraction, compare_models, form
 from .common import arm_parameters, positive_int
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}") \
+            from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {value}")
+    return value
+
+
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--samples", type=positive_int, default=None,
                    help="random samples (default 1000; 200 with --against)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=_seed, default=0, help="a whole number >= 0 (default 0)")
     p.add_argument("--against", metavar="FILE.py:FUNCTION", default=None,
                    help="your model: a function (x, tau, params) -> xdot")
     p.add_argument("--mass-matrix", metavar="FILE.py:FUNCTION", default=None,
@@ -32,12 +43,49 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                    help="with --against: relative agreement demanded")
 
 
-def _against(args: argparse.Namespace) -> int:
+def _rows(args: argparse.Namespace) -> list:
     candidate = load_callable(args.against)
     mass = load_callable(args.mass_matrix) if args.mass_matrix else None
-    rows = compare(candidate, arm_parameters(args), kind=args.model, n_links=args.n_links,
+    return compare(candidate, arm_parameters(args), kind=args.model, n_links=args.n_links,
                    rotor_coupling=args.rotor_coupling, mass_matrix=mass,
                    n_samples=args.samples or 200, seed=args.seed, tolerance=args.tolerance)
+
+
+def _child(args: argparse.Namespace, pipe) -> None:
+    """In a child process: the comparison's rows, or the one-line error, through ``pipe``."""
+    try:
+        pipe.send(("rows", _rows(args)))
+    except (ValueError, OSError, ImportError) as err:
+        pipe.send(("error", str(err)))
+    except BaseException as err:                       # noqa: BLE001 - reported, one line
+        pipe.send(("error", f"the candidate's module raised {type(err).__name__}: {err}"))
+    pipe.close()
+
+
+def _isolated(args: argparse.Namespace) -> list:
+    """The comparison run in a child process, so that a candidate that ends its process
+    (``os._exit``, a crash in an extension) can neither pass the gate nor leave it silent."""
+    import multiprocessing as mp
+    ctx = mp.get_context("spawn")
+    here, there = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_child, args=(args, there), daemon=True)
+    child.start()
+    there.close()
+    try:
+        kind, value = here.recv()
+    except EOFError:
+        child.join()
+        raise ValueError(f"the candidate {args.against} ended the comparison's process (exit "
+                         f"code {child.exitcode}) before it finished: it must return xdot, "
+                         "never exit") from None
+    child.join()
+    if kind == "error":
+        raise ValueError(value)
+    return value
+
+
+def _against(args: argparse.Namespace) -> int:
+    rows = _isolated(args)
     print(format_table(rows))
     where = format_departures(rows)
     if where:

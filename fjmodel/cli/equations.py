@@ -17,8 +17,9 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--n-links", type=positive_int, default=None,
                    help="default 2, or the links of --params")
     p.add_argument("--params", metavar="FILE.toml", default=None,
-                   help="your arm: its number of links and the effects it has (gravity, "
-                        "gears, damping, motor friction, torque limits) enter the equations")
+                   help="your arm: its number of links and the effects it has (gravity, link "
+                        "friction, gears, damping, motor friction, torque limits) enter the "
+                        "equations, each force named")
     p.add_argument("--format", choices=["text", "latex"], default="text")
     p.add_argument("--rotor-coupling", choices=RotorCoupling.values(), default=None,
                    help="nonlinear model: default as_printed for the paper's arm, energy for "

@@ -13,6 +13,7 @@ import argparse
 import dataclasses
 import json
 import math
+import sys
 
 from ..control.law import law_named, registered_laws
 from ..control.settings import ReferenceForm, ReferenceSettings, ReferenceStart, Tracks
@@ -20,8 +21,8 @@ from ..core.kinematics import Elbow
 from ..files import check_output
 from ..sim.metrics import evaluate
 from ..sim.output import SAMPLE_SUFFIXES, write_samples
-from ..sim.simulate import Integrator, simulate
-from ..sim.trajectory import PAPER_SQUARE_SIDE, square
+from ..sim.simulate import Integrator, SimulationDiverged, simulate
+from ..sim.trajectory import default_square
 from ..study.scenarios import paper_interpretation
 from .common import add_arm_arguments, arm_model, number_list, positive_int
 
@@ -45,8 +46,13 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                         "inverse kinematics; write --initial=-0.2,... when the first is "
                         "negative)")
     p.add_argument("--t-end", type=float, default=None, help="default: the path's duration")
-    p.add_argument("--repetitions", type=positive_int, default=1, help="laps of the square")
-    p.add_argument("--side", type=float, default=PAPER_SQUARE_SIDE, help="square side [m]")
+    p.add_argument("--dt-out", type=float, default=0.01,
+                   help="output period of the samples [s] (default 0.01)")
+    p.add_argument("--repetitions", type=positive_int, default=None,
+                   help="laps of the square (default 1)")
+    p.add_argument("--side", type=float, default=None,
+                   help="square side [m] (default: the paper's 12.6 m, or the square fitted to "
+                        "a --params arm; the time per side keeps the arm's speed)")
     p.add_argument("--tracks", choices=Tracks.values(), default=None,
                    help="default: the paper's choice for this law (fjmodel.control.presets)")
     p.add_argument("--kp-integral-max", type=float, default=None,
@@ -130,12 +136,36 @@ def run(args: argparse.Namespace) -> int:
     gains = dataclasses.replace(gains, **changes)
     model = arm_model(args.model, args)
     if args.trajectory:
+        given = [o for o, v in (("--side", args.side), ("--repetitions", args.repetitions))
+                 if v is not None]
+        if given:
+            raise ValueError(f"{' and '.join(given)} shape the default square; --trajectory "
+                             f"{args.trajectory} is the path itself (repeat or scale it in "
+                             "its file)")
         from ..sim.moves import read_trajectory
         path = read_trajectory(args.trajectory)
     else:
-        path = square(side=args.side, repetitions=args.repetitions)
-    result = simulate(model, path, gains, reference, elbow=args.elbow or interp.elbow,
-                      integrator=args.integrator, t_end=args.t_end, initial=args.initial)
+        path = default_square(model.params if args.params else None, args.side,
+                              args.repetitions or 1)
+    try:
+        result = simulate(model, path, gains, reference, elbow=args.elbow or interp.elbow,
+                          integrator=args.integrator, t_end=args.t_end, initial=args.initial,
+                          dt_out=args.dt_out)
+    except SimulationDiverged as err:       # the samples up to the divergence, kept
+        if err.partial is not None:
+            if out:
+                write_samples(err.partial, out)
+            if plot:
+                from ..sim.plots import path_figure
+                path_figure(err.partial, f"{err.partial.law.name}, {args.model}, {path.name}"
+                            f" (diverged at {err.t:.3g} s)", plot)
+            written = [str(p) for p in (out, plot) if p]
+            if written:
+                print(f"note: the samples before the divergence written to "
+                      f"{', '.join(written)}", file=sys.stderr)
+        raise
+    for note in result.notes:
+        print(f"note: {note}", file=sys.stderr)
     metrics = {k: _json_value(v) for k, v in evaluate(result).as_dict().items()}
     settings = {"model": args.model, "controller": result.law.name,
                 "params": args.params or "paper", "n_links": model.n_links,

@@ -10,8 +10,7 @@ import numpy as np
 from ..control.analysis import kd_limit, stability_map
 from ..control.presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KP, PAPER_KV
 from ..files import check_output
-from ..sim.trajectory import (PAPER_SQUARE_SIDE, fitted_square_dimensions, path_configurations,
-                              square)
+from ..sim.trajectory import default_square, path_configurations
 from ..study.scenarios import paper_interpretation
 from .common import add_arm_arguments, arm_model, positive_int
 
@@ -48,6 +47,9 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                         "paper's, or one fitted to a --params arm)")
     p.add_argument("--points", type=positive_int, default=24,
                    help="configurations sampled along the square")
+    p.add_argument("--check", type=int, default=4, metavar="N",
+                   help="check the map's verdict by simulation at N grid points (both sides "
+                        "of its edge, then its corners; 0: none; default 4)")
     p.add_argument("--plot", default=None, help="the map as .png")
     p.add_argument("--json", action="store_true")
 
@@ -59,24 +61,56 @@ def run(args: argparse.Namespace) -> int:
     label = args.model if args.stiffness is None else f"{args.model} k={args.stiffness:g}"
     if args.params:
         label += f" ({args.params})"
-    side = args.side if args.side is not None else (
-        PAPER_SQUARE_SIDE if not args.params else fitted_square_dimensions(model.params)[0])
-    q = path_configurations(square(side), tuple(lk.length for lk in model.params.links),
+    path = default_square(model.params if args.params else None, args.side)
+    q = path_configurations(path, tuple(lk.length for lk in model.params.links),
                             paper_interpretation().elbow, args.points)
     extra = {"kn": args.kn, "gc": args.gc}
+    if not 0 <= args.check <= 50:
+        raise ValueError(f"--check {args.check}: allowed range [0, 50] grid points")
     m = stability_map(model, kp, kd, q, args.kv, label=label, **extra)
     limit = kd_limit(model, PAPER_KP, q, args.kv, **extra)
     edges = {float(k): m.kd_limit(k) for k in kp}
+    checks, t_check = [], min(path.duration, 10.0)
+    if args.check:
+        from ..sim.stability_check import check_map
+        checks = check_map(model, m, path, args.check, t_check, paper_interpretation().elbow,
+                           **extra)
     if plot:
         from ..sim.plots import stability_maps_figure
         stability_maps_figure([m], {}, None, plot)
     if args.json:
-        print(json.dumps({"model": label, "kv": args.kv, "kd_limit_at_paper_kp": limit,
-                          "stable_fraction": float(m.stable.mean()),
-                          "kd_upper_edge_by_kp": edges}, indent=1))
+        print(json.dumps(_finite({
+            "model": label, "kv": args.kv, "kd_limit_at_paper_kp": limit,
+            "stable_fraction": float(m.stable.mean()), "friction": m.friction,
+            "kd_upper_edge_by_kp": edges,
+            "checked_by_simulation": [{"kp": c.kp, "kd": c.kd, "abscissa": c.abscissa,
+                                       "linearized_stable": c.linearized_stable,
+                                       "simulated_stable": c.simulated_stable,
+                                       "diverged_at_s": c.diverged_at, "agrees": c.agrees}
+                                      for c in checks]}), indent=1, allow_nan=False))
     else:
-        print(f"{label}, K_v = {args.kv:g}: stable at {m.stable.mean():.0%} of the grid")
+        print(f"{label}, K_v = {args.kv:g}: stable at {m.stable.mean():.0%} of the grid "
+              "(linearized at rest along the square)")
+        if m.friction:
+            print(f"  {m.friction}")
         print(f"upper edge of the stable K_d band at K_p = {PAPER_KP:g}: {limit:.3f} N·s/m")
         for k, v in edges.items():
             print(f"  K_p {k:8.3f}  K_d upper edge (grid) {v:8.3f}")
+        if checks:
+            bad = sum(not c.agrees for c in checks)
+            print(f"checked by simulation (the nonadaptive law with these constant gains, "
+                  f"{t_check:g} s of {path.name}): {len(checks) - bad} of {len(checks)} agree")
+            for c in checks:
+                print(f"  {c.describe(t_check)}")
     return 0
+
+
+def _finite(value):
+    """JSON-ready: NaN and inf (no limit found) become null."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value

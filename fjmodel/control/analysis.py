@@ -36,6 +36,7 @@ import numpy as np
 
 from ..core.choices import Choice
 from ..core.kinematics import kinematics_functions
+from ..core.linearization import Linearization
 from ..core.models import Model, SymbolicModel
 from .composite import (GAIN_NAMES, controller_symbols, saturated, tracking_error,
                         transpose_jacobian_torque)
@@ -44,7 +45,8 @@ from .presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KV
 
 __all__ = ["Linearization", "linearize", "StabilityMap", "stability_map", "FrozenGains",
            "spectral_abscissa_along", "kd_limit", "msac_integral_bound",
-           "frozen_gain_jacobians", "rest_states", "STABILITY_TOLERANCE"]
+           "frozen_gain_jacobians", "rest_states", "STABILITY_TOLERANCE", "sliding_friction",
+           "friction_assumption", "MAX_GRID_POINTS", "MAX_GAIN"]
 
 #: an eigenvalue with real part above this [1/s] counts as unstable (a rigid-body mode
 #: without position feedback sits at 0 up to rounding)
@@ -76,38 +78,6 @@ def frozen_gain_jacobians(model: SymbolicModel) -> ca.Function:
                         ca.jacobian(y_p, s.x), xdot],
                        ["x", "target", "ke", "w", "p"], ["A", "B", "C", "xdot"],
                        {"cse": True})
-
-
-@dataclass(frozen=True)
-class Linearization:
-    """δẋ = A δx + B δu, δy = C δx + D δu about one operating point."""
-
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    states: tuple[str, ...]
-    inputs: tuple[str, ...]
-    outputs: tuple[str, ...]
-
-    @property
-    def eigenvalues(self) -> np.ndarray:
-        return np.linalg.eigvals(self.A)
-
-    @property
-    def spectral_abscissa(self) -> float:
-        """max Re λ(A) [1/s]: negative means the frozen loop is exponentially stable."""
-        return float(self.eigenvalues.real.max())
-
-    def to_control(self):
-        """The python-control ``StateSpace`` (``pip install 'fjmodel[control]'``)."""
-        try:
-            import control
-        except ImportError:
-            raise ImportError("to_control() needs python-control: pip install "
-                              "'fjmodel[control]'") from None
-        return control.ss(self.A, self.B, self.C, self.D, states=list(self.states),
-                          inputs=list(self.inputs), outputs=list(self.outputs))
 
 
 def _gains_vector(ke) -> np.ndarray:
@@ -167,13 +137,13 @@ def _batched_abscissa(model: Model, X: np.ndarray, T: np.ndarray, KE: np.ndarray
 
 
 def rest_states(model: Model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Plant states at rest (q̇ = 0, q_m = q) in the configurations ``q`` (N × n), and the
-    tracked signal that makes the error zero there (y_p, zero velocity): columns (4n, N)
-    and (4, N)."""
+    """Plant states at rest in the configurations ``q`` (N × n): q̇ = q̇_m = 0 and the
+    motor angles that hold the links against gravity (``Model.rest_state``; q_m = q
+    without gravity), and the tracked signal that makes the error zero there (y_p, zero
+    velocity): columns (4n, N) and (4, N)."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
     N, n = q.shape
-    lay = model.state
-    X = np.column_stack([lay.compose(qi, np.zeros(n)) for qi in q])
+    X = np.column_stack([model.rest_state(qi) for qi in q])
     kin = kinematics_functions(n)["fj_task_output"].map(N)
     T = np.asarray(kin(q.T, np.zeros((n, N)), np.tile(model.p[:, None], (1, N))))
     return X, T
@@ -197,25 +167,75 @@ def _worst_abscissa(model: Model, q: np.ndarray, KE: np.ndarray, w: np.ndarray) 
     return a.reshape(m, g).max(axis=0)
 
 
+#: the largest (K_p, K_d) grid a map evaluates (a 500 x 500 grid takes ~10 s on one core)
+MAX_GRID_POINTS = 250_000
+#: the largest gain a map takes (the laws' gains are capped there too)
+MAX_GAIN = 1e6
+
+
 def _grid(name: str, values) -> np.ndarray:
     v = np.asarray(values, dtype=float).ravel()
     if v.size == 0:
         raise ValueError(f"{name} is empty: give at least one gain value")
-    if not np.all(np.isfinite(v)) or v.min() < 0:
-        raise ValueError(f"{name} = {v.tolist()}: allowed range [0, inf) (finite gains)")
+    if not np.all(np.isfinite(v)) or v.min() < 0 or v.max() > MAX_GAIN:
+        shown = v.tolist() if v.size <= 6 else f"[{v.min():g} ... {v.max():g}]"
+        raise ValueError(f"{name} = {shown}: allowed range [0, {MAX_GAIN:g}]")
     return np.unique(v)
+
+
+def sliding_friction(params):
+    """The arm with every friction (link and motor) reduced to its viscous part γ6: what
+    the friction's linearization gives while sliding fast, where the Coulomb and Stribeck
+    terms are flat (at rest they linearize to their steepest slope instead)."""
+    import dataclasses
+
+    def viscous(f):
+        return type(f)(0.0, 0.0, 0.0, 0.0, 0.0, f.gamma6)
+    return dataclasses.replace(params, friction=tuple(viscous(f) for f in params.friction),
+                               motor_friction=tuple(viscous(f) for f in params.motor_friction))
+
+
+def _slopes(f, v=np.linspace(0.0, 50.0, 20001)) -> tuple[float, float]:
+    """(slope at rest, smallest slope over 0 ≤ v ≤ 50 rad/s) of a Makkar friction."""
+    def sech2(a):
+        return 1.0 / np.cosh(np.clip(a, -350, 350)) ** 2
+    d = (f.gamma1 * (f.gamma2 * sech2(f.gamma2 * v) - f.gamma3 * sech2(f.gamma3 * v))
+         + f.gamma4 * f.gamma5 * sech2(f.gamma5 * v) + f.gamma6)
+    return float(d[0]), float(d.min())
+
+
+def friction_assumption(model: Model) -> str:
+    """What friction the maps' linearization assumes, in words (empty without any)."""
+    p = model.params
+    carried = [] if model.symbolic.friction.is_zero() else [("link", f) for f in p.friction]
+    if model.symbolic.features.motor_friction:
+        carried += [("motor", f) for f in p.motor_friction]
+    carried = [(w, f) for w, f in carried if f.gammas[:5] != (0,) * 5]   # beyond viscous
+    if not carried:
+        return ""
+    rest = ", ".join(f"{w} {_slopes(f)[0]:.4g}" for w, f in carried)
+    dips = [(w, _slopes(f)[1]) for w, f in carried if _slopes(f)[1] < f.gamma6 - 1e-12]
+    text = (f"friction linearized twice, the map keeping the worse: at rest (its slope "
+            f"there, the steepest: {rest} N·m·s/rad) and sliding (its viscous part γ6 "
+            "only)")
+    if dips:
+        text += "; the Stribeck dip below γ6 (" + ", ".join(
+            f"{w} slope down to {d:.4g}" for w, d in dips) + ") is in neither"
+    return text
 
 
 @dataclass(frozen=True)
 class StabilityMap:
     """Spectral abscissa [1/s] of the constant-gain loop, ``abscissa[i, j]`` at
-    K_p = ``kp[i]``, K_d = ``kd[j]``, the worst over the configurations sampled."""
+    K_p = ``kp[i]``, K_d = ``kd[j]``, the worst over the configurations sampled (and,
+    for an arm with friction, over its two linearizations: ``friction`` says)."""
 
     kp: np.ndarray
     kd: np.ndarray
     kv: float
     abscissa: np.ndarray
     label: str = ""
+    friction: str = ""
 
     @property
     def stable(self) -> np.ndarray:
@@ -246,12 +266,19 @@ def stability_map(model: Model, kp, kd, configurations, kv: float = PAPER_KV,
     """Worst spectral abscissa of the constant-gain composite law over the (K_p, K_d) grid,
     at rest in each of ``configurations`` (N × n link angles)."""
     kp, kd = _grid("kp", kp), _grid("kd", kd)
+    if kp.size * kd.size > MAX_GRID_POINTS:
+        raise ValueError(f"the grid has {kp.size} x {kd.size} = {kp.size * kd.size:,} points; "
+                         f"allowed up to {MAX_GRID_POINTS:,} (coarsen --kp or --kd)")
     w = _fixed(kv, kn, gc)
     q = _configurations(model, configurations)
     P, D = np.meshgrid(kp, kd, indexing="ij")
     KE = np.vstack([P.ravel(), P.ravel(), D.ravel(), D.ravel()])
-    return StabilityMap(kp, kd, float(w[0]), _worst_abscissa(model, q, KE, w).reshape(P.shape),
-                        label)
+    worst = _worst_abscissa(model, q, KE, w)
+    friction = friction_assumption(model)
+    if friction:
+        sliding = Model(model.symbolic, sliding_friction(model.params), check_definite=False)
+        worst = np.maximum(worst, _worst_abscissa(sliding, q, KE, w))
+    return StabilityMap(kp, kd, float(w[0]), worst.reshape(P.shape), label, friction)
 
 
 class FrozenGains(Choice):
@@ -295,19 +322,23 @@ def kd_limit(model: Model, kp: float, configurations, kv: float = PAPER_KV,
              kd_max: float = 200.0, tol: float = 1e-3, *, kn: float = NULL_SPACE_DAMPING,
              gc: float = GRAVITY_COMPENSATION) -> float:
     """The upper edge of the stable K_d interval at K_p = ``kp`` [N·s/m]: the constant-gain
-    loop is stable, at rest in every one of ``configurations``, for K_d just below it and
-    not just above it (a coarse scan, then bisection to ``tol``). nan if no K_d up to
-    ``kd_max`` is stable."""
+    loop is stable, at rest in every one of ``configurations`` (and for an arm with
+    friction, in both of its linearizations: ``friction_assumption``), for K_d just below
+    it and not just above it (a coarse scan, then bisection to ``tol``). nan if no K_d up
+    to ``kd_max`` is stable."""
     if not (math.isfinite(kp) and kp >= 0):
         raise ValueError(f"kp = {kp}: allowed range [0, inf) N/m")
     w = _fixed(kv, kn, gc)
     q = _configurations(model, configurations)
+    plants = [model] + ([Model(model.symbolic, sliding_friction(model.params),
+                               check_definite=False)] if friction_assumption(model) else [])
 
     def stable(kd_values) -> np.ndarray:
         kd_values = np.atleast_1d(kd_values)
         KE = np.vstack([np.full_like(kd_values, kp), np.full_like(kd_values, kp),
                         kd_values, kd_values])
-        return _worst_abscissa(model, q, KE, w) < STABILITY_TOLERANCE
+        return np.all([_worst_abscissa(m, q, KE, w) < STABILITY_TOLERANCE for m in plants],
+                      axis=0)
 
     scan = np.linspace(0.0, kd_max, 401)
     ok = stable(scan)

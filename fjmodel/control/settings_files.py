@@ -34,7 +34,7 @@ import dataclasses
 import math
 from pathlib import Path
 
-from ..files import read_toml, write_text
+from ..files import input_path, read_toml, write_text
 from .law import law_named, registered_laws
 from .settings import ReferenceForm, ReferenceSettings, ReferenceStart, Tracks
 
@@ -105,7 +105,7 @@ def settings_from_dict(data: dict, source: str = "gains"):
 
 def load_settings(path):
     """(settings, reference or None) of a gains file (schema above)."""
-    path = Path(path)
+    path = input_path(path, "load_settings")
     data = read_toml(path)
     return settings_from_dict(data, str(path))
 

@@ -91,6 +91,8 @@ _SUBSCRIPT = re.compile(r"^([a-zA-Z]+?)(\d*)_?(\d+)$")
 def latex_name(name: str) -> str:
     """LaTeX for a model symbol: lc_2 → l_{c2}, dq1 → \\dot{q}_{1}, ksw_1 → k_{sw,1}."""
     fixed = {"lc": ("l", "c"), "Jm": ("J", "m"), "ksw": ("k", "sw,"), "asw": ("a", "sw,")}
+    if name == "gravity":
+        return "g"
     dotted = name.startswith("d") and name[1:2] == "q"
     base = name[1:] if dotted else name
     m = re.match(r"^([A-Za-z]+?)(\d?)_(\d+)$", base) or re.match(r"^([A-Za-z]+?)(\d+)$", base)
@@ -107,6 +109,10 @@ def latex_name(name: str) -> str:
         out = f"q_{{m{link}}}"
     elif stem == "g":
         out = f"\\gamma_{{{index},{link}}}"
+    elif stem == "gm":
+        out = f"\\gamma_{{m{index},{link}}}"
+    elif stem == "taumax":
+        out = f"\\tau_{{\\max,{link}}}"
     elif stem in ("tau", "delta"):
         out = f"\\{stem}_{{{link}}}"
     elif index:
@@ -198,9 +204,31 @@ class _Names:
     def jm(self, i): return self.one("Jm", "J_{{m{}}}", i)
 
 
+def _force_name(tex: bool, key: str, k: int, n: int) -> str:
+    """The name of entry k (over z) of a generalized force: G1, Dm2 (a rotor's row)."""
+    rotor, i = k >= n, (k - n if k >= n else k) + 1
+    if tex:
+        sub = f"m{i}" if rotor else f"{i}"
+        return f"{_FORCE_TEX.get(key, key)}_{{{sub}}}"
+    return f"{key}{'m' if rotor else ''}{i}"
+
+
+_FORCE_TEX = {"G": "G", "f": "f", "D": "D", "F": "F"}
+
+
 def _eom_lines(pr: _Printer, m: SymbolicModel, nz: dict) -> list[str]:
-    """Equations of motion row by row, in terms of the named entries (eqs. 4, 10-11, 16-17)."""
+    """Equations of motion row by row, in terms of the named entries (eqs. 4, 10-11, 16-17)
+    and of every generalized force the model has (gravity, frictions, damping)."""
     n, nm = m.n_links, _Names(pr.fmt is Format.LATEX)
+    tau = "sat(tau{})" if m.features.torque_limits else "tau{}"
+    tau_tex = "\\mathrm{{sat}}(\\tau_{{{}}})" if m.features.torque_limits else "\\tau_{{{}}}"
+
+    def rhs(i):
+        return tau_tex.format(i + 1) if nm.tex else tau.format(i + 1)
+
+    def forces(k):
+        return [_force_name(nm.tex, f.key, k, n) for f in m.forces if (f.key, k) in nz["forces"]]
+
     lines = [pr.heading("Equations of motion")]
     for i in range(n):
         terms = [f"{nm.entry('M', i, j)} {nm.ddq(j)}" for j in range(n) if (i, j) in nz["M"]]
@@ -208,18 +236,52 @@ def _eom_lines(pr: _Printer, m: SymbolicModel, nz: dict) -> list[str]:
             terms += [f"{nm.entry('S', i, j)} {nm.ddqm(j)}" for j in range(n)
                       if (i, j) in nz["S"]]
         terms += [f"{nm.entry('C', i, j)} {nm.dq(j)}" for j in range(n) if (i, j) in nz["C"]]
-        if m.kind is ModelKind.NONLINEAR:
-            terms.append(nm.f(i))
+        terms += forces(i)
         if m.kind.flexible:
             lines.append(_row(nm.tex, terms, [nm.tau_k(i)], "0"))
         else:
-            lines.append(_row(nm.tex, terms, [], nm.tau(i)))
+            lines.append(_row(nm.tex, terms, [], rhs(i)))
     if m.kind.flexible:
         for i in range(n):
             terms = [f"{nm.entry('S', j, i)} {nm.ddq(j)}" for j in range(n) if (j, i) in nz["S"]]
-            terms += [f"{nm.jm(i)} {nm.ddqm(i)}", nm.tau_k(i)]
-            lines.append(_row(nm.tex, terms, [], nm.tau(i)))
+            terms += [f"{nm.jm(i)} {nm.ddqm(i)}", nm.tau_k(i)] + forces(n + i)
+            lines.append(_row(nm.tex, terms, [], rhs(i)))
     return lines
+
+
+def _force_lines(pr: _Printer, m: SymbolicModel) -> tuple[list[str], set]:
+    """Each generalized force's non-zero entries, and the set of (key, row) printed."""
+    out, printed = [], set()
+    n = m.n_links
+    for force in m.forces:
+        out.append(pr.heading(force.title))
+        for k in range(force.value.shape[0]):
+            e = pr.entry(force.value[k])
+            if e == 0:
+                continue
+            printed.add((force.key, k))
+            out.append(pr.line(_force_name(False, force.key, k, n),
+                               _force_name(True, force.key, k, n), e))
+        out.append("")
+    return out, printed
+
+
+def _notes(m: SymbolicModel) -> list[str]:
+    """What the model carries beyond the paper's equations, one line each."""
+    f, notes = m.features, []
+    if f.gears:
+        notes.append("Gears: q_m and tau on the link side of the gearbox (q_m = rotor angle / "
+                     "N), rotor inertia N^2 Jm" + (" in M(q) (the rigid model's locked rotors, "
+                                                  "Pinocchio's armature)"
+                                                  if m.kind is ModelKind.RIGID else ""))
+    elif m.kind is ModelKind.RIGID and m.rotor_inertia:
+        notes.append("Rotors locked to their links: Jm in M(q) (H = M + Jm, eq. 37)")
+    if m.kind is ModelKind.RIGID and f.joint_damping:
+        notes.append("Joint damping acts on the torsion rate dqm - dq, zero in the rigid "
+                     "model (its joints do not twist)")
+    if f.torque_limits:
+        notes.append("Torque limits: sat(tau_i) = min(max(tau_i, -taumax_i), taumax_i)")
+    return notes
 
 
 def _row(tex: bool, plus: list[str], minus: list[str], rhs: str) -> str:
@@ -246,7 +308,11 @@ def equations_text(model: SymbolicModel, fmt: Format | str = Format.TEXT) -> str
     out = [pr.heading(f"Model: {m.kind.value} ({kind_ref}), {n} link(s), rotor coupling: "
                       f"{m.coupling.value}"),
            pr.heading(f"State: x = [{', '.join(state)}]"),
-           pr.heading("Parameters: " + ", ".join(str(s) for s in m.p.nz)), ""]
+           pr.heading("Parameters: " + ", ".join(str(s) for s in m.p.nz))]
+    beyond = [f"{f.name} ({f.key})" for f in m.forces]
+    if beyond:
+        out.append(pr.heading("Generalized forces: " + ", ".join(beyond)))
+    out += [pr.heading(note) for note in _notes(m)] + [""]
     nz = {}
     lines, nz["M"] = _matrix_lines(pr, "Link inertia matrix M(q) (eq. 5)", "M", eom.M[:n, :n],
                                    True)
@@ -268,10 +334,7 @@ def equations_text(model: SymbolicModel, fmt: Format | str = Format.TEXT) -> str
             out.append(pr.line(f"tau_k{i + 1}", f"\\tau_{{k,{i + 1}}}",
                                pr.torsion_entry(m.stiffness_torque[i], i)))
         out.append("")
-    if m.kind is ModelKind.NONLINEAR:
-        out.append(pr.heading("Friction f(dq) (eq. 14)"))
-        for i in range(n):
-            out.append(pr.line(f"f{i + 1}", f"f_{{{i + 1}}}", pr.entry(m.friction[i])))
-        out.append("")
+    lines, nz["forces"] = _force_lines(pr, m)
+    out += lines
     out += _eom_lines(pr, m, nz)
     return "\n".join(out) + "\n"

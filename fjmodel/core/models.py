@@ -17,6 +17,7 @@ Function serves every parameter set; the symbolic derivation is cached per
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -28,7 +29,8 @@ from .energies import RotorCoupling
 from .folding import fold_powers_of_two
 from .lagrange import EquationsOfMotion, derive
 from .choices import Choice, vector
-from .params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
+from .params import (ArmParameters, FrictionScope, ParameterLayout, StateLayout,
+                     paper_parameters)
 
 __all__ = ["ModelKind", "RotorCoupling", "Model", "SymbolicModel", "build_model",
            "symbolic_model", "Features", "saturated_torque"]
@@ -71,8 +73,10 @@ class SymbolicModel:
     x: ca.SX
     eom: EquationsOfMotion
     stiffness_torque: ca.SX              #: k(q, q_m)(q_m − q), eqs. (12)/(18); 0 if rigid
-    friction: ca.SX                      #: f(q̇), eq. (14); 0 unless nonlinear
+    friction: ca.SX                      #: f(q̇), eq. (14); 0 where the model has none
     functions: dict
+    #: the terms beyond M z̈ + C ż and the springs, named (gravity, frictions, damping)
+    forces: tuple = ()
 
     @property
     def state(self) -> StateLayout:
@@ -115,15 +119,28 @@ class Features:
     joint_damping: bool = False
     motor_friction: bool = False
     torque_limits: bool = False
+    #: link friction (eq. 14) in the rigid and linear models; the nonlinear model always
+    #: carries it (eq. 16)
+    link_friction: bool = False
 
     @classmethod
     def of(cls, params: ArmParameters) -> "Features":
-        """The effects whose parameters in ``params`` differ from their neutral values."""
+        """The effects whose parameters in ``params`` differ from their neutral values
+        (link friction: where its ``friction_scope`` takes it beyond the nonlinear model)."""
         return cls(gravity=params.gravity != 0,
                    gears=any(r.gear_ratio != 1 for r in params.rotors),
                    joint_damping=any(j.damping != 0 for j in params.joints),
                    motor_friction=any(f.gammas != (0,) * 6 for f in params.motor_friction),
-                   torque_limits=any(np.isfinite(r.torque_limit) for r in params.rotors))
+                   torque_limits=any(np.isfinite(r.torque_limit) for r in params.rotors),
+                   link_friction=params.has_link_friction and
+                   params.friction_scope is FrictionScope.ALL)
+
+    def needed_by(self, kind: "ModelKind") -> "Features":
+        """These features less those ``kind`` carries whatever they are (the nonlinear
+        model's link friction)."""
+        if kind is ModelKind.NONLINEAR and self.link_friction:
+            return dataclasses.replace(self, link_friction=False)
+        return self
 
     def covers(self, other: "Features") -> bool:
         return all(getattr(self, f) or not getattr(other, f) for f in self.__dataclass_fields__)
@@ -149,24 +166,80 @@ def _gravity(q, par, features: Features):
     return energies.gravity_potential(q, par["l"], par["m"], par["lc"], par["gravity"])
 
 
-def _dissipation(dq, dqm, par, features: Features) -> list:
-    """The dissipative elements beyond link friction: (velocity, force) pairs."""
+def _damping_elements(dq, dqm, par, features: Features) -> list:
+    """Joint damping d (q̇_m − q̇): (velocity, force) pairs (none in the rigid model, whose
+    joints have no torsion rate)."""
+    if not features.joint_damping or dqm is None:
+        return []
+    return [(dqm[i] - dq[i], par["d"][i] * (dqm[i] - dq[i])) for i in range(dq.shape[0])]
+
+
+def _motor_friction_elements(dq, dqm, par, features: Features) -> list:
+    """Motor friction on the rotor's own rate N q̇_m: (velocity, force) pairs. The rigid
+    model (``dqm`` None) has its rotors locked to the links, q̇_m = q̇."""
+    if not features.motor_friction:
+        return []
+    dqm = dq if dqm is None else dqm
     n = dq.shape[0]
+    rate = [(par["N"][i] * dqm[i] if features.gears else dqm[i]) for i in range(n)]
+    f = energies.makkar_friction(ca.vertcat(*rate), [par[f"gm{j}"] for j in range(1, 7)])
+    return [(rate[i], f[i]) for i in range(n)]
+
+
+@dataclass(frozen=True)
+class GeneralizedForce:
+    """One named term of the equations of motion beyond M z̈ + C ż (+ the springs), as it
+    stands on their left-hand side: ``value`` over every coordinate z."""
+
+    key: str          #: the entry's name in the printed equations (G, f, D, F)
+    name: str         #: what it is, in a few words
+    title: str
+    value: ca.SX
+
+
+def _generalized_forces(q, dq, dqm, par, features, friction, n_coords) -> tuple:
+    """The left-hand-side terms of gravity, link friction, joint damping and motor
+    friction that the model has, each over z (zero rows for the rotors where they do not
+    act)."""
+    z_rate = dq if dqm is None else ca.vertcat(dq, dqm)
+    n = dq.shape[0]
+    pad = ca.SX.zeros(n_coords - n)
     out = []
-    if features.joint_damping:
-        out += [(dqm[i] - dq[i], par["d"][i] * (dqm[i] - dq[i])) for i in range(n)]
-    if features.motor_friction:
-        rate = [(par["N"][i] * dqm[i] if features.gears else dqm[i]) for i in range(n)]
-        f = energies.makkar_friction(ca.vertcat(*rate), [par[f"gm{j}"] for j in range(1, 7)])
-        out += [(rate[i], f[i]) for i in range(n)]
-    return out
+    if features.gravity:
+        G = ca.gradient(_gravity(q, par, features), q)
+        out.append(GeneralizedForce("G", "gravity", "Gravity G(q) = dU_g/dq (g along -y)",
+                                    ca.vertcat(G, pad)))
+    if not (friction.is_zero() if isinstance(friction, ca.SX) else True):
+        out.append(GeneralizedForce("f", "link friction", "Link friction f(dq) (eq. 14)",
+                                    ca.vertcat(friction, pad)))
+    damping = _damping_elements(dq, dqm, par, features)
+    if damping:
+        out.append(GeneralizedForce("D", "joint damping",
+                                    "Joint damping d (dqm - dq) on the torsion rate",
+                                    -energies.dissipative_forces(z_rate, damping)))
+    motor = _motor_friction_elements(dq, dqm, par, features)
+    if motor:
+        rate = "N dq" if dqm is None else "N dqm"
+        out.append(GeneralizedForce("F", "motor friction",
+                                    f"Motor friction (eq. 14 on the rotor rate {rate})",
+                                    -energies.dissipative_forces(z_rate, motor)))
+    return tuple(out)
 
 
-@lru_cache(maxsize=None)
 def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
                    rotor_inertia: bool = False, features: Features = Features()
                    ) -> SymbolicModel:
-    """Derive one model from its energies (cached; parameters are symbolic)."""
+    """Derive one model from its energies (cached; parameters are symbolic). The
+    features are those the kind does not carry anyway (``Features.needed_by``)."""
+    return _derive(kind, n_links, coupling, rotor_inertia, features.needed_by(kind))
+
+
+symbolic_model.cache_clear = lambda: _derive.cache_clear()      # the derivations' cache
+
+
+@lru_cache(maxsize=None)
+def _derive(kind: ModelKind, n_links: int, coupling: RotorCoupling, rotor_inertia: bool,
+            features: Features) -> SymbolicModel:
     n = check_links(n_links)
     layout = ParameterLayout(n)
     p = ca.vertcat(*[ca.SX.sym(name) for name in layout.names])
@@ -175,36 +248,46 @@ def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
     gears = par["N"] if features.gears else None
     applied = _saturated(tau, par, features)
     zero = ca.SX.zeros(n)
+    carries_friction = kind is ModelKind.NONLINEAR or features.link_friction
+    friction = (energies.makkar_friction(dq, [par[f"g{j}"] for j in range(1, 7)])
+                if carries_friction else zero)
     if kind is ModelKind.RIGID:
         T = _link_energy(q, dq, par)
         if rotor_inertia:
             T = T + energies.rigid_rotor_kinetic_energy(dq, par["Jm"], gears)
-        eom = derive(q, dq, T, ca.SX(_gravity(q, par, features)), applied)
+        Q_nc = -friction                            # every non-conservative force but τ
+        motor = _motor_friction_elements(dq, None, par, features)
+        if motor:
+            Q_nc = Q_nc + energies.dissipative_forces(dq, motor)
+        Q = Q_nc + applied if carries_friction or motor else applied
+        eom = derive(q, dq, T, ca.SX(_gravity(q, par, features)), Q)
         qm = dqm = None
         x = ca.vertcat(q, dq)
         xdot = ca.vertcat(dq, eom.ddz)
-        stiffness, friction = zero, zero
+        stiffness = zero
     else:
         qm, dqm = _symbols("qm", n), _symbols("dqm", n)
         T = _link_energy(q, dq, par) + energies.rotor_kinetic_energy(dq, dqm, par["Jm"],
                                                                       coupling, gears)
         if kind is ModelKind.LINEAR:
             U = energies.linear_spring_potential(q, qm, par["k"])
-            friction = zero
         else:
             U = energies.nonlinear_spring_potential(q, qm, par["a1"], par["a2"], par["ksw"],
                                                     par["asw"])
-            friction = energies.makkar_friction(dq, [par[f"g{j}"] for j in range(1, 7)])
         U = U + _gravity(q, par, features)
         dz = ca.vertcat(dq, dqm)
         Q_nc = ca.vertcat(-friction, zero)          # every non-conservative force but τ
-        if features.joint_damping or features.motor_friction:
-            Q_nc = Q_nc + energies.dissipative_forces(dz, _dissipation(dq, dqm, par, features))
+        elements = _damping_elements(dq, dqm, par, features) + \
+            _motor_friction_elements(dq, dqm, par, features)
+        if elements:
+            Q_nc = Q_nc + energies.dissipative_forces(dz, elements)
         Q = Q_nc + ca.vertcat(zero, applied)
         eom = derive(ca.vertcat(q, qm), dz, T, U, Q, n_first=n)
         stiffness = ca.gradient(U - _gravity(q, par, features), qm)   # k(q, q_m)(q_m − q)
         x = ca.vertcat(q, dq, qm, dqm)
         xdot = ca.vertcat(dq, eom.ddz[:n], dqm, eom.ddz[n:])
+    forces = _generalized_forces(q, dq, dqm, par, features, friction,
+                                 2 * n if kind.flexible else n)
     name = f"fj_{kind.value}"
     opts = {"cse": True}
     fold = fold_powers_of_two      # exact: the same bits, fewer operations
@@ -227,21 +310,24 @@ def symbolic_model(kind: ModelKind, n_links: int, coupling: RotorCoupling,
                                       ["S"], opts)
         fns["stiffness_torque"] = ca.Function(f"{name}_stiffness_torque", [q, qm, p],
                                               [fold(stiffness)], ["q", "qm", "p"], ["tau_k"], opts)
-        fns["friction"] = ca.Function(f"{name}_friction", [dq, p], [fold(friction)], ["dq", "p"],
-                                      ["f"], opts)
         # at rest: the links' balance ∂U/∂q (springs against gravity) and its q_m-Jacobian
         balance = ca.gradient(eom.U, q)
         fns["link_balance"] = ca.Function(f"{name}_link_balance", [q, qm, p],
                                           [balance, ca.jacobian(balance, qm)],
                                           ["q", "qm", "p"], ["r", "dr_dqm"], opts)
-        # every non-conservative force but the torque, and its power ż·Q (≤ 0)
-        fns["dissipation"] = ca.Function(f"{name}_dissipation", [x, p],
-                                         [Q_nc, ca.dot(eom.dz, Q_nc)], ["x", "p"],
-                                         ["Q", "power"], opts)
+    fns["friction"] = ca.Function(f"{name}_friction", [dq, p], [fold(friction)], ["dq", "p"],
+                                  ["f"], opts)
+    # every non-conservative force but the torque, and its power ż·Q (≤ 0)
+    fns["dissipation"] = ca.Function(f"{name}_dissipation", [x, p],
+                                     [Q_nc, ca.dot(eom.dz, Q_nc)], ["x", "p"],
+                                     ["Q", "power"], opts)
+    G = ca.gradient(ca.SX(_gravity(q, par, features)), q)       # G(q) = ∂U_g/∂q
+    fns["gravity"] = ca.Function(f"{name}_gravity", [q, p], [fold(G)], ["q", "p"], ["G"], opts)
     return SymbolicModel(kind=kind, n_links=n, coupling=coupling, rotor_inertia=rotor_inertia,
                          features=features,
                          q=q, dq=dq, qm=qm, dqm=dqm, tau=tau, p=p, x=x, eom=eom,
-                         stiffness_torque=stiffness, friction=friction, functions=fns)
+                         stiffness_torque=stiffness, friction=friction, functions=fns,
+                         forces=forces)
 
 
 def _vec(value) -> np.ndarray:
@@ -296,7 +382,7 @@ class Model:
         if params.n_links != symbolic.n_links:
             raise ValueError(f"parameters have {params.n_links} links; the model has "
                              f"{symbolic.n_links}")
-        needed = Features.of(params)
+        needed = Features.of(params).needed_by(symbolic.kind)
         if not symbolic.features.covers(needed):
             missing = [f for f in needed.names() if f not in symbolic.features.names()]
             raise ValueError(f"the {symbolic.kind.value} model was derived without "
@@ -335,7 +421,14 @@ class Model:
         f = self.functions[name]
         checked = [vector(a, f.numel_in(i), f"{name}: {f.name_in(i)}")
                    for i, a in enumerate(args)]
-        return f(*checked, self.p)
+        out = f(*checked, self.p)
+        for value in (out if isinstance(out, tuple) else (out,)):
+            if not np.all(np.isfinite(np.asarray(value, dtype=float))):
+                big = max(float(np.abs(a).max()) for a in checked) if checked else 0.0
+                raise ValueError(f"{name}: the result is not finite at these inputs (the "
+                                 f"largest is {big:.3g}): beyond what the model can "
+                                 "evaluate in double precision")
+        return out
 
     def forward_dynamics(self, x, tau) -> np.ndarray:
         """ẋ for state x and motor torque τ [N·m]."""
@@ -361,12 +454,18 @@ class Model:
         """C(q, q̇) q̇ [N·m]."""
         return _vec(self._call("coriolis_vector", q, dq))
 
+    def gravity(self, q) -> np.ndarray:
+        """G(q) = ∂U_g/∂q [N·m], the links' weight at configuration q (zero without
+        gravity)."""
+        return _vec(self._call("gravity", q))
+
     def stiffness_torque(self, q, qm) -> np.ndarray:
         """k(q, q_m)(q_m − q) [N·m], eq. (12)/(18) (linear: k (q_m − q))."""
         return _vec(self._call("stiffness_torque", q, qm))
 
     def friction(self, dq) -> np.ndarray:
-        """f(q̇) [N·m], eq. (14) (zero for the linear model)."""
+        """f(q̇) [N·m], eq. (14) (zero where the model has no link friction: the paper's
+        linear and rigid models)."""
         return _vec(self._call("friction", dq))
 
     def rest_state(self, q) -> np.ndarray:
@@ -408,7 +507,7 @@ class Model:
 
 def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
                 n_links: int | None = None, rotor_coupling: RotorCoupling | str | None = None,
-                rotor_inertia: bool = False, features: Features | None = None) -> Model:
+                rotor_inertia: bool | None = None, features: Features | None = None) -> Model:
     """Build a model from its energies.
 
     Parameters
@@ -424,8 +523,11 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
         ``"none"``, ``"as_printed"``, ``"energy"`` or ``"eq15_as_printed"`` (see
         ``RotorCoupling``); defaults to ``energy`` for the nonlinear model (physical;
         the paper's ``as_printed`` is asked for by name) and ``none`` otherwise.
-    rotor_inertia : bool
-        Rigid model only: add the locked rotors (H = M + J_m, eq. 37).
+    rotor_inertia : bool, optional
+        Rigid model only: add the locked rotors as reflected inertia N² J_m on each joint
+        (H = M + N² J_m, eq. 37; Pinocchio's ``armature``). Default: on when the arm has
+        gears (a geared drive's rotor is most of the inertia a joint feels: a 100:1 drive
+        with J_m = 1.2e-5 kg·m² adds 0.12 kg·m²), off otherwise (the paper's eq. 5).
     features : Features, optional
         The effects beyond the paper to derive (gravity, gears, joint damping, motor
         friction, torque limits); default: those ``params`` uses.
@@ -457,5 +559,7 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
         raise ValueError("rotor_inertia applies to the rigid model only; flexible models "
                          "always carry their rotors")
     features = Features.of(params) if features is None else features
+    if rotor_inertia is None:
+        rotor_inertia = kind is ModelKind.RIGID and features.gears
     return Model(symbolic_model(kind, params.n_links, coupling, bool(rotor_inertia), features),
                  params)

@@ -7,6 +7,8 @@ allowed where a field says so. Links and joints are listed base to tip, one
     schema = 1                 # optional; the only version so far
     name = "my arm"            # optional
     gravity = 9.81             # m/s², along −y of the base frame (0: a horizontal arm)
+    friction_scope = "all"     # the models link friction enters: "all" (default) or
+                               # "nonlinear" (the paper: Spong's eq. 10 has none)
 
     [[links]]
     length = 0.6               # m                                      required
@@ -52,9 +54,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..files import read_toml, write_text
+from ..files import input_path, read_toml, write_text
 from .choices import Range
-from .params import ArmParameters, Friction, Joint, Link, ParameterLayout, Rotor
+from .params import ArmParameters, Friction, FrictionScope, Joint, Link, ParameterLayout, Rotor
 
 __all__ = ["load_parameters", "save_parameters", "parameters_from_dict", "SCHEMA_VERSION"]
 
@@ -78,7 +80,7 @@ _JOINT_KEYS = {"stiffness": _field("Joint", "stiffness"),
                "k_sw": _field("Joint", "k_sw"), "a_sw": _field("Joint", "a_sw")}
 _FRICTION_KEYS = {f"gamma{i}": _field("Friction", f"gamma{i}", "friction") for i in range(1, 7)}
 _TABLES = {"friction", "motor_friction"}
-_TOP_KEYS = {"schema", "name", "gravity", "links", "joints"}
+_TOP_KEYS = {"schema", "name", "gravity", "friction_scope", "links", "joints"}
 _REQUIRED = {"links": ("length", "mass"), "joints": ("stiffness", "rotor_inertia")}
 
 
@@ -160,6 +162,10 @@ def parameters_from_dict(data: dict, source: str = "parameters") -> ArmParameter
         raise r.fail("", f"name = {data['name']!r} must be a string")
     gravity = r.number("", "gravity", data.get("gravity", 0.0),
                        _field("ArmParameters", "gravity").range)
+    scope = data.get("friction_scope", FrictionScope.ALL.value)
+    if scope not in FrictionScope.values():
+        raise r.fail("", f"friction_scope = {scope!r}; allowed: "
+                     f"{', '.join(repr(v) for v in FrictionScope.values())}")
     link_tables, joint_tables = r.array(data, "links"), r.array(data, "joints")
     if len(link_tables) != len(joint_tables):
         raise r.fail("", f"{len(link_tables)} [[links]] but {len(joint_tables)} [[joints]]; "
@@ -190,7 +196,8 @@ def parameters_from_dict(data: dict, source: str = "parameters") -> ArmParameter
         motor.append(r.friction(f"{where}.motor_friction", t.get("motor_friction", {})))
     try:
         return ArmParameters(tuple(links), tuple(rotors), tuple(joints), tuple(friction),
-                             tuple(motor), gravity=gravity)
+                             tuple(motor), gravity=gravity,
+                             friction_scope=FrictionScope(scope))
     except ValueError as err:
         raise r.fail("", str(err)) from None
 
@@ -200,7 +207,7 @@ def load_parameters(path) -> ArmParameters:
 
     Raises ``ValueError`` (one line: the file, the key, the allowed range) for a file that
     breaks the schema, and ``OSError`` for one that cannot be read."""
-    path = Path(path)
+    path = input_path(path, "load_parameters")
     data = read_toml(path)
     return parameters_from_dict(data, str(path))
 
@@ -225,6 +232,9 @@ def parameters_to_toml(params: ArmParameters, name: str | None = None) -> str:
     if name:
         out.append(f"name = {_quoted(name)}")
     out.append(f"gravity = {_number(params.gravity)}    # m/s², along -y of the base frame")
+    if params.friction_scope is not FrictionScope.ALL:
+        out.append(f'friction_scope = "{params.friction_scope.value}"    # link friction '
+                   'enters the nonlinear model only')
     for link in params.links:
         out += ["", "[[links]]", f"length = {_number(link.length)}",
                 f"mass = {_number(link.mass)}", f"com = {_number(link.com)}",

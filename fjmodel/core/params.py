@@ -25,7 +25,11 @@ Conventions beyond the paper (each neutral value gives the paper's model exactly
   viscous through γ6) acts on the rotor's own rate N q̇_m, and link friction (eq. 14) on
   q̇ as in the paper;
 * ``Rotor.torque_limit`` [N·m, link side] saturates the torque every law commands
-  (inf: none).
+  (inf: none);
+* link friction (eq. 14) enters every model that the parameters build, the rigid and
+  linear ones included (``friction_scope = FrictionScope.ALL``, the default). The paper
+  applies it to its nonlinear model only (Spong's eq. 10 has none): its set says so with
+  ``FrictionScope.NONLINEAR``, so that the paper's linear model stays eq. (10).
 
 One assumption the paper does not state: the centre of mass of each link sits at its
 middle, ``l_ci = l_i / 2``. The paper gives ``I_i = m_i l_i² / 12`` (eq. 7), the inertia
@@ -53,7 +57,7 @@ from typing import ClassVar, Sequence
 
 import numpy as np
 
-from .choices import Range
+from .choices import Choice, Range
 
 __all__ = [
     "Field",
@@ -62,6 +66,7 @@ __all__ = [
     "Rotor",
     "Joint",
     "Friction",
+    "FrictionScope",
     "ArmParameters",
     "ParameterLayout",
     "StateLayout",
@@ -215,12 +220,26 @@ class Friction:
         return cls(0, 0, 0, 0, 0, 0)
 
 
+class FrictionScope(Choice):
+    """Which models the link friction f(q̇) of eq. (14) enters.
+
+    * ``ALL``: every model built from the parameters (rigid, linear, nonlinear): what a
+      parameter file's ``[joints.friction]`` means;
+    * ``NONLINEAR``: the nonlinear model only, as in the paper (its friction belongs to the
+      nonlinear joint model of Section II.C; Spong's eq. 10 and the rigid eq. 4 have none).
+    """
+
+    ALL = "all"
+    NONLINEAR = "nonlinear"
+    label = classmethod(lambda cls: "friction_scope")
+
+
 @dataclass(frozen=True)
 class ArmParameters:
     """Parameters of an n-link planar chain, one entry per link/joint in base-to-tip order,
     and the gravity acting on it (along −y of the base frame; 0: the paper's horizontal
-    arm). ``friction`` acts on the links (eq. 14), ``motor_friction`` on the rotors
-    (default: none)."""
+    arm). ``friction`` acts on the links (eq. 14) of the models ``friction_scope`` names
+    (default: every model), ``motor_friction`` on the rotors (default: none)."""
 
     links: tuple[Link, ...]
     rotors: tuple[Rotor, ...]
@@ -228,8 +247,10 @@ class ArmParameters:
     friction: tuple[Friction, ...]
     motor_friction: tuple[Friction, ...] | None = None
     gravity: float = 0.0
+    friction_scope: FrictionScope = FrictionScope.ALL
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "friction_scope", FrictionScope.parse(self.friction_scope))
         if self.motor_friction is None:
             object.__setattr__(self, "motor_friction", (Friction.off(),) * len(self.links))
         for name in ("links", "rotors", "joints", "friction", "motor_friction"):
@@ -256,6 +277,11 @@ class ArmParameters:
     @property
     def n_links(self) -> int:
         return len(self.links)
+
+    @property
+    def has_link_friction(self) -> bool:
+        """True when some joint's link friction (eq. 14) is not zero."""
+        return any(f.gammas != (0,) * 6 for f in self.friction)
 
     @property
     def layout(self) -> "ParameterLayout":
@@ -391,8 +417,10 @@ class ParameterLayout:
                            for i in range(self.n_links) for f in self.FIELDS] +
                           [getattr(params, f.attr) for f in self.GLOBALS], dtype=float)
 
-    def unpack(self, p: Sequence[float]) -> ArmParameters:
-        """The validated ``ArmParameters`` of a numeric ``p`` (inverse of ``pack``)."""
+    def unpack(self, p: Sequence[float], scope: "FrictionScope" = FrictionScope.ALL
+               ) -> ArmParameters:
+        """The validated ``ArmParameters`` of a numeric ``p`` (inverse of ``pack``; the
+        friction scope is not in ``p``: it chooses the graph, not a number)."""
         p = np.asarray(p, dtype=float).ravel()
         v = self.split(p)
         n = range(self.n_links)
@@ -403,7 +431,8 @@ class ParameterLayout:
         return ArmParameters(build(Link, "links"), build(Rotor, "rotors"),
                              build(Joint, "joints"), build(Friction, "friction"),
                              build(Friction, "motor_friction"),
-                             **{f.attr: v[f.short] for f in self.GLOBALS})
+                             **{f.attr: v[f.short] for f in self.GLOBALS},
+                             friction_scope=scope)
 
 
 PAPER_LINK = Link.uniform_rod(length=4.5, mass=1.5075)
@@ -413,10 +442,12 @@ PAPER_FRICTION = Friction(0.5, 150.0, 50.0, 2.0, 100.0, 0.5)
 
 
 def paper_parameters(n_links: int = 2) -> ArmParameters:
-    """The Section VI parameter set, its per-link values repeated for ``n_links`` links."""
+    """The Section VI parameter set, its per-link values repeated for ``n_links`` links;
+    its friction is the nonlinear model's (``FrictionScope.NONLINEAR``), as in the paper."""
     n = ParameterLayout(n_links).n_links
     return ArmParameters(links=(PAPER_LINK,) * n, rotors=(PAPER_ROTOR,) * n,
-                         joints=(PAPER_JOINT,) * n, friction=(PAPER_FRICTION,) * n)
+                         joints=(PAPER_JOINT,) * n, friction=(PAPER_FRICTION,) * n,
+                         friction_scope=FrictionScope.NONLINEAR)
 
 
 @dataclass(frozen=True)

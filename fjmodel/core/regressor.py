@@ -206,6 +206,11 @@ def base_structure(n_links: int, gravity: bool = False, rotors: bool = True
                          tuple(names[j] for j in kept))
 
 
+def _snap(v: float) -> float:
+    short = float(f"{v:.8g}")
+    return short if abs(short - v) <= 1e-13 * max(abs(v), 1.0) else float(v)
+
+
 def base_parameters(params: ArmParameters, structure: BaseStructure | None = None
                     ) -> tuple[np.ndarray, np.ndarray]:
     """(θ, K) of an arm: its base parameters θ = K π (π: ``standard_parameters``), K fitted
@@ -217,5 +222,10 @@ def base_parameters(params: ArmParameters, structure: BaseStructure | None = Non
                  8 * len(STANDARD) * n, 2)
     kept = list(base.columns)
     beta, *_ = np.linalg.lstsq(W[:, kept], W, rcond=None)
-    K = np.where(np.abs(beta) < 1e-10, 0.0, beta)
+    # K's entries are polynomials in the lengths (l_1 l_2, l_1², 1, ...), exact in
+    # principle; the fit leaves ~1e-15 of noise that depends on the BLAS kernel the machine
+    # runs. An entry within 1e-13 of a number of 8 significant digits (the paper's 4.5 m
+    # links give 20.25, 1.0, ...) is that number: the same θ, and generated C, on every
+    # machine; any other moves by nothing
+    K = np.vectorize(_snap)(np.where(np.abs(beta) < 1e-10, 0.0, beta))
     return K @ standard_parameters(params, base.rotors), K

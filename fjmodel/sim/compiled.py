@@ -92,15 +92,16 @@ class CompiledLoop:
         lib.fj_integrate.restype = ctypes.c_int
         lib.fj_integrate.argtypes = [dp, ctypes.c_int, dp, dp, dp, ctypes.c_int, dp,
                                      ctypes.c_int, dp, ctypes.c_double, ctypes.c_double,
-                                     ctypes.c_double, ctypes.c_long, dp, ip, dp, lp]
+                                     ctypes.c_double, ctypes.c_long, dp, dp, ip, dp, lp]
         lib.fj_outputs.restype = ctypes.c_int
         lib.fj_outputs.argtypes = [ctypes.c_int, dp, dp, dp, ctypes.c_int, dp, dp, dp, dp, dp]
         object.__setattr__(self, "_lib", lib)
 
     def integrate(self, x0, segments: np.ndarray, P, t_samples, rtol: float, atol: float,
-                  h_max: float = np.inf, max_steps: int = 50_000_000):
+                  h_max: float = np.inf, max_steps: int = 50_000_000, y_bound=None):
         """(status, X at the samples reached, t_stop, number of right-hand sides) for the
-        segment rows [a, b, c...]."""
+        segment rows [a, b, c...]; ``y_bound``: |X_i| past which an accepted step stops the
+        run (status 4, the offending state last; default none)."""
         dp = ctypes.POINTER(ctypes.c_double)
         seg = np.ascontiguousarray(segments, dtype=float)
         a, b = np.ascontiguousarray(seg[:, 0]), np.ascontiguousarray(seg[:, 1])
@@ -108,15 +109,18 @@ class CompiledLoop:
         x0, P = (np.ascontiguousarray(v, dtype=float) for v in (x0, P))
         ts = np.ascontiguousarray(t_samples, dtype=float)
         X = np.empty((len(ts) + 1, self.nx))
+        bound = np.ascontiguousarray(np.full(self.nx, np.inf) if y_bound is None else
+                                     np.minimum(np.asarray(y_bound, dtype=float), 1e300))
         n_out, t_stop, n_rhs = ctypes.c_int(0), ctypes.c_double(np.nan), ctypes.c_long(0)
         rc = self._lib.fj_integrate(x0.ctypes.data_as(dp), len(seg), a.ctypes.data_as(dp),
                                     b.ctypes.data_as(dp), c.ctypes.data_as(dp), c.shape[1],
                                     P.ctypes.data_as(dp), len(ts), ts.ctypes.data_as(dp),
                                     rtol, atol, h_max if np.isfinite(h_max) else 1e300,
-                                    max_steps, X.ctypes.data_as(dp), ctypes.byref(n_out),
+                                    max_steps, bound.ctypes.data_as(dp), X.ctypes.data_as(dp),
+                                    ctypes.byref(n_out),
                                     ctypes.byref(t_stop), ctypes.byref(n_rhs))
         n = n_out.value
-        return rc, X[:n + (1 if rc == 1 else 0)], t_stop.value, n_rhs.value
+        return rc, X[:n + (1 if rc in (1, 4) else 0)], t_stop.value, n_rhs.value
 
     def outputs(self, X, S, C, P):
         """(tau, monitor, y_p, target) at every sample."""

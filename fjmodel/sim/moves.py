@@ -41,7 +41,7 @@ from pathlib import Path as FilePath
 import numpy as np
 
 from ..core.choices import Choice, Range
-from ..files import read_toml
+from ..files import input_path, read_toml
 from .trajectory import Path, Segment
 
 __all__ = ["Profile", "point_to_point", "sampled_path", "read_path_csv", "read_trajectory",
@@ -212,7 +212,7 @@ def _waypoints_from_dict(data: dict, source: str) -> Path:
 
 def read_trajectory(file) -> Path:
     """A path from a file: ``.csv`` samples (``read_path_csv``) or ``.toml`` waypoints."""
-    file = FilePath(file)
+    file = input_path(file, "read_trajectory")
     suffix = file.suffix.lower()
     if suffix == ".csv":
         return read_path_csv(file)

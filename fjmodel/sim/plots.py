@@ -28,10 +28,11 @@ def _pyplot():
 
 
 def path_figure(result: SimResult, title: str, out: Path) -> Path:
-    """Desired vs actual path; gains (adaptive) or torques; position error vs time."""
+    """Desired vs actual path; gains (adaptive) or torques; position error vs time; the
+    joints' torsions q_m − q (and the motor angles beside the link angles)."""
     plt = _pyplot()
     adaptive = result.law_state is not None
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    fig, axes = plt.subplots(1, 4, figsize=(19, 4.6))
     ax = axes[0]
     ax.plot(result.desired[:, 0], result.desired[:, 1], "k--", lw=1, label="desired $u_m$")
     ax.plot(result.end_effector[:, 0], result.end_effector[:, 1], lw=1.2,
@@ -58,11 +59,24 @@ def path_figure(result: SimResult, title: str, out: Path) -> Path:
     ax.plot(result.t, np.hypot(err[:, 0], err[:, 1]), lw=1, label="vs desired")
     err = result.end_effector[:, :2] - result.reference[:, :2]
     ax.plot(result.t, np.hypot(err[:, 0], err[:, 1]), lw=1, label="vs reference model")
-    for tc in result.corner_times:
+    for tc in result.corner_times[result.corner_times <= result.t[-1]]:
         ax.axvline(tc, color="grey", lw=0.5, ls=":")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("position error [m]")
     ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    ax = axes[3]
+    n = result.model.n_links
+    q, qm = result.x[:, :n], result.x[:, 2 * n:3 * n]
+    for j in range(n):
+        ax.plot(result.t, 1e3 * (qm[:, j] - q[:, j]), lw=1, label=f"torsion {j + 1}")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("joint torsion $q_m - q$ [mrad]")
+    twin = ax.twinx()
+    for j in range(n):
+        twin.plot(result.t, q[:, j], lw=0.6, ls="--", color=f"C{j}", alpha=0.5)
+    twin.set_ylabel("link angles $q$ [rad] (dashed)")
+    ax.legend(fontsize=8, loc="upper left")
     ax.grid(True, alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()

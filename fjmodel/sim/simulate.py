@@ -39,10 +39,12 @@ from ..core.choices import Choice, Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.models import Model
 from .compiled import compiled_loop, unavailable_reason
+from .step_rule import run_step
 from .trajectory import Path, check_workspace
 
 __all__ = ["Integrator", "DivergenceBounds", "SimulationDiverged", "SimResult", "simulate",
-           "initial_state", "closed_loop_initial_state", "fixed_steps", "SAMPLE_SLACK"]
+           "initial_state", "closed_loop_initial_state", "fixed_steps", "substep",
+           "SAMPLE_SLACK"]
 
 #: relative slack of the fixed-step and sampling rules (a step count of 15 s / 1 ms is
 #: 15000, not 15001): the one place the rule's tolerance lives (the C harness is given
@@ -138,6 +140,10 @@ class SimResult:
     model: Model
     elbow: Elbow
     integrator: Integrator
+    #: the step the ``rk4`` integrator took [s] (None for the adaptive ones)
+    rk4_step: float | None = None
+    #: what the run chose that its caller did not ask for, one line each
+    notes: tuple = ()
 
     @property
     def corner_times(self) -> np.ndarray:
@@ -186,13 +192,36 @@ def closed_loop_initial_state(model: Model, path: Path, settings: LawSettings,
                            settings.law.initial_state(settings, model.params)])
 
 
+def substep(h: float, h_max: float) -> float:
+    """``h``, or h / k with the fewest equal sub-steps k that bring it to ``h_max`` or
+    below (a step rule's limit: ``sim.step_rule``)."""
+    return h if h <= h_max else h / math.ceil(h / h_max - 1e-9)
+
+
 def fixed_steps(duration: float, h_max: float) -> int:
     """Steps of a fixed-step integration of ``duration`` with steps of at most ``h_max``:
     ceil(duration / h_max) with a relative slack of ``SAMPLE_SLACK``."""
     return max(1, int(math.ceil(duration / h_max - SAMPLE_SLACK)))
 
 
-def _cause(law: Law, settings, reason: str) -> str:
+def _context(model: Model, path: Path, X0: np.ndarray, bounds: DivergenceBounds) -> dict:
+    """What besides the gains may explain a divergence: the start's rates, the command's
+    speed against the arm's reach, the stiffest joint mode."""
+    n = model.n_links
+    rates = np.abs(np.r_[X0[n:2 * n], X0[3 * n:4 * n]]).max()
+    reach = sum(link.length for link in model.params.links)
+    return {"start_rate": float(rates), "max_rate": bounds.max_rate,
+            "speed": path.peak_speed, "reach": reach}
+
+
+def _cause(law: Law, settings, reason: str, context: dict | None = None) -> str:
+    c = context or {}
+    if c.get("start_rate", 0.0) > 0.5 * c.get("max_rate", np.inf):
+        return (f"the start: its rates reach {c['start_rate']:.3g} rad/s, near the "
+                f"{c['max_rate']:g} rad/s bound before the law acts (initial=...)")
+    if c.get("speed", 0.0) > 2.0 * c.get("reach", np.inf):
+        return (f"the command: {c['speed']:.3g} m/s along the path, more than twice the arm's "
+                f"reach ({c['reach']:.3g} m) per second, faster than the arm can follow")
     hint = law.divergence_hint(settings, reason) if law.divergence_hint else None
     if hint:
         return hint
@@ -203,8 +232,17 @@ def _cause(law: Law, settings, reason: str) -> str:
 
 
 class _Checker:
-    def __init__(self, n: int, bounds: DivergenceBounds, law: Law, settings):
+    def __init__(self, n: int, bounds: DivergenceBounds, law: Law, settings,
+                 context: dict | None = None):
         self.n, self.bounds, self.law, self.settings = n, bounds, law, settings
+        self.context = context
+
+    def state_bounds(self, size: int) -> np.ndarray:
+        """|X_i| bounds the compiled integrator checks at every accepted step: the rates'
+        (q̇, q̇_m); the rest unbounded (checked at the samples)."""
+        n, out = self.n, np.full(size, np.inf)
+        out[n:2 * n] = out[3 * n:4 * n] = self.bounds.max_rate
+        return out
 
     def first_violation(self, t: np.ndarray, X: np.ndarray, err: np.ndarray,
                         ke: np.ndarray) -> tuple[int, str] | None:
@@ -233,7 +271,7 @@ class _Checker:
 
     def error(self, t, X, i, why, partial=None) -> SimulationDiverged:
         return SimulationDiverged(float(t[i]), X[i], why,
-                                  _cause(self.law, self.settings, why), partial)
+                                  _cause(self.law, self.settings, why, self.context), partial)
 
 
 @lru_cache(maxsize=64)
@@ -373,8 +411,22 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     _plan(model, path, law, t_end, dt_out, integrator, rk4_step)
     if check_path:
         check_workspace(path, tuple(link.length for link in model.params.links))
+    speed_limit = OperatingLimits().max_command_speed
+    if path.peak_speed > speed_limit:
+        raise ValueError(f"path '{path.name}' commands {path.peak_speed:.3g} m/s; allowed up "
+                         f"to {speed_limit:g} m/s (OperatingLimits.max_command_speed, what "
+                         "the embedded controller accepts)")
     if law.check is not None:          # before anything is built or compiled
         law.check(gains, model, path, initial_state(model, path, elbow, initial))
+    notes = []
+    if integrator is Integrator.RK4:   # never a step beyond RK4's stability for this arm
+        rule = run_step(model, path, gains, reference, elbow, initial)
+        if rk4_step > rule.h_max:
+            h = substep(rk4_step, rule.h_max)
+            notes.append(f"rk4: sub-stepping at {h:.3g} s ({rk4_step / h:.0f} steps per "
+                         f"{rk4_step:g} s asked; {rule.describe()})")
+            rk4_step = h
+            _plan(model, path, law, t_end, dt_out, integrator, rk4_step)
     cl = closed_loop(model.symbolic, law, gains.tracks, reference.form, path.degree)
     loop = None
     if integrator in (Integrator.AUTO, Integrator.COMPILED):
@@ -386,9 +438,10 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     P = np.concatenate([model.p, gains.pack(), reference.pack()])
     X0 = closed_loop_initial_state(model, path, gains, reference, elbow, initial)
     edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
-    checker = _Checker(model.n_links, bounds, law, gains)
+    checker = _Checker(model.n_links, bounds, law, gains, _context(model, path, X0, bounds))
     info = {"settings": gains, "reference_settings": reference, "model": model,
-            "elbow": elbow, "integrator": integrator}
+            "elbow": elbow, "integrator": integrator, "notes": tuple(notes),
+            "rk4_step": rk4_step if integrator is Integrator.RK4 else None}
 
     def diverged(t_new, X_new, i, why) -> SimulationDiverged:
         """The error at new sample i, with every sample before it as ``partial``."""
@@ -405,7 +458,10 @@ def simulate(model: Model, path: Path, gains: LawSettings,
             rows.append(np.r_[a, b, path.segment_at(a).padded(path.degree)])
             grids.append(a + _segment_grid(b - a, dt_out))
         t_new = np.concatenate(grids)
-        rc, X, t_stop, _ = loop.integrate(X0, np.array(rows), P, t_new, rtol, atol)
+        rc, X, t_stop, _ = loop.integrate(X0, np.array(rows), P, t_new, rtol, atol,
+                                          y_bound=checker.state_bounds(X0.size))
+        if rc == 4:          # stopped inside the integrator: the state past a bound last
+            t_new = np.append(t_new[:len(X) - 1], t_stop)
         bad = checker.first_violation(t_new[:len(X)], X, np.zeros(len(X)),
                                       np.zeros((len(X), 1))) if rc != 0 and len(X) else None
         if bad:                       # (a complete run is checked whole below)

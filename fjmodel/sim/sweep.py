@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.choices import Range
-from ..files import read_toml, replacing, write_text
+from ..files import input_path, read_toml, replacing, write_text
 
 __all__ = ["Distribution", "SweepSpec", "load_sweep", "run_one", "run_batch", "sweep",
            "SweepResult", "read_results", "BATCH_SIZE"]
@@ -147,7 +147,7 @@ def _parse_target(name: str) -> tuple[str, int | None, str]:
 
 def load_sweep(path) -> SweepSpec:
     """A ``SweepSpec`` from a TOML file (the schema above); one line per error."""
-    path = Path(path)
+    path = input_path(path, "load_sweep")
     data = read_toml(path)
     known = {f.name for f in dataclasses.fields(SweepSpec)}
     unknown = sorted(set(data) - known)

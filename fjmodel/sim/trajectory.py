@@ -37,7 +37,8 @@ from ..control import limits, presets
 from ..core.choices import Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 
-__all__ = ["Segment", "Stop", "Path", "square", "fitted_square", "fitted_square_dimensions", "circle",
+__all__ = ["Segment", "Stop", "Path", "square", "fitted_square", "fitted_square_dimensions",
+           "default_square", "circle",
            "line", "check_workspace",
            "path_configurations", "WORKSPACE_MARGIN", "PAPER_SQUARE_SIDE",
            "PAPER_TIME_PER_SIDE", "CORNER_ANGLE_DEG", "MAX_DEGREE"]
@@ -45,6 +46,8 @@ __all__ = ["Segment", "Stop", "Path", "square", "fitted_square", "fitted_square_
 #: the paper's square: side [m] and time per side [s] (0.84 m/s)
 PAPER_SQUARE_SIDE = presets.PAPER_SQUARE_SIDE
 PAPER_TIME_PER_SIDE = presets.PAPER_TIME_PER_SIDE
+#: the largest gap between the points the workspace check takes along a path [m]
+WORKSPACE_SPACING = 0.005
 #: how close to the reach limit (and to the inner limit |l1 − l2|) a path may come [m]
 WORKSPACE_MARGIN = limits.WORKSPACE_MARGIN
 #: a breakpoint is a corner when the direction of motion turns by more than this [deg]
@@ -297,6 +300,22 @@ class Path:
         return self.command(t)[:, :2]
 
     @cached_property
+    def workspace_points(self) -> np.ndarray:
+        """Positions dense in space along every segment (however short its time: a long
+        dwell never thins out a move), at most ``WORKSPACE_SPACING`` m apart, with the
+        exact closest approach to the base of every straight segment."""
+        pts = []
+        for seg in self.segments:
+            length = _arc_length(seg)
+            k = int(min(4096, max(16, np.ceil(length / WORKSPACE_SPACING))))
+            pts.append(seg.position(np.linspace(seg.t0, seg.t1, k + 1)))
+            if seg.degree == 1 and seg.moves:
+                p0, v = seg.p0, seg.velocity(seg.t0)
+                s = np.clip(-float(p0 @ v) / float(v @ v), 0.0, seg.duration)
+                pts.append(seg.position(np.array([seg.t0 + s])))
+        return np.vstack(pts)
+
+    @cached_property
     def peak_speed(self) -> float:
         """The largest commanded speed [m/s] (sampled, and at every breakpoint)."""
         t = np.union1d(np.linspace(0.0, self.duration, 4001), self.breakpoints)
@@ -371,7 +390,30 @@ def fitted_square(params, repetitions: int = 1) -> Path:
     """The paper's square scaled to an arm (``params``, ``fitted_square_dimensions``),
     counterclockwise from rest at the lower-right corner. The paper's arm would get a
     10.18 m square, 12.1 s per side."""
-    return square(*fitted_square_dimensions(params), repetitions)
+    side, time_per_side = fitted_square_dimensions(params)
+    return square(side, time_per_side, repetitions)
+
+
+def default_square(params=None, side: float | None = None, repetitions: int = 1) -> Path:
+    """The square every command runs when given no trajectory (one rule everywhere):
+    the paper's (12.6 m, 15 s a side) for the paper's arm (``params`` None), the square
+    fitted to an arm otherwise (``fitted_square``); a ``side`` given keeps the arm's speed
+    (the paper's 0.84 m/s, or the fitted speed per metre of reach), so its time per side
+    is side / speed, rounded to 0.1 s as the fitted one is.
+
+    >>> default_square().name, default_square(side=10.18).duration / 4
+    ('square 12.6 m x1', 12.1)
+    """
+    if params is None:
+        if side is None:
+            return square(repetitions=repetitions)
+        speed = PAPER_SQUARE_SIDE / PAPER_TIME_PER_SIDE
+    else:
+        if side is None:
+            return fitted_square(params, repetitions)
+        speed = FITTED_SPEED_PER_REACH * sum(link.length for link in params.links)
+    side = _LENGTH.check("square", "side", side)
+    return square(side, max(0.1, round(side / speed, 1)), repetitions)
 
 
 def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0),
@@ -405,7 +447,7 @@ def check_workspace(path: Path, lengths: tuple[float, ...],
     """Reject a path that leaves the annulus |l1 − l2 − …| + margin ≤ r ≤ Σl − margin."""
     reach = float(sum(lengths))
     inner = max(0.0, 2 * max(lengths) - reach)
-    pts = path.sample()
+    pts = path.workspace_points
     r = np.hypot(pts[:, 0], pts[:, 1])
     k = int(np.argmax(r))
     if r[k] > reach - margin:

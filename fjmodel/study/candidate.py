@@ -62,9 +62,16 @@ def _entries_xdot(model: Model) -> tuple[str, ...]:
 def _call(fn, what: str, shape, *args) -> np.ndarray:
     try:
         out = fn(*args)
+    except SystemExit as err:        # a candidate never ends the comparison, nor passes it
+        raise ValueError(f"the candidate's {what} called sys.exit({err.code!r}) instead of "
+                         "returning its result") from None
     except Exception as err:         # the candidate's own failure, named, one line
         raise ValueError(f"the candidate's {what} raised {type(err).__name__}: {err}") \
             from None
+    if np.iscomplexobj(out) or (isinstance(out, (list, tuple)) and any(
+            isinstance(v, complex) for v in np.ravel(np.asarray(out, dtype=object)))):
+        raise ValueError(f"the candidate's {what} returned complex numbers; expected real "
+                         "ones (a complex result is never compared by its real part)")
     try:
         arr = np.asarray(out, dtype=float)
     except (TypeError, ValueError):
@@ -104,11 +111,16 @@ def compare(candidate: Callable, params: ArmParameters | None = None, *,
     if params is not None and n_links is not None and n_links != params.n_links:
         raise ValueError(f"n_links = {n_links} but params has {params.n_links} links")
     n = params.n_links if params is not None else (2 if n_links is None else n_links)
+    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)):
+        raise ValueError(f"compare.n_samples = {n_samples!r} is not a whole number; allowed "
+                         f"range {_SAMPLES.describe()}")
     n_samples = int(_SAMPLES.check("compare", "n_samples", n_samples))
     tolerance = Range(0, 1, low_open=True).check("compare", "tolerance", tolerance)
     kind = ModelKind.parse(kind)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"compare.seed = {seed!r}: allowed a whole number >= 0")
     rng = np.random.default_rng(seed)
-    arm0 = params if params is not None else random_parameters(rng, n)
+    arm0 = params if params is not None else random_parameters(rng, n, "all")
     reference = build_model(kind, arm0, rotor_coupling=rotor_coupling)
     label = f"candidate vs {kind.value}" + (f"/{reference.rotor_coupling.value}"
                                              if kind is ModelKind.NONLINEAR else "")
@@ -124,7 +136,8 @@ def compare(candidate: Callable, params: ArmParameters | None = None, *,
     stats = {q.name: {"abs": 0.0, "rel": 0.0, "worst": -1, "entries": set(), "samples": []}
              for q in quantities}
     for i in range(n_samples):
-        arm = params if params is not None else (arm0 if i == 0 else random_parameters(rng, n))
+        arm = params if params is not None else (
+            arm0 if i == 0 else random_parameters(rng, n, "all"))
         model = reference if arm is arm0 else Model(reference.symbolic, arm)
         x = random_state(rng, n, kind.flexible)
         tau = rng.uniform(-1, 1, n) * _torque_scale(arm)

@@ -56,11 +56,14 @@ static const double D1 = -12715105075.0 / 11282082432.0, D3 = 87487479700.0 / 32
 /* Integrate segment by segment. Segment k spans [seg_a[k], seg_b[k]] with parameter
  * seg_c[k * nc ...]; samples t_samples (sorted, each in some (a, b]) are written to
  * X_out (n_samples x NX). Returns 0, 1 (a non-finite state: *t_stop is where), 2 (the step
- * size underflowed or max_steps were taken: *t_stop is where), 3 (a kernel error). */
+ * size underflowed or max_steps were taken: *t_stop is where), 3 (a kernel error), 4 (an
+ * accepted step left |y_i| <= y_bound[i]: the divergence bounds, checked at every step so
+ * that a diverging run stops at once; *t_stop is where, the state after X_out's samples). */
 int fj_integrate(const double *x0, int n_seg, const double *seg_a, const double *seg_b,
                  const double *seg_c, int nc, const double *P, int n_samples,
                  const double *t_samples, double rtol, double atol, double h_max,
-                 long max_steps, double *X_out, int *n_out, double *t_stop, long *n_rhs) {
+                 long max_steps, const double *y_bound, double *X_out, int *n_out,
+                 double *t_stop, long *n_rhs) {
   double y[NX], y1[NX], k1[NX], k2[NX], k3[NX], k4[NX], k5[NX], k6[NX], k7[NX], yt[NX];
   double r2[NX], r3[NX], r4[NX], r5[NX];
   int seg, i, j = 0;
@@ -159,6 +162,12 @@ int fj_integrate(const double *x0, int n_seg, const double *seg_a, const double 
           ++j;
         }
         *n_out = j;
+        for (i = 0; i < NX; ++i)
+          if (fabs(y1[i]) > y_bound[i]) {
+            *t_stop = tb;
+            memcpy(X_out + (long)*n_out * NX, y1, sizeof y1);   /* the offending state */
+            return 4;
+          }
         memcpy(y, y1, sizeof y);
         memcpy(k1, k7, sizeof k1);                        /* first same as last */
         s = last ? len : s + h;
