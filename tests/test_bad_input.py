@@ -253,7 +253,7 @@ CLI = [
     (["equations", "--model", "linear", "--format", "pdf"], "invalid choice", 2),
     (["equations", "--model", "rigid", "--rotor-coupling", "energy"], "allows only 'none'", 2),
     (["compare", "--samples", "0"], "integer >= 1", 2),
-    (["compare", "--seed", "x"], "invalid int", 2),
+    (["compare", "--seed", "x"], "--seed: must be a whole number >= 0, got 'x'", 2),
     (["figures", "--only", "bode"], "allowed: stiffness, friction", 2),
     (["stability", "--model", "linear", "--kd", "5:1:3"], "--kd '5:1:3'", 2),
     (["stability", "--model", "linear", "--kp", "0:1:0"], "--kp '0:1:0'", 2),

@@ -108,3 +108,80 @@ def test_the_spec_file_and_the_cli(tmp_path, capsys):
         f.write_text(text)
         with pytest.raises(ValueError, match=msg):
             load_sweep(f)
+
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_a_sweep_of_your_arm_with_its_gains(client, tmp_path):
+    """Before: the sweep ran the paper's 12.6 m square on any arm (every run invalid)."""
+    spec = SweepSpec(runs=4, seed=3, model="linear", controller="nonadaptive", t_end=2.0,
+                     params=str(EXAMPLES / "arms" / "vertical_3link.toml"),
+                     gains=str(EXAMPLES / "gains" / "vertical_3link_nonadaptive.toml"),
+                     vary={"joints[2].stiffness": Distribution("uniform", (1500.0, 2500.0)),
+                           "gains.kd": Distribution("uniform", (40.0, 60.0))})
+    sweep(spec, tmp_path, client=client, batch_size=2, progress=False)
+    rows = read_results(tmp_path).to_pylist()
+    assert [r["status"] for r in rows] == ["ok"] * 4, rows[0]["cause"]
+    assert all(40 <= r["vary:gains.kd"] <= 60 for r in rows)
+
+
+def test_an_all_invalid_sweep_fails_naming_why(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_text('runs = 3\nmodel = "linear"\ncontroller = "nonadaptive"\nt_end = 1.0\n'
+                 '[vary]\n"joints.stiffness" = {uniform = [-20.0, -10.0]}\n')
+    assert main(["sweep", str(f), "--out", str(tmp_path / "o"), "--workers", "1",
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "every run of the sweep is invalid: Joint.stiffness = -" in err and \
+        "allowed range (0, 1e+09]" in err
+
+
+@pytest.mark.parametrize("vary, says", [
+    ('"joints.stifness" = {uniform = [1.0, 2.0]}', "Joint has no field 'stifness'; allowed: "
+                                                    "stiffness, a1"),
+    ('"gains.gamma" = {uniform = [1.0, 2.0]}', "MsacGains has no field 'gamma'"),
+    ('"joints[5].a2" = {uniform = [1.0, 2.0]}', r"the arm has 2 joints \(indices 0 to 1\)"),
+    ('"reference.omega" = {uniform = [1.0, 2.0]}', "ReferenceSettings has no field 'omega'")])
+def test_a_bad_vary_key_is_refused_when_the_file_is_read(tmp_path, vary, says):
+    """Before: a 36-line traceback after the cluster had started."""
+    f = tmp_path / "s.toml"
+    f.write_text(f'runs = 3\n[vary]\n{vary}\n')
+    with pytest.raises(ValueError, match=says):
+        load_sweep(f)
+
+
+def test_resume_checks_the_contents_of_its_files(client, tmp_path):
+    """Before: a resumed sweep of an edited parameter file mixed two arms silently."""
+    arm = tmp_path / "arm.toml"
+    arm.write_text((EXAMPLES / "arms" / "paper_2link.toml").read_text())
+    spec = SweepSpec(runs=2, model="linear", controller="nonadaptive", t_end=1.0,
+                     params=str(arm))
+    sweep(spec, tmp_path / "o", client=client, batch_size=1, progress=False)
+    (tmp_path / "o" / "part-000001.parquet").unlink()
+    arm.write_text(arm.read_text().replace("mass = 1.5075", "mass = 1.6", 1))
+    with pytest.raises(ValueError, match=r"the contents of params = .*arm.toml changed"):
+        sweep(spec, tmp_path / "o", client=client, batch_size=1, progress=False)
+
+
+class _Stop(Exception):
+    pass
+
+
+def test_ten_million_runs_stream_with_few_tasks_in_flight(client, tmp_path):
+    """Before: the client submitted every batch up front (400,000 futures for 1e7 runs) and
+    grew 14 MB/s before the first result."""
+    seen = []
+
+    class Stream:
+        def write(self, text):
+            seen.append(len(client.futures))
+            raise _Stop
+
+        def flush(self):
+            pass
+    spec = SweepSpec(runs=10_000_000, model="linear", controller="nonadaptive", t_end=0.05)
+    t0 = time.time()
+    with pytest.raises(_Stop):
+        sweep(spec, tmp_path, client=client, batch_size=1, progress=Stream(), figure=False)
+    assert time.time() - t0 < 30 and seen and seen[0] <= 16

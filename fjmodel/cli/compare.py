@@ -55,7 +55,9 @@ def _child(args: argparse.Namespace, pipe) -> None:
     """In a child process: the comparison's rows, or the one-line error, through ``pipe``."""
     try:
         pipe.send(("rows", _rows(args)))
-    except (ValueError, OSError, ImportError) as err:
+    except OSError as err:
+        pipe.send(("oserror", str(err)))
+    except (ValueError, ImportError) as err:
         pipe.send(("error", str(err)))
     except BaseException as err:                       # noqa: BLE001 - reported, one line
         pipe.send(("error", f"the candidate's module raised {type(err).__name__}: {err}"))
@@ -81,6 +83,8 @@ def _isolated(args: argparse.Namespace) -> list:
     child.join()
     if kind == "error":
         raise ValueError(value)
+    if kind == "oserror":
+        raise OSError(value)
     return value
 
 

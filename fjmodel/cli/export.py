@@ -193,6 +193,10 @@ def _c_report(args: argparse.Namespace) -> int:
 
     if args.target != "host":
         from ..codegen.mcu import format_mcu_report, mcu_report
+        if args.generated:
+            raise ValueError("--generated is the host report's; --target "
+                             f"{args.target} generates the single-precision controller of "
+                             "--params / --gains itself")
         report = mcu_report(args.target, export_config(args))
         if args.json:
             import dataclasses
@@ -206,7 +210,17 @@ def _c_report(args: argparse.Namespace) -> int:
 
     if not 0 < args.min_ms <= 10_000:
         raise ValueError(f"--min-ms {args.min_ms}: allowed range (0, 10000] ms")
-    rows = footprint(min_ms=args.min_ms,
-                     generated=Path(args.generated) if args.generated else None)
+    gen = Path(args.generated) if args.generated else None
+    if args.params or args.gains or args.precision != "double":
+        from ..codegen.check import check_manifest
+        config = export_config(args)
+        if gen is None:                  # the arm's C, generated for the report
+            import tempfile
+            from ..codegen.generate import generate
+            gen = Path(tempfile.mkdtemp(prefix="fjmodel-report-")) / "gen"
+            generate(gen, config)
+        else:
+            check_manifest(gen, config)
+    rows = footprint(min_ms=args.min_ms, generated=gen)
     print(as_json(rows) if args.json else format_footprint(rows))
     return 0

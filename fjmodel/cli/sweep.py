@@ -36,4 +36,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"{result.written}/{result.runs} runs in {result.out} ({result.diverged} "
               f"diverged, {result.invalid} invalid draws, {result.skipped_batches} batches "
               f"already there) in {result.seconds:.1f} s; summary.json, histogram.png")
+    if result.all_invalid:
+        raise ValueError(f"every run of the sweep is invalid: {result.invalid_reason}")
     return 0

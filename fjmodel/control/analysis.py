@@ -46,7 +46,7 @@ from .presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KV
 __all__ = ["Linearization", "linearize", "StabilityMap", "stability_map", "FrozenGains",
            "spectral_abscissa_along", "kd_limit", "msac_integral_bound",
            "frozen_gain_jacobians", "rest_states", "STABILITY_TOLERANCE", "sliding_friction",
-           "friction_assumption", "MAX_GRID_POINTS", "MAX_GAIN"]
+           "friction_assumption", "MAX_GRID_POINTS", "MAX_GAIN", "FrictionLinearization"]
 
 #: an eigenvalue with real part above this [1/s] counts as unstable (a rigid-body mode
 #: without position feedback sits at 0 up to rounding)
@@ -183,6 +183,26 @@ def _grid(name: str, values) -> np.ndarray:
     return np.unique(v)
 
 
+class FrictionLinearization(Choice):
+    """Where a map linearizes an arm's friction: ``WORST`` of the two (the default),
+    ``AT_REST`` (its slope at zero speed, the steepest: a Coulomb friction's stick) or
+    ``SLIDING`` (its viscous part γ6 only: while sliding fast)."""
+
+    WORST = "worst"
+    AT_REST = "at_rest"
+    SLIDING = "sliding"
+    label = classmethod(lambda cls: "friction")
+
+
+def _plants(model: Model, friction) -> list[Model]:
+    """The plant(s) a map linearizes for the friction option."""
+    friction = FrictionLinearization.parse(friction)
+    if not friction_assumption(model) or friction is FrictionLinearization.AT_REST:
+        return [model]
+    sliding = Model(model.symbolic, sliding_friction(model.params), check_definite=False)
+    return [sliding] if friction is FrictionLinearization.SLIDING else [model, sliding]
+
+
 def sliding_friction(params):
     """The arm with every friction (link and motor) reduced to its viscous part γ6: what
     the friction's linearization gives while sliding fast, where the Coulomb and Stribeck
@@ -204,7 +224,7 @@ def _slopes(f, v=np.linspace(0.0, 50.0, 20001)) -> tuple[float, float]:
     return float(d[0]), float(d.min())
 
 
-def friction_assumption(model: Model) -> str:
+def friction_assumption(model: Model, friction=FrictionLinearization.WORST) -> str:
     """What friction the maps' linearization assumes, in words (empty without any)."""
     p = model.params
     carried = [] if model.symbolic.friction.is_zero() else [("link", f) for f in p.friction]
@@ -215,9 +235,13 @@ def friction_assumption(model: Model) -> str:
         return ""
     rest = ", ".join(f"{w} {_slopes(f)[0]:.4g}" for w, f in carried)
     dips = [(w, _slopes(f)[1]) for w, f in carried if _slopes(f)[1] < f.gamma6 - 1e-12]
-    text = (f"friction linearized twice, the map keeping the worse: at rest (its slope "
-            f"there, the steepest: {rest} N·m·s/rad) and sliding (its viscous part γ6 "
-            "only)")
+    friction = FrictionLinearization.parse(friction)
+    at_rest = f"at rest (its slope there, the steepest: {rest} N·m·s/rad)"
+    text = {FrictionLinearization.WORST: "friction linearized twice, the map keeping the "
+            f"worse: {at_rest} and sliding (its viscous part γ6 only)",
+            FrictionLinearization.AT_REST: f"friction linearized {at_rest}, as if stuck",
+            FrictionLinearization.SLIDING: "friction linearized sliding (its viscous part "
+            "γ6 only)"}[friction]
     if dips:
         text += "; the Stribeck dip below γ6 (" + ", ".join(
             f"{w} slope down to {d:.4g}" for w, d in dips) + ") is in neither"
@@ -262,9 +286,13 @@ def _fixed(kv, kn, gc) -> np.ndarray:
 
 def stability_map(model: Model, kp, kd, configurations, kv: float = PAPER_KV,
                   label: str = "", *, kn: float = NULL_SPACE_DAMPING,
-                  gc: float = GRAVITY_COMPENSATION) -> StabilityMap:
+                  gc: float = GRAVITY_COMPENSATION,
+                  friction: FrictionLinearization | str = FrictionLinearization.WORST
+                  ) -> StabilityMap:
     """Worst spectral abscissa of the constant-gain composite law over the (K_p, K_d) grid,
-    at rest in each of ``configurations`` (N × n link angles)."""
+    at rest in each of ``configurations`` (N × n link angles); an arm's friction
+    linearized as ``friction`` says (``FrictionLinearization``, the worse of at rest and
+    sliding by default)."""
     kp, kd = _grid("kp", kp), _grid("kd", kd)
     if kp.size * kd.size > MAX_GRID_POINTS:
         raise ValueError(f"the grid has {kp.size} x {kd.size} = {kp.size * kd.size:,} points; "
@@ -273,12 +301,9 @@ def stability_map(model: Model, kp, kd, configurations, kv: float = PAPER_KV,
     q = _configurations(model, configurations)
     P, D = np.meshgrid(kp, kd, indexing="ij")
     KE = np.vstack([P.ravel(), P.ravel(), D.ravel(), D.ravel()])
-    worst = _worst_abscissa(model, q, KE, w)
-    friction = friction_assumption(model)
-    if friction:
-        sliding = Model(model.symbolic, sliding_friction(model.params), check_definite=False)
-        worst = np.maximum(worst, _worst_abscissa(sliding, q, KE, w))
-    return StabilityMap(kp, kd, float(w[0]), worst.reshape(P.shape), label, friction)
+    worst = np.max([_worst_abscissa(m, q, KE, w) for m in _plants(model, friction)], axis=0)
+    return StabilityMap(kp, kd, float(w[0]), worst.reshape(P.shape), label,
+                        friction_assumption(model, friction))
 
 
 class FrozenGains(Choice):
@@ -320,7 +345,8 @@ def spectral_abscissa_along(model: Model, result, kv: float | None = None, every
 
 def kd_limit(model: Model, kp: float, configurations, kv: float = PAPER_KV,
              kd_max: float = 200.0, tol: float = 1e-3, *, kn: float = NULL_SPACE_DAMPING,
-             gc: float = GRAVITY_COMPENSATION) -> float:
+             gc: float = GRAVITY_COMPENSATION,
+             friction: FrictionLinearization | str = FrictionLinearization.WORST) -> float:
     """The upper edge of the stable K_d interval at K_p = ``kp`` [N·s/m]: the constant-gain
     loop is stable, at rest in every one of ``configurations`` (and for an arm with
     friction, in both of its linearizations: ``friction_assumption``), for K_d just below
@@ -330,8 +356,7 @@ def kd_limit(model: Model, kp: float, configurations, kv: float = PAPER_KV,
         raise ValueError(f"kp = {kp}: allowed range [0, inf) N/m")
     w = _fixed(kv, kn, gc)
     q = _configurations(model, configurations)
-    plants = [model] + ([Model(model.symbolic, sliding_friction(model.params),
-                               check_definite=False)] if friction_assumption(model) else [])
+    plants = _plants(model, friction)
 
     def stable(kd_values) -> np.ndarray:
         kd_values = np.atleast_1d(kd_values)

@@ -173,7 +173,7 @@ def read_path_csv(file) -> Path:
         i, j = np.argwhere(~np.isfinite(a))[0]
         raise ValueError(f"{file}: row {i + 2}, column {header[j]}: not finite")
     return sampled_path(a[:, 0], a[:, 1:3], a[:, 3:5] if a.shape[1] == 5 else None,
-                        name=file.name)
+                        name=str(file))
 
 
 def _waypoints_from_dict(data: dict, source: str) -> Path:

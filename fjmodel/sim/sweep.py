@@ -8,7 +8,13 @@ and the distributions of what varies::
     model = "nonlinear"                      # linear | nonlinear
     controller = "msac"                      # any registered law
     params = "examples/arms/paper_2link.toml"   # optional; default the paper's arm
-    laps = 1                                 # laps of the paper's square (optional)
+    gains = "examples/gains/my_msac.toml"    # optional: the law's gains and reference model
+                                             # (fjmodel.control.settings_files); default:
+                                             # the law's defaults
+    trajectory = "examples/trajectories/pick_and_place.toml"   # optional; default the
+                                             # square every command runs (the paper's, or
+                                             # the one fitted to a params arm)
+    laps = 1                                 # laps of that square (optional)
     t_end = 60.0                             # optional; default the path's duration
     [vary]
     "joints.stiffness" = {uniform = [200.0, 800.0]}     # every joint, one value per run
@@ -26,7 +32,11 @@ distributed** in batches (a ``LocalCluster`` of processes by default, or the sch
 divergence time and cause, metrics): results stream to disk, a killed worker's batch is
 recomputed by Dask and written once, and a re-run of an interrupted sweep skips the parts
 already written. A run that diverges is a row (``status = "diverged"``), not a failure of
-the sweep. At the end: ``summary.json`` and ``histogram.png``.
+the sweep; a sweep none of whose runs is valid is (``SweepResult.all_invalid``, the reason
+named). At most a few batches per worker are in flight at once, so a sweep of 1e7 runs
+starts at once and its client's memory stays flat. A resumed sweep checks the contents of
+its input files (a hash of each, in ``sweep.json``), never only their names. At the end:
+``summary.json`` and ``histogram.png``.
 """
 
 from __future__ import annotations
@@ -99,6 +109,8 @@ class SweepSpec:
     model: str = "nonlinear"
     controller: str = "msac"
     params: str | None = None
+    gains: str | None = None
+    trajectory: str | None = None
     laps: int = 1
     t_end: float | None = None
     rtol: float = 1e-7
@@ -120,8 +132,26 @@ class SweepSpec:
         law_named(self.controller)
         if self.t_end is not None:
             Range(0, 1e6, low_open=True, unit="s").check("sweep", "t_end", self.t_end)
+        for key in ("params", "gains", "trajectory"):
+            if getattr(self, key) is not None and not isinstance(getattr(self, key), str):
+                raise ValueError(f"{key} = {getattr(self, key)!r}: expected a file path")
+        if self.trajectory is not None and self.laps != 1:
+            raise ValueError("laps shape the default square; a trajectory file is the path "
+                             "itself (repeat it in its file)")
         for name in self.vary:
             _parse_target(name)
+        _base(self)                 # the files read and checked now, not in the cluster
+        _check_targets(self)
+
+    def inputs(self) -> dict:
+        """{key: sha256 of the file's contents} of every input file the sweep reads."""
+        import hashlib
+        out = {}
+        for key in ("params", "gains", "trajectory"):
+            name = getattr(self, key)
+            if name is not None:
+                out[key] = hashlib.sha256(Path(name).read_bytes()).hexdigest()
+        return out
 
     def to_json(self) -> dict:
         d = dataclasses.asdict(self)
@@ -145,6 +175,67 @@ def _parse_target(name: str) -> tuple[str, int | None, str]:
     return head, index, attr
 
 
+def _check_targets(spec: "SweepSpec") -> None:
+    """Every [vary] key names a field the run has (of the arm's links, joints, ...; of the
+    law's settings; of the reference model) and an index the arm has: refused when the
+    file is read, not after the cluster started."""
+    from ..control.law import law_named
+    from ..control.settings import ReferenceSettings
+    from ..core.params import Friction, Joint, Link, Rotor
+    kinds = {"links": Link, "rotors": Rotor, "joints": Joint, "friction": Friction,
+             "motor_friction": Friction, "gains": law_named(spec.controller).settings_type,
+             "reference": ReferenceSettings}
+    n_links = None
+    for name in spec.vary:
+        head, index, attr = _parse_target(name)
+        if head == "gravity":
+            continue
+        fields = [f.name for f in dataclasses.fields(kinds[head]) if not f.name.startswith("_")]
+        if attr not in fields:
+            raise ValueError(f"vary: {name!r}: {kinds[head].__name__} has no field {attr!r}; "
+                             f"allowed: {', '.join(fields)}")
+        if index is not None:
+            if n_links is None:
+                n_links = _base(spec)[0].n_links      # (cached: read once)
+            if index >= n_links:
+                raise ValueError(f"vary: {name!r}: the arm has {n_links} {head} (indices 0 to "
+                                 f"{n_links - 1})")
+
+
+def _base(spec: "SweepSpec"):
+    """(params, settings, reference, path) of the sweep before any draw (read once per
+    worker: the files' contents are checked against the manifest's hashes)."""
+    return _load_base(spec.params, spec.gains, spec.trajectory, spec.controller, spec.laps,
+                      tuple(sorted(spec.inputs().items())))
+
+
+@lru_cache(maxsize=8)
+def _load_base(params_file, gains_file, trajectory_file, controller, laps, contents):
+    """(keyed by the files' contents too: an edited file is read again, never served
+    from the cache)"""
+    from ..control.law import law_named
+    from ..control.settings import ReferenceSettings
+    from ..control.settings_files import load_settings
+    from ..core.param_files import load_parameters
+    from ..core.params import paper_parameters
+    from .trajectory import default_square
+    params = load_parameters(params_file) if params_file else paper_parameters()
+    if gains_file:
+        settings, reference = load_settings(gains_file)
+        if settings.law.name != controller:
+            raise ValueError(f"gains = {gains_file!r} is for the {settings.law.name} law; the "
+                             f"sweep's controller is {controller}")
+        reference = reference or ReferenceSettings()
+    else:
+        settings, reference = law_named(controller).settings_type(), ReferenceSettings()
+    if trajectory_file:
+        from .moves import read_trajectory
+        path = read_trajectory(trajectory_file)
+    else:
+        path = default_square(params if params_file else None, None, laps)
+    return params, settings, reference, path
+
+
 def load_sweep(path) -> SweepSpec:
     """A ``SweepSpec`` from a TOML file (the schema above); one line per error."""
     path = input_path(path, "load_sweep")
@@ -165,9 +256,14 @@ def load_sweep(path) -> SweepSpec:
             vary[name] = Distribution(kind, tuple(args))
         except ValueError as err:
             raise ValueError(f"{path}: vary.{name}: {err}") from None
+    base = path.parent          # file paths inside a sweep file are relative to it
+    for key in ("params", "gains", "trajectory"):
+        if isinstance(data.get(key), str) and not Path(data[key]).is_absolute() and \
+                not Path(data[key]).exists() and (base / data[key]).exists():
+            data[key] = str(base / data[key])
     try:
         return SweepSpec(**{**data, "vary": vary})
-    except (ValueError, TypeError) as err:
+    except (ValueError, TypeError, OSError) as err:
         raise ValueError(f"{path}: {err}") from None
 
 
@@ -178,13 +274,7 @@ def _draw(spec: SweepSpec, index: int) -> dict:
 
 def _apply(spec: SweepSpec, values: dict):
     """(params, gains, reference) with the drawn values."""
-    from ..control.law import law_named
-    from ..control.settings import ReferenceSettings
-    from ..core.param_files import load_parameters
-    from ..core.params import paper_parameters
-
-    params = load_parameters(spec.params) if spec.params else paper_parameters()
-    law = law_named(spec.controller)
+    params, base_settings, base_reference, _ = _base(spec)
     gains, ref = {}, {}
     groups = {g: list(getattr(params, g)) for g in ("links", "rotors", "joints", "friction",
                                                      "motor_friction")}
@@ -208,17 +298,9 @@ def _apply(spec: SweepSpec, values: dict):
                                      f"field {attr!r}")
                 items[i] = dataclasses.replace(items[i], **{attr: value})
     params = dataclasses.replace(params, **groups, gravity=gravity)
-    settings = law.settings_type(**gains)
-    reference = ReferenceSettings(**ref) if ref else ReferenceSettings()
+    settings = dataclasses.replace(base_settings, **gains)
+    reference = dataclasses.replace(base_reference, **ref)
     return params, settings, reference
-
-
-@lru_cache(maxsize=8)
-def _square(laps: int):
-    """The sweep's path, built once per worker (a Path is immutable; its derived tables,
-    the corners and the workspace samples, are then computed once, not per run)."""
-    from .trajectory import square
-    return square(repetitions=laps)
 
 
 def run_one(spec: SweepSpec, index: int) -> dict:
@@ -233,7 +315,7 @@ def run_one(spec: SweepSpec, index: int) -> dict:
     try:
         params, settings, reference = _apply(spec, values)
         model = build_model(spec.model, params)
-        result = simulate(model, _square(spec.laps), settings, reference,
+        result = simulate(model, _base(spec)[3], settings, reference,
                           t_end=spec.t_end,
                           rtol=spec.rtol, atol=spec.atol)
     except SimulationDiverged as err:
@@ -297,10 +379,18 @@ class SweepResult:
     invalid: int
     seconds: float
     skipped_batches: int
+    #: the most common reason of the invalid runs ("" when none is)
+    invalid_reason: str = ""
+
+    @property
+    def all_invalid(self) -> bool:
+        """No run of the sweep could start: its set-up or every draw is refused."""
+        return self.written > 0 and self.invalid == self.written
 
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)
         d["out"] = str(self.out)
+        d["all_invalid"] = self.all_invalid
         return d
 
 
@@ -333,16 +423,26 @@ def sweep(spec: SweepSpec, out, *, scheduler: str | None = None, client=None,
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     manifest = out / "sweep.json"
+    inputs = spec.inputs()
     if manifest.exists():
         have = json.loads(manifest.read_text())
         if have.get("spec") != spec.to_json() or have.get("batch_size") != batch_size:
             raise ValueError(f"{out} holds another sweep (its sweep.json differs); give a new "
                              "folder or the same spec and batch size")
+        changed = [k for k, v in inputs.items() if have.get("inputs", {}).get(k) != v]
+        if changed:
+            raise ValueError(f"{out} holds a sweep of other inputs: the contents of "
+                             f"{', '.join(f'{k} = {getattr(spec, k)}' for k in changed)} "
+                             "changed since it started; give a new folder")
     else:
-        write_text(manifest, json.dumps({"spec": spec.to_json(), "batch_size": batch_size},
-                                        indent=1) + "\n")
+        write_text(manifest, json.dumps({"spec": spec.to_json(), "batch_size": batch_size,
+                                         "inputs": inputs}, indent=1) + "\n")
     n_batches = -(-spec.runs // batch_size)
-    todo = [b for b in range(n_batches) if not _part(out, b).exists()]
+    # the parts already written, listed once (1e7 runs must not stat 1e7 files), and the
+    # batches still to run, generated lazily
+    written = {int(p.stem.split("-")[1]) for p in out.glob("part-*.parquet")}
+    written = {b for b in written if b < n_batches}
+    todo = (b for b in range(n_batches) if b not in written)
     stream = sys.stderr if progress is True else (progress or None)
     t0 = time.time()
     own = None
@@ -354,18 +454,31 @@ def sweep(spec: SweepSpec, out, *, scheduler: str | None = None, client=None,
                                    dashboard_address=":0")
             client = own = Client(cluster)
     try:
-        done = (n_batches - len(todo)) * batch_size
+        done = len(written) * batch_size
         diverged = 0
-        futures = [client.submit(run_batch, spec, b, batch_size, key=f"fjm-sweep-{b}-"
-                                 f"{spec.seed}", pure=False) for b in todo]
-        index = {f.key: b for f, b in zip(futures, todo)}
-        for future in as_completed(futures):
+        # a bounded window of batches in flight: the client's memory stays flat and the
+        # first results stream at once, however many runs the sweep has
+        window = max(4, 4 * len(client.scheduler_info().get("workers", {})) or 8)
+        pending = todo
+        index = {}
+
+        def submit(b):
+            f = client.submit(run_batch, spec, b, batch_size, key=f"fjm-sweep-{b}-"
+                              f"{spec.seed}", pure=False)
+            index[f.key] = b
+            return f
+
+        queue = as_completed([submit(b) for _, b in zip(range(window), pending)])
+        for future in queue:
             rows = future.result()
-            _write_part(out, index[future.key], rows)
+            _write_part(out, index.pop(future.key), rows)
             done += len(rows)
             diverged += sum(r["status"] == "diverged" for r in rows)
             _progress(min(done, spec.runs), spec.runs, diverged, t0, stream)
             future.release()
+            nxt = next(pending, None)
+            if nxt is not None:
+                queue.add(submit(nxt))
         if stream is not None:
             stream.write("\n")
     finally:
@@ -376,9 +489,12 @@ def sweep(spec: SweepSpec, out, *, scheduler: str | None = None, client=None,
                 cluster.close()
     table = read_results(out)
     statuses = table.column("status").to_pylist() if table.num_rows else []
+    causes = [c for s, c in zip(statuses, table.column("cause").to_pylist())
+              if s == "invalid"] if statuses else []
+    reason = max(set(causes), key=causes.count) if causes else ""
     result = SweepResult(out, spec.runs, table.num_rows, statuses.count("diverged"),
                          statuses.count("invalid"), time.time() - t0,
-                         n_batches - len(todo))
+                         len(written), reason)
     _summary(out, table, result, figure)
     return result
 
@@ -400,14 +516,18 @@ def _summary(out: Path, table, result: SweepResult, figure: bool) -> None:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         from .plots import save_figure
-        fig, axes = plt.subplots(1, 3, figsize=(12, 3.4))
+        fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
         # the later peak torque: the initial one is set by the start's geometry and the
         # command's step, the same in every run of a parameter sweep
-        for ax, name in zip(axes, ("overshoot_max_m", "rms_error_desired_m",
-                                   "peak_torque_after_transient_Nm")):
+        labels = {"overshoot_max_m": "largest overshoot [m]",
+                  "rms_error_desired_m": "RMS error from the command [m]",
+                  "peak_torque_after_transient_Nm": "peak torque after the start [N·m]"}
+        for ax, (name, label) in zip(axes, labels.items()):
             v = np.asarray(table.column(name).to_pylist(), dtype=float)
             ax.hist(v[np.isfinite(v)], bins=40, color="tab:blue")
-            ax.set_xlabel(name)
+            ax.set_xlabel(label)
+            ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
+            ax.tick_params(axis="x", labelrotation=30, labelsize=8)
         axes[0].set_ylabel("runs")
         fig.suptitle(f"{result.written} runs, {result.diverged} diverged")
         fig.tight_layout()

@@ -68,6 +68,9 @@ def _call(fn, what: str, shape, *args) -> np.ndarray:
     except Exception as err:         # the candidate's own failure, named, one line
         raise ValueError(f"the candidate's {what} raised {type(err).__name__}: {err}") \
             from None
+    if out is None:
+        raise ValueError(f"the candidate's {what} returned None, not numbers (a missing "
+                         "return?)")
     if np.iscomplexobj(out) or (isinstance(out, (list, tuple)) and any(
             isinstance(v, complex) for v in np.ravel(np.asarray(out, dtype=object)))):
         raise ValueError(f"the candidate's {what} returned complex numbers; expected real "

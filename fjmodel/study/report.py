@@ -140,12 +140,15 @@ def _beyond_the_paper(interp: Interpretation, laps: int, progress, out_dir: Path
     """Long runs, stability maps and the bounded adaptation: records and figures."""
     runs, bounds = long_runs(interp, laps, progress=progress, **sim_options)
     progress("reproduce: stability maps")
-    maps, limits = [], {}
-    for name in LONG_RUN_SCENARIOS:
-        model = scenario_model(scenario(name))
+    maps, limits, sliding = [], {}, {}
+    for name in LONG_RUN_SCENARIOS:      # the friction at rest, as the narrative reads it;
+        model = scenario_model(scenario(name))      # sliding beside it (the worse case)
         maps.append(stability_map(model, MAP_KP, MAP_KD,
-                                  square_configurations(model, interp, 16), label=name))
-        limits[name] = round(kd_limit(model, PAPER_KP, square_configurations(model, interp)), 3)
+                                  square_configurations(model, interp, 16), label=name,
+                                  friction="at_rest"))
+        q = square_configurations(model, interp)
+        limits[name] = round(kd_limit(model, PAPER_KP, q, friction="at_rest"), 3)
+        sliding[name] = round(kd_limit(model, PAPER_KP, q, friction="sliding"), 3)
     progress("reproduce: one lap of each plant under the bounded adaptation")
     gain_options = {"kp_integral_max": bounds[0], "kd_integral_max": bounds[1]}
     bounded = [scenario_record(run_scenario(scenario(name), interp, gain_options=gain_options,
@@ -153,7 +156,7 @@ def _beyond_the_paper(interp: Interpretation, laps: int, progress, out_dir: Path
     record = {"long_runs": [summary(r) for r in runs],
               "stability": {"kv": maps[0].kv, "kp_grid": MAP_KP.tolist(),
                             "kd_grid": MAP_KD.tolist(), "kd_limit_at_kp": PAPER_KP,
-                            "kd_limit": limits,
+                            "kd_limit": limits, "kd_limit_sliding": sliding,
                             "stable_fraction": {m.label: round(float(m.stable.mean()), 4)
                                                 for m in maps}},
               "remedy": {"kp_integral_max": round(bounds[0], 4),
@@ -175,6 +178,20 @@ def _check_out_dir(out_dir: Path) -> None:
             any(out_dir.iterdir()) and not (out_dir / "results.json").exists())):
         raise ValueError(f"--out {out_dir}: exists and is not an earlier fjm reproduce output "
                          "(no results.json); give a new or empty folder")
+    # the output is built beside it and renamed into place: that folder must take files
+    # now, before any scenario runs (not after minutes of work)
+    parent = out_dir.resolve().parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    import os
+    import tempfile
+    try:
+        if not os.access(parent, os.W_OK):
+            raise PermissionError("not writable")
+        tempfile.TemporaryDirectory(dir=parent).cleanup()
+    except OSError as err:
+        raise ValueError(f"--out {out_dir}: its folder {parent} cannot take the output "
+                         f"({getattr(err, 'strerror', None) or err})") from None
 
 
 def reproduce(out_dir: Path, interpretation: Interpretation | None = None, *,

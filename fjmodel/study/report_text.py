@@ -125,7 +125,12 @@ def _long_run_section(results: dict) -> list[str]:
               + ", ".join(f"{v:.2f} N·s/m ({k})" for k, v in st["kd_limit"].items())
               + ". When K_Ie13 crosses it, the frozen abscissa turns positive and the run "
               "leaves its bounds a moment later; the nonlinear plant's friction "
-              "(dγ/dq̇ ≈ 250 N·m·s/rad at rest) lifts its edge and it stays bounded.", "",
+              "(dγ/dq̇ ≈ 250 N·m·s/rad at rest) lifts its edge and it stays bounded. "
+              "Linearized sliding instead (the friction's viscous γ6 alone, what it gives "
+              "while the joints move fast), the edges are " + ", ".join(
+                  f"{v:.2f} N·s/m ({k})" for k, v in st.get("kd_limit_sliding", {}).items())
+              + ": the friction's margin is its stick, which the joints leave while they "
+              "move (`fjm stability` keeps the worse of the two).", "",
               "![Long runs](long_runs.png)", "",
               "## Stability map of the constant-gain law", "",
               f"Spectral abscissa of the plant under τ = Jᵀ(K_p e_pos + K_d e_vel) + K_v(q̇ − "
