@@ -1,0 +1,282 @@
+"""Models of a spatial serial chain (``chain.Robot``) from their energies.
+
+Per body i, in its own frame, with its standard parameters π_i = [m, h = m c, J] (J the
+inertia about the body's origin; linear in everything below):
+
+    T_i = ½ m |v_i|² + v_i · (ω_i × h) + ½ ω_iᵀ J ω_i,      U_i = −gᵀ (m p_i + R_i h),
+
+v_i and ω_i the velocity of the body's origin and its angular velocity, built recursively
+from the parent's (ω_i = R_qᵀ R_oᵀ ω_p + a_i q̇_i, v_i = R_qᵀ R_oᵀ (v_p + ω_p × r_o), R_o
+and r_o the joint's fixed origin, R_q its turn q_i about a_i), so that no rotated vector
+is ever squared; p_i, R_i the body's pose in the base frame. The drives add Spong's model
+(eqs. 8–11): each rotor's own rotation T_m = ½ J_m (N q̇_m)², the spring ½ k (q_m − q)²,
+the damping d (q̇_m − q̇) as a dissipative element, τ on the motor coordinates (state
+and torque on the link side of the gears, as for the planar arms). The rigid model carries
+the rotors as reflected inertia N² J_m on its joints (Pinocchio's ``armature``) when the
+robot has drives. Euler–Lagrange (``lagrange.derive``) gives M, C q̇, G and the forward
+dynamics by a Schur complement and an LDLᵀ solve of the derived M; nothing is hand-typed.
+
+Every Function takes the packed parameters ``p`` last: the bodies' standard parameters
+(10 each, Pinocchio's order), then per joint [k, J_m, N, d], then the gravity vector.
+
+Examples
+--------
+>>> from fjmodel.core.urdf import example_urdf, load_robot
+>>> m = build_spatial_model("rigid", load_robot(example_urdf("ur5")))
+>>> m.mass_matrix([0.0] * 6).shape, m.n_links
+((6, 6), 6)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from . import energies
+from .chain import Robot
+from .choices import vector
+from .folding import fold_powers_of_two
+from .lagrange import derive
+from .params import StateLayout
+
+__all__ = ["SpatialModel", "build_spatial_model", "parameter_names", "pack_parameters",
+           "DRIVE_FIELDS"]
+
+#: per joint, after the bodies' standard parameters
+DRIVE_FIELDS = ("k", "Jm", "N", "d")
+_STANDARD = ("m", "hx", "hy", "hz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+
+
+def parameter_names(robot: Robot) -> list[str]:
+    n = robot.n_joints
+    return ([f"{s}_{i + 1}" for i in range(n) for s in _STANDARD] +
+            [f"{s}_{i + 1}" for i in range(n) for s in DRIVE_FIELDS] + ["gx", "gy", "gz"])
+
+
+def pack_parameters(robot: Robot) -> np.ndarray:
+    """``p`` of the robot (``parameter_names`` order)."""
+    drives = robot.drives or ()
+    out = [b.standard_parameters for b in robot.bodies]
+    out += [np.array([d.stiffness, d.rotor_inertia, d.gear_ratio, d.damping])
+            for d in drives] or [np.array([1.0, 0.0, 1.0, 0.0])] * robot.n_joints
+    return np.concatenate(out + [np.array(robot.gravity)])
+
+
+def _skew(a):
+    return ca.vertcat(ca.horzcat(0, -a[2], a[1]), ca.horzcat(a[2], 0, -a[0]),
+                      ca.horzcat(-a[1], a[0], 0))
+
+
+def _turn(axis, q) -> ca.SX:
+    """Rotation by q about the unit axis (Rodrigues); exact zeros where the axis has them."""
+    a = [float(v) for v in axis]
+    c, s = ca.cos(q), ca.sin(q)
+    t = 1 - c
+    x, y, z = a
+    return ca.vertcat(
+        ca.horzcat(c + x * x * t, x * y * t - z * s, x * z * t + y * s),
+        ca.horzcat(y * x * t + z * s, c + y * y * t, y * z * t - x * s),
+        ca.horzcat(z * x * t - y * s, z * y * t + x * s, c + z * z * t))
+
+
+def _clean(M: np.ndarray) -> ca.SX:
+    """A numeric matrix as SX, its round-off zeros exact (URDF rpy of 1.5708 rad)."""
+    M = np.where(np.abs(M) < 1e-15, 0.0, M)
+    return ca.SX(ca.DM(M))
+
+
+def _standard(pi):
+    m, h = pi[0], ca.vertcat(pi[1], pi[2], pi[3])
+    J = ca.vertcat(ca.horzcat(pi[4], pi[5], pi[7]), ca.horzcat(pi[5], pi[6], pi[8]),
+                   ca.horzcat(pi[7], pi[8], pi[9]))
+    return m, h, J
+
+
+@dataclass(frozen=True)
+class _Kinematics:
+    R: list        # body orientations in the base frame
+    p: list        # body origins in the base frame
+    T: ca.SX       # the bodies' kinetic energy
+    U: ca.SX       # their potential energy
+
+
+def _chain(robot: Robot, q, dq, P) -> _Kinematics:
+    """Poses, velocities and energies of the bodies, recursively (module docstring)."""
+    n = robot.n_joints
+    R, p = ca.SX.eye(3), ca.SX.zeros(3)
+    w, v = ca.SX.zeros(3), ca.SX.zeros(3)          # in the parent's frame
+    g = P[-3:]
+    Rs, ps, T, U = [], [], 0, 0
+    for i, joint in enumerate(robot.joints):
+        Ro, ro = _clean(joint.origin[:3, :3]), _clean(joint.origin[:3, 3])
+        Rq = _turn(joint.axis, q[i])
+        Rj = ca.mtimes(Ro, Rq)                     # this body's frame in the parent's
+        a = ca.SX(ca.DM(list(joint.axis)))
+        v = ca.mtimes(Rj.T, v + ca.cross(w, ro))
+        w = ca.mtimes(Rj.T, w) + a * dq[i]
+        p = p + ca.mtimes(R, ro)
+        R = ca.mtimes(R, Rj)
+        m, h, J = _standard(P[10 * i:10 * i + 10])
+        T = T + 0.5 * m * ca.dot(v, v) + ca.dot(v, ca.cross(w, h)) + \
+            0.5 * ca.dot(w, ca.mtimes(J, w))
+        U = U - ca.dot(g, m * p + ca.mtimes(R, h))
+        Rs.append(R)
+        ps.append(p)
+    return _Kinematics(Rs, ps, T, U)
+
+
+class SpatialModel:
+    """A spatial chain's model bound to its robot, with numpy wrappers over its CasADi
+    Functions (the planar ``Model``'s queries, and the frames')."""
+
+    def __init__(self, kind: str, robot: Robot, functions: dict, p: np.ndarray) -> None:
+        self.kind_name, self.robot, self.functions, self.p = kind, robot, functions, p
+
+    @property
+    def n_links(self) -> int:
+        return self.robot.n_joints
+
+    @property
+    def flexible(self) -> bool:
+        return self.kind_name != "rigid"
+
+    @property
+    def state(self) -> StateLayout:
+        return StateLayout(self.n_links, self.flexible)
+
+    def __repr__(self) -> str:
+        return f"SpatialModel(kind={self.kind_name!r}, robot={self.robot.name!r}, " \
+               f"n_joints={self.n_links})"
+
+    def _call(self, name, *args):
+        f = self.functions[name]
+        checked = [vector(a, f.numel_in(i), f"{name}: {f.name_in(i)}")
+                   for i, a in enumerate(args)]
+        return f(*checked, self.p)
+
+    def forward_dynamics(self, x, tau) -> np.ndarray:
+        """ẋ for the state x and the motor torques τ [N·m]."""
+        return np.asarray(self._call("forward_dynamics", x, tau)).ravel()
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q) [kg·m²] of the links (the rigid model: with the rotors' N² J_m)."""
+        return np.asarray(self._call("mass_matrix", q))
+
+    def coriolis_vector(self, q, dq) -> np.ndarray:
+        return np.asarray(self._call("coriolis_vector", q, dq)).ravel()
+
+    def gravity(self, q) -> np.ndarray:
+        """G(q) = ∂U/∂q [N·m]."""
+        return np.asarray(self._call("gravity", q)).ravel()
+
+    def inverse_dynamics(self, q, dq, ddq) -> np.ndarray:
+        """τ = M(q) q̈ + C(q, q̇) q̇ + G(q) of the links (the rigid part)."""
+        return np.asarray(self._call("inverse_dynamics", q, dq, ddq)).ravel()
+
+    def frame_position(self, q, frame: str) -> np.ndarray:
+        """The named frame's origin in the base frame [m]."""
+        return np.asarray(self._frame(frame)["position"](vector(q, self.n_links, "q"),
+                                                         self.p)).ravel()
+
+    def frame_jacobian(self, q, frame: str) -> np.ndarray:
+        """∂(frame origin)/∂q, 3 × n."""
+        return np.asarray(self._frame(frame)["jacobian"](vector(q, self.n_links, "q"),
+                                                         self.p))
+
+    def _frame(self, name: str) -> dict:
+        return _frame_functions(self.robot, name, self.functions["_q"], self.functions["_P"],
+                                self.functions["_kin"])
+
+    def rest_state(self, q) -> np.ndarray:
+        """At rest in q, the springs holding the links against gravity (q_m = q + K⁻¹ G)."""
+        q = vector(q, self.n_links, "rest_state: q")
+        z = np.zeros(self.n_links)
+        if not self.flexible:
+            return np.concatenate([q, z])
+        k = np.array([d.stiffness for d in self.robot.drives])
+        return np.concatenate([q, z, q + self.gravity(q) / k, z])
+
+    def energy(self, x) -> float:
+        T, U = self._call("energy", x)
+        return float(T) + float(U)
+
+
+def _frame_functions(robot, name, q, P, kin) -> dict:
+    f = robot.frame(name)
+    if f.body < 0:
+        pos = ca.SX(ca.DM(f.pose[:3, 3]))
+    else:
+        pos = kin.p[f.body] + ca.mtimes(kin.R[f.body], _clean(f.pose[:3, 3]))
+    return {"position": ca.Function(f"fj_frame_{name}", [q, P], [pos]),
+            "jacobian": ca.Function(f"fj_frame_{name}_jacobian", [q, P],
+                                    [ca.jacobian(pos, q)])}
+
+
+@lru_cache(maxsize=16)
+def _derive(kind: str, robot: Robot) -> dict:
+    n = robot.n_joints
+    names = parameter_names(robot)
+    P = ca.vertcat(*[ca.SX.sym(s) for s in names])
+    q = ca.vertcat(*[ca.SX.sym(f"q{i + 1}") for i in range(n)])
+    dq = ca.vertcat(*[ca.SX.sym(f"dq{i + 1}") for i in range(n)])
+    tau = ca.vertcat(*[ca.SX.sym(f"tau{i + 1}") for i in range(n)])
+    drive = {s: [P[10 * n + 4 * i + k] for i in range(n)] for k, s in enumerate(DRIVE_FIELDS)}
+    kin = _chain(robot, q, dq, P)
+    opts = {"cse": True}
+    fold = fold_powers_of_two
+    if kind == "rigid":
+        T = kin.T
+        if robot.drives is not None:               # the rotors locked: armature N² J_m
+            T = T + energies.rigid_rotor_kinetic_energy(dq, drive["Jm"], drive["N"])
+        eom = derive(q, dq, T, kin.U, tau)
+        x = ca.vertcat(q, dq)
+        xdot = ca.vertcat(dq, eom.ddz)
+        M, c = eom.M, eom.c
+    else:
+        if robot.drives is None:
+            raise ValueError(f"the {kind} model of {robot.name!r} needs a drive per movable "
+                             "joint: load_robot(urdf, drives=FILE)")
+        qm = ca.vertcat(*[ca.SX.sym(f"qm{i + 1}") for i in range(n)])
+        dqm = ca.vertcat(*[ca.SX.sym(f"dqm{i + 1}") for i in range(n)])
+        T = kin.T + sum(0.5 * drive["Jm"][i] * (drive["N"][i] * dqm[i]) ** 2 for i in range(n))
+        U = kin.U + energies.linear_spring_potential(q, qm, drive["k"])
+        z, dz = ca.vertcat(q, qm), ca.vertcat(dq, dqm)
+        damping = [(dqm[i] - dq[i], drive["d"][i] * (dqm[i] - dq[i])) for i in range(n)]
+        Q = energies.dissipative_forces(dz, damping) + ca.vertcat(ca.SX.zeros(n), tau)
+        eom = derive(z, dz, T, U, Q, n_first=n)
+        x = ca.vertcat(q, dq, qm, dqm)
+        xdot = ca.vertcat(dq, eom.ddz[:n], dqm, eom.ddz[n:])
+        M, c = eom.M[:n, :n], eom.c[:n]
+    G = ca.gradient(kin.U, q)
+    ddq = ca.vertcat(*[ca.SX.sym(f"ddq{i + 1}") for i in range(n)])
+    Mq = M if kind == "rigid" else eom.M[:n, :n]
+    name = f"fj_{robot.name}_{kind}"
+    fns = {
+        "forward_dynamics": ca.Function(f"{name}_forward_dynamics", [x, tau, P], [fold(xdot)],
+                                        ["x", "tau", "p"], ["xdot"], opts),
+        "mass_matrix": ca.Function(f"{name}_mass_matrix", [q, P], [fold(Mq)], ["q", "p"],
+                                   ["M"], opts),
+        "coriolis_vector": ca.Function(f"{name}_coriolis_vector", [q, dq, P], [fold(c)],
+                                       ["q", "dq", "p"], ["c"], opts),
+        "gravity": ca.Function(f"{name}_gravity", [q, P], [fold(G)], ["q", "p"], ["G"], opts),
+        "inverse_dynamics": ca.Function(f"{name}_inverse_dynamics", [q, dq, ddq, P],
+                                        [fold(ca.mtimes(Mq, ddq) + c + G)],
+                                        ["q", "dq", "ddq", "p"], ["tau"], opts),
+        "energy": ca.Function(f"{name}_energy", [x, P], [eom.T, eom.U], ["x", "p"],
+                              ["T", "U"], opts),
+        "_q": q, "_P": P, "_kin": kin,
+    }
+    return fns
+
+
+def build_spatial_model(kind: str, robot: Robot) -> SpatialModel:
+    """The ``rigid`` or ``linear`` (Spong) model of a ``Robot`` (module docstring)."""
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot must be a Robot (load_robot(urdf)); got {type(robot).__name__}")
+    if kind not in ("rigid", "linear"):
+        raise ValueError(f"model {kind!r} of a spatial robot: allowed rigid, linear (the "
+                         "nonlinear joint of eqs. 12-18 comes to spatial robots next)")
+    return SpatialModel(kind, robot, _derive(kind, robot), pack_parameters(robot))

@@ -1,0 +1,272 @@
+"""A robot from its URDF (``load_robot``), read by yourdfpy (a maintained URDF library: no
+XML is parsed here), and its drives from a TOML file (``load_drives``).
+
+The URDF becomes a ``chain.Robot``: revolute and continuous joints move; fixed joints, and
+the joints named in ``locked`` (a gripper's fingers, a mimic joint, a prismatic joint)
+held at zero, merge their child link into the body they ride on (mass, centre of mass and
+inertia transformed exactly); every link stays a named frame. What the chain cannot be is
+refused naming the element: a tree that is not a serial chain once the locked joints are
+fixed, a moving body without mass, a prismatic or floating joint left free, an inertia
+tensor that no rigid body has, a zero axis.
+
+The drives file (TOML, schema 1)::
+
+    schema = 1
+    gravity = [0.0, 0.0, -9.81]      # m/s², base frame (optional)
+    [drives.panda_joint1]            # one table per movable joint, by its URDF name
+    stiffness = 5000.0               # N·m/rad                           required
+    rotor_inertia = 4.0e-5           # kg·m², the rotor's own             required
+    gear_ratio = 100.0               # default 1
+    damping = 5.0                    # N·m·s/rad on the torsion rate     default 0
+    torque_limit = 87.0              # N·m at the joint                  default inf
+    [drives.panda_joint1.friction]   # eq. (14) on the link rate; and .motor_friction
+    gamma4 = 1.0
+
+Examples
+--------
+>>> robot = load_robot(example_urdf("ur5"))
+>>> robot.n_joints, robot.joint_names[:2]
+(6, ('shoulder_pan_joint', 'shoulder_lift_joint'))
+"""
+
+from __future__ import annotations
+
+import math
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from ..files import input_path, read_toml
+from .chain import DEFAULT_GRAVITY, Body, Drive, Frame, Joint3D, Robot
+from .params import Friction
+
+__all__ = ["load_robot", "load_drives", "drives_from_dict", "example_urdf", "EXAMPLE_URDFS"]
+
+#: URDFs of ``example-robot-data`` by short name (its package's own paths)
+EXAMPLE_URDFS = {"panda": "panda_description/urdf/panda.urdf",
+                 "ur5": "ur_description/urdf/ur5_robot.urdf",
+                 "ur3": "ur_description/urdf/ur3_robot.urdf",
+                 "kinova": "kinova_description/robots/kinova.urdf",
+                 "z1": "z1_description/urdf/z1.urdf",
+                 "double_pendulum": "double_pendulum_description/urdf/double_pendulum.urdf"}
+
+
+def example_urdf(name: str) -> Path:
+    """The path of an ``example-robot-data`` URDF (``pip install example-robot-data``)."""
+    if name not in EXAMPLE_URDFS:
+        raise ValueError(f"example URDF {name!r}: allowed {', '.join(EXAMPLE_URDFS)}")
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        raise ImportError("example URDFs need example-robot-data: pip install "
+                          "example-robot-data") from None
+    base = Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
+    path = base / EXAMPLE_URDFS[name]
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: not in this example-robot-data")
+    return path
+
+
+def _parse(path: Path):
+    try:
+        import yourdfpy
+    except ImportError:
+        raise ImportError("URDF import needs yourdfpy: pip install 'fjmodel[urdf]'") from None
+    try:
+        urdf = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False,
+                                  build_collision_scene_graph=False,
+                                  load_collision_meshes=False)
+    except Exception as err:                        # the parser's own words, one line
+        raise ValueError(f"{path}: not a URDF yourdfpy can read "
+                         f"({type(err).__name__}: {str(err).splitlines()[0][:200]})") from None
+    return urdf.robot
+
+
+class _Mass:
+    """Mass, first moment and inertia about the body origin, accumulated."""
+
+    def __init__(self) -> None:
+        self.m, self.h, self.J = 0.0, np.zeros(3), np.zeros((3, 3))
+
+    def add(self, inertial, T: np.ndarray, where: str) -> None:
+        if inertial is None or inertial.mass is None or inertial.mass == 0:
+            return
+        m = float(inertial.mass)
+        if not (math.isfinite(m) and m > 0):
+            raise ValueError(f"{where}: mass {m} kg; allowed > 0")
+        origin = np.eye(4) if inertial.origin is None else np.asarray(inertial.origin, float)
+        I_c = np.asarray(inertial.inertia, dtype=float)
+        Body(where, m, (0, 0, 0), I_c)                 # the tensor checked as a body's
+        P = T @ origin
+        R, c = P[:3, :3], P[:3, 3]
+        I_body = R @ I_c @ R.T
+        self.m += m
+        self.h += m * c
+        self.J += I_body + m * (c @ c * np.eye(3) - np.outer(c, c))
+
+    def body(self, name: str, joint: str) -> Body:
+        if self.m <= 0:
+            raise ValueError(f"the body moved by joint {joint!r} ({name}) has no mass: give "
+                             "its link an <inertial>")
+        c = self.h / self.m
+        I_c = self.J - self.m * (c @ c * np.eye(3) - np.outer(c, c))
+        return Body(name, self.m, tuple(c), I_c)
+
+
+def load_robot(urdf, drives=None, locked=(), gravity=None, task_frame: str | None = None
+               ) -> Robot:
+    """The ``Robot`` of a URDF file (module docstring).
+
+    Parameters
+    ----------
+    urdf : str or Path
+        The URDF file.
+    drives : str, Path, dict or None
+        A drives file (TOML), or its parsed mapping; None: no drives (a rigid model).
+    locked : sequence of str
+        Joints held at zero and merged (a gripper's fingers).
+    gravity : 3 numbers, optional
+        m/s² in the base frame (default: the drives file's, else (0, 0, −9.81)).
+    task_frame : str, optional
+        The frame whose origin is the task space (default: the last link's).
+    """
+    path = input_path(urdf, "load_robot")
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such URDF file")
+    model = _parse(path)
+    joints = {j.name: j for j in model.joints}
+    locked = tuple(locked)
+    unknown = [n for n in locked if n not in joints]
+    if unknown:
+        raise ValueError(f"{path}: locked joint {unknown[0]!r} is not in the URDF; it has "
+                         f"{', '.join(joints)}")
+    links = {lk.name: lk for lk in model.links}
+    children: dict[str, list] = {}
+    for j in model.joints:
+        children.setdefault(j.parent, []).append(j)
+    roots = [n for n in links if n not in {j.child for j in model.joints}]
+    if len(roots) != 1:
+        raise ValueError(f"{path}: {len(roots)} root links ({', '.join(roots)}); a robot has "
+                         "one base")
+    moving, frames, bodies = [], [], []
+    masses: list[_Mass] = []
+
+    def visit(link_name: str, body: int, T: np.ndarray) -> None:
+        frames.append(Frame(link_name, body, T.copy()))
+        if body >= 0:
+            masses[body].add(links[link_name].inertial, T, f"{path}: link {link_name!r}")
+        free = []
+        for j in children.get(link_name, []):
+            origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
+            if j.type == "fixed" or j.name in locked:
+                visit(j.child, body, T @ origin)
+                continue
+            if j.mimic is not None:
+                raise ValueError(f"{path}: joint {j.name!r} mimics {j.mimic.joint!r}: lock it "
+                                 f"(locked=({j.name!r}, ...), --lock {j.name})")
+            if j.type not in ("revolute", "continuous"):
+                raise ValueError(f"{path}: joint {j.name!r} is {j.type}; fjmodel moves "
+                                 "revolute and continuous joints: lock it (locked=..., "
+                                 "--lock NAME)")
+            free.append((j, origin))
+        if len(free) > 1:
+            raise ValueError(f"{path}: link {link_name!r} carries {len(free)} moving joints "
+                             f"({', '.join(j.name for j, _ in free)}): not a serial chain; "
+                             "lock all but one branch")
+        for j, origin in free:
+            moving.append(Joint3D(j.name, T @ origin, tuple(j.axis if j.axis is not None
+                                                            else (1.0, 0.0, 0.0)), j.type))
+            masses.append(_Mass())
+            visit(j.child, len(moving) - 1, np.eye(4))
+
+    visit(roots[0], -1, np.eye(4))
+    if not moving:
+        raise ValueError(f"{path}: no moving joint once {', '.join(locked) or 'nothing'} is "
+                         "locked")
+    for i, j in enumerate(moving):
+        child = next(f.name for f in frames if f.body == i)
+        bodies.append(masses[i].body(child, j.name))
+    spec = _drives_mapping(drives)
+    robot_gravity = gravity if gravity is not None else spec.get("gravity", DEFAULT_GRAVITY)
+    drive_list = drives_from_dict(spec, [j.name for j in moving],
+                                  str(drives) if drives is not None else "drives") \
+        if drives is not None else None
+    task = task_frame or next(f.name for f in reversed(frames) if f.body == len(moving) - 1)
+    return Robot(Path(path).stem, tuple(moving), tuple(bodies), tuple(frames),
+                 tuple(robot_gravity), drive_list, task, str(path))
+
+
+def _drives_mapping(drives) -> dict:
+    if drives is None:
+        return {}
+    if isinstance(drives, dict):
+        return drives
+    return read_toml(input_path(drives, "drives"))
+
+
+_DRIVE_KEYS = {"stiffness", "rotor_inertia", "gear_ratio", "damping", "torque_limit",
+               "friction", "motor_friction"}
+
+
+def _friction(source: str, where: str, table) -> Friction:
+    if not isinstance(table, dict):
+        raise ValueError(f"{source}: {where}: expected a table of gamma1 ... gamma6")
+    bad = sorted(set(table) - {f"gamma{i}" for i in range(1, 7)})
+    if bad:
+        raise ValueError(f"{source}: {where}: unknown key {bad[0]!r}; allowed gamma1 ... gamma6")
+    try:
+        return Friction(*(float(table.get(f"gamma{i}", 0.0)) for i in range(1, 7)))
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{source}: {where}: {err}") from None
+
+
+def drives_from_dict(data: dict, joint_names, source: str = "drives") -> tuple:
+    """One ``Drive`` per movable joint from a drives mapping (module docstring)."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{source}: expected a table at the top level")
+    bad = sorted(set(data) - {"schema", "gravity", "drives", "name"})
+    if bad:
+        raise ValueError(f"{source}: unknown key {bad[0]!r}; allowed schema, name, gravity, "
+                         "drives")
+    if data.get("schema", 1) != 1:
+        raise ValueError(f"{source}: schema = {data['schema']!r}; this fjmodel reads schema 1")
+    tables = data.get("drives", {})
+    if not isinstance(tables, dict):
+        raise ValueError(f"{source}: [drives] must hold one table per joint")
+    extra = [n for n in tables if n not in joint_names]
+    if extra:
+        raise ValueError(f"{source}: drives.{extra[0]}: not a movable joint of the robot; "
+                         f"they are {', '.join(joint_names)}")
+    missing = [n for n in joint_names if n not in tables]
+    if missing:
+        raise ValueError(f"{source}: no [drives.{missing[0]}]: an elastic model needs a drive "
+                         "for every movable joint")
+    out = []
+    for name in joint_names:
+        t, where = tables[name], f"drives.{name}"
+        if not isinstance(t, dict):
+            raise ValueError(f"{source}: {where}: expected a table")
+        bad = sorted(set(t) - _DRIVE_KEYS)
+        if bad:
+            raise ValueError(f"{source}: {where}: unknown key {bad[0]!r}; allowed "
+                             f"{', '.join(sorted(_DRIVE_KEYS))}")
+        for key in ("stiffness", "rotor_inertia"):
+            if key not in t:
+                raise ValueError(f"{source}: {where}: missing key {key!r}")
+        try:
+            out.append(Drive(t["stiffness"], t["rotor_inertia"], t.get("gear_ratio", 1.0),
+                             t.get("damping", 0.0),
+                             _friction(source, f"{where}.friction", t.get("friction", {})),
+                             _friction(source, f"{where}.motor_friction",
+                                       t.get("motor_friction", {})),
+                             t.get("torque_limit", math.inf)))
+        except ValueError as err:
+            raise ValueError(f"{source}: {where}: {err}") from None
+    return tuple(out)
+
+
+def load_drives(path, joint_names) -> tuple:
+    """The drives of a TOML file for these joints."""
+    path = input_path(path, "load_drives")
+    return drives_from_dict(read_toml(path), list(joint_names), str(path))

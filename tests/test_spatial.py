@@ -1,0 +1,204 @@
+"""Spatial robots from URDF, derived from their energies, checked against Pinocchio: M, G,
+C(q, q̇) q̇, the rigid ABA, the frames, the Spong forward dynamics and the armature, for
+the Panda (fingers locked), the UR5, a Kinova arm and random chains; and the invariants."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fjmodel.core.chain import Drive
+from fjmodel.core.spatial import build_spatial_model
+from fjmodel.core.urdf import example_urdf, load_robot
+
+pin = pytest.importorskip("pinocchio")
+pytest.importorskip("yourdfpy")
+
+FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
+ROBOTS = {"panda": FINGERS, "ur5": (), "kinova": ()}
+TOL = 1e-10
+
+
+def _pinocchio(path, locked=(), gravity=(0, 0, -9.81)):
+    full = pin.buildModelFromUrdf(str(path))
+    ids = [full.getJointId(j) for j in locked]
+    model = pin.buildReducedModel(full, ids, pin.neutral(full)) if ids else full
+    model.gravity.linear = np.array(gravity, dtype=float)
+    return model, model.createData()
+
+
+def _random_urdf(tmp: Path, seed: int, n: int = 5) -> Path:
+    """A random chain: random axes and rpy origins, full inertia tensors, a fixed body
+    between two moving ones, a continuous joint, a fixed tool at the tip."""
+    rng = np.random.default_rng(seed)
+
+    def inertial():
+        sx, sy, sz = rng.uniform(0.01, 0.3, 3)               # second moments of the mass
+        Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        I = Q @ np.diag([sy + sz, sx + sz, sx + sy]) @ Q.T    # a body's: triangle holds
+        c = rng.uniform(-0.2, 0.2, 3)
+        return (f'<inertial><origin xyz="{c[0]} {c[1]} {c[2]}" rpy="{rng.uniform(-1, 1)} '
+                f'{rng.uniform(-1, 1)} {rng.uniform(-1, 1)}"/><mass value="{rng.uniform(0.5, 3)}"/>'
+                f'<inertia ixx="{I[0, 0]}" ixy="{I[0, 1]}" ixz="{I[0, 2]}" iyy="{I[1, 1]}" '
+                f'iyz="{I[1, 2]}" izz="{I[2, 2]}"/></inertial>')
+
+    def origin():
+        x = rng.uniform(-0.4, 0.4, 3)
+        r = rng.uniform(-np.pi, np.pi, 3)
+        return f'<origin xyz="{x[0]} {x[1]} {x[2]}" rpy="{r[0]} {r[1]} {r[2]}"/>'
+    links = ['<link name="base"/>']
+    joints = []
+    parent = "base"
+    for i in range(n):
+        kind = "continuous" if i == 1 else "revolute"
+        a = rng.normal(size=3)
+        joints.append(f'<joint name="j{i}" type="{kind}"><parent link="{parent}"/>'
+                      f'<child link="l{i}"/>{origin()}<axis xyz="{a[0]} {a[1]} {a[2]}"/>'
+                      + ('<limit lower="-3" upper="3" effort="10" velocity="1"/>'
+                         if kind == "revolute" else "") + '</joint>')
+        links.append(f'<link name="l{i}">{inertial()}</link>')
+        parent = f"l{i}"
+        if i == 2:                                         # a fixed body in the middle
+            joints.append(f'<joint name="fix{i}" type="fixed"><parent link="{parent}"/>'
+                          f'<child link="f{i}"/>{origin()}</joint>')
+            links.append(f'<link name="f{i}">{inertial()}</link>')
+            parent = f"f{i}"
+    joints.append(f'<joint name="tool_joint" type="fixed"><parent link="{parent}"/>'
+                  f'<child link="tool"/>{origin()}</joint>')
+    links.append(f'<link name="tool">{inertial()}</link>')
+    path = tmp / f"random_{seed}.urdf"
+    path.write_text(f'<robot name="random{seed}">' + "".join(links + joints) + "</robot>")
+    return path
+
+
+def _cases(tmp_path):
+    out = [(example_urdf(name), locked) for name, locked in ROBOTS.items()]
+    out += [(_random_urdf(tmp_path, s), ()) for s in (1, 2)]
+    return out
+
+
+def _config(pm, q) -> np.ndarray:
+    """Pinocchio's configuration of angles q: a continuous joint is (cos q, sin q)."""
+    out = []
+    for joint, qi in zip(list(pm.joints)[1:], q):
+        out += [np.cos(qi), np.sin(qi)] if joint.nq == 2 else [qi]
+    return np.array(out)
+
+
+def _relative(a, b) -> float:
+    return float(np.abs(a - b).max() / max(1.0, np.abs(b).max()))
+
+
+@pytest.mark.parametrize("case", list(ROBOTS) + ["random1", "random2"])
+def test_rigid_model_equals_pinocchio(case, tmp_path):
+    path, locked = ({n: (example_urdf(n), lk) for n, lk in ROBOTS.items()} | {
+        "random1": (None, ()), "random2": (None, ())})[case]
+    if path is None:
+        path = _random_urdf(tmp_path, int(case[-1]))
+    robot = load_robot(path, locked=locked)
+    m = build_spatial_model("rigid", robot)
+    pm, d = _pinocchio(path, locked)
+    assert pm.nv == robot.n_joints
+    assert tuple(pm.names[1:]) == robot.joint_names
+    rng = np.random.default_rng(7)
+    worst = dict.fromkeys(("M", "G", "Cv", "aba", "frames"), 0.0)
+    for _ in range(50):
+        q, v, tau = rng.uniform(-np.pi, np.pi, (3, robot.n_joints))
+        qp = _config(pm, q)
+        M = pin.crba(pm, d, qp)
+        M = np.triu(M) + np.triu(M, 1).T
+        G = pin.computeGeneralizedGravity(pm, d, qp)
+        worst["M"] = max(worst["M"], _relative(m.mass_matrix(q), M))
+        worst["G"] = max(worst["G"], _relative(m.gravity(q), G))
+        worst["Cv"] = max(worst["Cv"], _relative(m.coriolis_vector(q, v),
+                                                 pin.nonLinearEffects(pm, d, qp, v) - G))
+        worst["aba"] = max(worst["aba"], _relative(
+            m.forward_dynamics(np.r_[q, v], tau)[robot.n_joints:], pin.aba(pm, d, qp, v, tau)))
+        pin.framesForwardKinematics(pm, d, qp)
+        for f in robot.frames:
+            if pm.existFrame(f.name):
+                ours = m.frame_position(q, f.name)
+                worst["frames"] = max(worst["frames"], _relative(
+                    ours, d.oMf[pm.getFrameId(f.name)].translation))
+    assert max(worst.values()) <= TOL, worst
+
+
+def _drives(robot, rng):
+    return tuple(Drive(rng.uniform(500, 5000), rng.uniform(1e-5, 1e-3), rng.uniform(1, 120),
+                       0.0) for _ in robot.joints)
+
+
+def test_spong_forward_dynamics_equals_pinocchio():
+    """Spong: the links under ABA with τ_link = K (q_m − q), the rotors N² J_m q̈_m =
+    τ − K (q_m − q)."""
+    path = example_urdf("panda")
+    rng = np.random.default_rng(3)
+    robot = load_robot(path, locked=FINGERS)
+    robot = robot.with_drives(_drives(robot, rng))
+    m = build_spatial_model("linear", robot)
+    pm, d = _pinocchio(path, FINGERS)
+    n = robot.n_joints
+    K = np.array([dr.stiffness for dr in robot.drives])
+    B = np.array([dr.rotor_inertia * dr.gear_ratio ** 2 for dr in robot.drives])
+    for _ in range(50):
+        q, v, qm, vm, tau = rng.uniform(-1, 1, (5, n))
+        qm = q + 0.01 * qm
+        xdot = m.forward_dynamics(np.r_[q, v, qm, vm], tau)
+        spring = K * (qm - q)
+        assert _relative(xdot[n:2 * n], pin.aba(pm, d, q, v, spring)) <= TOL
+        assert _relative(xdot[3 * n:], (tau - spring) / B) <= TOL
+
+
+def test_the_rigid_model_carries_the_armature():
+    path = example_urdf("ur5")
+    rng = np.random.default_rng(4)
+    robot = load_robot(path)
+    robot = robot.with_drives(_drives(robot, rng))
+    m = build_spatial_model("rigid", robot)
+    pm, d = _pinocchio(path)
+    pm.armature = np.array([dr.rotor_inertia * dr.gear_ratio ** 2 for dr in robot.drives])
+    for _ in range(20):
+        q, v, tau = rng.uniform(-np.pi, np.pi, (3, 6))
+        assert _relative(m.forward_dynamics(np.r_[q, v], tau)[6:],
+                         pin.aba(pm, d, q, v, tau)) <= TOL
+
+
+def test_mass_matrix_spd_and_the_power_identity(tmp_path):
+    """M symmetric positive definite; q̇ᵀ Ṁ q̇ = 2 q̇ᵀ C(q, q̇) q̇ (Ṁ − 2C skew along q̇)."""
+    robot = load_robot(_random_urdf(tmp_path, 5))
+    m = build_spatial_model("rigid", robot)
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        q, v = rng.uniform(-np.pi, np.pi, (2, robot.n_joints))
+        M = m.mass_matrix(q)
+        assert np.allclose(M, M.T, atol=1e-13) and np.linalg.eigvalsh(M).min() > 0
+        h = 1e-6
+        Mdot = (m.mass_matrix(q + h * v) - m.mass_matrix(q - h * v)) / (2 * h)
+        assert abs(v @ Mdot @ v - 2 * v @ m.coriolis_vector(q, v)) <= 1e-6 * max(
+            1.0, abs(v @ Mdot @ v))
+
+
+def test_energy_is_conserved_without_dissipation():
+    from scipy.integrate import solve_ivp
+    path = example_urdf("ur5")
+    robot = load_robot(path)
+    robot = robot.with_drives(tuple(Drive(2000.0, 1e-4, 50.0) for _ in robot.joints))
+    m = build_spatial_model("linear", robot)
+    x0 = m.rest_state([0.3, -1.0, 1.2, 0.2, -0.5, 0.1])
+    x0[6:12] = [0.5, -0.3, 0.2, 0.4, -0.6, 1.0]
+    f = m.functions["forward_dynamics"]
+    sol = solve_ivp(lambda t, x: np.asarray(f(x, np.zeros(6), m.p)).ravel(), (0, 0.5), x0,
+                    method="DOP853", rtol=1e-11, atol=1e-12)
+    E = [m.energy(x) for x in sol.y.T]
+    assert np.ptp(E) <= 1e-7 * max(1.0, abs(E[0]))
+
+
+def test_rest_state_holds_against_gravity():
+    path = example_urdf("panda")
+    robot = load_robot(path, locked=FINGERS)
+    robot = robot.with_drives(tuple(Drive(3000.0, 5e-5, 100.0) for _ in robot.joints))
+    m = build_spatial_model("linear", robot)
+    q = np.array([0.1, -0.6, 0.2, -2.0, 0.1, 1.5, 0.7])
+    x = m.rest_state(q)
+    hold = np.array([d.stiffness for d in robot.drives]) * (x[14:21] - q)
+    np.testing.assert_allclose(m.forward_dynamics(x, hold), 0.0, atol=1e-9)
