@@ -34,9 +34,11 @@ from .control.settings import ReferenceSettings, Tracks
 from .control.settings_files import load_settings, save_settings
 from .core.energies import RotorCoupling
 from .control.analysis import linearize
+from .core.chain import Drive, Robot
 from .core.kinematics import Elbow, Kinematics, inverse_kinematics
 from .core.models import Model, ModelKind, build_model
 from .core.param_files import load_parameters, save_parameters
+from .core.urdf import load_robot
 from .core.params import (ArmParameters, Friction, Joint, Link, ParameterLayout, Rotor,
                           StateLayout, paper_parameters)
 from .sim.metrics import evaluate
@@ -48,7 +50,7 @@ from .sim.trajectory import Path, circle, fitted_square, line, square
 from .study.candidate import compare
 
 __all__ = [
-    "ArmParameters", "Elbow", "Friction", "Joint", "Kinematics", "Link", "MSAC", "Model",
+    "ArmParameters", "Drive", "Robot", "load_robot", "Elbow", "Friction", "Joint", "Kinematics", "Link", "MSAC", "Model",
     "ModelKind", "MsacGains", "SLI", "SliGains", "NONADAPTIVE", "NonadaptiveGains", "ParameterLayout", "Path",
     "ReferenceSettings", "Rotor", "RotorCoupling", "SimResult", "SimulationDiverged",
     "StateLayout", "Tracks", "build_model", "circle", "compare", "evaluate", "fitted_square",

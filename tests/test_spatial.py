@@ -202,3 +202,69 @@ def test_rest_state_holds_against_gravity():
     x = m.rest_state(q)
     hold = np.array([d.stiffness for d in robot.drives]) * (x[14:21] - q)
     np.testing.assert_allclose(m.forward_dynamics(x, hold), 0.0, atol=1e-9)
+
+
+def test_every_drive_element_in_the_spatial_model():
+    """Link friction on q̇, motor friction on N q̇_m, damping on the torsion rate, torque
+    limits and the nonlinear joint (eq. 18), against Pinocchio's ABA and the motor
+    equation written out."""
+    import dataclasses
+
+    from fjmodel.core.params import Friction
+    path = example_urdf("panda")
+    robot = load_robot(path, locked=FINGERS)
+    rng = np.random.default_rng(11)
+    drives = tuple(Drive(rng.uniform(500, 5000), rng.uniform(1e-5, 1e-4), 100.0,
+                         rng.uniform(0.5, 3.0), Friction(0.2, 50.0, 10.0, 1.0, 20.0, 0.5),
+                         Friction(0.0, 0.0, 0.0, 0.01, 30.0, 1e-4), 40.0, rng.uniform(0, 500),
+                         rng.uniform(0, 50), 2000.0) for _ in robot.joints)
+    pm, d = _pinocchio(path, FINGERS)
+
+    def makkar(v, f):
+        return (f.gamma1 * (np.tanh(f.gamma2 * v) - np.tanh(f.gamma3 * v))
+                + f.gamma4 * np.tanh(f.gamma5 * v) + f.gamma6 * v)
+    for kind in ("linear", "nonlinear"):
+        r = robot.with_drives(drives if kind == "nonlinear" else tuple(
+            dataclasses.replace(dr, a1=0.0, k_sw=0.0) for dr in drives))
+        m = build_spatial_model(kind, r)
+        n = r.n_joints
+        for _ in range(20):
+            q, v, qm, vm = rng.uniform(-1, 1, (4, n))
+            qm = q + 0.02 * qm
+            tau = rng.uniform(-80, 80, n)
+            delta = qm - q
+            spring = np.array([dr.a1 * e ** 3 + dr.stiffness * e -
+                               dr.k_sw * np.exp(-dr.a_sw * e * e) * e
+                               for dr, e in zip(r.drives, delta)])
+            damp = np.array([dr.damping for dr in r.drives]) * (vm - v)
+            link = np.array([makkar(v[i], dr.friction) for i, dr in enumerate(r.drives)])
+            motor = np.array([100.0 * makkar(100.0 * vm[i], dr.motor_friction)
+                              for i, dr in enumerate(r.drives)])
+            xdot = m.forward_dynamics(np.r_[q, v, qm, vm], tau)
+            assert _relative(xdot[n:2 * n], pin.aba(pm, d, q, v, spring + damp - link)) <= TOL
+            sat = np.clip(tau, -40.0, 40.0)
+            B = np.array([dr.rotor_inertia * 100.0 ** 2 for dr in r.drives])
+            assert _relative(xdot[3 * n:], (sat - spring - damp - motor) / B) <= TOL
+
+
+@pytest.mark.parametrize("arm", ["vertical_3link", "lab_2link"])
+@pytest.mark.parametrize("kind", ["rigid", "linear", "nonlinear"])
+def test_a_planar_arm_through_the_description_is_the_planar_model(arm, kind):
+    """Today's planar arms are one way to fill the mechanism description: derived through
+    it they are the planar models (to 1e-15)."""
+    import fjmodel as fj
+    from fjmodel.core.chain import robot_from_arm
+    params = fj.load_parameters(Path(__file__).resolve().parents[1] / "examples" / "arms" /
+                                f"{arm}.toml")
+    planar = fj.build_model(kind, params, rotor_coupling="none" if kind != "rigid" else None,
+                            **({"rotor_inertia": True} if kind == "rigid" else {}))
+    spatial = build_spatial_model(kind, robot_from_arm(params))
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        x = fj.testing.random_state(rng, params.n_links, kind != "rigid")
+        tau = rng.uniform(-5, 5, params.n_links)
+        assert _relative(spatial.forward_dynamics(x, tau), planar.forward_dynamics(x, tau)) \
+            <= 1e-13
+        q = x[:params.n_links]
+        np.testing.assert_allclose(spatial.frame_position(q, "tip"),
+                                   planar.frame_position(q, "tip"), atol=1e-14)

@@ -33,7 +33,7 @@ import numpy as np
 from .choices import Range, vector
 from .params import Friction
 
-__all__ = ["Body", "Joint3D", "Drive", "Frame", "Robot", "transform", "rpy_matrix",
+__all__ = ["Body", "Joint3D", "Drive", "Frame", "Robot", "transform", "rpy_matrix", "robot_from_arm",
            "DEFAULT_GRAVITY"]
 
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
@@ -126,7 +126,9 @@ class Drive:
     """The drive of one joint (the planar arms' elements): Spong's ``stiffness`` k
     [N·m/rad], the rotor's own inertia J_m [kg·m², rotor side; felt as N² J_m] and gear
     ratio N, the damping on the torsion rate [N·m·s/rad], link and motor friction (eq. 14)
-    and the torque limit [N·m, link side]."""
+    and the torque limit [N·m, link side]. The nonlinear joint (eqs. 12, 13, 18) adds the
+    cubic ``a1`` [N·m/rad³] and the soft windup ``k_sw`` [N·m/rad], ``a_sw`` [1/rad²] to
+    the linear term a2 = ``stiffness``."""
 
     stiffness: float
     rotor_inertia: float
@@ -135,10 +137,14 @@ class Drive:
     friction: Friction = field(default_factory=Friction.off)
     motor_friction: Friction = field(default_factory=Friction.off)
     torque_limit: float = math.inf
+    a1: float = 0.0
+    k_sw: float = 0.0
+    a_sw: float = 1.0
 
     def __post_init__(self) -> None:
         from .params import Joint, Rotor
-        Joint.linear(self.stiffness, self.damping)          # the planar arms' ranges
+        Joint(self.stiffness, self.a1, self.stiffness, self.k_sw, self.a_sw,
+              self.damping)                                  # the planar arms' ranges
         Rotor(self.rotor_inertia, self.gear_ratio, self.torque_limit)
         for name in ("friction", "motor_friction"):
             if not isinstance(getattr(self, name), Friction):
@@ -231,3 +237,32 @@ class Robot:
     def with_drives(self, drives) -> "Robot":
         import dataclasses
         return dataclasses.replace(self, drives=tuple(drives))
+
+
+def robot_from_arm(params, name: str = "planar arm") -> Robot:
+    """A planar arm (``ArmParameters``) as a ``Robot``: link i along the x axis of its
+    frame (the next joint at (l_i, 0, 0), the centre of mass at (l_ci, 0, 0), inertia I_i
+    about z, the plane's normal), every joint about z, gravity along −y of the base, the
+    drives from its rotors, joints and frictions (the spatial derivation of it is the
+    planar model: a test holds them equal)."""
+    from .params import ArmParameters, FrictionScope
+    if not isinstance(params, ArmParameters):
+        raise ValueError(f"params must be ArmParameters; got {type(params).__name__}")
+    joints, bodies, frames = [], [], [Frame("base", -1, np.eye(4))]
+    for i, link in enumerate(params.links):
+        origin = transform((params.links[i - 1].length, 0.0, 0.0) if i else (0, 0, 0),
+                           (0, 0, 0))
+        joints.append(Joint3D(f"joint{i + 1}", origin, (0.0, 0.0, 1.0)))
+        bodies.append(Body(f"link{i + 1}", link.mass, (link.com, 0.0, 0.0),
+                           np.diag([0.0, link.inertia, link.inertia])))
+        frames.append(Frame(f"link{i + 1}", i, np.eye(4)))
+    frames.append(Frame("tip", len(bodies) - 1,
+                        transform((params.links[-1].length, 0, 0), (0, 0, 0))))
+    scope = params.friction_scope is FrictionScope.ALL
+    drives = tuple(Drive(j.stiffness, r.inertia, r.gear_ratio, j.damping,
+                         f if scope else Friction.off(), mf, r.torque_limit, j.a1, j.k_sw,
+                         j.a_sw)
+                   for j, r, f, mf in zip(params.joints, params.rotors, params.friction,
+                                          params.motor_friction))
+    return Robot(name, tuple(joints), tuple(bodies), tuple(frames),
+                 (0.0, -params.gravity, 0.0), drives, "tip")

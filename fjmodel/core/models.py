@@ -330,6 +330,23 @@ def _derive(kind: ModelKind, n_links: int, coupling: RotorCoupling, rotor_inerti
                          forces=forces)
 
 
+@lru_cache(maxsize=None)
+def _planar_frame(n: int, index: int) -> tuple:
+    """(position, jacobian) Functions of frame ``index`` of an n-link planar chain: the
+    origin of link index+1 (its joint), or the tip for index n."""
+    layout = ParameterLayout(n)
+    p = ca.vertcat(*[ca.SX.sym(name) for name in layout.names])
+    q = ca.vertcat(*[ca.SX.sym(f"q{i + 1}") for i in range(n)])
+    lengths = layout.split(p)["l"]
+    theta, x, y = 0, 0, 0
+    for i in range(index):
+        theta = theta + q[i]
+        x, y = x + lengths[i] * ca.cos(theta), y + lengths[i] * ca.sin(theta)
+    pos = ca.vertcat(x, y, 0)
+    return (ca.Function("fj_frame_position", [q, p], [pos]),
+            ca.Function("fj_frame_jacobian", [q, p], [ca.jacobian(pos, q)]))
+
+
 def _vec(value) -> np.ndarray:
     return np.asarray(value, dtype=float).ravel()
 
@@ -454,6 +471,34 @@ class Model:
         """C(q, q̇) q̇ [N·m]."""
         return _vec(self._call("coriolis_vector", q, dq))
 
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        """The frames ``frame_position`` knows: ``link1`` … ``linkN`` (each link's frame,
+        at its joint) and ``tip`` (the end effector)."""
+        return tuple(f"link{i + 1}" for i in range(self.n_links)) + ("tip",)
+
+    def frame_position(self, q, frame: str) -> np.ndarray:
+        """The named frame's origin in the base frame [m], (x, y, 0) in the arm's plane."""
+        return np.asarray(_planar_frame(self.n_links, self._frame_index(frame))[0](
+            vector(q, self.n_links, "frame_position: q"), self.p)).ravel()
+
+    def frame_jacobian(self, q, frame: str) -> np.ndarray:
+        """∂(frame origin)/∂q, 3 × n."""
+        return np.asarray(_planar_frame(self.n_links, self._frame_index(frame))[1](
+            vector(q, self.n_links, "frame_jacobian: q"), self.p))
+
+    def _frame_index(self, frame: str) -> int:
+        if frame not in self.frame_names:
+            raise ValueError(f"frame {frame!r}: allowed {', '.join(self.frame_names)}")
+        return self.frame_names.index(frame)
+
+    def inverse_dynamics(self, q, dq, ddq) -> np.ndarray:
+        """τ_links = M(q) q̈ + C(q, q̇) q̇ + G(q) [N·m]: the torque on the links that gives
+        the accelerations q̈ (for a flexible model, what its springs must deliver)."""
+        q = vector(q, self.n_links, "inverse_dynamics: q")
+        ddq = vector(ddq, self.n_links, "inverse_dynamics: ddq")
+        return self.mass_matrix(q) @ ddq + self.coriolis_vector(q, dq) + self.gravity(q)
+
     def gravity(self, q) -> np.ndarray:
         """G(q) = ∂U_g/∂q [N·m], the links' weight at configuration q (zero without
         gravity)."""
@@ -515,8 +560,9 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
     kind : ModelKind or str
         ``"rigid"`` (eq. 4), ``"linear"`` (Spong, eqs. 10–11) or ``"nonlinear"``
         (eqs. 16–18).
-    params : ArmParameters, optional
-        Defaults to ``paper_parameters(n_links)``.
+    params : ArmParameters or Robot, optional
+        Defaults to ``paper_parameters(n_links)``. A ``Robot`` (``load_robot(urdf)``, a
+        spatial chain) gives its ``core.spatial.SpatialModel``.
     n_links : int, optional
         Defaults to 2, or to the number of links of ``params``.
     rotor_coupling : RotorCoupling or str, optional
@@ -546,6 +592,14 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
     1.0
     """
     kind = ModelKind.parse(kind)
+    from .chain import Robot
+    if isinstance(params, Robot):              # a spatial chain (core.spatial)
+        if rotor_coupling not in (None, "none", RotorCoupling.NONE) or rotor_inertia is False:
+            raise ValueError("a spatial robot's rotors turn with their own rotation only "
+                             "(rotor_coupling 'none'); its rigid model carries the rotors' "
+                             "N² J_m whenever it has drives")
+        from .spatial import build_spatial_model
+        return build_spatial_model(kind.value, params)
     if params is None:
         params = paper_parameters(2 if n_links is None else n_links)
     elif n_links is not None and n_links != params.n_links:

@@ -45,8 +45,11 @@ from .params import StateLayout
 __all__ = ["SpatialModel", "build_spatial_model", "parameter_names", "pack_parameters",
            "DRIVE_FIELDS"]
 
-#: per joint, after the bodies' standard parameters
-DRIVE_FIELDS = ("k", "Jm", "N", "d")
+#: per joint, after the bodies' standard parameters: Spong's k (a2 of the nonlinear
+#: joint), the rotor, the damping, the torque limit, the nonlinear joint's a1, k_sw, a_sw,
+#: link and motor friction (eq. 14)
+DRIVE_FIELDS = ("k", "Jm", "N", "d", "taumax", "a1", "ksw", "asw",
+                *(f"g{i}" for i in range(1, 7)), *(f"gm{i}" for i in range(1, 7)))
 _STANDARD = ("m", "hx", "hy", "hz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
 
 
@@ -58,11 +61,37 @@ def parameter_names(robot: Robot) -> list[str]:
 
 def pack_parameters(robot: Robot) -> np.ndarray:
     """``p`` of the robot (``parameter_names`` order)."""
-    drives = robot.drives or ()
+    from .chain import Drive
+    drives = robot.drives or (Drive(1.0, 1.0),) * robot.n_joints      # placeholders
     out = [b.standard_parameters for b in robot.bodies]
-    out += [np.array([d.stiffness, d.rotor_inertia, d.gear_ratio, d.damping])
-            for d in drives] or [np.array([1.0, 0.0, 1.0, 0.0])] * robot.n_joints
+    out += [np.array([d.stiffness, d.rotor_inertia, d.gear_ratio, d.damping,
+                      d.torque_limit, d.a1, d.k_sw, d.a_sw, *d.friction.gammas,
+                      *d.motor_friction.gammas]) for d in drives]
     return np.concatenate(out + [np.array(robot.gravity)])
+
+
+@dataclass(frozen=True)
+class _Effects:
+    """The drive elements a robot's drives use (each out of the graph when neutral)."""
+
+    damping: bool
+    torque_limits: bool
+    link_friction: bool
+    motor_friction: bool
+
+    @classmethod
+    def of(cls, robot: Robot) -> "_Effects":
+        d = robot.drives or ()
+        return cls(any(x.damping for x in d), any(np.isfinite(x.torque_limit) for x in d),
+                   any(any(x.friction.gammas) for x in d),
+                   any(any(x.motor_friction.gammas) for x in d))
+
+
+def identifier(name: str) -> str:
+    """A robot's name as a C identifier part (letters, digits, single underscores)."""
+    import re
+    out = re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9]", "_", name)).strip("_") or "robot"
+    return out if out[0].isalpha() else f"r{out}"
 
 
 def _skew(a):
@@ -197,7 +226,18 @@ class SpatialModel:
         if not self.flexible:
             return np.concatenate([q, z])
         k = np.array([d.stiffness for d in self.robot.drives])
-        return np.concatenate([q, z, q + self.gravity(q) / k, z])
+        qm = q + self.gravity(q) / k                    # exact for Spong's spring;
+        if self.kind_name == "nonlinear":               # Newton on the nonlinear one
+            f = self.functions["spring_torque"]
+            G = self.gravity(q)
+            for _ in range(50):
+                r = np.asarray(f(q, qm, self.p)).ravel() - G
+                dk = np.asarray(self.functions["spring_stiffness"](q, qm, self.p)).ravel()
+                step = r / dk
+                qm = qm - step
+                if np.all(np.abs(step) <= 1e-15 * (1 + np.abs(qm))):
+                    break
+        return np.concatenate([q, z, qm, z])
 
     def energy(self, x) -> float:
         T, U = self._call("energy", x)
@@ -210,8 +250,8 @@ def _frame_functions(robot, name, q, P, kin) -> dict:
         pos = ca.SX(ca.DM(f.pose[:3, 3]))
     else:
         pos = kin.p[f.body] + ca.mtimes(kin.R[f.body], _clean(f.pose[:3, 3]))
-    return {"position": ca.Function(f"fj_frame_{name}", [q, P], [pos]),
-            "jacobian": ca.Function(f"fj_frame_{name}_jacobian", [q, P],
+    return {"position": ca.Function(f"fj_frame_{identifier(name)}", [q, P], [pos]),
+            "jacobian": ca.Function(f"fj_frame_{identifier(name)}_jacobian", [q, P],
                                     [ca.jacobian(pos, q)])}
 
 
@@ -223,15 +263,33 @@ def _derive(kind: str, robot: Robot) -> dict:
     q = ca.vertcat(*[ca.SX.sym(f"q{i + 1}") for i in range(n)])
     dq = ca.vertcat(*[ca.SX.sym(f"dq{i + 1}") for i in range(n)])
     tau = ca.vertcat(*[ca.SX.sym(f"tau{i + 1}") for i in range(n)])
-    drive = {s: [P[10 * n + 4 * i + k] for i in range(n)] for k, s in enumerate(DRIVE_FIELDS)}
+    nd = len(DRIVE_FIELDS)
+    drive = {s: [P[10 * n + nd * i + k] for i in range(n)] for k, s in enumerate(DRIVE_FIELDS)}
+    fx = _Effects.of(robot)
     kin = _chain(robot, q, dq, P)
     opts = {"cse": True}
     fold = fold_powers_of_two
+    applied = ca.vertcat(*[ca.fmin(ca.fmax(tau[i], -drive["taumax"][i]), drive["taumax"][i])
+                           for i in range(n)]) if fx.torque_limits else tau
+
+    def makkar(rate, prefix):
+        return energies.makkar_friction(rate, [drive[f"{prefix}{j}"] for j in range(1, 7)])
+
+    def motor_elements(rate):       # friction on the rotor's own rate N q̇_m (or N q̇)
+        if not fx.motor_friction:
+            return []
+        own = ca.vertcat(*[drive["N"][i] * rate[i] for i in range(n)])
+        f = makkar(own, "gm")
+        return [(own[i], f[i]) for i in range(n)]
+
+    link = [(dq[i], makkar(dq, "g")[i]) for i in range(n)] if fx.link_friction else []
     if kind == "rigid":
         T = kin.T
         if robot.drives is not None:               # the rotors locked: armature N² J_m
             T = T + energies.rigid_rotor_kinetic_energy(dq, drive["Jm"], drive["N"])
-        eom = derive(q, dq, T, kin.U, tau)
+        elements = link + motor_elements(dq)
+        Q = (energies.dissipative_forces(dq, elements) if elements else 0) + applied
+        eom = derive(q, dq, T, kin.U, Q)
         x = ca.vertcat(q, dq)
         xdot = ca.vertcat(dq, eom.ddz)
         M, c = eom.M, eom.c
@@ -242,10 +300,18 @@ def _derive(kind: str, robot: Robot) -> dict:
         qm = ca.vertcat(*[ca.SX.sym(f"qm{i + 1}") for i in range(n)])
         dqm = ca.vertcat(*[ca.SX.sym(f"dqm{i + 1}") for i in range(n)])
         T = kin.T + sum(0.5 * drive["Jm"][i] * (drive["N"][i] * dqm[i]) ** 2 for i in range(n))
-        U = kin.U + energies.linear_spring_potential(q, qm, drive["k"])
+        if kind == "linear":
+            spring = energies.linear_spring_potential(q, qm, drive["k"])
+        else:                                      # eq. (18): a2 = k
+            spring = energies.nonlinear_spring_potential(q, qm, drive["a1"], drive["k"],
+                                                         drive["ksw"], drive["asw"])
+        U = kin.U + spring
         z, dz = ca.vertcat(q, qm), ca.vertcat(dq, dqm)
-        damping = [(dqm[i] - dq[i], drive["d"][i] * (dqm[i] - dq[i])) for i in range(n)]
-        Q = energies.dissipative_forces(dz, damping) + ca.vertcat(ca.SX.zeros(n), tau)
+        elements = link + motor_elements(dqm)
+        if fx.damping:
+            elements += [(dqm[i] - dq[i], drive["d"][i] * (dqm[i] - dq[i])) for i in range(n)]
+        Q = (energies.dissipative_forces(dz, elements) if elements else 0) + \
+            ca.vertcat(ca.SX.zeros(n), applied)
         eom = derive(z, dz, T, U, Q, n_first=n)
         x = ca.vertcat(q, dq, qm, dqm)
         xdot = ca.vertcat(dq, eom.ddz[:n], dqm, eom.ddz[n:])
@@ -253,7 +319,7 @@ def _derive(kind: str, robot: Robot) -> dict:
     G = ca.gradient(kin.U, q)
     ddq = ca.vertcat(*[ca.SX.sym(f"ddq{i + 1}") for i in range(n)])
     Mq = M if kind == "rigid" else eom.M[:n, :n]
-    name = f"fj_{robot.name}_{kind}"
+    name = f"fj_{identifier(robot.name)}_{kind}"
     fns = {
         "forward_dynamics": ca.Function(f"{name}_forward_dynamics", [x, tau, P], [fold(xdot)],
                                         ["x", "tau", "p"], ["xdot"], opts),
@@ -269,14 +335,22 @@ def _derive(kind: str, robot: Robot) -> dict:
                               ["T", "U"], opts),
         "_q": q, "_P": P, "_kin": kin,
     }
+    if kind != "rigid":
+        tau_k = ca.gradient(spring, qm)                # k(q, q_m)(q_m − q)
+        fns["spring_torque"] = ca.Function(f"{name}_spring_torque", [q, qm, P], [tau_k],
+                                           ["q", "qm", "p"], ["tau_k"], opts)
+        fns["spring_stiffness"] = ca.Function(
+            f"{name}_spring_stiffness", [q, qm, P],
+            [ca.vertcat(*[ca.jacobian(tau_k[i], qm[i]) for i in range(n)])],
+            ["q", "qm", "p"], ["dtau_k"], opts)
     return fns
 
 
 def build_spatial_model(kind: str, robot: Robot) -> SpatialModel:
-    """The ``rigid`` or ``linear`` (Spong) model of a ``Robot`` (module docstring)."""
+    """The ``rigid``, ``linear`` (Spong) or ``nonlinear`` (the paper's joint, eq. 18, with
+    the rotors' own rotation only) model of a ``Robot`` (module docstring)."""
     if not isinstance(robot, Robot):
         raise ValueError(f"robot must be a Robot (load_robot(urdf)); got {type(robot).__name__}")
-    if kind not in ("rigid", "linear"):
-        raise ValueError(f"model {kind!r} of a spatial robot: allowed rigid, linear (the "
-                         "nonlinear joint of eqs. 12-18 comes to spatial robots next)")
+    if kind not in ("rigid", "linear", "nonlinear"):
+        raise ValueError(f"unknown model {kind!r}; allowed: rigid, linear, nonlinear")
     return SpatialModel(kind, robot, _derive(kind, robot), pack_parameters(robot))

@@ -19,6 +19,8 @@ The drives file (TOML, schema 1)::
     gear_ratio = 100.0               # default 1
     damping = 5.0                    # N·m·s/rad on the torsion rate     default 0
     torque_limit = 87.0              # N·m at the joint                  default inf
+    a1 = 0.0                         # the nonlinear joint (eq. 18): cubic, N·m/rad³
+    k_sw = 0.0                       # soft windup (eq. 13), N·m/rad; a_sw 1/rad²
     [drives.panda_joint1.friction]   # eq. (14) on the link rate; and .motor_friction
     gamma4 = 1.0
 
@@ -206,7 +208,7 @@ def _drives_mapping(drives) -> dict:
 
 
 _DRIVE_KEYS = {"stiffness", "rotor_inertia", "gear_ratio", "damping", "torque_limit",
-               "friction", "motor_friction"}
+               "friction", "motor_friction", "a1", "k_sw", "a_sw"}
 
 
 def _friction(source: str, where: str, table) -> Friction:
@@ -260,7 +262,8 @@ def drives_from_dict(data: dict, joint_names, source: str = "drives") -> tuple:
                              _friction(source, f"{where}.friction", t.get("friction", {})),
                              _friction(source, f"{where}.motor_friction",
                                        t.get("motor_friction", {})),
-                             t.get("torque_limit", math.inf)))
+                             t.get("torque_limit", math.inf), t.get("a1", 0.0),
+                             t.get("k_sw", 0.0), t.get("a_sw", 1.0)))
         except ValueError as err:
             raise ValueError(f"{source}: {where}: {err}") from None
     return tuple(out)
