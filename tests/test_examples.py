@@ -50,3 +50,12 @@ def test_c_controller(tmp_path):
     out = _run("c_controller.py", tmp_path)
     assert "largest gap to Python's continuous-time run" in out
     assert (tmp_path / "gen" / "MANIFEST.json").exists() and (tmp_path / "c_loop").exists()
+
+
+def test_panda_elastic(tmp_path):
+    pytest.importorskip("yourdfpy")
+    pytest.importorskip("pinocchio")
+    out = _run("robots/panda_elastic.py", tmp_path)
+    assert "panda: 7 joints" in out and (tmp_path / "panda_torsions.png").exists()
+    worst = float(out.split("random states): ")[1].split(" relative")[0])
+    assert worst < 1e-10

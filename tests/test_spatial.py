@@ -268,3 +268,38 @@ def test_a_planar_arm_through_the_description_is_the_planar_model(arm, kind):
         q = x[:params.n_links]
         np.testing.assert_allclose(spatial.frame_position(q, "tip"),
                                    planar.frame_position(q, "tip"), atol=1e-14)
+
+
+def test_the_cli_for_a_urdf(tmp_path, capsys):
+    """fjm equations --urdf (one entry in full; every term named), fjm codegen --urdf and
+    fjm check-c --urdf: the robot's kernels under the strict flags, bit-identical."""
+    from fjmodel.cli import main
+    urdf = str(example_urdf("panda"))
+    drives = str(Path(__file__).resolve().parents[1] / "examples" / "robots" /
+                 "panda_drives.toml")
+    lock = ",".join(FINGERS)
+    assert main(["equations", "--model", "linear", "--urdf", urdf, "--drives", drives,
+                 "--lock", lock, "--entry", "M(7,6)"]) == 0
+    out = capsys.readouterr().out
+    assert "M(6,7), " in out and "M67 = " in out and "Iyz_7" in out
+    assert main(["equations", "--model", "linear", "--urdf", urdf, "--drives", drives,
+                 "--lock", lock]) == 0
+    out = capsys.readouterr().out
+    for term in ("Gravity G(q)", "Joint damping d (dq - dqm)", "Torque limits: sat(tau_i)",
+                 "  tau_k1 = ", "Jm1 ddqm1 + tau_k1 - D1 = sat(tau1)"):
+        assert term in out, term
+    assert "operations (--entry M(1,1))" in out          # too long to read: its count
+    assert main(["equations", "--model", "rigid", "--urdf", urdf, "--lock", lock,
+                 "--entry", "M(9,1)"]) == 2
+    assert "allowed" in capsys.readouterr().err
+    gen = tmp_path / "gen"
+    assert main(["codegen", "--urdf", urdf, "--drives", drives, "--lock", lock, "--out",
+                 str(gen)]) == 0
+    assert (gen / "fj_panda_linear_forward_dynamics.c").exists()
+    capsys.readouterr()
+    assert main(["check-c", "--urdf", urdf, "--drives", drives, "--lock", lock,
+                 "--generated", str(gen), "--samples", "50"]) == 0
+    out = capsys.readouterr().out
+    assert "all met" in out and "fj_panda_linear_rk4_step" in out
+    assert main(["check-c", "--urdf", urdf, "--lock", lock, "--generated", str(gen)]) == 2
+    assert "holds the C of panda (linear)" in capsys.readouterr().err

@@ -15,7 +15,7 @@ from ..control import presets
 from ..core.energies import RotorCoupling
 
 __all__ = ["positive_int", "paper_model", "add_arm_arguments", "arm_model", "arm_parameters",
-           "number_list"]
+           "number_list", "add_robot_arguments", "robot_from_args"]
 
 
 def positive_int(text: str) -> int:
@@ -53,6 +53,32 @@ def add_arm_arguments(p: argparse.ArgumentParser, stiffness: bool = True,
         p.add_argument("--rotor-coupling", default=None, choices=RotorCoupling.values(),
                        help="nonlinear model: default as_printed for the paper's arm, energy "
                             "for a --params arm")
+
+
+def add_robot_arguments(p: argparse.ArgumentParser) -> None:
+    """--urdf FILE [--drives FILE] [--lock J1,J2]: a spatial robot instead of --params."""
+    p.add_argument("--urdf", metavar="ROBOT.urdf", default=None,
+                   help="a spatial robot from its URDF (fjmodel.load_robot; revolute and "
+                        "continuous joints move)")
+    p.add_argument("--drives", metavar="DRIVES.toml", default=None,
+                   help="with --urdf: one [drives.JOINT] per movable joint (the elastic "
+                        "models need them)")
+    p.add_argument("--lock", default="", metavar="J1,J2",
+                   help="with --urdf: joints held at zero and merged (a gripper's fingers)")
+
+
+def robot_from_args(args: argparse.Namespace):
+    """The ``Robot`` of --urdf (with --drives, --lock), or None."""
+    if getattr(args, "urdf", None) is None:
+        for opt in ("drives", "lock"):
+            if getattr(args, opt, None):
+                raise ValueError(f"--{opt} goes with --urdf ROBOT.urdf")
+        return None
+    if getattr(args, "params", None):
+        raise ValueError("--params (a planar arm) and --urdf (a spatial robot): give one")
+    from ..core.urdf import load_robot
+    locked = tuple(s.strip() for s in args.lock.split(",") if s.strip())
+    return load_robot(args.urdf, drives=args.drives, locked=locked)
 
 
 def arm_parameters(args: argparse.Namespace):

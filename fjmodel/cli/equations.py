@@ -9,7 +9,7 @@ from ..control import presets
 from ..core.energies import RotorCoupling
 from ..core.equations import equations_text
 from ..core.models import Features, ModelKind, build_model
-from .common import arm_parameters, positive_int
+from .common import add_robot_arguments, arm_parameters, positive_int, robot_from_args
 
 
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
@@ -24,9 +24,25 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--rotor-coupling", choices=RotorCoupling.values(), default=None,
                    help="nonlinear model: default as_printed for the paper's arm, energy for "
                         "a --params arm")
+    add_robot_arguments(p)
+    p.add_argument("--entry", default=None, metavar="M(2,3)",
+                   help="with --urdf: one entry in full (M(i,j), c(i), G(i), tau_k(i), "
+                        "f(i), D(i), F(i), Jm(i))")
 
 
 def run(args: argparse.Namespace) -> int:
+    robot = robot_from_args(args)
+    if robot is not None:
+        from ..core.spatial import build_spatial_model
+        from ..core.spatial_equations import spatial_equations
+        if args.n_links is not None or args.rotor_coupling is not None:
+            raise ValueError("--n-links and --rotor-coupling are the planar arms'; a --urdf "
+                             "robot has its joints, and its rotors turn on their own")
+        model = build_spatial_model(args.model, robot)
+        sys.stdout.write(spatial_equations(model, args.format, args.entry))
+        return 0
+    if args.entry is not None:
+        raise ValueError("--entry goes with --urdf (a planar arm's equations print whole)")
     params = arm_parameters(args)
     coupling = args.rotor_coupling
     if params is None:

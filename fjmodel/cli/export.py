@@ -20,6 +20,11 @@ def _add_config(p: argparse.ArgumentParser) -> None:
                         "their defaults)")
     p.add_argument("--precision", choices=["double", "single"], default="double",
                    help="the real type of the C (single: float throughout, for an MCU)")
+    from .common import add_robot_arguments
+    add_robot_arguments(p)
+    p.add_argument("--model", choices=["rigid", "linear", "nonlinear"], default=None,
+                   help="with --urdf: the model whose kernels to export (default linear with "
+                        "--drives, rigid without)")
 
 
 def export_config(args: argparse.Namespace):
@@ -85,7 +90,59 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .common import robot_from_args
+    robot = robot_from_args(args)
+    if robot is not None:
+        return _spatial(args, robot)
+    if args.model is not None:
+        raise ValueError("--model goes with --urdf (the planar export carries every model)")
     return {"codegen": _codegen, "check-c": _check_c, "c-report": _c_report}[args.command](args)
+
+
+def _spatial(args: argparse.Namespace, robot) -> int:
+    """The C of a spatial robot (``codegen.spatial``): its kernels, checked and measured."""
+    from ..codegen import spatial as sc
+    from ..core.spatial import build_spatial_model
+    if args.gains or args.precision != "double":
+        raise ValueError("a --urdf robot's C is its kernels in double precision (its laws, "
+                         "gains and single precision come with the spatial controllers)")
+    model = build_spatial_model(args.model or ("linear" if robot.drives else "rigid"), robot)
+    if args.command == "codegen":
+        if not args.out:
+            raise ValueError("--urdf: give --out DIR (generated_c/ holds the paper's)")
+        files = sc.generate_spatial(Path(args.out), model)
+        print(f"wrote {len(files)} files into {args.out} ({robot.name}, {model.n_links} "
+              f"joints, the {model.kind_name} model: "
+              f"{', '.join(f.name() for f in sc.spatial_functions(model))})")
+        return 0
+    if not args.generated:
+        raise ValueError("--urdf: give --generated DIR (from fjm codegen --urdf ... --out DIR)")
+    gen = Path(args.generated)
+    if args.command == "check-c":
+        diffs = sc.check_spatial(gen, model, n=min(args.samples, 1000))
+        print(f"{'kernel':<44} max rel. difference C vs CasADi ({min(args.samples, 1000)} "
+              "random inputs)")
+        for name, d in diffs.items():
+            print(f"{name:<44} {d:.1e}")
+        ok = all(d <= 1e-13 for d in diffs.values())
+        print(f"\ncompiled with {' '.join(sc.STRICT_FLAGS)}; tolerance 1e-13 relative: "
+              f"{'all met' if ok else 'NOT MET'}")
+        return 0 if ok else 1
+    if args.target != "host":
+        raise ValueError(f"--target {args.target}: a --urdf robot's C is reported on the host "
+                         "(its embedded controller comes with the spatial laws)")
+    rows = sc.footprint_spatial(gen, model)
+    if args.json:
+        import dataclasses
+        import json
+        print(json.dumps([dataclasses.asdict(r) for r in rows], indent=1))
+    else:
+        print(f"| {'kernel':<42} | instructions | .text bytes | ns per call |")
+        print(f"|{'-' * 44}|{'-' * 14}|{'-' * 13}|{'-' * 13}|")
+        for r in rows:
+            print(f"| {r.name:<42} | {r.instructions:>12} | {r.object_bytes:>11} | "
+                  f"{r.ns_per_call:>11.1f} |")
+    return 0
 
 
 def _codegen(args: argparse.Namespace) -> int:

@@ -296,7 +296,7 @@ def _derive(kind: str, robot: Robot) -> dict:
     else:
         if robot.drives is None:
             raise ValueError(f"the {kind} model of {robot.name!r} needs a drive per movable "
-                             "joint: load_robot(urdf, drives=FILE)")
+                             "joint: --drives FILE (load_robot(urdf, drives=FILE))")
         qm = ca.vertcat(*[ca.SX.sym(f"qm{i + 1}") for i in range(n)])
         dqm = ca.vertcat(*[ca.SX.sym(f"dqm{i + 1}") for i in range(n)])
         T = kin.T + sum(0.5 * drive["Jm"][i] * (drive["N"][i] * dqm[i]) ** 2 for i in range(n))
@@ -334,9 +334,26 @@ def _derive(kind: str, robot: Robot) -> dict:
         "energy": ca.Function(f"{name}_energy", [x, P], [eom.T, eom.U], ["x", "p"],
                               ["T", "U"], opts),
         "_q": q, "_P": P, "_kin": kin,
+        # the named terms of the equations of motion, for the printer (spatial_equations)
+        "_terms": {"M": Mq, "c": c, "G": G, "dq": dq},
     }
+    terms = fns["_terms"]
+    forces = {}                          # each as it stands on the left-hand side
+    if fx.link_friction:
+        forces["f"] = makkar(dq, "g")
+    if fx.damping and kind != "rigid":
+        forces["D"] = ca.vertcat(*[drive["d"][i] * (dq[i] - dqm[i]) for i in range(n)])
+    if fx.motor_friction:
+        rate = dq if kind == "rigid" else dqm
+        own = ca.vertcat(*[drive["N"][i] * rate[i] for i in range(n)])
+        forces["F"] = ca.vertcat(*[drive["N"][i] * makkar(own, "gm")[i] for i in range(n)])
+    terms["forces"] = forces
+    terms["saturated"] = fx.torque_limits
     if kind != "rigid":
         tau_k = ca.gradient(spring, qm)                # k(q, q_m)(q_m − q)
+        terms["tau_k"] = tau_k
+        terms["Jm"] = ca.vertcat(*[eom.M[n + i, n + i] for i in range(n)])
+        terms["qm"] = qm
         fns["spring_torque"] = ca.Function(f"{name}_spring_torque", [q, qm, P], [tau_k],
                                            ["q", "qm", "p"], ["tau_k"], opts)
         fns["spring_stiffness"] = ca.Function(

@@ -50,10 +50,10 @@ class PlantRun:
     state_names: tuple
 
 
-@lru_cache(maxsize=None)
-def _interval(symbolic, rtol: float, atol: float) -> ca.Function:
-    """x(1) from x(0) of ẋ = dt f(x, τ0 + s (τ1 − τ0), p) on s ∈ [0, 1]."""
-    f = symbolic.functions["forward_dynamics"]
+@lru_cache(maxsize=64)
+def _interval(f: ca.Function, rtol: float, atol: float) -> ca.Function:
+    """x(1) from x(0) of ẋ = dt f(x, τ0 + s (τ1 − τ0), p) on s ∈ [0, 1] (``f`` the model's
+    forward dynamics, planar or spatial)."""
     x, s = ca.SX.sym("x", f.numel_in(0)), ca.SX.sym("s")
     tau0, tau1 = ca.SX.sym("tau0", f.numel_in(1)), ca.SX.sym("tau1", f.numel_in(1))
     dt, p = ca.SX.sym("dt"), ca.SX.sym("p", f.numel_in(2))
@@ -84,7 +84,7 @@ def simulate_plant(model, x0, t, tau, hold: Hold | str = Hold.ZERO_ORDER,
     hold = Hold.parse(hold)
     rtol = _TOL.check("simulate_plant", "rtol", rtol)
     atol = _TOL.check("simulate_plant", "atol", atol)
-    F = _interval(model.symbolic, rtol, atol).mapaccum(t.size - 1)
+    F = _interval(model.functions["forward_dynamics"], rtol, atol).mapaccum(t.size - 1)
     tau1 = tau[1:] if hold is Hold.LINEAR else tau[:-1]
     P = np.vstack([tau[:-1].T, tau1.T, np.diff(t)[None, :],
                    np.tile(model.p[:, None], (1, t.size - 1))])
