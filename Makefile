@@ -72,6 +72,7 @@ c-report: setup
 # (a few minutes; not part of make test).
 bench: setup
 	$(BIN)/python -m bench.run
+	$(BIN)/python -m bench.spatial
 
 clean:
 	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache docs/api

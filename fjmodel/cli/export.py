@@ -20,6 +20,10 @@ def _add_config(p: argparse.ArgumentParser) -> None:
                         "their defaults)")
     p.add_argument("--precision", choices=["double", "single"], default="double",
                    help="the real type of the C (single: float throughout, for an MCU)")
+
+
+
+def _add_robot(p: argparse.ArgumentParser) -> None:
     from .common import add_robot_arguments
     add_robot_arguments(p)
     p.add_argument("--model", choices=["rigid", "linear", "nonlinear"], default=None,
@@ -73,11 +77,13 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                        help="an empty or new folder (default: the checkout's generated_c/; "
                             "required with --params or --gains)")
         _add_config(p)
+        _add_robot(p)
     elif name == "check-c":
         p.add_argument("--samples", type=positive_int, default=1000)
         p.add_argument("--generated", default=None,
                        help="check the C of this folder (from fjm codegen --out DIR)")
         _add_config(p)
+        _add_robot(p)
     else:
         p.add_argument("--json", action="store_true")
         p.add_argument("--generated", default=None)
@@ -87,6 +93,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                        help="cortex-m4f: the single-precision controller cross-compiled "
                             "(arm-none-eabi-gcc): code, stack, state, double helpers")
         _add_config(p)
+        _add_robot(p)
 
 
 def run(args: argparse.Namespace) -> int:
