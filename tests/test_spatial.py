@@ -303,3 +303,24 @@ def test_the_cli_for_a_urdf(tmp_path, capsys):
     assert "all met" in out and "fj_panda_linear_rk4_step" in out
     assert main(["check-c", "--urdf", urdf, "--lock", lock, "--generated", str(gen)]) == 2
     assert "holds the C of panda (linear)" in capsys.readouterr().err
+
+
+def test_rest_serves_a_urdf_and_the_laws_say_they_do_not_yet(capsys):
+    import json
+
+    from fjmodel.cli import main
+    urdf = str(example_urdf("panda"))
+    drives = str(Path(__file__).resolve().parents[1] / "examples" / "robots" /
+                 "panda_drives.toml")
+    lock = ",".join(FINGERS)
+    assert main(["rest", "--model", "linear", "--urdf", urdf, "--drives", drives, "--lock",
+                 lock, "--q=0,-0.785,0,-2.356,0,1.571,0.785", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    k = np.array([7000.0] * 4 + [3000.0] * 3)
+    np.testing.assert_allclose(np.array(r["torsion"]) * k, r["torque_Nm"], rtol=1e-9,
+                               atol=1e-12)
+    for argv in (["simulate", "--model", "linear", "--controller", "msac"],
+                 ["stability", "--model", "linear"], ["fmu", "--out", "x"]):
+        assert main([*argv, "--urdf", urdf]) == 2
+        assert "the closed-loop laws of a spatial robot are not built yet" in \
+            capsys.readouterr().err

@@ -67,6 +67,14 @@ def add_robot_arguments(p: argparse.ArgumentParser) -> None:
                    help="with --urdf: joints held at zero and merged (a gripper's fingers)")
 
 
+def refuse_robot(args: argparse.Namespace, command: str) -> None:
+    """A command that serves the planar arms only says so for --urdf, in one line."""
+    if getattr(args, "urdf", None):
+        raise ValueError(f"fjm {command} --urdf: the closed-loop laws of a spatial robot are "
+                         "not built yet; fjm equations, rest, codegen, check-c and c-report "
+                         "serve it")
+
+
 def robot_from_args(args: argparse.Namespace):
     """The ``Robot`` of --urdf (with --drives, --lock), or None."""
     if getattr(args, "urdf", None) is None:

@@ -19,9 +19,13 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--sample-period", type=float, default=1e-3,
                    help="the controller FMU's period [s] (a parameter in the FMU too)")
     _add_config(p)
+    from .common import add_robot_arguments
+    add_robot_arguments(p)
 
 
 def run(args: argparse.Namespace) -> int:
+    from .common import refuse_robot
+    refuse_robot(args, "fmu")
     from ..codegen.fmu import write_fmu
     from .export import export_config
 

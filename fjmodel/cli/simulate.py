@@ -24,7 +24,8 @@ from ..sim.output import SAMPLE_SUFFIXES, write_samples
 from ..sim.simulate import Integrator, SimulationDiverged, simulate
 from ..sim.trajectory import default_square
 from ..study.scenarios import paper_interpretation
-from .common import add_arm_arguments, arm_model, number_list, positive_int
+from .common import (add_arm_arguments, add_robot_arguments, arm_model, number_list,
+                     positive_int, refuse_robot)
 
 __all__ = ["add_arguments", "run"]
 
@@ -34,6 +35,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--controller", default=None, choices=[law.name for law in registered_laws()],
                    help="the law (required unless --gains names it)")
     add_arm_arguments(p)
+    add_robot_arguments(p)
     p.add_argument("--gains", metavar="FILE.toml", default=None,
                    help="the law, its gains and reference model (fjmodel.control."
                         "settings_files); default: the paper's gains for --controller")
@@ -120,6 +122,7 @@ def _json_value(v):
 
 
 def run(args: argparse.Namespace) -> int:
+    refuse_robot(args, "simulate")
     out = check_output(args.out, SAMPLE_SUFFIXES, "--out") if args.out else None
     plot = check_output(args.plot, (".png",), "--plot") if args.plot else None
     gains, file_reference, changes = _settings(args)

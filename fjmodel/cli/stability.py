@@ -12,7 +12,8 @@ from ..control.presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KP
 from ..files import check_output
 from ..sim.trajectory import default_square, path_configurations
 from ..study.scenarios import paper_interpretation
-from .common import add_arm_arguments, arm_model, positive_int
+from .common import (add_arm_arguments, add_robot_arguments, arm_model, positive_int,
+                     refuse_robot)
 
 __all__ = ["add_arguments", "run", "parse_range"]
 
@@ -35,6 +36,7 @@ def parse_range(text: str, name: str) -> np.ndarray:
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--model", required=True, choices=["linear", "nonlinear"])
     add_arm_arguments(p)
+    add_robot_arguments(p)
     p.add_argument("--kp", default="0:40:41", help="K_p grid [N/m], START:STOP:COUNT or list")
     p.add_argument("--kd", default="0:40:81", help="K_d grid [N·s/m]")
     p.add_argument("--kv", type=float, default=PAPER_KV, help="fast-term gain [N·m·s/rad]")
@@ -55,6 +57,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    refuse_robot(args, "stability")
     plot = check_output(args.plot, (".png",), "--plot") if args.plot else None
     kp, kd = parse_range(args.kp, "kp"), parse_range(args.kd, "kd")
     model = arm_model(args.model, args)

@@ -19,7 +19,7 @@ Examples
 >>> b = Body("link", 2.0, (0.0, 0.0, 0.5), np.diag([0.1, 0.1, 0.01]))
 >>> m = b.merged(Body("tool", 1.0, (0.0, 0.0, 0.0), np.eye(3) * 1e-3),
 ...              transform(np.array([0.0, 0.0, 1.0]), np.zeros(3)))
->>> round(m.mass, 3), [round(v, 4) for v in m.com]
+>>> round(m.mass, 3), [round(float(v), 4) for v in m.com]
 (3.0, [0.0, 0.0, 0.6667])
 """
 
@@ -91,7 +91,8 @@ class Body:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", _MASS.check(f"Body {self.name!r}", "mass", self.mass))
-        object.__setattr__(self, "com", tuple(vector(self.com, 3, f"Body {self.name!r}: com")))
+        object.__setattr__(self, "com", tuple(float(v) for v in
+                                              vector(self.com, 3, f"Body {self.name!r}: com")))
         object.__setattr__(self, "inertia", _check_inertia(f"Body {self.name!r}",
                                                            self.inertia))
 

@@ -14,9 +14,9 @@ Examples
 >>> from fjmodel.core.urdf import example_urdf, load_robot
 >>> from fjmodel.core.spatial import build_spatial_model
 >>> text = spatial_equations(build_spatial_model("rigid", load_robot(example_urdf("ur5"))),
-...                          entry="G(6)")
->>> text.splitlines()[-1].strip()
-'G6 = 0'
+...                          entry="M(6,6)")
+>>> text.splitlines()[-1].strip().startswith("M66 = ")
+True
 """
 
 from __future__ import annotations

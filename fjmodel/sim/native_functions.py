@@ -102,15 +102,21 @@ class NativeFunction:
     def __call__(self, *args) -> np.ndarray:
         """One row: sizes checked, and the result (a non-finite input gives a non-finite
         result: refused there, which costs one pass instead of one per input)."""
-        ins = [np.ascontiguousarray(a, dtype=float) for a in args]
-        if len(ins) != len(self._n_in) - 1 or any(a.size != n for a, n in
-                                                  zip(ins, self._n_in)):
-            self._inputs(args, False)                 # the error naming the input
-        if self._rows(*[a.ctypes.data for a in ins], self._p_ptr, *self._out_ptrs,
-                      self._strides_ptr, 1):
+        ptrs, keep = [], []
+        for a, n in zip(args, self._n_in):
+            if type(a) is not np.ndarray or a.dtype != np.float64 or \
+                    not a.flags.c_contiguous:
+                a = np.ascontiguousarray(a, dtype=float)
+            if a.size != n:
+                self._inputs(args, False)             # the error naming the input
+            keep.append(a)
+            ptrs.append(a.__array_interface__["data"][0])
+        if len(ptrs) != len(self._n_in) - 1:
+            self._inputs(args, False)
+        if self._rows(*ptrs, self._p_ptr, *self._out_ptrs, self._strides_ptr, 1):
             raise ValueError(f"{self.function.name()}: the compiled kernel failed")
         out = self._outs[0].copy()
-        if not np.isfinite(out).all():
+        if not np.isfinite(out.sum()):
             self._inputs(args, False)
             raise ValueError(f"{self.function.name()}: the result is not finite")
         return out if len(self._outs) == 1 else [o.copy() for o in self._outs]
