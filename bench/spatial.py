@@ -94,8 +94,9 @@ def main() -> int:
          "| model | derived in [s] | instructions | ADAM CasADi ABA (floating base) | "
          "C ns per call |", "|---|---|---|---|---|"]
     for label, derive, ins, adam, ns in rows:
-        L.append(f"| {label} | {derive:.2f} | {ins} | {adam if adam else 'not installed'} | "
-                 f"{ns:.0f} |")
+        peer = adam if adam else ("not installed" if label.endswith("rigid") else
+                                  "- (rigid only)")
+        L.append(f"| {label} | {derive:.2f} | {ins} | {peer} | {ns:.0f} |")
     L += ["", "## Forward dynamics from Python, per call [µs]", "",
           "| model | CasADi Function | compiled, one row | compiled, per row of 10,000 | "
           "Pinocchio `aba` |", "|---|---|---|---|---|"]
