@@ -324,3 +324,25 @@ def test_rest_serves_a_urdf_and_the_laws_say_they_do_not_yet(capsys):
         assert main([*argv, "--urdf", urdf]) == 2
         assert "the closed-loop laws of a spatial robot are not built yet" in \
             capsys.readouterr().err
+
+
+@pytest.mark.parametrize("arm", ["vertical_3link", "lab_2link"])
+def test_the_energy_coupling_of_a_planar_arm_is_the_planar_models(arm):
+    """Each rotor spinning on the body that carries it (rotor_coupling="energy"): through
+    the description, a planar arm's model is the planar energy-coupled model (its rotors'
+    T = ½ J_m (θ̇_{i−1} + N q̇_m)², hand-written in core.energies) to 1e-13."""
+    import fjmodel as fj
+    from fjmodel.core.chain import robot_from_arm
+    params = fj.load_parameters(Path(__file__).resolve().parents[1] / "examples" / "arms" /
+                                f"{arm}.toml")
+    planar = fj.build_model("linear", params, rotor_coupling="energy")
+    spatial = build_spatial_model("linear", robot_from_arm(params), rotor_coupling="energy")
+    rng = np.random.default_rng(9)
+    n = params.n_links
+    for _ in range(20):
+        x = fj.testing.random_state(rng, n, True)
+        tau = rng.uniform(-5, 5, n)
+        assert _relative(spatial.forward_dynamics(x, tau), planar.forward_dynamics(x, tau)) \
+            <= 1e-13
+        np.testing.assert_allclose(np.asarray(spatial.functions["full_mass_matrix"](
+            x[:n], spatial.p)), planar.full_mass_matrix(x[:n]), atol=1e-13)

@@ -594,12 +594,11 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
     kind = ModelKind.parse(kind)
     from .chain import Robot
     if isinstance(params, Robot):              # a spatial chain (core.spatial)
-        if rotor_coupling not in (None, "none", RotorCoupling.NONE) or rotor_inertia is False:
-            raise ValueError("a spatial robot's rotors turn with their own rotation only "
-                             "(rotor_coupling 'none'); its rigid model carries the rotors' "
-                             "N² J_m whenever it has drives")
+        if rotor_inertia is False:
+            raise ValueError("a spatial robot's rigid model carries the rotors' N² J_m "
+                             "whenever it has drives")
         from .spatial import build_spatial_model
-        return build_spatial_model(kind.value, params)
+        return build_spatial_model(kind.value, params, rotor_coupling or "none")
     if params is None:
         params = paper_parameters(2 if n_links is None else n_links)
     elif n_links is not None and n_links != params.n_links:

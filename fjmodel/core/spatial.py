@@ -130,6 +130,9 @@ class _Kinematics:
     p: list        # body origins in the base frame
     T: ca.SX       # the bodies' kinetic energy
     U: ca.SX       # their potential energy
+    #: the angular velocity of the body carrying joint i, along joint i's axis (what its
+    #: rotor turns with besides its own rotation: the energy coupling)
+    carrier_spin: list
 
 
 def _chain(robot: Robot, q, dq, P) -> _Kinematics:
@@ -138,12 +141,13 @@ def _chain(robot: Robot, q, dq, P) -> _Kinematics:
     R, p = ca.SX.eye(3), ca.SX.zeros(3)
     w, v = ca.SX.zeros(3), ca.SX.zeros(3)          # in the parent's frame
     g = P[-3:]
-    Rs, ps, T, U = [], [], 0, 0
+    Rs, ps, T, U, spins = [], [], 0, 0, []
     for i, joint in enumerate(robot.joints):
         Ro, ro = _clean(joint.origin[:3, :3]), _clean(joint.origin[:3, 3])
         Rq = _turn(joint.axis, q[i])
         Rj = ca.mtimes(Ro, Rq)                     # this body's frame in the parent's
         a = ca.SX(ca.DM(list(joint.axis)))
+        spins.append(ca.dot(a, ca.mtimes(Ro.T, w)))  # the carrier's ω along the axis
         v = ca.mtimes(Rj.T, v + ca.cross(w, ro))
         w = ca.mtimes(Rj.T, w) + a * dq[i]
         p = p + ca.mtimes(R, ro)
@@ -154,7 +158,7 @@ def _chain(robot: Robot, q, dq, P) -> _Kinematics:
         U = U - ca.dot(g, m * p + ca.mtimes(R, h))
         Rs.append(R)
         ps.append(p)
-    return _Kinematics(Rs, ps, T, U)
+    return _Kinematics(Rs, ps, T, U, spins)
 
 
 class SpatialModel:
@@ -256,7 +260,7 @@ def _frame_functions(robot, name, q, P, kin) -> dict:
 
 
 @lru_cache(maxsize=16)
-def _derive(kind: str, robot: Robot) -> dict:
+def _derive(kind: str, robot: Robot, coupling: str = "none") -> dict:
     n = robot.n_joints
     names = parameter_names(robot)
     P = ca.vertcat(*[ca.SX.sym(s) for s in names])
@@ -299,7 +303,13 @@ def _derive(kind: str, robot: Robot) -> dict:
                              "joint: --drives FILE (load_robot(urdf, drives=FILE))")
         qm = ca.vertcat(*[ca.SX.sym(f"qm{i + 1}") for i in range(n)])
         dqm = ca.vertcat(*[ca.SX.sym(f"dqm{i + 1}") for i in range(n)])
-        T = kin.T + sum(0.5 * drive["Jm"][i] * (drive["N"][i] * dqm[i]) ** 2 for i in range(n))
+        if coupling == "energy":     # each rotor spins on the body that carries it
+            T = kin.T + sum(0.5 * drive["Jm"][i] * (kin.carrier_spin[i] +
+                                                    drive["N"][i] * dqm[i]) ** 2
+                            for i in range(n))
+        else:                        # Spong: the rotors' own rotation only (eq. 8)
+            T = kin.T + sum(0.5 * drive["Jm"][i] * (drive["N"][i] * dqm[i]) ** 2
+                            for i in range(n))
         if kind == "linear":
             spring = energies.linear_spring_potential(q, qm, drive["k"])
         else:                                      # eq. (18): a2 = k
@@ -312,10 +322,14 @@ def _derive(kind: str, robot: Robot) -> dict:
             elements += [(dqm[i] - dq[i], drive["d"][i] * (dqm[i] - dq[i])) for i in range(n)]
         Q = (energies.dissipative_forces(dz, elements) if elements else 0) + \
             ca.vertcat(ca.SX.zeros(n), applied)
-        eom = derive(z, dz, T, U, Q, n_first=n)
+        eom = derive(z, dz, T, U, Q, n_first=n if coupling == "none" else None)
         x = ca.vertcat(q, dq, qm, dqm)
         xdot = ca.vertcat(dq, eom.ddz[:n], dqm, eom.ddz[n:])
-        M, c = eom.M[:n, :n], eom.c[:n]
+        # the links' own C(q, q̇) q̇ (their energy alone: with the energy coupling the full
+        # one also carries q̇_m), and their block of M as the planar models give it
+        dT = ca.gradient(kin.T, dq)
+        M = eom.M[:n, :n]
+        c = ca.mtimes(ca.jacobian(dT, q), dq) - ca.gradient(kin.T, q)
     G = ca.gradient(kin.U, q)
     ddq = ca.vertcat(*[ca.SX.sym(f"ddq{i + 1}") for i in range(n)])
     Mq = M if kind == "rigid" else eom.M[:n, :n]
@@ -350,6 +364,8 @@ def _derive(kind: str, robot: Robot) -> dict:
     terms["forces"] = forces
     terms["saturated"] = fx.torque_limits
     if kind != "rigid":
+        fns["full_mass_matrix"] = ca.Function(f"{name}_full_mass_matrix", [q, P],
+                                              [fold(eom.M)], ["q", "p"], ["M_full"], opts)
         tau_k = ca.gradient(spring, qm)                # k(q, q_m)(q_m − q)
         terms["tau_k"] = tau_k
         terms["Jm"] = ca.vertcat(*[eom.M[n + i, n + i] for i in range(n)])
@@ -363,11 +379,26 @@ def _derive(kind: str, robot: Robot) -> dict:
     return fns
 
 
-def build_spatial_model(kind: str, robot: Robot) -> SpatialModel:
-    """The ``rigid``, ``linear`` (Spong) or ``nonlinear`` (the paper's joint, eq. 18, with
-    the rotors' own rotation only) model of a ``Robot`` (module docstring)."""
+def build_spatial_model(kind: str, robot: Robot, rotor_coupling: str = "none"
+                        ) -> SpatialModel:
+    """The ``rigid``, ``linear`` (Spong) or ``nonlinear`` (the paper's joint, eq. 18) model
+    of a ``Robot`` (module docstring). ``rotor_coupling``: ``"none"`` (Spong's reduced
+    model, the rotors' own rotation only) or ``"energy"`` (rotor i spins about joint i's
+    axis on the body that carries it: T_m = ½ J_m (ω_carrier · a + N q̇_m)², a rotor of
+    inertia J_m about its axis and none across it; the mass matrix then couples links and
+    rotors, solved by one LDLᵀ of the whole)."""
     if not isinstance(robot, Robot):
         raise ValueError(f"robot must be a Robot (load_robot(urdf)); got {type(robot).__name__}")
     if kind not in ("rigid", "linear", "nonlinear"):
         raise ValueError(f"unknown model {kind!r}; allowed: rigid, linear, nonlinear")
-    return SpatialModel(kind, robot, _derive(kind, robot), pack_parameters(robot))
+    coupling = getattr(rotor_coupling, "value", rotor_coupling) or "none"
+    if coupling not in ("none", "energy"):
+        raise ValueError(f"rotor_coupling {coupling!r} of a spatial robot: allowed none "
+                         "(Spong: the rotors' own rotation), energy (each rotor spins on the "
+                         "body that carries it)")
+    if kind == "rigid" and coupling != "none":
+        raise ValueError("rotor_coupling applies to the flexible models; the rigid model "
+                         "carries the rotors as N² J_m")
+    model = SpatialModel(kind, robot, _derive(kind, robot, coupling), pack_parameters(robot))
+    model.rotor_coupling = coupling
+    return model
