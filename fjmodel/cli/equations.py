@@ -35,10 +35,9 @@ def run(args: argparse.Namespace) -> int:
     if robot is not None:
         from ..core.spatial import build_spatial_model
         from ..core.spatial_equations import spatial_equations
-        if args.n_links is not None or args.rotor_coupling is not None:
-            raise ValueError("--n-links and --rotor-coupling are the planar arms'; a --urdf "
-                             "robot has its joints, and its rotors turn on their own")
-        model = build_spatial_model(args.model, robot)
+        if args.n_links is not None:
+            raise ValueError("--n-links is the planar arms'; a --urdf robot has its joints")
+        model = build_spatial_model(args.model, robot, args.rotor_coupling or "none")
         sys.stdout.write(spatial_equations(model, args.format, args.entry))
         return 0
     if args.entry is not None:
