@@ -346,3 +346,52 @@ def test_the_energy_coupling_of_a_planar_arm_is_the_planar_models(arm):
             <= 1e-13
         np.testing.assert_allclose(np.asarray(spatial.functions["full_mass_matrix"](
             x[:n], spatial.p)), planar.full_mass_matrix(x[:n]), atol=1e-13)
+
+
+def test_the_energy_coupling_equals_pinocchio_with_each_rotor_a_body():
+    """Rotor i as its own body in Pinocchio: a revolute joint about joint i's axis at its
+    origin, on the body that carries joint i, inertia J_m about the axis and none across.
+    The model is built from the description in depth-first order (rotor i just before
+    joint i: Pinocchio's algorithms need each subtree's velocities contiguous). With
+    θ_i = N_i q_mi, our full mass matrix is Pᵀ M_pin P."""
+    path = example_urdf("ur5")
+    rng = np.random.default_rng(8)
+    robot = load_robot(path)
+    robot = robot.with_drives(_drives(robot, rng))
+    m = build_spatial_model("linear", robot, rotor_coupling="energy")
+    n = robot.n_joints
+    pm, parent = pin.Model(), 0
+    for i, (joint, body, drive) in enumerate(zip(robot.joints, robot.bodies, robot.drives)):
+        a = np.array(joint.axis)
+        placement = pin.SE3(joint.origin[:3, :3], joint.origin[:3, 3])
+        rotor = pm.addJoint(parent, pin.JointModelRevoluteUnaligned(a), placement, f"rotor{i}")
+        pm.appendBodyToJoint(rotor, pin.Inertia(0.0, np.zeros(3),
+                                                drive.rotor_inertia * np.outer(a, a)),
+                             pin.SE3.Identity())
+        link = pm.addJoint(parent, pin.JointModelRevoluteUnaligned(a), placement, joint.name)
+        pm.appendBodyToJoint(link, pin.Inertia(body.mass, np.array(body.com), body.inertia),
+                             pin.SE3.Identity())
+        parent = link
+    d = pm.createData()
+    P = np.zeros((2 * n, 2 * n))                  # pin's v = [θ1, q1, θ2, q2, ...] = P z
+    for i, drive in enumerate(robot.drives):
+        P[2 * i, n + i] = drive.gear_ratio
+        P[2 * i + 1, i] = 1.0
+    for _ in range(20):
+        q, theta = rng.uniform(-np.pi, np.pi, (2, n))
+        qp = np.ravel(np.column_stack([theta, q]))
+        M = pin.crba(pm, d, qp)
+        M = np.triu(M) + np.triu(M, 1).T
+        ours = np.asarray(m.functions["full_mass_matrix"](q, m.p))
+        assert _relative(ours, P.T @ M @ P) <= TOL
+        # the forward dynamics: the springs on the links, the torque less the springs on
+        # the rotors (a generalized force on θ is 1/N of the one on q_m)
+        dq, dqm, tau = rng.uniform(-1, 1, (3, n))
+        qm = q + rng.uniform(-0.01, 0.01, n)
+        N = np.array([dr.gear_ratio for dr in robot.drives])
+        spring = np.array([dr.stiffness for dr in robot.drives]) * (qm - q)
+        v = P @ np.r_[dq, dqm]
+        f = np.ravel(np.column_stack([(tau - spring) / N, spring]))
+        acc = np.linalg.solve(P, pin.aba(pm, d, np.ravel(np.column_stack([N * qm, q])), v, f))
+        xdot = m.forward_dynamics(np.r_[q, dq, qm, dqm], tau)
+        assert _relative(np.r_[xdot[n:2 * n], xdot[3 * n:]], acc) <= TOL
