@@ -44,7 +44,7 @@ def spatial_functions(model: SpatialModel) -> list[ca.Function]:
     """The exported kernels of ``model`` (module docstring), named for the robot."""
     f = model.functions
     stem = f"fj_{identifier(model.robot.name)}_{model.kind_name}"
-    q, P, kin = f["_q"], f["_P"], f["_kin"]
+    q, P = f["_q"], f["_P"]
     fd = f["forward_dynamics"]
     x = ca.SX.sym("x", fd.numel_in(0))
     tau = ca.SX.sym("tau", fd.numel_in(1))
@@ -52,9 +52,7 @@ def spatial_functions(model: SpatialModel) -> list[ca.Function]:
     step = ca.Function(f"{stem}_rk4_step", [x, tau, P, h],
                        [rk4_step(lambda x_: fd(x_, tau, P), x, h)], ["x", "tau", "p", "h"],
                        ["x_next"], {"cse": True})
-    frame = model.robot.task_frame
-    from fjmodel.core.spatial import _frame_functions
-    ff = _frame_functions(model.robot, frame, q, P, kin)
+    ff = model.frame_functions(model.robot.task_frame)
     pos = ca.Function(f"{stem}_task_position", [q, P], [ff["position"](q, P)], ["q", "p"],
                       ["position"], {"cse": True})
     jac = ca.Function(f"{stem}_task_jacobian", [q, P], [ff["jacobian"](q, P)], ["q", "p"],

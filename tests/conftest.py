@@ -24,3 +24,34 @@ def integrate(model, x0, tau, t_end, n_out=201, tol=1e-12):
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+def _argparse_error(argv) -> bool:
+    """True when argparse itself refuses ``argv`` (it exits rather than returning)."""
+    import contextlib
+    import io
+
+    from fjmodel.cli import _unknown_options, parser
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):
+            ap = parser(argv)
+            _unknown_options(ap, argv)
+            ap.parse_args(argv)
+    except SystemExit:
+        return True
+    return False
+
+
+def check_cli_error(argv, message: str, code: int, capsys) -> None:
+    """``fjm argv`` fails with exit ``code`` and one line on stderr holding ``message``,
+    no traceback."""
+    from fjmodel.cli import main
+    if _argparse_error(argv):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == code
+    else:
+        assert main(argv) == code
+    err = capsys.readouterr().err
+    assert message in err, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err

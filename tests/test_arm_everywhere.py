@@ -125,3 +125,27 @@ def test_the_rigid_model_carries_motor_and_link_friction(vertical):
     shift = np.linalg.solve(m.mass_matrix(q), motor + link)
     np.testing.assert_allclose(m.forward_dynamics(x, np.zeros(3))[3:],
                                free.forward_dynamics(x, np.zeros(3))[3:] - shift, atol=1e-10)
+
+
+def test_the_planar_queries_every_model_answers(vertical):
+    """inverse_dynamics inverts the rigid forward dynamics; frame_jacobian is the
+    derivative of frame_position; the tip is the kinematics' end effector."""
+    m = fj.build_model("rigid", fj.ArmParameters(
+        vertical.links, vertical.rotors, vertical.joints, (fj.Friction.off(),) * 3,
+        (fj.Friction.off(),) * 3, gravity=vertical.gravity))
+    q, dq, tau = np.array([0.2, -0.5, 0.9]), np.array([0.3, 0.1, -0.4]), np.array([5.0, -2, 1])
+    ddq = m.forward_dynamics(np.r_[q, dq], tau)[3:]
+    np.testing.assert_allclose(m.inverse_dynamics(q, dq, ddq), tau, atol=1e-10)
+    h = 1e-6
+    for frame in m.frame_names:
+        J = m.frame_jacobian(q, frame)
+        num = np.column_stack([(m.frame_position(q + h * e, frame) -
+                                m.frame_position(q - h * e, frame)) / (2 * h)
+                               for e in np.eye(3)])
+        np.testing.assert_allclose(J, num, atol=1e-8)
+    from fjmodel.core.kinematics import Kinematics
+    np.testing.assert_allclose(m.frame_position(q, "tip")[:2],
+                               Kinematics(vertical).position(q), atol=1e-14)
+    assert np.all(m.frame_position(q, "link1") == 0.0)
+    with pytest.raises(ValueError, match=r"frame 'hand': allowed link1, link2, link3, tip"):
+        m.frame_position(q, "hand")

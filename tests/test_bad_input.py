@@ -11,9 +11,9 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import check_cli_error
 
 from fjmodel import MsacGains, NonadaptiveGains, ReferenceSettings, build_model, square
-from fjmodel.cli import main
 from fjmodel.control.analysis import FrozenGains, kd_limit, linearize, stability_map
 from fjmodel.control.law import Law, law_named
 from fjmodel.control.limits import OperatingLimits
@@ -273,28 +273,7 @@ CLI = [
 @pytest.mark.parametrize("argv, message, code", CLI, ids=[" ".join(a) for a, _, _ in CLI])
 def test_cli(argv, message, code, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    if _argparse_error(argv):
-        with pytest.raises(SystemExit) as exc:
-            main(argv)
-        assert exc.value.code == code
-    else:
-        assert main(argv) == code
-    err = capsys.readouterr().err
-    assert message in err, err
-    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
-
-
-def _argparse_error(argv) -> bool:
-    import contextlib
-    import io
-
-    from fjmodel.cli import parser
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            parser().parse_args(argv)
-    except SystemExit:
-        return True
-    return False
+    check_cli_error(argv, message, code, capsys)
 
 
 def test_cli_errors_carry_no_traceback_in_a_process(tmp_path):

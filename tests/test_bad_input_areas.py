@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import check_cli_error
 
 import fjmodel as fj
 import fjmodel.sim.stability_check  # noqa: F401  (fj.sim.stability_check below)
-from fjmodel.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 ARMS = ROOT / "examples" / "arms"
@@ -306,6 +306,12 @@ CLI = [
     (["compare", "--against", "model.txt:f"], "a .py file", 2),
     (["reproduce", "--out", "/proc/fjmodel-bad", "--no-long"], "cannot take the output", 2),
     (["equations", "--model", "linear", "--params", "/no/such.toml"], "/no/such.toml", 4),
+    (["equations", "--model", "rigid", "--urdf", "/no/such.urdf"], "no such URDF file", 4),
+    (["equations", "--model", "linear", "--drives", "d.toml"], "--drives goes with --urdf", 2),
+    (["equations", "--model", "rigid", "--urdf", "r.urdf", "--params", "a.toml"],
+     "--params (a planar arm) and --urdf (a spatial robot): give one", 2),
+    (["codegen", "--model", "rigid", "--out", "x"], "--model goes with --urdf", 2),
+    (["equations", "--model", "rigid", "--entry", "M(1,1)"], "--entry goes with --urdf", 2),
 ]
 
 
@@ -393,33 +399,10 @@ def test_parameter_files(name, text, message, tmp_path):
     assert message in str(err.value) and "arm.toml" in str(err.value), str(err.value)
 
 
-def _argparse_error(argv) -> bool:
-    import contextlib
-    import io
-
-    from fjmodel.cli import _unknown_options, parser
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            ap = parser(argv)
-            _unknown_options(ap, argv)
-            ap.parse_args(argv)
-    except SystemExit:
-        return True
-    return False
-
-
 @pytest.mark.parametrize("argv, message, code", CLI, ids=[" ".join(a) for a, _, _ in CLI])
 def test_cli(argv, message, code, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    if _argparse_error(argv):
-        with pytest.raises(SystemExit) as exc:
-            main(argv)
-        assert exc.value.code == code
-    else:
-        assert main(argv) == code
-    err = capsys.readouterr().err
-    assert message in err, err
-    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    check_cli_error(argv, message, code, capsys)
 
 
 @pytest.fixture(scope="module")

@@ -115,3 +115,18 @@ def test_merged_bodies_are_exact():
     assert np.all(np.isfinite(J_a))
     with pytest.raises(ValueError, match="axis"):
         Joint3D("j", np.eye(4), (0, 0, 0))
+
+
+def test_a_spatial_models_options_are_checked():
+    robot = load_robot(example_urdf("ur5"))
+    with pytest.raises(ValueError, match="rotor_coupling 'as_printed' of a spatial robot: "
+                                         "allowed none"):
+        build_spatial_model("rigid", robot, rotor_coupling="as_printed")
+    with pytest.raises(ValueError, match="unknown model 'soft'; allowed: rigid, linear"):
+        build_spatial_model("soft", robot)
+    with pytest.raises(ValueError, match="rotor_coupling applies to the flexible models"):
+        build_spatial_model("rigid", robot, rotor_coupling="energy")
+    m = build_spatial_model("rigid", robot)
+    with pytest.raises(ValueError, match="frame 'hand': the robot has"):
+        m.frame_position([0.0] * 6, "hand")
+    assert m.frame_functions("tool0") is m.frame_functions("tool0")    # built once

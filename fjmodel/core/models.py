@@ -27,6 +27,7 @@ import numpy as np
 from . import energies
 from .energies import RotorCoupling
 from .folding import fold_powers_of_two
+from .kinematics import forward_kinematics
 from .lagrange import EquationsOfMotion, derive
 from .choices import Choice, vector
 from .params import (ArmParameters, FrictionScope, ParameterLayout, StateLayout,
@@ -197,27 +198,23 @@ class GeneralizedForce:
     value: ca.SX
 
 
-def _generalized_forces(q, dq, dqm, par, features, friction, n_coords) -> tuple:
-    """The left-hand-side terms of gravity, link friction, joint damping and motor
-    friction that the model has, each over z (zero rows for the rotors where they do not
-    act)."""
+def _generalized_forces(dq, dqm, G, friction, damping, motor, n_coords) -> tuple:
+    """The left-hand-side terms the model has (gravity G(q), link friction f(q̇), the
+    joint damping and motor friction elements), each over z (zero rows for the rotors
+    where they do not act)."""
     z_rate = dq if dqm is None else ca.vertcat(dq, dqm)
-    n = dq.shape[0]
-    pad = ca.SX.zeros(n_coords - n)
+    pad = ca.SX.zeros(n_coords - dq.shape[0])
     out = []
-    if features.gravity:
-        G = ca.gradient(_gravity(q, par, features), q)
+    if not G.is_zero():
         out.append(GeneralizedForce("G", "gravity", "Gravity G(q) = dU_g/dq (g along -y)",
                                     ca.vertcat(G, pad)))
-    if not (friction.is_zero() if isinstance(friction, ca.SX) else True):
+    if not friction.is_zero():
         out.append(GeneralizedForce("f", "link friction", "Link friction f(dq) (eq. 14)",
                                     ca.vertcat(friction, pad)))
-    damping = _damping_elements(dq, dqm, par, features)
     if damping:
         out.append(GeneralizedForce("D", "joint damping",
                                     "Joint damping d (dqm - dq) on the torsion rate",
                                     -energies.dissipative_forces(z_rate, damping)))
-    motor = _motor_friction_elements(dq, dqm, par, features)
     if motor:
         rate = "N dq" if dqm is None else "N dqm"
         out.append(GeneralizedForce("F", "motor friction",
@@ -256,7 +253,7 @@ def _derive(kind: ModelKind, n_links: int, coupling: RotorCoupling, rotor_inerti
         if rotor_inertia:
             T = T + energies.rigid_rotor_kinetic_energy(dq, par["Jm"], gears)
         Q_nc = -friction                            # every non-conservative force but τ
-        motor = _motor_friction_elements(dq, None, par, features)
+        damping, motor = [], _motor_friction_elements(dq, None, par, features)
         if motor:
             Q_nc = Q_nc + energies.dissipative_forces(dq, motor)
         Q = Q_nc + applied if carries_friction or motor else applied
@@ -277,16 +274,17 @@ def _derive(kind: ModelKind, n_links: int, coupling: RotorCoupling, rotor_inerti
         U = U + _gravity(q, par, features)
         dz = ca.vertcat(dq, dqm)
         Q_nc = ca.vertcat(-friction, zero)          # every non-conservative force but τ
-        elements = _damping_elements(dq, dqm, par, features) + \
-            _motor_friction_elements(dq, dqm, par, features)
-        if elements:
-            Q_nc = Q_nc + energies.dissipative_forces(dz, elements)
+        damping = _damping_elements(dq, dqm, par, features)
+        motor = _motor_friction_elements(dq, dqm, par, features)
+        if damping or motor:
+            Q_nc = Q_nc + energies.dissipative_forces(dz, damping + motor)
         Q = Q_nc + ca.vertcat(zero, applied)
         eom = derive(ca.vertcat(q, qm), dz, T, U, Q, n_first=n)
         stiffness = ca.gradient(U - _gravity(q, par, features), qm)   # k(q, q_m)(q_m − q)
         x = ca.vertcat(q, dq, qm, dqm)
         xdot = ca.vertcat(dq, eom.ddz[:n], dqm, eom.ddz[n:])
-    forces = _generalized_forces(q, dq, dqm, par, features, friction,
+    G = ca.gradient(ca.SX(_gravity(q, par, features)), q)       # G(q) = ∂U_g/∂q
+    forces = _generalized_forces(dq, dqm, G, friction, damping, motor,
                                  2 * n if kind.flexible else n)
     name = f"fj_{kind.value}"
     opts = {"cse": True}
@@ -321,7 +319,6 @@ def _derive(kind: ModelKind, n_links: int, coupling: RotorCoupling, rotor_inerti
     fns["dissipation"] = ca.Function(f"{name}_dissipation", [x, p],
                                      [Q_nc, ca.dot(eom.dz, Q_nc)], ["x", "p"],
                                      ["Q", "power"], opts)
-    G = ca.gradient(ca.SX(_gravity(q, par, features)), q)       # G(q) = ∂U_g/∂q
     fns["gravity"] = ca.Function(f"{name}_gravity", [q, p], [fold(G)], ["q", "p"], ["G"], opts)
     return SymbolicModel(kind=kind, n_links=n, coupling=coupling, rotor_inertia=rotor_inertia,
                          features=features,
@@ -338,11 +335,8 @@ def _planar_frame(n: int, index: int) -> tuple:
     p = ca.vertcat(*[ca.SX.sym(name) for name in layout.names])
     q = ca.vertcat(*[ca.SX.sym(f"q{i + 1}") for i in range(n)])
     lengths = layout.split(p)["l"]
-    theta, x, y = 0, 0, 0
-    for i in range(index):
-        theta = theta + q[i]
-        x, y = x + lengths[i] * ca.cos(theta), y + lengths[i] * ca.sin(theta)
-    pos = ca.vertcat(x, y, 0)
+    pos = ca.vertcat(forward_kinematics(q[:index], lengths[:index]) if index else
+                     ca.SX.zeros(2), 0)
     return (ca.Function("fj_frame_position", [q, p], [pos]),
             ca.Function("fj_frame_jacobian", [q, p], [ca.jacobian(pos, q)]))
 

@@ -211,17 +211,22 @@ class SpatialModel:
 
     def frame_position(self, q, frame: str) -> np.ndarray:
         """The named frame's origin in the base frame [m]."""
-        return np.asarray(self._frame(frame)["position"](vector(q, self.n_links, "q"),
+        return np.asarray(self.frame_functions(frame)["position"](vector(q, self.n_links, "q"),
                                                          self.p)).ravel()
 
     def frame_jacobian(self, q, frame: str) -> np.ndarray:
         """∂(frame origin)/∂q, 3 × n."""
-        return np.asarray(self._frame(frame)["jacobian"](vector(q, self.n_links, "q"),
+        return np.asarray(self.frame_functions(frame)["jacobian"](vector(q, self.n_links, "q"),
                                                          self.p))
 
-    def _frame(self, name: str) -> dict:
-        return _frame_functions(self.robot, name, self.functions["_q"], self.functions["_P"],
-                                self.functions["_kin"])
+    def frame_functions(self, name: str) -> dict:
+        """{"position", "jacobian"}: the named frame's CasADi Functions of (q, p), built
+        once per frame (in the derivation's cache)."""
+        frames = self.functions.setdefault("_frames", {})
+        if name not in frames:
+            frames[name] = _frame_functions(self.robot, name, self.functions["_q"],
+                                            self.functions["_P"], self.functions["_kin"])
+        return frames[name]
 
     def rest_state(self, q) -> np.ndarray:
         """At rest in q, the springs holding the links against gravity (q_m = q + K⁻¹ G)."""

@@ -86,7 +86,7 @@ class NativeFunction:
         self._p_ptr = self._p.ctypes.data
         self._strides_ptr = self._one_strides.ctypes.data
 
-    def _inputs(self, args, rows: bool):
+    def _inputs(self, args):
         if len(args) != len(self._n_in) - 1:
             raise ValueError(f"{self.function.name()}: expected {len(self._n_in) - 1} inputs "
                              "(the parameters are the model's)")
@@ -108,21 +108,21 @@ class NativeFunction:
                     not a.flags.c_contiguous:
                 a = np.ascontiguousarray(a, dtype=float)
             if a.size != n:
-                self._inputs(args, False)             # the error naming the input
+                self._inputs(args)             # the error naming the input
             keep.append(a)
             ptrs.append(a.__array_interface__["data"][0])
         if len(ptrs) != len(self._n_in) - 1:
-            self._inputs(args, False)
+            self._inputs(args)
         if self._rows(*ptrs, self._p_ptr, *self._out_ptrs, self._strides_ptr, 1):
             raise ValueError(f"{self.function.name()}: the compiled kernel failed")
         out = self._outs[0].copy()
         if not np.isfinite(out.sum()):
-            self._inputs(args, False)
+            self._inputs(args)
             raise ValueError(f"{self.function.name()}: the result is not finite")
         return out if len(self._outs) == 1 else [o.copy() for o in self._outs]
 
     def many(self, *args) -> np.ndarray:
-        ins = self._inputs(args, True)
+        ins = self._inputs(args)
         n = max(a.shape[0] if a.ndim == 2 else 1 for a in ins)
         strides = np.array([1 if a.ndim == 2 else 0 for a in ins] + [0], dtype=np.intc)
         for a in ins:
