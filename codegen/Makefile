@@ -53,17 +53,33 @@ single:
 	$(MAKE) $(BUILD)/fj_api_test
 
 FUZZFLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-FUZZ_SRC  := $(GEN_SRC) runtime/fj_controller.c
+FUZZCOMPILE := $(STRICT) $(GENFLAGS) -g -O1 -fsanitize=fuzzer-no-link,address,undefined \
+               -fno-sanitize-recover=all -I$(GEN) -Iruntime -Iharness
+# one object per source (built in parallel with make -j), shared by both targets
+FUZZ_OBJ  := $(patsubst $(GEN)/%.c,$(BUILD)/fuzzobj/gen/%.o,$(GEN_SRC)) \
+             $(BUILD)/fuzzobj/rt/fj_controller.o
 fuzz: $(BUILD)/fuzz_controller $(BUILD)/fuzz_square
 
-$(BUILD)/fuzz_controller: harness/fuzz_controller.c $(FUZZ_SRC)
-	@mkdir -p $(dir $@)
-	$(CC) $(STRICT) $(GENFLAGS) $(FUZZFLAGS) -I$(GEN) -Iruntime -Iharness -o $@ $^ -lm
+$(BUILD)/fuzz_controller: $(BUILD)/fuzzobj/harness/fuzz_controller.o $(FUZZ_OBJ)
+	$(CC) $(FUZZFLAGS) -o $@ $^ -lm
 
-$(BUILD)/fuzz_square: harness/fuzz_square.c harness/fj_square.c $(GEN)/fj_closed_loops.c \
-                      $(FUZZ_SRC)
+$(BUILD)/fuzz_square: $(BUILD)/fuzzobj/harness/fuzz_square.o \
+                      $(BUILD)/fuzzobj/harness/fj_square.o \
+                      $(BUILD)/fuzzobj/gen/fj_closed_loops.o $(FUZZ_OBJ)
+	$(CC) $(FUZZFLAGS) -o $@ $^ -lm
+
+$(BUILD)/fuzzobj/gen/%.o: $(GEN)/%.c $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
-	$(CC) $(STRICT) $(GENFLAGS) $(FUZZFLAGS) -I$(GEN) -Iruntime -Iharness -o $@ $^ -lm
+	$(CC) $(FUZZCOMPILE) -c $< -o $@
+
+$(BUILD)/fuzzobj/rt/%.o: runtime/%.c $(wildcard runtime/*.h) $(wildcard $(GEN)/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(FUZZCOMPILE) -c $< -o $@
+
+$(BUILD)/fuzzobj/harness/%.o: harness/%.c $(wildcard runtime/*.h) $(wildcard harness/*.h) \
+                              $(wildcard $(GEN)/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(FUZZCOMPILE) -c $< -o $@
 
 $(BUILD)/libfjkernels.so: $(GEN_OBJ)
 	$(CC) -shared $(LDSAN) -o $@ $^ -lm

@@ -8,11 +8,17 @@ e.g. from ``fjm codegen --out DIR``), into a build folder of its own.
 from __future__ import annotations
 
 import hashlib
+import os
 import shutil
 import subprocess
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+
+try:
+    import fcntl
+except ImportError:          # not POSIX: builds in one folder are not serialised
+    fcntl = None
 
 import numpy as np
 
@@ -100,10 +106,16 @@ def build(name: str = "c", cc: str = "gcc", *, directory: Path | None = None,
     if directory is None:
         directory = build_root() / f"{name}-{content_key(gen, cc, target, make_vars)}"
     directory = Path(directory)
-    args = ["make", "-s", "-C", str(codegen_dir()), target, f"CC={cc}",
-            f"BUILD={directory.resolve()}", f"GEN={gen.resolve()}"] + \
+    args = ["make", "-s", f"-j{os.cpu_count() or 1}", "-C", str(codegen_dir()), target,
+            f"CC={cc}", f"BUILD={directory.resolve()}", f"GEN={gen.resolve()}"] + \
         [f"{k}={v}" for k, v in make_vars.items()]
-    r = subprocess.run(args, capture_output=True, text=True)
+    directory.mkdir(parents=True, exist_ok=True)
+    # one make per folder at a time: processes sharing a build root (pytest-xdist workers,
+    # two fjm commands) wait for each other rather than link each other's half-written objects
+    with open(directory / ".lock", "w") as lock:
+        if fcntl is not None:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+        r = subprocess.run(args, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"C build failed ({' '.join(args)}):\n{r.stdout}\n{r.stderr}")
     return CBuild(directory)

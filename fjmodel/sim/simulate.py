@@ -288,6 +288,11 @@ def _mapped(f: ca.Function, n: int) -> ca.Function:
     return f.map(n)
 
 
+#: steps per CasADi mapaccum call: building one costs time in proportion to its length,
+#: so a long segment runs as calls of this many steps (a few ms to build, cached)
+RK4_CHUNK = 1000
+
+
 @lru_cache(maxsize=64)
 def _rk4(cl: ClosedLoop, n_steps: int) -> ca.Function:
     Z = ca.SX.sym("Z", cl.layout.size + 1)
@@ -316,7 +321,12 @@ def _integrate_segment(cl, X0, c, P, duration, dt_out, integrator, rtol, atol, r
         return grid, Xs
     n_steps = fixed_steps(duration, rk4_step)
     h = duration / n_steps
-    Z = np.asarray(_rk4(cl, n_steps)(np.append(X0, 0.0), np.concatenate([c, P, [h]]))).T
+    z, args, chunks = np.append(X0, 0.0), np.concatenate([c, P, [h]]), []
+    for k in [RK4_CHUNK] * (n_steps // RK4_CHUNK) + [n_steps % RK4_CHUNK]:
+        if k:       # the same steps in the same order: chunking changes no bit
+            chunks.append(np.asarray(_rk4(cl, k)(z, args)).T)
+            z = chunks[-1][-1]
+    Z = np.vstack(chunks)
     times = h * np.arange(1, n_steps + 1)
     idx = np.searchsorted(times, grid - SAMPLE_SLACK * duration)
     return times[idx], Z[idx, :-1]
