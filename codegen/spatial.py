@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import shutil
 import subprocess
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,12 +48,13 @@ def spatial_functions(model: SpatialModel) -> list[ca.Function]:
     stem = f"fj_{identifier(model.robot.name)}_{model.kind_name}"
     q, P = f["_q"], f["_P"]
     fd = f["forward_dynamics"]
-    x = ca.SX.sym("x", fd.numel_in(0))
-    tau = ca.SX.sym("tau", fd.numel_in(1))
-    h = ca.SX.sym("h")
-    step = ca.Function(f"{stem}_rk4_step", [x, tau, P, h],
-                       [rk4_step(lambda x_: fd(x_, tau, P), x, h)], ["x", "tau", "p", "h"],
-                       ["x_next"], {"cse": True})
+    # the step calls the forward dynamics four times (MX): its C holds that kernel once
+    # (the SX expansion was 4 copies, 455 kB of C and 7 s of gcc for the Panda)
+    x, tau = ca.MX.sym("x", fd.numel_in(0)), ca.MX.sym("tau", fd.numel_in(1))
+    Pm, h = ca.MX.sym("p", fd.numel_in(2)), ca.MX.sym("h")
+    step = ca.Function(f"{stem}_rk4_step", [x, tau, Pm, h],
+                       [rk4_step(lambda x_: fd(x_, tau, Pm), x, h)], ["x", "tau", "p", "h"],
+                       ["x_next"])
     ff = model.frame_functions(model.robot.task_frame)
     pos = ca.Function(f"{stem}_task_position", [q, P], [ff["position"](q, P)], ["q", "p"],
                       ["position"], {"cse": True})
@@ -60,8 +63,12 @@ def spatial_functions(model: SpatialModel) -> list[ca.Function]:
     return [fd, f["mass_matrix"], f["gravity"], f["inverse_dynamics"], pos, jac, step]
 
 
-def _robot_header(model: SpatialModel, stem: str) -> str:
+def _robot_header(model: SpatialModel, stem: str, fns: list[ca.Function]) -> str:
     names = parameter_names(model.robot)
+    # CasADi's calling convention: f(arg, res, iw, w, mem) with arrays of these sizes (the
+    # RK4 step calls the forward dynamics, so it needs a work array w)
+    sizes = [f"#define {f.name().upper()}_SZ_{k.upper()} {max(getattr(f, f'sz_{k}')(), 1)}"
+             for f in fns for k in ("arg", "res", "iw", "w")]
     p = ", ".join(repr(float(v)) if np.isfinite(v) else "HUGE_VAL" for v in model.p)
     joints = ", ".join(f'"{j}"' for j in model.robot.joint_names)
     up = stem.upper()
@@ -74,7 +81,9 @@ def _robot_header(model: SpatialModel, stem: str) -> str:
         f"/* the joints, base to tip (the order of q) */",
         f"static const char *const {up}_JOINTS[{model.n_links}] = {{{joints}}};",
         f"/* p = [{', '.join(names)}] */",
-        f"static const double {up}_DEFAULT_P[{len(names)}] = {{{p}}};", "", "#endif", ""])
+        f"static const double {up}_DEFAULT_P[{len(names)}] = {{{p}}};", "",
+        "/* the arrays each kernel takes: const double *arg[SZ_ARG], double *res[SZ_RES], "
+        "casadi_int iw[SZ_IW], double w[SZ_W] */", *sizes, "", "#endif", ""])
 
 
 def generate_spatial(out, model: SpatialModel) -> list[Path]:
@@ -88,7 +97,7 @@ def generate_spatial(out, model: SpatialModel) -> list[Path]:
             cg = ca.CodeGenerator(f"{f.name()}.c", Precision.DOUBLE.codegen_options)
             cg.add(f)
             cg.generate(str(tmp) + "/")
-        (tmp / "fj_robot.h").write_text(_robot_header(model, stem))
+        (tmp / "fj_robot.h").write_text(_robot_header(model, stem, fns))
         files = sorted(p.name for p in tmp.iterdir())
         manifest = {"generator": f"fjmodel {__version__}", "casadi": ca.__version__,
                     "robot": model.robot.name, "source": model.robot.source,
@@ -105,12 +114,19 @@ def _compile(gen: Path, work: Path, cc: str = "gcc", opt: str = "-O2") -> Path:
     if shutil.which(cc) is None:
         raise FileNotFoundError(f"C compiler {cc!r} not found")
     lib = work / "libfjrobot.so"
-    sources = sorted(str(p) for p in gen.glob("fj_*.c"))
-    r = subprocess.run([cc, *STRICT_FLAGS, opt, "-fPIC", "-shared", "-o", str(lib), *sources,
-                        "-lm"], capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"the generated C does not compile under {' '.join(STRICT_FLAGS)}:"
-                           f"\n{r.stderr[-2000:]}")
+    sources = sorted(gen.glob("fj_*.c"))
+
+    def run(args):
+        r = subprocess.run(args, capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"the generated C does not compile under "
+                               f"{' '.join(STRICT_FLAGS)}:\n{r.stderr[-2000:]}")
+
+    objects = [work / f"{src.stem}.o" for src in sources]
+    with ThreadPoolExecutor(os.cpu_count() or 1) as pool:      # one gcc per file, in parallel
+        list(pool.map(run, [[cc, *STRICT_FLAGS, opt, "-fPIC", "-c", str(src), "-o", str(obj)]
+                            for src, obj in zip(sources, objects)]))
+    run([cc, "-shared", "-o", str(lib), *map(str, objects), "-lm"])
     return lib
 
 
@@ -158,8 +174,9 @@ def footprint_spatial(gen, model: SpatialModel, calls: int = 20000) -> list[Spat
     of one call, measured by a generated C loop (the median of 5 repetitions)."""
     gen = Path(gen)
     work = Path(tempfile.mkdtemp(prefix="fjmodel-robot-report-"))
-    out = []
-    for f in spatial_functions(model):
+    fns = spatial_functions(model)
+
+    def build(f):                    # object size and the timing loop, in parallel
         obj = work / f"{f.name()}.o"
         subprocess.run(["gcc", *STRICT_FLAGS, "-O2", "-c", str(gen / f"{f.name()}.c"), "-o",
                         str(obj)], check=True, capture_output=True)
@@ -167,20 +184,42 @@ def footprint_spatial(gen, model: SpatialModel, calls: int = 20000) -> list[Spat
         text = sum(int(line.split()[1]) for line in size.splitlines()
                    if line.startswith(".text"))
         bench = work / f"bench_{f.name()}.c"
-        n_in = [f.numel_in(i) for i in range(f.n_in())]
-        n_out = [f.numel_out(i) for i in range(f.n_out())]
-        decls = "".join(f"static double in{i}[{max(k, 1)}];\n" for i, k in enumerate(n_in)) + \
-            "".join(f"static double out{i}[{max(k, 1)}];\n" for i, k in enumerate(n_out))
-        p_index = [f.name_in(i) for i in range(f.n_in())].index("p")
-        p_init = ", ".join(repr(float(v)) if np.isfinite(v) else "1e300" for v in model.p)
-        bench.write_text(f"""#define _POSIX_C_SOURCE 199309L
+        bench.write_text(_timing_loop(f, model, calls))
+        exe = work / f"bench_{f.name()}"
+        subprocess.run(["gcc", "-O2", "-std=c99", f"-I{gen}", str(bench), str(gen / f"{f.name()}.c"),
+                        "-lm", "-o", str(exe)], check=True, capture_output=True)
+        return text, exe
+
+    with ThreadPoolExecutor(os.cpu_count() or 1) as pool:
+        built = list(pool.map(build, fns))
+    out = []
+    for f, (text, exe) in zip(fns, built):         # timed one at a time
+        ns = float(subprocess.run([str(exe)], capture_output=True, text=True,
+                                  check=True).stdout.split()[0])
+        # an MX kernel (the RK4 step calls the forward dynamics) counted as its expansion
+        count = f.expand() if f.is_a("MXFunction") else f
+        out.append(SpatialReport(f.name(), count.n_instructions(), text, ns))
+    return out
+
+
+def _timing_loop(f: ca.Function, model: SpatialModel, calls: int) -> str:
+    """C that times ``calls`` calls of ``f`` (its work arrays sized by CasADi), best of 5."""
+    n_in = [f.numel_in(i) for i in range(f.n_in())]
+    n_out = [f.numel_out(i) for i in range(f.n_out())]
+    decls = "".join(f"static double in{i}[{max(k, 1)}];\n" for i, k in enumerate(n_in)) + \
+        "".join(f"static double out{i}[{max(k, 1)}];\n" for i, k in enumerate(n_out))
+    p_index = [f.name_in(i) for i in range(f.n_in())].index("p")
+    p_init = ", ".join(repr(float(v)) if np.isfinite(v) else "1e300" for v in model.p)
+    return f"""#define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <time.h>
 #include "{f.name()}.h"
 {decls}static const double P0[] = {{{p_init}}};
+static casadi_int iw[{max(f.sz_iw(), 1)}];
+static double w[{max(f.sz_w(), 1)}];
 int main(void) {{
-  const double *arg[{f.n_in()}]; double *res[{f.n_out()}];
-  casadi_int iw[1]; double w[1]; long k; int i, r;
+  const double *arg[{max(f.sz_arg(), 1)}]; double *res[{max(f.sz_res(), 1)}];
+  long k; int i, r;
   double best = 1e300;
   for (i = 0; i < {n_in[0]}; ++i) in0[i] = 0.1 * (i + 1);
   for (i = 0; i < {model.p.size}; ++i) in{p_index}[i] = P0[i];
@@ -197,11 +236,4 @@ int main(void) {{
   printf("%.1f %g\\n", best, out0[0]);
   return 0;
 }}
-""")
-        exe = work / f"bench_{f.name()}"
-        subprocess.run(["gcc", "-O2", "-std=c99", f"-I{gen}", str(bench), str(gen / f"{f.name()}.c"),
-                        "-lm", "-o", str(exe)], check=True, capture_output=True)
-        ns = float(subprocess.run([str(exe)], capture_output=True, text=True,
-                                  check=True).stdout.split()[0])
-        out.append(SpatialReport(f.name(), f.n_instructions(), text, ns))
-    return out
+"""

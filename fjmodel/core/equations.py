@@ -78,7 +78,9 @@ def to_sympy(expr: ca.SX, symbols: dict[str, sp.Symbol] | None = None) -> sp.Exp
 def simplify_entry(expr: sp.Expr, collect_on: list[sp.Symbol]) -> sp.Expr:
     """Expand, cancel sin² + cos², then the shorter of: collected on ``collect_on`` (the
     masses, as eq. 5 is written) or factored (as eq. 6 is written)."""
-    e = sp.expand(sp.trigsimp(sp.expand(expr, power_exp=False)), power_exp=False)
+    e = sp.expand(expr, power_exp=False)
+    if e.has(sp.sin, sp.cos):       # trigsimp costs ~0.4 s on a friction law it cannot change
+        e = sp.expand(sp.trigsimp(e), power_exp=False)
     forms = [e, sp.factor(e)]
     if collect_on:
         forms.append(sp.collect(e, collect_on))
