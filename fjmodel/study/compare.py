@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 
 from ..core.energies import RotorCoupling
-from ..core.models import Model, ModelKind, symbolic_model
+from ..core.models import ModelKind, symbolic_model
 from ..core.params import ArmParameters
 from ..testing import random_parameters, random_state
 from . import handcoded as hc
@@ -62,18 +62,32 @@ class _Case:
     explanation: str = ""
 
 
-def _derived(model: Model, x, tau) -> dict:
-    n = model.n_links
-    q, dq = x[:n], x[n:2 * n]
-    out = {"M": model.mass_matrix(q), "C": model.coriolis(q, dq),
-           "C dq": model.coriolis(q, dq) @ dq, "c (vector form)": model.coriolis_vector(q, dq),
-           "xdot": model.forward_dynamics(x, tau)}
-    if model.kind.flexible:
-        out["S"] = model.coupling_matrix(q)
-        out["k(q,qm)(qm-q)"] = model.stiffness_torque(q, x[2 * n:3 * n])
-        if model.kind is ModelKind.NONLINEAR:
-            out["f(dq)"] = model.friction(dq)
-    return out
+def _derived(symbolic, X: np.ndarray, TAU: np.ndarray, P: np.ndarray) -> list[dict]:
+    """The derived side at N samples (rows of X, TAU, P) in one mapped call per quantity."""
+    N, n = X.shape[0], symbolic.n_links
+    f = symbolic.functions
+
+    def mapped(name, *args):                 # (N, rows, cols) or (N, rows)
+        F = f[name]
+        out = np.asarray(F.map(N)(*[a.T for a in args], P.T))
+        rows, cols = F.size1_out(0), F.size2_out(0)
+        out = out.reshape(rows, N, cols).transpose(1, 0, 2)
+        return out[:, :, 0] if cols == 1 else out
+
+    Q, DQ = X[:, :n], X[:, n:2 * n]
+    C = mapped("coriolis", Q, DQ)
+    out = {"M": mapped("mass_matrix", Q), "C": C, "C dq": np.array([c @ dq for c, dq in zip(C, DQ)]),
+           "c (vector form)": mapped("coriolis_vector", Q, DQ),
+           "xdot": mapped("forward_dynamics", X, TAU)}
+    if symbolic.kind.flexible:
+        out["S"] = mapped("coupling", Q)
+        out["k(q,qm)(qm-q)"] = mapped("stiffness_torque", Q, X[:, 2 * n:3 * n])
+        if symbolic.kind is ModelKind.NONLINEAR:
+            out["f(dq)"] = mapped("friction", DQ)
+    for key, value in out.items():
+        if not np.all(np.isfinite(value)):
+            raise ValueError(f"the derived {key} is not finite at a sample")
+    return [{key: value[i] for key, value in out.items()} for i in range(N)]
 
 
 def _printed_common(x, params) -> dict:
@@ -141,11 +155,14 @@ def compare_models(n_samples: int = 1000, seed: int = 0) -> list[Row]:
     for case in _CASES:
         symbolic = symbolic_model(case.kind, 2, case.coupling)
         stats: dict[str, list[float]] = {}
+        draws = []
         for _ in range(n_samples):
             params = random_parameters(rng)
-            x = random_state(rng, 2, case.kind.flexible)
-            tau = rng.uniform(-50, 50, 2)
-            derived = _derived(Model(symbolic, params, check_definite=False), x, tau)
+            draws.append((params, random_state(rng, 2, case.kind.flexible),
+                          rng.uniform(-50, 50, 2)))
+        batch = _derived(symbolic, *(np.array([d[k] for d in draws]) for k in (1, 2)),
+                         np.array([d[0].pack() for d in draws]))
+        for (params, x, tau), derived in zip(draws, batch):
             printed = case.printed(x, tau, params)
             amended = case.amended(x, tau, params) if case.amended else printed
             for key, value in derived.items():
