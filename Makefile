@@ -1,11 +1,11 @@
-# fjmodel: make setup · demo · test · docs · figures · calibrate · generate ·
+# fjmodel: make setup · demo · test · test-fast · docs · figures · calibrate · generate ·
 #          check-generated · build-c · check-c · c-report · bench
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test docs figures calibrate generate check-generated build-c check-c \
+.PHONY: setup demo test test-fast docs figures calibrate generate check-generated build-c check-c \
         c-report bench fuzz clean
 
 # Creates the venv and installs the package with its dev extra; re-runs only when
@@ -25,9 +25,17 @@ demo: setup
 	$(BIN)/fjm compare
 	$(BIN)/fjm reproduce --out reproduction
 
-# The tests, the docstring examples of the public API, and the examples/ scripts.
+# The tests, the docstring examples of the public API, and the examples/ scripts, on every
+# core (pytest-xdist; a module's tests share a worker, so its fixtures are built once).
+# TESTFLAGS adds pytest options: make test TESTFLAGS="--durations=10".
+PYTEST := $(BIN)/python -m pytest -q -n auto --dist loadscope $(TESTFLAGS)
 test: setup
-	$(BIN)/python -m pytest -q
+	$(PYTEST)
+
+# The inner loop (under 30 s): every test but those marked slow (the C builds, the wheel,
+# the FMUs, the long runs, sympy's printing), which make test runs.
+test-fast: setup
+	$(PYTEST) -m "not slow"
 
 # The API reference (pdoc) into docs/api/.
 docs: setup

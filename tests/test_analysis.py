@@ -151,6 +151,7 @@ def test_abscissa_turns_positive_where_the_long_run_diverges(soft):
     assert np.all(a[(t > 1) & (t < 60)] < STABILITY_TOLERANCE)   # the first lap is stable
 
 
+@pytest.mark.slow
 def test_bounded_adaptation_keeps_the_soft_arm_bounded(linear, soft):
     kp_max, kd_max = msac_integral_bound([linear, soft], SQUARE_Q)
     assert kp_max == 10.0

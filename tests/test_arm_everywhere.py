@@ -56,6 +56,7 @@ def test_printed_gravity_damping_and_motor_friction_are_the_models(lab):
     assert "G_{1}" in tex and "F_{m2}" in tex and "\\gamma_{m4,2}" in tex
 
 
+@pytest.mark.slow
 def test_link_friction_printed_for_the_linear_model_of_a_file(vertical):
     text = equations_text(fj.build_model("linear", vertical).symbolic)
     assert "link friction (f)" in text and " f1 = " in text

@@ -437,6 +437,7 @@ def _slave(path, messages):
 
 
 @pytest.mark.parametrize("name, kind, phase, action, message", FMU, ids=[n for n, *_ in FMU])
+@pytest.mark.slow
 def test_fmu(fmus, name, kind, phase, action, message):
     """Every bad call is fmi2Error with a logged message, never fmi2OK nor a hang."""
     messages = []

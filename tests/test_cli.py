@@ -14,6 +14,7 @@ def test_equations_prints_the_model(capsys):
         assert promised in out
 
 
+@pytest.mark.slow
 def test_equations_latex_and_n_links(capsys):
     assert main(["equations", "--model", "linear", "--n-links", "3", "--format", "latex"]) == 0
     out = capsys.readouterr().out
@@ -34,6 +35,7 @@ def test_unknown_model_exits_non_zero_and_lists_allowed():
     assert "rigid" in r.stderr and "linear" in r.stderr and "nonlinear" in r.stderr
 
 
+@pytest.mark.slow
 def test_figures_write_pngs(tmp_path, capsys):
     assert main(["figures", "--only", "stiffness,friction", "--out", str(tmp_path)]) == 0
     for name in ("fig04_stiffness.png", "fig05_friction.png"):
@@ -182,6 +184,7 @@ def test_wings_never_import_upward():
                         f"{path.name} ({wing}) imports {mod} ({target})"
 
 
+@pytest.mark.slow
 def test_api_reference_builds(tmp_path):
     """make docs: pdoc renders every wing of the public API."""
     pytest.importorskip("pdoc", reason="pdoc (dev extra) not installed")

@@ -19,6 +19,9 @@ from fjmodel.codegen.resources import codegen_dir, generated_dir
 from fjmodel.sim.simulate import simulate
 from fjmodel.sim.trajectory import square
 
+#: the C builds, the wheel, the FMUs and the long runs: make test, not make test-fast
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def gcc_build():

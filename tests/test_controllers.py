@@ -52,6 +52,7 @@ def test_msac_gains_and_torque_formula(rng):
                                    atol=1e-12)
 
 
+@pytest.mark.slow
 def test_second_order_reference_settles_on_a_constant_command():
     f = reference_functions(ReferenceForm.SECOND_ORDER)["reference"]
     xm, um = np.zeros(4), np.array([2.0, -1.0, 0.0, 0.0])

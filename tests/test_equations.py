@@ -17,6 +17,7 @@ def _entries(text):
 
 
 @pytest.mark.parametrize("kind", list(ModelKind))
+@pytest.mark.slow
 def test_printed_entries_evaluate_to_the_model(kind, rng):
     m = symbolic_model(kind, 2, kind.default_coupling)
     entries = _entries(equations_text(m, "text"))
@@ -87,6 +88,7 @@ def test_to_sympy_rejects_non_scalar():
 
 @pytest.mark.parametrize("kind, n", [(ModelKind.NONLINEAR, 2), (ModelKind.LINEAR, 3),
                                      (ModelKind.RIGID, 1)])
+@pytest.mark.slow
 def test_latex_renders_with_mathtext(kind, n):
     text = equations_text(symbolic_model(kind, n, kind.default_coupling), Format.LATEX)
     lines = [line for line in text.splitlines() if line.startswith("$")]

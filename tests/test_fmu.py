@@ -21,6 +21,9 @@ from fjmodel.codegen.fmu import write_fmu  # noqa: E402
 from fjmodel.codegen.registry import ExportConfig, registry  # noqa: E402
 from fjmodel.sim.metrics import corner_overshoots  # noqa: E402
 
+#: the C builds, the wheel, the FMUs and the long runs: make test, not make test-fast
+pytestmark = pytest.mark.slow
+
 if shutil.which("gcc") is None:
     pytest.skip("gcc not installed", allow_module_level=True)
 

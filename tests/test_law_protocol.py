@@ -66,6 +66,7 @@ def test_the_toy_law_simulates():
     assert err[len(r.t) // 2:].max() < 1.0 and np.isfinite(r.tau).all()
 
 
+@pytest.mark.slow
 def test_the_toy_law_exports_compiles_and_equals_python(tmp_path):
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")

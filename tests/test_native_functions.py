@@ -27,6 +27,7 @@ def _models():
 
 
 @pytest.mark.parametrize("index", [0, 1])
+@pytest.mark.slow
 def test_compiled_forward_dynamics_is_casadis(index):
     models = _models()
     if index >= len(models):

@@ -15,6 +15,9 @@ from fjmodel.sim.metrics import settling_times, stop_overshoots
 from fjmodel.sim.moves import point_to_point, read_path_csv, read_trajectory, sampled_path
 from fjmodel.testing import random_parameters
 
+#: the C builds, the wheel, the FMUs and the long runs: make test, not make test-fast
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 ARMS = ROOT / "examples" / "arms"
 VERTICAL = ARMS / "vertical_3link.toml"

@@ -14,6 +14,9 @@ from fjmodel.study.scenarios import (CALIBRATION_FILE, Reading, calibrated, pape
                                      run_scenario, score)
 from fjmodel.core.kinematics import Elbow
 
+#: the C builds, the wheel, the FMUs and the long runs: make test, not make test-fast
+pytestmark = pytest.mark.slow
+
 
 def test_shortened_reproduce_writes_report_json_and_figures(tmp_path):
     only = ["linear_nonadaptive", "linear_adaptive", "nonlinear_nonadaptive"]

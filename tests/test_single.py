@@ -14,6 +14,9 @@ from fjmodel.codegen.registry import ExportConfig, registry
 from fjmodel.codegen.single import (OVERSHOOT_TOLERANCE_M, PEAK_TORQUE_TOLERANCE,
                                     float_kernel_differences, precision_effect)
 
+#: the C builds, the wheel, the FMUs and the long runs: make test, not make test-fast
+pytestmark = pytest.mark.slow
+
 SINGLE = ExportConfig(precision="single")
 
 

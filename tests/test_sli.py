@@ -97,6 +97,7 @@ def test_compiled_and_cvodes_agree_for_sli():
     assert np.abs(a.end_effector - b.end_effector).max() < 1e-5
 
 
+@pytest.mark.slow
 def test_the_gain_rule_gives_the_defaults():
     """``gain_rule`` over ``GAIN_GRID`` picks the ``SliGains`` defaults, and the faster
     adaptations of the grid do not complete the lap on every plant."""

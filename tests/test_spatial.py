@@ -128,6 +128,7 @@ def _drives(robot, rng):
                        0.0) for _ in robot.joints)
 
 
+@pytest.mark.slow
 def test_spong_forward_dynamics_equals_pinocchio():
     """Spong: the links under ABA with τ_link = K (q_m − q), the rotors N² J_m q̈_m =
     τ − K (q_m − q)."""
@@ -178,6 +179,7 @@ def test_mass_matrix_spd_and_the_power_identity(tmp_path):
             1.0, abs(v @ Mdot @ v))
 
 
+@pytest.mark.slow
 def test_energy_is_conserved_without_dissipation():
     from scipy.integrate import solve_ivp
     path = example_urdf("ur5")
@@ -193,6 +195,7 @@ def test_energy_is_conserved_without_dissipation():
     assert np.ptp(E) <= 1e-7 * max(1.0, abs(E[0]))
 
 
+@pytest.mark.slow
 def test_rest_state_holds_against_gravity():
     path = example_urdf("panda")
     robot = load_robot(path, locked=FINGERS)
@@ -204,6 +207,7 @@ def test_rest_state_holds_against_gravity():
     np.testing.assert_allclose(m.forward_dynamics(x, hold), 0.0, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_every_drive_element_in_the_spatial_model():
     """Link friction on q̇, motor friction on N q̇_m, damping on the torsion rate, torque
     limits and the nonlinear joint (eq. 18), against Pinocchio's ABA and the motor
@@ -270,6 +274,7 @@ def test_a_planar_arm_through_the_description_is_the_planar_model(arm, kind):
                                    planar.frame_position(q, "tip"), atol=1e-14)
 
 
+@pytest.mark.slow
 def test_the_cli_for_a_urdf(tmp_path, capsys):
     """fjm equations --urdf (one entry in full; every term named), fjm codegen --urdf and
     fjm check-c --urdf: the robot's kernels under the strict flags, bit-identical."""
@@ -305,6 +310,7 @@ def test_the_cli_for_a_urdf(tmp_path, capsys):
     assert "holds the C of panda (linear)" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_rest_serves_a_urdf_and_the_laws_say_they_do_not_yet(capsys):
     import json
 

@@ -19,6 +19,9 @@ from fjmodel.cli import main  # noqa: E402
 from fjmodel.sim.sweep import (Distribution, SweepSpec, load_sweep, read_results,  # noqa: E402
                                run_one, sweep)
 
+#: the C builds, the wheel, the FMUs and the long runs: make test, not make test-fast
+pytestmark = pytest.mark.slow
+
 SPEC = SweepSpec(runs=40, seed=7, model="linear", controller="nonadaptive", t_end=20.0,
                  vary={"joints.stiffness": Distribution("uniform", (300.0, 700.0)),
                        "links.mass": Distribution("normal", (1.5075, 0.05))})

@@ -12,6 +12,9 @@ import pytest
 
 from fjmodel.codegen.resources import generated_dir, source_tree
 
+#: the C builds, the wheel, the FMUs and the long runs: make test, not make test-fast
+pytestmark = pytest.mark.slow
+
 ROOT = source_tree()
 
 

@@ -107,6 +107,7 @@ def test_trajectory_refuses_the_squares_options(capsys):
 
 # -- the stability map checked by simulation ---------------------------------------------
 
+@pytest.mark.slow
 def test_the_map_says_its_friction_and_is_checked_by_simulation(lab, capsys):
     """Before: the whole grid was called stable and nothing said the K_d = 200 run
     diverges; now the map keeps the worse of the two friction linearizations, says so,
@@ -121,6 +122,7 @@ def test_the_map_says_its_friction_and_is_checked_by_simulation(lab, capsys):
     assert all("agrees" in c for c in r["checked_by_simulation"])
 
 
+@pytest.mark.slow
 def test_the_papers_friction_linearizations():
     from fjmodel.control.analysis import kd_limit
     from fjmodel.sim.trajectory import path_configurations
@@ -161,6 +163,7 @@ def test_stability_json_is_valid_json(capsys):
      "from handcoded_arm import xdot as _x\n"
      "def xdot(x, tau, params):\n    return _x(x, tau, params) + 0j\n",
      "returned complex numbers")])
+@pytest.mark.slow
 def test_a_candidate_can_neither_pass_nor_silence_the_gate(tmp_path, body, says):
     """Before: sys.exit(0) and os._exit(0) made fjm compare exit 0 with no output, and a
     complex-valued candidate 'agreed'."""
@@ -267,6 +270,7 @@ def test_a_diverged_run_keeps_its_samples(tmp_path, capsys):
 
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
+@pytest.mark.slow
 def test_the_c_loop_example_compiles_against_a_single_precision_export(tmp_path):
     """Before: examples/c_loop/main.c used double for the controller's fj_real."""
     from fjmodel.codegen.build import build
