@@ -27,31 +27,36 @@ and the paper's closed loop, whose defaults are the paper's set-up:
 
 __version__ = "0.2.0"
 
-from .control.msac import MSAC, MsacGains
-from .control.sli import SLI, SliGains
-from .control.nonadaptive import NONADAPTIVE, NonadaptiveGains
-from .control.settings import ReferenceSettings, Tracks
-from .control.settings_files import load_settings, save_settings
-from .core.energies import RotorCoupling
-from .control.analysis import linearize
-from .core.chain import Drive, Robot
-from .core.kinematics import Elbow, Kinematics, inverse_kinematics
-from .core.models import Model, ModelKind, build_model
-from .core.param_files import load_parameters, save_parameters
-from .core.urdf import load_robot
-from .core.params import (ArmParameters, Friction, Joint, Link, ParameterLayout, Rotor,
-                          StateLayout, paper_parameters)
-from .sim.metrics import evaluate
-from .sim.moves import point_to_point, read_trajectory, sampled_path
-from .sim.output import samples_table, write_samples
-from .sim.simulate import SimResult, SimulationDiverged, simulate
-from .sim.sweep import SweepSpec, load_sweep, sweep
-from .sim.trajectory import Path, circle, fitted_square, line, square
-from .study.candidate import compare
+#: each public name and the module that defines it: imported on first use (PEP 562), so
+#: ``import fjmodel`` (and ``fjm --version``) loads no wing it does not need
+_LAZY = {
+    **dict.fromkeys(['MSAC', 'MsacGains'], '.control.msac'),
+    **dict.fromkeys(['SLI', 'SliGains'], '.control.sli'),
+    **dict.fromkeys(['NONADAPTIVE', 'NonadaptiveGains'], '.control.nonadaptive'),
+    **dict.fromkeys(['ReferenceSettings', 'Tracks'], '.control.settings'),
+    **dict.fromkeys(['load_settings', 'save_settings'], '.control.settings_files'),
+    **dict.fromkeys(['RotorCoupling'], '.core.energies'),
+    **dict.fromkeys(['linearize'], '.control.analysis'),
+    **dict.fromkeys(['Drive', 'Robot'], '.core.chain'),
+    **dict.fromkeys(['Elbow', 'Kinematics', 'inverse_kinematics'], '.core.kinematics'),
+    **dict.fromkeys(['Model', 'ModelKind', 'build_model'], '.core.models'),
+    **dict.fromkeys(['load_parameters', 'save_parameters'], '.core.param_files'),
+    **dict.fromkeys(['load_robot'], '.core.urdf'),
+    **dict.fromkeys(['ArmParameters', 'Friction', 'Joint', 'Link', 'ParameterLayout', 'Rotor',
+                     'StateLayout', 'paper_parameters'], '.core.params'),
+    **dict.fromkeys(['evaluate'], '.sim.metrics'),
+    **dict.fromkeys(['point_to_point', 'read_trajectory', 'sampled_path'], '.sim.moves'),
+    **dict.fromkeys(['samples_table', 'write_samples'], '.sim.output'),
+    **dict.fromkeys(['SimResult', 'SimulationDiverged', 'simulate'], '.sim.simulate'),
+    **dict.fromkeys(['SweepSpec', 'load_sweep', 'sweep'], '.sim.sweep'),
+    **dict.fromkeys(['Path', 'circle', 'fitted_square', 'line', 'square'], '.sim.trajectory'),
+    **dict.fromkeys(['compare'], '.study.candidate'),
+}
 
 __all__ = [
-    "ArmParameters", "Drive", "Robot", "load_robot", "Elbow", "Friction", "Joint", "Kinematics", "Link", "MSAC", "Model",
-    "ModelKind", "MsacGains", "SLI", "SliGains", "NONADAPTIVE", "NonadaptiveGains", "ParameterLayout", "Path",
+    "ArmParameters", "Drive", "Robot", "load_robot", "Elbow", "Friction", "Joint", "Kinematics",
+    "Link", "MSAC", "Model", "ModelKind", "MsacGains", "SLI", "SliGains", "NONADAPTIVE",
+    "NonadaptiveGains", "ParameterLayout", "Path",
     "ReferenceSettings", "Rotor", "RotorCoupling", "SimResult", "SimulationDiverged",
     "StateLayout", "Tracks", "build_model", "circle", "compare", "evaluate", "fitted_square",
     "inverse_kinematics", "line", "linearize", "load_parameters", "load_settings",
@@ -59,3 +64,16 @@ __all__ = [
     "save_parameters", "save_settings", "simulate", "square", "sweep", "SweepSpec",
     "load_sweep", "write_samples",
 ]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value                  # once: later lookups are plain
+        return value
+    raise AttributeError(f"module 'fjmodel' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

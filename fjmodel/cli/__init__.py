@@ -94,7 +94,7 @@ def _unknown_options(ap: argparse.ArgumentParser, argv: list[str]) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ..sim.simulate import SimulationDiverged
+    from ..sim.diverged import SimulationDiverged
 
     argv = sys.argv[1:] if argv is None else list(argv)
     ap = parser(argv)

@@ -40,6 +40,7 @@ from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.models import Model
 from .compiled import compiled_loop, unavailable_reason
 from .step_rule import run_step
+from .diverged import SimulationDiverged
 from .trajectory import Path, check_workspace
 
 __all__ = ["Integrator", "DivergenceBounds", "SimulationDiverged", "SimResult", "simulate",
@@ -97,19 +98,6 @@ def _plan(model: Model, path: Path, law: Law, t_end: float, dt_out: float,
         raise ValueError(f"t_end / rk4_step = {t_end:g} s / {rk4_step:g} s asks for "
                          f"{t_end / rk4_step:.3g} RK4 steps; allowed up to {MAX_RK4_STEPS:.0e}:"
                          " raise rk4_step or shorten the run")
-
-
-class SimulationDiverged(RuntimeError):
-    """The closed loop left its bounds; ``t`` and ``state`` say where, and ``partial``
-    holds the samples before it (a ``SimResult``, or None when there are none)."""
-
-    def __init__(self, t: float, state: np.ndarray, reason: str, cause: str,
-                 partial: "SimResult | None" = None) -> None:
-        self.t, self.state, self.reason, self.cause = t, state, reason, cause
-        self.partial = partial
-        with np.printoptions(precision=4, suppress=True, linewidth=10_000):
-            super().__init__(f"simulation diverged at t = {t:.4f} s: {reason}; state X = "
-                             f"{state}; likely cause: {cause}")
 
 
 @dataclass
