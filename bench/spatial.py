@@ -1,6 +1,8 @@
 """Spatial robots in `make bench`: derivation time, forward-dynamics instruction counts
-beside ADAM's CasADi ABA (when ADAM is importable), the generated C per call, and the
-Python per-call paths beside Pinocchio's `aba`; writes BENCHMARKS-spatial.md.
+and C per call beside Pinocchio's symbolic ABA (``bench.peers``: casadi_kin_dyn, in an
+environment of its own) and ADAM's CasADi ABA (when ADAM is importable) for the UR5, the
+Panda and planar chains of n = 2 … 12 with the growth exponents, and the Python per-call
+paths beside Pinocchio's `aba`; writes BENCHMARKS-spatial.md.
 
     python -m bench.spatial
 """
@@ -12,6 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
 import fjmodel as fj
@@ -19,6 +22,8 @@ from fjmodel.codegen.spatial import footprint_spatial, generate_spatial
 from fjmodel.core.spatial import _derive, build_spatial_model
 from fjmodel.core.urdf import example_urdf
 from fjmodel.sim.native_functions import native
+
+from .peers import pinocchio_aba, time_c
 
 ROOT = Path(__file__).resolve().parents[1]
 FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
@@ -42,6 +47,107 @@ def _adam_instructions(name: str, robot) -> int | None:
         return None
     kd = KinDynComputations(str(example_urdf(name)), list(robot.joint_names))
     return kd.aba_fun().n_instructions()
+
+
+def _planar_urdf(n: int) -> str:
+    """A planar chain of n equal links (0.5 m, 2 kg, a rod about z) as URDF, for both
+    sides of the comparison."""
+    links, joints = ['<link name="base"/>'], []
+    for i in range(n):
+        links.append(f'<link name="link{i + 1}"><inertial><origin xyz="0.25 0 0"/>'
+                     '<mass value="2.0"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="0.0417" '
+                     'iyz="0" izz="0.0417"/></inertial></link>')
+        parent = "base" if i == 0 else f"link{i}"
+        joints.append(f'<joint name="j{i + 1}" type="revolute"><parent link="{parent}"/>'
+                      f'<child link="link{i + 1}"/><origin xyz="{0.5 if i else 0} 0 0"/>'
+                      '<axis xyz="0 0 1"/><limit effort="100" lower="-3" upper="3" '
+                      'velocity="3"/></joint>')
+    return f'<robot name="planar{n}">{"".join(links + joints)}</robot>'
+
+
+def _panda_fingers_fixed() -> Path:
+    """The Panda's URDF with its fingers fixed (what fjmodel's --lock does), for Pinocchio."""
+    text = example_urdf("panda").read_text()
+    for j in FINGERS:
+        text = text.replace(f'<joint name="{j}" type="prismatic">',
+                            f'<joint name="{j}" type="fixed">')
+    text = text.replace('<mimic joint="panda_finger_joint1"/>', "")
+    out = Path(tempfile.mkdtemp()) / "panda_fingers_fixed.urdf"
+    out.write_text(text)
+    return out
+
+
+def _numeric(m) -> ca.Function:
+    """The rigid forward dynamics with the robot's numbers folded in (as Pinocchio's is)."""
+    f = m.functions["forward_dynamics"]
+    x, tau = ca.SX.sym("x", f.numel_in(0)), ca.SX.sym("tau", f.numel_in(1))
+    return ca.Function(f"fj_{m.robot.name}_numeric_fd", [x, tau], [f(x, tau, ca.DM(m.p))],
+                       {"cse": True})
+
+
+def _exponent(ns, counts) -> float:
+    return float(np.polyfit(np.log(ns), np.log(counts), 1)[0])
+
+
+def peer_section() -> list[str]:
+    """The comparison with Pinocchio's symbolic ABA (module docstring)."""
+    from fjmodel.core.models import ModelKind, RotorCoupling, symbolic_model
+    work = Path(tempfile.mkdtemp(prefix="fjmodel-bench-peers-"))
+    urdfs = {"ur5": example_urdf("ur5"), "panda": _panda_fingers_fixed()}
+    planar = list(range(2, 13))
+    for n in planar:
+        urdfs[f"planar{n}"] = work / f"planar{n}.urdf"
+        urdfs[f"planar{n}"].write_text(_planar_urdf(n))
+    peers, peer_dir, why = pinocchio_aba(urdfs)
+    L = ["", "## Beside Pinocchio's symbolic ABA", ""]
+    if not peers:
+        return L + [f"Pinocchio's symbolic ABA not measured: {why}."]
+    L += ["Rigid forward dynamics q̈ = FD(q, q̇, τ), the same model on both sides (checked: "
+          "the accelerations at one state agree to the last column). fjmodel's as exported "
+          "(parameters p an input), and with the robot's numbers folded in as Pinocchio's "
+          "are (casadi_kin_dyn traces Pinocchio's ABA with the URDF's inertias as "
+          f"numbers; CasADi {peers['ur5']['casadi']} there). C: gcc -O2, best of 5 × 20,000 "
+          "calls.", "",
+          "| robot | n | fjmodel, p input | fjmodel, numbers folded | Pinocchio ABA | ratio "
+          "(folded / Pinocchio) | planar pipeline | C ns: fjmodel p input | C ns: folded | "
+          "C ns: Pinocchio | max abs(Δq̈) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    counts = {"p": [], "folded": [], "pin": [], "planar": []}
+    for label, urdf in urdfs.items():
+        robot = fj.load_robot(urdf)
+        m = build_spatial_model("rigid", robot)
+        n = robot.n_joints
+        f, g = m.functions["forward_dynamics"], _numeric(m)
+        gen = work / f"gen_{label}"
+        generate_spatial(gen, m)
+        cg = ca.CodeGenerator(f"{g.name()}.c", {"with_header": True})
+        cg.add(g)
+        cg.generate(str(gen) + "/")
+        sz = lambda h: [h.sz_arg(), h.sz_res(), h.sz_iw(), h.sz_w()]   # noqa: E731
+        ns_p = time_c(gen, f.name(), [2 * n, n, m.p.size], sz(f), fill={2: list(m.p)})
+        ns_g = time_c(gen, g.name(), [2 * n, n], sz(g))
+        pr = peers[label]
+        ns_pin = time_c(peer_dir, pr["function"], pr["inputs"], pr["sz"])
+        k = np.arange(1, n + 1)
+        ours = m.forward_dynamics(np.r_[0.1 * k, -0.05 * k], 0.2 * k)[n:]
+        diff = float(np.abs(ours - np.array(pr["ddq_check"])).max())
+        plan = "-"
+        if label.startswith("planar"):
+            plan = symbolic_model(ModelKind.RIGID, n, RotorCoupling.NONE).functions[
+                "forward_dynamics"].n_instructions()
+            counts["p"].append(f.n_instructions())
+            counts["folded"].append(g.n_instructions())
+            counts["pin"].append(pr["instructions"])
+            counts["planar"].append(plan)
+        L.append(f"| {label} | {n} | {f.n_instructions()} | {g.n_instructions()} | "
+                 f"{pr['instructions']} | {g.n_instructions() / pr['instructions']:.2f} | "
+                 f"{plan} | {ns_p:.0f} | {ns_g:.0f} | {ns_pin:.0f} | {diff:.1e} |")
+    L += ["", "Growth of the instruction count with n (planar chains, n = 2 … 12, slope of "
+          "log count on log n): " + ", ".join(
+              f"{name} n^{_exponent(planar, counts[key]):.2f}"
+              for key, name in (("p", "fjmodel (p input)"), ("folded", "fjmodel (folded)"),
+                                ("planar", "fjmodel's planar pipeline"),
+                                ("pin", "Pinocchio ABA"))) + "."]
+    return L
 
 
 def main() -> int:
@@ -103,6 +209,7 @@ def main() -> int:
     for label, cas, one, many, pin_us in calls:
         L.append(f"| {label} | {cas:.1f} | {one:.1f} | {many:.2f} | "
                  f"{'-' if pin_us is None else f'{pin_us:.1f}'} |")
+    L += peer_section()
     (ROOT / "BENCHMARKS-spatial.md").write_text("\n".join(L) + "\n")
     print("\n".join(L))
     return 0

@@ -65,6 +65,8 @@ __all__ = [
     "load_sweep", "write_samples",
 ]
 
+_SUBMODULES = ("core", "control", "sim", "study", "codegen", "cli", "files", "testing")
+
 
 def __getattr__(name: str):
     if name in _LAZY:
@@ -72,6 +74,9 @@ def __getattr__(name: str):
         value = getattr(importlib.import_module(_LAZY[name], __name__), name)
         globals()[name] = value                  # once: later lookups are plain
         return value
+    if name in _SUBMODULES:                      # fjmodel.testing after import fjmodel
+        import importlib
+        return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'fjmodel' has no attribute {name!r}")
 
 

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-__all__ = ["EquationsOfMotion", "derive", "solve_spd", "christoffel_coriolis"]
+__all__ = ["EquationsOfMotion", "derive", "solve_spd", "christoffel_coriolis", "coriolis_vector"]
 
 
 @dataclass(frozen=True)
@@ -132,16 +132,27 @@ def _symmetric(M: ca.SX) -> ca.SX:
     return S
 
 
+def coriolis_vector(T: ca.SX, z: ca.SX, dz: ca.SX, directional: bool = False) -> ca.SX:
+    """C(z, ż) ż = (∂²T/∂ż∂z) ż − ∂T/∂z. ``directional``: the first term as one forward
+    directional derivative of ∂T/∂ż along ż (AD, ``jtimes``) instead of the n × n Jacobian
+    times ż: the same function, about 25 % fewer operations for a 6- or 7-joint arm."""
+    dT_ddz = ca.gradient(T, dz)
+    first = ca.jtimes(dT_ddz, z, dz) if directional else ca.mtimes(ca.jacobian(dT_ddz, z), dz)
+    return first - ca.gradient(T, z)
+
+
 def derive(z: ca.SX, dz: ca.SX, T: ca.SX, U: ca.SX, Q: ca.SX,
-           n_first: int | None = None) -> EquationsOfMotion:
+           n_first: int | None = None, directional: bool = False) -> EquationsOfMotion:
     """Euler–Lagrange equations of (T, U, Q) in coordinates z, eqs. (2)–(4).
 
     ``n_first``: number of leading coordinates (the links) to keep when the trailing
-    block of M is diagonal (the rotors); see ``solve_spd``.
+    block of M is diagonal (the rotors); see ``solve_spd``. ``directional``: the Coriolis
+    vector by a directional derivative (``coriolis_vector``; the spatial models use it,
+    the planar ones keep the Jacobian form their committed C was generated from).
     """
     dT_ddz = ca.gradient(T, dz)
     M = _symmetric(ca.jacobian(dT_ddz, dz))
-    c = ca.mtimes(ca.jacobian(dT_ddz, z), dz) - ca.gradient(T, z)
+    c = coriolis_vector(T, z, dz, directional)
     g = ca.gradient(U, z)
     ddz = solve_spd(M, Q - c - g, n_first)
     return EquationsOfMotion(z=z, dz=dz, M=M, C=christoffel_coriolis(M, z, dz), c=c, g=g, Q=Q,

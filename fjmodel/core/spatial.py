@@ -39,7 +39,7 @@ from . import energies
 from .chain import Robot
 from .choices import vector
 from .folding import fold_powers_of_two
-from .lagrange import derive
+from .lagrange import coriolis_vector, derive
 from .params import StateLayout
 
 __all__ = ["SpatialModel", "build_spatial_model", "parameter_names", "pack_parameters",
@@ -298,7 +298,7 @@ def _derive(kind: str, robot: Robot, coupling: str = "none") -> dict:
             T = T + energies.rigid_rotor_kinetic_energy(dq, drive["Jm"], drive["N"])
         elements = link + motor_elements(dq)
         Q = (energies.dissipative_forces(dq, elements) if elements else 0) + applied
-        eom = derive(q, dq, T, kin.U, Q)
+        eom = derive(q, dq, T, kin.U, Q, directional=True)
         x = ca.vertcat(q, dq)
         xdot = ca.vertcat(dq, eom.ddz)
         M, c = eom.M, eom.c
@@ -327,14 +327,14 @@ def _derive(kind: str, robot: Robot, coupling: str = "none") -> dict:
             elements += [(dqm[i] - dq[i], drive["d"][i] * (dqm[i] - dq[i])) for i in range(n)]
         Q = (energies.dissipative_forces(dz, elements) if elements else 0) + \
             ca.vertcat(ca.SX.zeros(n), applied)
-        eom = derive(z, dz, T, U, Q, n_first=n if coupling == "none" else None)
+        eom = derive(z, dz, T, U, Q, n_first=n if coupling == "none" else None,
+                     directional=True)
         x = ca.vertcat(q, dq, qm, dqm)
         xdot = ca.vertcat(dq, eom.ddz[:n], dqm, eom.ddz[n:])
         # the links' own C(q, q̇) q̇ (their energy alone: with the energy coupling the full
         # one also carries q̇_m), and their block of M as the planar models give it
-        dT = ca.gradient(kin.T, dq)
         M = eom.M[:n, :n]
-        c = ca.mtimes(ca.jacobian(dT, q), dq) - ca.gradient(kin.T, q)
+        c = coriolis_vector(kin.T, q, dq, directional=True)
     G = ca.gradient(kin.U, q)
     ddq = ca.vertcat(*[ca.SX.sym(f"ddq{i + 1}") for i in range(n)])
     Mq = M if kind == "rigid" else eom.M[:n, :n]
