@@ -70,7 +70,8 @@ def time_c(gen: Path, name: str, inputs: list[int], sz: list[int], fill: dict | 
     inits = "".join(f"  for (i = 0; i < {k}; ++i) in{j}[i] = 0.1 * (i + 1);\n"
                     for j, k in enumerate(inputs) if j not in fill)
     for k, values in fill.items():
-        decls += f"static const double F{k}[] = {{{', '.join(repr(float(v)) for v in values)}}};\n"
+        text = ", ".join(repr(float(v)) if abs(v) < float("inf") else "1e300" for v in values)
+        decls += f"static const double F{k}[] = {{{text}}};\n"
         inits += f"  for (i = 0; i < {len(values)}; ++i) in{k}[i] = F{k}[i];\n"
     src = work / "time.c"
     src.write_text(f"""#define _POSIX_C_SOURCE 199309L

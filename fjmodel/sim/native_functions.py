@@ -41,7 +41,7 @@ def _source(f: ca.Function) -> str:
         cg = ca.CodeGenerator(f"{name}.c", {"with_header": False, "casadi_int": "long long"})
         cg.add(f)
         cg.generate(tmp + "/")
-        kernel = (Path(tmp) / f"{name}.c").read_text()
+        kernel = "#include <math.h>\n" + (Path(tmp) / f"{name}.c").read_text()
     n_in = [f.numel_in(i) for i in range(f.n_in())]
     n_out = [f.numel_out(i) for i in range(f.n_out())]
     ins = ", ".join(f"const double *in{i}" for i in range(f.n_in()))
@@ -49,18 +49,25 @@ def _source(f: ca.Function) -> str:
     args = "; ".join(f"arg[{i}] = in{i} + (strides[{i}] ? k * {n} : 0)"
                      for i, n in enumerate(n_in))
     res = "; ".join(f"res[{i}] = out{i} + k * {n}" for i, n in enumerate(n_out))
+    checks = "\n".join(f"      for (j = 0; j < {n}; ++j) if (!isfinite(res[{i}][j])) return 2;"
+                       for i, n in enumerate(n_out))
     return kernel + f"""
 static long long fj_iw[{max(f.sz_iw(), 1)}];
 static double fj_w[{max(f.sz_w(), 1)}];
-/* rows k = 0 .. n-1: input i is row-strided where strides[i] != 0, else shared */
-int fj_rows({ins}, {outs}, const int *strides, long n) {{
+/* rows k = 0 .. n-1: input i is row-strided where strides[i] != 0, else shared; with
+   check, 2 when an output is not finite (a non-finite input gives one) */
+int fj_rows({ins}, {outs}, const int *strides, long n, int check) {{
   const double *arg[{max(f.sz_arg(), 1)}];
   double *res[{max(f.sz_res(), 1)}];
   long k;
+  int j;
   for (k = 0; k < n; ++k) {{
     {args};
     {res};
     if ({name}(arg, res, fj_iw, fj_w, 0)) return 1;
+    if (check) {{
+{checks}
+    }}
   }}
   return 0;
 }}
@@ -79,12 +86,18 @@ class NativeFunction:
         self._rows = lib.fj_rows
         self._rows.restype = ctypes.c_int
         self._rows.argtypes = [ctypes.c_void_p] * (f.n_in() + f.n_out()) + \
-            [ctypes.c_void_p, ctypes.c_long]
-        self._one_strides = np.zeros(f.n_in(), dtype=np.intc)
+            [ctypes.c_void_p, ctypes.c_long, ctypes.c_int]
+        # one row: the inputs copied into buffers of fixed address, the call's arguments
+        # built once (ctypes then converts nothing per call)
+        self._bufs = [np.empty(n) for n in self._n_in[:-1]]
         self._outs = [np.empty(n) for n in self._n_out]
-        self._out_ptrs = [o.ctypes.data for o in self._outs]
-        self._p_ptr = self._p.ctypes.data
-        self._strides_ptr = self._one_strides.ctypes.data
+        self._one_strides = np.zeros(f.n_in(), dtype=np.intc)
+        self._one = lib.fj_rows
+        self._one.restype = ctypes.c_int
+        self._one.argtypes = None
+        self._one_args = tuple(ctypes.c_void_p(a.ctypes.data) for a in
+                               [*self._bufs, self._p, *self._outs, self._one_strides]) + \
+            (ctypes.c_long(1), ctypes.c_int(1))
 
     def _inputs(self, args):
         if len(args) != len(self._n_in) - 1:
@@ -101,24 +114,23 @@ class NativeFunction:
 
     def __call__(self, *args) -> np.ndarray:
         """One row: sizes checked, and the result (a non-finite input gives a non-finite
-        result: refused there, which costs one pass instead of one per input)."""
-        ptrs, keep = [], []
-        for a, n in zip(args, self._n_in):
-            if type(a) is not np.ndarray or a.dtype != np.float64 or \
-                    not a.flags.c_contiguous:
-                a = np.ascontiguousarray(a, dtype=float)
-            if a.size != n:
-                self._inputs(args)             # the error naming the input
-            keep.append(a)
-            ptrs.append(a.__array_interface__["data"][0])
-        if len(ptrs) != len(self._n_in) - 1:
+        result: refused in C, which costs nothing per input)."""
+        if len(args) != len(self._bufs):
+            self._inputs(args)                     # the error naming what is wrong
+        for buf, a in zip(self._bufs, args):
+            try:
+                if len(a) != buf.size:
+                    self._inputs(args)
+                buf[:] = a
+            except (TypeError, ValueError):
+                self._inputs(args)
+                raise
+        rc = self._one(*self._one_args)
+        if rc:
             self._inputs(args)
-        if self._rows(*ptrs, self._p_ptr, *self._out_ptrs, self._strides_ptr, 1):
-            raise ValueError(f"{self.function.name()}: the compiled kernel failed")
+            raise ValueError(f"{self.function.name()}: " + (
+                "the result is not finite" if rc == 2 else "the compiled kernel failed"))
         out = self._outs[0].copy()
-        if not np.isfinite(out.sum()):
-            self._inputs(args)
-            raise ValueError(f"{self.function.name()}: the result is not finite")
         return out if len(self._outs) == 1 else [o.copy() for o in self._outs]
 
     def many(self, *args) -> np.ndarray:
@@ -130,7 +142,7 @@ class NativeFunction:
                 raise ValueError(f"{self.function.name()}: every row input needs {n} rows")
         outs = [np.empty((n, k)) for k in self._n_out]
         ptrs = [a.ctypes.data for a in ins] + [self._p.ctypes.data]
-        if self._rows(*ptrs, *[o.ctypes.data for o in outs], strides.ctypes.data, n):
+        if self._rows(*ptrs, *[o.ctypes.data for o in outs], strides.ctypes.data, n, 0):
             raise ValueError(f"{self.function.name()}: the compiled kernel failed")
         return outs[0] if len(outs) == 1 else outs
 
