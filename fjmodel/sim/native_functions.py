@@ -92,7 +92,7 @@ class NativeFunction:
         self._bufs = [np.empty(n) for n in self._n_in[:-1]]
         self._outs = [np.empty(n) for n in self._n_out]
         self._one_strides = np.zeros(f.n_in(), dtype=np.intc)
-        self._one = lib.fj_rows
+        self._one = lib["fj_rows"]            # its own object (lib.fj_rows is shared)
         self._one.restype = ctypes.c_int
         self._one.argtypes = None
         self._one_args = tuple(ctypes.c_void_p(a.ctypes.data) for a in
