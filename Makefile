@@ -76,11 +76,13 @@ check-c: setup
 c-report: setup
 	$(BIN)/fjm c-report
 
-# Measures fjmodel against numpy + scipy and CasADi from Python; writes BENCHMARKS.md
+# Measures fjmodel against numpy + scipy and CasADi from Python; writes BENCHMARKS.md,
+# BENCHMARKS-spatial.md (beside Pinocchio) and BENCHMARKS-loops.md
 # (a few minutes; not part of make test).
 bench: setup
 	$(BIN)/python -m bench.run
 	$(BIN)/python -m bench.spatial
+	$(BIN)/python -m bench.loops
 
 clean:
 	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache docs/api

@@ -152,6 +152,30 @@ def test_version(capsys):
     assert err.value.code == 0 and fjmodel.__version__ in capsys.readouterr().out
 
 
+@pytest.mark.parametrize("wing", ["core", "control", "sim", "study", "codegen", "files",
+                                  "testing"])
+def test_a_wing_loads_no_higher_wing_at_run_time(wing):
+    """Each wing with every module of it imported, in a fresh interpreter: sys.modules
+    holds no higher wing (``import fjmodel`` is lazy, so nothing comes through it)."""
+    import json
+    import subprocess
+    import sys
+    allowed = {"core": {"core", "files"}, "control": {"core", "files", "control"},
+               "sim": {"core", "files", "control", "sim"},
+               "study": {"core", "files", "control", "sim", "study", "testing"},
+               "codegen": {"core", "files", "control", "sim", "codegen", "testing"},
+               "files": {"files"}, "testing": {"core", "files", "testing"}}
+    code = (f"import importlib, json, pkgutil, sys\nimport fjmodel.{wing} as W\n"
+            "for m in pkgutil.iter_modules(getattr(W, '__path__', [])):\n"
+            f"    importlib.import_module('fjmodel.{wing}.' + m.name)\n"
+            "print(json.dumps(sorted({k.split('.')[1] for k in sys.modules\n"
+            "                         if k.startswith('fjmodel.')})))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    loaded = set(json.loads(r.stdout))
+    assert loaded <= allowed[wing], f"fjmodel.{wing} loads {sorted(loaded - allowed[wing])}"
+
+
 def test_wings_never_import_upward():
     """core < control < sim < {study, codegen} < cli: no module imports a higher wing,
     and the export never imports the study."""
