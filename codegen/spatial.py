@@ -42,28 +42,53 @@ __all__ = ["spatial_functions", "generate_spatial", "check_spatial", "footprint_
 STRICT_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wno-unused-parameter")
 
 
-def spatial_functions(model: SpatialModel) -> list[ca.Function]:
-    """The exported kernels of ``model`` (module docstring), named for the robot."""
+def _folded(f: ca.Function, p: np.ndarray) -> ca.Function:
+    """``f`` with its input ``p`` replaced by the robot's numbers, folded into the
+    expressions (what Pinocchio's symbolic ABA does with a model's inertias)."""
+    names = [f.name_in(i) for i in range(f.n_in())]
+    syms = [ca.SX.sym(n, f.sparsity_in(i)) for i, n in enumerate(names)]
+    args = [ca.DM(p) if n == "p" else s for n, s in zip(names, syms)]
+    keep = [i for i, n in enumerate(names) if n != "p"]
+    return ca.Function(f.name(), [syms[i] for i in keep], f.call(args),
+                       [names[i] for i in keep], [f.name_out(i) for i in range(f.n_out())],
+                       {"cse": True})
+
+
+def spatial_functions(model: SpatialModel, folded: bool = False) -> list[ca.Function]:
+    """The exported kernels of ``model`` (module docstring), named for the robot.
+    ``folded``: the robot's parameter values folded into every kernel (no ``p`` input):
+    fewer operations, but new numbers need a new export."""
     f = model.functions
     stem = f"fj_{identifier(model.robot.name)}_{model.kind_name}"
     q, P = f["_q"], f["_P"]
-    fd = f["forward_dynamics"]
-    # the step calls the forward dynamics four times (MX): its C holds that kernel once
-    # (the SX expansion was 4 copies, 455 kB of C and 7 s of gcc for the Panda)
-    x, tau = ca.MX.sym("x", fd.numel_in(0)), ca.MX.sym("tau", fd.numel_in(1))
-    Pm, h = ca.MX.sym("p", fd.numel_in(2)), ca.MX.sym("h")
-    step = ca.Function(f"{stem}_rk4_step", [x, tau, Pm, h],
-                       [rk4_step(lambda x_: fd(x_, tau, Pm), x, h)], ["x", "tau", "p", "h"],
-                       ["x_next"])
     ff = model.frame_functions(model.robot.task_frame)
     pos = ca.Function(f"{stem}_task_position", [q, P], [ff["position"](q, P)], ["q", "p"],
                       ["position"], {"cse": True})
     jac = ca.Function(f"{stem}_task_jacobian", [q, P], [ff["jacobian"](q, P)], ["q", "p"],
                       ["J"], {"cse": True})
-    return [fd, f["mass_matrix"], f["gravity"], f["inverse_dynamics"], pos, jac, step]
+    kernels = [f["forward_dynamics"], f["mass_matrix"], f["gravity"], f["inverse_dynamics"],
+               pos, jac]
+    if folded:
+        kernels = [_folded(k, model.p) for k in kernels]
+    fd = kernels[0]
+    # the step calls the forward dynamics four times (MX): its C holds that kernel once
+    # (the SX expansion was 4 copies, 455 kB of C and 7 s of gcc for the Panda)
+    x, tau, h = ca.MX.sym("x", fd.numel_in(0)), ca.MX.sym("tau", fd.numel_in(1)), \
+        ca.MX.sym("h")
+    if folded:
+        step = ca.Function(f"{stem}_rk4_step", [x, tau, h],
+                           [rk4_step(lambda x_: fd(x_, tau), x, h)], ["x", "tau", "h"],
+                           ["x_next"])
+    else:
+        Pm = ca.MX.sym("p", fd.numel_in(2))
+        step = ca.Function(f"{stem}_rk4_step", [x, tau, Pm, h],
+                           [rk4_step(lambda x_: fd(x_, tau, Pm), x, h)],
+                           ["x", "tau", "p", "h"], ["x_next"])
+    return kernels + [step]
 
 
-def _robot_header(model: SpatialModel, stem: str, fns: list[ca.Function]) -> str:
+def _robot_header(model: SpatialModel, stem: str, fns: list[ca.Function],
+                  folded: bool = False) -> str:
     names = parameter_names(model.robot)
     # CasADi's calling convention: f(arg, res, iw, w, mem) with arrays of these sizes (the
     # RK4 step calls the forward dynamics, so it needs a work array w)
@@ -78,6 +103,8 @@ def _robot_header(model: SpatialModel, stem: str, fns: list[ca.Function]) -> str
         f"#ifndef {up}_ROBOT_H", f"#define {up}_ROBOT_H", "", "#include <math.h>", "",
         f"#define {up}_N_JOINTS {model.n_links}",
         f"#define {up}_N_X {model.state.size}", f"#define {up}_N_P {len(names)}",
+        f"/* 1: the values below are folded into the kernels, which take no p */",
+        f"#define {up}_FOLDED {int(folded)}",
         f"/* the joints, base to tip (the order of q) */",
         f"static const char *const {up}_JOINTS[{model.n_links}] = {{{joints}}};",
         f"/* p = [{', '.join(names)}] */",
@@ -86,23 +113,25 @@ def _robot_header(model: SpatialModel, stem: str, fns: list[ca.Function]) -> str
         "casadi_int iw[SZ_IW], double w[SZ_W] */", *sizes, "", "#endif", ""])
 
 
-def generate_spatial(out, model: SpatialModel) -> list[Path]:
+def generate_spatial(out, model: SpatialModel, folded: bool = False) -> list[Path]:
     """Write the kernels of ``model`` (and ``fj_robot.h``, ``MANIFEST.json``) into ``out``,
-    replacing it whole."""
+    replacing it whole; ``folded``: the robot's numbers folded in (``spatial_functions``;
+    the manifest says so, and check and footprint follow it)."""
     out = Path(out)
     stem = f"fj_{identifier(model.robot.name)}_{model.kind_name}"
-    fns = spatial_functions(model)
+    fns = spatial_functions(model, folded)
     with replacing_dir(out) as tmp:
         for f in fns:
             cg = ca.CodeGenerator(f"{f.name()}.c", Precision.DOUBLE.codegen_options)
             cg.add(f)
             cg.generate(str(tmp) + "/")
-        (tmp / "fj_robot.h").write_text(_robot_header(model, stem, fns))
+        (tmp / "fj_robot.h").write_text(_robot_header(model, stem, fns, folded))
         files = sorted(p.name for p in tmp.iterdir())
         manifest = {"generator": f"fjmodel {__version__}", "casadi": ca.__version__,
                     "robot": model.robot.name, "source": model.robot.source,
                     "kind": model.kind_name, "joints": list(model.robot.joint_names),
                     "p": [float(v) if np.isfinite(v) else None for v in model.p],
+                    "folded": folded,
                     "functions": [f.name() for f in fns],
                     "sha256": {n: hashlib.sha256((tmp / n).read_bytes()).hexdigest()
                                for n in files}}
@@ -139,11 +168,12 @@ def check_spatial(gen, model: SpatialModel, n: int = 200, seed: int = 0) -> dict
             model.kind_name:
         raise ValueError(f"{gen} holds the C of {manifest['robot']} ({manifest['kind']}); "
                          f"give the --urdf, --drives and --model it was generated from")
+    folded = _manifest_folded(gen, manifest, model)
     work = Path(tempfile.mkdtemp(prefix="fjmodel-robot-"))
     lib = _compile(gen, work)
     rng = np.random.default_rng(seed)
     out = {}
-    for f in spatial_functions(model):
+    for f in spatial_functions(model, folded):
         ext = ca.external(f.name(), str(lib))
         args = []
         for i in range(f.n_in()):
@@ -161,6 +191,17 @@ def check_spatial(gen, model: SpatialModel, n: int = 200, seed: int = 0) -> dict
     return out
 
 
+def _manifest_folded(gen: Path, manifest: dict, model: SpatialModel) -> bool:
+    """Whether ``gen`` holds folded kernels; refused when their numbers are not the
+    model's (the drives or the URDF differ from those of the export)."""
+    folded = bool(manifest.get("folded", False))
+    p = np.array([np.inf if v is None else v for v in manifest["p"]])
+    if folded and (p.shape != model.p.shape or not np.array_equal(p, model.p)):
+        raise ValueError(f"{gen} holds kernels with other numbers folded in; give the "
+                         "--urdf and --drives it was generated from")
+    return folded
+
+
 @dataclass(frozen=True)
 class SpatialReport:
     name: str
@@ -173,8 +214,9 @@ def footprint_spatial(gen, model: SpatialModel, calls: int = 20000) -> list[Spat
     """Per kernel: CasADi's instruction count, the object's text size (-O2) and the time
     of one call, measured by a generated C loop (the median of 5 repetitions)."""
     gen = Path(gen)
+    manifest = json.loads((gen / "MANIFEST.json").read_text())
     work = Path(tempfile.mkdtemp(prefix="fjmodel-robot-report-"))
-    fns = spatial_functions(model)
+    fns = spatial_functions(model, _manifest_folded(gen, manifest, model))
 
     def build(f):                    # object size and the timing loop, in parallel
         obj = work / f"{f.name()}.o"
@@ -208,8 +250,11 @@ def _timing_loop(f: ca.Function, model: SpatialModel, calls: int) -> str:
     n_out = [f.numel_out(i) for i in range(f.n_out())]
     decls = "".join(f"static double in{i}[{max(k, 1)}];\n" for i, k in enumerate(n_in)) + \
         "".join(f"static double out{i}[{max(k, 1)}];\n" for i, k in enumerate(n_out))
-    p_index = [f.name_in(i) for i in range(f.n_in())].index("p")
+    names = [f.name_in(i) for i in range(f.n_in())]
+    p_index = names.index("p") if "p" in names else None
     p_init = ", ".join(repr(float(v)) if np.isfinite(v) else "1e300" for v in model.p)
+    set_p = f"for (i = 0; i < {model.p.size}; ++i) in{p_index}[i] = P0[i];" \
+        if p_index is not None else "(void)P0;"
     return f"""#define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <time.h>
@@ -222,7 +267,7 @@ int main(void) {{
   long k; int i, r;
   double best = 1e300;
   for (i = 0; i < {n_in[0]}; ++i) in0[i] = 0.1 * (i + 1);
-  for (i = 0; i < {model.p.size}; ++i) in{p_index}[i] = P0[i];
+  {set_p}
   {"".join(f"arg[{i}] = in{i}; " for i in range(f.n_in()))}
   {"".join(f"res[{i}] = out{i}; " for i in range(f.n_out()))}
   for (r = 0; r < 5; ++r) {{

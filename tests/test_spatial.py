@@ -401,3 +401,29 @@ def test_the_energy_coupling_equals_pinocchio_with_each_rotor_a_body():
         acc = np.linalg.solve(P, pin.aba(pm, d, np.ravel(np.column_stack([N * qm, q])), v, f))
         xdot = m.forward_dynamics(np.r_[q, dq, qm, dqm], tau)
         assert _relative(np.r_[xdot[n:2 * n], xdot[3 * n:]], acc) <= TOL
+
+
+@pytest.mark.slow
+def test_a_folded_export_checks_and_refuses_other_numbers(tmp_path, capsys):
+    """fjm codegen --urdf --fold-parameters: kernels without p, fewer operations, equal to
+    CasADi; check-c with other drives is one line, not a silent mismatch."""
+    from fjmodel.cli import main
+    urdf = str(example_urdf("ur5"))
+    drives = Path(__file__).resolve().parents[1] / "examples" / "robots" / "panda_drives.toml"
+    ur5 = tmp_path / "ur5_drives.toml"
+    names = load_robot(urdf).joint_names
+    body = drives.read_text().split("[drives.")[1].split("\n", 1)[1].split("\n\n")[0]
+    ur5.write_text("schema = 1\n" + "".join(f"\n[drives.{j}]\n{body}\n" for j in names))
+    gen = tmp_path / "gen"
+    common = ["--urdf", urdf, "--drives", str(ur5), "--model", "linear"]
+    assert main(["codegen", *common, "--out", str(gen), "--fold-parameters"]) == 0
+    assert "its numbers folded in" in capsys.readouterr().out
+    assert "_LINEAR_FOLDED 1\n" in (gen / "fj_robot.h").read_text()
+    assert main(["check-c", *common, "--generated", str(gen), "--samples", "50"]) == 0
+    assert "all met" in capsys.readouterr().out
+    stiffer = tmp_path / "stiffer.toml"
+    stiffer.write_text(ur5.read_text().replace("stiffness = 7000.0", "stiffness = 7100.0"))
+    assert main(["check-c", "--urdf", urdf, "--drives", str(stiffer), "--model", "linear",
+                 "--generated", str(gen)]) == 2
+    err = capsys.readouterr().err
+    assert "other numbers folded in" in err and len(err.strip().splitlines()) == 1

@@ -78,6 +78,9 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                             "required with --params or --gains)")
         _add_config(p)
         _add_robot(p)
+        p.add_argument("--fold-parameters", action="store_true",
+                       help="with --urdf: the robot's numbers folded into the kernels (no p "
+                            "input): fewer operations, a new export for new numbers")
     elif name == "check-c":
         p.add_argument("--samples", type=positive_int, default=1000)
         p.add_argument("--generated", default=None,
@@ -103,6 +106,9 @@ def run(args: argparse.Namespace) -> int:
         return _spatial(args, robot)
     if args.model is not None:
         raise ValueError("--model goes with --urdf (the planar export carries every model)")
+    if getattr(args, "fold_parameters", False):
+        raise ValueError("--fold-parameters goes with --urdf (the planar export keeps its "
+                         "parameters an input of every kernel)")
     return {"codegen": _codegen, "check-c": _check_c, "c-report": _c_report}[args.command](args)
 
 
@@ -117,9 +123,10 @@ def _spatial(args: argparse.Namespace, robot) -> int:
     if args.command == "codegen":
         if not args.out:
             raise ValueError("--urdf: give --out DIR (generated_c/ holds the paper's)")
-        files = sc.generate_spatial(Path(args.out), model)
+        files = sc.generate_spatial(Path(args.out), model, folded=args.fold_parameters)
         print(f"wrote {len(files)} files into {args.out} ({robot.name}, {model.n_links} "
-              f"joints, the {model.kind_name} model: "
+              f"joints, the {model.kind_name} model"
+              f"{', its numbers folded in' if args.fold_parameters else ''}: "
               f"{', '.join(f.name() for f in sc.spatial_functions(model))})")
         return 0
     if not args.generated:
