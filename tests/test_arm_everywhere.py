@@ -9,6 +9,7 @@ import pytest
 import sympy as sp
 
 import fjmodel as fj
+import fjmodel.testing  # noqa: F401  (fj.testing below)
 from fjmodel.core.equations import equations_text
 from fjmodel.core.params import FrictionScope
 

@@ -17,6 +17,11 @@ from conftest import check_cli_error
 
 import fjmodel as fj
 import fjmodel.sim.stability_check  # noqa: F401  (fj.sim.stability_check below)
+import fjmodel.sim.step_rule  # noqa: F401
+import fjmodel.sim.trajectory  # noqa: F401
+import fjmodel.control.analysis  # noqa: F401
+import fjmodel.core.linearization  # noqa: F401
+import fjmodel.study.candidate  # noqa: F401
 
 ROOT = Path(__file__).resolve().parents[1]
 ARMS = ROOT / "examples" / "arms"

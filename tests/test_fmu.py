@@ -16,6 +16,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 import fjmodel as fj  # noqa: E402
+import fjmodel.sim.simulate  # noqa: E402,F401  (fj.sim.simulate below)
 from fjmodel.cli import main  # noqa: E402
 from fjmodel.codegen.fmu import write_fmu  # noqa: E402
 from fjmodel.codegen.registry import ExportConfig, registry  # noqa: E402

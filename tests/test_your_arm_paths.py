@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import fjmodel as fj
+import fjmodel.sim.trajectory  # noqa: F401  (fj.sim.trajectory below)
 from fjmodel.cli import main
 from fjmodel.core.linearization import holding_torque, linearize_plant
 from fjmodel.sim.metrics import corner_overshoots

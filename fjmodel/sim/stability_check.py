@@ -10,8 +10,9 @@ Examples
 --------
 >>> import fjmodel as fj
 >>> from fjmodel.control.analysis import stability_map
+>>> from fjmodel.sim.trajectory import path_configurations
 >>> m = fj.build_model("linear")
->>> q = fj.sim.trajectory.path_configurations(fj.square(), (4.5, 4.5), "up", 4)
+>>> q = path_configurations(fj.square(), (4.5, 4.5), "up", 4)
 >>> checks = check_map(m, stability_map(m, [7.0], [10.0], q), fj.square(), t_end=2.0)
 >>> [(c.kp, c.kd, c.linearized_stable, c.simulated_stable) for c in checks]
 [(7.0, 10.0, True, True)]
