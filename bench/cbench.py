@@ -18,13 +18,13 @@ from fjmodel.codegen.generate import CODEGEN_OPTIONS, _registry_files
 from fjmodel.codegen.precision import Precision
 from fjmodel.codegen.registry import Export, Port, registry
 from fjmodel.codegen.resources import build_root, codegen_dir, generated_dir
+from fjmodel.codegen.toolchain import GENERATED, STRICT_C
 from fjmodel.core.params import ParameterLayout
 
 __all__ = ["build_bench", "run_bench", "kernels"]
 
 OUT = build_root() / "bench"
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2",
-          "-Wno-unused-parameter"]
+STRICT = [*STRICT_C, "-O2", *GENERATED]
 
 
 def kernels() -> list[Export]:

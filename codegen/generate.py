@@ -25,6 +25,7 @@ import filecmp
 import hashlib
 import json
 import math
+import re
 import tempfile
 from pathlib import Path
 
@@ -42,9 +43,10 @@ from fjmodel.sim.simulate import closed_loop_initial_state, fixed_steps, initial
 from fjmodel.sim.step_rule import plant_step
 
 from .precision import Precision, single_precision_source
-from .registry import (HARNESS_DT, HARNESS_OUT_PERIOD, Export, ExportConfig, closed_loop_name,
-                       registry)
-from .resources import generated_dir
+from .registry import (EMBEDDED_API_LAWS, HARNESS_DT, HARNESS_OUT_PERIOD, Export, ExportConfig,
+                       closed_loop_name, registry)
+from .render import render
+from .resources import codegen_dir, generated_dir
 
 __all__ = ["generate", "check_fresh", "CODEGEN_OPTIONS", "sample_columns", "choice_code",
            "write_function", "config_header", "harness_header",
@@ -346,8 +348,23 @@ def _sha(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-_SUPPORT = ("fj_config.h", "fj_harness.h", "fj_closed_loops.h", "fj_closed_loops.c",
-            "fj_registry.h", "fj_registry.c")
+
+
+def _statuses() -> list[tuple[str, str]]:
+    """(C++ name, C name) of each fj_status_t enumerator of runtime/fj_controller.h."""
+    header = (codegen_dir() / "runtime" / "fj_controller.h").read_text()
+    names = re.findall(r"^\s*(FJ_(?:OK|ERR_[A-Z_]+)) = \d+", header, re.M)
+    return [("".join(w.capitalize() for w in c.removeprefix("FJ_").removeprefix("ERR_")
+                     .split("_")), c) for c in names]
+
+
+def cpp_wrapper(config: ExportConfig) -> str:
+    """fj_controller.hpp: the C++17 classes over the embedded API, one per law it serves
+    (``templates/cpp/fj_controller.hpp.j2``)."""
+    laws = [{"c": f"fj_{law.name}", "title": law.name if law.name != "msac" else "MSAC",
+             "cls": "".join(w.capitalize() for w in law.name.split("_")) + "Controller"}
+            for law in EMBEDDED_API_LAWS if law in config.laws]
+    return render("cpp/fj_controller.hpp.j2", statuses=_statuses(), laws=laws)
 
 
 def _generate_into(out: Path, config: ExportConfig) -> None:
@@ -357,6 +374,8 @@ def _generate_into(out: Path, config: ExportConfig) -> None:
     texts = {"fj_config.h": config_header(config), "fj_harness.h": harness_header(config)}
     texts["fj_closed_loops.h"], texts["fj_closed_loops.c"] = _closed_loop_files(config)
     texts["fj_registry.h"], texts["fj_registry.c"] = _registry_files(exports, config.precision)
+    if config.embedded_api:
+        texts["fj_controller.hpp"] = cpp_wrapper(config)
     for name, text in texts.items():
         (out / name).write_text(text)
     manifest = {
@@ -378,7 +397,7 @@ def _generate_into(out: Path, config: ExportConfig) -> None:
                                "n_instructions": e.function.n_instructions(),
                                "inputs": [p.name for p in e.inputs],
                                "outputs": [p.name for p in e.outputs]} for e in exports},
-        "support": {name: _sha(out / name) for name in _SUPPORT},
+        "support": {name: _sha(out / name) for name in texts},
     }
     (out / "MANIFEST.json").write_text(json.dumps(manifest, indent=1) + "\n")
 

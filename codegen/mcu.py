@@ -37,6 +37,7 @@ from .generate import generate
 from .precision import Precision
 from .registry import ExportConfig
 from .resources import codegen_dir
+from .toolchain import GENERATED, SINGLE, STRICT_C
 
 __all__ = ["Target", "TARGETS", "McuReport", "mcu_report", "format_mcu_report",
            "DOUBLE_HELPER", "STEP_CODE_TARGET", "STACK_TARGET", "STATE_TARGET"]
@@ -225,14 +226,13 @@ def mcu_report(target: str = "cortex-m4f", config: ExportConfig | None = None,
     gen = work / "gen"
     generate(gen, config)
     runtime, harness = codegen_dir() / "runtime", codegen_dir() / "harness"
-    warn = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wdouble-promotion",
-            "-Wfloat-conversion", f"-I{gen}", f"-I{runtime}"]
+    warn = [*STRICT_C, *SINGLE, f"-I{gen}", f"-I{runtime}"]
     sources = [gen / f"{k}.c" for k in _API_KERNELS] + [runtime / "fj_controller.c",
                                                          harness / "mcu_main.c"]
     objects = []
     for src in sources:
         obj = work / f"{src.stem}.o"
-        extra = ["-Wno-unused-parameter"] if src.parent == gen else []
+        extra = list(GENERATED) if src.parent == gen else []
         _run([t.cc, *t.flags, *warn, *extra, "-c", str(src), "-o", str(obj)], work)
         objects.append(obj)
     elf = work / "fw.elf"

@@ -282,8 +282,8 @@ def test_the_c_loop_example_compiles_against_a_single_precision_export(tmp_path)
     generate(gen, ExportConfig(precision="single"))
     lib = build("c-loop-single", generated=gen, directory=tmp_path / "b", target="library")
     exe = tmp_path / "c_loop"
-    subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic",
-                    f"-I{gen}", f"-I{codegen_dir() / 'runtime'}",
+    from fjmodel.codegen.toolchain import STRICT_C
+    subprocess.run(["gcc", *STRICT_C, f"-I{gen}", f"-I{codegen_dir() / 'runtime'}",
                     str(ROOT / "examples" / "c_loop" / "main.c"), str(lib.static), "-lm",
                     "-o", str(exe)], check=True)
     r = subprocess.run([str(exe), "6.0", "-5.0", "2", "2.5"], capture_output=True, text=True,

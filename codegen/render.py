@@ -1,0 +1,54 @@
+"""The one generator of the export's text files: each target is a folder of Jinja2
+templates under ``codegen/templates/`` (``fmu/``: modelDescription.xml and the model
+header; ``spatial/``: a URDF robot's header; ``cpp/``: the C++17 wrapper of the embedded
+controller), rendered with the filters below. CasADi writes the kernels; everything
+around them is rendered here (acados' ``c_templates_tera`` is the model).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import jinja2
+
+from fjmodel import __version__
+
+__all__ = ["render", "TEMPLATES", "c_real", "xml_number"]
+
+TEMPLATES = Path(__file__).resolve().parent / "templates"
+
+
+def c_real(v: float) -> str:
+    """A double as C reads it back exactly (infinities as HUGE_VAL)."""
+    v = float(v)
+    if v == math.inf:
+        return "HUGE_VAL"
+    if v == -math.inf:
+        return "-HUGE_VAL"
+    return repr(v)
+
+
+def xml_number(v: float) -> str:
+    """xs:double (infinities are INF, -INF)."""
+    v = float(v)
+    return "INF" if v == math.inf else "-INF" if v == -math.inf else repr(v)
+
+
+@lru_cache(maxsize=1)
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+                             undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
+                             trim_blocks=True, lstrip_blocks=True, autoescape=False)
+    env.filters.update(c_real=c_real, xml_number=xml_number, quoteattr=quoteattr,
+                       repr=repr)
+    env.globals.update(version=__version__)
+    return env
+
+
+def render(template: str, **context) -> str:
+    """``template`` (a path under ``codegen/templates/``, e.g. ``"fmu/modelDescription.xml.j2"``)
+    rendered with ``context``; a name the template uses but the context lacks is an error."""
+    return _environment().get_template(template).render(**context)

@@ -1,0 +1,39 @@
+"""The one place of the export's compiler flags and compiler calls.
+
+The strict flags every exported C file compiles under (``STRICT_C``), the one warning
+relaxed for CasADi's generated files (``GENERATED``: their kernels keep the work-array
+arguments of CasADi's calling convention), the single-precision checks, and the strict C++
+flags of the C++17 wrapper. ``codegen/Makefile`` is plain make (no Python) and restates
+``STRICT_C`` and ``GENERATED``; a test checks the two agree. ``compile_c`` runs a compiler
+and raises with its diagnostics.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+__all__ = ["STRICT_C", "GENERATED", "SINGLE", "STRICT_CXX", "compile_c", "CompileFailed"]
+
+STRICT_C = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")
+GENERATED = ("-Wno-unused-parameter",)
+#: a single-precision export: no double anywhere
+SINGLE = ("-Wdouble-promotion", "-Wfloat-conversion")
+STRICT_CXX = ("-std=c++17", "-Wall", "-Wextra", "-Werror", "-pedantic")
+
+
+class CompileFailed(RuntimeError):
+    """A compiler call that failed; the message holds its command and diagnostics."""
+
+
+def compile_c(cc: str, flags, sources, out: Path, *, libs=("-lm",), cwd=None) -> Path:
+    """``cc flags sources -o out libs``: ``out``, or ``CompileFailed`` with the tail of
+    the diagnostics (``FileNotFoundError`` without the compiler)."""
+    if shutil.which(cc) is None:
+        raise FileNotFoundError(f"compiler {cc!r} not found")
+    args = [cc, *flags, *map(str, sources), "-o", str(out), *libs]
+    r = subprocess.run(args, capture_output=True, text=True, cwd=cwd)
+    if r.returncode != 0:
+        raise CompileFailed(f"{' '.join(args[:8])} ... failed:\n{r.stderr[-2000:]}")
+    return Path(out)
