@@ -22,7 +22,7 @@ from fjmodel.sim.step_rule import run_step
 from fjmodel.sim.trajectory import square
 
 from .build import build
-from .generate import HARNESS_OUT_PERIOD, harness_steps, sample_columns
+from .generate import HARNESS_OUT_PERIOD, harness_columns, harness_steps
 from .resources import generated_dir
 
 __all__ = ["NativeRun", "run_square"]
@@ -105,7 +105,7 @@ def run_square(model: ModelKind | str, law: Law | str, params: ArmParameters, se
         raise ValueError(f"the generated closed loop {kind.value}/{law.name} does not match "
                          f"this arm ({X0.size} states, {P.size} parameters)")
     capacity = lib.fj_square_samples(steps, every, laps)
-    cols = sample_columns(m.n_links)
+    cols = harness_columns(m.n_links)
     buf = np.empty((capacity, len(cols)))
     n = ctypes.c_size_t(0)
     ptr = ctypes.POINTER(ctypes.c_double)

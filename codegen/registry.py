@@ -41,7 +41,7 @@ from fjmodel.core.kinematics import Elbow, kinematics_functions
 from fjmodel.core.models import Features, Model, ModelKind, SymbolicModel, symbolic_model
 from fjmodel.core.params import ArmParameters, ParameterLayout, StateLayout, paper_parameters
 from fjmodel.core.rk4 import rk4_step
-from fjmodel.sim.trajectory import Path, fitted_square_dimensions, square
+from fjmodel.sim.trajectory import Trajectory, fitted_square_dimensions, square
 
 from .precision import Precision
 
@@ -129,7 +129,7 @@ class ExportConfig:
                    square_side=side, time_per_side=time_per_side, precision=precision)
 
     @property
-    def square(self) -> Path:
+    def square(self) -> Trajectory:
         """The square the harness runs and ``fjm check-c`` checks (one lap)."""
         return square(self.square_side, self.time_per_side)
 

@@ -49,14 +49,15 @@ _LAZY = {
     **dict.fromkeys(['samples_table', 'write_samples'], '.sim.output'),
     **dict.fromkeys(['SimResult', 'SimulationDiverged', 'simulate'], '.sim.simulate'),
     **dict.fromkeys(['SweepSpec', 'load_sweep', 'sweep'], '.sim.sweep'),
-    **dict.fromkeys(['Path', 'circle', 'fitted_square', 'line', 'square'], '.sim.trajectory'),
+    **dict.fromkeys(['Trajectory', 'circle', 'fitted_square', 'line', 'square'],
+                    '.sim.trajectory'),
     **dict.fromkeys(['compare'], '.study.candidate'),
 }
 
 __all__ = [
     "ArmParameters", "Drive", "Robot", "load_robot", "Elbow", "Friction", "Joint", "Kinematics",
     "Link", "MSAC", "Model", "ModelKind", "MsacGains", "SLI", "SliGains", "NONADAPTIVE",
-    "NonadaptiveGains", "ParameterLayout", "Path",
+    "NonadaptiveGains", "ParameterLayout", "Trajectory",
     "ReferenceSettings", "Rotor", "RotorCoupling", "SimResult", "SimulationDiverged",
     "StateLayout", "Tracks", "build_model", "circle", "compare", "evaluate", "fitted_square",
     "inverse_kinematics", "line", "linearize", "load_parameters", "load_settings",
@@ -69,6 +70,11 @@ _SUBMODULES = ("core", "control", "sim", "study", "codegen", "cli", "files", "te
 
 
 def __getattr__(name: str):
+    if name == "Path":                           # the name before 0.3 (one release)
+        import warnings
+        warnings.warn("fjmodel.Path is now fjmodel.Trajectory (Path clashed with "
+                      "pathlib.Path)", DeprecationWarning, stacklevel=2)
+        return __getattr__("Trajectory")
     if name in _LAZY:
         import importlib
         value = getattr(importlib.import_module(_LAZY[name], __name__), name)

@@ -115,7 +115,7 @@ PYTHON = {
         ("gains a string", lambda: simulate(LIN, square(), "pid"), "settings of a control law"),
         ("model a string", lambda: simulate("linear", square(), NonadaptiveGains()),
          "must be a Model"),
-        ("path a list", lambda: simulate(LIN, [(0, 0)], NonadaptiveGains()), "must be a Path"),
+        ("path a list", lambda: simulate(LIN, [(0, 0)], NonadaptiveGains()), "must be a Trajectory"),
         ("reference a dict", lambda: simulate(LIN, square(), MsacGains(), {"wn": 1}),
          "ReferenceSettings"),
         ("bounds a dict", lambda: _sim(bounds={"max_rate": 1}), "DivergenceBounds"),

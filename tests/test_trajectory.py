@@ -62,3 +62,15 @@ def test_circle_and_line():
 def test_bad_paths(make):
     with pytest.raises(ValueError):
         make()
+
+
+def test_path_is_now_trajectory_and_the_old_name_warns():
+    """``Path`` clashed with ``pathlib.Path``: it is ``Trajectory``; the old name works for
+    one release, with a DeprecationWarning."""
+    import fjmodel as fj
+    from fjmodel.sim import trajectory
+    with pytest.warns(DeprecationWarning, match="Trajectory"):
+        assert fj.Path is fj.Trajectory
+    with pytest.warns(DeprecationWarning, match="Trajectory"):
+        assert trajectory.Path is trajectory.Trajectory
+    assert isinstance(fj.square(), fj.Trajectory)

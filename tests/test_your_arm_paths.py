@@ -191,7 +191,7 @@ def test_a_long_dwell_no_longer_hides_a_move_through_the_base():
     samples in time put 2 of them in the move and the crossing passed."""
     segs = (fj.sim.trajectory.Segment.linear(0.0, 1000.0, (6.0, -6.0), (0.0, 0.0)),
             fj.sim.trajectory.Segment.linear(1000.0, 1001.0, (6.0, -6.0), (-12.0, 12.0)))
-    path = fj.Path(segs, name="dwell then through the base")
+    path = fj.Trajectory(segs, name="dwell then through the base")
     with pytest.raises(ValueError, match="enters the inner singular region: point "
                                          r"\(0.000, 0.000\) m"):
         fj.sim.trajectory.check_workspace(path, (4.5, 4.5))

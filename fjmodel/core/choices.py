@@ -23,7 +23,7 @@ from enum import Enum
 
 import numpy as np
 
-__all__ = ["Choice", "Range", "check_range", "vector"]
+__all__ = ["Choice", "Range", "vector"]
 
 
 class Choice(Enum):
@@ -90,14 +90,6 @@ class Range:
             raise ValueError(f"{owner}.{name} = {v:g} is out of range; allowed range "
                              f"{self.describe()}")
         return v
-
-
-def check_range(owner: str, name: str, value, *, low: float = -math.inf,
-                low_open: bool = False, high: float = math.inf, high_open: bool = False,
-                unit: str = "") -> float:
-    """``Range(low, high, low_open, high_open, unit).check(owner, name, value)``."""
-    return Range(low, high, low_open, high_open, unit).check(owner, name, value)
-
 
 
 def vector(value, size: int, what: str) -> np.ndarray:

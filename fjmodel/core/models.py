@@ -7,7 +7,8 @@
       M(q) q̈ + S q̈_m + C(q, q̇) q̇ + f(q̇) − k(q, q_m)(q_m − q) = 0,
       Sᵀ q̈ + J_m q̈_m + k(q, q_m)(q_m − q) = τ,
   with cubic stiffness and soft-windup (eq. 18), Makkar friction (eq. 14) and the rotor
-  coupling S chosen by ``RotorCoupling`` (default ``as_printed``, eq. 16 exactly).
+  coupling S chosen by ``RotorCoupling`` (``build_model``'s default ``energy``, the
+  physical one; the paper's reproduction uses ``as_printed``, eq. 16 exactly).
 
 Flexible models have state x = [q, q̇, q_m, q̇_m] (``params.StateLayout``). Every
 function takes the packed parameter vector ``p`` as its last input, so one compiled

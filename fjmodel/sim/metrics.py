@@ -12,9 +12,9 @@ before and after the corner), so that each corner is judged on its own.
 
 The overshoot does not see a path that cuts the corner short, so the corner distance is
 reported beside it: the closest approach of the end effector to C within W. Corners are
-the path's (``Path.corner_times``: turns of more than ``CORNER_ANGLE_DEG``).
+the path's (``Trajectory.corner_times``: turns of more than ``CORNER_ANGLE_DEG``).
 
-At a stop (``Path.stops``: a move ends at P in direction d and the command rests for a
+At a stop (``Trajectory.stops``: a move ends at P in direction d and the command rests for a
 dwell, or to the end) the window is the rest [t_s, t_s + dwell]; the stop overshoot is
 max(0, max (p(t) − P) · d) over it and the settling time the time after t_s from which
 the end effector stays within ``SETTLING_FRACTION`` of the move's length of P (None: it
@@ -34,7 +34,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .simulate import SimResult
-from .trajectory import Path
+from .trajectory import Trajectory
 
 __all__ = ["Metrics", "corner_overshoots", "corner_distances", "stop_overshoots",
            "settling_times", "side_oscillations", "lateral_error", "evaluate",
@@ -44,7 +44,7 @@ __all__ = ["Metrics", "corner_overshoots", "corner_distances", "stop_overshoots"
 SETTLING_FRACTION = 0.02
 
 
-def _corner_windows(t: np.ndarray, path: Path):
+def _corner_windows(t: np.ndarray, path: Trajectory):
     """(corner point, incoming direction, window mask) of each corner ``t`` covers."""
     for tc in path.corner_times:
         if tc >= t[-1]:
@@ -64,7 +64,7 @@ def _nonempty(w: slice) -> bool:
     return w.stop > w.start
 
 
-def corner_overshoots(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
+def corner_overshoots(t: np.ndarray, position: np.ndarray, path: Trajectory) -> list[float]:
     """Overshoot [m] at each direction change of ``path`` that ``t`` covers."""
     out = []
     for corner, d_in, w in _corner_windows(t, path):
@@ -73,13 +73,13 @@ def corner_overshoots(t: np.ndarray, position: np.ndarray, path: Path) -> list[f
     return out
 
 
-def corner_distances(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
+def corner_distances(t: np.ndarray, position: np.ndarray, path: Trajectory) -> list[float]:
     """Closest approach [m] of the end effector to each corner (corner cutting)."""
     return [float(np.hypot(*(position[w] - corner).T).min()) if _nonempty(w) else float("nan")
             for corner, _, w in _corner_windows(t, path)]
 
 
-def side_oscillations(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
+def side_oscillations(t: np.ndarray, position: np.ndarray, path: Trajectory) -> list[float]:
     """RMS [m] of the end effector's distance to each straight side's line over the second
     half of the side (after the corner transient): the sustained oscillation a law leaves
     along a side (Section VI's "fail to properly converge ... along each side"). One
@@ -100,7 +100,7 @@ def _normal(seg) -> np.ndarray:
     return np.array([-v[1], v[0]]) / max(np.hypot(*v), 1e-12)
 
 
-def lateral_error(t: np.ndarray, position: np.ndarray, path: Path) -> np.ndarray:
+def lateral_error(t: np.ndarray, position: np.ndarray, path: Trajectory) -> np.ndarray:
     """Signed distance [m] of the end effector to the line of the segment in force (NaN
     after the path's end)."""
     out = np.full(len(t), np.nan)
@@ -110,7 +110,7 @@ def lateral_error(t: np.ndarray, position: np.ndarray, path: Path) -> np.ndarray
     return out
 
 
-def _stop_windows(t: np.ndarray, path: Path):
+def _stop_windows(t: np.ndarray, path: Trajectory):
     """(stop, window mask) of each stop with samples after it."""
     for stop in path.stops:
         w = _window(t, stop.t, stop.t + stop.rest)
@@ -118,13 +118,13 @@ def _stop_windows(t: np.ndarray, path: Path):
             yield stop, w
 
 
-def stop_overshoots(t: np.ndarray, position: np.ndarray, path: Path) -> list[float]:
+def stop_overshoots(t: np.ndarray, position: np.ndarray, path: Trajectory) -> list[float]:
     """Overshoot [m] beyond each stop point, along the move that ended there."""
     return [float(max(0.0, ((position[w] - stop.point) @ np.asarray(stop.direction)).max()))
             for stop, w in _stop_windows(t, path)]
 
 
-def settling_times(t: np.ndarray, position: np.ndarray, path: Path,
+def settling_times(t: np.ndarray, position: np.ndarray, path: Trajectory,
                    fraction: float = SETTLING_FRACTION) -> list[float | None]:
     """Time [s] after each stop from which the end effector stays within ``fraction`` of
     the move's length of the stop point (None: not within the rest that follows)."""

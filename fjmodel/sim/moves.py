@@ -22,7 +22,7 @@
       duration = 2.0               # s, required
       dwell = 1.0                  # s, default 0
 
-Every one is a ``trajectory.Path``: ``simulate`` takes it as is.
+Every one is a ``trajectory.Trajectory``: ``simulate`` takes it as is.
 
 Examples
 --------
@@ -42,7 +42,7 @@ import numpy as np
 
 from ..core.choices import Choice, Range
 from ..files import input_path, read_toml
-from .trajectory import Path, Segment
+from .trajectory import Segment, Trajectory
 
 __all__ = ["Profile", "point_to_point", "sampled_path", "read_path_csv", "read_trajectory",
            "MAX_SAMPLES"]
@@ -83,7 +83,7 @@ def _minimum_jerk(t0: float, T: float, a: np.ndarray, b: np.ndarray) -> Segment:
 
 def point_to_point(waypoints, durations, dwell=0.0,
                    profile: Profile | str = Profile.MINIMUM_JERK,
-                   name: str = "point-to-point") -> Path:
+                   name: str = "point-to-point") -> Trajectory:
     """Rest-to-rest moves from ``waypoints[0]`` through the others; move k takes
     ``durations[k]`` s (one number: every move) and is followed by ``dwell`` s at rest
     (one number or one per move; the last dwell ends the path)."""
@@ -108,10 +108,10 @@ def point_to_point(waypoints, durations, dwell=0.0,
         if Wk > 0:
             segs.append(Segment(t, t + Wk, (tuple(b),)))
             t += Wk
-    return Path(tuple(segs), name=name)
+    return Trajectory(tuple(segs), name=name)
 
 
-def sampled_path(t, xy, v=None, name: str = "sampled") -> Path:
+def sampled_path(t, xy, v=None, name: str = "sampled") -> Trajectory:
     """A path through the samples ``xy`` (N × 2) at times ``t`` (N, from 0, increasing),
     with velocities ``v`` (N × 2; cubic Hermite) or without (not-a-knot cubic spline)."""
     from scipy.interpolate import CubicHermiteSpline, CubicSpline
@@ -139,10 +139,10 @@ def sampled_path(t, xy, v=None, name: str = "sampled") -> Path:
     c = spline.c                                    # (4, N − 1, 2), highest power first
     segs = tuple(Segment(t[k], t[k + 1], tuple(map(tuple, c[::-1, k, :])))
                  for k in range(len(t) - 1))
-    return Path(segs, name=name)
+    return Trajectory(segs, name=name)
 
 
-def read_path_csv(file) -> Path:
+def read_path_csv(file) -> Trajectory:
     """A sampled path from a CSV whose header is ``t,x,y`` or ``t,x,y,vx,vy`` (s, m,
     m/s). A bad file is one line naming the file, the row and the column."""
     file = FilePath(file)
@@ -176,7 +176,7 @@ def read_path_csv(file) -> Path:
                         name=str(file))
 
 
-def _waypoints_from_dict(data: dict, source: str) -> Path:
+def _waypoints_from_dict(data: dict, source: str) -> Trajectory:
     def fail(message: str) -> ValueError:
         return ValueError(f"{source}: {message}")
 
@@ -210,7 +210,7 @@ def _waypoints_from_dict(data: dict, source: str) -> Path:
         raise fail(str(err)) from None
 
 
-def read_trajectory(file) -> Path:
+def read_trajectory(file) -> Trajectory:
     """A path from a file: ``.csv`` samples (``read_path_csv``) or ``.toml`` waypoints."""
     file = input_path(file, "read_trajectory")
     suffix = file.suffix.lower()

@@ -41,7 +41,7 @@ from ..core.models import Model
 from .compiled import compiled_loop, unavailable_reason
 from .step_rule import run_step
 from .diverged import SimulationDiverged
-from .trajectory import Path, check_workspace
+from .trajectory import Trajectory, check_workspace
 
 __all__ = ["Integrator", "DivergenceBounds", "SimulationDiverged", "SimResult", "simulate",
            "initial_state", "closed_loop_initial_state", "fixed_steps", "substep",
@@ -85,7 +85,7 @@ _TOL = Range(0, 0.1, low_open=True)
 _HORIZON = Range(0, 1e6, low_open=True, unit="s")
 
 
-def _plan(model: Model, path: Path, law: Law, t_end: float, dt_out: float,
+def _plan(model: Model, path: Trajectory, law: Law, t_end: float, dt_out: float,
           integrator: "Integrator", rk4_step: float) -> None:
     """Refuse, before any work, a run whose cost is beyond the stated limits."""
     samples = t_end / dt_out + len(path.segments) + 1
@@ -121,7 +121,7 @@ class SimResult:
     end_effector: np.ndarray
     target: np.ndarray
     law_state: np.ndarray | None
-    path: Path
+    path: Trajectory
     law: Law
     settings: LawSettings
     reference_settings: ReferenceSettings
@@ -144,7 +144,7 @@ class SimResult:
         return dataclasses.replace(self, **cut)
 
 
-def initial_state(model: Model, path: Path, elbow: Elbow | str, initial=None) -> np.ndarray:
+def initial_state(model: Model, path: Trajectory, elbow: Elbow | str, initial=None) -> np.ndarray:
     """The plant's x(0).
 
     ``initial`` None: at rest on the path's first point, its link angles by inverse
@@ -171,7 +171,7 @@ def initial_state(model: Model, path: Path, elbow: Elbow | str, initial=None) ->
     return model.rest_state(q)
 
 
-def closed_loop_initial_state(model: Model, path: Path, settings: LawSettings,
+def closed_loop_initial_state(model: Model, path: Trajectory, settings: LawSettings,
                               reference: ReferenceSettings, elbow: Elbow | str,
                               initial=None) -> np.ndarray:
     """X(0) = [x(0), x_m(0), z(0)] (``ClosedLoopLayout`` order; x(0): ``initial_state``)."""
@@ -192,7 +192,7 @@ def fixed_steps(duration: float, h_max: float) -> int:
     return max(1, int(math.ceil(duration / h_max - SAMPLE_SLACK)))
 
 
-def _context(model: Model, path: Path, X0: np.ndarray, bounds: DivergenceBounds) -> dict:
+def _context(model: Model, path: Trajectory, X0: np.ndarray, bounds: DivergenceBounds) -> dict:
     """What besides the gains may explain a divergence: the start's rates, the command's
     speed against the arm's reach, the stiffest joint mode."""
     n = model.n_links
@@ -330,7 +330,7 @@ def _locate_failure(checker, cl, X0, c, P, a, b, dt_out, rk4_step):
     return (a + t_loc, X, bad) if bad else None
 
 
-def simulate(model: Model, path: Path, gains: LawSettings,
+def simulate(model: Model, path: Trajectory, gains: LawSettings,
              reference: ReferenceSettings | None = None, *,
              elbow: Elbow | str = Elbow(presets.PAPER_ELBOW),
              integrator: Integrator | str = Integrator.AUTO, dt_out: float = 0.01,
@@ -345,7 +345,7 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     ----------
     model : Model
         A flexible-joint model (``build_model("linear" | "nonlinear")``).
-    path : Path
+    path : Trajectory
         The command u_m(t) (``square()``, ``circle``, ``line``).
     gains : LawSettings
         ``MsacGains()``, ``NonadaptiveGains()``, or any law's settings (``control.law``).
@@ -390,8 +390,8 @@ def simulate(model: Model, path: Path, gains: LawSettings,
                          f"NonadaptiveGains, ...); got {type(gains).__name__}")
     if not isinstance(model, Model):
         raise ValueError(f"model must be a Model (build_model(...)); got {type(model).__name__}")
-    if not isinstance(path, Path):
-        raise ValueError(f"path must be a Path (square(), circle(...), line(...)); got "
+    if not isinstance(path, Trajectory):
+        raise ValueError(f"path must be a Trajectory (square(), circle(...), line(...)); got "
                          f"{type(path).__name__}")
     if reference is not None and not isinstance(reference, ReferenceSettings):
         raise ValueError(f"reference must be ReferenceSettings; got {type(reference).__name__}")
@@ -500,7 +500,7 @@ def simulate(model: Model, path: Path, gains: LawSettings,
     return result
 
 
-def _assemble(cl: ClosedLoop, path: Path, t, X, P, info: dict, loop=None) -> SimResult:
+def _assemble(cl: ClosedLoop, path: Trajectory, t, X, P, info: dict, loop=None) -> SimResult:
     """Evaluate torques, gains and outputs at the samples: with the command in force at
     each sample (right-continuous, so t = 0 and the corners show the step's torque),
     except the last sample, which keeps the last segment rather than the hold after it.

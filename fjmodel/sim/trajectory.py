@@ -37,7 +37,7 @@ from ..control import limits, presets
 from ..core.choices import Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 
-__all__ = ["Segment", "Stop", "Path", "square", "fitted_square", "fitted_square_dimensions",
+__all__ = ["Segment", "Stop", "Trajectory", "square", "fitted_square", "fitted_square_dimensions",
            "default_square", "circle",
            "line", "check_workspace",
            "path_configurations", "WORKSPACE_MARGIN", "PAPER_SQUARE_SIDE",
@@ -148,9 +148,10 @@ class Stop:
 
 
 @dataclass(frozen=True)
-class Path:
-    """A desired path: segments in time order from t = 0, contiguous in time and
-    continuous in position, then rest at the end point."""
+class Trajectory:
+    """A desired path u_m(t): segments in time order from t = 0, contiguous in time and
+    continuous in position, then rest at the end point. (Called ``Path`` before 0.3,
+    which clashed with ``pathlib.Path``; that name still works, with a warning.)"""
 
     segments: tuple[Segment, ...]
     name: str = "path"
@@ -347,7 +348,7 @@ def _point(name: str, value) -> np.ndarray:
 
 def square(side: float = PAPER_SQUARE_SIDE, time_per_side: float = PAPER_TIME_PER_SIDE,
            repetitions: int = 1,
-           center: tuple[float, float] = (0.0, 0.0)) -> Path:
+           center: tuple[float, float] = (0.0, 0.0)) -> Trajectory:
     """The paper's square: counterclockwise from rest at the lower-right corner.
 
     Examples
@@ -368,7 +369,7 @@ def square(side: float = PAPER_SQUARE_SIDE, time_per_side: float = PAPER_TIME_PE
             a, b = np.asarray(corners[k]), np.asarray(corners[(k + 1) % 4])
             segs.append(Segment.linear(t, t + time_per_side, a, (b - a) / time_per_side))
             t += time_per_side
-    return Path(tuple(segs), name=f"square {side:g} m x{repetitions}")
+    return Trajectory(tuple(segs), name=f"square {side:g} m x{repetitions}")
 
 
 #: a square fitted to an arm: its corners at this fraction of the reach, and its speed
@@ -386,7 +387,7 @@ def fitted_square_dimensions(params) -> tuple[float, float]:
     return side, max(0.1, round(side / (FITTED_SPEED_PER_REACH * reach), 1))
 
 
-def fitted_square(params, repetitions: int = 1) -> Path:
+def fitted_square(params, repetitions: int = 1) -> Trajectory:
     """The paper's square scaled to an arm (``params``, ``fitted_square_dimensions``),
     counterclockwise from rest at the lower-right corner. The paper's arm would get a
     10.18 m square, 12.1 s per side."""
@@ -394,7 +395,7 @@ def fitted_square(params, repetitions: int = 1) -> Path:
     return square(side, time_per_side, repetitions)
 
 
-def default_square(params=None, side: float | None = None, repetitions: int = 1) -> Path:
+def default_square(params=None, side: float | None = None, repetitions: int = 1) -> Trajectory:
     """The square every command runs when given no trajectory (one rule everywhere):
     the paper's (12.6 m, 15 s a side) for the paper's arm (``params`` None), the square
     fitted to an arm otherwise (``fitted_square``); a ``side`` given keeps the arm's speed
@@ -417,7 +418,7 @@ def default_square(params=None, side: float | None = None, repetitions: int = 1)
 
 
 def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0),
-           repetitions: int = 1, pieces_per_turn: int = 720) -> Path:
+           repetitions: int = 1, pieces_per_turn: int = 720) -> Trajectory:
     """Counterclockwise circle from its rightmost point, as a fine polygon (the simulator
     restarts at each vertex; 720 pieces keep the chord error below radius·1e-5)."""
     radius = _LENGTH.check("circle", "radius", radius)
@@ -432,17 +433,17 @@ def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0
     dt = period / pieces_per_turn
     segs = tuple(Segment.linear(k * dt, (k + 1) * dt, pts[k], (pts[k + 1] - pts[k]) / dt)
                  for k in range(n))
-    return Path(segs, name=f"circle r={radius:g} m")
+    return Trajectory(segs, name=f"circle r={radius:g} m")
 
 
-def line(start: tuple[float, float], end: tuple[float, float], duration: float) -> Path:
+def line(start: tuple[float, float], end: tuple[float, float], duration: float) -> Trajectory:
     """Straight line at constant speed from rest at ``start``."""
     duration = _DURATION.check("line", "duration", duration)
     a, b = _point("start", start), _point("end", end)
-    return Path((Segment.linear(0.0, duration, a, (b - a) / duration),), name="line")
+    return Trajectory((Segment.linear(0.0, duration, a, (b - a) / duration),), name="line")
 
 
-def check_workspace(path: Path, lengths: tuple[float, ...],
+def check_workspace(path: Trajectory, lengths: tuple[float, ...],
                     margin: float = WORKSPACE_MARGIN) -> None:
     """Reject a path that leaves the annulus |l1 − l2 − …| + margin ≤ r ≤ Σl − margin."""
     reach = float(sum(lengths))
@@ -461,7 +462,7 @@ def check_workspace(path: Path, lengths: tuple[float, ...],
                          f"paths must stay {inner + margin:g} m out")
 
 
-def path_configurations(path: Path, lengths: tuple[float, ...], elbow: Elbow | str,
+def path_configurations(path: Trajectory, lengths: tuple[float, ...], elbow: Elbow | str,
                         n_points: int) -> np.ndarray:
     """Link angles (n_points × n) at points spread along the path, by inverse kinematics
     (the configurations the stability analysis checks)."""
@@ -470,3 +471,12 @@ def path_configurations(path: Path, lengths: tuple[float, ...], elbow: Elbow | s
         raise ValueError(f"n_points = {n_points!r}: allowed range [1, inf) (an integer)")
     t = np.linspace(0.0, path.duration, n_points)
     return np.array([inverse_kinematics(pt, lengths, elbow) for pt in path.command(t)[:, :2]])
+
+
+def __getattr__(name: str):
+    if name == "Path":                       # the name before 0.3 (one release)
+        import warnings
+        warnings.warn("fjmodel.sim.trajectory.Path is now Trajectory (Path clashed with "
+                      "pathlib.Path)", DeprecationWarning, stacklevel=2)
+        return Trajectory
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
