@@ -42,6 +42,7 @@ _LAZY = {
     **dict.fromkeys(['Model', 'ModelKind', 'build_model'], '.core.models'),
     **dict.fromkeys(['load_parameters', 'save_parameters'], '.core.param_files'),
     **dict.fromkeys(['load_robot'], '.core.urdf'),
+    **dict.fromkeys(['base_regressor'], '.core.spatial_regressor'),
     **dict.fromkeys(['ArmParameters', 'Friction', 'Joint', 'Link', 'ParameterLayout', 'Rotor',
                      'StateLayout', 'paper_parameters'], '.core.params'),
     **dict.fromkeys(['evaluate'], '.sim.metrics'),
@@ -55,7 +56,7 @@ _LAZY = {
 }
 
 __all__ = [
-    "ArmParameters", "Drive", "Robot", "load_robot", "Elbow", "Friction", "Joint", "Kinematics",
+    "ArmParameters", "Drive", "Robot", "load_robot", "base_regressor", "Elbow", "Friction", "Joint", "Kinematics",
     "Link", "MSAC", "Model", "ModelKind", "MsacGains", "SLI", "SliGains", "NONADAPTIVE",
     "NonadaptiveGains", "ParameterLayout", "Trajectory",
     "ReferenceSettings", "Rotor", "RotorCoupling", "SimResult", "SimulationDiverged",
