@@ -43,6 +43,10 @@ _LAZY = {
     **dict.fromkeys(['load_parameters', 'save_parameters'], '.core.param_files'),
     **dict.fromkeys(['load_robot'], '.core.urdf'),
     **dict.fromkeys(['base_regressor'], '.core.spatial_regressor'),
+    **dict.fromkeys(['joint_gains', 'JointMsacGains', 'JointNonadaptiveGains'],
+                    '.control.joint_space'),
+    **dict.fromkeys(['JointTrajectory', 'read_joint_trajectory'], '.sim.joint_moves'),
+    **dict.fromkeys(['simulate_robot'], '.sim.robot_run'),
     **dict.fromkeys(['ArmParameters', 'Friction', 'Joint', 'Link', 'ParameterLayout', 'Rotor',
                      'StateLayout', 'paper_parameters'], '.core.params'),
     **dict.fromkeys(['evaluate'], '.sim.metrics'),
@@ -64,7 +68,8 @@ __all__ = [
     "inverse_kinematics", "line", "linearize", "load_parameters", "load_settings",
     "paper_parameters", "point_to_point", "read_trajectory", "samples_table", "sampled_path",
     "save_parameters", "save_settings", "simulate", "square", "sweep", "SweepSpec",
-    "load_sweep", "write_samples",
+    "load_sweep", "write_samples", "joint_gains", "JointMsacGains", "JointNonadaptiveGains",
+    "JointTrajectory", "read_joint_trajectory", "simulate_robot",
 ]
 
 _SUBMODULES = ("core", "control", "sim", "study", "codegen", "cli", "files", "testing")

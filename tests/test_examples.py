@@ -62,3 +62,10 @@ def test_panda_elastic(tmp_path):
     assert "panda: 7 joints" in out and (tmp_path / "panda_torsions.png").exists()
     worst = float(out.split("random states): ")[1].split(" relative")[0])
     assert worst < 1e-10
+
+
+def test_panda_moves(tmp_path):
+    pytest.importorskip("yourdfpy")
+    out = _run("robots/panda_moves.py", tmp_path)
+    assert out.count("(reached)") == 2 and "lowest joint resonance" in out
+    assert (tmp_path / "panda_moves.png").read_bytes()[:4] == b"\x89PNG"

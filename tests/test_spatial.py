@@ -311,7 +311,7 @@ def test_the_cli_for_a_urdf(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_rest_serves_a_urdf_and_the_laws_say_they_do_not_yet(capsys):
+def test_rest_serves_a_urdf_and_stability_and_fmu_say_they_do_not_yet(capsys):
     import json
 
     from fjmodel.cli import main
@@ -325,11 +325,9 @@ def test_rest_serves_a_urdf_and_the_laws_say_they_do_not_yet(capsys):
     k = np.array([7000.0] * 4 + [3000.0] * 3)
     np.testing.assert_allclose(np.array(r["torsion"]) * k, r["torque_Nm"], rtol=1e-9,
                                atol=1e-12)
-    for argv in (["simulate", "--model", "linear", "--controller", "msac"],
-                 ["stability", "--model", "linear"], ["fmu", "--out", "x"]):
+    for argv in (["stability", "--model", "linear"], ["fmu", "--out", "x"]):
         assert main([*argv, "--urdf", urdf]) == 2
-        assert "the closed-loop laws of a spatial robot are not built yet" in \
-            capsys.readouterr().err
+        assert "not built yet for a spatial robot" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("arm", ["vertical_3link", "lab_2link"])

@@ -70,9 +70,9 @@ def add_robot_arguments(p: argparse.ArgumentParser) -> None:
 def refuse_robot(args: argparse.Namespace, command: str) -> None:
     """A command that serves the planar arms only says so for --urdf, in one line."""
     if getattr(args, "urdf", None):
-        raise ValueError(f"fjm {command} --urdf: the closed-loop laws of a spatial robot are "
-                         "not built yet; fjm equations, rest, codegen, check-c and c-report "
-                         "serve it")
+        raise ValueError(f"fjm {command} --urdf: not built yet for a spatial robot; fjm "
+                         "equations, rest, simulate (its joint-space laws), codegen, check-c "
+                         "and c-report serve it")
 
 
 def robot_from_args(args: argparse.Namespace):

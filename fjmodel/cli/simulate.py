@@ -15,17 +15,19 @@ import json
 import math
 import sys
 
+import numpy as np
+
 from ..control.law import law_named, registered_laws
 from ..control.settings import ReferenceForm, ReferenceSettings, ReferenceStart, Tracks
 from ..core.kinematics import Elbow
-from ..files import check_output
+from ..files import check_output, write_text
 from ..sim.metrics import evaluate
 from ..sim.output import SAMPLE_SUFFIXES, write_samples
 from ..sim.simulate import Integrator, SimulationDiverged, simulate
 from ..sim.trajectory import default_square
 from ..study.scenarios import paper_interpretation
 from .common import (add_arm_arguments, add_robot_arguments, arm_model, number_list,
-                     positive_int, refuse_robot)
+                     positive_int, robot_from_args)
 
 __all__ = ["add_arguments", "run"]
 
@@ -122,7 +124,9 @@ def _json_value(v):
 
 
 def run(args: argparse.Namespace) -> int:
-    refuse_robot(args, "simulate")
+    robot = robot_from_args(args)
+    if robot is not None:
+        return _robot(args, robot)
     out = check_output(args.out, SAMPLE_SUFFIXES, "--out") if args.out else None
     plot = check_output(args.plot, (".png",), "--plot") if args.plot else None
     gains, file_reference, changes = _settings(args)
@@ -193,4 +197,71 @@ def run(args: argparse.Namespace) -> int:
             shown = [x if x is None else round(x, 4) for x in v] if isinstance(v, list) else \
                 (v if v is None else round(v, 4))
             print(f"  {k:<36} {shown}")
+    return 0
+
+
+#: the options of the planar closed loop that a --urdf robot's joint-space run has not
+_PLANAR_ONLY = ("gains", "repetitions", "side", "tracks", "kp_integral_max",
+                "kd_integral_max", "form", "reference_start", "elbow", "initial", "plot")
+
+
+def _robot(args: argparse.Namespace, robot) -> int:
+    """fjm simulate --urdf: the joint-space law on the robot along joint waypoints, its
+    gains by the stated rule (``control.joint_space.joint_gains``), printed with the run."""
+    from ..core.spatial import build_spatial_model
+    from ..sim.joint_moves import read_joint_trajectory
+    from ..sim.robot_run import joint_gains, simulate_robot
+    given = [o for o in _PLANAR_ONLY if getattr(args, o) not in (None, False)]
+    if args.integrator != "auto":
+        given.append("integrator")
+    if given:
+        raise ValueError(f"--{given[0].replace('_', '-')} is the planar closed loop's; a "
+                         "--urdf robot runs the joint-space law (--controller, --trajectory, "
+                         "--wn, --xi, --t-end, --dt-out, --out, --json)")
+    if args.controller not in ("msac", "nonadaptive"):
+        raise ValueError("--urdf: give --controller msac or nonadaptive (the joint-space "
+                         "laws)")
+    if not args.trajectory:
+        raise ValueError("--urdf: give --trajectory MOVES.toml (joint waypoints: "
+                         "[[waypoints]] q = [...] [rad], duration, dwell)")
+    model = build_spatial_model(args.model, robot)
+    moves = read_joint_trajectory(args.trajectory, robot.n_joints)
+    gains = joint_gains(model, args.controller, moves.waypoints[0])
+    if args.controller == "msac" and (args.wn is not None or args.xi is not None):
+        gains = dataclasses.replace(gains, wn=args.wn if args.wn is not None else gains.wn,
+                                    xi=args.xi if args.xi is not None else gains.xi)
+    elif args.wn is not None or args.xi is not None:
+        raise ValueError("--wn and --xi set MSAC's reference model (the nonadaptive law "
+                         "tracks the command)")
+    run = simulate_robot(model, moves, gains, dt_out=args.dt_out, t_end=args.t_end)
+    metrics = run.metrics()
+    if args.out:
+        out = check_output(args.out, (".csv",), "--out")
+        n = model.n_links
+        names = [*model.state.names, *(f"tau{i + 1}" for i in range(n)),
+                 *(f"qd{i + 1}" for i in range(n))]
+        table = np.column_stack([run.t, run.x, run.tau, run.qd])
+        import io
+        buf = io.StringIO()
+        np.savetxt(buf, table, delimiter=",", header=",".join(["t", *names]), comments="")
+        write_text(out, buf.getvalue())
+    settings = {"robot": robot.name, "joints": list(robot.joint_names), "model": args.model,
+                "controller": args.controller, "gains_rule": gains.rule,
+                "gains": {k: v for k, v in dataclasses.asdict(gains).items() if k != "rule"},
+                "trajectory": str(args.trajectory), "t_end": float(run.t[-1])}
+    if args.json:
+        print(json.dumps({"settings": settings, "metrics": metrics}, indent=1))
+        return 0
+    print(f"{robot.name}: {args.model} model, joint-space {args.controller}, "
+          f"{run.t[-1]:g} s along {args.trajectory}")
+    print(f"gains by the rule: {gains.rule}")
+    for key, value in metrics.items():
+        if key == "final_integral_gains" and not value:
+            continue
+        shown = [round(v, 4) for v in value] if isinstance(value, list) else \
+            (f"{value:.4g}" if isinstance(value, float) else value)
+        print(f"  {key:<24} {shown}")
+    if not metrics["reached"]:
+        print(f"  (the run ends {metrics['final_error_rad']:.3g} rad from the last waypoint: "
+              "it did not reach it; a longer dwell or higher gains)")
     return 0

@@ -1,0 +1,202 @@
+"""The composite laws in joint space, for any robot (a ``SpatialModel``): the paper's
+structure with y_p = q, one reference model per joint and MSAC's gains per joint.
+
+Nonadaptive (eq. 38 with the task error replaced by the joint error):
+
+    τ = K_p (q_d − q) + K_d (q̇_d − q̇) + G_c G(q) + K_v (q̇ − q̇_m)
+
+MSAC (eqs. 41–44 per joint): with e = q_r − q (the reference model's position, eq. 49
+per joint: q̈_r = ω_n² (q_d − q_r) − 2 ξ ω_n q̇_r) and ė = q̇_d − q̇ (the command's rate,
+the paper's ``reference_position`` tracking),
+
+    K_pe = Γ_pp e²,  K_de = Γ_dp ė²,
+    K̇_Ip = Γ_pi e² − σ_p K_Ip,  K̇_Id = Γ_di ė² − σ_d K_Id,
+    τ = (K_pe + K_Ip) e + (K_de + K_Id) ė + G_c G(q) + K_v (q̇ − q̇_m),
+
+elementwise, K_I(0) = 0; the integral gains are the law's state. G(q) = ∂U/∂q is the
+model's (derived from the energy); the fast term K_v (q̇ − q̇_m) damps the joints'
+torsion (none on a rigid model).
+
+Gains for a robot that is not the paper's arm come from ``joint_gains`` (a stated rule,
+from the linearization at the start): the paper's gains are for the paper's arm only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..core.choices import Range, vector
+from . import presets
+
+__all__ = ["JointNonadaptiveGains", "JointMsacGains", "joint_gains", "joint_law",
+           "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S"]
+
+#: the rule's closed-loop bandwidth: this fraction of the lowest joint resonance
+BANDWIDTH_FRACTION = 0.2
+#: a rigid model has no resonance: this bandwidth [rad/s]
+RIGID_BANDWIDTH = 10.0
+#: MSAC's adaptation: at these errors the proportional gains equal K_p and K_d
+ERROR_SCALE_RAD = 0.005
+RATE_SCALE_RAD_S = 0.05
+#: the torsion's damping ratio the rule gives K_v (the rotor against its spring)
+TORSION_DAMPING = 0.5
+
+_GAIN = Range(0, 1e9)
+_SIGMA = Range(0, 1, high_open=True)
+
+
+def _gains(name: str, values, n: int) -> tuple[float, ...]:
+    v = vector(values, n, name)
+    for i, x in enumerate(v):
+        _GAIN.check("joint gains", f"{name}[{i}]", x)
+    return tuple(float(x) for x in v)
+
+
+@dataclass(frozen=True)
+class JointNonadaptiveGains:
+    """K_p [N·m/rad], K_d [N·m·s/rad], K_v [N·m·s/rad] per joint, G_c ∈ [0, 1]."""
+
+    kp: tuple
+    kd: tuple
+    kv: tuple
+    gc: float = presets.GRAVITY_COMPENSATION
+    #: how the gains were chosen (printed with a run)
+    rule: str = field(default="given", compare=False)
+    law = "nonadaptive"
+
+    def __post_init__(self) -> None:
+        n = len(np.atleast_1d(self.kp))
+        for name in ("kp", "kd", "kv"):
+            object.__setattr__(self, name, _gains(name, getattr(self, name), n))
+        Range(0, 1).check("joint gains", "gc", self.gc)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.kp)
+
+
+@dataclass(frozen=True)
+class JointMsacGains:
+    """MSAC per joint: Γ_pp, Γ_pi [N·m/rad³], Γ_dp, Γ_di [N·m·s³/rad³], σ_p, σ_d, K_v,
+    the reference model's ω_n [rad/s] and ξ, G_c."""
+
+    gamma_pp: tuple
+    gamma_pi: tuple
+    gamma_dp: tuple
+    gamma_di: tuple
+    kv: tuple
+    wn: float
+    xi: float = presets.PAPER_REFERENCE_XI
+    sigma_p: float = presets.PAPER_SIGMA_P
+    sigma_d: float = presets.PAPER_SIGMA_D
+    gc: float = presets.GRAVITY_COMPENSATION
+    rule: str = field(default="given", compare=False)
+    law = "msac"
+
+    def __post_init__(self) -> None:
+        n = len(np.atleast_1d(self.gamma_pp))
+        for name in ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "kv"):
+            object.__setattr__(self, name, _gains(name, getattr(self, name), n))
+        Range(0, 1e4, low_open=True, unit="rad/s").check("joint gains", "wn", self.wn)
+        Range(0, 10, low_open=True).check("joint gains", "xi", self.xi)
+        _SIGMA.check("joint gains", "sigma_p", self.sigma_p)
+        _SIGMA.check("joint gains", "sigma_d", self.sigma_d)
+        Range(0, 1).check("joint gains", "gc", self.gc)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.gamma_pp)
+
+
+def _lowest_resonance(model, q0) -> float:
+    """The lowest elastic mode [rad/s] of the plant linearized at rest in q0 (springs
+    against the links and rotors, gravity's stiffness left out)."""
+    from scipy.linalg import eigh
+    n = model.n_links
+    k = np.array([d.stiffness for d in model.robot.drives])
+    M = np.asarray(model.functions["full_mass_matrix"](q0, model.p))
+    K = np.block([[np.diag(k), -np.diag(k)], [-np.diag(k), np.diag(k)]])
+    w2 = eigh(K, M, eigvals_only=True)
+    elastic = np.sort(w2)[n:]                       # the first n are the rigid motions
+    return float(np.sqrt(max(elastic[0], 0.0)))
+
+
+def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
+    """Gains for ``model`` (a ``SpatialModel``) starting at ``q0``, by a stated rule: a
+    closed-loop bandwidth ω_c of ``BANDWIDTH_FRACTION`` of the lowest joint resonance
+    ω_r (the plant linearized at rest in q0; 10 rad/s for a rigid model), per joint
+    K_p = M_ii ω_c², K_d = 2 M_ii ω_c (critically damped on the link inertia M_ii(q0)),
+    K_v = 2 ζ √(k N² J_m) with ζ = ``TORSION_DAMPING`` (the rotor against its spring);
+    MSAC: Γ_pp = Γ_pi = K_p / e₀², Γ_dp = Γ_di = K_d / ė₀² (e₀ = 0.005 rad, ė₀ = 0.05 rad/s:
+    at those errors its proportional gains are K_p and K_d), the reference model at
+    ω_n = ω_c with the paper's ξ and σ."""
+    if law not in ("nonadaptive", "msac"):
+        raise ValueError(f"unknown joint-space law {law!r}; allowed: nonadaptive, msac")
+    n = model.n_links
+    q0 = vector(q0, n, "joint_gains: q0")
+    M = np.asarray(model.mass_matrix(q0))
+    m = np.diag(M)
+    if model.flexible:
+        wr = _lowest_resonance(model, q0)
+        wc = BANDWIDTH_FRACTION * wr
+        d = model.robot.drives
+        kv = tuple(2 * TORSION_DAMPING * math.sqrt(x.stiffness * x.gear_ratio ** 2 *
+                                                  x.rotor_inertia) for x in d)
+        where = (f"omega_c = {BANDWIDTH_FRACTION:g} x the lowest joint resonance "
+                 f"{wr:.4g} rad/s = {wc:.4g} rad/s")
+    else:
+        wc, kv = RIGID_BANDWIDTH, (0.0,) * n
+        where = f"omega_c = {wc:g} rad/s (a rigid model has no joint resonance)"
+    kp, kd = m * wc ** 2, 2 * m * wc
+    rule = (f"{where}; Kp = M_ii omega_c^2, Kd = 2 M_ii omega_c at q0, Kv = "
+            f"2 x {TORSION_DAMPING:g} sqrt(k N^2 Jm)")
+    if law == "nonadaptive":
+        return JointNonadaptiveGains(tuple(kp), tuple(kd), kv, rule=rule)
+    gp, gd = kp / ERROR_SCALE_RAD ** 2, kd / RATE_SCALE_RAD_S ** 2
+    return JointMsacGains(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, wn=wc,
+                          rule=rule + f"; MSAC Gamma_p = Kp/({ERROR_SCALE_RAD:g} rad)^2, "
+                          f"Gamma_d = Kd/({RATE_SCALE_RAD_S:g} rad/s)^2, omega_n = omega_c")
+
+
+@dataclass(frozen=True)
+class JointLaw:
+    """The symbolic law: torque τ, the state rates of the reference model and of the
+    integral gains, for state x, command (q_d, q̇_d), reference state x_r, law state z."""
+
+    tau: ca.SX
+    reference_rate: ca.SX
+    state_rate: ca.SX
+    n_state: int
+
+
+def joint_law(model, gains, x, qd, dqd, xr, z) -> JointLaw:
+    """The law's expressions (module docstring) on ``model`` (a ``SpatialModel``)."""
+    n = model.n_links
+    if gains.n_joints != n:
+        raise ValueError(f"the gains are for {gains.n_joints} joints; the robot has {n}")
+    q, dq = x[:n], x[n:2 * n]
+    G = model.functions["gravity"](q, model.p)
+    fast = ca.DM(gains.kv) * (dq - x[3 * n:4 * n]) if model.flexible else 0
+    qr, dqr = xr[:n], xr[n:2 * n]
+    if isinstance(gains, JointNonadaptiveGains):
+        e, de = qd - q, dqd - dq
+        tau = ca.DM(gains.kp) * e + ca.DM(gains.kd) * de + gains.gc * G + fast
+        zdot = ca.SX.zeros(0)
+        wn, xi = 1.0, 1.0
+    elif isinstance(gains, JointMsacGains):
+        e, de = qr - q, dqd - dq
+        kip, kid = z[:n], z[n:2 * n]
+        kpe, kde = ca.DM(gains.gamma_pp) * e ** 2, ca.DM(gains.gamma_dp) * de ** 2
+        tau = (kpe + kip) * e + (kde + kid) * de + gains.gc * G + fast
+        zdot = ca.vertcat(ca.DM(gains.gamma_pi) * e ** 2 - gains.sigma_p * kip,
+                          ca.DM(gains.gamma_di) * de ** 2 - gains.sigma_d * kid)
+        wn, xi = gains.wn, gains.xi
+    else:
+        raise ValueError(f"gains must be JointNonadaptiveGains or JointMsacGains; got "
+                         f"{type(gains).__name__}")
+    xr_dot = ca.vertcat(dqr, wn ** 2 * (qd - qr) - 2 * xi * wn * dqr)
+    return JointLaw(tau, xr_dot, zdot, zdot.shape[0])

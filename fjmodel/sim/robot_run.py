@@ -1,0 +1,228 @@
+"""A spatial robot's closed loop under a joint-space law (``control.joint_space``),
+following a ``JointTrajectory``: ``simulate_robot``.
+
+The state is [x (the plant: q, q̇, q_m, q̇_m; or q, q̇ for a rigid model), x_r (the
+reference model per joint), z (MSAC's integral gains)]; each segment of the moves is one
+CasADi cvodes integration (the command's coefficients as parameters), sampled every
+``dt_out``. A run that leaves the bounds (non-finite, |q̇| or a torsion beyond
+``MAX_RATE``, ``MAX_TORSION``) raises ``SimulationDiverged`` naming the time and the state.
+
+Examples
+--------
+>>> import fjmodel as fj
+>>> from fjmodel.core.urdf import example_urdf
+>>> from fjmodel.sim.joint_moves import hold
+>>> m = fj.build_model("rigid", fj.load_robot(example_urdf("ur5")))
+>>> q0 = [0.0, -1.0, 1.0, 0.0, 0.5, 0.0]
+>>> run = simulate_robot(m, hold(q0, 1.0), joint_gains(m, "nonadaptive", q0))
+>>> bool(run.metrics()["max_error_rad"] < 1e-9)
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from ..control.joint_space import JointMsacGains, joint_gains, joint_law
+from ..core.choices import Range
+from .diverged import SimulationDiverged
+from .joint_moves import JointTrajectory, segment_command
+
+__all__ = ["RobotRun", "simulate_robot", "joint_gains", "MAX_RATE", "MAX_TORSION",
+           "REACHED_RAD"]
+
+#: divergence bounds: joint and rotor rates [rad/s], torsion q_m − q [rad]
+MAX_RATE = 100.0
+MAX_TORSION = 1.0
+#: a run reached its target when it ends within this of the last waypoint [rad]
+REACHED_RAD = 1e-3
+_STEP = Range(0, 10, low_open=True, unit="s")
+_TOL = Range(0, 1e-2, low_open=True)
+
+
+@dataclass
+class RobotRun:
+    """Samples of a run, one row per time ``t``: the plant state ``x``, the torques
+    ``tau``, the command ``qd``, the reference model ``reference``, the law state
+    ``law_state`` (MSAC's [K_Ip, K_Id]; empty for the nonadaptive law)."""
+
+    t: np.ndarray
+    x: np.ndarray
+    tau: np.ndarray
+    qd: np.ndarray
+    reference: np.ndarray
+    law_state: np.ndarray
+    gains: object
+    trajectory: JointTrajectory
+
+    def metrics(self) -> dict:
+        """Tracking error of the joints against the command [rad] (largest, RMS, at the
+        end), the peak torque per joint [N·m], and whether the run reached the last
+        waypoint (within ``REACHED_RAD``): a run that never got there says so."""
+        n = self.qd.shape[1]
+        err = np.abs(self.qd - self.x[:, :n])
+        goal = np.array(self.trajectory.waypoints[-1])
+        final = float(np.abs(self.x[-1, :n] - goal).max())
+        return {"max_error_rad": float(err.max()),
+                "rms_error_rad": float(np.sqrt(np.mean(err ** 2))),
+                "final_error_rad": final, "reached": bool(final <= REACHED_RAD),
+                "peak_torque_Nm": np.abs(self.tau).max(axis=0).round(6).tolist(),
+                "final_integral_gains": self.law_state[-1].tolist()
+                if self.law_state.size else []}
+
+
+@lru_cache(maxsize=16)
+def _loop(model, gains) -> tuple[ca.Function, ca.Function, int]:
+    """(ode(X, t, c), outputs(X, t, c) -> (tau, qd)) and the size of X, for one model and
+    gains; c = [q_a, q_b, t0, T] of the segment."""
+    n = model.n_links
+    nx = model.state.size
+    nz = 2 * n if isinstance(gains, JointMsacGains) else 0
+    X = ca.SX.sym("X", nx + 2 * n + nz)
+    t = ca.SX.sym("t")
+    c = ca.SX.sym("c", 2 * n + 2)
+    x, xr, z = X[:nx], X[nx:nx + 2 * n], X[nx + 2 * n:]
+    qd, dqd = segment_command(c[:n], c[n:2 * n], c[2 * n], c[2 * n + 1], t)
+    law = joint_law(model, gains, x, qd, dqd, xr, z)
+    xdot = model.functions["forward_dynamics"](x, law.tau, model.p)
+    ode = ca.Function("joint_loop", [X, t, c],
+                      [ca.vertcat(xdot, law.reference_rate, law.state_rate)])
+    out = ca.Function("joint_outputs", [X, t, c], [law.tau, qd])
+    return ode, out, X.shape[0]
+
+
+def _grid(t0: float, t1: float, dt: float) -> np.ndarray:
+    k = int(np.floor((t1 - t0) / dt + 1e-9))
+    g = t0 + dt * np.arange(1, k + 1)
+    if k == 0 or t1 - g[-1] > 1e-9:
+        g = np.append(g, t1)
+    else:
+        g[-1] = t1
+    return g
+
+
+def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float = 0.01,
+                   rtol: float = 1e-8, atol: float = 1e-10, t_end: float | None = None
+                   ) -> RobotRun:
+    """Simulate ``model`` (a ``SpatialModel``: ``build_model(kind, robot)``) following
+    ``trajectory`` under the joint-space law whose gains are ``gains``
+    (``joint_gains(model, "msac" | "nonadaptive", q0)`` or your own), from rest on the
+    first waypoint (the springs holding gravity, ``model.rest_state``).
+
+    Parameters
+    ----------
+    model : SpatialModel
+        The robot's model (rigid, linear or nonlinear).
+    trajectory : JointTrajectory
+        The joint-space moves (``read_joint_trajectory``, ``hold``).
+    gains : JointNonadaptiveGains or JointMsacGains
+        The law and its gains.
+    dt_out : float
+        Sample period [s].
+    rtol, atol : float
+        cvodes' tolerances.
+    t_end : float, optional
+        Stop earlier than the trajectory's end [s].
+
+    Returns
+    -------
+    RobotRun
+        The samples; ``run.metrics()`` the tracking errors and torques.
+
+    Raises
+    ------
+    SimulationDiverged
+        When the run leaves its bounds (the time and the state named).
+    """
+    from ..core.spatial import SpatialModel
+    if not isinstance(model, SpatialModel):
+        raise ValueError(f"model must be a robot's model (build_model(kind, robot)); got "
+                         f"{type(model).__name__}")
+    if not isinstance(trajectory, JointTrajectory):
+        raise ValueError(f"trajectory must be a JointTrajectory (read_joint_trajectory, "
+                         f"hold); got {type(trajectory).__name__}")
+    n = model.n_links
+    if trajectory.n_joints != n:
+        raise ValueError(f"the trajectory has {trajectory.n_joints} joint angles per "
+                         f"waypoint; {model.robot.name} has {n} joints "
+                         f"({', '.join(model.robot.joint_names)})")
+    dt_out = _STEP.check("simulate_robot", "dt_out", dt_out)
+    rtol = _TOL.check("simulate_robot", "rtol", rtol)
+    atol = _TOL.check("simulate_robot", "atol", atol)
+    end = trajectory.duration if t_end is None else \
+        Range(0, trajectory.duration, low_open=True, unit="s").check(
+            "simulate_robot", "t_end", t_end)
+    ode, out, nX = _loop(model, gains)
+    q0 = np.array(trajectory.waypoints[0])
+    x0 = model.rest_state(q0)
+    X0 = np.concatenate([x0, q0, np.zeros(n), np.zeros(nX - x0.size - 2 * n)])
+    Xs, ts, cs = [X0[None, :]], [np.array([0.0])], []
+    c_first = None
+    Xsym, tsym, csym = (ca.SX.sym("X", nX), ca.SX.sym("t"), ca.SX.sym("c", 2 * n + 2))
+    for t0, t_seg, a, b in trajectory.segments():
+        if t0 >= end - 1e-12:
+            break
+        t1 = min(t_seg, end)
+        c = np.concatenate([a, b, [t0, t_seg - t0]])
+        c_first = c if c_first is None else c_first
+        grid = _grid(t0, t1, dt_out)
+        dae = {"x": Xsym, "t": tsym, "p": csym, "ode": ode(Xsym, tsym, csym)}
+        opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 20000,
+                "disable_internal_warnings": True}
+        try:
+            F = ca.integrator("joint_run", "cvodes", dae, t0, list(grid), opts)
+            X = np.asarray(F(x0=Xs[-1][-1], p=c)["xf"]).T
+        except RuntimeError:          # replay sample by sample: where it left its bounds
+            X = _replay(model, dae, opts, Xs[-1][-1], c, t0, grid)
+        _check(model, grid, X)
+        Xs.append(X)
+        ts.append(grid)
+        cs += [c] * len(grid)
+    t, X = np.concatenate(ts), np.vstack(Xs)
+    C = np.vstack([c_first] + cs)
+    N = len(t)
+    tau, qd = (np.asarray(v).T for v in out.map(N)(X.T, t[None, :], C.T))
+    nx = model.state.size
+    return RobotRun(t, X[:, :nx], tau, qd, X[:, nx:nx + 2 * n], X[:, nx + 2 * n:], gains,
+                    trajectory)
+
+
+def _replay(model, dae, opts, X0, c, t0, grid) -> np.ndarray:
+    """The segment again, one sample interval at a time, each state checked: the error
+    names the last sample before the failure (or the first beyond the bounds)."""
+    out, x, t_prev = [], X0, t0
+    for t in grid:
+        try:
+            F = ca.integrator("joint_replay", "cvodes", dae, t_prev, [t], opts)
+            x = np.asarray(F(x0=x, p=c)["xf"]).ravel()
+        except RuntimeError:
+            raise SimulationDiverged(t_prev, x[:model.state.size],
+                                     f"the integrator failed after t = {t_prev:.4f} s",
+                                     "the gains (too high for the joints' stiffness?) or "
+                                     "the robot's drives", None) from None
+        _check(model, [t], x[None, :])
+        out.append(x)
+        t_prev = t
+    return np.array(out)
+
+
+def _check(model, t, X) -> None:
+    n, nx = model.n_links, model.state.size
+    for i in range(len(t)):
+        x = X[i]
+        why = None
+        if not np.all(np.isfinite(x)):
+            why = "non-finite state"
+        elif np.abs(x[n:2 * n]).max() > MAX_RATE or (model.flexible and np.abs(
+                x[3 * n:4 * n]).max() > MAX_RATE):
+            why = f"a rate beyond {MAX_RATE:g} rad/s"
+        elif model.flexible and np.abs(x[2 * n:3 * n] - x[:n]).max() > MAX_TORSION:
+            why = f"a torsion beyond {MAX_TORSION:g} rad"
+        if why:
+            raise SimulationDiverged(float(t[i]), x[:nx], why,
+                                     "the gains (too high for the joints' stiffness?) or "
+                                     "the robot's drives", None)

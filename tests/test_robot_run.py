@@ -1,0 +1,132 @@
+"""A spatial robot under the joint-space laws (control.joint_space, sim.robot_run): the
+elastic Panda along joint waypoints under both laws with gains from the stated rule,
+holding at rest exactly, a run that does not reach its target saying so, divergence named,
+and fjm simulate --urdf with its one-line refusals."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fjmodel as fj
+from conftest import check_cli_error
+from fjmodel.control.joint_space import (BANDWIDTH_FRACTION, JointNonadaptiveGains,
+                                         joint_gains)
+from fjmodel.core.urdf import example_urdf
+from fjmodel.sim.diverged import SimulationDiverged
+from fjmodel.sim.joint_moves import JointTrajectory, hold, read_joint_trajectory
+from fjmodel.sim.robot_run import simulate_robot
+
+ROOT = Path(__file__).resolve().parents[1]
+DRIVES = ROOT / "examples" / "robots" / "panda_drives.toml"
+MOVES = ROOT / "examples" / "robots" / "panda_moves.toml"
+FINGERS = "panda_finger_joint1,panda_finger_joint2"
+READY = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+
+
+@pytest.fixture(scope="module")
+def panda():
+    robot = fj.load_robot(example_urdf("panda"), drives=DRIVES,
+                          locked=tuple(FINGERS.split(",")))
+    return fj.build_model("linear", robot)
+
+
+@pytest.mark.parametrize("law", ["nonadaptive", "msac"])
+def test_the_panda_follows_its_moves(panda, law):
+    moves = read_joint_trajectory(MOVES, 7)
+    run = simulate_robot(panda, moves, joint_gains(panda, law, moves.waypoints[0]))
+    m = run.metrics()
+    assert m["reached"] and m["final_error_rad"] < 1e-3
+    assert m["max_error_rad"] < 0.05                       # along 2-s moves of ~0.5 rad
+    limits = np.array([d.torque_limit for d in panda.robot.drives])
+    assert np.all(np.array(m["peak_torque_Nm"]) < limits)
+    assert run.t[-1] == pytest.approx(moves.duration) and np.isfinite(run.x).all()
+    if law == "msac":
+        assert np.all(run.law_state >= -1e-12) and len(m["final_integral_gains"]) == 14
+
+
+@pytest.mark.parametrize("law", ["nonadaptive", "msac"])
+def test_at_rest_it_stays_at_rest(panda, law):
+    """The rest state holds gravity through the springs and the law compensates G(q)
+    exactly: nothing moves."""
+    run = simulate_robot(panda, hold(READY, 0.5), joint_gains(panda, law, READY))
+    assert run.metrics()["max_error_rad"] < 1e-9
+    assert np.abs(run.x[:, 7:14]).max() < 1e-8
+
+
+def test_the_gain_rule_is_the_stated_one(panda):
+    g = joint_gains(panda, "nonadaptive", READY)
+    M = np.diag(panda.mass_matrix(READY))
+    wc = g.kd[0] / (2 * M[0])
+    np.testing.assert_allclose(g.kp, M * wc ** 2, rtol=1e-12)
+    np.testing.assert_allclose(g.kd, 2 * M * wc, rtol=1e-12)
+    # the lowest elastic mode of the plant linearized at rest, from its eigenvalues
+    from fjmodel.control.joint_space import _lowest_resonance
+    assert wc == pytest.approx(BANDWIDTH_FRACTION * _lowest_resonance(panda, READY))
+    assert "lowest joint resonance" in g.rule
+
+
+def test_a_run_that_does_not_reach_its_target_says_so(panda):
+    far = [0.8, -0.1, 0.5, -1.5, 0.4, 2.2, 0.2]
+    soft = JointNonadaptiveGains((1.0,) * 7, (1.0,) * 7, (1.0,) * 7)
+    run = simulate_robot(panda, JointTrajectory((READY, far), (0.5,)), soft)
+    m = run.metrics()
+    assert not m["reached"] and m["final_error_rad"] > 0.01
+
+
+@pytest.mark.slow
+def test_divergence_names_the_time_and_the_state():
+    """A link-side stiffness far beyond the springs' (non-collocated, no torque limit)
+    drives the torsion up: stopped, the time and the state named."""
+    from fjmodel.core.chain import Drive
+    robot = fj.load_robot(example_urdf("ur5")).with_drives((Drive(100.0, 1e-4, 100.0),) * 6)
+    model = fj.build_model("linear", robot)
+    q0 = [0.0, -1.0, 1.0, 0.0, 0.5, 0.0]
+    wild = JointNonadaptiveGains((1e5,) * 6, (0.0,) * 6, (0.0,) * 6)
+    with pytest.raises(SimulationDiverged) as err:
+        simulate_robot(model, JointTrajectory((q0, [0.3] * 6), (1.0,)), wild)
+    assert "diverged at t =" in str(err.value) and err.value.state.shape == (24,)
+    assert 0 < err.value.t < 1.0
+
+
+def test_bad_input_is_one_line(panda, tmp_path):
+    with pytest.raises(ValueError, match="has 6 joint angles per waypoint; panda has 7"):
+        simulate_robot(panda, hold([0.0] * 6, 1.0), joint_gains(panda, "msac", READY))
+    with pytest.raises(ValueError, match="unknown joint-space law 'pid'"):
+        joint_gains(panda, "pid", READY)
+    f = tmp_path / "moves.toml"
+    f.write_text("[[waypoints]]\nq = [0.0, 0.0]\ndwell = 1.0\n")
+    with pytest.raises(ValueError, match=r"waypoints\[0\].q: expected 7 finite numbers"):
+        read_joint_trajectory(f, 7)
+    f.write_text("[[waypoints]]\nq = [0.0]\n[[waypoints]]\nq = [1.0]\n")
+    with pytest.raises(ValueError, match=r"waypoints\[1\]: missing key 'duration'"):
+        read_joint_trajectory(f)
+    with pytest.raises(ValueError, match=r"durations\[0\] = -1 is out of range"):
+        JointTrajectory(((0.0,), (1.0,)), (-1.0,))
+
+
+@pytest.mark.slow
+def test_fjm_simulate_urdf(capsys, tmp_path):
+    import json
+
+    from fjmodel.cli import main
+    robot = ["--urdf", str(example_urdf("panda")), "--drives", str(DRIVES), "--lock", FINGERS]
+    out = tmp_path / "run.csv"
+    assert main(["simulate", "--model", "linear", "--controller", "nonadaptive", *robot,
+                 "--trajectory", str(MOVES), "--out", str(out), "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["metrics"]["reached"] and "lowest joint resonance" in r["settings"]["gains_rule"]
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[:2] == ["t", "q1"] and "tau7" in header and "qd7" in header
+    assert main(["simulate", "--model", "linear", "--controller", "msac", *robot,
+                 "--trajectory", str(MOVES), "--t-end", "1.0"]) == 0
+    text = capsys.readouterr().out
+    assert "gains by the rule" in text and "did not reach it" in text
+    check_cli_error(["simulate", "--model", "linear", "--controller", "msac", *robot,
+                     "--trajectory", str(MOVES), "--elbow", "up"],
+                    "--elbow is the planar closed loop's", 2, capsys)
+    check_cli_error(["simulate", "--model", "linear", "--controller", "msac", *robot],
+                    "give --trajectory MOVES.toml", 2, capsys)
+    check_cli_error(["simulate", "--model", "linear", "--controller", "sli", *robot,
+                     "--trajectory", str(MOVES)], "give --controller msac or nonadaptive", 2,
+                    capsys)
