@@ -42,7 +42,25 @@ def test_the_panda_follows_its_moves(panda, law):
     assert np.all(np.array(m["peak_torque_Nm"]) < limits)
     assert run.t[-1] == pytest.approx(moves.duration) and np.isfinite(run.x).all()
     if law == "msac":
-        assert np.all(run.law_state >= -1e-12) and len(m["final_integral_gains"]) == 14
+        assert np.all(run.law_state >= -1e-12) and len(m["final_law_state"]) == 14
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("prior, worst", [(1.0, 1e-3), (0.7, 0.03)])
+def test_slotine_li_on_the_spatial_regressor(panda, prior, worst):
+    """With θ̂(0) the robot's base parameters the rigid part is fed forward exactly (errors
+    of the torsion only); from 70 % of them θ̂ adapts and the run still reaches."""
+    import dataclasses
+    moves = read_joint_trajectory(MOVES, 7)
+    g = dataclasses.replace(joint_gains(panda, "sli", moves.waypoints[0]), prior=prior)
+    run = simulate_robot(panda, moves, g)
+    m = run.metrics()
+    assert m["reached"] and m["max_error_rad"] < worst
+    assert len(m["final_law_state"]) == 48                 # the Panda's base parameters
+    if prior == 1.0:
+        nonadaptive = simulate_robot(panda, moves, joint_gains(panda, "nonadaptive",
+                                                               moves.waypoints[0]))
+        assert m["max_error_rad"] < 0.1 * nonadaptive.metrics()["max_error_rad"]
 
 
 @pytest.mark.parametrize("law", ["nonadaptive", "msac"])
@@ -127,6 +145,5 @@ def test_fjm_simulate_urdf(capsys, tmp_path):
                     "--elbow is the planar closed loop's", 2, capsys)
     check_cli_error(["simulate", "--model", "linear", "--controller", "msac", *robot],
                     "give --trajectory MOVES.toml", 2, capsys)
-    check_cli_error(["simulate", "--model", "linear", "--controller", "sli", *robot,
-                     "--trajectory", str(MOVES)], "give --controller msac or nonadaptive", 2,
-                    capsys)
+    check_cli_error(["simulate", "--model", "linear", "--controller", "toy", *robot,
+                     "--trajectory", str(MOVES)], "invalid choice: 'toy'", 2, capsys)

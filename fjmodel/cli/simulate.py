@@ -218,9 +218,9 @@ def _robot(args: argparse.Namespace, robot) -> int:
         raise ValueError(f"--{given[0].replace('_', '-')} is the planar closed loop's; a "
                          "--urdf robot runs the joint-space law (--controller, --trajectory, "
                          "--wn, --xi, --t-end, --dt-out, --out, --json)")
-    if args.controller not in ("msac", "nonadaptive"):
-        raise ValueError("--urdf: give --controller msac or nonadaptive (the joint-space "
-                         "laws)")
+    if args.controller not in ("msac", "nonadaptive", "sli"):
+        raise ValueError("--urdf: give --controller msac, nonadaptive or sli (the "
+                         "joint-space laws)")
     if not args.trajectory:
         raise ValueError("--urdf: give --trajectory MOVES.toml (joint waypoints: "
                          "[[waypoints]] q = [...] [rad], duration, dwell)")
@@ -256,7 +256,7 @@ def _robot(args: argparse.Namespace, robot) -> int:
           f"{run.t[-1]:g} s along {args.trajectory}")
     print(f"gains by the rule: {gains.rule}")
     for key, value in metrics.items():
-        if key == "final_integral_gains" and not value:
+        if key == "final_law_state" and (not value or len(value) > 14):
             continue
         shown = [round(v, 4) for v in value] if isinstance(value, list) else \
             (f"{value:.4g}" if isinstance(value, float) else value)

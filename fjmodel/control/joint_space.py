@@ -17,6 +17,14 @@ elementwise, K_I(0) = 0; the integral gains are the law's state. G(q) = ∂U/∂
 model's (derived from the energy); the fast term K_v (q̇ − q̇_m) damps the joints'
 torsion (none on a rigid model).
 
+Slotine–Li (the slow part adaptive in the robot's base parameters, on the spatial
+regressor ``core.spatial_regressor``): with q̃ = q − q_d, v = q̇_d − Λ q̃, a = q̈_d − Λ
+(q̇ − q̇_d) and s = q̇ − v,
+
+    τ = Y(q, q̇, v, a) θ̂ − K_D s + K_v (q̇ − q̇_m),   dθ̂/dt = −Γ Yᵀ s,
+
+θ̂ the law's state, from θ̂(0) = ``prior`` × the robot's base parameters.
+
 Gains for a robot that is not the paper's arm come from ``joint_gains`` (a stated rule,
 from the linearization at the start): the paper's gains are for the paper's arm only.
 """
@@ -32,7 +40,8 @@ import numpy as np
 from ..core.choices import Range, vector
 from . import presets
 
-__all__ = ["JointNonadaptiveGains", "JointMsacGains", "joint_gains", "joint_law",
+__all__ = ["JointNonadaptiveGains", "JointMsacGains", "JointSliGains", "joint_gains",
+           "joint_law", "law_state_size", "law_initial_state",
            "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S"]
 
 #: the rule's closed-loop bandwidth: this fraction of the lowest joint resonance
@@ -112,6 +121,55 @@ class JointMsacGains:
         return len(self.gamma_pp)
 
 
+@dataclass(frozen=True)
+class JointSliGains:
+    """Slotine–Li per joint: Λ [1/s], K_D [N·m·s/rad], K_v [N·m·s/rad]; the adaptation
+    Γ = diag(γ (|θ_j| + θ_min)²) (each base parameter adapting at a rate relative to its
+    size); θ̂(0) = ``prior`` × the robot's base parameters."""
+
+    lam: tuple
+    kd: tuple
+    kv: tuple
+    gamma: float = 1.0
+    prior: float = 1.0
+    theta_min: float = 1e-3
+    rule: str = field(default="given", compare=False)
+    law = "sli"
+
+    def __post_init__(self) -> None:
+        n = len(np.atleast_1d(self.lam))
+        for name in ("lam", "kd", "kv"):
+            object.__setattr__(self, name, _gains(name, getattr(self, name), n))
+        Range(0, 1e6).check("joint gains", "gamma", self.gamma)
+        Range(0, 10).check("joint gains", "prior", self.prior)
+        Range(0, 1e3, low_open=True).check("joint gains", "theta_min", self.theta_min)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.lam)
+
+
+def law_state_size(model, gains) -> int:
+    """The size of the law's state z (MSAC: 2n integral gains; SLI: the base parameters)."""
+    if isinstance(gains, JointMsacGains):
+        return 2 * model.n_links
+    if isinstance(gains, JointSliGains):
+        return _base(model).n_base
+    return 0
+
+
+def law_initial_state(model, gains) -> np.ndarray:
+    """z(0): K_I(0) = 0 for MSAC, θ̂(0) = prior × θ for SLI."""
+    if isinstance(gains, JointSliGains):
+        return gains.prior * _base(model).theta
+    return np.zeros(law_state_size(model, gains))
+
+
+def _base(model):
+    from ..core.spatial_regressor import base_regressor
+    return base_regressor(model.robot)
+
+
 def _lowest_resonance(model, q0) -> float:
     """The lowest elastic mode [rad/s] of the plant linearized at rest in q0 (springs
     against the links and rotors, gravity's stiffness left out)."""
@@ -133,9 +191,9 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
     K_v = 2 ζ √(k N² J_m) with ζ = ``TORSION_DAMPING`` (the rotor against its spring);
     MSAC: Γ_pp = Γ_pi = K_p / e₀², Γ_dp = Γ_di = K_d / ė₀² (e₀ = 0.005 rad, ė₀ = 0.05 rad/s:
     at those errors its proportional gains are K_p and K_d), the reference model at
-    ω_n = ω_c with the paper's ξ and σ."""
-    if law not in ("nonadaptive", "msac"):
-        raise ValueError(f"unknown joint-space law {law!r}; allowed: nonadaptive, msac")
+    ω_n = ω_c with the paper's ξ and σ; Slotine–Li: Λ = ω_c, K_D = M_ii ω_c."""
+    if law not in ("nonadaptive", "msac", "sli"):
+        raise ValueError(f"unknown joint-space law {law!r}; allowed: nonadaptive, msac, sli")
     n = model.n_links
     q0 = vector(q0, n, "joint_gains: q0")
     M = np.asarray(model.mass_matrix(q0))
@@ -156,6 +214,11 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
             f"2 x {TORSION_DAMPING:g} sqrt(k N^2 Jm)")
     if law == "nonadaptive":
         return JointNonadaptiveGains(tuple(kp), tuple(kd), kv, rule=rule)
+    if law == "sli":
+        return JointSliGains((wc,) * n, tuple(m * wc), kv, rule=(
+            f"{where}; Lambda = omega_c, K_D = M_ii omega_c at q0, Kv = 2 x "
+            f"{TORSION_DAMPING:g} sqrt(k N^2 Jm); Gamma = diag((|theta_j| + 1e-3)^2), "
+            "theta(0) = the model's base parameters"))
     gp, gd = kp / ERROR_SCALE_RAD ** 2, kd / RATE_SCALE_RAD_S ** 2
     return JointMsacGains(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, wn=wc,
                           rule=rule + f"; MSAC Gamma_p = Kp/({ERROR_SCALE_RAD:g} rad)^2, "
@@ -173,8 +236,9 @@ class JointLaw:
     n_state: int
 
 
-def joint_law(model, gains, x, qd, dqd, xr, z) -> JointLaw:
-    """The law's expressions (module docstring) on ``model`` (a ``SpatialModel``)."""
+def joint_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
+    """The law's expressions (module docstring) on ``model`` (a ``SpatialModel``), for the
+    command (q_d, q̇_d, q̈_d)."""
     n = model.n_links
     if gains.n_joints != n:
         raise ValueError(f"the gains are for {gains.n_joints} joints; the robot has {n}")
@@ -195,8 +259,19 @@ def joint_law(model, gains, x, qd, dqd, xr, z) -> JointLaw:
         zdot = ca.vertcat(ca.DM(gains.gamma_pi) * e ** 2 - gains.sigma_p * kip,
                           ca.DM(gains.gamma_di) * de ** 2 - gains.sigma_d * kid)
         wn, xi = gains.wn, gains.xi
+    elif isinstance(gains, JointSliGains):
+        lam = ca.DM(gains.lam)
+        v = dqd - lam * (q - qd)
+        a = ddqd - lam * (dq - dqd)
+        sv = dq - v
+        base = _base(model)
+        Y = base.function(q, dq, v, a, model.p)[:, list(base.kept)]
+        tau = ca.mtimes(Y, z) - ca.DM(gains.kd) * sv + fast
+        w = ca.DM((gains.gamma * (np.abs(base.theta) + gains.theta_min) ** 2).tolist())
+        zdot = -w * ca.mtimes(Y.T, sv)
+        wn, xi = 1.0, 1.0
     else:
-        raise ValueError(f"gains must be JointNonadaptiveGains or JointMsacGains; got "
-                         f"{type(gains).__name__}")
+        raise ValueError(f"gains must be JointNonadaptiveGains, JointMsacGains or "
+                         f"JointSliGains; got {type(gains).__name__}")
     xr_dot = ca.vertcat(dqr, wn ** 2 * (qd - qr) - 2 * xi * wn * dqr)
     return JointLaw(tau, xr_dot, zdot, zdot.shape[0])

@@ -83,22 +83,23 @@ class JointTrajectory:
         for t0, t1, a, b in self.segments():
             if t <= t1:
                 break
-        s, ds = _min_jerk(np.clip((t - t0) / (t1 - t0), 0.0, 1.0), t1 - t0)
+        s, ds, _ = _min_jerk(np.clip((t - t0) / (t1 - t0), 0.0, 1.0), t1 - t0)
         return a + (b - a) * s, (b - a) * ds
 
 
 def _min_jerk(tau, T):
-    """s(τ) and ds/dt for a move of T seconds (numpy or CasADi)."""
+    """s(τ), ds/dt and d²s/dt² for a move of T seconds (numpy or CasADi)."""
     s = tau ** 3 * (10 - 15 * tau + 6 * tau ** 2)
     ds = 30 * tau ** 2 * (1 - tau) ** 2 / T
-    return s, ds
+    dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T ** 2
+    return s, ds, dds
 
 
 def segment_command(a, b, t0, T, t):
-    """The command (q_d, q̇_d) of one segment as CasADi expressions of t."""
+    """The command (q_d, q̇_d, q̈_d) of one segment as CasADi expressions of t."""
     tau = ca.fmin(ca.fmax((t - t0) / T, 0), 1)
-    s, ds = _min_jerk(tau, T)
-    return a + (b - a) * s, (b - a) * ds
+    s, ds, dds = _min_jerk(tau, T)
+    return a + (b - a) * s, (b - a) * ds, (b - a) * dds
 
 
 def hold(q, seconds: float) -> JointTrajectory:

@@ -27,7 +27,8 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ..control.joint_space import JointMsacGains, joint_gains, joint_law
+from ..control.joint_space import (joint_gains, joint_law, law_initial_state,
+                                   law_state_size)
 from ..core.choices import Range
 from .diverged import SimulationDiverged
 from .joint_moves import JointTrajectory, segment_command
@@ -48,7 +49,8 @@ _TOL = Range(0, 1e-2, low_open=True)
 class RobotRun:
     """Samples of a run, one row per time ``t``: the plant state ``x``, the torques
     ``tau``, the command ``qd``, the reference model ``reference``, the law state
-    ``law_state`` (MSAC's [K_Ip, K_Id]; empty for the nonadaptive law)."""
+    ``law_state`` (MSAC's [K_Ip, K_Id], Slotine–Li's θ̂; empty for the nonadaptive
+    law)."""
 
     t: np.ndarray
     x: np.ndarray
@@ -62,7 +64,8 @@ class RobotRun:
     def metrics(self) -> dict:
         """Tracking error of the joints against the command [rad] (largest, RMS, at the
         end), the peak torque per joint [N·m], and whether the run reached the last
-        waypoint (within ``REACHED_RAD``): a run that never got there says so."""
+        waypoint (within ``REACHED_RAD``): a run that never got there says so; the law's
+        state at the end (MSAC's integral gains, Slotine–Li's θ̂)."""
         n = self.qd.shape[1]
         err = np.abs(self.qd - self.x[:, :n])
         goal = np.array(self.trajectory.waypoints[-1])
@@ -71,7 +74,7 @@ class RobotRun:
                 "rms_error_rad": float(np.sqrt(np.mean(err ** 2))),
                 "final_error_rad": final, "reached": bool(final <= REACHED_RAD),
                 "peak_torque_Nm": np.abs(self.tau).max(axis=0).round(6).tolist(),
-                "final_integral_gains": self.law_state[-1].tolist()
+                "final_law_state": self.law_state[-1].tolist()
                 if self.law_state.size else []}
 
 
@@ -81,13 +84,13 @@ def _loop(model, gains) -> tuple[ca.Function, ca.Function, int]:
     gains; c = [q_a, q_b, t0, T] of the segment."""
     n = model.n_links
     nx = model.state.size
-    nz = 2 * n if isinstance(gains, JointMsacGains) else 0
+    nz = law_state_size(model, gains)
     X = ca.SX.sym("X", nx + 2 * n + nz)
     t = ca.SX.sym("t")
     c = ca.SX.sym("c", 2 * n + 2)
     x, xr, z = X[:nx], X[nx:nx + 2 * n], X[nx + 2 * n:]
-    qd, dqd = segment_command(c[:n], c[n:2 * n], c[2 * n], c[2 * n + 1], t)
-    law = joint_law(model, gains, x, qd, dqd, xr, z)
+    qd, dqd, ddqd = segment_command(c[:n], c[n:2 * n], c[2 * n], c[2 * n + 1], t)
+    law = joint_law(model, gains, x, qd, dqd, ddqd, xr, z)
     xdot = model.functions["forward_dynamics"](x, law.tau, model.p)
     ode = ca.Function("joint_loop", [X, t, c],
                       [ca.vertcat(xdot, law.reference_rate, law.state_rate)])
@@ -110,7 +113,7 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
                    ) -> RobotRun:
     """Simulate ``model`` (a ``SpatialModel``: ``build_model(kind, robot)``) following
     ``trajectory`` under the joint-space law whose gains are ``gains``
-    (``joint_gains(model, "msac" | "nonadaptive", q0)`` or your own), from rest on the
+    (``joint_gains(model, "msac" | "nonadaptive" | "sli", q0)`` or your own), from rest on the
     first waypoint (the springs holding gravity, ``model.rest_state``).
 
     Parameters
@@ -119,7 +122,7 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
         The robot's model (rigid, linear or nonlinear).
     trajectory : JointTrajectory
         The joint-space moves (``read_joint_trajectory``, ``hold``).
-    gains : JointNonadaptiveGains or JointMsacGains
+    gains : JointNonadaptiveGains, JointMsacGains or JointSliGains
         The law and its gains.
     dt_out : float
         Sample period [s].
@@ -159,7 +162,7 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
     ode, out, nX = _loop(model, gains)
     q0 = np.array(trajectory.waypoints[0])
     x0 = model.rest_state(q0)
-    X0 = np.concatenate([x0, q0, np.zeros(n), np.zeros(nX - x0.size - 2 * n)])
+    X0 = np.concatenate([x0, q0, np.zeros(n), law_initial_state(model, gains)])
     Xs, ts, cs = [X0[None, :]], [np.array([0.0])], []
     c_first = None
     Xsym, tsym, csym = (ca.SX.sym("X", nX), ca.SX.sym("t"), ca.SX.sym("c", 2 * n + 2))
