@@ -47,6 +47,7 @@ _LAZY = {
                     '.control.joint_space'),
     **dict.fromkeys(['JointTrajectory', 'read_joint_trajectory'], '.sim.joint_moves'),
     **dict.fromkeys(['simulate_robot'], '.sim.robot_run'),
+    **dict.fromkeys(['task_line', 'task_circle'], '.sim.task_paths'),
     **dict.fromkeys(['ArmParameters', 'Friction', 'Joint', 'Link', 'ParameterLayout', 'Rotor',
                      'StateLayout', 'paper_parameters'], '.core.params'),
     **dict.fromkeys(['evaluate'], '.sim.metrics'),
@@ -69,7 +70,7 @@ __all__ = [
     "paper_parameters", "point_to_point", "read_trajectory", "samples_table", "sampled_path",
     "save_parameters", "save_settings", "simulate", "square", "sweep", "SweepSpec",
     "load_sweep", "write_samples", "joint_gains", "JointMsacGains", "JointNonadaptiveGains",
-    "JointTrajectory", "read_joint_trajectory", "simulate_robot",
+    "JointTrajectory", "read_joint_trajectory", "simulate_robot", "task_line", "task_circle",
 ]
 
 _SUBMODULES = ("core", "control", "sim", "study", "codegen", "cli", "files", "testing")

@@ -147,3 +147,42 @@ def test_fjm_simulate_urdf(capsys, tmp_path):
                     "give --trajectory MOVES.toml", 2, capsys)
     check_cli_error(["simulate", "--model", "linear", "--controller", "toy", *robot,
                      "--trajectory", str(MOVES)], "invalid choice: 'toy'", 2, capsys)
+
+
+def test_task_space_paths_lie_on_their_lines_and_circles(panda):
+    from fjmodel.sim.task_paths import task_circle, task_line
+    frame = panda.robot.task_frame
+    p0 = panda.frame_position(READY, frame)
+    d = np.array([0.0, 0.2, -0.1])
+    line = task_line(panda, READY, p0 + d, 2.0)
+    P = np.array([panda.frame_position(q, frame) for q in line.q]) - p0
+    u = d / np.linalg.norm(d)
+    assert np.abs(P - np.outer(P @ u, u)).max() < 1e-9             # on the line
+    assert np.abs(P[-1] - d).max() < 1e-9 and np.abs(line.dq[-1]).max() < 1e-9
+    # the rates are the Jacobian's: J q̇ = ṗ at every sample
+    for q, dq, t in list(zip(line.q, line.dq, line.t))[::10]:
+        tau = t / 2.0
+        ds = 30 * tau ** 2 * (1 - tau) ** 2 / 2.0
+        np.testing.assert_allclose(panda.frame_jacobian(q, frame) @ dq, d * ds, atol=1e-6)
+    circle = task_circle(panda, READY, p0 + [0.0, 0.1, 0.0], [1.0, 0.0, 0.0], 3.0)
+    C = np.array([panda.frame_position(q, frame) for q in circle.q])
+    r = np.linalg.norm((C - p0 - [0.0, 0.1, 0.0])[:, 1:], axis=1)
+    assert np.abs(r - 0.1).max() < 1e-9 and np.abs(C[:, 0] - p0[0]).max() < 1e-9
+
+
+def test_a_point_out_of_reach_is_one_line(panda):
+    from fjmodel.sim.task_paths import inverse_kinematics, task_line
+    with pytest.raises(ValueError, match=r"the point \(3, 0, 0.5\) m is out of reach of "
+                       r"\w+: the closest it gets is [\d.]+ m away"):
+        inverse_kinematics(panda, [3.0, 0.0, 0.5], READY)
+    with pytest.raises(ValueError, match="out of reach"):
+        task_line(panda, READY, [0.0, 0.0, 3.0], 1.0)
+
+
+@pytest.mark.slow
+def test_the_tip_follows_a_task_space_line(panda):
+    from fjmodel.sim.task_paths import task_line
+    p0 = panda.frame_position(READY, panda.robot.task_frame)
+    line = task_line(panda, READY, p0 + [0.0, 0.2, -0.1], 2.0)
+    run = simulate_robot(panda, line, joint_gains(panda, "nonadaptive", READY))
+    assert run.tip_error_m().max() < 5e-3 and run.metrics()["reached"]

@@ -1,4 +1,10 @@
-"""Joint-space moves for a robot: minimum-jerk segments between waypoints, with dwells.
+"""Joint-space moves for a robot: minimum-jerk segments between waypoints, with dwells,
+and paths sampled in joint space (``SampledJointTrajectory``: the task-space lines and
+circles of ``sim.task_paths``).
+
+Every segment is a quintic Hermite polynomial between its ends' (q, q̇, q̈): a move
+between waypoints has zero rate and acceleration at both (minimum jerk), a sampled path
+the rates and accelerations of its samples.
 
 Between waypoints q_a and q_b in T seconds, q_d(t) = q_a + (q_b − q_a) s(τ), τ = t / T,
 s = 10 τ³ − 15 τ⁴ + 6 τ⁵ (zero rate and acceleration at both ends); a dwell holds q_b.
@@ -23,7 +29,7 @@ import numpy as np
 from ..core.choices import Range, vector
 from ..files import input_path, read_toml
 
-__all__ = ["JointTrajectory", "read_joint_trajectory", "hold"]
+__all__ = ["JointTrajectory", "SampledJointTrajectory", "read_joint_trajectory", "hold"]
 
 _DURATION = Range(0, 1e5, low_open=True, unit="s")
 _DWELL = Range(0, 1e5, unit="s")
@@ -61,18 +67,28 @@ class JointTrajectory:
     def n_joints(self) -> int:
         return len(self.waypoints[0])
 
-    def segments(self) -> list[tuple[float, float, np.ndarray, np.ndarray]]:
-        """(t0, t1, q_a, q_b) of each move and dwell, in time order."""
+    def segments(self) -> list[tuple[float, float, np.ndarray]]:
+        """(t0, t1, [q_a, q_b, q̇_a, q̇_b, q̈_a, q̈_b]) of each move and dwell, in time
+        order (rates and accelerations zero: minimum jerk)."""
         out, t = [], 0.0
         w = np.array(self.waypoints)
+        z = np.zeros(4 * w.shape[1])
         for i in range(len(w)):
             if i:
-                out.append((t, t + self.durations[i - 1], w[i - 1], w[i]))
+                out.append((t, t + self.durations[i - 1], np.concatenate([w[i - 1], w[i], z])))
                 t += self.durations[i - 1]
             if self.dwells[i]:
-                out.append((t, t + self.dwells[i], w[i], w[i]))
+                out.append((t, t + self.dwells[i], np.concatenate([w[i], w[i], z])))
                 t += self.dwells[i]
         return out
+
+    @property
+    def start(self) -> np.ndarray:
+        return np.array(self.waypoints[0])
+
+    @property
+    def final(self) -> np.ndarray:
+        return np.array(self.waypoints[-1])
 
     @property
     def duration(self) -> float:
@@ -80,26 +96,91 @@ class JointTrajectory:
 
     def command(self, t) -> tuple[np.ndarray, np.ndarray]:
         """(q_d, q̇_d) at the time t [s] (held at the end)."""
-        for t0, t1, a, b in self.segments():
-            if t <= t1:
-                break
-        s, ds, _ = _min_jerk(np.clip((t - t0) / (t1 - t0), 0.0, 1.0), t1 - t0)
-        return a + (b - a) * s, (b - a) * ds
+        return _command(self, t)
 
 
-def _min_jerk(tau, T):
-    """s(τ), ds/dt and d²s/dt² for a move of T seconds (numpy or CasADi)."""
-    s = tau ** 3 * (10 - 15 * tau + 6 * tau ** 2)
-    ds = 30 * tau ** 2 * (1 - tau) ** 2 / T
-    dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T ** 2
-    return s, ds, dds
+@dataclass(frozen=True)
+class SampledJointTrajectory:
+    """A joint path through samples (t_k, q_k, q̇_k, q̈_k), quintic between them."""
+
+    t: tuple
+    q: tuple
+    dq: tuple
+    ddq: tuple
+    name: str = "sampled joint path"
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t, dtype=float)
+        arrays = [np.atleast_2d(np.asarray(getattr(self, k), dtype=float))
+                  for k in ("q", "dq", "ddq")]
+        if t.ndim != 1 or len(t) < 2 or t[0] != 0.0 or np.any(np.diff(t) <= 0):
+            raise ValueError(f"{self.name}: sample times must rise from t = 0 (two at least)")
+        if any(a.shape != (len(t), arrays[0].shape[1]) or not np.all(np.isfinite(a))
+               for a in arrays):
+            raise ValueError(f"{self.name}: q, dq, ddq need one finite row per sample")
+        object.__setattr__(self, "t", tuple(t))
+        for k, a in zip(("q", "dq", "ddq"), arrays):
+            object.__setattr__(self, k, tuple(map(tuple, a)))
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.q[0])
+
+    @property
+    def start(self) -> np.ndarray:
+        return np.array(self.q[0])
+
+    @property
+    def final(self) -> np.ndarray:
+        return np.array(self.q[-1])
+
+    @property
+    def duration(self) -> float:
+        return self.t[-1]
+
+    def segments(self) -> list[tuple[float, float, np.ndarray]]:
+        q, dq, ddq = (np.array(v) for v in (self.q, self.dq, self.ddq))
+        return [(self.t[k], self.t[k + 1], np.concatenate([q[k], q[k + 1], dq[k], dq[k + 1],
+                                                           ddq[k], ddq[k + 1]]))
+                for k in range(len(self.t) - 1)]
+
+    def command(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """(q_d, q̇_d) at the time t [s] (held at the end)."""
+        return _command(self, t)
 
 
-def segment_command(a, b, t0, T, t):
-    """The command (q_d, q̇_d, q̈_d) of one segment as CasADi expressions of t."""
+def _command(path, t):
+    for t0, t1, c in path.segments():
+        if t <= t1:
+            break
+    n = path.n_joints
+    tau = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+    h, dh = _hermite(tau, t1 - t0)
+    blocks = [c[i * n:(i + 1) * n] for i in range(6)]
+    return sum(hi * b for hi, b in zip(h, blocks)), sum(di * b for di, b in zip(dh, blocks))
+
+
+def _hermite(tau, T):
+    """The quintic Hermite weights of (q_a, q_b, q̇_a, q̇_b, q̈_a, q̈_b) at τ ∈ [0, 1] for a
+    segment of T seconds, and their time derivatives (numpy floats or CasADi)."""
+    t2, t3, t4, t5 = tau ** 2, tau ** 3, tau ** 4, tau ** 5
+    h = (1 - 10 * t3 + 15 * t4 - 6 * t5, 10 * t3 - 15 * t4 + 6 * t5,
+         T * (tau - 6 * t3 + 8 * t4 - 3 * t5), T * (-4 * t3 + 7 * t4 - 3 * t5),
+         T ** 2 * 0.5 * (t2 - 3 * t3 + 3 * t4 - t5), T ** 2 * 0.5 * (t3 - 2 * t4 + t5))
+    dh = ((-30 * t2 + 60 * t3 - 30 * t4) / T, (30 * t2 - 60 * t3 + 30 * t4) / T,
+          1 - 18 * t2 + 32 * t3 - 15 * t4, -12 * t2 + 28 * t3 - 15 * t4,
+          T * 0.5 * (2 * tau - 9 * t2 + 12 * t3 - 5 * t4), T * 0.5 * (3 * t2 - 8 * t3 + 5 * t4))
+    return h, dh
+
+
+def segment_command(c, n: int, t0, T, t):
+    """The command (q_d, q̇_d, q̈_d) of one segment (``c`` its six blocks of n) as CasADi
+    expressions of t."""
     tau = ca.fmin(ca.fmax((t - t0) / T, 0), 1)
-    s, ds, dds = _min_jerk(tau, T)
-    return a + (b - a) * s, (b - a) * ds, (b - a) * dds
+    h, _ = _hermite(tau, T)
+    qd = sum(h[i] * c[i * n:(i + 1) * n] for i in range(6))
+    dqd = ca.jacobian(qd, t)
+    return qd, dqd, ca.jacobian(dqd, t)
 
 
 def hold(q, seconds: float) -> JointTrajectory:

@@ -31,7 +31,7 @@ from ..control.joint_space import (joint_gains, joint_law, law_initial_state,
                                    law_state_size)
 from ..core.choices import Range
 from .diverged import SimulationDiverged
-from .joint_moves import JointTrajectory, segment_command
+from .joint_moves import JointTrajectory, SampledJointTrajectory, segment_command
 
 __all__ = ["RobotRun", "simulate_robot", "joint_gains", "MAX_RATE", "MAX_TORSION",
            "REACHED_RAD"]
@@ -59,7 +59,18 @@ class RobotRun:
     reference: np.ndarray
     law_state: np.ndarray
     gains: object
-    trajectory: JointTrajectory
+    trajectory: JointTrajectory | SampledJointTrajectory
+    model: object = None
+
+    def tip_error_m(self, frame: str | None = None) -> np.ndarray:
+        """At each sample, the distance [m] of ``frame`` (default the task frame) from
+        where the command puts it (the task path, for ``task_line``, ``task_circle``)."""
+        frame = frame or self.model.robot.task_frame
+        f = self.model.frame_functions(frame)["position"].map(len(self.t))
+        n = self.qd.shape[1]
+        P = np.tile(self.model.p[:, None], (1, len(self.t)))
+        return np.linalg.norm(np.asarray(f(self.x[:, :n].T, P)) -
+                              np.asarray(f(self.qd.T, P)), axis=0)
 
     def metrics(self) -> dict:
         """Tracking error of the joints against the command [rad] (largest, RMS, at the
@@ -68,7 +79,7 @@ class RobotRun:
         state at the end (MSAC's integral gains, Slotine–Li's θ̂)."""
         n = self.qd.shape[1]
         err = np.abs(self.qd - self.x[:, :n])
-        goal = np.array(self.trajectory.waypoints[-1])
+        goal = self.trajectory.final
         final = float(np.abs(self.x[-1, :n] - goal).max())
         return {"max_error_rad": float(err.max()),
                 "rms_error_rad": float(np.sqrt(np.mean(err ** 2))),
@@ -81,15 +92,15 @@ class RobotRun:
 @lru_cache(maxsize=16)
 def _loop(model, gains) -> tuple[ca.Function, ca.Function, int]:
     """(ode(X, t, c), outputs(X, t, c) -> (tau, qd)) and the size of X, for one model and
-    gains; c = [q_a, q_b, t0, T] of the segment."""
+    gains; c = [q_a, q_b, q̇_a, q̇_b, q̈_a, q̈_b, t0, T] of the segment."""
     n = model.n_links
     nx = model.state.size
     nz = law_state_size(model, gains)
     X = ca.SX.sym("X", nx + 2 * n + nz)
     t = ca.SX.sym("t")
-    c = ca.SX.sym("c", 2 * n + 2)
+    c = ca.SX.sym("c", 6 * n + 2)
     x, xr, z = X[:nx], X[nx:nx + 2 * n], X[nx + 2 * n:]
-    qd, dqd, ddqd = segment_command(c[:n], c[n:2 * n], c[2 * n], c[2 * n + 1], t)
+    qd, dqd, ddqd = segment_command(c[:6 * n], n, c[6 * n], c[6 * n + 1], t)
     law = joint_law(model, gains, x, qd, dqd, ddqd, xr, z)
     xdot = model.functions["forward_dynamics"](x, law.tau, model.p)
     ode = ca.Function("joint_loop", [X, t, c],
@@ -145,9 +156,10 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
     if not isinstance(model, SpatialModel):
         raise ValueError(f"model must be a robot's model (build_model(kind, robot)); got "
                          f"{type(model).__name__}")
-    if not isinstance(trajectory, JointTrajectory):
+    if not isinstance(trajectory, (JointTrajectory, SampledJointTrajectory)):
         raise ValueError(f"trajectory must be a JointTrajectory (read_joint_trajectory, "
-                         f"hold); got {type(trajectory).__name__}")
+                         f"hold) or a SampledJointTrajectory (task_line, task_circle); got "
+                         f"{type(trajectory).__name__}")
     n = model.n_links
     if trajectory.n_joints != n:
         raise ValueError(f"the trajectory has {trajectory.n_joints} joint angles per "
@@ -160,27 +172,26 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
         Range(0, trajectory.duration, low_open=True, unit="s").check(
             "simulate_robot", "t_end", t_end)
     ode, out, nX = _loop(model, gains)
-    q0 = np.array(trajectory.waypoints[0])
+    q0 = trajectory.start
     x0 = model.rest_state(q0)
     X0 = np.concatenate([x0, q0, np.zeros(n), law_initial_state(model, gains)])
     Xs, ts, cs = [X0[None, :]], [np.array([0.0])], []
     c_first = None
-    Xsym, tsym, csym = (ca.SX.sym("X", nX), ca.SX.sym("t"), ca.SX.sym("c", 2 * n + 2))
-    for t0, t_seg, a, b in trajectory.segments():
+    for t0, t_seg, coefficients in trajectory.segments():
         if t0 >= end - 1e-12:
             break
         t1 = min(t_seg, end)
-        c = np.concatenate([a, b, [t0, t_seg - t0]])
+        c = np.concatenate([coefficients, [t0, t_seg - t0]])
         c_first = c if c_first is None else c_first
         grid = _grid(t0, t1, dt_out)
-        dae = {"x": Xsym, "t": tsym, "p": csym, "ode": ode(Xsym, tsym, csym)}
-        opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 20000,
-                "disable_internal_warnings": True}
+        # in the segment's own time s = (t − t0) / T: segments of one sampling share one
+        # integrator (its set-up is what costs, for a large law)
+        local = tuple(np.round((grid - t0) / (t_seg - t0), 12))
         try:
-            F = ca.integrator("joint_run", "cvodes", dae, t0, list(grid), opts)
-            X = np.asarray(F(x0=Xs[-1][-1], p=c)["xf"]).T
+            X = np.asarray(_segment_integrator(model, gains, local, rtol, atol)(
+                x0=Xs[-1][-1], p=c)["xf"]).T
         except RuntimeError:          # replay sample by sample: where it left its bounds
-            X = _replay(model, dae, opts, Xs[-1][-1], c, t0, grid)
+            X = _replay(model, gains, rtol, atol, Xs[-1][-1], c, t0, t_seg - t0, grid)
         _check(model, grid, X)
         Xs.append(X)
         ts.append(grid)
@@ -191,16 +202,32 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
     tau, qd = (np.asarray(v).T for v in out.map(N)(X.T, t[None, :], C.T))
     nx = model.state.size
     return RobotRun(t, X[:, :nx], tau, qd, X[:, nx:nx + 2 * n], X[:, nx + 2 * n:], gains,
-                    trajectory)
+                    trajectory, model)
 
 
-def _replay(model, dae, opts, X0, c, t0, grid) -> np.ndarray:
+@lru_cache(maxsize=256)
+def _segment_integrator(model, gains, local: tuple, rtol: float, atol: float,
+                        start: float = 0.0) -> ca.Function:
+    """cvodes over the segment's own time s ∈ [start, 1]: dX/ds = T f(X, t0 + s T, c),
+    output at ``local`` (c carries t0 and T)."""
+    ode, _, nX = _loop(model, gains)
+    n = model.n_links
+    X, s, c = ca.SX.sym("X", nX), ca.SX.sym("s"), ca.SX.sym("c", 6 * n + 2)
+    T = c[6 * n + 1]
+    dae = {"x": X, "t": s, "p": c, "ode": T * ode(X, c[6 * n] + s * T, c)}
+    return ca.integrator("joint_segment", "cvodes", dae, start, list(local),
+                         {"abstol": atol, "reltol": rtol, "max_num_steps": 20000,
+                          "disable_internal_warnings": True})
+
+
+def _replay(model, gains, rtol, atol, X0, c, t0, T, grid) -> np.ndarray:
     """The segment again, one sample interval at a time, each state checked: the error
     names the last sample before the failure (or the first beyond the bounds)."""
     out, x, t_prev = [], X0, t0
     for t in grid:
         try:
-            F = ca.integrator("joint_replay", "cvodes", dae, t_prev, [t], opts)
+            F = _segment_integrator(model, gains, (round((t - t0) / T, 12),), rtol, atol,
+                                    round((t_prev - t0) / T, 12))
             x = np.asarray(F(x0=x, p=c)["xf"]).ravel()
         except RuntimeError:
             raise SimulationDiverged(t_prev, x[:model.state.size],
