@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import positive_int
+from .common import number_list, positive_int
 
 
 def _add_config(p: argparse.ArgumentParser) -> None:
@@ -81,6 +81,12 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
         p.add_argument("--fold-parameters", action="store_true",
                        help="with --urdf: the robot's numbers folded into the kernels (no p "
                             "input): fewer operations, a new export for new numbers")
+        p.add_argument("--controller", choices=["msac", "nonadaptive", "sli"], default=None,
+                       help="with --urdf: the embedded controller of this joint-space law "
+                            "(its gains by the stated rule at --q) instead of the kernels")
+        p.add_argument("--q", type=number_list, default=None, metavar="Q1,Q2,...",
+                       help="with --controller: the configuration the gains are derived at "
+                            "[rad] (default all zeros; write --q=-0.1,... when negative)")
     elif name == "check-c":
         p.add_argument("--samples", type=positive_int, default=1000)
         p.add_argument("--generated", default=None,
@@ -106,6 +112,9 @@ def run(args: argparse.Namespace) -> int:
         return _spatial(args, robot)
     if args.model is not None:
         raise ValueError("--model goes with --urdf (the planar export carries every model)")
+    if getattr(args, "controller", None) or getattr(args, "q", None) is not None:
+        raise ValueError("--controller and --q go with --urdf (the planar export carries "
+                         "its laws' embedded API)")
     if getattr(args, "fold_parameters", False):
         raise ValueError("--fold-parameters goes with --urdf (the planar export keeps its "
                          "parameters an input of every kernel)")
@@ -123,6 +132,10 @@ def _spatial(args: argparse.Namespace, robot) -> int:
     if args.command == "codegen":
         if not args.out:
             raise ValueError("--urdf: give --out DIR (generated_c/ holds the paper's)")
+        if args.controller:
+            return _robot_controller(args, model)
+        if args.q is not None:
+            raise ValueError("--q goes with --controller (the configuration of its gains)")
         files = sc.generate_spatial(Path(args.out), model, folded=args.fold_parameters)
         print(f"wrote {len(files)} files into {args.out} ({robot.name}, {model.n_links} "
               f"joints, the {model.kind_name} model"
@@ -294,4 +307,21 @@ def _c_report(args: argparse.Namespace) -> int:
             check_manifest(gen, config)
     rows = footprint(min_ms=args.min_ms, generated=gen)
     print(as_json(rows) if args.json else format_footprint(rows))
+    return 0
+
+
+def _robot_controller(args: argparse.Namespace, model) -> int:
+    """fjm codegen --urdf ... --controller LAW: the robot's embedded controller."""
+    from ..codegen.spatial_controller import controller_stem, generate_controller
+    from ..control.joint_space import joint_gains
+    if args.fold_parameters:
+        raise ValueError("--fold-parameters: the controller always folds the robot's numbers "
+                         "and its gains in")
+    q0 = args.q if args.q is not None else [0.0] * model.n_links
+    gains = joint_gains(model, args.controller, q0)
+    files = generate_controller(Path(args.out), model, gains)
+    stem = controller_stem(model, gains)
+    print(f"wrote {len(files)} files into {args.out}: {stem}_init, {stem}_step "
+          f"({model.robot.name}, the {model.kind_name} model, joint-space {args.controller}; "
+          f"gains by the rule at q0 = {list(q0)}: {gains.rule})")
     return 0

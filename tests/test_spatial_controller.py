@@ -1,0 +1,162 @@
+"""The embedded controller of a spatial robot (codegen.spatial_controller): generated
+under the strict flags, stepped in C bit for bit as the CasADi kernel in Python, every
+refusal its status, and its step time."""
+
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import fjmodel as fj
+from fjmodel.codegen.generate import _statuses
+from fjmodel.codegen.spatial_controller import (controller_kernel, controller_stem,
+                                                generate_controller)
+from fjmodel.codegen.toolchain import GENERATED, STRICT_C
+from fjmodel.core.urdf import example_urdf
+from fjmodel.sim.joint_moves import read_joint_trajectory
+from fjmodel.sim.robot_run import simulate_robot
+
+pytestmark = pytest.mark.slow
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+READY = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+STATUS = {c: i for i, (_, c) in enumerate(_statuses())}
+
+DRIVER = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <math.h>
+#include <string.h>
+#include <time.h>
+#include "STEM.h"
+#define N UP_N_JOINTS
+#define NX UP_N_X
+int main(int argc, char **argv) {
+  static STEM_t c, zero;
+  double q0[N], x[NX], qd[N], dqd[N], ddqd[N], tau[N], dt, bad[NX];
+  int i, k, steps;
+  FILE *in = fopen(argv[1], "r");
+  (void)argc;
+  for (i = 0; i < N; ++i) if (fscanf(in, "%lf", &q0[i]) != 1) return 90;
+  if (fscanf(in, "%lf %d", &dt, &steps) != 2) return 91;
+  printf("init %d\n", STEM_init(&c, q0));
+  for (k = 0; k < steps; ++k) {
+    for (i = 0; i < NX; ++i) if (fscanf(in, "%lf", &x[i]) != 1) return 92;
+    for (i = 0; i < N; ++i) if (fscanf(in, "%lf %lf %lf", &qd[i], &dqd[i], &ddqd[i]) != 3) return 93;
+    printf("step %d", STEM_step(&c, dt, x, qd, dqd, ddqd, tau));
+    for (i = 0; i < N; ++i) printf(" %.17g", tau[i]);
+    printf("\n");
+  }
+  /* refusals */
+  printf("null %d\n", STEM_step(&c, dt, NULL, qd, dqd, ddqd, tau));
+  printf("uninit %d\n", STEM_step(&zero, dt, x, qd, dqd, ddqd, tau));
+  printf("dt0 %d\n", STEM_step(&c, 0.0, x, qd, dqd, ddqd, tau));
+  printf("dtbig %d\n", STEM_step(&c, 2 * UP_MAX_DT, x, qd, dqd, ddqd, tau));
+  memcpy(bad, x, sizeof bad); bad[0] = NAN;
+  printf("nan %d\n", STEM_step(&c, dt, bad, qd, dqd, ddqd, tau));
+  memcpy(bad, x, sizeof bad); bad[N] = 1e3;
+  printf("rate %d\n", STEM_step(&c, dt, bad, qd, dqd, ddqd, tau));
+  memcpy(bad, x, sizeof bad); bad[2 * N] += 2.0;
+  printf("torsion %d\n", STEM_step(&c, dt, bad, qd, dqd, ddqd, tau));
+  {
+    double bqd[N], bdqd[N];
+    memcpy(bqd, qd, sizeof bqd); memcpy(bdqd, dqd, sizeof bdqd);
+    bqd[0] += 1.0; bdqd[0] += 10.0;     /* an error far beyond the torque's limit */
+    printf("torque %d\n", STEM_step(&c, dt, x, bqd, bdqd, ddqd, tau));
+  }
+  {
+    struct timespec a, b;
+    long r;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    for (r = 0; r < 20000; ++r) { x[0] += 1e-12; STEM_step(&c, dt, x, qd, dqd, ddqd, tau); }
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    printf("ns %.1f\n", ((b.tv_sec - a.tv_sec) * 1e9 + (b.tv_nsec - a.tv_nsec)) / 20000.0);
+  }
+  return 0;
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def panda():
+    robot = fj.load_robot(example_urdf("panda"),
+                          drives=ROOT / "examples" / "robots" / "panda_drives.toml",
+                          locked=("panda_finger_joint1", "panda_finger_joint2"))
+    return fj.build_model("linear", robot)
+
+
+@pytest.mark.parametrize("law", ["msac", "nonadaptive", "sli"])
+def test_the_c_controller_is_the_kernel_step_for_step(panda, law, tmp_path):
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not installed")
+    gains = fj.joint_gains(panda, law, READY)
+    gen = tmp_path / "gen"
+    generate_controller(gen, panda, gains)
+    stem = controller_stem(panda, gains)
+    (tmp_path / "driver.c").write_text(DRIVER.replace("STEM", stem).replace("UP", stem.upper()))
+    exe = tmp_path / "driver"
+    objs = []
+    for src in [gen / f"{stem}_kernel.c", gen / f"{stem}.c", tmp_path / "driver.c"]:
+        extra = GENERATED if src.name.endswith("_kernel.c") else ()
+        obj = tmp_path / f"{src.stem}.o"
+        r = subprocess.run(["gcc", *STRICT_C, *extra, "-O2", f"-I{gen}", "-c", str(src), "-o",
+                            str(obj)], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        objs.append(str(obj))
+    subprocess.run(["gcc", *objs, "-lm", "-o", str(exe)], check=True)
+    # the inputs: the samples of a Python run along the Panda's moves
+    moves = read_joint_trajectory(ROOT / "examples" / "robots" / "panda_moves.toml", 7)
+    run = simulate_robot(panda, moves, gains, t_end=1.0)
+    dt, steps = float(run.t[1] - run.t[0]), len(run.t)     # the samples are dt apart
+    rows = []
+    for k in range(steps):            # the run's state and command at each of its samples
+        qd, dqd = moves.command(run.t[k])
+        rows.append((run.x[k], np.column_stack([qd - run.x[k][:7], dqd, np.zeros(7)])))
+    def text(values):
+        return " ".join(repr(float(v)) for v in values)
+    lines = [text(READY), f"{dt!r} {steps}"]
+    for x, cmd in rows:
+        cmd = np.column_stack([np.array(x[:7]) + cmd[:, 0], cmd[:, 1], cmd[:, 2]])
+        lines.append(text(x) + " " + text(cmd.ravel()))
+    (tmp_path / "in.txt").write_text("\n".join(lines) + "\n")
+    out = subprocess.run([str(exe), str(tmp_path / "in.txt")], capture_output=True,
+                         text=True, check=True).stdout.splitlines()
+    assert out[0] == "init 0"
+    # Python: the same kernel, the same inputs, the state carried the same way
+    f = controller_kernel(panda, gains)
+    from fjmodel.control.joint_space import law_initial_state
+    xr, z = np.r_[READY, np.zeros(7)], law_initial_state(panda, gains)
+    for k, (x, cmd) in enumerate(rows):
+        qd = np.array(x[:7]) + cmd[:, 0]
+        tau, xr, z = (np.asarray(v).ravel() for v in f(x, qd, cmd[:, 1], cmd[:, 2], xr, z, dt))
+        code, *c_tau = out[1 + k].split()[1:]
+        assert code == "0" and np.array_equal(np.array(c_tau, dtype=float), tau), k
+    codes = dict(line.split() for line in out[1 + steps:] if not line.startswith("ns"))
+    assert int(codes["null"]) == STATUS["FJ_ERR_NULL"]
+    assert int(codes["uninit"]) == STATUS["FJ_ERR_NOT_INITIALIZED"]
+    assert int(codes["dt0"]) == int(codes["dtbig"]) == STATUS["FJ_ERR_BAD_DT"]
+    assert int(codes["nan"]) == STATUS["FJ_ERR_NONFINITE_INPUT"]
+    assert int(codes["rate"]) == int(codes["torsion"]) == STATUS["FJ_ERR_IMPLAUSIBLE_STATE"]
+    assert int(codes["torque"]) == STATUS["FJ_ERR_TORQUE_BOUND"]
+    ns = float(re.search(r"^ns ([\d.]+)", "\n".join(out), re.M).group(1))
+    print(f"{stem}: {ns:.0f} ns per step")
+    assert ns > 0
+
+
+def test_fjm_codegen_writes_the_controller(tmp_path, capsys):
+    from conftest import check_cli_error
+
+    from fjmodel.cli import main
+    robot = ["--urdf", str(example_urdf("panda")), "--drives",
+             str(ROOT / "examples" / "robots" / "panda_drives.toml"), "--lock",
+             "panda_finger_joint1,panda_finger_joint2"]
+    q = "--q=" + ",".join(map(str, READY))
+    assert main(["codegen", *robot, "--controller", "msac", q, "--out", str(tmp_path / "c")]) == 0
+    assert "fj_panda_linear_msac_step" in capsys.readouterr().out
+    header = (tmp_path / "c" / "fj_panda_linear_msac.h").read_text()
+    assert "FJ_PANDA_LINEAR_MSAC_ERR_TORQUE_BOUND 10" in header and "lowest joint" in header
+    check_cli_error(["codegen", "--controller", "msac", "--out", str(tmp_path / "d")],
+                    "--controller and --q go with --urdf", 2, capsys)
+    check_cli_error(["codegen", *robot, q, "--out", str(tmp_path / "e")],
+                    "--q goes with --controller", 2, capsys)
