@@ -86,8 +86,17 @@ def panda():
     return fj.build_model("linear", robot)
 
 
+@pytest.fixture(scope="module")
+def panda_runs(panda):
+    """A second of the Panda's moves under MSAC and the nonadaptive law (the states the C
+    is fed; Slotine–Li's are the nonadaptive run's, its own Python run is the slow one)."""
+    moves = read_joint_trajectory(ROOT / "examples" / "robots" / "panda_moves.toml", 7)
+    return {law: (moves, simulate_robot(panda, moves, fj.joint_gains(panda, law, READY),
+                                        t_end=1.0)) for law in ("msac", "nonadaptive")}
+
+
 @pytest.mark.parametrize("law", ["msac", "nonadaptive", "sli"])
-def test_the_c_controller_is_the_kernel_step_for_step(panda, law, tmp_path):
+def test_the_c_controller_is_the_kernel_step_for_step(panda, panda_runs, law, tmp_path):
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
     gains = fj.joint_gains(panda, law, READY)
@@ -100,14 +109,15 @@ def test_the_c_controller_is_the_kernel_step_for_step(panda, law, tmp_path):
     for src in [gen / f"{stem}_kernel.c", gen / f"{stem}.c", tmp_path / "driver.c"]:
         extra = GENERATED if src.name.endswith("_kernel.c") else ()
         obj = tmp_path / f"{src.stem}.o"
-        r = subprocess.run(["gcc", *STRICT_C, *extra, "-O2", f"-I{gen}", "-c", str(src), "-o",
+        # -O1: the equality is the point here (Slotine-Li's kernel takes 8 s at -O2; the
+        # README's step times are -O2's)
+        r = subprocess.run(["gcc", *STRICT_C, *extra, "-O1", f"-I{gen}", "-c", str(src), "-o",
                             str(obj)], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
         objs.append(str(obj))
     subprocess.run(["gcc", *objs, "-lm", "-o", str(exe)], check=True)
     # the inputs: the samples of a Python run along the Panda's moves
-    moves = read_joint_trajectory(ROOT / "examples" / "robots" / "panda_moves.toml", 7)
-    run = simulate_robot(panda, moves, gains, t_end=1.0)
+    moves, run = panda_runs["msac" if law == "msac" else "nonadaptive"]
     dt, steps = float(run.t[1] - run.t[0]), len(run.t)     # the samples are dt apart
     rows = []
     for k in range(steps):            # the run's state and command at each of its samples
