@@ -154,7 +154,10 @@ def test_valgrind_memcheck_reports_no_errors(gcc_build):
     if shutil.which("valgrind") is None:
         pytest.skip("valgrind not installed (apt-get install valgrind)")
     wrapper = ["valgrind", "--error-exitcode=9", "--leak-check=full", "-q"]
-    run = run_harness(gcc_build.sim, "nonlinear", "msac", mode="sampled", wrapper=wrapper)
+    # a whole lap, every corner, at a 5-ms sample (12,000 controller steps: valgrind runs
+    # ~50x slower than the 1-kHz lap's 60,000 would take)
+    run = run_harness(gcc_build.sim, "nonlinear", "msac", mode="sampled", steps=3000,
+                      wrapper=wrapper)
     assert "ERROR SUMMARY" not in run["stderr"] or "0 errors" in run["stderr"]
     r = _api_test(gcc_build, wrapper)
     assert r.returncode == 0, r.stderr
