@@ -109,9 +109,10 @@ def test_the_c_controller_is_the_kernel_step_for_step(panda, panda_runs, law, tm
     for src in [gen / f"{stem}_kernel.c", gen / f"{stem}.c", tmp_path / "driver.c"]:
         extra = GENERATED if src.name.endswith("_kernel.c") else ()
         obj = tmp_path / f"{src.stem}.o"
-        # -O1: the equality is the point here (Slotine-Li's kernel takes 8 s at -O2; the
-        # README's step times are -O2's)
-        r = subprocess.run(["gcc", *STRICT_C, *extra, "-O1", f"-I{gen}", "-c", str(src), "-o",
+        # the equality is the point here: Slotine-Li's 0.5-MB kernel at -O0 (8 s at -O2;
+        # the README's step times are -O2's)
+        opt = "-O0" if law == "sli" and src.name.endswith("_kernel.c") else "-O1"
+        r = subprocess.run(["gcc", *STRICT_C, *extra, opt, f"-I{gen}", "-c", str(src), "-o",
                             str(obj)], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
         objs.append(str(obj))
