@@ -186,3 +186,44 @@ def test_the_tip_follows_a_task_space_line(panda):
     line = task_line(panda, READY, p0 + [0.0, 0.2, -0.1], 2.0)
     run = simulate_robot(panda, line, joint_gains(panda, "nonadaptive", READY))
     assert run.tip_error_m().max() < 5e-3 and run.metrics()["reached"]
+
+
+@pytest.mark.parametrize("law", ["nonadaptive", "msac", "sli"])
+def test_the_closed_loop_linearized_at_rest(panda, law):
+    """At rest in READY the closed loop is at equilibrium (residual ~0) and stable under
+    each law with the rule's gains; the plant's lowest elastic mode is the rule's
+    resonance (damped slightly by the joints' damping); Slotine–Li's adaptation leaves
+    marginal poles."""
+    from fjmodel.control.joint_space import _lowest_resonance
+    from fjmodel.sim.robot_stability import linearize_robot
+    g = joint_gains(panda, law, READY)
+    ref = joint_gains(panda, "nonadaptive", READY)
+    frozen = [*ref.kp, *ref.kd] if law == "msac" else None
+    lin = linearize_robot(panda, g, READY, frozen)
+    s = lin.summary()
+    assert s["equilibrium_residual"] < 1e-9 and s["stable"], s
+    assert s["lowest_joint_resonance_rad_s"] == _lowest_resonance(panda, READY)
+    assert (s["marginal_poles"] > 0) == (law == "sli")
+    if law == "msac":       # with K_I = 0 at rest MSAC has no stiffness: not stable
+        assert not linearize_robot(panda, g, READY).summary()["stable"]
+    ss = lin.to_control()
+    assert ss.nstates == lin.A.shape[0] and ss.ninputs == 7 and ss.noutputs == 7
+
+
+@pytest.mark.slow
+def test_fjm_stability_urdf(capsys):
+    import json
+
+    from fjmodel.cli import main
+    robot = ["--urdf", str(example_urdf("panda")), "--drives", str(DRIVES), "--lock", FINGERS]
+    q = "--q=" + ",".join(map(str, READY))
+    assert main(["stability", "--model", "linear", *robot, "--controller", "msac", q,
+                 "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["stable"] and s["closed_loop_max_real"] < 0 and "gains_rule" in s
+    check_cli_error(["stability", "--model", "linear", *robot, "--controller", "msac",
+                     "--kp", "1:2:2"], "--kp is the planar map's", 2, capsys)
+    check_cli_error(["stability", "--model", "linear", *robot], "give --controller", 2,
+                    capsys)
+    check_cli_error(["stability", "--model", "linear", "--controller", "msac"],
+                    "--controller and --q go with --urdf", 2, capsys)

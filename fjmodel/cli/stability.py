@@ -12,8 +12,8 @@ from ..control.presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KP
 from ..files import check_output
 from ..sim.trajectory import default_square, path_configurations
 from ..study.scenarios import paper_interpretation
-from .common import (add_arm_arguments, add_robot_arguments, arm_model, positive_int,
-                     refuse_robot)
+from .common import (add_arm_arguments, add_robot_arguments, arm_model, number_list,
+                     positive_int, robot_from_args)
 
 __all__ = ["add_arguments", "run", "parse_range"]
 
@@ -54,10 +54,20 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                         "of its edge, then its corners; 0: none; default 4)")
     p.add_argument("--plot", default=None, help="the map as .png")
     p.add_argument("--json", action="store_true")
+    p.add_argument("--controller", choices=["msac", "nonadaptive", "sli"], default=None,
+                   help="with --urdf: the joint-space law whose closed loop is linearized "
+                        "at rest in --q (its gains by the stated rule there)")
+    p.add_argument("--q", type=number_list, default=None, metavar="Q1,Q2,...",
+                   help="with --urdf: the configuration [rad] (default all zeros)")
 
 
 def run(args: argparse.Namespace) -> int:
-    refuse_robot(args, "stability")
+    robot = robot_from_args(args)
+    if robot is not None:
+        return _robot(args, robot)
+    if args.controller or args.q is not None:
+        raise ValueError("--controller and --q go with --urdf (a planar arm's map is over "
+                         "the constant gains --kp, --kd)")
     plot = check_output(args.plot, (".png",), "--plot") if args.plot else None
     kp, kd = parse_range(args.kp, "kp"), parse_range(args.kd, "kd")
     model = arm_model(args.model, args)
@@ -117,3 +127,49 @@ def _finite(value):
     if isinstance(value, float) and not np.isfinite(value):
         return None
     return value
+
+
+#: the planar map's options, which the robot's linearization does not take
+_MAP_ONLY = {"kp": "0:40:41", "kd": "0:40:81", "kv": PAPER_KV, "kn": NULL_SPACE_DAMPING,
+             "gc": GRAVITY_COMPENSATION, "side": None, "points": 24, "check": 4,
+             "plot": None}
+
+
+def _robot(args: argparse.Namespace, robot) -> int:
+    """fjm stability --urdf: the plant and the joint-space closed loop linearized at rest
+    (``sim.robot_stability``)."""
+    from ..control.joint_space import joint_gains
+    from ..core.spatial import build_spatial_model
+    from ..sim.robot_stability import linearize_robot
+    given = [k for k, default in _MAP_ONLY.items() if getattr(args, k) != default]
+    if given:
+        raise ValueError(f"--{given[0]} is the planar map's; a --urdf robot is linearized at "
+                         "rest in --q under --controller")
+    if not args.controller:
+        raise ValueError("--urdf: give --controller msac, nonadaptive or sli (the joint-space "
+                         "law of the closed loop)")
+    model = build_spatial_model(args.model, robot)
+    q0 = args.q if args.q is not None else [0.0] * model.n_links
+    gains = joint_gains(model, args.controller, q0)
+    frozen = None
+    if args.controller == "msac":     # its Γ e² vanish at rest: K_I frozen at the rule's
+        ref = joint_gains(model, "nonadaptive", q0)
+        frozen = [*ref.kp, *ref.kd]
+    s = linearize_robot(model, gains, q0, frozen).summary()
+    s["gains_rule"] = gains.rule
+    if frozen is not None:
+        s["law_state"] = "frozen at K_Ip = Kp, K_Id = Kd of the rule (MSAC's adaptive " \
+                         "gains vanish at rest)"
+    if args.json:
+        print(json.dumps(s, indent=1))
+        return 0
+    print(f"{robot.name}, the {args.model} model at rest in q0 = {list(q0)}, joint-space "
+          f"{args.controller} (gains: {gains.rule})")
+    print(f"  plant: lowest joint resonance {s['lowest_joint_resonance_rad_s']:.4g} rad/s; "
+          f"slowest oscillation with the torque held {s['plant_slowest_oscillation_rad_s']:.4g}"
+          f" rad/s (damping ratio {s['its_damping_ratio']:.3g})")
+    print(f"  the law's state: {s['law_state']}")
+    print(f"  closed loop: largest real part {s['closed_loop_max_real']:.4g} 1/s, "
+          f"{s['marginal_poles']} marginal poles (an adaptation without leakage), "
+          f"{'stable' if s['stable'] else 'UNSTABLE'}")
+    return 0 if s["stable"] else 1
