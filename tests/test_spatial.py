@@ -425,3 +425,13 @@ def test_a_folded_export_checks_and_refuses_other_numbers(tmp_path, capsys):
                  "--generated", str(gen)]) == 2
     err = capsys.readouterr().err
     assert "other numbers folded in" in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_default_task_frame_is_not_a_locked_finger():
+    """The last frame of the last moving body, except those a locked joint carries: the
+    Panda with its fingers locked works at its hand's TCP, not at a fingertip."""
+    robot = load_robot(example_urdf("panda"), locked=FINGERS)
+    assert robot.task_frame == "panda_hand_tcp"
+    assert load_robot(example_urdf("ur5")).task_frame == "tool0"
+    assert load_robot(example_urdf("panda"), locked=FINGERS,
+                      task_frame="panda_link8").task_frame == "panda_link8"

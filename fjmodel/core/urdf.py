@@ -131,7 +131,8 @@ def load_robot(urdf, drives=None, locked=(), gravity=None, task_frame: str | Non
     gravity : 3 numbers, optional
         m/s² in the base frame (default: the drives file's, else (0, 0, −9.81)).
     task_frame : str, optional
-        The frame whose origin is the task space (default: the last link's).
+        The frame whose origin is the task space (default: the last frame of the last
+        moving body not carried by a locked joint: a gripper's locked fingers are not it).
     """
     path = input_path(urdf, "load_robot")
     if not path.is_file():
@@ -154,15 +155,19 @@ def load_robot(urdf, drives=None, locked=(), gravity=None, task_frame: str | Non
     moving, frames, bodies = [], [], []
     masses: list[_Mass] = []
 
-    def visit(link_name: str, body: int, T: np.ndarray) -> None:
+    gripper: set[str] = set()                  # frames carried by a locked joint
+
+    def visit(link_name: str, body: int, T: np.ndarray, held: bool = False) -> None:
         frames.append(Frame(link_name, body, T.copy()))
+        if held:
+            gripper.add(link_name)
         if body >= 0:
             masses[body].add(links[link_name].inertial, T, f"{path}: link {link_name!r}")
         free = []
         for j in children.get(link_name, []):
             origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
             if j.type == "fixed" or j.name in locked:
-                visit(j.child, body, T @ origin)
+                visit(j.child, body, T @ origin, held or j.name in locked)
                 continue
             if j.mimic is not None:
                 raise ValueError(f"{path}: joint {j.name!r} mimics {j.mimic.joint!r}: lock it "
@@ -194,7 +199,8 @@ def load_robot(urdf, drives=None, locked=(), gravity=None, task_frame: str | Non
     drive_list = drives_from_dict(spec, [j.name for j in moving],
                                   str(drives) if drives is not None else "drives") \
         if drives is not None else None
-    task = task_frame or next(f.name for f in reversed(frames) if f.body == len(moving) - 1)
+    last = [f.name for f in frames if f.body == len(moving) - 1]
+    task = task_frame or next((f for f in reversed(last) if f not in gripper), last[-1])
     return Robot(Path(path).stem, tuple(moving), tuple(bodies), tuple(frames),
                  tuple(robot_gravity), drive_list, task, str(path))
 
