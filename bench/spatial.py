@@ -2,7 +2,8 @@
 and C per call beside Pinocchio's symbolic ABA (``bench.peers``: casadi_kin_dyn, in an
 environment of its own) and ADAM's CasADi ABA (when ADAM is importable) for the UR5, the
 Panda and planar chains of n = 2 … 12 with the growth exponents, and the Python per-call
-paths beside Pinocchio's `aba`; writes BENCHMARKS-spatial.md.
+paths beside Pinocchio's `aba`, and the step time of the Panda's embedded controllers;
+writes BENCHMARKS-spatial.md.
 
     python -m bench.spatial
 """
@@ -150,6 +151,73 @@ def peer_section() -> list[str]:
     return L
 
 
+_STEP_TIMER = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <time.h>
+#include "STEM.h"
+static const double Q0[] = {Q0S};
+static const double X0[] = {X0S};
+int main(void) {
+  static STEM_t c;
+  double x[UP_N_X], qd[UP_N_JOINTS], z[UP_N_JOINTS] = {0}, tau[UP_N_JOINTS], best = 1e300;
+  long k;
+  int i, r, rc = 0;
+  for (i = 0; i < UP_N_X; ++i) x[i] = X0[i];
+  for (i = 0; i < UP_N_JOINTS; ++i) qd[i] = Q0[i];
+  if (STEM_init(&c, Q0) != 0) return 90;
+  for (r = 0; r < 5; ++r) {
+    struct timespec a, b;
+    double ns;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    for (k = 0; k < 20000; ++k) { x[0] += 1e-12; rc |= STEM_step(&c, 1e-3, x, qd, z, z, tau); }
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    ns = ((b.tv_sec - a.tv_sec) * 1e9 + (b.tv_nsec - a.tv_nsec)) / 20000.0;
+    if (ns < best) best = ns;
+  }
+  printf("%.1f %d\n", best, rc);
+  return 0;
+}
+"""
+
+
+def controller_section() -> list[str]:
+    """ns per step of the Panda's embedded joint-space controllers (``fjm codegen --urdf
+    --controller``), the API with its checks, gcc -O2, best of 5 × 20,000 steps at rest."""
+    import subprocess
+
+    from fjmodel.codegen.spatial_controller import controller_stem, generate_controller
+    from fjmodel.codegen.toolchain import GENERATED, STRICT_C
+    robot = fj.load_robot(example_urdf("panda"), locked=FINGERS,
+                          drives=ROOT / "examples" / "robots" / "panda_drives.toml")
+    m = fj.build_model("linear", robot)
+    q0 = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+    L = ["", "## The embedded controller of the Panda (joint space), per step", "",
+         "`fjm codegen --urdf ... --controller LAW --q=READY`: the API (every check) and its "
+         "kernel, gcc -O2, best of 5 × 20,000 steps at rest in the ready pose.", "",
+         "| law | ns per step | kernel C [kB] |", "|---|---|---|"]
+    for law in ("nonadaptive", "msac", "sli"):
+        gen = Path(tempfile.mkdtemp()) / "gen"
+        generate_controller(gen, m, fj.joint_gains(m, law, q0))
+        stem = controller_stem(m, fj.joint_gains(m, law, q0))
+        main_c = gen.parent / "timer.c"
+        main_c.write_text(_STEP_TIMER.replace("STEM", stem).replace("UP", stem.upper())
+                          .replace("Q0S", ", ".join(map(repr, q0)))
+                          .replace("X0S", ", ".join(repr(float(v))
+                                                    for v in m.rest_state(q0))))
+        exe = gen.parent / "timer"
+        subprocess.run(["gcc", *STRICT_C, *GENERATED, "-O2", f"-I{gen}", str(main_c),
+                        str(gen / f"{stem}.c"), str(gen / f"{stem}_kernel.c"), "-lm", "-o",
+                        str(exe)], check=True, capture_output=True)
+        ns, rc = subprocess.run([str(exe)], capture_output=True, text=True,
+                                check=True).stdout.split()
+        if rc != "0":
+            raise RuntimeError(f"the {law} controller refused a step at rest ({rc})")
+        size = (gen / f"{stem}_kernel.c").stat().st_size / 1e3
+        L.append(f"| {law} | {float(ns):.0f} | {size:.0f} |")
+    return L
+
+
 def main() -> int:
     rows, calls = [], []
     drives = ROOT / "examples" / "robots" / "panda_drives.toml"
@@ -209,6 +277,7 @@ def main() -> int:
     for label, cas, one, many, pin_us in calls:
         L.append(f"| {label} | {cas:.1f} | {one:.1f} | {many:.2f} | "
                  f"{'-' if pin_us is None else f'{pin_us:.1f}'} |")
+    L += controller_section()
     L += peer_section()
     (ROOT / "BENCHMARKS-spatial.md").write_text("\n".join(L) + "\n")
     print("\n".join(L))

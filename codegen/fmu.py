@@ -40,7 +40,6 @@ from xml.sax.saxutils import quoteattr
 
 import casadi as ca
 
-from fjmodel import __version__
 from fjmodel.control.closed_loop import ClosedLoopLayout, closed_loop
 from fjmodel.control.law import law_named
 from fjmodel.control.limits import OperatingLimits

@@ -8,7 +8,6 @@ The counts by area are in ``CASES`` (test_the_new_areas_hold_enough_cases)."""
 
 import math
 import shutil
-import sys
 from pathlib import Path
 
 import numpy as np

@@ -67,5 +67,6 @@ def test_panda_elastic(tmp_path):
 def test_panda_moves(tmp_path):
     pytest.importorskip("yourdfpy")
     out = _run("robots/panda_moves.py", tmp_path)
-    assert out.count("(reached)") == 2 and "lowest joint resonance" in out
+    assert out.count("(reached)") == 3 and "lowest joint resonance" in out
+    assert "panda_hand_tcp along a 22-cm line" in out
     assert (tmp_path / "panda_moves.png").read_bytes()[:4] == b"\x89PNG"

@@ -227,3 +227,57 @@ def test_fjm_stability_urdf(capsys):
                     capsys)
     check_cli_error(["stability", "--model", "linear", "--controller", "msac"],
                     "--controller and --q go with --urdf", 2, capsys)
+
+
+def _bad_inputs(panda):
+    from fjmodel.control.joint_space import JointMsacGains, JointSliGains
+    from fjmodel.sim.robot_stability import linearize_robot
+    from fjmodel.sim.task_paths import task_circle, task_line
+    g = joint_gains(panda, "nonadaptive", READY)
+    moves = hold(READY, 1.0)
+    p0 = panda.frame_position(READY, panda.robot.task_frame)
+    seven = (1.0,) * 7
+    return [
+        (lambda: simulate_robot(panda, moves, g, dt_out=0.0), "dt_out = 0 is out of range"),
+        (lambda: simulate_robot(panda, moves, g, rtol=0.0), "rtol = 0 is out of range"),
+        (lambda: simulate_robot(panda, moves, g, t_end=2.0), "t_end = 2 is out of range"),
+        (lambda: simulate_robot(panda, [READY], g), "trajectory must be a JointTrajectory"),
+        (lambda: JointNonadaptiveGains((-1.0,) * 7, seven, seven), "kp[0] = -1 is out of range"),
+        (lambda: JointNonadaptiveGains(seven, seven, seven, gc=2.0), "gc = 2 is out of range"),
+        (lambda: JointNonadaptiveGains(seven, (1.0,) * 6, seven), "kd: expected 7 finite"),
+        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=0.0), "wn = 0 is out"),
+        (lambda: JointSliGains(seven, seven, seven, prior=-1.0), "prior = -1 is out of range"),
+        (lambda: JointTrajectory((READY,), ()), "one waypoint needs a dwell > 0"),
+        (lambda: JointTrajectory((READY, READY), (1.0,), (0.0, -1.0)), "dwells[1] = -1"),
+        (lambda: task_line(panda, READY, p0, 0.0), "duration = 0 is out of range"),
+        (lambda: task_line(panda, READY, p0, 1.0, dt=0.0), "dt = 0 is out of range"),
+        (lambda: task_line(panda, READY, [0.0, 0.0], 1.0), "end: expected 3 finite"),
+        (lambda: task_circle(panda, READY, p0, [0.0, 0.0, 0.0], 1.0), "axis must not be zero"),
+        (lambda: task_circle(panda, READY, p0, [1.0, 0.0, 0.0], 1.0), "radius 0"),
+        (lambda: linearize_robot(fj.build_model("rigid", panda.robot), g, READY),
+         "a flexible model of a robot"),
+        (lambda: linearize_robot(panda, joint_gains(panda, "msac", READY), READY, [0.0] * 3),
+         "frozen_law_state: expected 14 finite"),
+    ]
+
+
+def test_each_bad_value_is_one_line(panda):
+    for make, message in _bad_inputs(panda):
+        with pytest.raises(ValueError) as err:
+            make()
+        assert message in str(err.value) and "\n" not in str(err.value), (message, err.value)
+
+
+@pytest.mark.slow
+def test_the_joint_law_options_refuse_bad_values(capsys, tmp_path):
+    robot = ["--urdf", str(example_urdf("panda")), "--drives", str(DRIVES), "--lock", FINGERS]
+    check_cli_error(["codegen", *robot, "--controller", "msac", "--q=0,0", "--out",
+                     str(tmp_path / "c")], "q0: expected 7 finite numbers", 2, capsys)
+    check_cli_error(["stability", "--model", "linear", *robot, "--controller", "sli",
+                     "--q=0,0,0"], "q0: expected 7 finite numbers", 2, capsys)
+    check_cli_error(["simulate", "--model", "linear", "--controller", "nonadaptive", *robot,
+                     "--trajectory", str(MOVES), "--wn", "5"],
+                    "--wn and --xi set MSAC's reference model", 2, capsys)
+    check_cli_error(["simulate", "--model", "linear", "--controller", "msac", *robot,
+                     "--trajectory", str(MOVES), "--dt-out", "0"], "dt_out = 0 is out of range",
+                    2, capsys)

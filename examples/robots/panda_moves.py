@@ -11,10 +11,14 @@ resonance), the tracking errors, torsions and torques.
 3. ``joint_gains(model, law, q0)``: the rule, printed; ``simulate_robot``: the run.
 4. A figure (``panda_moves.png``): the joints' tracking error, the torsions q_m − q and the
    motor torques under both laws.
+5. Slotine–Li from the robot's base parameters on the same moves, and the hand's TCP along
+   a 22-cm straight line in 2 s (``fj.task_line``) under the nonadaptive law: how far it
+   strays from the line.
 """
 
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import matplotlib
@@ -32,6 +36,17 @@ from fjmodel.sim.robot_run import joint_gains, simulate_robot  # noqa: E402
 HERE = Path(__file__).resolve().parent
 
 
+def _report(law, model, moves, gains):
+    t = time.perf_counter()
+    run = simulate_robot(model, moves, gains)
+    m = run.metrics()
+    print(f"{law}: max error {m['max_error_rad']:.3g} rad, final "
+          f"{m['final_error_rad']:.2e} rad ({'reached' if m['reached'] else 'NOT reached'}), "
+          f"peak torque {max(m['peak_torque_Nm']):.1f} N·m, {time.perf_counter() - t:.2f} s "
+          f"for {moves.duration:g} s")
+    return run
+
+
 def main(out: Path) -> None:
     robot = fj.load_robot(example_urdf("panda"), drives=HERE / "panda_drives.toml",
                           locked=("panda_finger_joint1", "panda_finger_joint2"))
@@ -40,11 +55,7 @@ def main(out: Path) -> None:
     fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
     for col, law in enumerate(("nonadaptive", "msac")):
         gains = joint_gains(model, law, moves.waypoints[0])
-        run = simulate_robot(model, moves, gains)
-        m = run.metrics()
-        print(f"{law}: max error {m['max_error_rad']:.4f} rad, final "
-              f"{m['final_error_rad']:.2e} rad ({'reached' if m['reached'] else 'NOT reached'}"
-              f"), peak torque {max(m['peak_torque_Nm']):.1f} N·m")
+        run = _report(law, model, moves, gains)
         if col == 0:
             print(f"gains rule: {gains.rule}")
         n = model.n_links
@@ -56,6 +67,13 @@ def main(out: Path) -> None:
         axes[row, 0].set_ylabel(label)
     for ax in axes[2]:
         ax.set_xlabel("t [s]")
+    _report("sli", model, moves, joint_gains(model, "sli", moves.waypoints[0]))
+    q0 = np.array(moves.waypoints[0])
+    p0 = model.frame_position(q0, robot.task_frame)
+    line = fj.task_line(model, q0, p0 + [0.0, 0.2, -0.1], 2.0)
+    run = simulate_robot(model, line, joint_gains(model, "nonadaptive", q0))
+    print(f"{robot.task_frame} along a {np.linalg.norm([0.2, 0.1]) * 100:.0f}-cm line in 2 s "
+          f"(nonadaptive): at most {run.tip_error_m().max() * 1e3:.2f} mm off it")
     fig.tight_layout()
     out.mkdir(parents=True, exist_ok=True)
     save_figure(fig, out / "panda_moves.png", dpi=90)

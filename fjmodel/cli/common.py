@@ -67,6 +67,24 @@ def add_robot_arguments(p: argparse.ArgumentParser) -> None:
                    help="with --urdf: joints held at zero and merged (a gripper's fingers)")
 
 
+def add_joint_law_arguments(p: argparse.ArgumentParser, what: str) -> None:
+    """--controller LAW --q Q1,...: a --urdf robot's joint-space law and the configuration
+    its gains are derived at (``control.joint_space.joint_gains``); ``what`` says what the
+    command does with them."""
+    from ..control.joint_space import JOINT_LAWS
+    p.add_argument("--controller", choices=JOINT_LAWS, default=None,
+                   help=f"with --urdf: the joint-space law {what} (its gains by the stated "
+                        "rule at --q)")
+    p.add_argument("--q", type=number_list, default=None, metavar="Q1,Q2,...",
+                   help="with --urdf and --controller: the configuration the gains are derived "
+                        "at [rad] (default all zeros; write --q=-0.1,... when negative)")
+
+
+def joint_start(args: argparse.Namespace, n: int) -> list[float]:
+    """The configuration of --q, or all zeros."""
+    return list(args.q) if args.q is not None else [0.0] * n
+
+
 def refuse_robot(args: argparse.Namespace, command: str) -> None:
     """A command that serves the planar arms only says so for --urdf, in one line."""
     if getattr(args, "urdf", None):

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import number_list, positive_int
+from .common import add_joint_law_arguments, joint_start, positive_int
 
 
 def _add_config(p: argparse.ArgumentParser) -> None:
@@ -81,12 +81,8 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
         p.add_argument("--fold-parameters", action="store_true",
                        help="with --urdf: the robot's numbers folded into the kernels (no p "
                             "input): fewer operations, a new export for new numbers")
-        p.add_argument("--controller", choices=["msac", "nonadaptive", "sli"], default=None,
-                       help="with --urdf: the embedded controller of this joint-space law "
-                            "(its gains by the stated rule at --q) instead of the kernels")
-        p.add_argument("--q", type=number_list, default=None, metavar="Q1,Q2,...",
-                       help="with --controller: the configuration the gains are derived at "
-                            "[rad] (default all zeros; write --q=-0.1,... when negative)")
+        add_joint_law_arguments(p, "whose embedded controller to write instead of the "
+                                   "kernels")
     elif name == "check-c":
         p.add_argument("--samples", type=positive_int, default=1000)
         p.add_argument("--generated", default=None,
@@ -317,7 +313,7 @@ def _robot_controller(args: argparse.Namespace, model) -> int:
     if args.fold_parameters:
         raise ValueError("--fold-parameters: the controller always folds the robot's numbers "
                          "and its gains in")
-    q0 = args.q if args.q is not None else [0.0] * model.n_links
+    q0 = joint_start(args, model.n_links)
     gains = joint_gains(model, args.controller, q0)
     files = generate_controller(Path(args.out), model, gains)
     stem = controller_stem(model, gains)

@@ -218,8 +218,9 @@ def _robot(args: argparse.Namespace, robot) -> int:
         raise ValueError(f"--{given[0].replace('_', '-')} is the planar closed loop's; a "
                          "--urdf robot runs the joint-space law (--controller, --trajectory, "
                          "--wn, --xi, --t-end, --dt-out, --out, --json)")
-    if args.controller not in ("msac", "nonadaptive", "sli"):
-        raise ValueError("--urdf: give --controller msac, nonadaptive or sli (the "
+    from ..control.joint_space import JOINT_LAWS
+    if args.controller not in JOINT_LAWS:
+        raise ValueError(f"--urdf: give --controller {', '.join(JOINT_LAWS)} (the "
                          "joint-space laws)")
     if not args.trajectory:
         raise ValueError("--urdf: give --trajectory MOVES.toml (joint waypoints: "

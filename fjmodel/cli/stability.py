@@ -12,8 +12,8 @@ from ..control.presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KP
 from ..files import check_output
 from ..sim.trajectory import default_square, path_configurations
 from ..study.scenarios import paper_interpretation
-from .common import (add_arm_arguments, add_robot_arguments, arm_model, number_list,
-                     positive_int, robot_from_args)
+from .common import (add_arm_arguments, add_joint_law_arguments, add_robot_arguments,
+                     arm_model, joint_start, positive_int, robot_from_args)
 
 __all__ = ["add_arguments", "run", "parse_range"]
 
@@ -54,11 +54,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                         "of its edge, then its corners; 0: none; default 4)")
     p.add_argument("--plot", default=None, help="the map as .png")
     p.add_argument("--json", action="store_true")
-    p.add_argument("--controller", choices=["msac", "nonadaptive", "sli"], default=None,
-                   help="with --urdf: the joint-space law whose closed loop is linearized "
-                        "at rest in --q (its gains by the stated rule there)")
-    p.add_argument("--q", type=number_list, default=None, metavar="Q1,Q2,...",
-                   help="with --urdf: the configuration [rad] (default all zeros)")
+    add_joint_law_arguments(p, "whose closed loop is linearized at rest in --q")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -149,7 +145,7 @@ def _robot(args: argparse.Namespace, robot) -> int:
         raise ValueError("--urdf: give --controller msac, nonadaptive or sli (the joint-space "
                          "law of the closed loop)")
     model = build_spatial_model(args.model, robot)
-    q0 = args.q if args.q is not None else [0.0] * model.n_links
+    q0 = joint_start(args, model.n_links)
     gains = joint_gains(model, args.controller, q0)
     frozen = None
     if args.controller == "msac":     # its Γ e² vanish at rest: K_I frozen at the rule's

@@ -40,10 +40,13 @@ import numpy as np
 from ..core.choices import Range, vector
 from . import presets
 
-__all__ = ["JointNonadaptiveGains", "JointMsacGains", "JointSliGains", "joint_gains",
+__all__ = ["JOINT_LAWS", "JointNonadaptiveGains", "JointMsacGains", "JointSliGains",
+           "joint_gains",
            "joint_law", "law_state_size", "law_initial_state",
            "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S"]
 
+#: the joint-space laws (``joint_gains`` names them so)
+JOINT_LAWS = ("nonadaptive", "msac", "sli")
 #: the rule's closed-loop bandwidth: this fraction of the lowest joint resonance
 BANDWIDTH_FRACTION = 0.2
 #: a rigid model has no resonance: this bandwidth [rad/s]
@@ -58,11 +61,14 @@ _GAIN = Range(0, 1e9)
 _SIGMA = Range(0, 1, high_open=True)
 
 
-def _gains(name: str, values, n: int) -> tuple[float, ...]:
-    v = vector(values, n, name)
-    for i, x in enumerate(v):
-        _GAIN.check("joint gains", f"{name}[{i}]", x)
-    return tuple(float(x) for x in v)
+def _per_joint(gains, names: tuple[str, ...]) -> None:
+    """Each of ``names`` a tuple of one gain ≥ 0 per joint (as many as the first has)."""
+    n = len(np.atleast_1d(getattr(gains, names[0])))
+    for name in names:
+        v = vector(getattr(gains, name), n, name)
+        for i, x in enumerate(v):
+            _GAIN.check("joint gains", f"{name}[{i}]", x)
+        object.__setattr__(gains, name, tuple(float(x) for x in v))
 
 
 @dataclass(frozen=True)
@@ -78,9 +84,7 @@ class JointNonadaptiveGains:
     law = "nonadaptive"
 
     def __post_init__(self) -> None:
-        n = len(np.atleast_1d(self.kp))
-        for name in ("kp", "kd", "kv"):
-            object.__setattr__(self, name, _gains(name, getattr(self, name), n))
+        _per_joint(self, ("kp", "kd", "kv"))
         Range(0, 1).check("joint gains", "gc", self.gc)
 
     @property
@@ -107,9 +111,7 @@ class JointMsacGains:
     law = "msac"
 
     def __post_init__(self) -> None:
-        n = len(np.atleast_1d(self.gamma_pp))
-        for name in ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "kv"):
-            object.__setattr__(self, name, _gains(name, getattr(self, name), n))
+        _per_joint(self, ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "kv"))
         Range(0, 1e4, low_open=True, unit="rad/s").check("joint gains", "wn", self.wn)
         Range(0, 10, low_open=True).check("joint gains", "xi", self.xi)
         _SIGMA.check("joint gains", "sigma_p", self.sigma_p)
@@ -137,9 +139,7 @@ class JointSliGains:
     law = "sli"
 
     def __post_init__(self) -> None:
-        n = len(np.atleast_1d(self.lam))
-        for name in ("lam", "kd", "kv"):
-            object.__setattr__(self, name, _gains(name, getattr(self, name), n))
+        _per_joint(self, ("lam", "kd", "kv"))
         Range(0, 1e6).check("joint gains", "gamma", self.gamma)
         Range(0, 10).check("joint gains", "prior", self.prior)
         Range(0, 1e3, low_open=True).check("joint gains", "theta_min", self.theta_min)
@@ -192,8 +192,8 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
     MSAC: Γ_pp = Γ_pi = K_p / e₀², Γ_dp = Γ_di = K_d / ė₀² (e₀ = 0.005 rad, ė₀ = 0.05 rad/s:
     at those errors its proportional gains are K_p and K_d), the reference model at
     ω_n = ω_c with the paper's ξ and σ; Slotine–Li: Λ = ω_c, K_D = M_ii ω_c."""
-    if law not in ("nonadaptive", "msac", "sli"):
-        raise ValueError(f"unknown joint-space law {law!r}; allowed: nonadaptive, msac, sli")
+    if law not in JOINT_LAWS:
+        raise ValueError(f"unknown joint-space law {law!r}; allowed: {', '.join(JOINT_LAWS)}")
     n = model.n_links
     q0 = vector(q0, n, "joint_gains: q0")
     M = np.asarray(model.mass_matrix(q0))

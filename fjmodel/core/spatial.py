@@ -137,7 +137,6 @@ class _Kinematics:
 
 def _chain(robot: Robot, q, dq, P) -> _Kinematics:
     """Poses, velocities and energies of the bodies, recursively (module docstring)."""
-    n = robot.n_joints
     R, p = ca.SX.eye(3), ca.SX.zeros(3)
     w, v = ca.SX.zeros(3), ca.SX.zeros(3)          # in the parent's frame
     g = P[-3:]

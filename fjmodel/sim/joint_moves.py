@@ -35,8 +35,32 @@ _DURATION = Range(0, 1e5, low_open=True, unit="s")
 _DWELL = Range(0, 1e5, unit="s")
 
 
+class _JointPath:
+    """What both joint paths answer from their ``segments()``, ``start`` and ``final``."""
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.start)
+
+    @property
+    def duration(self) -> float:
+        return self.segments()[-1][1]
+
+    def command(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """(q_d, q̇_d) at the time t [s] (held at the end)."""
+        for t0, t1, c in self.segments():
+            if t <= t1:
+                break
+        n = self.n_joints
+        tau = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+        h, dh = _hermite(tau, t1 - t0)
+        blocks = [c[i * n:(i + 1) * n] for i in range(6)]
+        return (sum(hi * b for hi, b in zip(h, blocks)),
+                sum(di * b for di, b in zip(dh, blocks)))
+
+
 @dataclass(frozen=True)
-class JointTrajectory:
+class JointTrajectory(_JointPath):
     """Waypoints (k × n) [rad], the k − 1 move durations [s] and the k dwells [s]."""
 
     waypoints: tuple
@@ -63,10 +87,6 @@ class JointTrajectory:
         object.__setattr__(self, "durations", d)
         object.__setattr__(self, "dwells", dw)
 
-    @property
-    def n_joints(self) -> int:
-        return len(self.waypoints[0])
-
     def segments(self) -> list[tuple[float, float, np.ndarray]]:
         """(t0, t1, [q_a, q_b, q̇_a, q̇_b, q̈_a, q̈_b]) of each move and dwell, in time
         order (rates and accelerations zero: minimum jerk)."""
@@ -90,17 +110,10 @@ class JointTrajectory:
     def final(self) -> np.ndarray:
         return np.array(self.waypoints[-1])
 
-    @property
-    def duration(self) -> float:
-        return self.segments()[-1][1]
-
-    def command(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """(q_d, q̇_d) at the time t [s] (held at the end)."""
-        return _command(self, t)
 
 
 @dataclass(frozen=True)
-class SampledJointTrajectory:
+class SampledJointTrajectory(_JointPath):
     """A joint path through samples (t_k, q_k, q̇_k, q̈_k), quintic between them."""
 
     t: tuple
@@ -123,10 +136,6 @@ class SampledJointTrajectory:
             object.__setattr__(self, k, tuple(map(tuple, a)))
 
     @property
-    def n_joints(self) -> int:
-        return len(self.q[0])
-
-    @property
     def start(self) -> np.ndarray:
         return np.array(self.q[0])
 
@@ -134,30 +143,11 @@ class SampledJointTrajectory:
     def final(self) -> np.ndarray:
         return np.array(self.q[-1])
 
-    @property
-    def duration(self) -> float:
-        return self.t[-1]
-
     def segments(self) -> list[tuple[float, float, np.ndarray]]:
         q, dq, ddq = (np.array(v) for v in (self.q, self.dq, self.ddq))
         return [(self.t[k], self.t[k + 1], np.concatenate([q[k], q[k + 1], dq[k], dq[k + 1],
                                                            ddq[k], ddq[k + 1]]))
                 for k in range(len(self.t) - 1)]
-
-    def command(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """(q_d, q̇_d) at the time t [s] (held at the end)."""
-        return _command(self, t)
-
-
-def _command(path, t):
-    for t0, t1, c in path.segments():
-        if t <= t1:
-            break
-    n = path.n_joints
-    tau = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
-    h, dh = _hermite(tau, t1 - t0)
-    blocks = [c[i * n:(i + 1) * n] for i in range(6)]
-    return sum(hi * b for hi, b in zip(h, blocks)), sum(di * b for di, b in zip(dh, blocks))
 
 
 def _hermite(tau, T):
