@@ -39,7 +39,8 @@ from .registry import ExportConfig
 from .resources import codegen_dir
 from .toolchain import GENERATED, SINGLE, STRICT_C
 
-__all__ = ["Target", "TARGETS", "McuReport", "mcu_report", "format_mcu_report",
+__all__ = ["Target", "TARGETS", "McuReport", "mcu_report", "robot_mcu_report",
+           "format_mcu_report",
            "DOUBLE_HELPER", "STEP_CODE_TARGET", "STACK_TARGET", "STATE_TARGET"]
 
 STEP_CODE_TARGET, STACK_TARGET, STATE_TARGET = 6 * 1024, 512, 256
@@ -91,6 +92,8 @@ class McuReport:
     firmware_text: int
     firmware_data: int
     firmware_bss: int
+    step: str = "fj_msac_step"          #: the step function measured
+    angles_wrapped: bool = True         #: newlib's large-argument path cut (see above)
 
     @property
     def step_code_bytes(self) -> int:
@@ -212,11 +215,7 @@ def mcu_report(target: str = "cortex-m4f", config: ExportConfig | None = None,
     """Cross-compile the controller of ``config`` (default the paper's set-up) for
     ``target`` and measure it: in single precision (``precision="double"`` only to show
     what it would cost, the software double routines the FPU cannot run)."""
-    if target not in TARGETS:
-        raise ValueError(f"--target {target}: allowed {', '.join(TARGETS)}")
-    t = TARGETS[target]
-    if shutil.which(t.cc) is None:
-        raise FileNotFoundError(f"{t.cc} not found: install Debian's {t.package}")
+    t = _target(target)
     precision = Precision.parse(precision)
     config = config or ExportConfig()
     config = replace(config, precision=precision, settings=tuple(
@@ -226,26 +225,73 @@ def mcu_report(target: str = "cortex-m4f", config: ExportConfig | None = None,
     gen = work / "gen"
     generate(gen, config)
     runtime, harness = codegen_dir() / "runtime", codegen_dir() / "harness"
-    warn = [*STRICT_C, *SINGLE, f"-I{gen}", f"-I{runtime}"]
-    sources = [gen / f"{k}.c" for k in _API_KERNELS] + [runtime / "fj_controller.c",
-                                                         harness / "mcu_main.c"]
+    elf = _firmware(t, work, [gen / f"{k}.c" for k in _API_KERNELS],
+                    [runtime / "fj_controller.c", harness / "mcu_main.c"], (gen, runtime))
+    return _measure(t, work, elf, "fj_msac_step", _API_KERNELS, "controller", "params",
+                    angles_wrapped=config.n_links * math.pi < LARGE_ARGUMENT)
+
+
+def _target(target: str) -> Target:
+    if target not in TARGETS:
+        raise ValueError(f"--target {target}: allowed {', '.join(TARGETS)}")
+    t = TARGETS[target]
+    if shutil.which(t.cc) is None:
+        raise FileNotFoundError(f"{t.cc} not found: install Debian's {t.package}")
+    return t
+
+
+def _firmware(t: Target, work: Path, casadi, ours, includes) -> Path:
+    """Compile CasADi's sources ``casadi`` (with its one relaxation, ``GENERATED``) and
+    ``ours`` for ``t`` under the strict and single-precision flags and link them: the
+    firmware's ELF."""
+    warn = [*STRICT_C, *SINGLE, *(f"-I{d}" for d in includes)]
     objects = []
-    for src in sources:
+    for src in [*casadi, *ours]:
         obj = work / f"{src.stem}.o"
-        extra = list(GENERATED) if src.parent == gen else []
+        extra = list(GENERATED) if src in casadi else []
         _run([t.cc, *t.flags, *warn, *extra, "-c", str(src), "-o", str(obj)], work)
         objects.append(obj)
     elf = work / "fw.elf"
     _run([t.cc, *t.flags[:5], *t.link_flags, *map(str, objects), "-lm", "-o", str(elf)], work)
+    return elf
+
+
+def robot_mcu_report(target: str, model, gains, work: Path | None = None) -> McuReport:
+    """Cross-compile a spatial robot's single-precision embedded controller
+    (``spatial_controller``: the joint-space law ``gains``, its numbers folded in) into a
+    minimal firmware (``templates/robot_controller/mcu_main.c.j2``) and measure it. The
+    robot's API does not wrap angles, so newlib's large-argument path of sinf/cosf stays
+    in the worst-case stack."""
+    from .render import render
+    from .spatial_controller import controller_stem, generate_controller
+    t = _target(target)
+    work = Path(work) if work is not None else Path(tempfile.mkdtemp(prefix="fjmodel-mcu-"))
+    gen = work / "gen"
+    generate_controller(gen, model, gains, precision=Precision.SINGLE)
+    stem = controller_stem(model, gains)
+    main = gen / "mcu_main.c"
+    main.write_text(render("robot_controller/mcu_main.c.j2", stem=stem, UP=stem.upper(),
+                           q0=[0.0] * model.n_links))
+    elf = _firmware(t, work, [gen / f"{stem}_kernel.c"], [gen / f"{stem}.c", main], (gen,))
+    return _measure(t, work, elf, f"{stem}_step", (f"{stem}_kernel",), "controller", None,
+                    angles_wrapped=False)
+
+
+def _measure(t: Target, work: Path, elf: Path, root: str, kernels, state: str,
+             params: str | None, angles_wrapped: bool) -> McuReport:
+    """The report of the linked firmware ``elf`` (its objects' .ci/.su files in ``work``)
+    for the step function ``root``; ``kernels``: the CasADi Functions it may call (their
+    static helpers count as its code); ``state``/``params``: the firmware's objects holding
+    them; ``angles_wrapped``: newlib's large-argument path is unreachable (cut)."""
     symbols = _symbols(t.tool("nm"), elf, work)
     undefined = _run([t.tool("nm"), "-u", str(elf)], work).split()
     doubles = tuple(sorted(s for s in set(symbols) | set(undefined) if DOUBLE_HELPER.match(s)))
     edges, frames = _call_graph(work)
     ours = {f for f in frames}                     # every function compiled from our sources
-    reach = _reachable(edges, "fj_msac_step")
+    reach = _reachable(edges, root)
     step = {f: symbols[f][1] for f in sorted(reach) if f in ours and f in symbols}
     for name, (kind, size) in symbols.items():     # CasADi's static helpers (fj_<k>_sq, ...)
-        if any(name.startswith(k + "_") for k in _API_KERNELS if k in reach) and \
+        if any(name.startswith(k + "_") for k in kernels if k in reach) and \
                 kind in "tT" and name not in step and name.endswith(("_sq", "_fmax", "_fmin")):
             step[name] = size
     libm = {n: s for n, (kind, s) in symbols.items()
@@ -256,39 +302,52 @@ def mcu_report(target: str = "cortex-m4f", config: ExportConfig | None = None,
     leaves = {f for f in reach if f not in ours}
     lib_edges, lib_frames = _library_graph(t, leaves & set(symbols), work)
     graph, all_frames = {**edges, **lib_edges}, {**lib_frames, **frames}
-    uncut, _ = _deepest(graph, all_frames, "fj_msac_step")
-    if config.n_links * math.pi < LARGE_ARGUMENT:
+    uncut, _ = _deepest(graph, all_frames, root)
+    if angles_wrapped:
         graph = {f: {g for g in callees if (f, g) != _LARGE_ARGUMENT_EDGE}
                  for f, callees in graph.items()}
-    depth, path = _deepest(graph, all_frames, "fj_msac_step")
+    depth, path = _deepest(graph, all_frames, root)
     library_stack = {f: lib_frames[f] for f in path if f in lib_frames}
     sizes = _run([t.tool("size"), str(elf)], work).splitlines()[1].split()
-    return McuReport(target, _run([t.cc, "--version"], work).splitlines()[0], doubles, step,
-                     libm, symbols["controller"][1], symbols["params"][1], depth,
+    return McuReport(t.name, _run([t.cc, "--version"], work).splitlines()[0], doubles, step,
+                     libm, symbols[state][1], symbols[params][1] if params else 0, depth,
                      tuple(path), library_stack, uncut, int(sizes[0]), int(sizes[1]),
-                     int(sizes[2]))
+                     int(sizes[2]), root, angles_wrapped)
 
 
 def format_mcu_report(r: McuReport) -> str:
+    """The report as the text ``fjm c-report --target`` prints. The paper's controller
+    (``fj_msac_step``) is held to the targets above; a robot's controller is reported
+    (its one hard requirement: no double-precision helper)."""
+    paper = r.step == "fj_msac_step"
     lib_stack = sum(r.library_stack.values())
+    target = (lambda v: v) if paper else (lambda v: "")
     rows = [
         ("double-precision helpers linked", ", ".join(r.double_helpers) or "none", "none"),
-        ("MSAC step code (ours, reachable)", f"{r.step_code_bytes} B", f"<= {STEP_CODE_TARGET} B"),
+        ("MSAC step code (ours, reachable)" if paper else "step code (ours, reachable)",
+         f"{r.step_code_bytes} B", target(f"<= {STEP_CODE_TARGET} B")),
         ("  float math library (newlib)", f"{r.math_bytes} B", ""),
-        ("controller state sizeof(fj_msac_t)", f"{r.state_bytes} B", f"<= {STATE_TARGET} B"),
-        ("parameters sizeof(fj_msac_params_t)", f"{r.params_bytes} B", "(may be const, flash)"),
+        ("controller state sizeof(fj_msac_t)" if paper else "controller state (its struct)",
+         f"{r.state_bytes} B", target(f"<= {STATE_TARGET} B")),
+        ("parameters sizeof(fj_msac_params_t)", f"{r.params_bytes} B", "(may be const, flash)")
+        if paper else ("parameters", "folded into the code", ""),
         ("worst-case stack of a step", f"{r.stack_bytes} B ({lib_stack} in newlib)",
-         f"<= {STACK_TARGET} B"),
+         target(f"<= {STACK_TARGET} B")),
         ("  with newlib's |x| > 201 rad path", f"{r.stack_uncut_bytes} B",
-         "(unreachable: angles wrapped)"),
+         "(unreachable: angles wrapped)" if r.angles_wrapped else
+         "(included above: the API does not wrap angles)"),
         ("firmware text / data / bss", f"{r.firmware_text} / {r.firmware_data} / "
          f"{r.firmware_bss} B", ""),
     ]
     width = max(len(a) for a, _, _ in rows)
-    out = [f"{r.target} ({r.compiler}), single precision, -Os"]
-    out += [f"  {a:<{width}}  {b:<28} {c}" for a, b, c in rows]
+    out = [f"{r.target} ({r.compiler}), single precision, -Os: {r.step}"]
+    out += [f"  {a:<{width}}  {b:<28} {c}".rstrip() for a, b, c in rows]
     out.append("  deepest path: " + " -> ".join(r.stack_path))
-    out.append("  targets " + ("met" if r.meets_targets else "NOT met"))
+    if paper:
+        out.append("  targets " + ("met" if r.meets_targets else "NOT met"))
+    else:
+        out.append("  no double-precision helper: " + ("met" if not r.double_helpers else
+                                                      "NOT met (the FPU is bypassed)"))
     out.append("  step code by function: " + ", ".join(f"{k} {v}" for k, v in sorted(
         r.step_functions.items(), key=lambda kv: -kv[1])))
     return "\n".join(out)

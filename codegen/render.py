@@ -21,13 +21,16 @@ __all__ = ["render", "TEMPLATES", "c_real", "xml_number"]
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 
 
-def c_real(v: float) -> str:
-    """A double as C reads it back exactly (infinities as HUGE_VAL)."""
+def c_real(v: float, single: bool = False) -> str:
+    """A double as C reads it back exactly (infinities as HUGE_VAL); ``single``: a float
+    literal (``2.5f``, ``HUGE_VALF``), the double's nearest float."""
     v = float(v)
-    if v == math.inf:
-        return "HUGE_VAL"
-    if v == -math.inf:
-        return "-HUGE_VAL"
+    if math.isinf(v):
+        return ("-" if v < 0 else "") + ("HUGE_VALF" if single else "HUGE_VAL")
+    if single:
+        import numpy as np
+        text = str(np.float32(v))            # the shortest text of the float
+        return text + ("f" if "." in text or "e" in text else ".f")
     return repr(v)
 
 

@@ -29,7 +29,7 @@ from fjmodel.files import replacing_dir
 from fjmodel.sim.robot_run import MAX_RATE, MAX_TORSION
 
 from .generate import _statuses
-from .precision import Precision
+from .precision import Precision, single_precision_source
 from .render import render
 
 __all__ = ["controller_kernel", "generate_controller", "controller_stem"]
@@ -74,9 +74,14 @@ def _max_dt(model, gains) -> float:
     return 0.01
 
 
-def generate_controller(out, model: SpatialModel, gains) -> list[Path]:
+def generate_controller(out, model: SpatialModel, gains,
+                        precision: Precision | str = Precision.DOUBLE) -> list[Path]:
     """Write the controller of ``model`` under ``gains`` into ``out`` (replacing it): the
-    kernel, ``<stem>.h`` and ``<stem>.c`` (the API), MANIFEST.json."""
+    kernel, ``<stem>.h`` and ``<stem>.c`` (the API), MANIFEST.json. In single precision
+    (``precision="single"``, for an MCU's FPU) every real of the API and the kernel is a
+    float (``casadi_real``), its math the float functions and its literals float ones: it
+    compiles under ``-Wdouble-promotion -Wfloat-conversion -Werror``."""
+    precision = Precision.parse(precision)
     if not isinstance(model, SpatialModel):
         raise ValueError(f"model must be a robot's model; got {type(model).__name__}")
     if gains.n_joints != model.n_links:
@@ -100,17 +105,23 @@ def generate_controller(out, model: SpatialModel, gains) -> list[Path]:
         sz_w=max(f.sz_w(), 1), max_rate=MAX_RATE, max_torsion=MAX_TORSION,
         flexible=model.flexible, z0=list(law_initial_state(model, gains)) or [0.0],
         torque_limit=limits,
-        magic=int(hashlib.sha256(stem.encode()).hexdigest()[:7], 16))
+        magic=int(hashlib.sha256(stem.encode()).hexdigest()[:7], 16),
+        real=precision.real, single=precision is Precision.SINGLE,
+        f="f" if precision is Precision.SINGLE else "")
     out = Path(out)
     with replacing_dir(out) as tmp:
-        cg = ca.CodeGenerator(f"{f.name()}.c", Precision.DOUBLE.codegen_options)
+        cg = ca.CodeGenerator(f"{f.name()}.c", precision.codegen_options)
         cg.add(f)
         cg.generate(str(tmp) + "/")
+        if precision is Precision.SINGLE:
+            kernel = tmp / f"{f.name()}.c"
+            kernel.write_text(single_precision_source(kernel.read_text()))
         (tmp / f"{stem}.h").write_text(render("robot_controller/controller.h.j2", **context))
         (tmp / f"{stem}.c").write_text(render("robot_controller/controller.c.j2", **context))
         files = sorted(p.name for p in tmp.iterdir())
         manifest = {"generator": f"fjmodel {__version__}", "casadi": ca.__version__,
                     "robot": model.robot.name, "kind": model.kind_name, "law": gains.law,
+                    "precision": precision.value,
                     "joints": list(model.robot.joint_names), "gains_rule": gains.rule,
                     "sha256": {k: hashlib.sha256((tmp / k).read_bytes()).hexdigest()
                                for k in files}}

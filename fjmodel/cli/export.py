@@ -99,6 +99,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                             "(arm-none-eabi-gcc): code, stack, state, double helpers")
         _add_config(p)
         _add_robot(p)
+        add_joint_law_arguments(p, "whose single-precision controller --target reports")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -121,10 +122,19 @@ def _spatial(args: argparse.Namespace, robot) -> int:
     """The C of a spatial robot (``codegen.spatial``): its kernels, checked and measured."""
     from ..codegen import spatial as sc
     from ..core.spatial import build_spatial_model
-    if args.gains or args.precision != "double":
-        raise ValueError("a --urdf robot's C is its kernels in double precision (its laws, "
-                         "gains and single precision come with the spatial controllers)")
+    if args.gains:
+        raise ValueError("--gains: a --urdf robot's controller takes its gains by the rule "
+                         "(--controller LAW --q ...)")
+    controller = getattr(args, "controller", None)
+    if args.precision != "double" and not (args.command == "codegen" and controller):
+        raise ValueError("--precision single: with --urdf, for the embedded controller "
+                         "(fjm codegen --controller LAW); its kernels are double")
     model = build_spatial_model(args.model or ("linear" if robot.drives else "rigid"), robot)
+    if args.command == "c-report" and args.target != "host":
+        return _robot_mcu_report(args, model)
+    if args.command == "c-report" and (controller or args.q is not None):
+        raise ValueError("--controller and --q: with --target (the controller on an MCU); "
+                         "the host report is of the kernels of --generated")
     if args.command == "codegen":
         if not args.out:
             raise ValueError("--urdf: give --out DIR (generated_c/ holds the paper's)")
@@ -151,9 +161,6 @@ def _spatial(args: argparse.Namespace, robot) -> int:
         print(f"\ncompiled with {' '.join(sc.STRICT_FLAGS)}; tolerance 1e-13 relative: "
               f"{'all met' if ok else 'NOT MET'}")
         return 0 if ok else 1
-    if args.target != "host":
-        raise ValueError(f"--target {args.target}: a --urdf robot's C is reported on the host "
-                         "(its embedded controller comes with the spatial laws)")
     rows = sc.footprint_spatial(gen, model)
     if args.json:
         import dataclasses
@@ -315,9 +322,34 @@ def _robot_controller(args: argparse.Namespace, model) -> int:
                          "and its gains in")
     q0 = joint_start(args, model.n_links)
     gains = joint_gains(model, args.controller, q0)
-    files = generate_controller(Path(args.out), model, gains)
+    files = generate_controller(Path(args.out), model, gains, precision=args.precision)
     stem = controller_stem(model, gains)
     print(f"wrote {len(files)} files into {args.out}: {stem}_init, {stem}_step "
-          f"({model.robot.name}, the {model.kind_name} model, joint-space {args.controller}; "
-          f"gains by the rule at q0 = {list(q0)}: {gains.rule})")
+          f"({model.robot.name}, the {model.kind_name} model, joint-space {args.controller}, "
+          f"{args.precision} precision; gains by the rule at q0 = {list(q0)}: {gains.rule})")
     return 0
+
+
+def _robot_mcu_report(args: argparse.Namespace, model) -> int:
+    """fjm c-report --urdf ... --controller LAW --target T: the robot's single-precision
+    controller cross-compiled and measured (``codegen.mcu.robot_mcu_report``)."""
+    from ..codegen.mcu import format_mcu_report, robot_mcu_report
+    from ..control.joint_space import joint_gains
+    if not args.controller:
+        raise ValueError(f"--target {args.target} with --urdf: name the law, --controller "
+                         "LAW")
+    if args.generated:
+        raise ValueError(f"--generated is the host report's; --target {args.target} "
+                         "generates the single-precision controller itself")
+    gains = joint_gains(model, args.controller, joint_start(args, model.n_links))
+    report = robot_mcu_report(args.target, model, gains)
+    if args.json:
+        import dataclasses
+        import json
+        print(json.dumps({**dataclasses.asdict(report),
+                          "step_code_bytes": report.step_code_bytes}, indent=1))
+    else:
+        print(f"{model.robot.name}, the {model.kind_name} model, joint-space "
+              f"{args.controller} (gains: {gains.rule})")
+        print(format_mcu_report(report))
+    return 0 if not report.double_helpers else 1
