@@ -77,12 +77,14 @@ c-report: setup
 	$(BIN)/fjm c-report
 
 # Measures fjmodel against numpy + scipy and CasADi from Python; writes BENCHMARKS.md,
-# BENCHMARKS-spatial.md (beside Pinocchio) and BENCHMARKS-loops.md
+# BENCHMARKS-spatial.md (beside Pinocchio), BENCHMARKS-loops.md and BENCHMARKS-robot.md (the
+# Panda's closed loop beside scipy + Pinocchio)
 # (a few minutes; not part of make test).
 bench: setup
 	$(BIN)/python -m bench.run
 	$(BIN)/python -m bench.spatial
 	$(BIN)/python -m bench.loops
+	$(BIN)/python -m bench.robot_loop
 
 clean:
 	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache docs/api

@@ -74,7 +74,8 @@ def test_at_rest_it_stays_at_rest(panda, law):
 
 def test_the_gain_rule_is_the_stated_one(panda):
     g = joint_gains(panda, "nonadaptive", READY)
-    M = np.diag(panda.mass_matrix(READY))
+    M = np.diag(panda.mass_matrix(READY)) + [d.gear_ratio ** 2 * d.rotor_inertia
+                                             for d in panda.robot.drives]
     wc = g.kd[0] / (2 * M[0])
     np.testing.assert_allclose(g.kp, M * wc ** 2, rtol=1e-12)
     np.testing.assert_allclose(g.kd, 2 * M * wc, rtol=1e-12)
@@ -93,18 +94,61 @@ def test_a_run_that_does_not_reach_its_target_says_so(panda):
 
 
 @pytest.mark.slow
-def test_divergence_names_the_time_and_the_state():
+@pytest.mark.parametrize("integrator", ["compiled", "cvodes"])
+def test_divergence_names_the_time_and_the_state(integrator):
     """A link-side stiffness far beyond the springs' (non-collocated, no torque limit)
-    drives the torsion up: stopped, the time and the state named."""
+    drives the torsion up: stopped, the time and the state named (the compiled
+    integrator at the first accepted step beyond the rate bound)."""
     from fjmodel.core.chain import Drive
     robot = fj.load_robot(example_urdf("ur5")).with_drives((Drive(100.0, 1e-4, 100.0),) * 6)
     model = fj.build_model("linear", robot)
     q0 = [0.0, -1.0, 1.0, 0.0, 0.5, 0.0]
     wild = JointNonadaptiveGains((1e5,) * 6, (0.0,) * 6, (0.0,) * 6)
     with pytest.raises(SimulationDiverged) as err:
-        simulate_robot(model, JointTrajectory((q0, [0.3] * 6), (1.0,)), wild)
+        simulate_robot(model, JointTrajectory((q0, [0.3] * 6), (1.0,)), wild,
+                       integrator=integrator)
     assert "diverged at t =" in str(err.value) and err.value.state.shape == (24,)
     assert 0 < err.value.t < 1.0
+
+
+PICK_PLACE = ROOT / "examples" / "robots" / "panda_pick_place.toml"
+
+
+@pytest.mark.slow
+def test_the_compiled_run_is_cvodes_run(panda):
+    """The compiled closed loop (Dormand–Prince in C) and cvodes on the same 10-s
+    pick-and-place under MSAC: the joints within 1e-7 rad, the tip within 1e-7 m of
+    each other at their default tolerances."""
+    moves = read_joint_trajectory(PICK_PLACE, 7)
+    g = joint_gains(panda, "msac", moves.start)
+    a = simulate_robot(panda, moves, g)
+    b = simulate_robot(panda, moves, g, integrator="cvodes")
+    assert np.array_equal(a.t, b.t)
+    assert np.abs(a.x[:, :7] - b.x[:, :7]).max() < 1e-7
+    assert np.abs(a.tip_error_m() - b.tip_error_m()).max() < 1e-7
+    assert np.abs(a.tau - b.tau).max() < 1e-3
+
+
+@pytest.mark.slow
+def test_msac_ceilings_keep_the_pick_and_place_bounded(panda):
+    """Behind the paper's second-order reference model (0.07 rad of lag on the
+    pick-and-place) MSAC's gains Γ e² grow past the joints' resonance without the
+    ceilings (the paper's law) and the torques leave the drives' limits by orders of
+    magnitude; with the rule's ceilings (2.25 K_p, 1.5 K_d) the run stays within them and
+    reaches its target; the rule's feedforward reference keeps the errors (and the
+    gains) small in the first place."""
+    import dataclasses
+    moves = read_joint_trajectory(PICK_PLACE, 7)
+    rule = joint_gains(panda, "msac", moves.start)
+    limits = np.array([d.torque_limit for d in panda.robot.drives])
+    lagging = dataclasses.replace(rule, form="second_order")
+    for g, worst in ((rule, 0.01), (lagging, 0.1)):
+        m = simulate_robot(panda, moves, g).metrics()
+        assert m["reached"] and np.all(np.array(m["peak_torque_Nm"]) < limits)
+        assert m["max_error_rad"] < worst
+    paper = dataclasses.replace(lagging, kp_max=(), kd_max=())
+    wild = simulate_robot(panda, moves, paper, t_end=1.5).metrics()
+    assert np.max(np.array(wild["peak_torque_Nm"]) / limits) > 100
 
 
 def test_bad_input_is_one_line(panda, tmp_path):
@@ -281,3 +325,6 @@ def test_the_joint_law_options_refuse_bad_values(capsys, tmp_path):
     check_cli_error(["simulate", "--model", "linear", "--controller", "msac", *robot,
                      "--trajectory", str(MOVES), "--dt-out", "0"], "dt_out = 0 is out of range",
                     2, capsys)
+    check_cli_error(["simulate", "--model", "linear", "--controller", "msac", *robot,
+                     "--trajectory", str(MOVES), "--integrator", "rk4"],
+                    "--integrator rk4: a --urdf robot's run takes compiled, cvodes", 2, capsys)

@@ -211,13 +211,16 @@ def _robot(args: argparse.Namespace, robot) -> int:
     from ..core.spatial import build_spatial_model
     from ..sim.joint_moves import read_joint_trajectory
     from ..sim.robot_run import joint_gains, simulate_robot
+    from ..sim.robot_run import INTEGRATORS
     given = [o for o in _PLANAR_ONLY if getattr(args, o) not in (None, False)]
-    if args.integrator != "auto":
-        given.append("integrator")
     if given:
         raise ValueError(f"--{given[0].replace('_', '-')} is the planar closed loop's; a "
                          "--urdf robot runs the joint-space law (--controller, --trajectory, "
-                         "--wn, --xi, --t-end, --dt-out, --out, --json)")
+                         "--wn, --xi, --t-end, --dt-out, --integrator, --out, --json)")
+    integrator = "compiled" if args.integrator == "auto" else args.integrator
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"--integrator {integrator}: a --urdf robot's run takes "
+                         f"{', '.join(INTEGRATORS)} (auto: compiled)")
     from ..control.joint_space import JOINT_LAWS
     if args.controller not in JOINT_LAWS:
         raise ValueError(f"--urdf: give --controller {', '.join(JOINT_LAWS)} (the "
@@ -234,7 +237,8 @@ def _robot(args: argparse.Namespace, robot) -> int:
     elif args.wn is not None or args.xi is not None:
         raise ValueError("--wn and --xi set MSAC's reference model (the nonadaptive law "
                          "tracks the command)")
-    run = simulate_robot(model, moves, gains, dt_out=args.dt_out, t_end=args.t_end)
+    run = simulate_robot(model, moves, gains, dt_out=args.dt_out, t_end=args.t_end,
+                         integrator=integrator)
     metrics = run.metrics()
     if args.out:
         out = check_output(args.out, (".csv",), "--out")

@@ -6,14 +6,18 @@ Nonadaptive (eq. 38 with the task error replaced by the joint error):
     τ = K_p (q_d − q) + K_d (q̇_d − q̇) + G_c G(q) + K_v (q̇ − q̇_m)
 
 MSAC (eqs. 41–44 per joint): with e = q_r − q (the reference model's position, eq. 49
-per joint: q̈_r = ω_n² (q_d − q_r) − 2 ξ ω_n q̇_r) and ė = q̇_d − q̇ (the command's rate,
+per joint: q̈_r = ω_n² (q_d − q_r) − 2 ξ ω_n q̇_r, or in the ``feedforward`` form
+q̈_r = ω_n² (q_d − q_r) + 2 ξ ω_n (q̇_d − q̇_r)) and ė = q̇_d − q̇ (the command's rate,
 the paper's ``reference_position`` tracking),
 
     K_pe = Γ_pp e²,  K_de = Γ_dp ė²,
     K̇_Ip = Γ_pi e² − σ_p K_Ip,  K̇_Id = Γ_di ė² − σ_d K_Id,
     τ = (K_pe + K_Ip) e + (K_de + K_Id) ė + G_c G(q) + K_v (q̇ − q̇_m),
 
-elementwise, K_I(0) = 0; the integral gains are the law's state. G(q) = ∂U/∂q is the
+elementwise, K_I(0) = 0; the integral gains are the law's state. Beyond the paper, the
+ceilings K̄_p, K̄_d (``kp_max``, ``kd_max``): the total gains min(K_pe + K_Ip, K̄_p),
+min(K_de + K_Id, K̄_d), and an integral gain at its ceiling stops rising (its rate
+min(rate, 0), the projection of the planar law); ``joint_gains`` sets them. G(q) = ∂U/∂q is the
 model's (derived from the energy); the fast term K_v (q̇ − q̇_m) damps the joints'
 torsion (none on a rigid model).
 
@@ -39,11 +43,12 @@ import numpy as np
 
 from ..core.choices import Range, vector
 from . import presets
+from .settings import ReferenceForm
 
 __all__ = ["JOINT_LAWS", "JointNonadaptiveGains", "JointMsacGains", "JointSliGains",
            "joint_gains",
            "joint_law", "law_state_size", "law_initial_state",
-           "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S"]
+           "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S", "CEILING_BANDWIDTH"]
 
 #: the joint-space laws (``joint_gains`` names them so)
 JOINT_LAWS = ("nonadaptive", "msac", "sli")
@@ -54,6 +59,14 @@ RIGID_BANDWIDTH = 10.0
 #: MSAC's adaptation: at these errors the proportional gains equal K_p and K_d
 ERROR_SCALE_RAD = 0.005
 RATE_SCALE_RAD_S = 0.05
+#: MSAC's total gains stop at those of this multiple of ω_c (critically damped: K̄_p =
+#: 2.25 K_p, K̄_d = 1.5 K_d at 1.5): 0.3 of the lowest resonance. Without a ceiling the
+#: gains Γ e² grow with the error's square, and the Panda's 10-s pick-and-place
+#: (examples/robots/panda_pick_place.toml) behind the second-order reference model (0.07
+#: rad of lag) drives them past the joints' resonance: torques of 10⁷ N·m; at 2 (4 K_p,
+#: 2 K_d) still 490 N·m, beyond the drives' 87; at 1.5 within them
+#: (``tests/test_robot_run.py``)
+CEILING_BANDWIDTH = 1.5
 #: the torsion's damping ratio the rule gives K_v (the rotor against its spring)
 TORSION_DAMPING = 0.5
 
@@ -95,7 +108,9 @@ class JointNonadaptiveGains:
 @dataclass(frozen=True)
 class JointMsacGains:
     """MSAC per joint: Γ_pp, Γ_pi [N·m/rad³], Γ_dp, Γ_di [N·m·s³/rad³], σ_p, σ_d, K_v,
-    the reference model's ω_n [rad/s] and ξ, G_c."""
+    the reference model's ω_n [rad/s] and ξ, G_c; beyond the paper, the ceilings
+    ``kp_max`` [N·m/rad] and ``kd_max`` [N·m·s/rad] per joint of the total gains
+    K_pe + K_Ip and K_de + K_Id (empty: none, the paper's law)."""
 
     gamma_pp: tuple
     gamma_pi: tuple
@@ -107,16 +122,27 @@ class JointMsacGains:
     sigma_p: float = presets.PAPER_SIGMA_P
     sigma_d: float = presets.PAPER_SIGMA_D
     gc: float = presets.GRAVITY_COMPENSATION
+    kp_max: tuple = ()
+    kd_max: tuple = ()
+    form: ReferenceForm = ReferenceForm.SECOND_ORDER
     rule: str = field(default="given", compare=False)
     law = "msac"
 
     def __post_init__(self) -> None:
         _per_joint(self, ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "kv"))
+        for name in ("kp_max", "kd_max"):
+            if len(getattr(self, name)):
+                _per_joint(self, ("gamma_pp", name))
         Range(0, 1e4, low_open=True, unit="rad/s").check("joint gains", "wn", self.wn)
         Range(0, 10, low_open=True).check("joint gains", "xi", self.xi)
         _SIGMA.check("joint gains", "sigma_p", self.sigma_p)
         _SIGMA.check("joint gains", "sigma_d", self.sigma_d)
         Range(0, 1).check("joint gains", "gc", self.gc)
+        form = ReferenceForm.parse(self.form)
+        if form is ReferenceForm.PRINTED:
+            raise ValueError("joint gains: form 'printed' (eq. 49's garbled matrices) is the "
+                             "planar study's; allowed: second_order, feedforward")
+        object.__setattr__(self, "form", form)
 
     @property
     def n_joints(self) -> int:
@@ -187,11 +213,17 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
     """Gains for ``model`` (a ``SpatialModel``) starting at ``q0``, by a stated rule: a
     closed-loop bandwidth ω_c of ``BANDWIDTH_FRACTION`` of the lowest joint resonance
     ω_r (the plant linearized at rest in q0; 10 rad/s for a rigid model), per joint
-    K_p = M_ii ω_c², K_d = 2 M_ii ω_c (critically damped on the link inertia M_ii(q0)),
+    K_p = J_i ω_c², K_d = 2 J_i ω_c, critically damped on the inertia the joint's motor
+    moves below the resonance, J_i = M_ii(q0) + N² J_m (link and rotor together: on the
+    Panda's wrist the rotor's is ten times the link's, and a rule on M_ii alone leaves
+    joint 7 at a damping ratio of 0.25),
     K_v = 2 ζ √(k N² J_m) with ζ = ``TORSION_DAMPING`` (the rotor against its spring);
     MSAC: Γ_pp = Γ_pi = K_p / e₀², Γ_dp = Γ_di = K_d / ė₀² (e₀ = 0.005 rad, ė₀ = 0.05 rad/s:
     at those errors its proportional gains are K_p and K_d), the reference model at
-    ω_n = ω_c with the paper's ξ and σ; Slotine–Li: Λ = ω_c, K_D = M_ii ω_c."""
+    ω_n = ω_c with the paper's ξ and σ in its ``feedforward`` form (the command's rate fed
+    forward: the second-order filter's lag behind a 10-s pick-and-place is 0.07 rad, six
+    times the error it leaves), the total gains at most those of
+    ``CEILING_BANDWIDTH`` × ω_c (2.25 K_p, 1.5 K_d); Slotine–Li: Λ = ω_c, K_D = J_i ω_c."""
     if law not in JOINT_LAWS:
         raise ValueError(f"unknown joint-space law {law!r}; allowed: {', '.join(JOINT_LAWS)}")
     n = model.n_links
@@ -202,6 +234,7 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
         wr = _lowest_resonance(model, q0)
         wc = BANDWIDTH_FRACTION * wr
         d = model.robot.drives
+        m = m + np.array([x.gear_ratio ** 2 * x.rotor_inertia for x in d])
         kv = tuple(2 * TORSION_DAMPING * math.sqrt(x.stiffness * x.gear_ratio ** 2 *
                                                   x.rotor_inertia) for x in d)
         where = (f"omega_c = {BANDWIDTH_FRACTION:g} x the lowest joint resonance "
@@ -210,19 +243,25 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
         wc, kv = RIGID_BANDWIDTH, (0.0,) * n
         where = f"omega_c = {wc:g} rad/s (a rigid model has no joint resonance)"
     kp, kd = m * wc ** 2, 2 * m * wc
-    rule = (f"{where}; Kp = M_ii omega_c^2, Kd = 2 M_ii omega_c at q0, Kv = "
+    inertia = "J_i = M_ii + N^2 Jm" if model.flexible else "J_i = M_ii"
+    rule = (f"{where}; Kp = J_i omega_c^2, Kd = 2 J_i omega_c ({inertia} at q0), Kv = "
             f"2 x {TORSION_DAMPING:g} sqrt(k N^2 Jm)")
     if law == "nonadaptive":
         return JointNonadaptiveGains(tuple(kp), tuple(kd), kv, rule=rule)
     if law == "sli":
         return JointSliGains((wc,) * n, tuple(m * wc), kv, rule=(
-            f"{where}; Lambda = omega_c, K_D = M_ii omega_c at q0, Kv = 2 x "
+            f"{where}; Lambda = omega_c, K_D = J_i omega_c ({inertia} at q0), Kv = 2 x "
             f"{TORSION_DAMPING:g} sqrt(k N^2 Jm); Gamma = diag((|theta_j| + 1e-3)^2), "
             "theta(0) = the model's base parameters"))
     gp, gd = kp / ERROR_SCALE_RAD ** 2, kd / RATE_SCALE_RAD_S ** 2
+    cp, cd = CEILING_BANDWIDTH ** 2, CEILING_BANDWIDTH
     return JointMsacGains(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, wn=wc,
+                          kp_max=tuple(cp * kp), kd_max=tuple(cd * kd),
+                          form=ReferenceForm.FEEDFORWARD,
                           rule=rule + f"; MSAC Gamma_p = Kp/({ERROR_SCALE_RAD:g} rad)^2, "
-                          f"Gamma_d = Kd/({RATE_SCALE_RAD_S:g} rad/s)^2, omega_n = omega_c")
+                          f"Gamma_d = Kd/({RATE_SCALE_RAD_S:g} rad/s)^2, the reference model "
+                          f"at omega_n = omega_c with the command's rate fed forward, "
+                          f"ceilings {cp:g} Kp, {cd:g} Kd")
 
 
 @dataclass(frozen=True)
@@ -255,9 +294,19 @@ def joint_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
         e, de = qr - q, dqd - dq
         kip, kid = z[:n], z[n:2 * n]
         kpe, kde = ca.DM(gains.gamma_pp) * e ** 2, ca.DM(gains.gamma_dp) * de ** 2
-        tau = (kpe + kip) * e + (kde + kid) * de + gains.gc * G + fast
-        zdot = ca.vertcat(ca.DM(gains.gamma_pi) * e ** 2 - gains.sigma_p * kip,
-                          ca.DM(gains.gamma_di) * de ** 2 - gains.sigma_d * kid)
+        kp, kd = kpe + kip, kde + kid
+        rp = ca.DM(gains.gamma_pi) * e ** 2 - gains.sigma_p * kip
+        rd = ca.DM(gains.gamma_di) * de ** 2 - gains.sigma_d * kid
+        if gains.kp_max:                  # the ceilings: the total gain, and the integral
+            cap = ca.DM(gains.kp_max)     # gain projected (at its ceiling it stops rising)
+            kp = ca.fmin(kp, cap)
+            rp = rp - (kip >= cap) * ca.fmax(rp, 0)
+        if gains.kd_max:
+            cap = ca.DM(gains.kd_max)
+            kd = ca.fmin(kd, cap)
+            rd = rd - (kid >= cap) * ca.fmax(rd, 0)
+        tau = kp * e + kd * de + gains.gc * G + fast
+        zdot = ca.vertcat(rp, rd)
         wn, xi = gains.wn, gains.xi
     elif isinstance(gains, JointSliGains):
         lam = ca.DM(gains.lam)
@@ -273,5 +322,7 @@ def joint_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
     else:
         raise ValueError(f"gains must be JointNonadaptiveGains, JointMsacGains or "
                          f"JointSliGains; got {type(gains).__name__}")
-    xr_dot = ca.vertcat(dqr, wn ** 2 * (qd - qr) - 2 * xi * wn * dqr)
+    # eq. (49) per joint; MSAC's "feedforward" form adds the command's rate
+    feed = dqd if getattr(gains, "form", None) is ReferenceForm.FEEDFORWARD else 0
+    xr_dot = ca.vertcat(dqr, wn ** 2 * (qd - qr) + 2 * xi * wn * (feed - dqr))
     return JointLaw(tau, xr_dot, zdot, zdot.shape[0])

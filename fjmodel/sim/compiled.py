@@ -29,7 +29,7 @@ import numpy as np
 
 from ..control.closed_loop import ClosedLoop
 
-__all__ = ["CompiledLoop", "compiled_loop", "cache_dir", "compiler", "CompileError",
+__all__ = ["CompiledLoop", "compiled_loop", "compiled_ode", "cache_dir", "compiler", "CompileError",
            "COMPILER_FLAGS", "unavailable_reason"]
 
 COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
@@ -62,7 +62,8 @@ def _version(cc: str) -> str:
     return r.stdout.splitlines()[0] if r.returncode == 0 and r.stdout else cc
 
 
-def _kernel_source(cl: ClosedLoop) -> str:
+def _kernel_source(*functions: tuple[ca.Function, str]) -> str:
+    """The C of the Functions, each renamed (as one SX Function: no work arrays)."""
     def renamed(f: ca.Function, name: str) -> ca.Function:
         args = [ca.SX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
         out = f(*args)
@@ -70,8 +71,8 @@ def _kernel_source(cl: ClosedLoop) -> str:
         return ca.Function(name, args, out, f.name_in(), f.name_out(), {"cse": True})
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator("fj_loop.c", {"with_header": False, "casadi_real": "double"})
-        cg.add(renamed(cl.ode, "fj_loop_ode"))
-        cg.add(renamed(cl.outputs, "fj_loop_outputs"))
+        for f, name in functions:
+            cg.add(renamed(f, name))
         cg.generate(tmp + "/")
         return (Path(tmp) / "fj_loop.c").read_text()
 
@@ -93,8 +94,10 @@ class CompiledLoop:
         lib.fj_integrate.argtypes = [dp, ctypes.c_int, dp, dp, dp, ctypes.c_int, dp,
                                      ctypes.c_int, dp, ctypes.c_double, ctypes.c_double,
                                      ctypes.c_double, ctypes.c_long, dp, dp, ip, dp, lp]
-        lib.fj_outputs.restype = ctypes.c_int
-        lib.fj_outputs.argtypes = [ctypes.c_int, dp, dp, dp, ctypes.c_int, dp, dp, dp, dp, dp]
+        if hasattr(lib, "fj_outputs"):
+            lib.fj_outputs.restype = ctypes.c_int
+            lib.fj_outputs.argtypes = [ctypes.c_int, dp, dp, dp, ctypes.c_int, dp, dp, dp, dp,
+                                       dp]
         object.__setattr__(self, "_lib", lib)
 
     def integrate(self, x0, segments: np.ndarray, P, t_samples, rtol: float, atol: float,
@@ -175,11 +178,19 @@ def compiled_loop(cl: ClosedLoop) -> CompiledLoop | None:
     lay = cl.layout
     sizes = {"FJ_ODE": "fj_loop_ode", "FJ_OUTPUTS": "fj_loop_outputs", "FJ_NX": lay.size,
              "FJ_NC": lay.n_segment, "FJ_NTAU": lay.n_links, "FJ_NMON": len(lay.law.monitor)}
-    source = _kernel_source(cl)
+    source = _kernel_source((cl.ode, "fj_loop_ode"), (cl.outputs, "fj_loop_outputs"))
+    library = _library(cc, cl.name, source, sizes)
+    return library and CompiledLoop(library, lay.size, lay.n_segment, lay.n_links,
+                                    len(lay.law.monitor))
+
+
+def _library(cc: str, name: str, source: str, sizes: dict) -> Path | None:
+    """The shared library of ``source`` with the integrator, built once into the cache
+    (keyed by the source, the integrator's, the compiler and its flags), or None."""
     key = hashlib.sha256("\n".join([source, _SOURCE.read_text(), _version(cc),
                                     " ".join(COMPILER_FLAGS), repr(sorted(sizes.items()))])
                          .encode()).hexdigest()[:24]
-    library = cache_dir() / f"{cl.name}-{key}.so"
+    library = cache_dir() / f"{name}-{key}.so"
     if not library.is_file():
         try:
             _build(source, sizes, cc, library)
@@ -187,4 +198,18 @@ def compiled_loop(cl: ClosedLoop) -> CompiledLoop | None:
             return _unavailable(f"cannot write the compiled closed loop into {library.parent} "
                                 f"({err.strerror or err}); set FJMODEL_CACHE to a writable "
                                 "folder")
-    return CompiledLoop(library, lay.size, lay.n_segment, lay.n_links, len(lay.law.monitor))
+    return library
+
+
+@lru_cache(maxsize=64)
+def compiled_ode(ode: ca.Function, name: str, nc: int) -> CompiledLoop | None:
+    """An ODE ``ode(X, s, c, P) -> Ẋ`` (s the time since its segment's start, c the
+    segment's row of ``nc`` numbers) compiled with the integrator, its outputs left to
+    CasADi: ``integrate`` only. None without a C compiler (with the notice, once)."""
+    cc = compiler()
+    if cc is None:
+        return _unavailable("no C compiler found (gcc, cc, clang or $CC)")
+    nx = ode.numel_in(0)
+    sizes = {"FJ_ODE": "fj_loop_ode", "FJ_NX": nx, "FJ_NC": nc, "FJ_NTAU": 0, "FJ_NMON": 0}
+    library = _library(cc, name, _kernel_source((ode, "fj_loop_ode")), sizes)
+    return library and CompiledLoop(library, nx, nc, 0, 0)

@@ -34,13 +34,15 @@ from .diverged import SimulationDiverged
 from .joint_moves import JointTrajectory, SampledJointTrajectory, segment_command
 
 __all__ = ["RobotRun", "simulate_robot", "joint_gains", "MAX_RATE", "MAX_TORSION",
-           "REACHED_RAD"]
+           "REACHED_RAD", "INTEGRATORS"]
 
 #: divergence bounds: joint and rotor rates [rad/s], torsion q_m − q [rad]
 MAX_RATE = 100.0
 MAX_TORSION = 1.0
 #: a run reached its target when it ends within this of the last waypoint [rad]
 REACHED_RAD = 1e-3
+#: the integrators of ``simulate_robot``
+INTEGRATORS = ("compiled", "cvodes")
 _STEP = Range(0, 10, low_open=True, unit="s")
 _TOL = Range(0, 1e-2, low_open=True)
 
@@ -120,8 +122,8 @@ def _grid(t0: float, t1: float, dt: float) -> np.ndarray:
 
 
 def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float = 0.01,
-                   rtol: float = 1e-8, atol: float = 1e-10, t_end: float | None = None
-                   ) -> RobotRun:
+                   rtol: float = 1e-8, atol: float = 1e-10, t_end: float | None = None,
+                   integrator: str = "compiled") -> RobotRun:
     """Simulate ``model`` (a ``SpatialModel``: ``build_model(kind, robot)``) following
     ``trajectory`` under the joint-space law whose gains are ``gains``
     (``joint_gains(model, "msac" | "nonadaptive" | "sli", q0)`` or your own), from rest on the
@@ -141,6 +143,11 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
         cvodes' tolerances.
     t_end : float, optional
         Stop earlier than the trajectory's end [s].
+    integrator : {"compiled", "cvodes"}
+        ``"compiled"`` (the default): the closed loop's ODE generated to C and integrated
+        there (``sim.compiled``: Dormand–Prince 5(4), the divergence bounds checked at
+        every step), built once per robot, law and gains into the cache; CasADi's cvodes
+        where no C compiler is found (said once), or when asked for.
 
     Returns
     -------
@@ -168,15 +175,20 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
     dt_out = _STEP.check("simulate_robot", "dt_out", dt_out)
     rtol = _TOL.check("simulate_robot", "rtol", rtol)
     atol = _TOL.check("simulate_robot", "atol", atol)
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator {integrator!r}: allowed {', '.join(INTEGRATORS)}")
     end = trajectory.duration if t_end is None else \
         Range(0, trajectory.duration, low_open=True, unit="s").check(
             "simulate_robot", "t_end", t_end)
-    ode, out, nX = _loop(model, gains)
     q0 = trajectory.start
     x0 = model.rest_state(q0)
     X0 = np.concatenate([x0, q0, np.zeros(n), law_initial_state(model, gains)])
     Xs, ts, cs = [X0[None, :]], [np.array([0.0])], []
     c_first = None
+    loop = _compiled(model, gains) if integrator == "compiled" else None
+    if loop is not None:
+        t, X, C = _integrate_compiled(loop, model, trajectory, end, X0, dt_out, rtol, atol)
+        return _run(model, gains, trajectory, t, X, C)
     for t0, t_seg, coefficients in trajectory.segments():
         if t0 >= end - 1e-12:
             break
@@ -196,13 +208,64 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
         Xs.append(X)
         ts.append(grid)
         cs += [c] * len(grid)
-    t, X = np.concatenate(ts), np.vstack(Xs)
-    C = np.vstack([c_first] + cs)
-    N = len(t)
-    tau, qd = (np.asarray(v).T for v in out.map(N)(X.T, t[None, :], C.T))
-    nx = model.state.size
+    return _run(model, gains, trajectory, np.concatenate(ts), np.vstack(Xs),
+                np.vstack([c_first] + cs))
+
+
+def _run(model, gains, trajectory, t, X, C) -> RobotRun:
+    """The run of the samples X at t (C: each sample's segment row): the outputs
+    evaluated on all of them at once."""
+    _, out, _ = _loop(model, gains)
+    n, nx = model.n_links, model.state.size
+    tau, qd = (np.asarray(v).T for v in out.map(len(t))(X.T, t[None, :], C.T))
     return RobotRun(t, X[:, :nx], tau, qd, X[:, nx:nx + 2 * n], X[:, nx + 2 * n:], gains,
                     trajectory, model)
+
+
+@lru_cache(maxsize=16)
+def _compiled(model, gains):
+    """The closed loop's ODE in the segment's own seconds, dX/ds = f(X, t0 + s, c),
+    compiled with the integrator (``sim.compiled.compiled_ode``); None without a C
+    compiler."""
+    from .compiled import compiled_ode
+    ode, _, nX = _loop(model, gains)
+    n = model.n_links
+    X, s, c = ca.SX.sym("X", nX), ca.SX.sym("s"), ca.SX.sym("c", 6 * n + 2)
+    f = ca.Function("robot_loop", [X, s, c, ca.SX.sym("P", 1)],
+                    [ode(X, c[6 * n] + s, c)])
+    name = f"robot-{model.robot.name}-{model.kind_name}-{gains.law}"
+    return compiled_ode(f, name, 6 * n + 2)
+
+
+def _integrate_compiled(loop, model, trajectory, end, X0, dt_out, rtol, atol):
+    """(t, X, C) of the run: every segment in one C call, sampled every ``dt_out``; the
+    rates bounded at every accepted step (a run that leaves them stops there and raises)."""
+    rows, grids, cs = [], [np.array([0.0])], []
+    for t0, t_seg, coefficients in trajectory.segments():
+        if t0 >= end - 1e-12:
+            break
+        c = np.concatenate([coefficients, [t0, t_seg - t0]])
+        rows.append(np.concatenate([[t0, min(t_seg, end)], c]))
+        grids.append(_grid(t0, min(t_seg, end), dt_out))
+        cs += [c] * len(grids[-1])
+    t = np.concatenate(grids)
+    n, nx = model.n_links, model.state.size
+    bound = np.full(len(X0), np.inf)
+    bound[n:2 * n] = MAX_RATE
+    if model.flexible:
+        bound[3 * n:4 * n] = MAX_RATE
+    rc, X, t_stop, _ = loop.integrate(X0, np.array(rows), np.zeros(1), t[1:], rtol, atol,
+                                      max_steps=50_000_000, y_bound=bound)
+    if rc != 0:
+        state = X[-1][:nx] if len(X) else X0[:nx]
+        why = {1: "non-finite state", 2: "the step size vanished", 3: "a kernel error",
+               4: f"a rate beyond {MAX_RATE:g} rad/s"}[rc]
+        raise SimulationDiverged(float(t_stop), state, why,
+                                 "the gains (too high for the joints' stiffness?) or the "
+                                 "robot's drives", None)
+    X = np.vstack([X0[None, :], X])
+    _check(model, t, X)
+    return t, X, np.vstack([cs[0]] + cs)
 
 
 @lru_cache(maxsize=256)
@@ -241,18 +304,24 @@ def _replay(model, gains, rtol, atol, X0, c, t0, T, grid) -> np.ndarray:
 
 
 def _check(model, t, X) -> None:
+    """Raise ``SimulationDiverged`` at the first sample beyond the bounds (all checked at
+    once)."""
     n, nx = model.n_links, model.state.size
-    for i in range(len(t)):
-        x = X[i]
-        why = None
-        if not np.all(np.isfinite(x)):
-            why = "non-finite state"
-        elif np.abs(x[n:2 * n]).max() > MAX_RATE or (model.flexible and np.abs(
-                x[3 * n:4 * n]).max() > MAX_RATE):
-            why = f"a rate beyond {MAX_RATE:g} rad/s"
-        elif model.flexible and np.abs(x[2 * n:3 * n] - x[:n]).max() > MAX_TORSION:
-            why = f"a torsion beyond {MAX_TORSION:g} rad"
-        if why:
-            raise SimulationDiverged(float(t[i]), x[:nx], why,
-                                     "the gains (too high for the joints' stiffness?) or "
-                                     "the robot's drives", None)
+    X = np.asarray(X)
+    finite = np.isfinite(X).all(axis=1)
+    with np.errstate(invalid="ignore"):
+        rate = np.abs(X[:, n:2 * n]).max(axis=1) > MAX_RATE
+        torsion = np.zeros(len(X), dtype=bool)
+        if model.flexible:
+            rate |= np.abs(X[:, 3 * n:4 * n]).max(axis=1) > MAX_RATE
+            torsion = np.abs(X[:, 2 * n:3 * n] - X[:, :n]).max(axis=1) > MAX_TORSION
+    bad = ~finite | rate | torsion
+    if not bad.any():
+        return
+    i = int(np.argmax(bad))
+    why = ("non-finite state" if not finite[i] else
+           f"a rate beyond {MAX_RATE:g} rad/s" if rate[i] else
+           f"a torsion beyond {MAX_TORSION:g} rad")
+    raise SimulationDiverged(float(t[i]), X[i, :nx], why,
+                             "the gains (too high for the joints' stiffness?) or the "
+                             "robot's drives", None)

@@ -6,13 +6,16 @@
  *
  * Compiled by fjmodel.sim.compiled together with the generated kernels FJ_ODE
  * (X, s, c, P) -> Xdot and FJ_OUTPUTS (X, s, c, P) -> (tau, monitor, y_p, target) of one
- * closed loop; FJ_NX, FJ_NC, FJ_NTAU, FJ_NMON are its sizes (-D at compile time). */
+ * closed loop; FJ_NX, FJ_NC, FJ_NTAU, FJ_NMON are its sizes (-D at compile time). Without
+ * FJ_OUTPUTS (a robot's closed loop, whose outputs CasADi evaluates) only fj_integrate. */
 #include <math.h>
 #include <string.h>
 
 typedef long long casadi_int_t;
 int FJ_ODE(const double **arg, double **res, casadi_int_t *iw, double *w, int mem);
+#ifdef FJ_OUTPUTS
 int FJ_OUTPUTS(const double **arg, double **res, casadi_int_t *iw, double *w, int mem);
+#endif
 
 #define NX FJ_NX
 
@@ -188,6 +191,7 @@ int fj_integrate(const double *x0, int n_seg, const double *seg_a, const double 
   return 0;
 }
 
+#ifdef FJ_OUTPUTS
 /* Every output at every sample: tau (n x FJ_NTAU), monitor (n x FJ_NMON), y_p and the
  * tracked signal (n x 4), from X (n x NX), the local times S and segment parameters C
  * (n x nc). Returns 0, or 3 after a kernel error. */
@@ -211,3 +215,4 @@ int fj_outputs(int n, const double *X, const double *S, const double *C, int nc,
   }
   return 0;
 }
+#endif
