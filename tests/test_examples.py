@@ -1,5 +1,6 @@
 """The examples a user starts from (examples/*.py) run, and say what they should."""
 
+import re
 import shutil
 import subprocess
 import sys
@@ -71,3 +72,16 @@ def test_panda_pick_place(tmp_path):
     assert "panda_hand_tcp along a 22-cm line" in out
     for name in ("panda_pick_place.png", "panda_task_line.png"):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_panda_c_loop(tmp_path):
+    """The Panda's C loop at 1 kHz: equal to the same sampled loop in Python to
+    floating-point order, and within the 1-kHz hold's effect of the continuous loop."""
+    pytest.importorskip("yourdfpy")
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not installed")
+    out = _run("robots/panda_c_loop.py", tmp_path)
+    python = float(re.search(r"sampled loop: ([\d.e+-]+) rad", out).group(1))
+    continuous = float(re.search(r"continuous loop \(simulate_robot\): ([\d.e+-]+) rad",
+                                 out).group(1))
+    assert python < 1e-10 and 0 < continuous < 5e-3, out

@@ -142,6 +142,22 @@ def plant_step(model, path=None, samples: int = 5) -> StepRule:
     return _worst(jacobians, points)
 
 
+def robot_plant_step(model, configurations) -> StepRule:
+    """The rule for a robot's plant (a ``SpatialModel``), torque held: ∂ẋ/∂x at rest in
+    each of ``configurations`` (joint angles [rad]), the springs holding gravity and the
+    motors holding the springs."""
+    f = model.functions["forward_dynamics"]
+    x, tau = ca.SX.sym("x", model.state.size), ca.SX.sym("tau", model.n_links)
+    jac = ca.Function("robot_plant_jacobian", [x, tau],
+                      [ca.jacobian(f(x, tau, model.p), x)])
+    points, jacobians = [np.asarray(q, dtype=float) for q in configurations], []
+    for q in points:
+        x0 = model.rest_state(q)
+        hold = np.asarray(model.gravity(q)).ravel()
+        jacobians.append(np.asarray(jac(x0, hold)))
+    return _worst(jacobians, points)
+
+
 @lru_cache(maxsize=None)
 def _plant_jacobian(symbolic) -> ca.Function:
     f = symbolic.functions["forward_dynamics"]
