@@ -82,6 +82,9 @@ def generate_controller(out, model: SpatialModel, gains,
     float (``casadi_real``), its math the float functions and its literals float ones: it
     compiles under ``-Wdouble-promotion -Wfloat-conversion -Werror``."""
     precision = Precision.parse(precision)
+    if getattr(gains, "space", "joint") == "task":
+        raise ValueError("the embedded controller of a robot is its joint-space law: a "
+                         "task-space law is simulated (simulate_robot), not exported yet")
     if not isinstance(model, SpatialModel):
         raise ValueError(f"model must be a robot's model; got {type(model).__name__}")
     if gains.n_joints != model.n_links:

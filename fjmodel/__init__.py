@@ -45,6 +45,8 @@ _LAZY = {
     **dict.fromkeys(['base_regressor'], '.core.spatial_regressor'),
     **dict.fromkeys(['joint_gains', 'JointMsacGains', 'JointNonadaptiveGains'],
                     '.control.joint_space'),
+    **dict.fromkeys(['task_gains', 'TaskMsacGains', 'TaskNonadaptiveGains'],
+                    '.control.task_space'),
     **dict.fromkeys(['JointTrajectory', 'read_joint_trajectory'], '.sim.joint_moves'),
     **dict.fromkeys(['simulate_robot'], '.sim.robot_run'),
     **dict.fromkeys(['task_line', 'task_circle'], '.sim.task_paths'),
@@ -71,6 +73,7 @@ __all__ = [
     "save_parameters", "save_settings", "simulate", "square", "sweep", "SweepSpec",
     "load_sweep", "write_samples", "joint_gains", "JointMsacGains", "JointNonadaptiveGains",
     "JointTrajectory", "read_joint_trajectory", "simulate_robot", "task_line", "task_circle",
+    "task_gains", "TaskMsacGains", "TaskNonadaptiveGains",
 ]
 
 _SUBMODULES = ("core", "control", "sim", "study", "codegen", "cli", "files", "testing")

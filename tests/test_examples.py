@@ -69,7 +69,7 @@ def test_panda_pick_place(tmp_path):
     pytest.importorskip("yourdfpy")
     out = _run("robots/panda_pick_place.py", tmp_path)
     assert out.count("(reached)") == 3 and "lowest joint resonance" in out
-    assert "panda_hand_tcp along a 22-cm line" in out
+    assert "panda_hand_tcp along a 22-cm line in 2 s (task-space msac)" in out
     for name in ("panda_pick_place.png", "panda_task_line.png"):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
 

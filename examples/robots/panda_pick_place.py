@@ -15,7 +15,9 @@ torsions and torques.
    it, the torsions q_m − q and the motor torques under both laws.
 5. Slotine–Li from the robot's base parameters on the same moves, and the hand's TCP along
    a 22-cm straight line in 2 s (``fj.task_line``: the line solved by inverse kinematics)
-   under the nonadaptive law: how far it strays from the line (``panda_task_line.png``).
+   under both laws in joint space (on the line's joint path) and in task space
+   (``fj.task_gains``: the transpose-Jacobian law on the hand's position): how far it
+   strays from the line (``panda_task_line.png``).
 """
 
 import sys
@@ -84,15 +86,22 @@ def main(out: Path) -> None:
     q0 = moves.start
     p0 = model.frame_position(q0, robot.task_frame)
     line = fj.task_line(model, q0, p0 + [0.0, 0.2, -0.1], 2.0)
-    run = simulate_robot(model, line, joint_gains(model, "nonadaptive", q0))
-    print(f"{robot.task_frame} along a {np.linalg.norm([0.2, 0.1]) * 100:.0f}-cm line in 2 s "
-          f"(nonadaptive): at most {run.tip_error_m().max() * 1e3:.2f} mm off it")
-    fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
-    _plot(axes, run, n)
-    axes[0].set_title(f"{robot.task_frame} along a straight line, joint-space nonadaptive")
-    for ax, label in zip(axes, labels):
+    fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
+    for col, space in enumerate(("joint", "task")):
+        for law in ("nonadaptive", "msac"):
+            gains = joint_gains(model, law, q0) if space == "joint" else \
+                fj.task_gains(model, law, q0)
+            run = simulate_robot(model, line, gains)
+            print(f"{robot.task_frame} along a {np.linalg.norm([0.2, 0.1]) * 100:.0f}-cm line "
+                  f"in 2 s ({space}-space {law}): at most {run.tip_error_m().max() * 1e3:.2f} "
+                  f"mm off it, {run.metrics()['final_tip_error_m'] * 1e3:.2f} mm at the end")
+            if law == "nonadaptive":
+                _plot(axes[:, col], run, n)
+                axes[0, col].set_title(f"along a straight line, {space}-space nonadaptive")
+    for ax, label in zip(axes[:, 0], labels):
         ax.set_ylabel(label.replace("the command", "the line"))
-    axes[2].set_xlabel("t [s]")
+    for ax in axes[2]:
+        ax.set_xlabel("t [s]")
     fig.tight_layout()
     save_figure(fig, out / "panda_task_line.png", dpi=90)
     print(f"wrote {out / 'panda_task_line.png'}")

@@ -38,6 +38,12 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                    help="the law (required unless --gains names it)")
     add_arm_arguments(p)
     add_robot_arguments(p)
+    p.add_argument("--space", choices=["joint", "task"], default=None,
+                   help="with --urdf: the law in joint space (the default) or in task space "
+                        "(the --frame's position, the transpose-Jacobian law)")
+    p.add_argument("--frame", default=None,
+                   help="with --urdf --space task: the frame steered (default the robot's "
+                        "task frame)")
     p.add_argument("--gains", metavar="FILE.toml", default=None,
                    help="the law, its gains and reference model (fjmodel.control."
                         "settings_files); default: the paper's gains for --controller")
@@ -127,6 +133,9 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     if robot is not None:
         return _robot(args, robot)
+    if args.space or args.frame:
+        raise ValueError(f"--{'space' if args.space else 'frame'} goes with --urdf (a planar "
+                         "arm's laws are in task space, on its tip)")
     out = check_output(args.out, SAMPLE_SUFFIXES, "--out") if args.out else None
     plot = check_output(args.plot, (".png",), "--plot") if args.plot else None
     gains, file_reference, changes = _settings(args)
@@ -222,15 +231,21 @@ def _robot(args: argparse.Namespace, robot) -> int:
         raise ValueError(f"--integrator {integrator}: a --urdf robot's run takes "
                          f"{', '.join(INTEGRATORS)} (auto: compiled)")
     from ..control.joint_space import JOINT_LAWS
-    if args.controller not in JOINT_LAWS:
-        raise ValueError(f"--urdf: give --controller {', '.join(JOINT_LAWS)} (the "
-                         "joint-space laws)")
+    from ..control.task_space import TASK_LAWS, task_gains
+    space = args.space or "joint"
+    laws = TASK_LAWS if space == "task" else JOINT_LAWS
+    if args.controller not in laws:
+        raise ValueError(f"--urdf: give --controller {', '.join(laws)} (the {space}-space "
+                         "laws)")
+    if args.frame and space != "task":
+        raise ValueError("--frame goes with --space task (the frame a task-space law steers)")
     if not args.trajectory:
         raise ValueError("--urdf: give --trajectory MOVES.toml (joint waypoints: "
                          "[[waypoints]] q = [...] [rad], duration, dwell)")
     model = build_spatial_model(args.model, robot)
     moves = read_joint_trajectory(args.trajectory, robot.n_joints)
-    gains = joint_gains(model, args.controller, moves.waypoints[0])
+    gains = task_gains(model, args.controller, moves.start, args.frame) if space == "task" \
+        else joint_gains(model, args.controller, moves.start)
     if args.controller == "msac" and (args.wn is not None or args.xi is not None):
         gains = dataclasses.replace(gains, wn=args.wn if args.wn is not None else gains.wn,
                                     xi=args.xi if args.xi is not None else gains.xi)
@@ -251,13 +266,14 @@ def _robot(args: argparse.Namespace, robot) -> int:
         np.savetxt(buf, table, delimiter=",", header=",".join(["t", *names]), comments="")
         write_text(out, buf.getvalue())
     settings = {"robot": robot.name, "joints": list(robot.joint_names), "model": args.model,
-                "controller": args.controller, "gains_rule": gains.rule,
-                "gains": {k: v for k, v in dataclasses.asdict(gains).items() if k != "rule"},
+                "controller": args.controller, "space": space, "gains_rule": gains.rule,
+                "gains": {k: getattr(v, "value", v) for k, v in dataclasses.asdict(gains).items()
+                          if k != "rule"},
                 "trajectory": str(args.trajectory), "t_end": float(run.t[-1])}
     if args.json:
         print(json.dumps({"settings": settings, "metrics": metrics}, indent=1))
         return 0
-    print(f"{robot.name}: {args.model} model, joint-space {args.controller}, "
+    print(f"{robot.name}: {args.model} model, {space}-space {args.controller}, "
           f"{run.t[-1]:g} s along {args.trajectory}")
     print(f"gains by the rule: {gains.rule}")
     for key, value in metrics.items():
@@ -267,6 +283,8 @@ def _robot(args: argparse.Namespace, robot) -> int:
             (f"{value:.4g}" if isinstance(value, float) else value)
         print(f"  {key:<24} {shown}")
     if not metrics["reached"]:
-        print(f"  (the run ends {metrics['final_error_rad']:.3g} rad from the last waypoint: "
-              "it did not reach it; a longer dwell or higher gains)")
+        off = (f"{metrics['final_tip_error_m'] * 1e3:.3g} mm" if space == "task" else
+               f"{metrics['final_error_rad']:.3g} rad")
+        print(f"  (the run ends {off} from the last waypoint: it did not reach it; a longer "
+              "dwell or higher gains)")
     return 0

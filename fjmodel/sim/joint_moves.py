@@ -53,7 +53,7 @@ class _JointPath:
                 break
         n = self.n_joints
         tau = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
-        h, dh = _hermite(tau, t1 - t0)
+        h, dh, _ = _hermite(tau, t1 - t0)
         blocks = [c[i * n:(i + 1) * n] for i in range(6)]
         return (sum(hi * b for hi, b in zip(h, blocks)),
                 sum(di * b for di, b in zip(dh, blocks)))
@@ -152,7 +152,8 @@ class SampledJointTrajectory(_JointPath):
 
 def _hermite(tau, T):
     """The quintic Hermite weights of (q_a, q_b, q̇_a, q̇_b, q̈_a, q̈_b) at τ ∈ [0, 1] for a
-    segment of T seconds, and their time derivatives (numpy floats or CasADi)."""
+    segment of T seconds, and their first and second time derivatives (numpy floats or
+    CasADi)."""
     t2, t3, t4, t5 = tau ** 2, tau ** 3, tau ** 4, tau ** 5
     h = (1 - 10 * t3 + 15 * t4 - 6 * t5, 10 * t3 - 15 * t4 + 6 * t5,
          T * (tau - 6 * t3 + 8 * t4 - 3 * t5), T * (-4 * t3 + 7 * t4 - 3 * t5),
@@ -160,17 +161,21 @@ def _hermite(tau, T):
     dh = ((-30 * t2 + 60 * t3 - 30 * t4) / T, (30 * t2 - 60 * t3 + 30 * t4) / T,
           1 - 18 * t2 + 32 * t3 - 15 * t4, -12 * t2 + 28 * t3 - 15 * t4,
           T * 0.5 * (2 * tau - 9 * t2 + 12 * t3 - 5 * t4), T * 0.5 * (3 * t2 - 8 * t3 + 5 * t4))
-    return h, dh
+    ddh = ((-60 * tau + 180 * t2 - 120 * t3) / T ** 2, (60 * tau - 180 * t2 + 120 * t3) / T ** 2,
+           (-36 * tau + 96 * t2 - 60 * t3) / T, (-24 * tau + 84 * t2 - 60 * t3) / T,
+           0.5 * (2 - 18 * tau + 36 * t2 - 20 * t3), 0.5 * (6 * tau - 24 * t2 + 20 * t3))
+    return h, dh, ddh
 
 
 def segment_command(c, n: int, t0, T, t):
     """The command (q_d, q̇_d, q̈_d) of one segment (``c`` its six blocks of n) as CasADi
-    expressions of t."""
+    expressions of t: the Hermite weights' own derivatives at the clipped τ (the
+    derivative of the clip itself is ambiguous at the segment's ends, where a sampled
+    path's rate is not zero: CasADi's gave q̇_d = 0 there)."""
     tau = ca.fmin(ca.fmax((t - t0) / T, 0), 1)
-    h, _ = _hermite(tau, T)
-    qd = sum(h[i] * c[i * n:(i + 1) * n] for i in range(6))
-    dqd = ca.jacobian(qd, t)
-    return qd, dqd, ca.jacobian(dqd, t)
+    h, dh, ddh = _hermite(tau, T)
+    blocks = [c[i * n:(i + 1) * n] for i in range(6)]
+    return tuple(sum(w[i] * blocks[i] for i in range(6)) for w in (h, dh, ddh))
 
 
 def hold(q, seconds: float) -> JointTrajectory:

@@ -27,20 +27,23 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ..control.joint_space import (joint_gains, joint_law, law_initial_state,
-                                   law_state_size)
+from ..control.joint_space import joint_gains
+from ..control.robot_laws import (law_initial_state, law_state_size, reference_size,
+                                  reference_start, robot_law)
 from ..core.choices import Range
 from .diverged import SimulationDiverged
 from .joint_moves import JointTrajectory, SampledJointTrajectory, segment_command
 
 __all__ = ["RobotRun", "simulate_robot", "joint_gains", "MAX_RATE", "MAX_TORSION",
-           "REACHED_RAD", "INTEGRATORS"]
+           "REACHED_RAD", "REACHED_M", "INTEGRATORS"]
 
 #: divergence bounds: joint and rotor rates [rad/s], torsion q_m − q [rad]
 MAX_RATE = 100.0
 MAX_TORSION = 1.0
-#: a run reached its target when it ends within this of the last waypoint [rad]
+#: a run reached its target when it ends within this of the last waypoint [rad] (a
+#: joint-space law), or its frame within this of where that waypoint puts it [m] (task)
 REACHED_RAD = 1e-3
+REACHED_M = 1e-3
 #: the integrators of ``simulate_robot``
 INTEGRATORS = ("compiled", "cvodes")
 _STEP = Range(0, 10, low_open=True, unit="s")
@@ -76,16 +79,23 @@ class RobotRun:
 
     def metrics(self) -> dict:
         """Tracking error of the joints against the command [rad] (largest, RMS, at the
-        end), the peak torque per joint [N·m], and whether the run reached the last
-        waypoint (within ``REACHED_RAD``): a run that never got there says so; the law's
-        state at the end (MSAC's integral gains, Slotine–Li's θ̂)."""
+        end) and of the task frame (the gains' frame for a task-space law) [m], the peak
+        torque per joint [N·m], and whether the run reached its target: the last waypoint
+        within ``REACHED_RAD`` for a joint-space law, the frame within ``REACHED_M`` of
+        where the last waypoint puts it for a task-space law (which leaves the redundant
+        self-motion free); a run that never got there says so; the law's state at the end
+        (MSAC's integral gains, Slotine–Li's θ̂)."""
         n = self.qd.shape[1]
         err = np.abs(self.qd - self.x[:, :n])
         goal = self.trajectory.final
         final = float(np.abs(self.x[-1, :n] - goal).max())
+        task = getattr(self.gains, "space", "joint") == "task"
+        tip = self.tip_error_m(self.gains.frame if task else None)
+        reached = tip[-1] <= REACHED_M if task else final <= REACHED_RAD
         return {"max_error_rad": float(err.max()),
                 "rms_error_rad": float(np.sqrt(np.mean(err ** 2))),
-                "final_error_rad": final, "reached": bool(final <= REACHED_RAD),
+                "final_error_rad": final, "max_tip_error_m": float(tip.max()),
+                "final_tip_error_m": float(tip[-1]), "reached": bool(reached),
                 "peak_torque_Nm": np.abs(self.tau).max(axis=0).round(6).tolist(),
                 "final_law_state": self.law_state[-1].tolist()
                 if self.law_state.size else []}
@@ -97,13 +107,13 @@ def _loop(model, gains) -> tuple[ca.Function, ca.Function, int]:
     gains; c = [q_a, q_b, q̇_a, q̇_b, q̈_a, q̈_b, t0, T] of the segment."""
     n = model.n_links
     nx = model.state.size
-    nz = law_state_size(model, gains)
-    X = ca.SX.sym("X", nx + 2 * n + nz)
+    nz, nr = law_state_size(model, gains), reference_size(model, gains)
+    X = ca.SX.sym("X", nx + nr + nz)
     t = ca.SX.sym("t")
     c = ca.SX.sym("c", 6 * n + 2)
-    x, xr, z = X[:nx], X[nx:nx + 2 * n], X[nx + 2 * n:]
+    x, xr, z = X[:nx], X[nx:nx + nr], X[nx + nr:]
     qd, dqd, ddqd = segment_command(c[:6 * n], n, c[6 * n], c[6 * n + 1], t)
-    law = joint_law(model, gains, x, qd, dqd, ddqd, xr, z)
+    law = robot_law(model, gains, x, qd, dqd, ddqd, xr, z)
     xdot = model.functions["forward_dynamics"](x, law.tau, model.p)
     ode = ca.Function("joint_loop", [X, t, c],
                       [ca.vertcat(xdot, law.reference_rate, law.state_rate)])
@@ -135,8 +145,8 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
         The robot's model (rigid, linear or nonlinear).
     trajectory : JointTrajectory
         The joint-space moves (``read_joint_trajectory``, ``hold``).
-    gains : JointNonadaptiveGains, JointMsacGains or JointSliGains
-        The law and its gains.
+    gains : Joint{Nonadaptive,Msac,Sli}Gains or Task{Nonadaptive,Msac}Gains
+        The law and its gains (``joint_gains``, ``task_gains``).
     dt_out : float
         Sample period [s].
     rtol, atol : float
@@ -182,7 +192,8 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
             "simulate_robot", "t_end", t_end)
     q0 = trajectory.start
     x0 = model.rest_state(q0)
-    X0 = np.concatenate([x0, q0, np.zeros(n), law_initial_state(model, gains)])
+    X0 = np.concatenate([x0, reference_start(model, gains, q0),
+                         law_initial_state(model, gains)])
     Xs, ts, cs = [X0[None, :]], [np.array([0.0])], []
     c_first = None
     loop = _compiled(model, gains) if integrator == "compiled" else None
@@ -216,9 +227,9 @@ def _run(model, gains, trajectory, t, X, C) -> RobotRun:
     """The run of the samples X at t (C: each sample's segment row): the outputs
     evaluated on all of them at once."""
     _, out, _ = _loop(model, gains)
-    n, nx = model.n_links, model.state.size
+    nx, nr = model.state.size, reference_size(model, gains)
     tau, qd = (np.asarray(v).T for v in out.map(len(t))(X.T, t[None, :], C.T))
-    return RobotRun(t, X[:, :nx], tau, qd, X[:, nx:nx + 2 * n], X[:, nx + 2 * n:], gains,
+    return RobotRun(t, X[:, :nx], tau, qd, X[:, nx:nx + nr], X[:, nx + nr:], gains,
                     trajectory, model)
 
 
@@ -233,7 +244,7 @@ def _compiled(model, gains):
     X, s, c = ca.SX.sym("X", nX), ca.SX.sym("s"), ca.SX.sym("c", 6 * n + 2)
     f = ca.Function("robot_loop", [X, s, c, ca.SX.sym("P", 1)],
                     [ode(X, c[6 * n] + s, c)])
-    name = f"robot-{model.robot.name}-{model.kind_name}-{gains.law}"
+    name = f"robot-{model.robot.name}-{model.kind_name}-{getattr(gains, 'space', 'joint')}-{gains.law}"
     return compiled_ode(f, name, 6 * n + 2)
 
 

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..control.joint_space import law_initial_state, law_state_size
+from ..control.robot_laws import law_initial_state, law_state_size, reference_start
 from ..core.choices import vector
 from .robot_run import _loop
 
@@ -119,7 +119,8 @@ def linearize_robot(model, gains, q0, frozen_law_state=None) -> RobotLinearizati
     q0 = vector(q0, n, "linearize_robot: q0")
     ode, _, nX = _loop(model, gains)
     x0 = model.rest_state(q0)
-    X0 = np.concatenate([x0, q0, np.zeros(n), law_initial_state(model, gains)])
+    X0 = np.concatenate([x0, reference_start(model, gains, q0),
+                         law_initial_state(model, gains)])
     X, t, u = ca.SX.sym("X", nX), ca.SX.sym("t"), ca.SX.sym("u", n)
     c = ca.vertcat(u, u, ca.SX.zeros(4 * n), 0, 1)            # the command held at u
     f = ode(X, t, c)

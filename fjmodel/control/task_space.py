@@ -1,0 +1,237 @@
+"""The composite laws in task space for a spatial robot (a ``SpatialModel``): the paper's
+transpose-Jacobian structure (eqs. 38–44) with y_p the position p(q) of a named frame in
+3-D, its 3 × n Jacobian J(q), one reference model per axis and MSAC's gains per axis.
+
+The command is a joint path (``JointTrajectory`` or the ``SampledJointTrajectory`` of
+``task_line`` / ``task_circle``) and the frame's task command is its image: p_d = p(q_d),
+ṗ_d = J(q_d) q̇_d. Nonadaptive (eq. 38):
+
+    τ = Jᵀ [K_p (p_d − p) + K_d (ṗ_d − ṗ)] + τ_N + G_c G(q) + K_v (q̇ − q̇_m),
+
+MSAC (eqs. 41–44 per axis; ``control.joint_space`` gives the joint-space form): with
+e = p_r − p (the reference model's position, eq. 49 per axis, in its ``feedforward``
+form by the rule) and ė = ṗ_d − ṗ,
+
+    K_pe = Γ_pp e²,  K_de = Γ_dp ė²,  K̇_Ip = Γ_pi e² − σ_p K_Ip,  K̇_Id = Γ_di ė² − σ_d K_Id,
+    τ = Jᵀ [min(K_pe + K_Ip, K̄_p) e + min(K_de + K_Id, K̄_d) ė] + τ_N + G_c G(q) + K_v (q̇ − q̇_m),
+
+elementwise, an integral gain at its ceiling stopping there. A 7-joint arm positioning a
+point is redundant by four: τ_N = −K_n (I − J⁺J) q̇_m (J⁺ = Jᵀ(JJᵀ)⁻¹, q̇ on a rigid
+model) damps the self-motion that Jᵀ never acts on, as for the planar n > 2 arms
+(``composite.null_space_term``); it dissipates only and holds no posture. The frame's
+orientation is left free (position only).
+
+``task_gains`` derives the gains by a stated rule: the joint rule's bandwidth ω_c (a fifth
+of the lowest joint resonance), K_p = Λ_ii ω_c², K_d = 2 Λ_ii ω_c per axis on the
+task-space inertia Λ = (J J_m⁻¹ Jᵀ)⁻¹ of the inertia the motors move (J_m = M + N²J_m),
+K_n = 2 ω_c min_i(M_ii + N²J_m,i).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..core.choices import Range, vector
+from . import presets
+from .joint_space import (BANDWIDTH_FRACTION, CEILING_BANDWIDTH, RIGID_BANDWIDTH,
+                          TORSION_DAMPING, JointLaw, _lowest_resonance, _per_joint)
+from .settings import ReferenceForm
+
+__all__ = ["TASK_LAWS", "TaskNonadaptiveGains", "TaskMsacGains", "task_gains", "task_law",
+           "ERROR_SCALE_M", "RATE_SCALE_M_S"]
+
+#: the task-space laws (``task_gains`` names them so)
+TASK_LAWS = ("nonadaptive", "msac")
+#: MSAC's adaptation: at these errors its proportional gains equal K_p and K_d
+ERROR_SCALE_M = 0.005
+RATE_SCALE_M_S = 0.05
+_GAIN = Range(0, 1e9)
+
+
+def _axes(gains, names) -> None:
+    for name in names:
+        v = vector(getattr(gains, name), 3, f"task gains: {name}")
+        for i, x in enumerate(v):
+            _GAIN.check("task gains", f"{name}[{i}]", x)
+        object.__setattr__(gains, name, tuple(float(x) for x in v))
+
+
+def _common(gains) -> None:
+    _per_joint(gains, ("kv",))
+    _GAIN.check("task gains", "kn", gains.kn)
+    Range(0, 1).check("task gains", "gc", gains.gc)
+    if not isinstance(gains.frame, str) or not gains.frame:
+        raise ValueError("task gains: frame must name a frame of the robot")
+
+
+@dataclass(frozen=True)
+class TaskNonadaptiveGains:
+    """Per axis of the frame's position: K_p [N/m], K_d [N·s/m]; per joint K_v
+    [N·m·s/rad]; K_n [N·m·s/rad] the null-space damping, G_c ∈ [0, 1]."""
+
+    kp: tuple
+    kd: tuple
+    kv: tuple
+    frame: str
+    kn: float = 0.0
+    gc: float = presets.GRAVITY_COMPENSATION
+    rule: str = field(default="given", compare=False)
+    law = "nonadaptive"
+    space = "task"
+
+    def __post_init__(self) -> None:
+        _axes(self, ("kp", "kd"))
+        _common(self)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.kv)
+
+
+@dataclass(frozen=True)
+class TaskMsacGains:
+    """MSAC per axis: Γ_pp, Γ_pi [N/m³], Γ_dp, Γ_di [N·s³/m³], the ceilings ``kp_max``
+    [N/m] and ``kd_max`` [N·s/m] (empty: none, the paper's law), σ_p, σ_d, the reference
+    model's ω_n [rad/s], ξ and form; per joint K_v; K_n, G_c as the nonadaptive law."""
+
+    gamma_pp: tuple
+    gamma_pi: tuple
+    gamma_dp: tuple
+    gamma_di: tuple
+    kv: tuple
+    frame: str
+    wn: float
+    xi: float = presets.PAPER_REFERENCE_XI
+    sigma_p: float = presets.PAPER_SIGMA_P
+    sigma_d: float = presets.PAPER_SIGMA_D
+    kp_max: tuple = ()
+    kd_max: tuple = ()
+    form: ReferenceForm = ReferenceForm.FEEDFORWARD
+    kn: float = 0.0
+    gc: float = presets.GRAVITY_COMPENSATION
+    rule: str = field(default="given", compare=False)
+    law = "msac"
+    space = "task"
+
+    def __post_init__(self) -> None:
+        _axes(self, ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di"))
+        for name in ("kp_max", "kd_max"):
+            if len(getattr(self, name)):
+                _axes(self, (name,))
+        _common(self)
+        Range(0, 1e4, low_open=True, unit="rad/s").check("task gains", "wn", self.wn)
+        Range(0, 10, low_open=True).check("task gains", "xi", self.xi)
+        Range(0, 1e3).check("task gains", "sigma_p", self.sigma_p)
+        Range(0, 1e3).check("task gains", "sigma_d", self.sigma_d)
+        form = ReferenceForm.parse(self.form)
+        if form is ReferenceForm.PRINTED:
+            raise ValueError("task gains: form 'printed' (eq. 49's garbled matrices) is the "
+                             "planar study's; allowed: second_order, feedforward")
+        object.__setattr__(self, "form", form)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.kv)
+
+
+def _motor_inertia(model, q0) -> np.ndarray:
+    """M(q0) plus each rotor's N² J_m on the diagonal (a flexible model's: what the
+    motors move below the resonance; a rigid model's M carries its armature already)."""
+    M = np.asarray(model.mass_matrix(q0))
+    if model.flexible:
+        M = M + np.diag([d.gear_ratio ** 2 * d.rotor_inertia for d in model.robot.drives])
+    return M
+
+
+def task_gains(model, law: str, q0, frame: str | None = None):
+    """Gains for ``model`` (a ``SpatialModel``) steering ``frame`` (default the robot's
+    task frame) from ``q0``, by the rule of the module docstring."""
+    if law not in TASK_LAWS:
+        raise ValueError(f"unknown task-space law {law!r}; allowed: {', '.join(TASK_LAWS)}")
+    n = model.n_links
+    q0 = vector(q0, n, "task_gains: q0")
+    frame = frame or model.robot.task_frame
+    model.robot.frame(frame)                               # names the frame or refuses
+    Jm = _motor_inertia(model, q0)
+    J = np.asarray(model.frame_jacobian(q0, frame))
+    lam = np.linalg.inv(J @ np.linalg.solve(Jm, J.T))     # the task-space inertia
+    m = np.diag(lam)
+    if model.flexible:
+        wr = _lowest_resonance(model, q0)
+        wc = BANDWIDTH_FRACTION * wr
+        kv = tuple(2 * TORSION_DAMPING * math.sqrt(d.stiffness * d.gear_ratio ** 2 *
+                                                  d.rotor_inertia) for d in model.robot.drives)
+        where = (f"omega_c = {BANDWIDTH_FRACTION:g} x the lowest joint resonance "
+                 f"{wr:.4g} rad/s = {wc:.4g} rad/s")
+    else:
+        wc, kv = RIGID_BANDWIDTH, (0.0,) * n
+        where = f"omega_c = {wc:g} rad/s (a rigid model has no joint resonance)"
+    kp, kd = m * wc ** 2, 2 * m * wc
+    kn = 2 * wc * float(np.diag(Jm).min())
+    rule = (f"{where}; {frame}: Kp = Lambda_ii omega_c^2, Kd = 2 Lambda_ii omega_c per axis "
+            f"(Lambda = (J Jm^-1 J^T)^-1 at q0, Jm = M + N^2 Jm), Kn = 2 omega_c min Jm_ii, "
+            f"Kv = 2 x {TORSION_DAMPING:g} sqrt(k N^2 Jm)")
+    if law == "nonadaptive":
+        return TaskNonadaptiveGains(tuple(kp), tuple(kd), kv, frame, kn=kn, rule=rule)
+    gp, gd = kp / ERROR_SCALE_M ** 2, kd / RATE_SCALE_M_S ** 2
+    cp, cd = CEILING_BANDWIDTH ** 2, CEILING_BANDWIDTH
+    return TaskMsacGains(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, frame, wn=wc,
+                         kp_max=tuple(cp * kp), kd_max=tuple(cd * kd), kn=kn,
+                         rule=rule + f"; MSAC Gamma_p = Kp/({ERROR_SCALE_M:g} m)^2, Gamma_d = "
+                         f"Kd/({RATE_SCALE_M_S:g} m/s)^2, the reference model at omega_n = "
+                         f"omega_c with the command's rate fed forward, ceilings {cp:g} Kp, "
+                         f"{cd:g} Kd")
+
+
+def _ceiling(k, rate, integral, cap):
+    """min(k, cap) and the integral gain's rate projected at its ceiling."""
+    if not cap:
+        return k, rate
+    cap = ca.DM(cap)
+    return ca.fmin(k, cap), rate - (integral >= cap) * ca.fmax(rate, 0)
+
+
+def task_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
+    """The law's expressions (module docstring) for the joint command (q_d, q̇_d; q̈_d is
+    not used); x_r = [p_r, ṗ_r] the reference model per axis, z MSAC's [K_Ip, K_Id]."""
+    n = model.n_links
+    if gains.n_joints != n:
+        raise ValueError(f"the gains are for {gains.n_joints} joints; the robot has {n}")
+    f = model.frame_functions(gains.frame)
+    q, dq = x[:n], x[n:2 * n]
+    P = model.p
+    p, J = f["position"](q, P), f["jacobian"](q, P)
+    pd = f["position"](qd, P)
+    vd = ca.mtimes(f["jacobian"](qd, P), dqd)
+    v = ca.mtimes(J, dq)
+    G = model.functions["gravity"](q, P)
+    rotor_rate = x[3 * n:4 * n] if model.flexible else dq
+    fast = ca.DM(gains.kv) * (dq - x[3 * n:4 * n]) if model.flexible else 0
+    projector = ca.DM.eye(n) - ca.mtimes(J.T, ca.solve(ca.mtimes(J, J.T), J))
+    null = -gains.kn * ca.mtimes(projector, rotor_rate) if gains.kn else 0
+    pr, vr = xr[:3], xr[3:6]
+    if isinstance(gains, TaskNonadaptiveGains):
+        force = ca.DM(gains.kp) * (pd - p) + ca.DM(gains.kd) * (vd - v)
+        zdot, wn, xi, feed = ca.SX.zeros(0), 1.0, 1.0, 0
+    elif isinstance(gains, TaskMsacGains):
+        e, de = pr - p, vd - v
+        kip, kid = z[:3], z[3:6]
+        kp, rp = _ceiling(ca.DM(gains.gamma_pp) * e ** 2 + kip,
+                          ca.DM(gains.gamma_pi) * e ** 2 - gains.sigma_p * kip, kip,
+                          gains.kp_max)
+        kd, rd = _ceiling(ca.DM(gains.gamma_dp) * de ** 2 + kid,
+                          ca.DM(gains.gamma_di) * de ** 2 - gains.sigma_d * kid, kid,
+                          gains.kd_max)
+        force = kp * e + kd * de
+        zdot, wn, xi = ca.vertcat(rp, rd), gains.wn, gains.xi
+        feed = vd if gains.form is ReferenceForm.FEEDFORWARD else 0
+    else:
+        raise ValueError(f"gains must be TaskNonadaptiveGains or TaskMsacGains; got "
+                         f"{type(gains).__name__}")
+    tau = ca.mtimes(J.T, force) + null + gains.gc * G + fast
+    xr_dot = ca.vertcat(vr, wn ** 2 * (pd - pr) + 2 * xi * wn * (feed - vr))    # eq. (49)
+    return JointLaw(tau, xr_dot, zdot, zdot.shape[0])
