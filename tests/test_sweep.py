@@ -188,3 +188,63 @@ def test_ten_million_runs_stream_with_few_tasks_in_flight(client, tmp_path):
     with pytest.raises(_Stop):
         sweep(spec, tmp_path, client=client, batch_size=1, progress=Stream(), figure=False)
     assert time.time() - t0 < 30 and seen and seen[0] <= 16
+
+
+ROBOT_SWEEP = Path(__file__).resolve().parents[1] / "examples" / "sweeps" / \
+    "panda_drives_uncertainty.toml"
+
+
+def test_a_robots_sweep_draws_the_plant_and_keeps_the_law(client, tmp_path):
+    """A URDF robot's sweep: each run's plant is the drawn robot (stiffness, a body's mass
+    with its inertia scaled), the law the nominal design; a run is its seed, a nominal
+    draw is simulate_robot's own run, and the sweep writes every run once."""
+    import dataclasses
+
+    from fjmodel.sim.robot_run import simulate_robot
+    from fjmodel.sim.sweep import _robot_base, _robot_plant
+    spec = dataclasses.replace(load_sweep(ROBOT_SWEEP), runs=6, t_end=3.0)
+    a, b = run_one(spec, 2), run_one(spec, 2)
+    assert a == b and a["status"] == "ok" and 3500 <= a["vary:drives[0].stiffness"] <= 10500
+    model, gains, moves = _robot_base(spec)
+    P = _robot_plant(spec, {k.removeprefix("vary:"): v for k, v in a.items()
+                            if k.startswith("vary:")})
+    names = __import__("fjmodel.core.spatial", fromlist=["x"]).parameter_names(model.robot)
+    assert P[names.index("k_1")] == a["vary:drives[0].stiffness"]
+    m7 = names.index("m_7")
+    ratio = a["vary:bodies[6].mass"] / model.p[m7]
+    np.testing.assert_allclose(P[m7:m7 + 10], model.p[m7:m7 + 10] * ratio, rtol=1e-14)
+    assert P[names.index("k_5")] == model.p[names.index("k_5")]        # not drawn
+    run = simulate_robot(model, moves, gains, t_end=3.0, rtol=spec.rtol, atol=spec.atol,
+                         plant=P)
+    assert run.metrics()["max_tip_error_m"] == pytest.approx(a["max_tip_error_m"], rel=1e-12)
+    nominal = dataclasses.replace(spec, vary={"drives[0].stiffness": Distribution(
+        "fixed", (7000.0,))})                          # the nominal value drawn
+    assert run_one(nominal, 0)["max_tip_error_m"] == simulate_robot(
+        model, moves, gains, t_end=3.0, rtol=spec.rtol, atol=spec.atol).metrics()[
+        "max_tip_error_m"]
+    r = sweep(spec, tmp_path, client=client, batch_size=2, progress=False)
+    table = read_results(tmp_path)
+    assert r.written == 6 and sorted(table.column("run").to_pylist()) == list(range(6))
+    assert (tmp_path / "histogram.png").exists()
+    import json
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert set(summary["metrics"]) >= {"max_tip_error_m", "peak_torque_Nm", "reached"}
+
+
+@pytest.mark.parametrize("change, says", [
+    ({"vary": {"joints.stiffness": Distribution("fixed", (1.0,))}},
+     "allowed groups drives, bodies (a robot's sweep)"),
+    ({"vary": {"drives.spring": Distribution("fixed", (1.0,))}}, "a drive has no field"),
+    ({"vary": {"drives[7].damping": Distribution("fixed", (1.0,))}}, "the robot has 7 drives"),
+    ({"vary": {"bodies[7].mass": Distribution("fixed", (1.0,))}}, "the robot has 7 bodies"),
+    ({"vary": {"bodies.com": Distribution("fixed", (1.0,))}}, "a body's field is mass"),
+    ({"controller": "sli", "space": "task"}, "the task-space laws are nonadaptive, msac"),
+    ({"gains": "g.toml"}, "takes its gains by the rule"),
+    ({"trajectory": None}, "give trajectory = MOVES.toml"),
+    ({"model": "stiff"}, "allowed rigid, linear, nonlinear")])
+def test_a_robots_sweep_refuses_bad_keys_in_one_line(change, says):
+    import dataclasses
+    base = load_sweep(ROBOT_SWEEP)
+    with pytest.raises(ValueError) as err:
+        dataclasses.replace(base, **change)
+    assert says in str(err.value) and "\n" not in str(err.value), err.value

@@ -42,7 +42,7 @@ from .folding import fold_powers_of_two
 from .lagrange import coriolis_vector, derive
 from .params import StateLayout
 
-__all__ = ["SpatialModel", "build_spatial_model", "parameter_names", "pack_parameters",
+__all__ = ["SpatialModel", "parameter_vector", "build_spatial_model", "parameter_names", "pack_parameters",
            "DRIVE_FIELDS"]
 
 #: per joint, after the bodies' standard parameters: Spong's k (a2 of the nonlinear
@@ -160,6 +160,19 @@ def _chain(robot: Robot, q, dq, P) -> _Kinematics:
     return _Kinematics(Rs, ps, T, U, spins)
 
 
+def parameter_vector(p, size: int, what: str) -> np.ndarray:
+    """``p`` as a robot's parameter vector (``parameter_names`` orders it): ``size``
+    numbers, none NaN (a torque limit may be infinite), or a one-line ``ValueError``."""
+    try:
+        arr = np.asarray(p, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: expected {size} numbers (the robot's parameter vector)") \
+            from None
+    if arr.size != size or np.isnan(arr).any():
+        raise ValueError(f"{what}: expected {size} numbers, none NaN (the robot's parameter "
+                         f"vector, core.spatial.parameter_names); got {arr.size}")
+    return arr
+
 class SpatialModel:
     """A spatial chain's model bound to its robot, with numpy wrappers over its CasADi
     Functions (the planar ``Model``'s queries, and the frames')."""
@@ -227,21 +240,21 @@ class SpatialModel:
                                             self.functions["_P"], self.functions["_kin"])
         return frames[name]
 
-    def rest_state(self, q) -> np.ndarray:
-        """At rest in q, the springs holding the links against gravity (q_m = q + K⁻¹ G)."""
+    def rest_state(self, q, p=None) -> np.ndarray:
+        """At rest in q, the springs holding the links against gravity (q_m = q + K⁻¹ G);
+        ``p``: of the robot with these parameters (default the model's own)."""
         q = vector(q, self.n_links, "rest_state: q")
         z = np.zeros(self.n_links)
         if not self.flexible:
             return np.concatenate([q, z])
-        k = np.array([d.stiffness for d in self.robot.drives])
-        qm = q + self.gravity(q) / k                    # exact for Spong's spring;
+        P = self.p if p is None else parameter_vector(p, self.p.size, "rest_state: p")
+        G = np.asarray(self.functions["gravity"](q, P)).ravel()
+        f, df = self.functions["spring_torque"], self.functions["spring_stiffness"]
+        qm = q + G / np.asarray(df(q, q, P)).ravel()    # exact for Spong's spring;
         if self.kind_name == "nonlinear":               # Newton on the nonlinear one
-            f = self.functions["spring_torque"]
-            G = self.gravity(q)
             for _ in range(50):
-                r = np.asarray(f(q, qm, self.p)).ravel() - G
-                dk = np.asarray(self.functions["spring_stiffness"](q, qm, self.p)).ravel()
-                step = r / dk
+                r = np.asarray(f(q, qm, P)).ravel() - G
+                step = r / np.asarray(df(q, qm, P)).ravel()
                 qm = qm - step
                 if np.all(np.abs(step) <= 1e-15 * (1 + np.abs(qm))):
                     break

@@ -103,8 +103,10 @@ class RobotRun:
 
 @lru_cache(maxsize=16)
 def _loop(model, gains) -> tuple[ca.Function, ca.Function, int]:
-    """(ode(X, t, c), outputs(X, t, c) -> (tau, qd)) and the size of X, for one model and
-    gains; c = [q_a, q_b, q̇_a, q̇_b, q̈_a, q̈_b, t0, T] of the segment."""
+    """(ode(X, t, c, P), outputs(X, t, c) -> (tau, qd)) and the size of X, for one model
+    and gains; c = [q_a, q_b, q̇_a, q̇_b, q̈_a, q̈_b, t0, T] of the segment, P the plant's
+    parameter vector (the law keeps the model's own: it is designed on the nominal
+    robot)."""
     n = model.n_links
     nx = model.state.size
     nz, nr = law_state_size(model, gains), reference_size(model, gains)
@@ -114,8 +116,9 @@ def _loop(model, gains) -> tuple[ca.Function, ca.Function, int]:
     x, xr, z = X[:nx], X[nx:nx + nr], X[nx + nr:]
     qd, dqd, ddqd = segment_command(c[:6 * n], n, c[6 * n], c[6 * n + 1], t)
     law = robot_law(model, gains, x, qd, dqd, ddqd, xr, z)
-    xdot = model.functions["forward_dynamics"](x, law.tau, model.p)
-    ode = ca.Function("joint_loop", [X, t, c],
+    P = ca.SX.sym("P", model.p.size)
+    xdot = model.functions["forward_dynamics"](x, law.tau, P)
+    ode = ca.Function("joint_loop", [X, t, c, P],
                       [ca.vertcat(xdot, law.reference_rate, law.state_rate)])
     out = ca.Function("joint_outputs", [X, t, c], [law.tau, qd])
     return ode, out, X.shape[0]
@@ -133,7 +136,7 @@ def _grid(t0: float, t1: float, dt: float) -> np.ndarray:
 
 def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float = 0.01,
                    rtol: float = 1e-8, atol: float = 1e-10, t_end: float | None = None,
-                   integrator: str = "compiled") -> RobotRun:
+                   integrator: str = "compiled", plant=None) -> RobotRun:
     """Simulate ``model`` (a ``SpatialModel``: ``build_model(kind, robot)``) following
     ``trajectory`` under the joint-space law whose gains are ``gains``
     (``joint_gains(model, "msac" | "nonadaptive" | "sli", q0)`` or your own), from rest on the
@@ -158,6 +161,10 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
         there (``sim.compiled``: Dormand–Prince 5(4), the divergence bounds checked at
         every step), built once per robot, law and gains into the cache; CasADi's cvodes
         where no C compiler is found (said once), or when asked for.
+    plant : array-like, optional
+        The plant's parameter vector (``core.spatial.parameter_names(robot)`` orders it;
+        default the model's ``p``): the robot the law runs on, where the law keeps the
+        model's own numbers (a sweep's drawn robot under the nominal design).
 
     Returns
     -------
@@ -187,18 +194,21 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
     atol = _TOL.check("simulate_robot", "atol", atol)
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator {integrator!r}: allowed {', '.join(INTEGRATORS)}")
+    from ..core.spatial import parameter_vector
+    P = model.p if plant is None else parameter_vector(plant, model.p.size,
+                                                        "simulate_robot: plant")
     end = trajectory.duration if t_end is None else \
         Range(0, trajectory.duration, low_open=True, unit="s").check(
             "simulate_robot", "t_end", t_end)
     q0 = trajectory.start
-    x0 = model.rest_state(q0)
+    x0 = model.rest_state(q0, P)
     X0 = np.concatenate([x0, reference_start(model, gains, q0),
                          law_initial_state(model, gains)])
     Xs, ts, cs = [X0[None, :]], [np.array([0.0])], []
     c_first = None
     loop = _compiled(model, gains) if integrator == "compiled" else None
     if loop is not None:
-        t, X, C = _integrate_compiled(loop, model, trajectory, end, X0, dt_out, rtol, atol)
+        t, X, C = _integrate_compiled(loop, model, trajectory, end, X0, dt_out, rtol, atol, P)
         return _run(model, gains, trajectory, t, X, C)
     for t0, t_seg, coefficients in trajectory.segments():
         if t0 >= end - 1e-12:
@@ -212,9 +222,10 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
         local = tuple(np.round((grid - t0) / (t_seg - t0), 12))
         try:
             X = np.asarray(_segment_integrator(model, gains, local, rtol, atol)(
-                x0=Xs[-1][-1], p=c)["xf"]).T
+                x0=Xs[-1][-1], p=np.r_[c, P])["xf"]).T
         except RuntimeError:          # replay sample by sample: where it left its bounds
-            X = _replay(model, gains, rtol, atol, Xs[-1][-1], c, t0, t_seg - t0, grid)
+            X = _replay(model, gains, rtol, atol, Xs[-1][-1], np.r_[c, P], t0, t_seg - t0,
+                        grid)
         _check(model, grid, X)
         Xs.append(X)
         ts.append(grid)
@@ -242,13 +253,13 @@ def _compiled(model, gains):
     ode, _, nX = _loop(model, gains)
     n = model.n_links
     X, s, c = ca.SX.sym("X", nX), ca.SX.sym("s"), ca.SX.sym("c", 6 * n + 2)
-    f = ca.Function("robot_loop", [X, s, c, ca.SX.sym("P", 1)],
-                    [ode(X, c[6 * n] + s, c)])
+    P = ca.SX.sym("P", model.p.size)
+    f = ca.Function("robot_loop", [X, s, c, P], [ode(X, c[6 * n] + s, c, P)])
     name = f"robot-{model.robot.name}-{model.kind_name}-{getattr(gains, 'space', 'joint')}-{gains.law}"
     return compiled_ode(f, name, 6 * n + 2)
 
 
-def _integrate_compiled(loop, model, trajectory, end, X0, dt_out, rtol, atol):
+def _integrate_compiled(loop, model, trajectory, end, X0, dt_out, rtol, atol, P):
     """(t, X, C) of the run: every segment in one C call, sampled every ``dt_out``; the
     rates bounded at every accepted step (a run that leaves them stops there and raises)."""
     rows, grids, cs = [], [np.array([0.0])], []
@@ -265,7 +276,7 @@ def _integrate_compiled(loop, model, trajectory, end, X0, dt_out, rtol, atol):
     bound[n:2 * n] = MAX_RATE
     if model.flexible:
         bound[3 * n:4 * n] = MAX_RATE
-    rc, X, t_stop, _ = loop.integrate(X0, np.array(rows), np.zeros(1), t[1:], rtol, atol,
+    rc, X, t_stop, _ = loop.integrate(X0, np.array(rows), P, t[1:], rtol, atol,
                                       max_steps=50_000_000, y_bound=bound)
     if rc != 0:
         state = X[-1][:nx] if len(X) else X0[:nx]
@@ -288,7 +299,8 @@ def _segment_integrator(model, gains, local: tuple, rtol: float, atol: float,
     n = model.n_links
     X, s, c = ca.SX.sym("X", nX), ca.SX.sym("s"), ca.SX.sym("c", 6 * n + 2)
     T = c[6 * n + 1]
-    dae = {"x": X, "t": s, "p": c, "ode": T * ode(X, c[6 * n] + s * T, c)}
+    P = ca.SX.sym("P", model.p.size)
+    dae = {"x": X, "t": s, "p": ca.vertcat(c, P), "ode": T * ode(X, c[6 * n] + s * T, c, P)}
     return ca.integrator("joint_segment", "cvodes", dae, start, list(local),
                          {"abstol": atol, "reltol": rtol, "max_num_steps": 20000,
                           "disable_internal_warnings": True})

@@ -123,7 +123,7 @@ def linearize_robot(model, gains, q0, frozen_law_state=None) -> RobotLinearizati
                          law_initial_state(model, gains)])
     X, t, u = ca.SX.sym("X", nX), ca.SX.sym("t"), ca.SX.sym("u", n)
     c = ca.vertcat(u, u, ca.SX.zeros(4 * n), 0, 1)            # the command held at u
-    f = ode(X, t, c)
+    f = ode(X, t, c, model.p)
     lin = ca.Function("lin", [X, t, u], [f, ca.jacobian(f, X), ca.jacobian(f, u)])
     nz = law_state_size(model, gains)
     state = "adapting"

@@ -24,6 +24,21 @@ and the distributions of what varies::
     "gains.gamma_pp" = {uniform = [100.0, 200.0]}       # the law's settings (MsacGains)
     "reference.wn" = {uniform = [5.0, 15.0]}            # the reference model
 
+A robot from its URDF (the drawn robot is the plant; the law, its gains by the stated rule
+of ``joint_gains`` / ``task_gains``, keeps the nominal robot's numbers)::
+
+    urdf = "example-robot-data:panda"        # or a path to ROBOT.urdf
+    drives = "panda_drives.toml"
+    lock = ["panda_finger_joint1", "panda_finger_joint2"]
+    model = "linear"                         # rigid | linear | nonlinear
+    controller = "msac"                      # nonadaptive | msac | sli (joint space)
+    space = "joint"                          # or "task" (nonadaptive | msac)
+    trajectory = "panda_pick_place.toml"     # joint waypoints, required
+    [vary]
+    "drives.stiffness" = {uniform = [3500.0, 10500.0]}   # every drive (k, Jm, N, d, ...)
+    "drives[6].damping" = {uniform = [1.0, 3.0]}        # one drive (0-based)
+    "bodies[6].mass" = {normal = [1.5, 0.15]}           # a body, its inertia scaled with it
+
 Run k draws its values from ``numpy.random.default_rng([seed, k])``: the same run gets the
 same values whatever the cluster, the order or a resumption. Runs go to **Dask
 distributed** in batches (a ``LocalCluster`` of processes by default, or the scheduler at
@@ -63,6 +78,14 @@ BATCH_SIZE = 25
 _KINDS = {"uniform": 2, "normal": 2, "lognormal": 2, "choice": None, "fixed": 1}
 _TARGETS = ("joints", "links", "rotors", "friction", "motor_friction", "gains", "reference",
             "gravity")
+#: ``urdf = "example-robot-data:panda"`` names a URDF of example-robot-data
+EXAMPLE_PREFIX = "example-robot-data:"
+#: a URDF robot's sweep varies its drives and its bodies' masses (in the plant only: the
+#: law keeps the nominal robot's numbers, as a controller designed on it would)
+_ROBOT_TARGETS = ("drives", "bodies")
+#: a drive's fields and their names in the robot's parameter vector (parameter_names)
+_DRIVE_FIELDS = {"stiffness": "k", "rotor_inertia": "Jm", "gear_ratio": "N", "damping": "d",
+                 "torque_limit": "taumax", "a1": "a1", "k_sw": "ksw", "a_sw": "asw"}
 
 
 @dataclass(frozen=True)
@@ -116,6 +139,10 @@ class SweepSpec:
     rtol: float = 1e-7
     atol: float = 1e-9
     vary: dict = field(default_factory=dict)
+    urdf: str | None = None
+    drives: str | None = None
+    lock: tuple = ()
+    space: str = "joint"
 
     def __post_init__(self) -> None:
         if isinstance(self.runs, bool) or not isinstance(self.runs, int) or \
@@ -126,28 +153,61 @@ class SweepSpec:
         if isinstance(self.laps, bool) or not isinstance(self.laps, int) or \
                 not 1 <= self.laps <= 1000:
             raise ValueError(f"laps = {self.laps!r}: allowed range [1, 1000] (an integer)")
-        if self.model not in ("linear", "nonlinear"):
+        if self.urdf is not None:
+            self._check_robot()
+        elif self.model not in ("linear", "nonlinear"):
             raise ValueError(f"model = {self.model!r}: allowed linear, nonlinear")
-        from ..control.law import law_named
-        law_named(self.controller)
+        else:
+            if self.drives is not None or self.lock or self.space != "joint":
+                raise ValueError("drives, lock and space go with urdf (a robot's sweep)")
+            from ..control.law import law_named
+            law_named(self.controller)
         if self.t_end is not None:
             Range(0, 1e6, low_open=True, unit="s").check("sweep", "t_end", self.t_end)
-        for key in ("params", "gains", "trajectory"):
+        for key in ("params", "gains", "trajectory", "urdf", "drives"):
             if getattr(self, key) is not None and not isinstance(getattr(self, key), str):
                 raise ValueError(f"{key} = {getattr(self, key)!r}: expected a file path")
         if self.trajectory is not None and self.laps != 1:
             raise ValueError("laps shape the default square; a trajectory file is the path "
                              "itself (repeat it in its file)")
         for name in self.vary:
-            _parse_target(name)
+            _parse_target(name, robot=self.urdf is not None)
+        if self.urdf is not None:
+            _check_robot_targets(self)      # the robot built and its draws checked now
+            return
         _base(self)                 # the files read and checked now, not in the cluster
         _check_targets(self)
+
+    def _check_robot(self) -> None:
+        from ..control.joint_space import JOINT_LAWS
+        from ..control.task_space import TASK_LAWS
+        if isinstance(self.urdf, str) and self.urdf.startswith(EXAMPLE_PREFIX):
+            from ..core.urdf import example_urdf
+            object.__setattr__(self, "urdf", str(example_urdf(self.urdf[len(EXAMPLE_PREFIX):])))
+        if self.model not in ("rigid", "linear", "nonlinear"):
+            raise ValueError(f"model = {self.model!r}: allowed rigid, linear, nonlinear")
+        if self.space not in ("joint", "task"):
+            raise ValueError(f"space = {self.space!r}: allowed joint, task")
+        laws = TASK_LAWS if self.space == "task" else JOINT_LAWS
+        if self.controller not in laws:
+            raise ValueError(f"controller = {self.controller!r}: the {self.space}-space laws "
+                             f"are {', '.join(laws)}")
+        for key in ("params", "gains"):
+            if getattr(self, key) is not None:
+                raise ValueError(f"{key}: a robot's sweep (urdf) takes its gains by the rule "
+                                 "and its robot from urdf and drives")
+        if self.trajectory is None:
+            raise ValueError("urdf: give trajectory = MOVES.toml (joint waypoints)")
+        if not isinstance(self.lock, (list, tuple)) or not all(isinstance(j, str)
+                                                              for j in self.lock):
+            raise ValueError(f"lock = {self.lock!r}: expected a list of joint names")
+        object.__setattr__(self, "lock", tuple(self.lock))
 
     def inputs(self) -> dict:
         """{key: sha256 of the file's contents} of every input file the sweep reads."""
         import hashlib
         out = {}
-        for key in ("params", "gains", "trajectory"):
+        for key in ("params", "gains", "trajectory", "urdf", "drives"):
             name = getattr(self, key)
             if name is not None:
                 out[key] = hashlib.sha256(Path(name).read_bytes()).hexdigest()
@@ -156,11 +216,13 @@ class SweepSpec:
     def to_json(self) -> dict:
         d = dataclasses.asdict(self)
         d["vary"] = {k: {v.kind: list(v.args)} for k, v in self.vary.items()}
+        d["lock"] = list(self.lock)           # as JSON reads it back
         return d
 
 
-def _parse_target(name: str) -> tuple[str, int | None, str]:
-    """'joints[1].a2' -> ('joints', 1, 'a2'); 'gravity' -> ('gravity', None, '')."""
+def _parse_target(name: str, robot: bool = False) -> tuple[str, int | None, str]:
+    """'joints[1].a2' -> ('joints', 1, 'a2'); 'gravity' -> ('gravity', None, ''); a
+    robot's: 'drives[2].stiffness', 'bodies.mass'."""
     head, _, attr = name.partition(".")
     index = None
     if "[" in head:
@@ -168,8 +230,10 @@ def _parse_target(name: str) -> tuple[str, int | None, str]:
         if not rest.endswith("]") or not rest[:-1].isdigit():
             raise ValueError(f"vary: {name!r}: write group[index].field, e.g. joints[0].stiffness")
         index = int(rest[:-1])
-    if head not in _TARGETS:
-        raise ValueError(f"vary: {name!r}: allowed groups {', '.join(_TARGETS)}")
+    groups = _ROBOT_TARGETS if robot else _TARGETS
+    if head not in groups:
+        raise ValueError(f"vary: {name!r}: allowed groups {', '.join(groups)}"
+                         + (" (a robot's sweep)" if robot else ""))
     if (head == "gravity") != (attr == ""):
         raise ValueError(f"vary: {name!r}: write group.field (gravity alone for gravity)")
     return head, index, attr
@@ -257,7 +321,7 @@ def load_sweep(path) -> SweepSpec:
         except ValueError as err:
             raise ValueError(f"{path}: vary.{name}: {err}") from None
     base = path.parent          # file paths inside a sweep file are relative to it
-    for key in ("params", "gains", "trajectory"):
+    for key in ("params", "gains", "trajectory", "urdf", "drives"):
         if isinstance(data.get(key), str) and not Path(data[key]).is_absolute() and \
                 not Path(data[key]).exists() and (base / data[key]).exists():
             data[key] = str(base / data[key])
@@ -312,6 +376,8 @@ def run_one(spec: SweepSpec, index: int) -> dict:
     values = _draw(spec, index)
     row = {"run": index, "seed": spec.seed, **{f"vary:{k}": v for k, v in values.items()},
            "status": "ok", "diverged_at_s": math.nan, "cause": ""}
+    if spec.urdf is not None:
+        return _run_robot(spec, values, row)
     try:
         params, settings, reference = _apply(spec, values)
         model = build_model(spec.model, params)
@@ -339,6 +405,113 @@ def _metrics(m) -> dict:
             "peak_torque_Nm": max(m.peak_torque_Nm),
             "peak_torque_after_transient_Nm": max(m.peak_torque_after_transient_Nm),
             "final_gain_max": max(m.final_gains, default=math.nan)}
+
+
+def _robot_base(spec: SweepSpec):
+    """(model, gains, trajectory) of a robot's sweep (built once per worker, keyed by the
+    files' contents)."""
+    return _load_robot(spec.urdf, spec.drives, spec.lock, spec.model, spec.controller,
+                       spec.space, spec.trajectory, tuple(sorted(spec.inputs().items())))
+
+
+@lru_cache(maxsize=4)
+def _load_robot(urdf, drives, lock, kind, controller, space, trajectory, contents):
+    from ..control.joint_space import joint_gains
+    from ..control.task_space import task_gains
+    from ..core.spatial import build_spatial_model
+    from ..core.urdf import load_robot
+    from .joint_moves import read_joint_trajectory
+    robot = load_robot(urdf, drives=drives, locked=lock)
+    model = build_spatial_model(kind, robot)
+    moves = read_joint_trajectory(trajectory, robot.n_joints)
+    rule = task_gains if space == "task" else joint_gains
+    return model, rule(model, controller, moves.start), moves
+
+
+def _check_robot_targets(spec: SweepSpec) -> None:
+    """Every [vary] key of a robot's sweep names a drive field or a body's mass of the
+    robot, an index it has: refused when the file is read."""
+    model, _, _ = _robot_base(spec)
+    n = model.n_links
+    bodies = _robot_bodies(model)
+    for name in spec.vary:
+        head, index, attr = _parse_target(name, robot=True)
+        if head == "drives":
+            if not model.flexible and attr != "torque_limit":
+                raise ValueError(f"vary: {name!r}: a rigid model has no drive {attr}")
+            if attr not in _DRIVE_FIELDS:
+                raise ValueError(f"vary: {name!r}: a drive has no field {attr!r}; allowed: "
+                                 f"{', '.join(_DRIVE_FIELDS)}")
+            if index is not None and index >= n:
+                raise ValueError(f"vary: {name!r}: the robot has {n} drives (indices 0 to "
+                                 f"{n - 1})")
+        else:
+            if attr != "mass":
+                raise ValueError(f"vary: {name!r}: a body's field is mass (its inertia "
+                                 "scaled with it)")
+            if index is not None and index >= len(bodies):
+                raise ValueError(f"vary: {name!r}: the robot has {len(bodies)} bodies "
+                                 f"(indices 0 to {len(bodies) - 1})")
+
+
+def _robot_bodies(model) -> list[int]:
+    """The positions in p of each body's mass (its 10 inertial parameters follow)."""
+    from ..core.spatial import parameter_names
+    return [i for i, name in enumerate(parameter_names(model.robot)) if name.startswith("m_")]
+
+
+def _robot_plant(spec: SweepSpec, values: dict) -> np.ndarray:
+    """The drawn robot's parameter vector: a drive's field set, a body's mass set with its
+    first moment and inertia scaled by the same factor (the same shape, heavier)."""
+    from ..core.spatial import parameter_names
+    model, _, _ = _robot_base(spec)
+    names = parameter_names(model.robot)
+    P = np.array(model.p, dtype=float)
+    bodies = _robot_bodies(model)
+    for name, value in values.items():
+        head, index, attr = _parse_target(name, robot=True)
+        if head == "drives":
+            for i in range(model.n_links) if index is None else [index]:
+                P[names.index(f"{_DRIVE_FIELDS[attr]}_{i + 1}")] = value
+        else:
+            for b in range(len(bodies)) if index is None else [index]:
+                if not value > 0:
+                    raise ValueError(f"vary: {name!r} = {value:g}: a mass must be > 0")
+                at = bodies[b]
+                P[at:at + 10] *= value / P[at]
+    return P
+
+
+def _run_robot(spec: SweepSpec, values: dict, row: dict) -> dict:
+    from .diverged import SimulationDiverged
+    from .robot_run import simulate_robot
+    try:
+        model, gains, moves = _robot_base(spec)
+        plant = _robot_plant(spec, values)
+        for name, value in values.items():
+            head, _, attr = _parse_target(name, robot=True)
+            if head == "drives" and attr in ("stiffness", "rotor_inertia", "gear_ratio") and \
+                    not value > 0:
+                raise ValueError(f"vary: {name!r} = {value:g}: must be > 0")
+        run = simulate_robot(model, moves, gains, t_end=spec.t_end, rtol=spec.rtol,
+                             atol=spec.atol, plant=plant)
+    except SimulationDiverged as err:
+        return {**row, "status": "diverged", "diverged_at_s": err.t, "cause": err.reason,
+                **_robot_metrics(None)}
+    except ValueError as err:
+        return {**row, "status": "invalid", "cause": str(err), **_robot_metrics(None)}
+    return {**row, **_robot_metrics(run.metrics())}
+
+
+_ROBOT_METRIC_COLUMNS = ("max_tip_error_m", "final_tip_error_m", "max_error_rad",
+                         "final_error_rad", "peak_torque_Nm", "reached")
+
+
+def _robot_metrics(m) -> dict:
+    if m is None:
+        return {k: math.nan for k in _ROBOT_METRIC_COLUMNS}
+    return {**{k: m[k] for k in _ROBOT_METRIC_COLUMNS[:4]},
+            "peak_torque_Nm": max(m["peak_torque_Nm"]), "reached": float(m["reached"])}
 
 
 def run_batch(spec: SweepSpec, batch: int, size: int = BATCH_SIZE) -> list[dict]:
@@ -495,13 +668,14 @@ def sweep(spec: SweepSpec, out, *, scheduler: str | None = None, client=None,
     result = SweepResult(out, spec.runs, table.num_rows, statuses.count("diverged"),
                          statuses.count("invalid"), time.time() - t0,
                          len(written), reason)
-    _summary(out, table, result, figure)
+    _summary(out, table, result, figure, robot=spec.urdf is not None)
     return result
 
 
-def _summary(out: Path, table, result: SweepResult, figure: bool) -> None:
+def _summary(out: Path, table, result: SweepResult, figure: bool, robot: bool = False
+             ) -> None:
     cols = {}
-    for name in _METRIC_COLUMNS:
+    for name in _ROBOT_METRIC_COLUMNS if robot else _METRIC_COLUMNS:
         if table.num_rows and name in table.column_names:
             v = np.asarray(table.column(name).to_pylist(), dtype=float)
             v = v[np.isfinite(v)]
@@ -522,6 +696,10 @@ def _summary(out: Path, table, result: SweepResult, figure: bool) -> None:
         labels = {"overshoot_max_m": "largest overshoot [m]",
                   "rms_error_desired_m": "RMS error from the command [m]",
                   "peak_torque_after_transient_Nm": "peak torque after the start [N·m]"}
+        if robot:
+            labels = {"max_tip_error_m": "tip's largest error [m]",
+                      "final_error_rad": "final joint error [rad]",
+                      "peak_torque_Nm": "peak torque [N·m]"}
         for ax, (name, label) in zip(axes, labels.items()):
             v = np.asarray(table.column(name).to_pylist(), dtype=float)
             ax.hist(v[np.isfinite(v)], bins=40, color="tab:blue")
