@@ -263,7 +263,7 @@ def robot_mcu_report(target: str, model, gains, work: Path | None = None) -> Mcu
     robot's API does not wrap angles, so newlib's large-argument path of sinf/cosf stays
     in the worst-case stack."""
     from .render import render
-    from .spatial_controller import controller_stem, generate_controller
+    from .spatial_controller import command_inputs, controller_stem, generate_controller
     t = _target(target)
     work = Path(work) if work is not None else Path(tempfile.mkdtemp(prefix="fjmodel-mcu-"))
     gen = work / "gen"
@@ -271,7 +271,7 @@ def robot_mcu_report(target: str, model, gains, work: Path | None = None) -> Mcu
     stem = controller_stem(model, gains)
     main = gen / "mcu_main.c"
     main.write_text(render("robot_controller/mcu_main.c.j2", stem=stem, UP=stem.upper(),
-                           q0=[0.0] * model.n_links))
+                           q0=[0.0] * model.n_links, commands=command_inputs(model, gains)))
     elf = _firmware(t, work, [gen / f"{stem}_kernel.c"], [gen / f"{stem}.c", main], (gen,))
     return _measure(t, work, elf, f"{stem}_step", (f"{stem}_kernel",), "controller", None,
                     angles_wrapped=False)

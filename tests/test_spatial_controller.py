@@ -250,3 +250,81 @@ def test_fjm_codegen_writes_the_controller(tmp_path, capsys):
     check_cli_error(["c-report", *robot, "--gains", "g.toml", "--controller", "msac",
                      "--target", "cortex-m4f"], "--gains: a --urdf robot's controller takes "
                     "its gains by the rule", 2, capsys)
+
+
+TASK_DRIVER = r"""
+#include <stdio.h>
+#include "STEM.h"
+int main(int argc, char **argv) {
+  static STEM_t c;
+  double q0[UP_N_JOINTS], x[UP_N_X], pd[3], dpd[3], tau[UP_N_JOINTS], dt;
+  int i, k, steps;
+  FILE *in = fopen(argv[1], "r");
+  (void)argc;
+  for (i = 0; i < UP_N_JOINTS; ++i) if (fscanf(in, "%lf", &q0[i]) != 1) return 90;
+  if (fscanf(in, "%lf %d", &dt, &steps) != 2) return 91;
+  printf("init %d\n", STEM_init(&c, q0));
+  for (k = 0; k < steps; ++k) {
+    for (i = 0; i < UP_N_X; ++i) if (fscanf(in, "%lf", &x[i]) != 1) return 92;
+    for (i = 0; i < 3; ++i) if (fscanf(in, "%lf %lf", &pd[i], &dpd[i]) != 2) return 93;
+    printf("step %d", STEM_step(&c, dt, x, pd, dpd, tau));
+    for (i = 0; i < UP_N_JOINTS; ++i) printf(" %.17g", tau[i]);
+    printf("\n");
+  }
+  printf("null %d\n", STEM_step(&c, dt, x, NULL, dpd, tau));
+  return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("law", ["msac", "nonadaptive"])
+def test_the_task_space_controller_is_its_kernel_step_for_step(panda, panda_runs, law,
+                                                               tmp_path):
+    """fjm codegen --urdf ... --controller LAW --space task: the step takes the hand's
+    (p_d, ṗ_d), starts its reference model at p(q0) (the start kernel) and equals the
+    kernel in Python bit for bit along a second of the Panda's moves."""
+    import casadi as ca
+
+    from fjmodel.codegen.spatial_controller import start_kernel
+    from fjmodel.control.robot_laws import law_initial_state
+    gains = fj.task_gains(panda, law, READY)
+    gen = tmp_path / "gen"
+    generate_controller(gen, panda, gains)
+    stem = controller_stem(panda, gains)
+    assert stem == f"fj_panda_linear_task_{law}"
+    (tmp_path / "driver.c").write_text(TASK_DRIVER.replace("STEM", stem)
+                                       .replace("UP", stem.upper()))
+    objs = []
+    for src in [gen / f"{stem}_kernel.c", gen / f"{stem}.c", tmp_path / "driver.c"]:
+        extra = GENERATED if src.name.endswith("_kernel.c") else ()
+        obj = tmp_path / f"{src.stem}.o"
+        r = subprocess.run(["gcc", *STRICT_C, *extra, "-O1", f"-I{gen}", "-c", str(src),
+                            "-o", str(obj)], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        objs.append(str(obj))
+    subprocess.run(["gcc", *objs, "-lm", "-o", str(tmp_path / "driver")], check=True)
+    moves, run = panda_runs["msac"]
+    f = panda.frame_functions("panda_hand_tcp")
+    rows = []
+    for k in range(len(run.t)):
+        qd, dqd = moves.command(run.t[k])
+        pd = np.asarray(f["position"](qd, panda.p)).ravel()
+        dpd = np.asarray(f["jacobian"](qd, panda.p) @ ca.DM(dqd)).ravel()
+        rows.append((np.asarray(run.x[k]), pd, dpd))
+    dt = float(run.t[1] - run.t[0])
+    text = lambda v: " ".join(repr(float(a)) for a in v)          # noqa: E731
+    lines = [text(READY), f"{dt!r} {len(rows)}"] + [
+        text(x) + " " + text(np.column_stack([pd, dpd]).ravel()) for x, pd, dpd in rows]
+    (tmp_path / "in.txt").write_text("\n".join(lines) + "\n")
+    out = subprocess.run([str(tmp_path / "driver"), str(tmp_path / "in.txt")],
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    assert out[0] == "init 0"
+    kernel = controller_kernel(panda, gains)
+    xr = np.asarray(start_kernel(panda, gains)(READY)).ravel()
+    np.testing.assert_allclose(xr[:3], f["position"](READY, panda.p).full().ravel())
+    z = law_initial_state(panda, gains)
+    for k, (x, pd, dpd) in enumerate(rows):
+        tau, xr, z = (np.asarray(v).ravel() for v in kernel(x, pd, dpd, xr, z, dt))
+        code, *c_tau = out[1 + k].split()[1:]
+        assert code == "0" and np.array_equal(np.array(c_tau, dtype=float), tau), k
+    assert out[-1] == f"null {STATUS['FJ_ERR_NULL']}"

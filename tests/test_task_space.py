@@ -116,9 +116,6 @@ def test_bad_task_input_is_one_line(panda, capsys):
         with pytest.raises(ValueError) as err:
             make()
         assert message in str(err.value) and "\n" not in str(err.value), (message, err.value)
-    from fjmodel.codegen.spatial_controller import generate_controller
-    with pytest.raises(ValueError, match="a task-space law is simulated"):
-        generate_controller("/nonexistent", panda, task_gains(panda, "msac", READY))
     robot = ["--urdf", str(example_urdf("panda")), "--drives", str(DRIVES), "--lock",
              ",".join(FINGERS)]
     check_cli_error(["simulate", "--model", "linear", *robot, "--controller", "sli",
@@ -129,6 +126,13 @@ def test_bad_task_input_is_one_line(panda, capsys):
     check_cli_error(["simulate", "--model", "linear", *robot, "--controller", "msac",
                      "--frame", "panda_link7", "--trajectory", str(PICK_PLACE)],
                     "--frame goes with --space task", 2, capsys)
+    check_cli_error(["codegen", *robot, "--space", "task", "--out", "/nonexistent/x"],
+                    "--space and --frame go with --controller", 2, capsys)
+    check_cli_error(["codegen", "--space", "task", "--out", "/nonexistent/x"],
+                    "--space and --frame go with --urdf and --controller", 2, capsys)
+    check_cli_error(["c-report", *robot, "--controller", "sli", "--space", "task",
+                     "--target", "cortex-m4f"],
+                    "give --controller nonadaptive, msac (the task-space laws)", 2, capsys)
 
 
 @pytest.mark.slow

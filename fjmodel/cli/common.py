@@ -85,6 +85,33 @@ def joint_start(args: argparse.Namespace, n: int) -> list[float]:
     return list(args.q) if args.q is not None else [0.0] * n
 
 
+def add_space_arguments(p: argparse.ArgumentParser, what: str) -> None:
+    """--space joint|task [--frame F]: a --urdf robot's law in joint or task space."""
+    p.add_argument("--space", choices=["joint", "task"], default=None,
+                   help=f"with --urdf: the law {what} in joint space (the default) or in "
+                        "task space (the --frame's position, the transpose-Jacobian law)")
+    p.add_argument("--frame", default=None,
+                   help="with --urdf --space task: the frame steered (default the robot's "
+                        "task frame)")
+
+
+def robot_gains(args: argparse.Namespace, model, q0):
+    """The gains by the rule of --controller in --space (joint_gains or task_gains) at q0;
+    a law the space does not have, or --frame without --space task, is one line."""
+    from ..control.joint_space import JOINT_LAWS, joint_gains
+    from ..control.task_space import TASK_LAWS, task_gains
+    space = getattr(args, "space", None) or "joint"
+    laws = TASK_LAWS if space == "task" else JOINT_LAWS
+    if args.controller not in laws:
+        raise ValueError(f"--urdf: give --controller {', '.join(laws)} (the {space}-space "
+                         "laws)")
+    if getattr(args, "frame", None) and space != "task":
+        raise ValueError("--frame goes with --space task (the frame a task-space law steers)")
+    if space == "task":
+        return task_gains(model, args.controller, q0, args.frame)
+    return joint_gains(model, args.controller, q0)
+
+
 def refuse_robot(args: argparse.Namespace, command: str) -> None:
     """A command that serves the planar arms only says so for --urdf, in one line."""
     if getattr(args, "urdf", None):

@@ -9,7 +9,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import add_joint_law_arguments, joint_start, positive_int
+from .common import (add_joint_law_arguments, add_space_arguments, joint_start,
+                     positive_int, robot_gains)
 
 
 def _add_config(p: argparse.ArgumentParser) -> None:
@@ -83,6 +84,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                             "input): fewer operations, a new export for new numbers")
         add_joint_law_arguments(p, "whose embedded controller to write instead of the "
                                    "kernels")
+        add_space_arguments(p, "exported")
     elif name == "check-c":
         p.add_argument("--samples", type=positive_int, default=1000)
         p.add_argument("--generated", default=None,
@@ -100,6 +102,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
         _add_config(p)
         _add_robot(p)
         add_joint_law_arguments(p, "whose single-precision controller --target reports")
+        add_space_arguments(p, "reported")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -109,6 +112,9 @@ def run(args: argparse.Namespace) -> int:
         return _spatial(args, robot)
     if args.model is not None:
         raise ValueError("--model goes with --urdf (the planar export carries every model)")
+    if getattr(args, "space", None) or getattr(args, "frame", None):
+        raise ValueError("--space and --frame go with --urdf and --controller (a robot's "
+                         "embedded controller)")
     if getattr(args, "controller", None) or getattr(args, "q", None) is not None:
         raise ValueError("--controller and --q go with --urdf (the planar export carries "
                          "its laws' embedded API)")
@@ -129,6 +135,9 @@ def _spatial(args: argparse.Namespace, robot) -> int:
     if args.precision != "double" and not (args.command == "codegen" and controller):
         raise ValueError("--precision single: with --urdf, for the embedded controller "
                          "(fjm codegen --controller LAW); its kernels are double")
+    if (getattr(args, "space", None) or getattr(args, "frame", None)) and not controller:
+        raise ValueError("--space and --frame go with --controller (the law of the robot's "
+                         "embedded controller)")
     model = build_spatial_model(args.model or ("linear" if robot.drives else "rigid"), robot)
     if args.command == "c-report" and args.target != "host":
         return _robot_mcu_report(args, model)
@@ -316,16 +325,16 @@ def _c_report(args: argparse.Namespace) -> int:
 def _robot_controller(args: argparse.Namespace, model) -> int:
     """fjm codegen --urdf ... --controller LAW: the robot's embedded controller."""
     from ..codegen.spatial_controller import controller_stem, generate_controller
-    from ..control.joint_space import joint_gains
     if args.fold_parameters:
         raise ValueError("--fold-parameters: the controller always folds the robot's numbers "
                          "and its gains in")
     q0 = joint_start(args, model.n_links)
-    gains = joint_gains(model, args.controller, q0)
+    gains = robot_gains(args, model, q0)
     files = generate_controller(Path(args.out), model, gains, precision=args.precision)
     stem = controller_stem(model, gains)
     print(f"wrote {len(files)} files into {args.out}: {stem}_init, {stem}_step "
-          f"({model.robot.name}, the {model.kind_name} model, joint-space {args.controller}, "
+          f"({model.robot.name}, the {model.kind_name} model, {args.space or 'joint'}-space "
+          f"{args.controller}, "
           f"{args.precision} precision; gains by the rule at q0 = {list(q0)}: {gains.rule})")
     return 0
 
@@ -334,14 +343,13 @@ def _robot_mcu_report(args: argparse.Namespace, model) -> int:
     """fjm c-report --urdf ... --controller LAW --target T: the robot's single-precision
     controller cross-compiled and measured (``codegen.mcu.robot_mcu_report``)."""
     from ..codegen.mcu import format_mcu_report, robot_mcu_report
-    from ..control.joint_space import joint_gains
     if not args.controller:
         raise ValueError(f"--target {args.target} with --urdf: name the law, --controller "
                          "LAW")
     if args.generated:
         raise ValueError(f"--generated is the host report's; --target {args.target} "
                          "generates the single-precision controller itself")
-    gains = joint_gains(model, args.controller, joint_start(args, model.n_links))
+    gains = robot_gains(args, model, joint_start(args, model.n_links))
     report = robot_mcu_report(args.target, model, gains)
     if args.json:
         import dataclasses
@@ -349,7 +357,7 @@ def _robot_mcu_report(args: argparse.Namespace, model) -> int:
         print(json.dumps({**dataclasses.asdict(report),
                           "step_code_bytes": report.step_code_bytes}, indent=1))
     else:
-        print(f"{model.robot.name}, the {model.kind_name} model, joint-space "
+        print(f"{model.robot.name}, the {model.kind_name} model, {args.space or 'joint'}-space "
               f"{args.controller} (gains: {gains.rule})")
         print(format_mcu_report(report))
     return 0 if not report.double_helpers else 1

@@ -26,8 +26,8 @@ from ..sim.output import SAMPLE_SUFFIXES, write_samples
 from ..sim.simulate import Integrator, SimulationDiverged, simulate
 from ..sim.trajectory import default_square
 from ..study.scenarios import paper_interpretation
-from .common import (add_arm_arguments, add_robot_arguments, arm_model, number_list,
-                     positive_int, robot_from_args)
+from .common import (add_arm_arguments, add_robot_arguments, add_space_arguments,
+                     arm_model, number_list, positive_int, robot_from_args, robot_gains)
 
 __all__ = ["add_arguments", "run"]
 
@@ -38,12 +38,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                    help="the law (required unless --gains names it)")
     add_arm_arguments(p)
     add_robot_arguments(p)
-    p.add_argument("--space", choices=["joint", "task"], default=None,
-                   help="with --urdf: the law in joint space (the default) or in task space "
-                        "(the --frame's position, the transpose-Jacobian law)")
-    p.add_argument("--frame", default=None,
-                   help="with --urdf --space task: the frame steered (default the robot's "
-                        "task frame)")
+    add_space_arguments(p, "runs")
     p.add_argument("--gains", metavar="FILE.toml", default=None,
                    help="the law, its gains and reference model (fjmodel.control."
                         "settings_files); default: the paper's gains for --controller")
@@ -219,7 +214,7 @@ def _robot(args: argparse.Namespace, robot) -> int:
     gains by the stated rule (``control.joint_space.joint_gains``), printed with the run."""
     from ..core.spatial import build_spatial_model
     from ..sim.joint_moves import read_joint_trajectory
-    from ..sim.robot_run import joint_gains, simulate_robot
+    from ..sim.robot_run import simulate_robot
     from ..sim.robot_run import INTEGRATORS
     given = [o for o in _PLANAR_ONLY if getattr(args, o) not in (None, False)]
     if given:
@@ -230,22 +225,13 @@ def _robot(args: argparse.Namespace, robot) -> int:
     if integrator not in INTEGRATORS:
         raise ValueError(f"--integrator {integrator}: a --urdf robot's run takes "
                          f"{', '.join(INTEGRATORS)} (auto: compiled)")
-    from ..control.joint_space import JOINT_LAWS
-    from ..control.task_space import TASK_LAWS, task_gains
     space = args.space or "joint"
-    laws = TASK_LAWS if space == "task" else JOINT_LAWS
-    if args.controller not in laws:
-        raise ValueError(f"--urdf: give --controller {', '.join(laws)} (the {space}-space "
-                         "laws)")
-    if args.frame and space != "task":
-        raise ValueError("--frame goes with --space task (the frame a task-space law steers)")
     if not args.trajectory:
         raise ValueError("--urdf: give --trajectory MOVES.toml (joint waypoints: "
                          "[[waypoints]] q = [...] [rad], duration, dwell)")
     model = build_spatial_model(args.model, robot)
     moves = read_joint_trajectory(args.trajectory, robot.n_joints)
-    gains = task_gains(model, args.controller, moves.start, args.frame) if space == "task" \
-        else joint_gains(model, args.controller, moves.start)
+    gains = robot_gains(args, model, moves.start)
     if args.controller == "msac" and (args.wn is not None or args.xi is not None):
         gains = dataclasses.replace(gains, wn=args.wn if args.wn is not None else gains.wn,
                                     xi=args.xi if args.xi is not None else gains.xi)

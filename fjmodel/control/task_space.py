@@ -42,6 +42,7 @@ from .joint_space import (BANDWIDTH_FRACTION, CEILING_BANDWIDTH, RIGID_BANDWIDTH
 from .settings import ReferenceForm
 
 __all__ = ["TASK_LAWS", "TaskNonadaptiveGains", "TaskMsacGains", "task_gains", "task_law",
+           "task_law_at",
            "ERROR_SCALE_M", "RATE_SCALE_M_S"]
 
 #: the task-space laws (``task_gains`` names them so)
@@ -197,7 +198,17 @@ def _ceiling(k, rate, integral, cap):
 
 def task_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
     """The law's expressions (module docstring) for the joint command (q_d, q̇_d; q̈_d is
-    not used); x_r = [p_r, ṗ_r] the reference model per axis, z MSAC's [K_Ip, K_Id]."""
+    not used): its image p_d = p(q_d), ṗ_d = J(q_d) q̇_d steered by ``task_law_at``."""
+    f = model.frame_functions(gains.frame)
+    pd = f["position"](qd, model.p)
+    vd = ca.mtimes(f["jacobian"](qd, model.p), dqd)
+    return task_law_at(model, gains, x, pd, vd, xr, z)
+
+
+def task_law_at(model, gains, x, pd, vd, xr, z) -> JointLaw:
+    """The law for the task command (p_d, ṗ_d) of the frame itself [m, m/s] (what the
+    embedded task-space controller takes); x_r = [p_r, ṗ_r] the reference model per
+    axis, z MSAC's [K_Ip, K_Id]."""
     n = model.n_links
     if gains.n_joints != n:
         raise ValueError(f"the gains are for {gains.n_joints} joints; the robot has {n}")
@@ -205,8 +216,6 @@ def task_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
     q, dq = x[:n], x[n:2 * n]
     P = model.p
     p, J = f["position"](q, P), f["jacobian"](q, P)
-    pd = f["position"](qd, P)
-    vd = ca.mtimes(f["jacobian"](qd, P), dqd)
     v = ca.mtimes(J, dq)
     G = model.functions["gravity"](q, P)
     rotor_rate = x[3 * n:4 * n] if model.flexible else dq
