@@ -58,7 +58,8 @@ from .render import render, xml_number
 from .toolchain import STRICT_C
 from .resources import codegen_dir
 
-__all__ = ["FmuKind", "Variable", "fmu_variables", "write_fmu", "fmi_headers",
+__all__ = ["FmuKind", "Variable", "fmu_variables", "write_fmu", "fmi_headers", "build_fmu",
+           "copy_wrapper",
            "MAX_STEP", "FMU_KERNELS"]
 
 #: the largest internal RK4 step of the plant and closed-loop FMUs in Co-Simulation [s]
@@ -325,6 +326,43 @@ def _exports(kind: FmuKind, config: ExportConfig, model: ModelKind, law: str) ->
     return out
 
 
+def copy_wrapper(src: Path, kind: str, headers, extra=()) -> list[str]:
+    """Copy the FMI wrapper (``codegen/fmu/``: fj_fmu.c, its helpers, the hooks of
+    ``fj_fmu_<kind>.c``), ``extra`` files and the FMI headers into ``src``; the names of
+    every C source there."""
+    fmu_dir = codegen_dir() / "fmu"
+    for f in [fmu_dir / "fj_fmu.c", fmu_dir / "fj_fmu_util.c", fmu_dir / "fj_fmu_kind.h",
+              fmu_dir / f"fj_fmu_{kind}.c", *extra, *headers]:
+        shutil.copy(f, src / f.name)
+    return sorted(p.name for p in src.glob("*.c"))
+
+
+def build_fmu(root: Path, src: Path, ident: str, kernels, path: Path, cc: str) -> None:
+    """Compile ``src``'s C (CasADi's ``kernels`` with their one relaxation, the rest under
+    the strict flags) into ``root/binaries/linux64/<ident>.so`` and zip ``root`` into
+    ``path`` (atomically)."""
+    binary = root / "binaries" / "linux64" / f"{ident}.so"
+    binary.parent.mkdir(parents=True)
+    objects = []
+    for i, name in enumerate(sorted(p.name for p in src.glob("*.c"))):
+        obj = root.parent / f"{i}.o"
+        extra = ["-Wno-unused-parameter"] if name in kernels else []
+        r = subprocess.run([cc, *_STRICT, *extra, f"-I{src}", "-c", str(src / name), "-o",
+                            str(obj)], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"compiling {name} for the FMU failed:\n{r.stderr}")
+        objects.append(str(obj))
+    r = subprocess.run([cc, "-shared", "-o", str(binary), *objects, "-lm"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"linking the FMU failed:\n{r.stderr}")
+    with replacing(path) as out:
+        with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
+            for f in sorted(root.rglob("*")):
+                if f.is_file():
+                    z.write(f, f.relative_to(root).as_posix())
+
+
 def write_fmu(path, kind: FmuKind | str = FmuKind.PLANT, config: ExportConfig | None = None,
               model: ModelKind | str = ModelKind.NONLINEAR, law: str = "msac",
               sample_period: float = 1e-3, cc: str = "gcc") -> Path:
@@ -362,40 +400,17 @@ def write_fmu(path, kind: FmuKind | str = FmuKind.PLANT, config: ExportConfig | 
         (src / "fj_harness.h").write_text(harness_header(config))
         (src / "fj_fmu_model.h").write_text(_model_header(kind, ident, guid, variables,
                                                           offsets, config, model, law))
-        fmu_dir, runtime = codegen_dir() / "fmu", codegen_dir() / "runtime"
+        runtime = codegen_dir() / "runtime"
         api = [runtime / "fj_controller.c", runtime / "fj_controller.h"] \
             if kind is FmuKind.CONTROLLER else []
-        for f in [fmu_dir / "fj_fmu.c", fmu_dir / "fj_fmu_util.c", fmu_dir / "fj_fmu_kind.h",
-                  fmu_dir / f"fj_fmu_{kind.value}.c", *api, *headers]:
-            shutil.copy(f, src / f.name)
-        sources = sorted(p.name for p in src.glob("*.c"))
+        sources = copy_wrapper(src, kind.value, headers, api)
         description = {FmuKind.PLANT: f"flexible-joint arm, {model.value} model",
                        FmuKind.CONTROLLER: f"the {law} law, sampled",
                        FmuKind.CLOSED_LOOP: f"{model.value} arm under the {law} law on the "
                                             "square"}[kind]
         (root / "modelDescription.xml").write_text(_model_description(
             kind, ident, guid, variables, sources, description, config.square.duration))
-        binary = root / "binaries" / "linux64" / f"{ident}.so"
-        binary.parent.mkdir(parents=True)
-        kernels = [str(src / s) for s in sources if s.startswith("fj_") and
+        kernels = [s for s in sources if s.startswith("fj_") and
                    not s.startswith(("fj_fmu", "fj_controller"))]
-        own = [str(src / s) for s in sources if s not in {Path(k).name for k in kernels}]
-        objects = []
-        for i, f in enumerate(kernels + own):
-            obj = Path(tmp) / f"{i}.o"
-            extra = ["-Wno-unused-parameter"] if f in kernels else []
-            r = subprocess.run([cc, *_STRICT, *extra, f"-I{src}", "-c", f, "-o", str(obj)],
-                               capture_output=True, text=True)
-            if r.returncode != 0:
-                raise RuntimeError(f"compiling {Path(f).name} for the FMU failed:\n{r.stderr}")
-            objects.append(str(obj))
-        r = subprocess.run([cc, "-shared", "-o", str(binary), *objects, "-lm"],
-                           capture_output=True, text=True)
-        if r.returncode != 0:
-            raise RuntimeError(f"linking the FMU failed:\n{r.stderr}")
-        with replacing(path) as out:
-            with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
-                for f in sorted(root.rglob("*")):
-                    if f.is_file():
-                        z.write(f, f.relative_to(root).as_posix())
+        build_fmu(root, src, ident, kernels, path, cc)
     return path

@@ -311,7 +311,7 @@ def test_the_cli_for_a_urdf(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_rest_serves_a_urdf_and_fmu_says_it_does_not_yet(capsys):
+def test_rest_serves_a_urdf_and_fmu_asks_for_its_moves(capsys):
     import json
 
     from fjmodel.cli import main
@@ -325,9 +325,8 @@ def test_rest_serves_a_urdf_and_fmu_says_it_does_not_yet(capsys):
     k = np.array([7000.0] * 4 + [3000.0] * 3)
     np.testing.assert_allclose(np.array(r["torsion"]) * k, r["torque_Nm"], rtol=1e-9,
                                atol=1e-12)
-    for argv in (["fmu", "--out", "x"],):
-        assert main([*argv, "--urdf", urdf]) == 2
-        assert "not built yet for a spatial robot" in capsys.readouterr().err
+    assert main(["fmu", "--out", "x", "--urdf", urdf, "--drives", drives, "--lock", lock]) == 2
+    assert "--urdf: give --trajectory MOVES.toml" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("arm", ["vertical_3link", "lab_2link"])

@@ -9,6 +9,7 @@
 #define FJ_FMU_KIND_PLANT 1
 #define FJ_FMU_KIND_CONTROLLER 2
 #define FJ_FMU_KIND_CLOSED_LOOP 3
+#define FJ_FMU_KIND_ROBOT_LOOP 4
 
 /* the role of each Real (FJ_FMU_REAL_ROLE) */
 #define FJ_FMU_PARAMETER 0

@@ -21,6 +21,7 @@ int fj_fmu_steps(fj_fmu_t *inst, double duration, double h_max, long *n) {
   return 1;
 }
 
+#ifdef FJ_P_STRIDE  /* a planar arm's export (fj_config.h); a robot's FMU has no such checks */
 /* The arm's parameters (at value reference p0) as a whole: the relations within a link's
  * block and the effects the exported model leaves out, each error naming the variables
  * (the per-entry ranges were checked when they were set). */
@@ -55,3 +56,4 @@ int fj_fmu_check_params(fj_fmu_t *inst, int p0) {
     }
   return 1;
 }
+#endif

@@ -112,15 +112,6 @@ def robot_gains(args: argparse.Namespace, model, q0):
     return joint_gains(model, args.controller, q0)
 
 
-def refuse_robot(args: argparse.Namespace, command: str) -> None:
-    """A command that serves the planar arms only says so for --urdf, in one line."""
-    if getattr(args, "urdf", None):
-        raise ValueError(f"fjm {command} --urdf: not built yet for a spatial robot; fjm "
-                         "equations, rest, simulate (joint- and task-space laws), stability, "
-                         "sweep (urdf in the sweep file), codegen, check-c and c-report "
-                         "serve it")
-
-
 def robot_from_args(args: argparse.Namespace):
     """The ``Robot`` of --urdf (with --drives, --lock), or None."""
     if getattr(args, "urdf", None) is None:
