@@ -85,3 +85,11 @@ def test_panda_c_loop(tmp_path):
     continuous = float(re.search(r"continuous loop \(simulate_robot\): ([\d.e+-]+) rad",
                                  out).group(1))
     assert python < 1e-10 and 0 < continuous < 5e-3, out
+
+
+def test_panda_fmu(tmp_path):
+    pytest.importorskip("fmpy")
+    pytest.importorskip("yourdfpy")
+    out = _run("robots/panda_fmu.py", tmp_path)
+    worst = [float(v) for v in re.findall(r"within ([\d.e+-]+) m", out)]
+    assert len(worst) == 3 and max(worst) < 1e-6, out
