@@ -41,12 +41,13 @@ def test_the_regressor_is_pinocchios(case, tmp_path):
     b = base_regressor(robot)
     pm, d = _pinocchio(urdf, locked)
     pm.armature = np.array([dr.rotor_inertia * dr.gear_ratio ** 2 for dr in drives])
-    W = []
+    W, worst = [], 0.0
     for _ in range(50):
         q, dq, v, a = _states(rng, n)
         qp = _config(pm, q)
         Yp = pin.computeJointTorqueRegressor(pm, d, qp, dq, a)
-        assert _relative(b.full(q, dq, dq, a)[:, :10 * n], Yp) <= TOL
+        worst = max(worst, _relative(b.full(q, dq, dq, a)[:, :10 * n], Yp))
+        assert worst <= TOL
         # Y θ: the inverse dynamics, the rotors as armature
         assert _relative(b.torque(q, dq, dq, a), pin.rnea(pm, d, qp, dq, a)) <= TOL
         # the Slotine–Li form: M a + C(q, q̇) v + G with v ≠ q̇
@@ -58,6 +59,8 @@ def test_the_regressor_is_pinocchios(case, tmp_path):
         W.append(np.hstack([Yp, np.diag(a)]))
     W = np.vstack(W)          # its numerical rank (a URDF's rpy of 1.5708 leaves 1e-12s)
     assert b.n_base == np.linalg.matrix_rank(W, tol=RANK_TOL * np.linalg.norm(W, 2))
+    print(f"{case}: Y within {worst:.1e} of computeJointTorqueRegressor, {b.n_base} base "
+          "parameters (the rank of Pinocchio's, armature appended)")
     assert b.theta.shape == (b.n_base,) and len(b.names) == b.n_base
 
 
