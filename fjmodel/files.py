@@ -37,7 +37,18 @@ def _umask() -> int:
 
 @contextlib.contextmanager
 def replacing(path: Path):
-    """Yield a temporary path beside ``path``; on success rename it onto ``path``."""
+    """Yield a temporary path beside ``path``; on success rename it onto ``path``.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file to replace.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary file to write (removed on an error).
+    """
     path = Path(path)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -61,12 +72,38 @@ def replacing(path: Path):
 
 
 def write_text(path: Path, text: str) -> Path:
+    """Write ``text`` to ``path`` atomically (a reader sees the old file or the new one).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    text : str
+        Its contents.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     with replacing(path) as tmp:
         tmp.write_text(text)
     return Path(path)
 
 
 def write_bytes(path: Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    data : bytes
+        Its contents.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     with replacing(path) as tmp:
         tmp.write_bytes(data)
     return Path(path)
@@ -75,7 +112,18 @@ def write_bytes(path: Path, data: bytes) -> Path:
 @contextlib.contextmanager
 def replacing_dir(path: Path):
     """Yield a temporary directory beside ``path``; on success it replaces ``path`` whole
-    (the old one is removed only once the new one is complete)."""
+    (the old one is removed only once the new one is complete).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The folder to replace.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary folder to fill.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
@@ -95,7 +143,21 @@ def replacing_dir(path: Path):
 
 def check_output(path: str | Path, suffixes: tuple[str, ...], what: str) -> Path:
     """``path`` as a Path if its suffix is allowed and its folder exists and is writable;
-    otherwise a ``ValueError`` naming the option, the path and what is allowed."""
+    otherwise a ``ValueError`` naming the option, the path and what is allowed.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The output file.
+    suffixes : tuple of str
+        The allowed suffixes (``(".csv", ".npz")``).
+    what : str
+        The option's name, for the error.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     p = Path(path)
     if p.suffix.lower() not in suffixes:
         raise ValueError(f"{what} {path}: allowed suffixes {', '.join(suffixes)}")
@@ -110,7 +172,19 @@ def check_output(path: str | Path, suffixes: tuple[str, ...], what: str) -> Path
 
 
 def input_path(path, what: str = "file") -> Path:
-    """``path`` as a Path, or a ``ValueError`` naming what was given instead of a path."""
+    """``path`` as a Path, or a ``ValueError`` naming what was given instead of a path.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An input file's path.
+    what : str, optional
+        Who asks, for the error.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
         raise ValueError(f"{what}: expected a file path (str or pathlib.Path); got "
                          f"{type(path).__name__}")
@@ -119,7 +193,17 @@ def input_path(path, what: str = "file") -> Path:
 
 def read_toml(path) -> dict:
     """The parsed TOML file at ``path``: a ``ValueError`` naming the file for text that is
-    not UTF-8 or not TOML, ``OSError`` for a file that cannot be read."""
+    not UTF-8 or not TOML, ``OSError`` for a file that cannot be read.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML file.
+
+    Returns
+    -------
+    dict
+    """
     path = input_path(path)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))

@@ -23,7 +23,21 @@ def random_parameters(rng: np.random.Generator, n_links: int = 2,
                       ) -> ArmParameters:
     """A random valid parameter set, broad enough to exercise every term; its link
     friction enters the nonlinear model only, as the paper's does (``friction_scope="all"``:
-    every model)."""
+    every model).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The random source.
+    n_links : int, optional
+        Default 2.
+    friction_scope : FrictionScope or str, optional
+        Default ``"nonlinear"``.
+
+    Returns
+    -------
+    ArmParameters
+    """
     links, rotors, joints, frictions = [], [], [], []
     for _ in range(n_links):
         length, mass = rng.uniform(0.5, 5.0), rng.uniform(0.2, 5.0)
@@ -41,7 +55,21 @@ def random_parameters(rng: np.random.Generator, n_links: int = 2,
 
 
 def random_state(rng: np.random.Generator, n_links: int, flexible: bool) -> np.ndarray:
-    """x = [q, q̇, q_m, q̇_m] with torsions up to ±0.2 rad (rigid: [q, q̇])."""
+    """x = [q, q̇, q_m, q̇_m] with torsions up to ±0.2 rad (rigid: [q, q̇]).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The random source.
+    n_links : int
+        The arm's links.
+    flexible : bool
+        A flexible model's state.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     q = rng.uniform(-np.pi, np.pi, n_links)
     dq = rng.uniform(-3, 3, n_links)
     if not flexible:

@@ -95,6 +95,29 @@ def linearize(model: Model, x, target, ke, kv: float = PAPER_KV, *,
     signal; outputs: y_p (eq. 48). ``kn``, ``gc``: the null-space damping (n > 2) and
     the compensated fraction of gravity (an arm under gravity) of ``composite``.
 
+    Parameters
+    ----------
+    model : Model
+        A flexible planar model.
+    x : array_like
+        The plant state of the operating point.
+    target : array_like
+        The tracked signal there, [x, y, ẋ, ẏ].
+    ke : array_like
+        The frozen gains [K_p11, K_p22, K_d11, K_d22] (eq. 41).
+    kv : float, optional
+        K_v [N·m·s/rad] (default 35).
+    kn : float, optional
+        Null-space damping (n > 2).
+    gc : float, optional
+        G_c ∈ [0, 1].
+
+    Returns
+    -------
+    Linearization
+        A, B, C, D, the poles and ``spectral_abscissa``; ``to_control()`` gives a
+        python-control ``StateSpace``.
+
     Examples
     --------
     At rest on the square's first corner under the paper's nonadaptive gains:

@@ -86,7 +86,17 @@ def _per_joint(gains, names: tuple[str, ...]) -> None:
 
 @dataclass(frozen=True)
 class JointNonadaptiveGains:
-    """K_p [N·m/rad], K_d [N·m·s/rad], K_v [N·m·s/rad] per joint, G_c ∈ [0, 1]."""
+    """The joint-space nonadaptive composite law's gains.
+
+    Parameters
+    ----------
+    kp, kd, kv : sequence of float
+        K_p [N·m/rad], K_d [N·m·s/rad], K_v [N·m·s/rad], one per joint, ≥ 0.
+    gc : float, optional
+        G_c ∈ [0, 1], the fraction of G(q) compensated (default 1).
+    rule : str, optional
+        How they were chosen (printed with a run).
+    """
 
     kp: tuple
     kd: tuple
@@ -110,7 +120,31 @@ class JointMsacGains:
     """MSAC per joint: Γ_pp, Γ_pi [N·m/rad³], Γ_dp, Γ_di [N·m·s³/rad³], σ_p, σ_d, K_v,
     the reference model's ω_n [rad/s] and ξ, G_c; beyond the paper, the ceilings
     ``kp_max`` [N·m/rad] and ``kd_max`` [N·m·s/rad] per joint of the total gains
-    K_pe + K_Ip and K_de + K_Id (empty: none, the paper's law)."""
+    K_pe + K_Ip and K_de + K_Id (empty: none, the paper's law).
+
+    Parameters
+    ----------
+    gamma_pp, gamma_pi : sequence of float
+        Γ_pp, Γ_pi [N·m/rad³] per joint.
+    gamma_dp, gamma_di : sequence of float
+        Γ_dp, Γ_di [N·m·s³/rad³] per joint.
+    kv : sequence of float
+        K_v [N·m·s/rad] per joint.
+    wn : float
+        The reference model's ω_n [rad/s].
+    xi : float, optional
+        Its ξ (default the paper's reading).
+    sigma_p, sigma_d : float, optional
+        The leakage of the integral gains.
+    gc : float, optional
+        G_c ∈ [0, 1].
+    kp_max, kd_max : sequence of float, optional
+        The ceilings per joint (empty: none).
+    form : ReferenceForm or str, optional
+        ``second_order`` (default) or ``feedforward``.
+    rule : str, optional
+        How they were chosen.
+    """
 
     gamma_pp: tuple
     gamma_pi: tuple
@@ -153,7 +187,21 @@ class JointMsacGains:
 class JointSliGains:
     """Slotine–Li per joint: Λ [1/s], K_D [N·m·s/rad], K_v [N·m·s/rad]; the adaptation
     Γ = diag(γ (|θ_j| + θ_min)²) (each base parameter adapting at a rate relative to its
-    size); θ̂(0) = ``prior`` × the robot's base parameters."""
+    size); θ̂(0) = ``prior`` × the robot's base parameters.
+
+    Parameters
+    ----------
+    lam, kd, kv : sequence of float
+        Λ [1/s], K_D [N·m·s/rad], K_v [N·m·s/rad] per joint.
+    gamma : float, optional
+        γ (default 1).
+    prior : float, optional
+        θ̂(0) as this fraction of the base parameters (default 1).
+    theta_min : float, optional
+        θ_min of the adaptation's scaling (default 1e-3).
+    rule : str, optional
+        How they were chosen.
+    """
 
     lam: tuple
     kd: tuple
@@ -223,7 +271,22 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
     ω_n = ω_c with the paper's ξ and σ in its ``feedforward`` form (the command's rate fed
     forward: the second-order filter's lag behind a 10-s pick-and-place is 0.07 rad, six
     times the error it leaves), the total gains at most those of
-    ``CEILING_BANDWIDTH`` × ω_c (2.25 K_p, 1.5 K_d); Slotine–Li: Λ = ω_c, K_D = J_i ω_c."""
+    ``CEILING_BANDWIDTH`` × ω_c (2.25 K_p, 1.5 K_d); Slotine–Li: Λ = ω_c, K_D = J_i ω_c.
+
+    Parameters
+    ----------
+    model : SpatialModel
+        The robot's model.
+    law : {"nonadaptive", "msac", "sli"}
+        The law.
+    q0 : array_like
+        The configuration the rule linearizes at [rad].
+
+    Returns
+    -------
+    JointNonadaptiveGains, JointMsacGains or JointSliGains
+        With ``rule`` saying how.
+    """
     if law not in JOINT_LAWS:
         raise ValueError(f"unknown joint-space law {law!r}; allowed: {', '.join(JOINT_LAWS)}")
     n = model.n_links

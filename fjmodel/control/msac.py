@@ -68,6 +68,30 @@ class MsacGains:
     ``analysis.msac_integral_bound`` derives a bound from the stability map. ``kn``: the
     null-space damping of a redundant arm (n > 2); ``gravity_compensation``: the fraction
     G_c of gravity compensated (an arm under gravity); both beyond the paper.
+
+    Parameters
+    ----------
+    gamma_pp, gamma_pi : float, optional
+        Γ_pp, Γ_pi of the proportional gains, eqs. (42)–(43) (default 150 each).
+    gamma_dp, gamma_di : float, optional
+        Γ_dp, Γ_di of the derivative gains (default 25 each).
+    sigma_p, sigma_d : float, optional
+        The σ-modification's leakage (default 0.008, 0.023).
+    kv : float, optional
+        K_v [N·m·s/rad], the fast term on q̇ − q̇_m (default 35).
+    tracks : Tracks, optional
+        The signal the law tracks (default the paper's reading, ``presets``).
+    kp_integral_max, kd_integral_max : float, optional
+        Bounds on the integral gains (default inf: the paper's law).
+    kn : float, optional
+        Null-space damping [N·m·s/rad] of a redundant arm.
+    gravity_compensation : float, optional
+        G_c ∈ [0, 1].
+
+    Examples
+    --------
+    >>> MsacGains().gamma_pp, MsacGains(kv=20.0).kv
+    (150.0, 20.0)
     """
 
     gamma_pp: float = presets.PAPER_GAMMA_PP

@@ -40,7 +40,23 @@ class NonadaptiveGains:
     """Transpose-Jacobian composite law, Section VI: K_p = diag(7), K_d = diag(10),
     K_v = diag(35) N·m·s/rad, tracking the command. Beyond the paper: ``kn``, the
     null-space damping of a redundant arm (n > 2), and ``gravity_compensation``, the
-    fraction G_c of gravity compensated (an arm under gravity)."""
+    fraction G_c of gravity compensated (an arm under gravity).
+
+    Parameters
+    ----------
+    kp : float, optional
+        K_p [N/m] on the task error (default 7).
+    kd : float, optional
+        K_d [N·s/m] on its rate (default 10).
+    kv : float, optional
+        K_v [N·m·s/rad], the fast term (default 35).
+    tracks : Tracks, optional
+        The signal tracked (default the command).
+    kn : float, optional
+        Null-space damping [N·m·s/rad] of a redundant arm.
+    gravity_compensation : float, optional
+        G_c ∈ [0, 1].
+    """
 
     kp: float = presets.PAPER_KP
     kd: float = presets.PAPER_KD

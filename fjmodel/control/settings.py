@@ -73,7 +73,19 @@ class ReferenceStart(Choice):
 class ReferenceSettings:
     """The ideal model of eq. (49): form, natural frequency ω_n [rad/s], damping ξ and
     initial state. The paper gives neither ω_n nor ξ; the defaults are the reading
-    ``fjm calibrate`` found (``presets``)."""
+    ``fjm calibrate`` found (``presets``).
+
+    Parameters
+    ----------
+    form : ReferenceForm or str, optional
+        ``second_order``, ``feedforward`` or ``printed`` (eq. 49 as printed).
+    wn : float, optional
+        ω_n [rad/s].
+    xi : float, optional
+        ξ.
+    initial : ReferenceStart or str, optional
+        Where the reference model starts (on the command, or at rest).
+    """
 
     form: ReferenceForm = ReferenceForm(presets.PAPER_REFERENCE_FORM)
     wn: float = presets.PAPER_REFERENCE_WN

@@ -104,7 +104,23 @@ def settings_from_dict(data: dict, source: str = "gains"):
 
 
 def load_settings(path):
-    """(settings, reference or None) of a gains file (schema above)."""
+    """(settings, reference or None) of a gains file (schema above).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML file.
+
+    Returns
+    -------
+    tuple
+        (the law's settings, ``ReferenceSettings`` or None).
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the key and the allowed range.
+    """
     path = input_path(path, "load_settings")
     data = read_toml(path)
     return settings_from_dict(data, str(path))
@@ -121,7 +137,22 @@ def _value(v) -> str:
 
 
 def save_settings(settings, path, reference: ReferenceSettings | None = None) -> Path:
-    """Write a law's settings (and a reference model) as a gains file, atomically."""
+    """Write a law's settings (and a reference model) as a gains file, atomically.
+
+    Parameters
+    ----------
+    settings : MsacGains, NonadaptiveGains or SliGains
+        The law's settings.
+    path : str or pathlib.Path
+        The TOML file to write.
+    reference : ReferenceSettings, optional
+        The reference model to write beside them.
+
+    Returns
+    -------
+    pathlib.Path
+        ``load_settings`` reads it back equal.
+    """
     law = getattr(settings, "law", None)
     if law is None or law.settings_type is None or not isinstance(settings, law.settings_type):
         raise ValueError(f"settings must be a law's settings (MsacGains, NonadaptiveGains, "

@@ -83,6 +83,25 @@ class SliGains:
 
     ``prior``: θ̂(0) itself (``SLI_STATE`` order, 5 numbers) instead of
     ``prior_fraction`` × the arm's true base parameters.
+
+    Parameters
+    ----------
+    lam : float, optional
+        Λ [1/s] (default 10).
+    kd : float, optional
+        K_D [N·m·s/rad] (default 20).
+    gamma : float, optional
+        Γ, the adaptation's rate (default 0.1).
+    kv : float, optional
+        K_v [N·m·s/rad], the fast term (default 35).
+    elbow : float, optional
+        +1 elbow up, −1 down (the inverse kinematics of the command).
+    prior_fraction : float, optional
+        θ̂(0) as this fraction of the true base parameters (default 0.5).
+    prior : tuple of float, optional
+        θ̂(0) itself.
+    tracks : Tracks, optional
+        The signal tracked.
     """
 
     lam: float = 10.0

@@ -71,8 +71,23 @@ def _common(gains) -> None:
 
 @dataclass(frozen=True)
 class TaskNonadaptiveGains:
-    """Per axis of the frame's position: K_p [N/m], K_d [N·s/m]; per joint K_v
-    [N·m·s/rad]; K_n [N·m·s/rad] the null-space damping, G_c ∈ [0, 1]."""
+    """The task-space nonadaptive law's gains.
+
+    Parameters
+    ----------
+    kp, kd : sequence of float
+        K_p [N/m], K_d [N·s/m] per axis of the frame's position (3 each).
+    kv : sequence of float
+        K_v [N·m·s/rad] per joint.
+    frame : str
+        The frame steered.
+    kn : float, optional
+        K_n [N·m·s/rad], the null-space damping (default 0).
+    gc : float, optional
+        G_c ∈ [0, 1].
+    rule : str, optional
+        How they were chosen.
+    """
 
     kp: tuple
     kd: tuple
@@ -97,7 +112,29 @@ class TaskNonadaptiveGains:
 class TaskMsacGains:
     """MSAC per axis: Γ_pp, Γ_pi [N/m³], Γ_dp, Γ_di [N·s³/m³], the ceilings ``kp_max``
     [N/m] and ``kd_max`` [N·s/m] (empty: none, the paper's law), σ_p, σ_d, the reference
-    model's ω_n [rad/s], ξ and form; per joint K_v; K_n, G_c as the nonadaptive law."""
+    model's ω_n [rad/s], ξ and form; per joint K_v; K_n, G_c as the nonadaptive law.
+
+    Parameters
+    ----------
+    gamma_pp, gamma_pi, gamma_dp, gamma_di : sequence of float
+        Γ per axis (3 each).
+    kv : sequence of float
+        K_v [N·m·s/rad] per joint.
+    frame : str
+        The frame steered.
+    wn : float
+        The reference model's ω_n [rad/s].
+    xi, sigma_p, sigma_d : float, optional
+        ξ and the integral gains' leakage.
+    kp_max, kd_max : sequence of float, optional
+        The ceilings per axis (empty: none).
+    form : ReferenceForm or str, optional
+        ``feedforward`` (default) or ``second_order``.
+    kn, gc : float, optional
+        Null-space damping, gravity compensation.
+    rule : str, optional
+        How they were chosen.
+    """
 
     gamma_pp: tuple
     gamma_pi: tuple
@@ -150,7 +187,23 @@ def _motor_inertia(model, q0) -> np.ndarray:
 
 def task_gains(model, law: str, q0, frame: str | None = None):
     """Gains for ``model`` (a ``SpatialModel``) steering ``frame`` (default the robot's
-    task frame) from ``q0``, by the rule of the module docstring."""
+    task frame) from ``q0``, by the rule of the module docstring.
+
+    Parameters
+    ----------
+    model : SpatialModel
+        The robot's model.
+    law : {"nonadaptive", "msac"}
+        The law.
+    q0 : array_like
+        The configuration the rule works at [rad].
+    frame : str, optional
+        The frame steered.
+
+    Returns
+    -------
+    TaskNonadaptiveGains or TaskMsacGains
+    """
     if law not in TASK_LAWS:
         raise ValueError(f"unknown task-space law {law!r}; allowed: {', '.join(TASK_LAWS)}")
     n = model.n_links

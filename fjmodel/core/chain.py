@@ -129,7 +129,25 @@ class Drive:
     ratio N, the damping on the torsion rate [N·m·s/rad], link and motor friction (eq. 14)
     and the torque limit [N·m, link side]. The nonlinear joint (eqs. 12, 13, 18) adds the
     cubic ``a1`` [N·m/rad³] and the soft windup ``k_sw`` [N·m/rad], ``a_sw`` [1/rad²] to
-    the linear term a2 = ``stiffness``."""
+    the linear term a2 = ``stiffness``.
+
+    Parameters
+    ----------
+    stiffness : float
+        k [N·m/rad], > 0.
+    rotor_inertia : float
+        J_m [kg·m²], the rotor's own, > 0.
+    gear_ratio : float, optional
+        N (default 1).
+    damping : float, optional
+        On the torsion rate [N·m·s/rad] (default 0).
+    friction, motor_friction : Friction, optional
+        On the link's rate and the rotor's (default none).
+    torque_limit : float, optional
+        [N·m] link side (default inf).
+    a1, k_sw, a_sw : float, optional
+        The nonlinear joint's cubic and soft-windup terms (default 0).
+    """
 
     stiffness: float
     rotor_inertia: float
@@ -191,7 +209,25 @@ class Frame:
 @dataclass(frozen=True, eq=False)
 class Robot:
     """A serial chain (``module docstring``): ``joints[i]`` carries ``bodies[i]``; the
-    base's own bodies do not move and are left out."""
+    base's own bodies do not move and are left out. ``load_robot`` builds one from a URDF.
+
+    Parameters
+    ----------
+    name : str
+        The robot's name.
+    joints, bodies : tuple
+        The movable joints and the bodies they carry, base to tip.
+    frames : tuple, optional
+        Named frames (the URDF's links).
+    gravity : tuple of float, optional
+        [m/s²] in the base frame (default (0, 0, −9.81)).
+    drives : tuple of Drive, optional
+        One per joint (the elastic models need them).
+    task_frame : str, optional
+        The frame the task space is (default the last body's).
+    source : str, optional
+        Where it came from (the URDF's path).
+    """
 
     name: str
     joints: tuple
@@ -230,12 +266,39 @@ class Robot:
         return tuple(j.name for j in self.joints)
 
     def frame(self, name: str) -> Frame:
+        """The frame named ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A frame of the robot.
+
+        Returns
+        -------
+        Frame
+
+        Raises
+        ------
+        ValueError
+            Naming the frames the robot has.
+        """
         for f in self.frames:
             if f.name == name:
                 return f
         raise ValueError(f"frame {name!r}: the robot has {', '.join(f.name for f in self.frames)}")
 
     def with_drives(self, drives) -> "Robot":
+        """The robot with these drives.
+
+        Parameters
+        ----------
+        drives : sequence of Drive
+            One per joint.
+
+        Returns
+        -------
+        Robot
+        """
         import dataclasses
         return dataclasses.replace(self, drives=tuple(drives))
 

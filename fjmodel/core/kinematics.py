@@ -80,7 +80,13 @@ def kinematics_functions(n_links: int) -> dict[str, ca.Function]:
 
 
 class Kinematics:
-    """Numeric kinematics of one parameter set (numpy in, numpy out)."""
+    """Numeric kinematics of one parameter set (numpy in, numpy out).
+
+    Parameters
+    ----------
+    params : ArmParameters
+        The arm.
+    """
 
     def __init__(self, params: ArmParameters) -> None:
         self.params = params
@@ -88,15 +94,48 @@ class Kinematics:
         self._p = params.pack()
 
     def position(self, q) -> np.ndarray:
-        """Ω(q) [m], eq. (45)."""
+        """Ω(q) [m], eq. (45).
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            The tip's (x, y) [m].
+        """
         return np.asarray(self.functions["fj_forward_kinematics"](q, self._p)).ravel()
 
     def jacobian(self, q) -> np.ndarray:
-        """J(q) [m/rad], eq. (47)."""
+        """J(q) [m/rad], eq. (47).
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            2 × n.
+        """
         return np.asarray(self.functions["fj_jacobian"](q, self._p))
 
     def task_output(self, q, dq) -> np.ndarray:
-        """y_p = [x, y, ẋ, ẏ] [m, m/s], eq. (48)."""
+        """y_p = [x, y, ẋ, ẏ] [m, m/s], eq. (48).
+
+        Parameters
+        ----------
+        q, dq : array_like
+            Link angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        numpy.ndarray
+            (4,).
+        """
         return np.asarray(self.functions["fj_task_output"](q, dq, self._p)).ravel()
 
     @property
@@ -124,6 +163,22 @@ def inverse_kinematics(point, lengths: tuple[float, ...], elbow: Elbow | str) ->
     is deterministic, smooth along a path and far from the singular stretched pose; any
     other configuration is a ``simulate(..., initial=q)`` away.
 
+    Parameters
+    ----------
+    point : tuple of float
+        (x, y) [m] within reach.
+    lengths : tuple of float
+        The links' lengths [m].
+    elbow : Elbow or str
+        ``"up"`` or ``"down"``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The link angles [rad].
+
+    Examples
+    --------
     >>> inverse_kinematics((9.0, 0.0), (4.5, 4.5), "up").round(6).tolist()
     [0.0, 0.0]
     >>> q = inverse_kinematics((0.8, 0.3), (0.6, 0.45, 0.3), "up")

@@ -385,7 +385,28 @@ class Model:
     """A model bound to one parameter set, with numpy wrappers over its CasADi Functions.
 
     A flexible model whose kinetic energy is indefinite somewhere in the joint range is
-    refused (``check_definite=False`` only to compare formulas, as ``fjm compare`` does)."""
+    refused (``check_definite=False`` only to compare formulas, as ``fjm compare`` does).
+
+    Parameters
+    ----------
+    symbolic : SymbolicModel
+        The derivation (``build_model`` makes it from the energies).
+    params : ArmParameters
+        The arm's numbers, as many links as the derivation.
+    check_definite : bool, optional
+        Refuse an indefinite kinetic energy now (default True).
+
+    Raises
+    ------
+    ValueError
+        Parameters of another size, effects the derivation lacks, an indefinite energy.
+
+    Examples
+    --------
+    >>> m = build_model("linear")
+    >>> m.n_links, m.state.size
+    (2, 8)
+    """
 
     def __init__(self, symbolic: SymbolicModel, params: ArmParameters, *,
                  check_definite: bool = True) -> None:
@@ -443,27 +464,95 @@ class Model:
         return out
 
     def forward_dynamics(self, x, tau) -> np.ndarray:
-        """ẋ for state x and motor torque τ [N·m]."""
+        """ẋ for state x and motor torque τ [N·m].
+
+        Parameters
+        ----------
+        x : array_like
+            The state ``model.state`` orders ([q, q̇, q_m, q̇_m]; [q, q̇] if rigid).
+        tau : array_like
+            The motor torques [N·m], one per link.
+
+        Returns
+        -------
+        numpy.ndarray
+            ẋ, the state's size.
+        """
         return _vec(self._call("forward_dynamics", x, tau))
 
     def mass_matrix(self, q) -> np.ndarray:
-        """Link inertia matrix M(q) [kg·m²], eq. (5)."""
+        """Link inertia matrix M(q) [kg·m²], eq. (5).
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            n × n, symmetric positive definite.
+        """
         return np.asarray(self._call("mass_matrix", q))
 
     def full_mass_matrix(self, q) -> np.ndarray:
-        """[[M(q), S], [Sᵀ, J_m]] of the flexible models (eqs. 16–17)."""
+        """[[M(q), S], [Sᵀ, J_m]] of the flexible models (eqs. 16–17).
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            2n × 2n.
+        """
         return np.asarray(self._call("full_mass_matrix", q))
 
     def coupling_matrix(self, q) -> np.ndarray:
-        """S, the link–rotor inertial coupling of eq. (16)."""
+        """S, the link–rotor inertial coupling of eq. (16).
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            n × n (zero under Spong's assumption).
+        """
         return np.asarray(self._call("coupling", q))
 
     def coriolis(self, q, dq) -> np.ndarray:
-        """C(q, q̇) in Christoffel form, eq. (6)."""
+        """C(q, q̇) in Christoffel form, eq. (6).
+
+        Parameters
+        ----------
+        q, dq : array_like
+            Link angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        numpy.ndarray
+            n × n, with Ṁ − 2C skew-symmetric.
+        """
         return np.asarray(self._call("coriolis", q, dq))
 
     def coriolis_vector(self, q, dq) -> np.ndarray:
-        """C(q, q̇) q̇ [N·m]."""
+        """C(q, q̇) q̇ [N·m].
+
+        Parameters
+        ----------
+        q, dq : array_like
+            Link angles [rad] and rates [rad/s].
+
+        Returns
+        -------
+        numpy.ndarray
+            One torque per link.
+        """
         return _vec(self._call("coriolis_vector", q, dq))
 
     @property
@@ -473,12 +562,38 @@ class Model:
         return tuple(f"link{i + 1}" for i in range(self.n_links)) + ("tip",)
 
     def frame_position(self, q, frame: str) -> np.ndarray:
-        """The named frame's origin in the base frame [m], (x, y, 0) in the arm's plane."""
+        """The named frame's origin in the base frame [m], (x, y, 0) in the arm's plane.
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles [rad].
+        frame : str
+            One of ``frame_names``.
+
+        Returns
+        -------
+        numpy.ndarray
+            (x, y, 0) [m].
+        """
         return np.asarray(_planar_frame(self.n_links, self._frame_index(frame))[0](
             vector(q, self.n_links, "frame_position: q"), self.p)).ravel()
 
     def frame_jacobian(self, q, frame: str) -> np.ndarray:
-        """∂(frame origin)/∂q, 3 × n."""
+        """∂(frame origin)/∂q, 3 × n.
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles [rad].
+        frame : str
+            One of ``frame_names``.
+
+        Returns
+        -------
+        numpy.ndarray
+            3 × n [m/rad].
+        """
         return np.asarray(_planar_frame(self.n_links, self._frame_index(frame))[1](
             vector(q, self.n_links, "frame_jacobian: q"), self.p))
 
@@ -489,23 +604,67 @@ class Model:
 
     def inverse_dynamics(self, q, dq, ddq) -> np.ndarray:
         """τ_links = M(q) q̈ + C(q, q̇) q̇ + G(q) [N·m]: the torque on the links that gives
-        the accelerations q̈ (for a flexible model, what its springs must deliver)."""
+        the accelerations q̈ (for a flexible model, what its springs must deliver).
+
+        Parameters
+        ----------
+        q, dq, ddq : array_like
+            Link angles [rad], rates [rad/s] and accelerations [rad/s²].
+
+        Returns
+        -------
+        numpy.ndarray
+            One torque per link [N·m].
+        """
         q = vector(q, self.n_links, "inverse_dynamics: q")
         ddq = vector(ddq, self.n_links, "inverse_dynamics: ddq")
         return self.mass_matrix(q) @ ddq + self.coriolis_vector(q, dq) + self.gravity(q)
 
     def gravity(self, q) -> np.ndarray:
         """G(q) = ∂U_g/∂q [N·m], the links' weight at configuration q (zero without
-        gravity)."""
+        gravity).
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            One torque per link [N·m].
+        """
         return _vec(self._call("gravity", q))
 
     def stiffness_torque(self, q, qm) -> np.ndarray:
-        """k(q, q_m)(q_m − q) [N·m], eq. (12)/(18) (linear: k (q_m − q))."""
+        """k(q, q_m)(q_m − q) [N·m], eq. (12)/(18) (linear: k (q_m − q)).
+
+        Parameters
+        ----------
+        q, qm : array_like
+            Link and motor angles [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            The spring torque per joint [N·m].
+        """
         return _vec(self._call("stiffness_torque", q, qm))
 
     def friction(self, dq) -> np.ndarray:
         """f(q̇) [N·m], eq. (14) (zero where the model has no link friction: the paper's
-        linear and rigid models)."""
+        linear and rigid models).
+
+        Parameters
+        ----------
+        dq : array_like
+            Link rates [rad/s].
+
+        Returns
+        -------
+        numpy.ndarray
+            The friction torque per joint [N·m].
+        """
         return _vec(self._call("friction", dq))
 
     def rest_state(self, q) -> np.ndarray:
@@ -513,6 +672,23 @@ class Model:
         the links against gravity: q̇ = q̇_m = 0 and q_m solving ∂U/∂q (q, q_m) = 0
         (Newton; q_m = q without gravity). A rigid model: x = [q, 0].
 
+        Parameters
+        ----------
+        q : array_like
+            Link angles [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            The state (``model.state``'s order).
+
+        Raises
+        ------
+        ValueError
+            No torsion holds the links there (joints too soft for the arm's weight).
+
+        Examples
+        --------
         >>> m = build_model("linear")
         >>> m.rest_state([0.1, 0.2]).tolist()
         [0.1, 0.2, 0.0, 0.0, 0.1, 0.2, 0.0, 0.0]
@@ -536,11 +712,34 @@ class Model:
                          " the joints are too soft for the arm's weight)")
 
     def energy(self, x) -> float:
-        """Total mechanical energy T + U [J]."""
+        """Total mechanical energy T + U [J].
+
+        Parameters
+        ----------
+        x : array_like
+            The state.
+
+        Returns
+        -------
+        float
+            T + U [J] (conserved when nothing dissipates).
+        """
         T, U = self._call("energy", x)
         return float(T) + float(U)
 
     def kinetic_and_potential(self, x) -> tuple[float, float]:
+        """The kinetic and potential energies apart.
+
+        Parameters
+        ----------
+        x : array_like
+            The state.
+
+        Returns
+        -------
+        tuple of float
+            (T, U) [J].
+        """
         T, U = self._call("energy", x)
         return float(T), float(U)
 

@@ -205,8 +205,23 @@ def parameters_from_dict(data: dict, source: str = "parameters") -> ArmParameter
 def load_parameters(path) -> ArmParameters:
     """The ``ArmParameters`` of a TOML file in the schema above.
 
-    Raises ``ValueError`` (one line: the file, the key, the allowed range) for a file that
-    breaks the schema, and ``OSError`` for one that cannot be read."""
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML file.
+
+    Returns
+    -------
+    ArmParameters
+
+    Raises
+    ------
+    ValueError
+        One line (the file, the key, the allowed range) for a file that breaks the
+        schema.
+    OSError
+        For one that cannot be read.
+    """
     path = input_path(path, "load_parameters")
     data = read_toml(path)
     return parameters_from_dict(data, str(path))
@@ -259,7 +274,21 @@ def _quoted(text: str) -> str:
 
 def save_parameters(params: ArmParameters, path, name: str | None = None) -> Path:
     """Write ``params`` as a schema-1 TOML file (atomically); ``load_parameters`` reads it
-    back equal."""
+    back equal.
+
+    Parameters
+    ----------
+    params : ArmParameters
+        The arm.
+    path : str or pathlib.Path
+        The file to write.
+    name : str, optional
+        The arm's name in the file.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     if not isinstance(params, ArmParameters):
         raise ValueError(f"params must be ArmParameters; got {type(params).__name__}")
     return write_text(Path(path), parameters_to_toml(params, name))

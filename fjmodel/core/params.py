@@ -133,8 +133,19 @@ def _validate(obj, owner: str) -> None:
 
 @dataclass(frozen=True)
 class Link:
-    """One rigid link: length ``l_i``, mass ``m_i``, centre of mass ``l_ci`` from its
-    joint, inertia ``I_i`` about the centre of mass (eq. 7)."""
+    """One rigid link (eq. 7).
+
+    Parameters
+    ----------
+    length : float
+        l_i [m], > 0.
+    mass : float
+        m_i [kg], > 0.
+    com : float
+        l_ci [m], the centre of mass from the link's joint, in [0, l_i].
+    inertia : float
+        I_i [kg·m²] about the centre of mass, ≥ 0.
+    """
 
     length: float
     mass: float
@@ -146,7 +157,19 @@ class Link:
 
     @classmethod
     def uniform_rod(cls, length: float, mass: float) -> "Link":
-        """A uniform rod: ``l_c = l/2`` (assumed), ``I = m l²/12`` (eq. 7)."""
+        """A uniform rod: ``l_c = l/2`` (assumed), ``I = m l²/12`` (eq. 7).
+
+        Parameters
+        ----------
+        length : float
+            l [m].
+        mass : float
+            m [kg].
+
+        Returns
+        -------
+        Link
+        """
         length = _block("l").range.check("Link", "length", length)
         mass = _block("m").range.check("Link", "mass", mass)
         return cls(length=length, mass=mass, com=length / 2, inertia=mass * length**2 / 12)
@@ -154,9 +177,18 @@ class Link:
 
 @dataclass(frozen=True)
 class Rotor:
-    """The rotor (motor shaft) driving one joint: its own inertia ``J_mi`` (eq. 8, rotor
-    side), the gear ratio N between it and the joint, and the largest torque the drive
-    delivers to the joint (link side; inf: none)."""
+    """The rotor (motor shaft) driving one joint.
+
+    Parameters
+    ----------
+    inertia : float
+        J_mi [kg·m²], the rotor's own (eq. 8, rotor side), > 0.
+    gear_ratio : float, optional
+        N between the rotor and the joint (default 1: the paper's direct drive).
+    torque_limit : float, optional
+        The largest torque the drive delivers to the joint [N·m] (link side; default
+        inf: none).
+    """
 
     inertia: float
     gear_ratio: float = 1.0
@@ -170,9 +202,23 @@ class Rotor:
 class Joint:
     """The elastic transmission of one joint, torsion ``δ = q_m − q``.
 
-    ``stiffness`` is Spong's linear ``k`` (eq. 9). The nonlinear joint (eqs. 12, 13, 18)
-    uses ``a1`` (cubic), ``a2`` (linear) and the soft-windup ``k_sw``, ``a_sw``; its
-    stiffness at zero torsion is ``a2 − k_sw``, which must stay positive.
+    Its stiffness at zero torsion in the nonlinear model is ``a2 − k_sw``, which must stay
+    positive.
+
+    Parameters
+    ----------
+    stiffness : float
+        Spong's linear k [N·m/rad] (eq. 9), > 0.
+    a1 : float
+        The nonlinear joint's cubic coefficient [N·m/rad³] (eq. 12), ≥ 0.
+    a2 : float
+        Its linear coefficient [N·m/rad].
+    k_sw : float
+        The soft-windup's depth [N·m/rad] (eq. 13), ≥ 0.
+    a_sw : float
+        The soft-windup's width [1/rad²].
+    damping : float, optional
+        Viscous damping on the torsion rate [N·m·s/rad] (beyond the paper; default 0).
     """
 
     stiffness: float
@@ -188,7 +234,19 @@ class Joint:
     @classmethod
     def linear(cls, stiffness: float, damping: float = 0.0) -> "Joint":
         """A linear spring(-damper) joint; its nonlinear fields make eq. (18) the same
-        spring (a1 = k_sw = 0, a2 = k)."""
+        spring (a1 = k_sw = 0, a2 = k).
+
+        Parameters
+        ----------
+        stiffness : float
+            k [N·m/rad].
+        damping : float, optional
+            [N·m·s/rad] on the torsion rate (default 0).
+
+        Returns
+        -------
+        Joint
+        """
         return cls(stiffness, 0.0, stiffness, 0.0, 1.0, damping)
 
 
@@ -199,6 +257,15 @@ class Friction:
 
     All γ are non-negative; ``γ2 ≥ γ3`` makes the Stribeck term dissipative
     (``f(v) v ≥ 0``), without which friction could inject energy.
+
+    Parameters
+    ----------
+    gamma1, gamma2, gamma3 : float
+        The Stribeck term's level [N·m] and its two rate scales [s/rad].
+    gamma4, gamma5 : float
+        The Coulomb level [N·m] and its smoothing [s/rad].
+    gamma6 : float
+        Viscous friction [N·m·s/rad].
     """
 
     gamma1: float
@@ -238,8 +305,26 @@ class FrictionScope(Choice):
 class ArmParameters:
     """Parameters of an n-link planar chain, one entry per link/joint in base-to-tip order,
     and the gravity acting on it (along −y of the base frame; 0: the paper's horizontal
-    arm). ``friction`` acts on the links (eq. 14) of the models ``friction_scope`` names
-    (default: every model), ``motor_friction`` on the rotors (default: none)."""
+    arm).
+
+    Parameters
+    ----------
+    links, rotors, joints : sequence of Link, Rotor, Joint
+        One per link, base to tip.
+    friction : sequence of Friction
+        On the links (eq. 14), of the models ``friction_scope`` names.
+    motor_friction : sequence of Friction, optional
+        On the rotors (default: none).
+    gravity : float, optional
+        [m/s²] along −y of the base frame (default 0: the paper's horizontal arm).
+    friction_scope : FrictionScope or str, optional
+        ``"all"`` (default: every model) or ``"nonlinear"`` (the paper's).
+
+    Examples
+    --------
+    >>> paper_parameters().with_joints(stiffness=200.0).joints[0].stiffness
+    200.0
+    """
 
     links: tuple[Link, ...]
     rotors: tuple[Rotor, ...]
@@ -292,16 +377,46 @@ class ArmParameters:
         return self.layout.pack(self)
 
     def with_joints(self, **changes: float) -> "ArmParameters":
-        """Every joint with the given fields replaced, e.g. ``with_joints(stiffness=200)``."""
+        """Every joint with the given fields replaced, e.g. ``with_joints(stiffness=200)``.
+
+        Parameters
+        ----------
+        **changes : float
+            ``Joint`` fields and their new values.
+
+        Returns
+        -------
+        ArmParameters
+        """
         return dataclasses.replace(
             self, joints=tuple(dataclasses.replace(j, **changes) for j in self.joints))
 
     def with_friction(self, friction: Friction) -> "ArmParameters":
-        """Every joint with the same friction model."""
+        """Every joint with the same friction model.
+
+        Parameters
+        ----------
+        friction : Friction
+            The link friction of every joint.
+
+        Returns
+        -------
+        ArmParameters
+        """
         return dataclasses.replace(self, friction=(friction,) * self.n_links)
 
     def with_rotors(self, **changes: float) -> "ArmParameters":
-        """Every rotor with the given fields replaced, e.g. ``with_rotors(gear_ratio=50)``."""
+        """Every rotor with the given fields replaced, e.g. ``with_rotors(gear_ratio=50)``.
+
+        Parameters
+        ----------
+        **changes : float
+            ``Rotor`` fields and their new values.
+
+        Returns
+        -------
+        ArmParameters
+        """
         return dataclasses.replace(
             self, rotors=tuple(dataclasses.replace(r, **changes) for r in self.rotors))
 
@@ -312,6 +427,11 @@ class ParameterLayout:
 
     ``p = [l_1, m_1, lc_1, I_1, Jm_1, k_1, a1_1, a2_1, ksw_1, asw_1, g1_1, …, g6_1, l_2, …]``.
     One compiled CasADi Function serves any parameter set of the same length.
+
+    Parameters
+    ----------
+    n_links : int
+        The arm's links, an integer ≥ 1.
     """
 
     n_links: int
@@ -393,7 +513,19 @@ class ParameterLayout:
         return [f for _ in range(self.n_links) for f in self.FIELDS] + list(self.GLOBALS)
 
     def index(self, field_name: str, link: int | None = None) -> int:
-        """Position of ``field_name`` of link ``link`` (0-based) in ``p``, or of a global."""
+        """Position of ``field_name`` of link ``link`` (0-based) in ``p``, or of a global.
+
+        Parameters
+        ----------
+        field_name : str
+            A field's short name (``"k"``, ``"m"``, ...) or a global's (``"g"``).
+        link : int, optional
+            The link (0-based); not for a global.
+
+        Returns
+        -------
+        int
+        """
         keys = [f.short for f in self.FIELDS]
         if field_name in keys:
             return link * len(keys) + keys.index(field_name)
@@ -401,7 +533,17 @@ class ParameterLayout:
 
     def split(self, p: Sequence) -> dict:
         """``{field: [value of link 1, ..., link n]}`` and ``{global: value}`` for a numeric
-        or symbolic ``p``."""
+        or symbolic ``p``.
+
+        Parameters
+        ----------
+        p : numpy.ndarray or casadi.SX
+            A packed vector of this layout's size.
+
+        Returns
+        -------
+        dict
+        """
         if p.shape[0] != self.size:
             raise ValueError(f"parameter vector has {p.shape[0]} entries; expected {self.size} "
                              f"for {self.n_links} links")
@@ -411,6 +553,17 @@ class ParameterLayout:
         return out
 
     def pack(self, params: ArmParameters) -> np.ndarray:
+        """The packed vector ``p`` of ``params``.
+
+        Parameters
+        ----------
+        params : ArmParameters
+            As many links as the layout.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         if params.n_links != self.n_links:
             raise ValueError(f"parameters have {params.n_links} links; layout has {self.n_links}")
         return np.asarray([getattr(getattr(params, f.group)[i], f.attr)
@@ -420,7 +573,19 @@ class ParameterLayout:
     def unpack(self, p: Sequence[float], scope: "FrictionScope" = FrictionScope.ALL
                ) -> ArmParameters:
         """The validated ``ArmParameters`` of a numeric ``p`` (inverse of ``pack``; the
-        friction scope is not in ``p``: it chooses the graph, not a number)."""
+        friction scope is not in ``p``: it chooses the graph, not a number).
+
+        Parameters
+        ----------
+        p : array_like
+            A packed vector of this layout's size.
+        scope : FrictionScope, optional
+            The friction scope of the result (default ``ALL``).
+
+        Returns
+        -------
+        ArmParameters
+        """
         p = np.asarray(p, dtype=float).ravel()
         v = self.split(p)
         n = range(self.n_links)
@@ -443,7 +608,22 @@ PAPER_FRICTION = Friction(0.5, 150.0, 50.0, 2.0, 100.0, 0.5)
 
 def paper_parameters(n_links: int = 2) -> ArmParameters:
     """The Section VI parameter set, its per-link values repeated for ``n_links`` links;
-    its friction is the nonlinear model's (``FrictionScope.NONLINEAR``), as in the paper."""
+    its friction is the nonlinear model's (``FrictionScope.NONLINEAR``), as in the paper.
+
+    Parameters
+    ----------
+    n_links : int, optional
+        Default 2 (the paper's arm).
+
+    Returns
+    -------
+    ArmParameters
+
+    Examples
+    --------
+    >>> paper_parameters().links[0].length
+    4.5
+    """
     n = ParameterLayout(n_links).n_links
     return ArmParameters(links=(PAPER_LINK,) * n, rotors=(PAPER_ROTOR,) * n,
                          joints=(PAPER_JOINT,) * n, friction=(PAPER_FRICTION,) * n,
@@ -457,6 +637,13 @@ class StateLayout:
     Flexible models: ``x = [q, q̇, q_m, q̇_m]`` (link angles, link rates, motor angles,
     motor rates; rad and rad/s), ``2n`` generalized coordinates ``z = [q, q_m]``.
     Rigid model: ``x = [q, q̇]``.
+
+    Parameters
+    ----------
+    n_links : int
+        The arm's links.
+    flexible : bool
+        A flexible model's state (else the rigid one's).
     """
 
     n_links: int
@@ -507,7 +694,19 @@ class StateLayout:
         return [u for u in groups for _ in range(self.n_links)]
 
     def compose(self, q, dq, qm=None, dqm=None) -> np.ndarray:
-        """Pack numeric parts into ``x`` (``qm`` defaults to ``q``, ``dqm`` to ``dq``)."""
+        """Pack numeric parts into ``x`` (``qm`` defaults to ``q``, ``dqm`` to ``dq``).
+
+        Parameters
+        ----------
+        q, dq : array_like
+            Link angles [rad] and rates [rad/s].
+        qm, dqm : array_like, optional
+            Motor angles and rates (a flexible state only).
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         parts = [np.ravel(q), np.ravel(dq)]
         if self.flexible:
             parts += [np.ravel(q if qm is None else qm), np.ravel(dq if dqm is None else dqm)]

@@ -15,7 +15,21 @@ __all__ = ["SimulationDiverged"]
 
 class SimulationDiverged(RuntimeError):
     """The closed loop left its bounds; ``t`` and ``state`` say where, and ``partial``
-    holds the samples before it (a ``SimResult``, or None when there are none)."""
+    holds the samples before it (a ``SimResult``, or None when there are none).
+
+    Parameters
+    ----------
+    t : float
+        When [s].
+    state : numpy.ndarray
+        The plant state there.
+    reason : str
+        What left its bounds.
+    cause : str
+        What to look at.
+    partial : SimResult, optional
+        The samples before.
+    """
 
     def __init__(self, t: float, state: np.ndarray, reason: str, cause: str,
                  partial: "SimResult | None" = None) -> None:

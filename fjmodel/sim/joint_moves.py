@@ -61,7 +61,19 @@ class _JointPath:
 
 @dataclass(frozen=True)
 class JointTrajectory(_JointPath):
-    """Waypoints (k × n) [rad], the k − 1 move durations [s] and the k dwells [s]."""
+    """Minimum-jerk joint moves through waypoints, with dwells.
+
+    Parameters
+    ----------
+    waypoints : array_like
+        (k, n) angles [rad].
+    durations : sequence of float
+        The k − 1 moves' times [s].
+    dwells : sequence of float, optional
+        The k rests [s] (default none).
+    name : str, optional
+        Shown in reports.
+    """
 
     waypoints: tuple
     durations: tuple
@@ -184,8 +196,19 @@ def hold(q, seconds: float) -> JointTrajectory:
 
 
 def read_joint_trajectory(file, n_joints: int | None = None) -> JointTrajectory:
-    """A ``JointTrajectory`` from a waypoints file (module docstring); with ``n_joints``,
-    every ``q`` must have that many angles."""
+    """A ``JointTrajectory`` from a waypoints file (module docstring).
+
+    Parameters
+    ----------
+    file : str or pathlib.Path
+        The TOML file.
+    n_joints : int, optional
+        Every ``q`` must have that many angles.
+
+    Returns
+    -------
+    JointTrajectory
+    """
     file = input_path(file, "read_joint_trajectory")
     data = read_toml(file)
     where = str(file)

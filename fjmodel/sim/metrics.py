@@ -168,6 +168,16 @@ class Metrics:
 def evaluate(result: SimResult) -> Metrics:
     """All the figures of ``result``.
 
+    Parameters
+    ----------
+    result : SimResult
+        A run of ``simulate``.
+
+    Returns
+    -------
+    Metrics
+        Overshoots at the corners and stops, errors, peak torques, final gains.
+
     Examples
     --------
     >>> from fjmodel import NonadaptiveGains, build_model, simulate, square

@@ -86,7 +86,25 @@ def point_to_point(waypoints, durations, dwell=0.0,
                    name: str = "point-to-point") -> Trajectory:
     """Rest-to-rest moves from ``waypoints[0]`` through the others; move k takes
     ``durations[k]`` s (one number: every move) and is followed by ``dwell`` s at rest
-    (one number or one per move; the last dwell ends the path)."""
+    (one number or one per move; the last dwell ends the path).
+
+    Parameters
+    ----------
+    waypoints : array_like
+        (k, 2) points [m].
+    durations : float or sequence of float
+        Each move's time [s].
+    dwell : float or sequence of float, optional
+        Rest after each move [s] (default 0).
+    profile : Profile or str, optional
+        The moves' shape (default minimum jerk).
+    name : str, optional
+        Shown in reports.
+
+    Returns
+    -------
+    Trajectory
+    """
     pts = _points("point_to_point: waypoints", waypoints, 2)
     n = len(pts) - 1
     T = np.broadcast_to(np.asarray(durations, dtype=float), (n,)) \
@@ -113,7 +131,23 @@ def point_to_point(waypoints, durations, dwell=0.0,
 
 def sampled_path(t, xy, v=None, name: str = "sampled") -> Trajectory:
     """A path through the samples ``xy`` (N × 2) at times ``t`` (N, from 0, increasing),
-    with velocities ``v`` (N × 2; cubic Hermite) or without (not-a-knot cubic spline)."""
+    with velocities ``v`` (N × 2; cubic Hermite) or without (not-a-knot cubic spline).
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times [s], from 0, increasing.
+    xy : array_like
+        (N, 2) positions [m].
+    v : array_like, optional
+        (N, 2) velocities [m/s].
+    name : str, optional
+        Shown in reports.
+
+    Returns
+    -------
+    Trajectory
+    """
     from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
     t = np.asarray(t, dtype=float).ravel()
@@ -211,7 +245,22 @@ def _waypoints_from_dict(data: dict, source: str) -> Trajectory:
 
 
 def read_trajectory(file) -> Trajectory:
-    """A path from a file: ``.csv`` samples (``read_path_csv``) or ``.toml`` waypoints."""
+    """A path from a file: ``.csv`` samples (``read_path_csv``) or ``.toml`` waypoints.
+
+    Parameters
+    ----------
+    file : str or pathlib.Path
+        The file.
+
+    Returns
+    -------
+    Trajectory
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the key or row, and the allowed values.
+    """
     file = input_path(file, "read_trajectory")
     suffix = file.suffix.lower()
     if suffix == ".csv":

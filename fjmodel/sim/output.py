@@ -42,7 +42,18 @@ def sample_columns() -> list[tuple[str, str]]:
 
 
 def samples_table(result: SimResult) -> tuple[list[tuple[str, str]], np.ndarray]:
-    """Columns (name, unit) and the table (the module's order)."""
+    """Columns (name, unit) and the table (the module's order).
+
+    Parameters
+    ----------
+    result : SimResult
+        A run.
+
+    Returns
+    -------
+    tuple
+        ([(name, unit), ...], the (samples × columns) array).
+    """
     cols = [result.t[:, None], result.end_effector, result.desired, result.reference,
             result.target]
     names = sample_columns()
@@ -62,7 +73,19 @@ def samples_table(result: SimResult) -> tuple[list[tuple[str, str]], np.ndarray]
 
 def write_samples(result: SimResult, path: str | Path) -> Path:
     """Write the run's samples as .csv (a header row of names, a comment row of units) or
-    .npz (one array per column); atomically."""
+    .npz (one array per column); atomically.
+
+    Parameters
+    ----------
+    result : SimResult
+        A run.
+    path : str or pathlib.Path
+        Ending in .csv or .npz.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     path = check_output(path, SAMPLE_SUFFIXES, "samples file")
     names, table = samples_table(result)
     buf = io.BytesIO()

@@ -110,6 +110,31 @@ class SimResult:
     integral gains k_I; None for a static law); reference: the reference-model state x_m
     (eq. 49); desired: u_m; end_effector: y_p = [x, y, ẋ, ẏ] (eq. 48); target: what the
     law compared y_p with. The settings the run used are its last fields.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        The output times [s].
+    x, tau, gains, reference, desired, end_effector, target : numpy.ndarray
+        One row per time (above).
+    law_state : numpy.ndarray or None
+        The law's state.
+    path : Trajectory
+        The commanded path.
+    law, settings : Law, LawSettings
+        The law and its settings.
+    reference_settings : ReferenceSettings
+        The reference model.
+    model : Model
+        The plant.
+    elbow : Elbow
+        The inverse kinematics' branch of the start.
+    integrator : Integrator
+        The integrator used.
+    rk4_step : float or None
+        The ``rk4`` integrator's step [s].
+    notes : tuple of str
+        What the run chose that its caller did not ask for.
     """
 
     t: np.ndarray
@@ -138,7 +163,17 @@ class SimResult:
         return self.path.corner_times
 
     def head(self, n: int) -> "SimResult":
-        """The first ``n`` samples."""
+        """The first ``n`` samples.
+
+        Parameters
+        ----------
+        n : int
+            How many.
+
+        Returns
+        -------
+        SimResult
+        """
         cut = {f.name: getattr(self, f.name)[:n] for f in dataclasses.fields(self)
                if isinstance(getattr(self, f.name), np.ndarray)}
         return dataclasses.replace(self, **cut)
@@ -366,6 +401,12 @@ def simulate(model: Model, path: Trajectory, gains: LawSettings,
         Defaults to the path's duration (the command holds its last point afterwards).
     bounds : DivergenceBounds
         Past these the run is declared diverged.
+    rtol, atol : float, optional
+        The adaptive integrators' tolerances (default 1e-8, 1e-10).
+    rk4_step : float, optional
+        The ``rk4`` integrator's largest step [s] (default 1e-3).
+    check_path : bool, optional
+        Refuse a path that leaves the arm's workspace (default True).
 
     Returns
     -------

@@ -127,6 +127,34 @@ class Distribution:
 
 @dataclass(frozen=True)
 class SweepSpec:
+    """A Monte-Carlo sweep (the module docstring's schema; ``load_sweep`` reads its file).
+
+    Parameters
+    ----------
+    runs : int
+        In [1, 1e7].
+    seed : int, optional
+        Run k draws from ``default_rng([seed, k])``.
+    model, controller : str, optional
+        The model and the law.
+    params, gains, trajectory : str, optional
+        Files: the arm, the law's gains, the path.
+    laps : int, optional
+        Laps of the default square.
+    t_end : float, optional
+        Stop earlier [s].
+    rtol, atol : float, optional
+        The integrator's tolerances.
+    vary : dict of Distribution, optional
+        What each run draws.
+    urdf, drives : str, optional
+        A robot's URDF and drives file (a robot's sweep).
+    lock : tuple of str, optional
+        Its joints held.
+    space : str, optional
+        ``"joint"`` or ``"task"``, the robot's law.
+    """
+
     runs: int
     seed: int = 0
     model: str = "nonlinear"
@@ -301,7 +329,17 @@ def _load_base(params_file, gains_file, trajectory_file, controller, laps, conte
 
 
 def load_sweep(path) -> SweepSpec:
-    """A ``SweepSpec`` from a TOML file (the schema above); one line per error."""
+    """A ``SweepSpec`` from a TOML file (the schema above); one line per error.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The sweep file.
+
+    Returns
+    -------
+    SweepSpec
+    """
     path = input_path(path, "load_sweep")
     data = read_toml(path)
     known = {f.name for f in dataclasses.fields(SweepSpec)}
@@ -582,8 +620,31 @@ def sweep(spec: SweepSpec, out, *, scheduler: str | None = None, client=None,
           n_workers: int = 2, batch_size: int = BATCH_SIZE, progress=True,
           figure: bool = True) -> SweepResult:
     """Run the sweep on Dask into the folder ``out`` (resuming what is there), then write
-    ``summary.json`` (and ``histogram.png``). ``client``: a ``distributed.Client`` to use;
-    else ``scheduler`` (an address) or a ``LocalCluster`` of ``n_workers`` processes."""
+    ``summary.json`` (and ``histogram.png``).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    out : str or pathlib.Path
+        The results folder.
+    scheduler : str, optional
+        A Dask scheduler's address.
+    client : distributed.Client, optional
+        A client to use (else ``scheduler`` or a ``LocalCluster``).
+    n_workers : int, optional
+        The local cluster's processes (default 2).
+    batch_size : int, optional
+        Runs per task (default 25).
+    progress : bool or stream, optional
+        Show progress (on stderr, or the stream given).
+    figure : bool, optional
+        Write histogram.png (default True).
+
+    Returns
+    -------
+    SweepResult
+    """
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError:

@@ -97,7 +97,27 @@ def _sampled(model, q0, position, duration, frame, dt, name) -> SampledJointTraj
 def task_line(model, q0, end, duration: float, frame: str | None = None,
               dt: float = 0.02) -> SampledJointTrajectory:
     """The frame (default the task frame) from where it is at q0 to ``end`` [m] in a
-    straight line, in ``duration`` seconds (module docstring)."""
+    straight line, in ``duration`` seconds (module docstring).
+
+    Parameters
+    ----------
+    model : SpatialModel
+        The robot's model.
+    q0 : array_like
+        The start [rad].
+    end : array_like
+        The line's end [m].
+    duration : float
+        [s], minimum jerk along the line.
+    frame : str, optional
+        The frame (default the robot's task frame).
+    dt : float, optional
+        The joint path's sample spacing [s] (default 0.02).
+
+    Returns
+    -------
+    SampledJointTrajectory
+    """
     frame = frame or model.robot.task_frame
     p0 = model.frame_position(vector(q0, model.n_links, "task_line: q0"), frame)
     p1 = vector(end, 3, "task_line: end")
@@ -109,7 +129,27 @@ def task_line(model, q0, end, duration: float, frame: str | None = None,
 def task_circle(model, q0, center, axis, duration: float, frame: str | None = None,
                 dt: float = 0.02) -> SampledJointTrajectory:
     """One turn of the frame (default the task frame) about ``center`` [m] and the unit
-    ``axis`` (right hand), through where it is at q0, in ``duration`` seconds."""
+    ``axis`` (right hand), through where it is at q0, in ``duration`` seconds.
+
+    Parameters
+    ----------
+    model : SpatialModel
+        The robot's model.
+    q0 : array_like
+        The start [rad].
+    center, axis : array_like
+        The circle's centre [m] and axis.
+    duration : float
+        [s].
+    frame : str, optional
+        The frame (default the robot's task frame).
+    dt : float, optional
+        The joint path's sample spacing [s].
+
+    Returns
+    -------
+    SampledJointTrajectory
+    """
     frame = frame or model.robot.task_frame
     p0 = model.frame_position(vector(q0, model.n_links, "task_circle: q0"), frame)
     c = vector(center, 3, "task_circle: center")

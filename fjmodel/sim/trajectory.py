@@ -151,7 +151,20 @@ class Stop:
 class Trajectory:
     """A desired path u_m(t): segments in time order from t = 0, contiguous in time and
     continuous in position, then rest at the end point. (Called ``Path`` before 0.3,
-    which clashed with ``pathlib.Path``; that name still works, with a warning.)"""
+    which clashed with ``pathlib.Path``; that name still works, with a warning.)
+
+    Parameters
+    ----------
+    segments : sequence of Segment
+        From t = 0, contiguous in time, continuous in position.
+    name : str, optional
+        Shown in reports and errors.
+
+    Examples
+    --------
+    >>> line((0.0, 0.0), (1.0, 0.0), 2.0).command(1.0).tolist()
+    [0.5, 0.0, 0.5, 0.0]
+    """
 
     segments: tuple[Segment, ...]
     name: str = "path"
@@ -191,7 +204,18 @@ class Trajectory:
 
     def corners(self, angle_deg: float = CORNER_ANGLE_DEG) -> np.ndarray:
         """Interior breakpoints where the motion turns by more than ``angle_deg`` while
-        moving on both sides."""
+        moving on both sides.
+
+        Parameters
+        ----------
+        angle_deg : float, optional
+            The turn [deg] in [0, 180) (default ``CORNER_ANGLE_DEG``).
+
+        Returns
+        -------
+        numpy.ndarray
+            The corners' times [s].
+        """
         angle_deg = Range(0, 180, high_open=True, unit="deg").check("corners", "angle_deg",
                                                                    angle_deg)
         out, cos_max = [], math.cos(math.radians(angle_deg))
@@ -231,7 +255,17 @@ class Trajectory:
         return tuple(out)
 
     def segment_at(self, t: float) -> Segment:
-        """The segment in force at t (the last one holds at rest after the end)."""
+        """The segment in force at t (the last one holds at rest after the end).
+
+        Parameters
+        ----------
+        t : float
+            [s].
+
+        Returns
+        -------
+        Segment
+        """
         k = int(np.searchsorted(self._starts, t, side="right")) - 1
         return self._hold if k >= len(self.segments) or t >= self.duration else \
             self.segments[max(k, 0)]
@@ -252,7 +286,20 @@ class Trajectory:
 
     def segment_table(self, t, left: bool = False) -> np.ndarray:
         """For each time, [t0, c] of the segment in force (right-continuous, or
-        left-continuous with ``left``); shape (len(t), 1 + 2 (degree + 1))."""
+        left-continuous with ``left``).
+
+        Parameters
+        ----------
+        t : float or array_like
+            [s].
+        left : bool, optional
+            Left-continuous at the breakpoints (default right).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (len(t), 1 + 2 (degree + 1)).
+        """
         ts = np.atleast_1d(np.asarray(t, dtype=float))
         k = np.searchsorted(self._starts, ts, side="left" if left else "right") - 1
         k = np.where(ts >= self.duration if not left else ts > self.duration,
@@ -260,12 +307,36 @@ class Trajectory:
         return self._table[k]
 
     def command(self, t) -> np.ndarray:
-        """u_m(t) = [x_d, y_d, ẋ_d, ẏ_d]; shape (4,) or (len(t), 4). Right-continuous."""
+        """u_m(t) = [x_d, y_d, ẋ_d, ẏ_d], right-continuous.
+
+        Parameters
+        ----------
+        t : float or array_like
+            [s].
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (4,) or (len(t), 4) [m, m/s].
+        """
         return self.command_on(self.segment_table(t), t)
 
     def command_on(self, seg: np.ndarray, t) -> np.ndarray:
         """u_m(t) on the rows ``seg`` of ``segment_table(t)`` (computed once by a caller
-        that needs both)."""
+        that needs both).
+
+        Parameters
+        ----------
+        seg : numpy.ndarray
+            ``segment_table(t)``.
+        t : float or array_like
+            [s].
+
+        Returns
+        -------
+        numpy.ndarray
+            As ``command``.
+        """
         ts = np.atleast_1d(np.asarray(t, dtype=float))
         s = ts - seg[:, 0]
         if self.degree == 1:                     # p0 + v s, v (the paper's pieces)
@@ -282,14 +353,36 @@ class Trajectory:
         return out[0] if np.ndim(t) == 0 else out
 
     def direction_before(self, t_corner: float) -> np.ndarray:
-        """Unit direction of motion just before the corner at ``t_corner``."""
+        """Unit direction of motion just before the corner at ``t_corner``.
+
+        Parameters
+        ----------
+        t_corner : float
+            A corner's time [s].
+
+        Returns
+        -------
+        numpy.ndarray
+            (2,).
+        """
         seg = self.segment_at(t_corner - 1e-9)
         v = seg.velocity(min(t_corner, seg.t1))
         return v / np.linalg.norm(v)
 
     def sample(self, n: int = 2000) -> np.ndarray:
         """Positions along the whole path (for workspace checks and plots): ``n`` evenly
-        in time and every breakpoint."""
+        in time and every breakpoint.
+
+        Parameters
+        ----------
+        n : int, optional
+            Samples evenly in time (default 2000).
+
+        Returns
+        -------
+        numpy.ndarray
+            (m, 2) [m].
+        """
         if n == 2000:
             return self._sample_2000.copy()
         t = np.union1d(np.linspace(0.0, self.duration, n), self.breakpoints)
@@ -351,6 +444,21 @@ def square(side: float = PAPER_SQUARE_SIDE, time_per_side: float = PAPER_TIME_PE
            center: tuple[float, float] = (0.0, 0.0)) -> Trajectory:
     """The paper's square: counterclockwise from rest at the lower-right corner.
 
+    Parameters
+    ----------
+    side : float, optional
+        [m] (default the paper's 12.6).
+    time_per_side : float, optional
+        [s] (default the paper's 15).
+    repetitions : int, optional
+        Laps (default 1).
+    center : tuple of float, optional
+        (x, y) [m] (default the base).
+
+    Returns
+    -------
+    Trajectory
+
     Examples
     --------
     >>> p = square()
@@ -390,7 +498,19 @@ def fitted_square_dimensions(params) -> tuple[float, float]:
 def fitted_square(params, repetitions: int = 1) -> Trajectory:
     """The paper's square scaled to an arm (``params``, ``fitted_square_dimensions``),
     counterclockwise from rest at the lower-right corner. The paper's arm would get a
-    10.18 m square, 12.1 s per side."""
+    10.18 m square, 12.1 s per side.
+
+    Parameters
+    ----------
+    params : ArmParameters
+        The arm.
+    repetitions : int, optional
+        Laps (default 1).
+
+    Returns
+    -------
+    Trajectory
+    """
     side, time_per_side = fitted_square_dimensions(params)
     return square(side, time_per_side, repetitions)
 
@@ -420,7 +540,25 @@ def default_square(params=None, side: float | None = None, repetitions: int = 1)
 def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0),
            repetitions: int = 1, pieces_per_turn: int = 720) -> Trajectory:
     """Counterclockwise circle from its rightmost point, as a fine polygon (the simulator
-    restarts at each vertex; 720 pieces keep the chord error below radius·1e-5)."""
+    restarts at each vertex; 720 pieces keep the chord error below radius·1e-5).
+
+    Parameters
+    ----------
+    radius : float
+        [m].
+    period : float
+        [s] per turn.
+    center : tuple of float, optional
+        (x, y) [m].
+    repetitions : int, optional
+        Turns (default 1).
+    pieces_per_turn : int, optional
+        The polygon's sides per turn (default 720).
+
+    Returns
+    -------
+    Trajectory
+    """
     radius = _LENGTH.check("circle", "radius", radius)
     period = _DURATION.check("circle", "period", period)
     repetitions = _count("repetitions", repetitions, 1, 1_000)
@@ -437,7 +575,19 @@ def circle(radius: float, period: float, center: tuple[float, float] = (0.0, 0.0
 
 
 def line(start: tuple[float, float], end: tuple[float, float], duration: float) -> Trajectory:
-    """Straight line at constant speed from rest at ``start``."""
+    """Straight line at constant speed from rest at ``start``.
+
+    Parameters
+    ----------
+    start, end : tuple of float
+        (x, y) [m].
+    duration : float
+        [s].
+
+    Returns
+    -------
+    Trajectory
+    """
     duration = _DURATION.check("line", "duration", duration)
     a, b = _point("start", start), _point("end", end)
     return Trajectory((Segment.linear(0.0, duration, a, (b - a) / duration),), name="line")

@@ -100,8 +100,31 @@ def compare(candidate: Callable, params: ArmParameters | None = None, *,
     energy-derived ``kind`` model: one per quantity (``xdot``, ``M``), with the departing
     entries and samples (``Row.entries``, ``Row.samples``).
 
-    ``params``: your arm (None: a fresh random valid arm per sample, ``n_links`` links,
-    default 2); ``rotor_coupling``: of our nonlinear model (default ``energy``)."""
+    Parameters
+    ----------
+    candidate : callable
+        Your ẋ = f(x, τ, params) (hand-coded equations).
+    params : ArmParameters, optional
+        Your arm (None: a fresh random valid arm per sample).
+    kind : ModelKind or str, optional
+        The model to compare with (default ``"nonlinear"``).
+    n_links : int, optional
+        With ``params`` None, the random arms' links (default 2).
+    rotor_coupling : RotorCoupling or str, optional
+        Of our nonlinear model (default ``energy``).
+    mass_matrix : callable, optional
+        Your M(q, params), compared too.
+    n_samples : int, optional
+        Random states (default 200).
+    seed : int, optional
+        Of the random states.
+    tolerance : float, optional
+        The relative difference a row passes at.
+
+    Returns
+    -------
+    list of Row
+    """
     if not callable(candidate):
         raise ValueError(f"candidate must be a callable (x, tau, params) -> xdot; got "
                          f"{type(candidate).__name__}")
