@@ -37,11 +37,19 @@ test: setup
 test-fast: setup
 	$(PYTEST) -m "not slow"
 
-# The API reference (pdoc) into docs/api/.
-docs: setup
-	$(BIN)/python -m pdoc fjmodel fjmodel.core fjmodel.control fjmodel.sim fjmodel.study \
-	    fjmodel.codegen fjmodel.testing fjmodel.files --docformat numpy -o docs/api
-	@echo "wrote docs/api/index.html"
+# The documentation site into docs/_build/html (Sphinx: the tutorials and the examples'
+# gallery executed, the API reference; warnings are errors), then the docstrings'
+# examples as doctests (pytest's, in their modules' namespaces; make test runs them too).
+# Installs the docs extra once.
+DOCS_STAMP := $(VENV)/.docs-installed
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[dev,docs]'
+	touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	$(BIN)/python -m sphinx -b html -W --keep-going -q docs docs/_build/html
+	$(BIN)/python -m pytest -q -p no:cacheprovider --doctest-modules fjmodel codegen
+	@echo "wrote docs/_build/html/index.html"
 
 figures: setup
 	$(BIN)/fjm figures --out figures

@@ -1,4 +1,7 @@
-"""Your arm -> generated C controller -> a small C main loop with a plant, run for a few
+"""Your arm's C controller in a C main loop
+========================================
+
+Your arm -> generated C controller -> a small C main loop with a plant, run for a few
 seconds, and checked against Python.
 
     python examples/c_controller.py [OUT_DIR]
@@ -28,7 +31,8 @@ from fjmodel.codegen.generate import generate
 from fjmodel.codegen.registry import ExportConfig
 from fjmodel.codegen.resources import codegen_dir
 
-HERE = Path(__file__).resolve().parent
+#: the example's folder (sphinx-gallery runs an example there, without __file__)
+HERE = Path(globals().get("__file__", "./_")).resolve().parent
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
 TARGET, MOVE, RUN = (0.6, 0.5), 1.5, 3.0
 TOLERANCE_M = 2e-3       # the 1 kHz zero-order hold alone accounts for ~0.8 mm
@@ -67,4 +71,6 @@ def main(out: Path) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp())))
+    status = main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp()))
+    if status:                    # exit only on a failure (the docs' gallery runs it too)
+        sys.exit(status)

@@ -1,4 +1,7 @@
-"""Your hand-coded model against the energy-derived one.
+"""Your hand-coded model against the energy-derived one
+====================================================
+
+Your hand-coded model against the energy-derived one.
 
     python examples/check_my_model.py
 
@@ -19,7 +22,8 @@ import fjmodel as fj
 from fjmodel.study.candidate import format_departures
 from fjmodel.study.compare import format_table
 
-HERE = Path(__file__).resolve().parent
+#: the example's folder (sphinx-gallery runs an example there, without __file__)
+HERE = Path(globals().get("__file__", "./_")).resolve().parent
 
 
 def _handcoded():
@@ -44,4 +48,6 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    if status:                    # exit only on a failure (the docs' gallery runs it too)
+        sys.exit(status)

@@ -1,4 +1,7 @@
-"""The equations of motion of your arm, from its TOML file: text on screen, LaTeX to a file.
+"""The equations of motion of your arm
+===================================
+
+The equations of motion of your arm, from its TOML file: text on screen, LaTeX to a file.
 
     python examples/equations_vertical_3link.py [OUT_DIR]
 
@@ -15,7 +18,8 @@ from pathlib import Path
 import fjmodel as fj
 from fjmodel.core.equations import equations_text
 
-ARM = Path(__file__).resolve().parent / "arms" / "vertical_3link.toml"
+#: beside the example (sphinx-gallery runs an example in its folder, without __file__)
+ARM = Path(globals().get("__file__", "./_")).resolve().parent / "arms" / "vertical_3link.toml"
 
 
 def main(out: Path) -> None:

@@ -1,4 +1,7 @@
-"""Linearize your arm under the composite law and hand it to python-control.
+"""Linearize your arm for python-control
+=====================================
+
+Linearize your arm under the composite law and hand it to python-control.
 
     python examples/linearize_my_arm.py [OUT_DIR]
 
@@ -18,7 +21,8 @@ import numpy as np
 
 import fjmodel as fj
 
-HERE = Path(__file__).resolve().parent
+#: the example's folder (sphinx-gallery runs an example there, without __file__)
+HERE = Path(globals().get("__file__", "./_")).resolve().parent
 
 
 def main(out: Path) -> None:

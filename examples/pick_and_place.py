@@ -1,4 +1,7 @@
-"""Your own trajectory: a pick-and-place cycle of the vertical 3-link arm, simulated
+"""A pick-and-place of the vertical 3-link arm
+===========================================
+
+Your own trajectory: a pick-and-place cycle of the vertical 3-link arm, simulated
 under both laws, its stops judged and the path plotted.
 
     python examples/pick_and_place.py [OUT_DIR]
@@ -15,7 +18,8 @@ from pathlib import Path
 import fjmodel as fj
 from fjmodel.sim.plots import path_figure
 
-HERE = Path(__file__).resolve().parent
+#: the example's folder (sphinx-gallery runs an example there, without __file__)
+HERE = Path(globals().get("__file__", "./_")).resolve().parent
 
 
 def main(out: Path) -> None:

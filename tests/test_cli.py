@@ -206,17 +206,3 @@ def test_wings_never_import_upward():
                     assert rank[target] <= rank[wing] and not (
                         wing == "codegen" and target == "study"), \
                         f"{path.name} ({wing}) imports {mod} ({target})"
-
-
-@pytest.mark.slow
-def test_api_reference_builds(tmp_path):
-    """make docs: pdoc renders every wing of the public API."""
-    pytest.importorskip("pdoc", reason="pdoc (dev extra) not installed")
-    r = subprocess.run([sys.executable, "-m", "pdoc", "fjmodel", "fjmodel.core",
-                        "fjmodel.control", "fjmodel.sim", "fjmodel.study", "fjmodel.codegen",
-                        "--docformat", "numpy", "-o", str(tmp_path)], capture_output=True,
-                       text=True)
-    assert r.returncode == 0, r.stderr
-    for page in ("fjmodel.html", "fjmodel/core/models.html", "fjmodel/control/msac.html",
-                 "fjmodel/sim/simulate.html", "fjmodel/codegen/registry.html"):
-        assert (tmp_path / page).stat().st_size > 1000, page

@@ -89,3 +89,20 @@ def test_the_check_can_fail():
         """
     assert _documented(inspect.getdoc(undocumented), "Parameters") == {"a"}
     assert "b" not in _documented(inspect.getdoc(undocumented), "Parameters")
+
+
+def test_the_api_reference_has_every_public_name(tmp_path):
+    """docs/api_pages.py (what make docs renders): every name of ``fjmodel.__all__`` has
+    its autodoc entry on its wing's page, and the index lists every page."""
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "docs" / "api_pages.py"
+    spec = importlib.util.spec_from_file_location("api_pages", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    pages = module.write_api_pages(tmp_path)
+    text = "\n".join(p.read_text() for p in pages)
+    for name in fj.__all__:
+        assert re.search(rf"^\.\. auto(class|function|data):: {name}$", text, re.M), name
+    index = (tmp_path / "index.md").read_text()
+    assert all(p.stem in index for p in pages if p.stem != "index")

@@ -1,4 +1,7 @@
-"""The Panda's 1 kHz control loop in plain C, checked against Python: its embedded MSAC
+"""The Panda's 1 kHz loop in plain C
+=================================
+
+The Panda's 1 kHz control loop in plain C, checked against Python: its embedded MSAC
 controller and its generated plant model compiled under the strict flags with
 ``panda_c_loop.c``, run for a minimum-jerk move from "ready" to a pick pose and a hold,
 and compared sample for sample with the same sampled loop evaluated by CasADi in Python,
@@ -32,7 +35,8 @@ from fjmodel.core.urdf import example_urdf
 from fjmodel.sim.robot_run import joint_gains, simulate_robot
 from fjmodel.sim.step_rule import robot_plant_step
 
-HERE = Path(__file__).resolve().parent
+#: the example's folder (sphinx-gallery runs an example there, without __file__)
+HERE = Path(globals().get("__file__", "./_")).resolve().parent
 READY = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 PICK = [0.6, 0.15, 0.0, -2.0, 0.0, 2.15, 1.4]
 DT, MOVE, RUN, PRINT_EVERY = 1e-3, 1.5, 2.5, 10

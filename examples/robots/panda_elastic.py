@@ -1,4 +1,7 @@
-"""An elastic-joint Franka Panda from its URDF: derived from its energies, checked against
+"""An elastic-joint Panda from its URDF
+====================================
+
+An elastic-joint Franka Panda from its URDF: derived from its energies, checked against
 Pinocchio where it is installed, held at rest against gravity, and its free response.
 
     python examples/robots/panda_elastic.py [OUT_DIR]
@@ -25,7 +28,8 @@ import numpy as np
 import fjmodel as fj
 from fjmodel.core.urdf import example_urdf
 
-HERE = Path(__file__).resolve().parent
+#: the example's folder (sphinx-gallery runs an example there, without __file__)
+HERE = Path(globals().get("__file__", "./_")).resolve().parent
 FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
 POSTURE = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])     # Franka's "ready"
 

@@ -1,4 +1,7 @@
-"""The elastic Panda's closed loop as an FMU, simulated in FMPy against ``fjm simulate``:
+"""The Panda's closed-loop FMU in FMPy
+===================================
+
+The elastic Panda's closed loop as an FMU, simulated in FMPy against ``fjm simulate``:
 what a Simulink, OpenModelica or Dymola user imports.
 
     python examples/robots/panda_fmu.py [OUT_DIR]
@@ -27,7 +30,8 @@ from fjmodel.core.urdf import example_urdf
 from fjmodel.sim.joint_moves import read_joint_trajectory
 from fjmodel.sim.robot_run import simulate_robot
 
-HERE = Path(__file__).resolve().parent
+#: the example's folder (sphinx-gallery runs an example there, without __file__)
+HERE = Path(globals().get("__file__", "./_")).resolve().parent
 TIP = ["tip_x", "tip_y", "tip_z"]
 
 

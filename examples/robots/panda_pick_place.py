@@ -1,4 +1,7 @@
-"""The elastic Panda's 10-s pick-and-place in joint space, and its hand along a straight
+"""The Panda's pick-and-place and a task-space line
+================================================
+
+The elastic Panda's 10-s pick-and-place in joint space, and its hand along a straight
 line in task space, under the joint-space laws: the nonadaptive composite law and MSAC,
 their gains from the stated rule (a fifth of the lowest joint resonance), the tip error,
 torsions and torques.
@@ -37,7 +40,8 @@ from fjmodel.sim.joint_moves import read_joint_trajectory  # noqa: E402
 from fjmodel.sim.plots import save_figure  # noqa: E402
 from fjmodel.sim.robot_run import joint_gains, simulate_robot  # noqa: E402
 
-HERE = Path(__file__).resolve().parent
+#: the example's folder (sphinx-gallery runs an example there, without __file__)
+HERE = Path(globals().get("__file__", "./_")).resolve().parent
 
 
 def _report(law, model, moves, gains):

@@ -158,7 +158,7 @@ def inverse_kinematics(point, lengths: tuple[float, ...], elbow: Elbow | str) ->
 
     Two links: the closed form, the branch ``elbow`` names. More links (a redundant arm:
     a family of solutions), the *equal-bend* solution: every joint after the first bent
-    by the same angle b (of the sign ``elbow`` names, up: b > 0), the smallest |b| that
+    by the same angle b (of the sign ``elbow`` names, up: b > 0), the b smallest in magnitude that
     brings the tip to the point's distance, then q_1 turns the chain onto the point. It
     is deterministic, smooth along a path and far from the singular stretched pose; any
     other configuration is a ``simulate(..., initial=q)`` away.
