@@ -270,7 +270,7 @@ def test_fjm_stability_urdf(capsys):
     check_cli_error(["stability", "--model", "linear", *robot], "give --controller", 2,
                     capsys)
     check_cli_error(["stability", "--model", "linear", "--controller", "msac"],
-                    "--controller and --q go with --urdf", 2, capsys)
+                    "--controller, --q, --space and --frame go with --urdf", 2, capsys)
 
 
 def _bad_inputs(panda):

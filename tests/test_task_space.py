@@ -168,3 +168,22 @@ def test_a_sampled_paths_command_is_smooth_at_its_samples(panda):
                          dt_out=0.005)
     jump = np.abs(np.diff(run.tau, axis=0)).max()
     assert jump < 0.5                                  # N·m between 5-ms samples
+
+
+@pytest.mark.slow
+def test_fjm_stability_in_task_space(capsys):
+    """The closed loop under the task-space laws linearized at rest: stable, its four
+    marginal poles the self-motion a position-only law leaves free (7 joints, 3 axes)."""
+    import json
+
+    from fjmodel.cli import main
+    robot = ["--urdf", str(example_urdf("panda")), "--drives", str(DRIVES), "--lock",
+             ",".join(FINGERS)]
+    q = "--q=" + ",".join(map(str, READY))
+    for law in ("nonadaptive", "msac"):
+        assert main(["stability", "--model", "linear", *robot, "--controller", law,
+                     "--space", "task", q, "--json"]) == 0
+        s = json.loads(capsys.readouterr().out)
+        assert s["stable"] and s["marginal_poles"] == 4 and s["closed_loop_max_real"] < 0
+    check_cli_error(["stability", "--model", "linear", "--space", "task"],
+                    "--controller, --q, --space and --frame go with --urdf", 2, capsys)

@@ -13,6 +13,7 @@ from ..files import check_output
 from ..sim.trajectory import default_square, path_configurations
 from ..study.scenarios import paper_interpretation
 from .common import (add_arm_arguments, add_joint_law_arguments, add_robot_arguments,
+                     add_space_arguments, robot_gains,
                      arm_model, joint_start, positive_int, robot_from_args)
 
 __all__ = ["add_arguments", "run", "parse_range"]
@@ -55,15 +56,16 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--plot", default=None, help="the map as .png")
     p.add_argument("--json", action="store_true")
     add_joint_law_arguments(p, "whose closed loop is linearized at rest in --q")
+    add_space_arguments(p, "linearized")
 
 
 def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     if robot is not None:
         return _robot(args, robot)
-    if args.controller or args.q is not None:
-        raise ValueError("--controller and --q go with --urdf (a planar arm's map is over "
-                         "the constant gains --kp, --kd)")
+    if args.controller or args.q is not None or args.space or args.frame:
+        raise ValueError("--controller, --q, --space and --frame go with --urdf (a planar "
+                         "arm's map is over the constant gains --kp, --kd)")
     plot = check_output(args.plot, (".png",), "--plot") if args.plot else None
     kp, kd = parse_range(args.kp, "kp"), parse_range(args.kd, "kd")
     model = arm_model(args.model, args)
@@ -132,9 +134,10 @@ _MAP_ONLY = {"kp": "0:40:41", "kd": "0:40:81", "kv": PAPER_KV, "kn": NULL_SPACE_
 
 
 def _robot(args: argparse.Namespace, robot) -> int:
-    """fjm stability --urdf: the plant and the joint-space closed loop linearized at rest
-    (``sim.robot_stability``)."""
+    """fjm stability --urdf: the plant and the closed loop under a joint- or task-space law
+    linearized at rest (``sim.robot_stability``)."""
     from ..control.joint_space import joint_gains
+    from ..control.task_space import task_gains
     from ..core.spatial import build_spatial_model
     from ..sim.robot_stability import linearize_robot
     given = [k for k, default in _MAP_ONLY.items() if getattr(args, k) != default]
@@ -142,14 +145,16 @@ def _robot(args: argparse.Namespace, robot) -> int:
         raise ValueError(f"--{given[0]} is the planar map's; a --urdf robot is linearized at "
                          "rest in --q under --controller")
     if not args.controller:
-        raise ValueError("--urdf: give --controller msac, nonadaptive or sli (the joint-space "
-                         "law of the closed loop)")
+        raise ValueError("--urdf: give --controller msac, nonadaptive or sli (the law of "
+                         "the closed loop)")
     model = build_spatial_model(args.model, robot)
     q0 = joint_start(args, model.n_links)
-    gains = joint_gains(model, args.controller, q0)
+    gains = robot_gains(args, model, q0)
+    space = args.space or "joint"
     frozen = None
     if args.controller == "msac":     # its Γ e² vanish at rest: K_I frozen at the rule's
-        ref = joint_gains(model, "nonadaptive", q0)
+        ref = task_gains(model, "nonadaptive", q0, args.frame) if space == "task" else \
+            joint_gains(model, "nonadaptive", q0)
         frozen = [*ref.kp, *ref.kd]
     s = linearize_robot(model, gains, q0, frozen).summary()
     s["gains_rule"] = gains.rule
@@ -159,13 +164,14 @@ def _robot(args: argparse.Namespace, robot) -> int:
     if args.json:
         print(json.dumps(s, indent=1))
         return 0
-    print(f"{robot.name}, the {args.model} model at rest in q0 = {list(q0)}, joint-space "
+    print(f"{robot.name}, the {args.model} model at rest in q0 = {list(q0)}, {space}-space "
           f"{args.controller} (gains: {gains.rule})")
     print(f"  plant: lowest joint resonance {s['lowest_joint_resonance_rad_s']:.4g} rad/s; "
           f"slowest oscillation with the torque held {s['plant_slowest_oscillation_rad_s']:.4g}"
           f" rad/s (damping ratio {s['its_damping_ratio']:.3g})")
     print(f"  the law's state: {s['law_state']}")
     print(f"  closed loop: largest real part {s['closed_loop_max_real']:.4g} 1/s, "
-          f"{s['marginal_poles']} marginal poles (an adaptation without leakage), "
+          f"{s['marginal_poles']} marginal poles ("
+          f"{'the redundant self-motion, damped, not held' if space == 'task' else 'an adaptation without leakage'}), "
           f"{'stable' if s['stable'] else 'UNSTABLE'}")
     return 0 if s["stable"] else 1
