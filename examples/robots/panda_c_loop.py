@@ -61,7 +61,9 @@ def _build(out: Path, substeps: int) -> Path:
 def _python_loop(model, gains, x0, substeps):
     """The same sampled loop through CasADi: (t, q) every PRINT_EVERY periods."""
     ctrl = controller_kernel(model, gains)
-    step = spatial_functions(model, folded=True)[-1]
+    # the plant's RK4 step, ``substeps`` times in one call (the torque and h held)
+    plant = spatial_functions(model, folded=True)[-1].expand().mapaccum("plant_period",
+                                                                      substeps)
     qa, qb = np.array(READY), np.array(PICK)
     x, xr, z = np.array(x0), np.r_[qa, np.zeros(7)], law_initial_state(model, gains)
     ts, qs = [], []
@@ -76,8 +78,9 @@ def _python_loop(model, gains, x0, substeps):
         if k % PRINT_EVERY == 0:
             ts.append(t)
             qs.append(x[:7].copy())
-        for _ in range(substeps):
-            x = np.asarray(step(x, tau, DT / substeps)).ravel()
+        xs = plant(x, np.tile(tau[:, None], (1, substeps)), np.full((1, substeps),
+                                                                    DT / substeps))
+        x = np.asarray(xs)[:, -1]
     return np.array(ts), np.array(qs)
 
 
