@@ -98,13 +98,11 @@ def write_robot_fmu(path, model: SpatialModel, gains, trajectory, cc: str = "gcc
     n = model.n_links
     ode, step, outputs = robot_fmu_functions(model, gains)
     q0 = trajectory.start
-    X0 = np.concatenate([model.rest_state(q0), reference_start(model, gains, q0),
-                         law_initial_state(model, gains)])
+    xr0, z0 = reference_start(model, gains, q0), law_initial_state(model, gains)
+    X0 = np.concatenate([model.rest_state(q0), xr0, z0])
     nX = X0.size
-    names = [*model.state.names, *(f"xr[{i}]" for i in range(nX - model.state.size -
-                                                               law_initial_state(model,
-                                                                                 gains).size)),
-             *(f"z[{i}]" for i in range(law_initial_state(model, gains).size))]
+    names = [*model.state.names, *(f"xr[{i}]" for i in range(xr0.size)),
+             *(f"z[{i}]" for i in range(z0.size))]
     states = [Variable(v, "state", float(x0), "", Range(),
                        "state (at initialization: at rest for the parameters given)")
               for v, x0 in zip(names, X0)]

@@ -93,3 +93,16 @@ def test_fjm_fmu_urdf_refuses_in_one_line(capsys, tmp_path):
                     "--trajectory goes with --urdf", 2, capsys)
     check_cli_error(["fmu", "--controller", "sli", "--out", str(tmp_path)],
                     "Slotine-Li's FMU is a --urdf robot's", 2, capsys)
+
+
+def test_write_robot_fmu_refuses_in_one_line(panda_fmu, tmp_path):
+    from fjmodel.codegen.robot_fmu import write_robot_fmu
+    _, model, moves = panda_fmu
+    g = fj.joint_gains(model, "msac", moves.start)
+    for make, says in [
+            (lambda: write_robot_fmu(tmp_path / "x.zip", model, g, moves), "ends in .fmu"),
+            (lambda: write_robot_fmu(tmp_path / "x.fmu", fj.build_model("rigid", model.robot),
+                                     g, moves), "its flexible-joint model")]:
+        with pytest.raises(ValueError) as err:
+            make()
+        assert says in str(err.value) and "\n" not in str(err.value)

@@ -302,6 +302,19 @@ def _bad_inputs(panda):
          "a flexible model of a robot"),
         (lambda: linearize_robot(panda, joint_gains(panda, "msac", READY), READY, [0.0] * 3),
          "frozen_law_state: expected 14 finite"),
+        (lambda: simulate_robot(panda, moves, g, integrator="rk4"),
+         "integrator 'rk4': allowed compiled, cvodes"),
+        (lambda: simulate_robot(panda, moves, g, plant=[1.0, 2.0]),
+         "simulate_robot: plant: expected 213 numbers"),
+        (lambda: panda.rest_state(READY, [float("nan")] * 213), "rest_state: p: expected 213"),
+        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=1.0, kp_max=(1.0,) * 6),
+         "kp_max: expected 7 finite"),
+        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=1.0, kd_max=(-1.0,) * 7),
+         "kd_max[0] = -1 is out of range"),
+        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=1.0, form="printed"),
+         "joint gains: form 'printed'"),
+        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=1.0, form="square"),
+         "unknown reference form 'square'"),
     ]
 
 

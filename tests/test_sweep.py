@@ -231,6 +231,18 @@ def test_a_robots_sweep_draws_the_plant_and_keeps_the_law(client, tmp_path):
     assert set(summary["metrics"]) >= {"max_tip_error_m", "peak_torque_Nm", "reached"}
 
 
+def test_a_robots_impossible_draw_is_an_invalid_row():
+    """A drawn drive or body that ``Drive`` or ``Body`` would refuse in a file: the row
+    says so in one line; the sweep goes on."""
+    import dataclasses
+    base = dataclasses.replace(load_sweep(ROBOT_SWEEP), runs=2, t_end=0.5)
+    for vary, says in (({"drives[1].stiffness": Distribution("fixed", (-5.0,))}, "stiffness"),
+                       ({"bodies[6].mass": Distribution("fixed", (0.0,))}, "mass")):
+        row = run_one(dataclasses.replace(base, vary=vary), 0)
+        assert row["status"] == "invalid" and says in row["cause"], row
+        assert "\n" not in row["cause"] and np.isnan(row["max_tip_error_m"])
+
+
 @pytest.mark.parametrize("change, says", [
     ({"vary": {"joints.stiffness": Distribution("fixed", (1.0,))}},
      "allowed groups drives, bodies (a robot's sweep)"),

@@ -39,7 +39,9 @@ static int segment(double t) {
   return FJ_ROBOT_N_SEGMENTS - 1;
 }
 
-fmi2Status fj_fmu_kind_derivatives(fj_fmu_t *inst) {
+/* f(X, s, c, p) -> res of the segment in force at the instance's time (the ODE and the
+ * outputs take the same arguments) */
+static int at_time(fj_fmu_t *inst, fj_fmu_kernel_t f, double *res0) {
   const double *arg[4];
   double *res[1], s;
   int k = segment(inst->time);
@@ -48,21 +50,16 @@ fmi2Status fj_fmu_kind_derivatives(fj_fmu_t *inst) {
   arg[1] = &s;
   arg[2] = FJ_ROBOT_SEGMENTS[k] + 2;
   arg[3] = inst->r + FJ_FMU_VR_P;
-  res[0] = inst->r + FJ_FMU_VR_DERIVATIVES;
-  return fj_fmu_call(FJ_FMU_ODE, arg, res) == 0 ? fmi2OK : fmi2Error;
+  res[0] = res0;
+  return fj_fmu_call(f, arg, res);
+}
+
+fmi2Status fj_fmu_kind_derivatives(fj_fmu_t *inst) {
+  return at_time(inst, FJ_FMU_ODE, inst->r + FJ_FMU_VR_DERIVATIVES) == 0 ? fmi2OK : fmi2Error;
 }
 
 fmi2Status fj_fmu_kind_outputs(fj_fmu_t *inst) {
-  const double *arg[4];
-  double *res[1], s;
-  int k = segment(inst->time);
-  s = inst->time - FJ_ROBOT_SEGMENTS[k][0];
-  arg[0] = inst->r + FJ_FMU_VR_STATES;
-  arg[1] = &s;
-  arg[2] = FJ_ROBOT_SEGMENTS[k] + 2;
-  arg[3] = inst->r + FJ_FMU_VR_P;
-  res[0] = inst->r + FJ_FMU_VR_OUTPUTS;
-  if (fj_fmu_call(FJ_FMU_OUTPUTS, arg, res) != 0) return fmi2Error;
+  if (at_time(inst, FJ_FMU_OUTPUTS, inst->r + FJ_FMU_VR_OUTPUTS) != 0) return fmi2Error;
   return fj_fmu_all_finite(inst, FJ_FMU_VR_OUTPUTS, FJ_FMU_N_OUTPUTS, "output") ? fmi2OK
                                                                                : fmi2Error;
 }

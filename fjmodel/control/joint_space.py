@@ -47,7 +47,8 @@ from .settings import ReferenceForm
 
 __all__ = ["JOINT_LAWS", "JointNonadaptiveGains", "JointMsacGains", "JointSliGains",
            "joint_gains",
-           "joint_law", "law_state_size", "law_initial_state",
+           "joint_law", "law_state_size", "law_initial_state", "check_adaptation",
+           "msac_adaptation", "reference_rate",
            "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S", "CEILING_BANDWIDTH"]
 
 #: the joint-space laws (``joint_gains`` names them so)
@@ -167,16 +168,8 @@ class JointMsacGains:
         for name in ("kp_max", "kd_max"):
             if len(getattr(self, name)):
                 _per_joint(self, ("gamma_pp", name))
-        Range(0, 1e4, low_open=True, unit="rad/s").check("joint gains", "wn", self.wn)
-        Range(0, 10, low_open=True).check("joint gains", "xi", self.xi)
-        _SIGMA.check("joint gains", "sigma_p", self.sigma_p)
-        _SIGMA.check("joint gains", "sigma_d", self.sigma_d)
         Range(0, 1).check("joint gains", "gc", self.gc)
-        form = ReferenceForm.parse(self.form)
-        if form is ReferenceForm.PRINTED:
-            raise ValueError("joint gains: form 'printed' (eq. 49's garbled matrices) is the "
-                             "planar study's; allowed: second_order, feedforward")
-        object.__setattr__(self, "form", form)
+        check_adaptation(self, "joint gains")
 
     @property
     def n_joints(self) -> int:
@@ -347,30 +340,15 @@ def joint_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
     q, dq = x[:n], x[n:2 * n]
     G = model.functions["gravity"](q, model.p)
     fast = ca.DM(gains.kv) * (dq - x[3 * n:4 * n]) if model.flexible else 0
-    qr, dqr = xr[:n], xr[n:2 * n]
+    qr = xr[:n]
     if isinstance(gains, JointNonadaptiveGains):
         e, de = qd - q, dqd - dq
         tau = ca.DM(gains.kp) * e + ca.DM(gains.kd) * de + gains.gc * G + fast
         zdot = ca.SX.zeros(0)
-        wn, xi = 1.0, 1.0
     elif isinstance(gains, JointMsacGains):
         e, de = qr - q, dqd - dq
-        kip, kid = z[:n], z[n:2 * n]
-        kpe, kde = ca.DM(gains.gamma_pp) * e ** 2, ca.DM(gains.gamma_dp) * de ** 2
-        kp, kd = kpe + kip, kde + kid
-        rp = ca.DM(gains.gamma_pi) * e ** 2 - gains.sigma_p * kip
-        rd = ca.DM(gains.gamma_di) * de ** 2 - gains.sigma_d * kid
-        if gains.kp_max:                  # the ceilings: the total gain, and the integral
-            cap = ca.DM(gains.kp_max)     # gain projected (at its ceiling it stops rising)
-            kp = ca.fmin(kp, cap)
-            rp = rp - (kip >= cap) * ca.fmax(rp, 0)
-        if gains.kd_max:
-            cap = ca.DM(gains.kd_max)
-            kd = ca.fmin(kd, cap)
-            rd = rd - (kid >= cap) * ca.fmax(rd, 0)
+        kp, kd, zdot = msac_adaptation(gains, e, de, z)
         tau = kp * e + kd * de + gains.gc * G + fast
-        zdot = ca.vertcat(rp, rd)
-        wn, xi = gains.wn, gains.xi
     elif isinstance(gains, JointSliGains):
         lam = ca.DM(gains.lam)
         v = dqd - lam * (q - qd)
@@ -381,11 +359,55 @@ def joint_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
         tau = ca.mtimes(Y, z) - ca.DM(gains.kd) * sv + fast
         w = ca.DM((gains.gamma * (np.abs(base.theta) + gains.theta_min) ** 2).tolist())
         zdot = -w * ca.mtimes(Y.T, sv)
-        wn, xi = 1.0, 1.0
     else:
         raise ValueError(f"gains must be JointNonadaptiveGains, JointMsacGains or "
                          f"JointSliGains; got {type(gains).__name__}")
-    # eq. (49) per joint; MSAC's "feedforward" form adds the command's rate
-    feed = dqd if getattr(gains, "form", None) is ReferenceForm.FEEDFORWARD else 0
-    xr_dot = ca.vertcat(dqr, wn ** 2 * (qd - qr) + 2 * xi * wn * (feed - dqr))
-    return JointLaw(tau, xr_dot, zdot, zdot.shape[0])
+    return JointLaw(tau, reference_rate(gains, qd, dqd, xr), zdot, zdot.shape[0])
+
+
+def check_adaptation(gains, what: str) -> None:
+    """MSAC's reference model and leakage in range (ω_n, ξ, σ_p, σ_d) and its form one
+    of second_order, feedforward: the joint- and task-space gains' shared checks."""
+    Range(0, 1e4, low_open=True, unit="rad/s").check(what, "wn", gains.wn)
+    Range(0, 10, low_open=True).check(what, "xi", gains.xi)
+    _SIGMA.check(what, "sigma_p", gains.sigma_p)
+    _SIGMA.check(what, "sigma_d", gains.sigma_d)
+    form = ReferenceForm.parse(gains.form)
+    if form is ReferenceForm.PRINTED:
+        raise ValueError(f"{what}: form 'printed' (eq. 49's garbled matrices) is the "
+                         "planar study's; allowed: second_order, feedforward")
+    object.__setattr__(gains, "form", form)
+
+
+def msac_adaptation(gains, e, de, z):
+    """MSAC's gains elementwise (eqs. 42–43, per joint or per axis) with the ceilings:
+    (K_pe + K_Ip, K_de + K_Id, ż = [K̇_Ip, K̇_Id]) for the errors e, ė and z = [K_Ip, K_Id].
+    At a ceiling the total gain is min(K, K̄) and the integral gain stops rising (its rate
+    min(rate, 0), the projection of the planar law)."""
+    k = e.shape[0]
+    kip, kid = z[:k], z[k:2 * k]
+    kp, rp = _ceiling(ca.DM(gains.gamma_pp) * e ** 2 + kip,
+                      ca.DM(gains.gamma_pi) * e ** 2 - gains.sigma_p * kip, kip, gains.kp_max)
+    kd, rd = _ceiling(ca.DM(gains.gamma_dp) * de ** 2 + kid,
+                      ca.DM(gains.gamma_di) * de ** 2 - gains.sigma_d * kid, kid, gains.kd_max)
+    return kp, kd, ca.vertcat(rp, rd)
+
+
+def _ceiling(k, rate, integral, cap):
+    """min(k, cap) and the integral gain's rate projected at its ceiling (no cap: as is)."""
+    if not cap:
+        return k, rate
+    cap = ca.DM(cap)
+    return ca.fmin(k, cap), rate - (integral >= cap) * ca.fmax(rate, 0)
+
+
+def reference_rate(gains, target, rate, xr):
+    """ẋ_r of the reference model eq. (49), one per joint or per axis, x_r = [y_r, ẏ_r]:
+    ÿ_r = ω_n² (target − y_r) − 2 ξ ω_n ẏ_r, MSAC's ``feedforward`` form adding 2 ξ ω_n
+    times the command's ``rate``. A law without a reference model (nonadaptive,
+    Slotine–Li) carries one at ω_n = ξ = 1 that nothing reads."""
+    k = xr.shape[0] // 2
+    yr, vr = xr[:k], xr[k:]
+    wn, xi = (gains.wn, gains.xi) if hasattr(gains, "wn") else (1.0, 1.0)
+    feed = rate if getattr(gains, "form", None) is ReferenceForm.FEEDFORWARD else 0
+    return ca.vertcat(vr, wn ** 2 * (target - yr) + 2 * xi * wn * (feed - vr))

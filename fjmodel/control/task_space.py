@@ -38,7 +38,8 @@ import numpy as np
 from ..core.choices import Range, vector
 from . import presets
 from .joint_space import (BANDWIDTH_FRACTION, CEILING_BANDWIDTH, RIGID_BANDWIDTH,
-                          TORSION_DAMPING, JointLaw, _lowest_resonance, _per_joint)
+                          TORSION_DAMPING, JointLaw, _lowest_resonance, _per_joint,
+                          check_adaptation, msac_adaptation, reference_rate)
 from .settings import ReferenceForm
 
 __all__ = ["TASK_LAWS", "TaskNonadaptiveGains", "TaskMsacGains", "task_gains", "task_law",
@@ -161,15 +162,7 @@ class TaskMsacGains:
             if len(getattr(self, name)):
                 _axes(self, (name,))
         _common(self)
-        Range(0, 1e4, low_open=True, unit="rad/s").check("task gains", "wn", self.wn)
-        Range(0, 10, low_open=True).check("task gains", "xi", self.xi)
-        Range(0, 1e3).check("task gains", "sigma_p", self.sigma_p)
-        Range(0, 1e3).check("task gains", "sigma_d", self.sigma_d)
-        form = ReferenceForm.parse(self.form)
-        if form is ReferenceForm.PRINTED:
-            raise ValueError("task gains: form 'printed' (eq. 49's garbled matrices) is the "
-                             "planar study's; allowed: second_order, feedforward")
-        object.__setattr__(self, "form", form)
+        check_adaptation(self, "task gains")
 
     @property
     def n_joints(self) -> int:
@@ -241,14 +234,6 @@ def task_gains(model, law: str, q0, frame: str | None = None):
                          f"{cd:g} Kd")
 
 
-def _ceiling(k, rate, integral, cap):
-    """min(k, cap) and the integral gain's rate projected at its ceiling."""
-    if not cap:
-        return k, rate
-    cap = ca.DM(cap)
-    return ca.fmin(k, cap), rate - (integral >= cap) * ca.fmax(rate, 0)
-
-
 def task_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
     """The law's expressions (module docstring) for the joint command (q_d, q̇_d; q̈_d is
     not used): its image p_d = p(q_d), ṗ_d = J(q_d) q̇_d steered by ``task_law_at``."""
@@ -275,25 +260,15 @@ def task_law_at(model, gains, x, pd, vd, xr, z) -> JointLaw:
     fast = ca.DM(gains.kv) * (dq - x[3 * n:4 * n]) if model.flexible else 0
     projector = ca.DM.eye(n) - ca.mtimes(J.T, ca.solve(ca.mtimes(J, J.T), J))
     null = -gains.kn * ca.mtimes(projector, rotor_rate) if gains.kn else 0
-    pr, vr = xr[:3], xr[3:6]
     if isinstance(gains, TaskNonadaptiveGains):
         force = ca.DM(gains.kp) * (pd - p) + ca.DM(gains.kd) * (vd - v)
-        zdot, wn, xi, feed = ca.SX.zeros(0), 1.0, 1.0, 0
+        zdot = ca.SX.zeros(0)
     elif isinstance(gains, TaskMsacGains):
-        e, de = pr - p, vd - v
-        kip, kid = z[:3], z[3:6]
-        kp, rp = _ceiling(ca.DM(gains.gamma_pp) * e ** 2 + kip,
-                          ca.DM(gains.gamma_pi) * e ** 2 - gains.sigma_p * kip, kip,
-                          gains.kp_max)
-        kd, rd = _ceiling(ca.DM(gains.gamma_dp) * de ** 2 + kid,
-                          ca.DM(gains.gamma_di) * de ** 2 - gains.sigma_d * kid, kid,
-                          gains.kd_max)
+        e, de = xr[:3] - p, vd - v
+        kp, kd, zdot = msac_adaptation(gains, e, de, z)
         force = kp * e + kd * de
-        zdot, wn, xi = ca.vertcat(rp, rd), gains.wn, gains.xi
-        feed = vd if gains.form is ReferenceForm.FEEDFORWARD else 0
     else:
         raise ValueError(f"gains must be TaskNonadaptiveGains or TaskMsacGains; got "
                          f"{type(gains).__name__}")
     tau = ca.mtimes(J.T, force) + null + gains.gc * G + fast
-    xr_dot = ca.vertcat(vr, wn ** 2 * (pd - pr) + 2 * xi * wn * (feed - vr))    # eq. (49)
-    return JointLaw(tau, xr_dot, zdot, zdot.shape[0])
+    return JointLaw(tau, reference_rate(gains, pd, vd, xr), zdot, zdot.shape[0])

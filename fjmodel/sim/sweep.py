@@ -83,9 +83,9 @@ EXAMPLE_PREFIX = "example-robot-data:"
 #: a URDF robot's sweep varies its drives and its bodies' masses (in the plant only: the
 #: law keeps the nominal robot's numbers, as a controller designed on it would)
 _ROBOT_TARGETS = ("drives", "bodies")
-#: a drive's fields and their names in the robot's parameter vector (parameter_names)
-_DRIVE_FIELDS = {"stiffness": "k", "rotor_inertia": "Jm", "gear_ratio": "N", "damping": "d",
-                 "torque_limit": "taumax", "a1": "a1", "k_sw": "ksw", "a_sw": "asw"}
+#: the drive fields a robot's sweep may draw (``Drive``'s numbers)
+_DRIVE_FIELDS = ("stiffness", "rotor_inertia", "gear_ratio", "damping", "torque_limit", "a1",
+                 "k_sw", "a_sw")
 
 
 @dataclass(frozen=True)
@@ -471,7 +471,7 @@ def _check_robot_targets(spec: SweepSpec) -> None:
     robot, an index it has: refused when the file is read."""
     model, _, _ = _robot_base(spec)
     n = model.n_links
-    bodies = _robot_bodies(model)
+    bodies = model.robot.bodies
     for name in spec.vary:
         head, index, attr = _parse_target(name, robot=True)
         if head == "drives":
@@ -492,32 +492,28 @@ def _check_robot_targets(spec: SweepSpec) -> None:
                                  f"(indices 0 to {len(bodies) - 1})")
 
 
-def _robot_bodies(model) -> list[int]:
-    """The positions in p of each body's mass (its 10 inertial parameters follow)."""
-    from ..core.spatial import parameter_names
-    return [i for i, name in enumerate(parameter_names(model.robot)) if name.startswith("m_")]
-
-
 def _robot_plant(spec: SweepSpec, values: dict) -> np.ndarray:
-    """The drawn robot's parameter vector: a drive's field set, a body's mass set with its
-    first moment and inertia scaled by the same factor (the same shape, heavier)."""
-    from ..core.spatial import parameter_names
+    """The drawn robot's parameter vector: its drives with the drawn fields, a body with
+    the drawn mass and its inertia scaled by the same factor (the same shape, heavier),
+    each checked by ``Drive`` and ``Body`` as a file's would be (a one-line error)."""
+    import dataclasses
+
+    from ..core.spatial import pack_parameters
     model, _, _ = _robot_base(spec)
-    names = parameter_names(model.robot)
-    P = np.array(model.p, dtype=float)
-    bodies = _robot_bodies(model)
+    robot = model.robot
+    drives, bodies = list(robot.drives), list(robot.bodies)
     for name, value in values.items():
         head, index, attr = _parse_target(name, robot=True)
-        if head == "drives":
-            for i in range(model.n_links) if index is None else [index]:
-                P[names.index(f"{_DRIVE_FIELDS[attr]}_{i + 1}")] = value
-        else:
-            for b in range(len(bodies)) if index is None else [index]:
-                if not value > 0:
-                    raise ValueError(f"vary: {name!r} = {value:g}: a mass must be > 0")
-                at = bodies[b]
-                P[at:at + 10] *= value / P[at]
-    return P
+        items = drives if head == "drives" else bodies
+        for i in range(len(items)) if index is None else [index]:
+            if head == "drives":
+                items[i] = dataclasses.replace(items[i], **{attr: value})
+            else:
+                b = items[i]
+                items[i] = dataclasses.replace(b, mass=value,
+                                               inertia=np.asarray(b.inertia) * value / b.mass)
+    return pack_parameters(dataclasses.replace(robot, drives=tuple(drives),
+                                               bodies=tuple(bodies)))
 
 
 def _run_robot(spec: SweepSpec, values: dict, row: dict) -> dict:
@@ -525,14 +521,8 @@ def _run_robot(spec: SweepSpec, values: dict, row: dict) -> dict:
     from .robot_run import simulate_robot
     try:
         model, gains, moves = _robot_base(spec)
-        plant = _robot_plant(spec, values)
-        for name, value in values.items():
-            head, _, attr = _parse_target(name, robot=True)
-            if head == "drives" and attr in ("stiffness", "rotor_inertia", "gear_ratio") and \
-                    not value > 0:
-                raise ValueError(f"vary: {name!r} = {value:g}: must be > 0")
         run = simulate_robot(model, moves, gains, t_end=spec.t_end, rtol=spec.rtol,
-                             atol=spec.atol, plant=plant)
+                             atol=spec.atol, plant=_robot_plant(spec, values))
     except SimulationDiverged as err:
         return {**row, "status": "diverged", "diverged_at_s": err.t, "cause": err.reason,
                 **_robot_metrics(None)}
