@@ -53,7 +53,7 @@ def build_bench(cc: str = "gcc") -> Path:
     exe = OUT / "fj_bench"
     sources = [codegen_dir() / "harness" / "fj_bench.c", gen / "fj_registry.c"] + \
         [gen / f"{e.name}.c" for e in exports[-2:]]
-    cmd = [cc, *STRICT, f"-I{gen}", f"-I{generated_dir()}", f"-I{codegen_dir() / 'runtime'}",
+    cmd = [cc, *STRICT, f"-I{gen}", f"-I{generated_dir()}",
            f"-I{codegen_dir() / 'harness'}", *map(str, sources), str(lib.static), "-lm",
            "-o", str(exe)]
     subprocess.run(cmd, check=True, capture_output=True, text=True)

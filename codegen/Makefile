@@ -1,4 +1,5 @@
-# Builds the generated kernels, the embedded API and the C harness. Plain make, no Python.
+# Builds the generated kernels, the generated embedded API and the C harness. Plain make,
+# no Python.
 #   make -C codegen                 static + shared library, fj_sim, fj_bench, fj_api_test,
 #                                   and libfjharness.so (the square runner, for Python)
 #   make -C codegen CC=clang BUILD=../build/c-clang
@@ -28,15 +29,20 @@ ifeq ($(STACK),1)
   OPT += -fstack-usage
 endif
 WARN   ?=
-CFLAGS := $(STRICT) $(WARN) $(OPT) -fPIC -I$(GEN) -Iruntime -Iharness
+CFLAGS := $(STRICT) $(WARN) $(OPT) -fPIC -I$(GEN) -Iharness
 
-# the registry and the closed-loop table (tables of pointers) serve the harness, not the
-# embedded library
-TABLES  := $(GEN)/fj_registry.c $(GEN)/fj_closed_loops.c
-GEN_SRC := $(sort $(filter-out $(TABLES),$(wildcard $(GEN)/fj_*.c)))
-GEN_OBJ := $(patsubst $(GEN)/%.c,$(BUILD)/gen/%.o,$(GEN_SRC))
-LIB_OBJ := $(GEN_OBJ) $(BUILD)/rt/fj_controller.o
-HARNESS_OBJ := $(BUILD)/harness/fj_square.o $(BUILD)/gen/fj_closed_loops.o
+# the registry, the closed-loop and the controller tables (tables of pointers) serve the
+# harness, not the embedded library
+TABLES  := $(GEN)/fj_registry.c $(GEN)/fj_closed_loops.c $(GEN)/fj_controllers.c
+# the embedded API (generated from templates, not by CasADi): compiled without GENFLAGS
+API_SRC := $(GEN)/fj_controller.c
+KERNEL_SRC := $(sort $(filter-out $(TABLES) $(API_SRC),$(wildcard $(GEN)/fj_*.c)))
+GEN_SRC := $(KERNEL_SRC) $(API_SRC)
+GEN_OBJ := $(patsubst $(GEN)/%.c,$(BUILD)/gen/%.o,$(KERNEL_SRC))
+API_OBJ := $(BUILD)/api/fj_controller.o
+LIB_OBJ := $(GEN_OBJ) $(API_OBJ)
+HARNESS_OBJ := $(BUILD)/harness/fj_square.o $(BUILD)/gen/fj_closed_loops.o \
+               $(BUILD)/api/fj_controllers.o
 
 .PHONY: all kernels library shared single fuzz clean
 all: $(BUILD)/libfjmodel.a $(BUILD)/libfjmodel.so $(BUILD)/libfjharness.so $(BUILD)/fj_sim \
@@ -54,10 +60,9 @@ single:
 
 FUZZFLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 FUZZCOMPILE := $(STRICT) $(GENFLAGS) -g -O1 -fsanitize=fuzzer-no-link,address,undefined \
-               -fno-sanitize-recover=all -I$(GEN) -Iruntime -Iharness
+               -fno-sanitize-recover=all -I$(GEN) -Iharness
 # one object per source (built in parallel with make -j), shared by both targets
-FUZZ_OBJ  := $(patsubst $(GEN)/%.c,$(BUILD)/fuzzobj/gen/%.o,$(GEN_SRC)) \
-             $(BUILD)/fuzzobj/rt/fj_controller.o
+FUZZ_OBJ  := $(patsubst $(GEN)/%.c,$(BUILD)/fuzzobj/gen/%.o,$(GEN_SRC))
 fuzz: $(BUILD)/fuzz_controller $(BUILD)/fuzz_square
 
 $(BUILD)/fuzz_controller: $(BUILD)/fuzzobj/harness/fuzz_controller.o $(FUZZ_OBJ)
@@ -72,11 +77,7 @@ $(BUILD)/fuzzobj/gen/%.o: $(GEN)/%.c $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(FUZZCOMPILE) -c $< -o $@
 
-$(BUILD)/fuzzobj/rt/%.o: runtime/%.c $(wildcard runtime/*.h) $(wildcard $(GEN)/*.h)
-	@mkdir -p $(dir $@)
-	$(CC) $(FUZZCOMPILE) -c $< -o $@
-
-$(BUILD)/fuzzobj/harness/%.o: harness/%.c $(wildcard runtime/*.h) $(wildcard harness/*.h) \
+$(BUILD)/fuzzobj/harness/%.o: harness/%.c $(wildcard harness/*.h) \
                               $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(FUZZCOMPILE) -c $< -o $@
@@ -88,11 +89,11 @@ $(BUILD)/gen/%.o: $(GEN)/%.c $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(GENFLAGS) -c $< -o $@
 
-$(BUILD)/rt/%.o: runtime/%.c $(wildcard runtime/*.h) $(wildcard $(GEN)/*.h)
+$(BUILD)/api/%.o: $(GEN)/%.c $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
 
-$(BUILD)/harness/%.o: harness/%.c $(wildcard runtime/*.h) $(wildcard harness/*.h) \
+$(BUILD)/harness/%.o: harness/%.c $(wildcard harness/*.h) \
                       $(wildcard $(GEN)/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
@@ -110,10 +111,12 @@ $(BUILD)/libfjharness.so: $(HARNESS_OBJ) $(LIB_OBJ)
 $(BUILD)/fj_sim: $(BUILD)/harness/fj_sim.o $(HARNESS_OBJ) $(BUILD)/libfjmodel.a
 	$(CC) $(LDSAN) -o $@ $^ -lm
 
-$(BUILD)/fj_bench: $(BUILD)/harness/fj_bench.o $(BUILD)/gen/fj_registry.o $(BUILD)/libfjmodel.a
+$(BUILD)/fj_bench: $(BUILD)/harness/fj_bench.o $(BUILD)/gen/fj_registry.o \
+                   $(BUILD)/api/fj_controllers.o $(BUILD)/libfjmodel.a
 	$(CC) $(LDSAN) -o $@ $^ -lm
 
-$(BUILD)/fj_api_test: $(BUILD)/harness/fj_api_test.o $(BUILD)/libfjmodel.a
+$(BUILD)/fj_api_test: $(BUILD)/harness/fj_api_test.o $(BUILD)/api/fj_controllers.o \
+                      $(BUILD)/libfjmodel.a
 	$(CC) $(LDSAN) -o $@ $^ -lm
 
 clean:

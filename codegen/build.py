@@ -69,7 +69,7 @@ class CBuild:
 
 def content_key(gen: Path, cc: str, target: str, make_vars: dict) -> str:
     """A digest of everything a build reads: the generated folder, the C this package
-    carries (runtime, harness, FMU wrapper, Makefile), the compiler (its version) and the
+    carries (harness, FMU wrapper, Makefile), the compiler (its version) and the
     make target and variables. Builds of different inputs never share a folder, so no
     object of another export or flag set is ever linked."""
     h = hashlib.sha256()

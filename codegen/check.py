@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import subprocess
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -59,21 +60,27 @@ def _random_inputs(f: ca.Function, rng: np.random.Generator, n: int,
                 ps = np.vstack([ps, g + 0.05])
             cols.append(ps)
         elif name in ("h", "on_command"):
-            cols.append(rng.uniform(1e-4, 1e-2, (size, n)) if name == "h"
+            cols.append(rng.uniform(1e-4, HARNESS_DT, (size, n)) if name == "h"
                         else rng.integers(0, 2, (size, n)).astype(float))
         else:
             cols.append(rng.uniform(-1.0, 1.0, (size, n)))
     return cols
 
 
+def kernel_rng(seed: int, name: str) -> np.random.Generator:
+    """The random inputs of one kernel: seeded by ``seed`` and its name, so that they do
+    not depend on which other kernels the export carries."""
+    return np.random.default_rng([seed, zlib.crc32(name.encode())])
+
+
 def kernel_differences(c: CBuild, n: int = 1000, seed: int = 0,
                        config: ExportConfig | None = None) -> dict[str, float]:
     """{name: largest relative difference} over ``n`` random inputs per kernel."""
     config = config or ExportConfig.paper()
-    rng = np.random.default_rng(seed)
     out = {}
     for e in registry(config):
         f = e.function
+        rng = kernel_rng(seed, e.name)
         ext = ca.external(e.name, str(c.shared if c.shared.exists() else c.harness_library))
         args = _random_inputs(f, rng, n, config.n_links)
         ref, got = f.map(n)(*args), ext.map(n)(*args)
@@ -133,19 +140,17 @@ def closed_loop_differences(c: CBuild, dt: float | None = None,
         for settings in config.settings:
             law = settings.law.name
             cont = run_harness(c.sim, kind.value, law, steps=steps, every=every)
-            sampled = config.embedded_api and config.has_embedded_api(settings.law)
             samp = run_harness(c.sim, kind.value, law, mode="sampled", steps=sampled_steps,
-                               every=sampled_every) if sampled else None
+                               every=sampled_every)
             rk4 = _python_run(config, kind, settings, integrator="rk4", rk4_step=dt)
             tight = _python_run(config, kind, settings, rtol=1e-10, atol=1e-12)
             xy_c = np.column_stack([cont["x"], cont["y"]])
-            xy_s = xy_c if samp is None else np.column_stack([samp["x"], samp["y"]])
+            xy_s = np.column_stack([samp["x"], samp["y"]])
             out.append(LoopCheck(
                 kind.value, law,
                 vs_python_rk4_m=_deviation(cont, rk4.t, rk4.end_effector[:, :2]),
                 vs_cvodes_m=_deviation(cont, tight.t, tight.end_effector[:, :2]),
-                sampled_vs_continuous_m=float(np.hypot(*(xy_s - xy_c).T).max())
-                if samp is not None else float("nan"),
+                sampled_vs_continuous_m=float(np.hypot(*(xy_s - xy_c).T).max()),
                 overshoot_continuous_m=corner_overshoots(cont["t"], xy_c, path),
                 overshoot_sampled_m=corner_overshoots(cont["t"], xy_s, path)
                 if samp is not None else []))
@@ -153,20 +158,20 @@ def closed_loop_differences(c: CBuild, dt: float | None = None,
 
 
 def api_expected_torques(config: ExportConfig) -> list[float]:
-    """Python's first-step torques of the embedded API at the harness's start (the
-    nonadaptive and MSAC laws' defaults of ``config``): what ``fj_api_test`` expects."""
+    """Python's first-step torques of the embedded API at the harness's start (each law's
+    defaults of ``config``, in the order of its table ``FJ_CONTROLLERS``): what
+    ``fj_api_test`` expects."""
     path = config.square
     x0 = initial_state(Model(config.model(ModelKind.LINEAR), config.params), path,
                        config.elbow)
     um0 = path.command(0.0)
     xm0 = reference_initial_state(config.reference, um0)
-    by_law = {s.law.name: s for s in config.settings}
     out = []
-    for name in ("msac", "nonadaptive"):
-        gains = by_law[name]
+    for gains in config.settings:
         target = {Tracks.COMMAND: um0, Tracks.REFERENCE: xm0,
                   Tracks.REFERENCE_POSITION: np.concatenate([xm0[:2], um0[2:]])}[gains.tracks]
-        out += Controller(gains, config.params).torque(x0, target)[0].tolist()
+        out += Controller(gains, config.params).torque(
+            x0, target, gains.law.initial_state(gains, config.params))[0].tolist()
     return out
 
 

@@ -34,7 +34,7 @@ import subprocess
 import tempfile
 import uuid
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -51,6 +51,7 @@ from fjmodel.files import replacing
 from fjmodel.sim.simulate import closed_loop_initial_state, initial_state, substep
 from fjmodel.sim.step_rule import plant_step, run_step
 
+from .controller_api import api_kernels, controller_api_files
 from .generate import config_header, harness_header, write_function
 from .precision import Precision
 from .registry import Export, ExportConfig, Port, closed_loop_name, registry
@@ -59,16 +60,11 @@ from .toolchain import STRICT_C
 from .resources import codegen_dir
 
 __all__ = ["FmuKind", "Variable", "fmu_variables", "write_fmu", "fmi_headers", "build_fmu",
-           "copy_wrapper",
-           "MAX_STEP", "FMU_KERNELS"]
+           "copy_wrapper", "MAX_STEP"]
 
 #: the largest internal RK4 step of the plant and closed-loop FMUs in Co-Simulation [s]
 MAX_STEP = 1e-3
 ROLES = ("parameter", "input", "output", "state", "derivative")
-#: the kernels the embedded API links (the controller FMU carries the API)
-FMU_KERNELS = ("fj_msac_law", "fj_nonadaptive_torque", "fj_reference_initial_state",
-               "fj_reference_second_order_rk4_step", "fj_reference_feedforward_rk4_step",
-               "fj_reference_printed_rk4_step")
 _STRICT = [*STRICT_C, "-O2", "-fPIC"]
 
 
@@ -100,8 +96,9 @@ def _parameters(config: ExportConfig, law=None) -> list[Variable]:
                     f"{f.owner}.{f.attr}") for name, f, v in zip(lay.names, lay.fields, p)]
     if law is not None:
         settings = {s.law.name: s for s in config.settings}[law.name]
+        what = {d.name: f"{d.symbol}: {d.doc}" for d in law.declared}
         out += [Variable(name, "parameter", float(v), _unit(rng.unit), rng,
-                         f"the {law.name} law's setting {name}")
+                         f"the {law.name} law's " + what.get(name, f"setting {name}"))
                 for name, rng, v in zip(law.settings, law.settings_ranges, settings.pack())]
         out += [Variable(name, "parameter", float(v), _unit(rng.unit), rng,
                          "the reference model, eq. (49)")
@@ -306,7 +303,7 @@ def _exports(kind: FmuKind, config: ExportConfig, model: ModelKind, law: str) ->
     by_name = {e.name: e for e in registry(config)}
     names = {FmuKind.PLANT: [f"fj_{model.value}_forward_dynamics", f"fj_{model.value}_rk4_step",
                              "fj_task_output"],
-             FmuKind.CONTROLLER: list(FMU_KERNELS), FmuKind.CLOSED_LOOP: []}[kind]
+             FmuKind.CONTROLLER: api_kernels([law_named(law)]), FmuKind.CLOSED_LOOP: []}[kind]
     out = [by_name[k] for k in names]
     if kind is FmuKind.CLOSED_LOOP:
         the_law = law_named(law)
@@ -400,10 +397,13 @@ def write_fmu(path, kind: FmuKind | str = FmuKind.PLANT, config: ExportConfig | 
         (src / "fj_harness.h").write_text(harness_header(config))
         (src / "fj_fmu_model.h").write_text(_model_header(kind, ident, guid, variables,
                                                           offsets, config, model, law))
-        runtime = codegen_dir() / "runtime"
-        api = [runtime / "fj_controller.c", runtime / "fj_controller.h"] \
-            if kind is FmuKind.CONTROLLER else []
-        sources = copy_wrapper(src, kind.value, headers, api)
+        if kind is FmuKind.CONTROLLER:             # the embedded API of its one law
+            one = replace(config, settings=tuple(s for s in config.settings
+                                                 if s.law.name == law))
+            for name, text in controller_api_files(one).items():
+                if name in ("fj_controller.c", "fj_controller.h"):
+                    (src / name).write_text(text)
+        sources = copy_wrapper(src, kind.value, headers, [])
         description = {FmuKind.PLANT: f"flexible-joint arm, {model.value} model",
                        FmuKind.CONTROLLER: f"the {law} law, sampled",
                        FmuKind.CLOSED_LOOP: f"{model.value} arm under the {law} law on the "

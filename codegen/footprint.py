@@ -9,17 +9,14 @@ import subprocess
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from fjmodel.control.law import law_named
+
 from .build import CBuild, build
+from .controller_api import api_kernels
 from .resources import generated_dir
 
 __all__ = ["Footprint", "footprint", "format_footprint", "bench", "as_json"]
 
-#: what each embedded-API step calls (for its worst-case stack)
-_REFERENCE_STEPS = ("fj_reference_second_order_rk4_step", "fj_reference_feedforward_rk4_step",
-                    "fj_reference_printed_rk4_step")
-_API_CALLS = {"fj_msac_step": ("fj_msac_law", "fj_reference_initial_state") + _REFERENCE_STEPS,
-              "fj_nonadaptive_step": ("fj_nonadaptive_torque", "fj_reference_initial_state")
-              + _REFERENCE_STEPS}
 
 
 @dataclass(frozen=True)
@@ -61,7 +58,9 @@ def footprint(min_ms: float = 20.0, reps: int = 7, generated: Path | None = None
     gen = Path(generated) if generated is not None else generated_dir()
     timed = bench(build("c", generated=gen), min_ms, reps)
     stack_build = build("c-stack", generated=gen, STACK="1")
-    manifest = json.loads((gen / "MANIFEST.json").read_text())["functions"]
+    whole = json.loads((gen / "MANIFEST.json").read_text())
+    manifest = whole["functions"]
+    laws = whole["configuration"]["controllers"]
     kernels_stack, rows = {}, []
     for name in manifest:
         obj = stack_build.directory / "gen" / f"{name}.o"
@@ -69,9 +68,10 @@ def footprint(min_ms: float = 20.0, reps: int = 7, generated: Path | None = None
         kernels_stack[name] = sum(su.values())     # NAME -> casadi_f0 -> helpers
         rows.append(Footprint(name, _object_size(obj), kernels_stack[name],
                               manifest[name]["n_instructions"], *timed[name]))
-    rt_obj = stack_build.directory / "rt" / "fj_controller.o"
+    rt_obj = stack_build.directory / "api" / "fj_controller.o"
     su = _stack_usage(rt_obj.with_suffix(".su"))
-    for api, callees in _API_CALLS.items():
+    for law in laws:                    # each step calls its law's kernel and eq. (49)'s
+        api, callees = f"fj_{law}_step", api_kernels([law_named(law)])
         own = su.get(api)
         stack = None if own is None else own + max(kernels_stack[c] for c in callees)
         rows.append(Footprint(api, _object_size(rt_obj), stack, None, *timed[api]))
@@ -88,7 +88,7 @@ def format_footprint(rows: list[Footprint]) -> str:
         ins = "" if r.instructions is None else str(r.instructions)
         lines.append(f"| {r.name:<34} | {obj:>10} | {stack:>9} | {ins:>12} | "
                      f"{r.ns_median:8.1f} ({r.ns_min:.1f}-{r.ns_max:.1f}) |")
-    lines.append("\nfj_msac_step / fj_nonadaptive_step: object = the whole embedded API "
+    lines.append("\nfj_<law>_step: object = the whole embedded API "
                  "(fj_controller.o); stack = own frame + the deepest kernel it calls.")
     return "\n".join(lines)
 

@@ -12,6 +12,9 @@ same Python sources:
 * ``fj_closed_loops.c/.h``: a table of every exported closed loop (kernels, sizes, the
   configuration's start state and parameters), for the generic square runner;
 * ``fj_registry.c/.h``: a table of every export, for generic loops;
+* ``fj_controller.c/.h``: the embedded controller API of every exported law, its table
+  ``fj_controllers.c/.h`` and the C++17 wrapper ``fj_controller.hpp``
+  (``codegen.controller_api``);
 * ``MANIFEST.json``: the CasADi version and a SHA-256 and instruction count per function.
 
 Generation is deterministic (no dates, no paths) and atomic (a temporary sibling folder
@@ -25,7 +28,6 @@ import filecmp
 import hashlib
 import json
 import math
-import re
 import tempfile
 from pathlib import Path
 
@@ -42,11 +44,11 @@ from fjmodel.files import replacing_dir
 from fjmodel.sim.simulate import closed_loop_initial_state, fixed_steps, initial_state
 from fjmodel.sim.step_rule import plant_step
 
+from .controller_api import controller_api_files
 from .precision import Precision, single_precision_source
-from .registry import (EMBEDDED_API_LAWS, HARNESS_DT, HARNESS_OUT_PERIOD, Export, ExportConfig,
-                       closed_loop_name, registry)
-from .render import render
-from .resources import codegen_dir, generated_dir
+from .registry import (HARNESS_DT, HARNESS_OUT_PERIOD, Export, ExportConfig, closed_loop_name,
+                       registry)
+from .resources import generated_dir
 
 __all__ = ["generate", "check_fresh", "CODEGEN_OPTIONS", "harness_columns", "choice_code",
            "write_function", "config_header", "harness_header",
@@ -156,6 +158,15 @@ def _neutral_table(prefix: str, fields, features) -> list[str]:
                                               for f in fields], "the neutral values")]
 
 
+def _setting_comment(law, i: int) -> str:
+    """``  /* symbol [unit]: meaning */`` of a declared setting (nothing for an undeclared)."""
+    if not law.declared:
+        return ""
+    d = law.declared[i]
+    unit = f" [{d.unit}]" if d.unit else ""
+    return f"  /* {d.symbol}{unit}: {d.doc} */"
+
+
 def config_header(config: ExportConfig) -> str:
     """The text of fj_config.h."""
     lay = ParameterLayout(config.n_links)
@@ -214,9 +225,16 @@ def config_header(config: ExportConfig) -> str:
         out += [f"/* the {law.name} law: settings g = [{', '.join(law.settings)}], state z = "
                 f"[{', '.join(law.state)}] */",
                 f"#define FJ_N_G_{up} {len(law.settings)}", f"#define FJ_N_Z_{up} {len(law.state)}",
-                *(f"#define FJ_{up}_G_{name.upper()} {i}" for i, name in enumerate(law.settings)),
+                *(f"#define FJ_{up}_G_{name.upper()} {i}" + _setting_comment(law, i)
+                  for i, name in enumerate(law.settings)),
+                *(f"#define FJ_{up}_G_{alias.upper()} FJ_{up}_G_{d.name.upper()}  "
+                  "/* its former name (deprecated) */" for d in law.declared
+                  for alias in d.aliases if alias.upper() != d.name.upper()),
                 _c_array(f"FJ_{up}_G", s.pack(), "its settings (FJ_HUGE: no bound)"),
                 f"#define FJ_{up}_TRACKS {choice_code(s.tracks)}"]
+        if law.has_state:
+            out += [_c_array(f"FJ_{up}_Z0", law.initial_state(s, config.params),
+                             "its state at the first step, z(0)")]
         if law.settings_ranges:
             out += _range_table(f"{up}_G", law.settings_ranges, f"range of the {law.name} "
                                 "settings")
@@ -350,23 +368,6 @@ def _sha(path: Path) -> str:
 
 
 
-def _statuses() -> list[tuple[str, str]]:
-    """(C++ name, C name) of each fj_status_t enumerator of runtime/fj_controller.h."""
-    header = (codegen_dir() / "runtime" / "fj_controller.h").read_text()
-    names = re.findall(r"^\s*(FJ_(?:OK|ERR_[A-Z_]+)) = \d+", header, re.M)
-    return [("".join(w.capitalize() for w in c.removeprefix("FJ_").removeprefix("ERR_")
-                     .split("_")), c) for c in names]
-
-
-def cpp_wrapper(config: ExportConfig) -> str:
-    """fj_controller.hpp: the C++17 classes over the embedded API, one per law it serves
-    (``templates/cpp/fj_controller.hpp.j2``)."""
-    laws = [{"c": f"fj_{law.name}", "title": law.name if law.name != "msac" else "MSAC",
-             "cls": "".join(w.capitalize() for w in law.name.split("_")) + "Controller"}
-            for law in EMBEDDED_API_LAWS if law in config.laws]
-    return render("cpp/fj_controller.hpp.j2", statuses=_statuses(), laws=laws)
-
-
 def _generate_into(out: Path, config: ExportConfig) -> None:
     exports = registry(config)
     for e in exports:
@@ -374,8 +375,7 @@ def _generate_into(out: Path, config: ExportConfig) -> None:
     texts = {"fj_config.h": config_header(config), "fj_harness.h": harness_header(config)}
     texts["fj_closed_loops.h"], texts["fj_closed_loops.c"] = _closed_loop_files(config)
     texts["fj_registry.h"], texts["fj_registry.c"] = _registry_files(exports, config.precision)
-    if config.embedded_api:
-        texts["fj_controller.hpp"] = cpp_wrapper(config)
+    texts.update(controller_api_files(config))
     for name, text in texts.items():
         (out / name).write_text(text)
     manifest = {
@@ -386,7 +386,7 @@ def _generate_into(out: Path, config: ExportConfig) -> None:
                           "tracks": {s.law.name: s.tracks.value for s in config.settings},
                           "reference_form": config.reference.form.value,
                           "nonlinear_coupling": config.nonlinear_coupling.value,
-                          "embedded_api": config.embedded_api,
+                          "controllers": [law.name for law in config.laws],
                           "precision": config.precision.value,
                           "features": config.features.names(),
                           "square": {"side": config.square_side,

@@ -33,6 +33,7 @@ import tempfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from .controller_api import api_kernels
 from .generate import generate
 from .precision import Precision
 from .registry import ExportConfig
@@ -50,10 +51,6 @@ _LARGE_ARGUMENT_EDGE = ("__ieee754_rem_pio2f", "__kernel_rem_pio2f")
 #: a software double-precision routine of the ARM EABI / libgcc
 DOUBLE_HELPER = re.compile(r"^(__aeabi_(d\w*|[filu]+2d|f2d|ul2d|l2d)|__\w*df[23]|__extendsfdf2|"
                            r"__truncdfsf2|__fix\w*df\w*|__float\w*df)$")
-#: the kernels the embedded API calls (what the firmware needs of an export)
-_API_KERNELS = ("fj_msac_law", "fj_nonadaptive_torque", "fj_reference_initial_state",
-                "fj_reference_second_order_rk4_step", "fj_reference_feedforward_rk4_step",
-                "fj_reference_printed_rk4_step")
 
 
 @dataclass(frozen=True)
@@ -224,10 +221,11 @@ def mcu_report(target: str = "cortex-m4f", config: ExportConfig | None = None,
     work = Path(work) if work is not None else Path(tempfile.mkdtemp(prefix="fjmodel-mcu-"))
     gen = work / "gen"
     generate(gen, config)
-    runtime, harness = codegen_dir() / "runtime", codegen_dir() / "harness"
-    elf = _firmware(t, work, [gen / f"{k}.c" for k in _API_KERNELS],
-                    [runtime / "fj_controller.c", harness / "mcu_main.c"], (gen, runtime))
-    return _measure(t, work, elf, "fj_msac_step", _API_KERNELS, "controller", "params",
+    kernels = api_kernels(config.laws)
+    elf = _firmware(t, work, [gen / f"{k}.c" for k in kernels],
+                    [gen / "fj_controller.c", codegen_dir() / "harness" / "mcu_main.c"],
+                    (gen,))
+    return _measure(t, work, elf, "fj_msac_step", kernels, "controller", "params",
                     angles_wrapped=config.n_links * math.pi < LARGE_ARGUMENT)
 
 

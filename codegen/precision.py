@@ -8,7 +8,7 @@ the float math functions (``sinf``, …) and float literals (``2.f``), so that t
 compile under ``-Wdouble-promotion -Wfloat-conversion -Werror`` (a test builds them so).
 Integers are 32-bit (``casadi_int`` = ``int``).
 
-The hand-written runtime and the generated tables use ``fj_real``, ``FJ_R(literal)`` and
+The embedded API and the generated tables use ``fj_real``, ``FJ_R(literal)`` and
 the ``FJ_SQRT``/``FJ_FABS``/``FJ_FLOOR``/``FJ_HUGE`` macros that ``fj_config.h`` defines per precision.
 
 Examples

@@ -9,8 +9,8 @@ parameters and set-up the header carries), and fixes each exported name:
 * kinematics: Ω(q), J(q), y_p;
 * the reference model (eq. 49) in each form and one RK4 step of each (the embedded API
   runs the form its settings name), and its initial state;
-* per law: its torque, its state rate (a law with a state) and both at once
-  (``fj_<law>_law``, what an embedded step evaluates);
+* per law: its torque, monitor and state rate at once (``fj_<law>_law``, what the
+  embedded step evaluates);
 * per flexible model and law: one RK4 step of the whole closed loop (plant + reference +
   law + its state) and its outputs (τ, the law's gains, y_p, the tracked signal), with
   the tracked signal of the law's settings and the configuration's reference form.
@@ -45,11 +45,8 @@ from fjmodel.sim.trajectory import Trajectory, fitted_square_dimensions, square
 
 from .precision import Precision
 
-__all__ = ["Port", "Export", "ExportConfig", "registry", "closed_loop_name",
-           "EMBEDDED_API_LAWS", "EXPORTED_LAWS"]
+__all__ = ["Port", "Export", "ExportConfig", "registry", "closed_loop_name", "EXPORTED_LAWS"]
 
-#: the laws of the hand-written embedded API (``runtime/fj_controller.h``)
-EMBEDDED_API_LAWS = (NONADAPTIVE, MSAC)
 #: the laws an export carries by default (those built for the arm and the precision)
 EXPORTED_LAWS = (NONADAPTIVE, MSAC, SLI)
 
@@ -160,16 +157,11 @@ class ExportConfig:
         return symbolic_model(kind, self.n_links, self.coupling(kind), False, self.features)
 
     @property
-    def embedded_api(self) -> bool:
-        """The hand-written embedded API needs both of the paper's laws."""
-        return set(EMBEDDED_API_LAWS) <= set(self.laws)
-
-    @staticmethod
-    def has_embedded_api(law: Law) -> bool:
-        """True for the laws the hand-written embedded API serves (a sampled 1 kHz
-        controller, ``fj_controller.h``); every law's kernels and closed loops are
-        generated and checked either way."""
-        return law in EMBEDDED_API_LAWS
+    def paper_laws(self) -> bool:
+        """True when the export carries the paper's two laws: the harness's contract test,
+        fuzz target and MCU firmware, which exercise MSAC's adaptation, build on it (the
+        embedded API itself serves every exported law, ``codegen.controller_api``)."""
+        return {NONADAPTIVE, MSAC} <= set(self.laws)
 
 
 @dataclass(frozen=True)
@@ -307,13 +299,9 @@ def _law_exports(law: Law, config: ExportConfig, ports: _Ports) -> list[Export]:
     tau = ports.vec("tau", "tau", "N*m")
     monitor = Port("monitor", law.monitor, f"the {law.name} law's gains")
     zdot = Port("z_dot", tuple(f"d({k})/dt" for k in law.state), "per s")
-    out = [Export(fns.torque, tuple(ins), (tau, monitor), f"{law.title}: torque and gains.")]
-    if law.has_state:
-        out.append(Export(fns.state_rate, tuple(ins), (zdot,), f"{law.title}: state rate."))
-    out.append(Export(fns.step, tuple(ins), (tau, monitor, zdot),
-                      f"{law.title}: torque, gains and state rate in one call (an embedded "
-                      "step)."))
-    return out
+    return [Export(fns.step, tuple(ins), (tau, monitor, zdot),
+                   f"{law.title}: torque, monitor and state rate in one call (what the "
+                   "embedded step evaluates).")]
 
 
 def _closed_loop_exports(config: ExportConfig, ports: _Ports) -> list[Export]:

@@ -1,8 +1,10 @@
 """The one generator of the export's text files: each target is a folder of Jinja2
 templates under ``codegen/templates/`` (``fmu/``: modelDescription.xml and the model
-header; ``spatial/``: a URDF robot's header; ``cpp/``: the C++17 wrapper of the embedded
-controller), rendered with the filters below. CasADi writes the kernels; everything
-around them is rendered here (acados' ``c_templates_tera`` is the model).
+header; ``spatial/``: a URDF robot's header; ``controller/``: the embedded controller API
+of every exported law, its table and its C++17 wrapper; ``robot_controller/``: a URDF
+robot's controller and its firmware), rendered with the filters below. CasADi writes the
+kernels; everything around them is rendered here (acados' ``c_templates_tera`` is the
+model).
 """
 
 from __future__ import annotations

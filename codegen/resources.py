@@ -17,7 +17,7 @@ __all__ = ["codegen_dir", "generated_dir", "source_tree", "build_root"]
 
 
 def codegen_dir() -> Path:
-    """The folder with the Makefile, runtime/ and harness/."""
+    """The folder with the Makefile and harness/."""
     return Path(__file__).resolve().parent
 
 

@@ -61,12 +61,12 @@ def float_kernel_differences(shared: Path, config: ExportConfig, n: int = 200,
                              seed: int = 0) -> dict[str, float]:
     """{kernel: largest relative difference} of a single-precision build's shared library
     (``libfjmodel.so`` of ``make -C codegen single``)."""
-    from .check import _random_inputs
+    from .check import _random_inputs, kernel_rng
     lib = ctypes.CDLL(str(shared))
-    rng = np.random.default_rng(seed)
     out = {}
     for e in registry(config):
         f = e.function
+        rng = kernel_rng(seed, e.name)
         args = [a.astype(np.float32).astype(float)
                 for a in _random_inputs(f, rng, n, config.n_links)]
         ref = f.map(n)(*args)

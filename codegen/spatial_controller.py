@@ -32,7 +32,7 @@ from fjmodel.core.spatial import SpatialModel, identifier
 from fjmodel.files import replacing_dir
 from fjmodel.sim.robot_run import MAX_RATE, MAX_TORSION
 
-from .generate import _statuses
+from .controller_api import STATUSES
 from .precision import Precision, single_precision_source
 from .render import render
 
@@ -137,7 +137,7 @@ def generate_controller(out, model: SpatialModel, gains,
         space=f"task-space ({gains.frame})" if task else "joint-space",
         xr_doc=(f"p_r, dp_r of {gains.frame} per axis" if task else "q_r, dq_r per joint"),
         stem=stem, UP=stem.upper(), kernel=f.name(), header=f"{stem}.h", rule=gains.rule,
-        statuses=[(c.removeprefix("FJ_"), i) for i, (_, c) in enumerate(_statuses())],
+        statuses=[(s.c.removeprefix("FJ_"), s.code) for s in STATUSES],
         max_dt=_max_dt(model, gains), z_doc=z_doc, x_doc=", ".join(names),
         sz_arg=max(f.sz_arg(), start.sz_arg(), 2 + len(command_inputs(model, gains)) + 3),
         sz_res=max(f.sz_res(), 3), sz_iw=max(f.sz_iw(), start.sz_iw(), 1),

@@ -10,6 +10,25 @@ from pathlib import Path
 import fjmodel
 
 
+def laws_page() -> str:
+    """``api/laws.md``: every registered law and its settings, from their declarations
+    (``fjmodel.control.settings.setting``: the same table ``fjm laws`` prints)."""
+    from fjmodel.cli.laws import settings_table
+    from fjmodel.control.law import registered_laws
+    out = ["# The laws and their settings", "",
+           "Each law's settings as its settings class declares them (`fjm laws` prints the "
+           "same): the name is the keyword, the gains file's key, `fjm simulate --set "
+           "NAME=VALUE`, the C index `FJ_<LAW>_G_<NAME>` and the FMU's parameter.", ""]
+    for law in registered_laws():
+        out += [f"## `{law.name}`: {law.title}", "",
+                f"Settings class: `{law.settings_type.__name__}`.", "",
+                "| name | symbol | range | default | meaning |", "|---|---|---|---|---|"]
+        out += [f"| `{r['name']}` | {r['symbol']} | {r['range']} | {r['default']} | "
+                f"{r['doc']} |" for r in settings_table(law)]
+        out.append("")
+    return "\n".join(out) + "\n"
+
+
 def write_api_pages(api: Path) -> list[Path]:
     """``api/<wing>.md``: every public name of ``fjmodel`` by the wing that defines it
     (``fjmodel._LAZY``), then ``files`` and ``testing``, and ``api/index.md``; the pages
@@ -44,6 +63,8 @@ def write_api_pages(api: Path) -> list[Path]:
             f"# {title}\n\n```{{eval-rst}}\n.. automodule:: fjmodel.{module}\n"
             "   :members:\n```\n")
         pages.append(module)
+    (api / "laws.md").write_text(laws_page())
+    pages.append("laws")
     (api / "index.md").write_text(
         "# API reference\n\nEvery public name of `fjmodel`, by the wing that defines it "
         "(a lower wing never imports a higher one).\n\n```{toctree}\n:maxdepth: 1\n\n"

@@ -48,7 +48,7 @@ def main(out: Path) -> int:
     lib = build("example", generated=gen, directory=out / "build", target="library")
     cc = shutil.which("gcc") or shutil.which("cc")
     exe = out / "c_loop"
-    subprocess.run([cc, *STRICT, f"-I{gen}", f"-I{codegen_dir() / 'runtime'}",
+    subprocess.run([cc, *STRICT, f"-I{gen}",
                     str(HERE / "c_loop" / "main.c"), str(lib.static), "-lm", "-o", str(exe)],
                    check=True)
     run = subprocess.run([str(exe), *map(str, TARGET), str(MOVE), str(RUN)],

@@ -86,7 +86,7 @@ def write_text(path: Path, text: str) -> Path:
     pathlib.Path
     """
     with replacing(path) as tmp:
-        tmp.write_text(text)
+        tmp.write_text(text, encoding="utf-8")
     return Path(path)
 
 

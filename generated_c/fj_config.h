@@ -146,14 +146,15 @@ static const fj_real FJ_LIMITS_HIGH[8] = {FJ_R(1000000000000.0), FJ_R(1000000000
 static const int FJ_LIMITS_FLAGS[8] = {1, 1, 1, 1, 0, 1, 1, 1};
 
 
-/* the nonadaptive law: settings g = [Kp, Kd, Kv, Kn, Gc], state z = [] */
+/* the nonadaptive law: settings g = [kp, kd, kv, kn, gravity_compensation], state z = [] */
 #define FJ_N_G_NONADAPTIVE 5
 #define FJ_N_Z_NONADAPTIVE 0
-#define FJ_NONADAPTIVE_G_KP 0
-#define FJ_NONADAPTIVE_G_KD 1
-#define FJ_NONADAPTIVE_G_KV 2
-#define FJ_NONADAPTIVE_G_KN 3
-#define FJ_NONADAPTIVE_G_GC 4
+#define FJ_NONADAPTIVE_G_KP 0  /* K_p [N/m]: proportional gain on the task error, eq. (44) */
+#define FJ_NONADAPTIVE_G_KD 1  /* K_d [N·s/m]: derivative gain on the task error's rate */
+#define FJ_NONADAPTIVE_G_KV 2  /* K_v [N·m·s/rad]: the fast term on q̇ − q̇_m */
+#define FJ_NONADAPTIVE_G_KN 3  /* K_n [N·m·s/rad]: null-space damping of a redundant arm (n > 2) */
+#define FJ_NONADAPTIVE_G_GRAVITY_COMPENSATION 4  /* G_c: the compensated fraction of gravity */
+#define FJ_NONADAPTIVE_G_GC FJ_NONADAPTIVE_G_GRAVITY_COMPENSATION  /* its former name (deprecated) */
 /* its settings (FJ_HUGE: no bound) */
 static const fj_real FJ_NONADAPTIVE_G[5] = {FJ_R(7.0), FJ_R(10.0), FJ_R(35.0), FJ_R(10.0), FJ_R(1.0)};
 
@@ -167,24 +168,30 @@ static const fj_real FJ_NONADAPTIVE_G_HIGH[5] = {FJ_R(1000000.0), FJ_R(1000000.0
 /* FJ_RANGE_* flags of each entry */
 static const int FJ_NONADAPTIVE_G_FLAGS[5] = {0, 0, 0, 0, 0};
 
-/* the msac law: settings g = [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv, KIp_max, KId_max, Kn, Gc], state z = [KIe11, KIe22, KIe13, KIe24] */
+/* the msac law: settings g = [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, kv, kp_integral_max, kd_integral_max, kn, gravity_compensation], state z = [KIe11, KIe22, KIe13, KIe24] */
 #define FJ_N_G_MSAC 11
 #define FJ_N_Z_MSAC 4
-#define FJ_MSAC_G_GAMMA_PP 0
-#define FJ_MSAC_G_GAMMA_PI 1
-#define FJ_MSAC_G_GAMMA_DP 2
-#define FJ_MSAC_G_GAMMA_DI 3
-#define FJ_MSAC_G_SIGMA_P 4
-#define FJ_MSAC_G_SIGMA_D 5
-#define FJ_MSAC_G_KV 6
-#define FJ_MSAC_G_KIP_MAX 7
-#define FJ_MSAC_G_KID_MAX 8
-#define FJ_MSAC_G_KN 9
-#define FJ_MSAC_G_GC 10
+#define FJ_MSAC_G_GAMMA_PP 0  /* Γ_pp: adaptation rate of the proportional gains, eq. (42) */
+#define FJ_MSAC_G_GAMMA_PI 1  /* Γ_pi: adaptation rate of their integral part, eq. (43) */
+#define FJ_MSAC_G_GAMMA_DP 2  /* Γ_dp: adaptation rate of the derivative gains, eq. (42) */
+#define FJ_MSAC_G_GAMMA_DI 3  /* Γ_di: adaptation rate of their integral part, eq. (43) */
+#define FJ_MSAC_G_SIGMA_P 4  /* σ_p: σ-modification leakage of the proportional gains, eq. (43) */
+#define FJ_MSAC_G_SIGMA_D 5  /* σ_d: σ-modification leakage of the derivative gains, eq. (43) */
+#define FJ_MSAC_G_KV 6  /* K_v [N·m·s/rad]: the fast term on q̇ − q̇_m, eq. (44) */
+#define FJ_MSAC_G_KP_INTEGRAL_MAX 7  /* K̄_Ip [N/m or N·s/m]: bound of K_Ie11, K_Ie22 (inf: none, the paper) */
+#define FJ_MSAC_G_KD_INTEGRAL_MAX 8  /* K̄_Id [N/m or N·s/m]: bound of K_Ie13, K_Ie24 (inf: none, the paper) */
+#define FJ_MSAC_G_KN 9  /* K_n [N·m·s/rad]: null-space damping of a redundant arm (n > 2) */
+#define FJ_MSAC_G_GRAVITY_COMPENSATION 10  /* G_c: the compensated fraction of gravity */
+#define FJ_MSAC_G_KIP_MAX FJ_MSAC_G_KP_INTEGRAL_MAX  /* its former name (deprecated) */
+#define FJ_MSAC_G_KID_MAX FJ_MSAC_G_KD_INTEGRAL_MAX  /* its former name (deprecated) */
+#define FJ_MSAC_G_GC FJ_MSAC_G_GRAVITY_COMPENSATION  /* its former name (deprecated) */
 /* its settings (FJ_HUGE: no bound) */
 static const fj_real FJ_MSAC_G[11] = {FJ_R(150.0), FJ_R(150.0), FJ_R(25.0), FJ_R(25.0), FJ_R(0.008), FJ_R(0.023), FJ_R(35.0), FJ_HUGE, FJ_HUGE, FJ_R(10.0), FJ_R(1.0)};
 
 #define FJ_MSAC_TRACKS 2
+/* its state at the first step, z(0) */
+static const fj_real FJ_MSAC_Z0[4] = {FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
+
 /* range of the msac settings: lower ends */
 static const fj_real FJ_MSAC_G_LOW[11] = {FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0)};
 
@@ -194,18 +201,22 @@ static const fj_real FJ_MSAC_G_HIGH[11] = {FJ_R(1000000.0), FJ_R(1000000.0), FJ_
 /* FJ_RANGE_* flags of each entry */
 static const int FJ_MSAC_G_FLAGS[11] = {0, 0, 0, 0, 2, 2, 0, 5, 5, 0, 0};
 
-/* the sli law: settings g = [Lambda, KD, Gamma, Kv, elbow], state z = [theta_h_1, theta_Izz_1, theta_h_2, theta_Izz_2, theta_Jr_2] */
+/* the sli law: settings g = [lam, kd, gamma, kv, elbow], state z = [theta_h_1, theta_Izz_1, theta_h_2, theta_Izz_2, theta_Jr_2] */
 #define FJ_N_G_SLI 5
 #define FJ_N_Z_SLI 5
-#define FJ_SLI_G_LAMBDA 0
-#define FJ_SLI_G_KD 1
-#define FJ_SLI_G_GAMMA 2
-#define FJ_SLI_G_KV 3
-#define FJ_SLI_G_ELBOW 4
+#define FJ_SLI_G_LAM 0  /* Λ [1/s]: the sliding surface's slope: s = ė + Λe */
+#define FJ_SLI_G_KD 1  /* K_D [N·m·s/rad]: the gain on the sliding variable s */
+#define FJ_SLI_G_GAMMA 2  /* Γ: the adaptation's rate: θ̂' = −Γ Yᵀ s */
+#define FJ_SLI_G_KV 3  /* K_v [N·m·s/rad]: the fast term on q̇ − q̇_m */
+#define FJ_SLI_G_ELBOW 4  /* elbow: the branch of the inverse kinematics: +1 up, −1 down */
+#define FJ_SLI_G_LAMBDA FJ_SLI_G_LAM  /* its former name (deprecated) */
 /* its settings (FJ_HUGE: no bound) */
 static const fj_real FJ_SLI_G[5] = {FJ_R(10.0), FJ_R(20.0), FJ_R(0.1), FJ_R(35.0), FJ_R(1.0)};
 
 #define FJ_SLI_TRACKS 2
+/* its state at the first step, z(0) */
+static const fj_real FJ_SLI_Z0[5] = {FJ_R(5.0878125), FJ_R(20.85125), FJ_R(1.6959375), FJ_R(5.0878125), FJ_R(0.5)};
+
 /* range of the sli settings: lower ends */
 static const fj_real FJ_SLI_G_LOW[5] = {FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(0.0), FJ_R(-1.0)};
 

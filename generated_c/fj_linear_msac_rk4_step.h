@@ -12,7 +12,7 @@
  *   X[16] = [q1, q2, dq1, dq2, qm1, qm2, dqm1, dqm2, x_m, y_m, xdot_m, ydot_m, KIe11, KIe22, KIe13, KIe24]  (plant rad, rad/s; reference m, m/s; law state)
  *   s[1] = [s]  (s, time since the segment began)
  *   c[4] = [p0x, p0y, vx, vy]  (m, m/s: u_m(s) = [p0 + v s, v])
- *   P[64] = [l_1, m_1, lc_1, I_1, Jm_1, k_1, a1_1, a2_1, ksw_1, asw_1, g1_1, g2_1, g3_1, g4_1, g5_1, g6_1, N_1, taumax_1, d_1, gm1_1, gm2_1, gm3_1, gm4_1, gm5_1, gm6_1, l_2, m_2, lc_2, I_2, Jm_2, k_2, a1_2, a2_2, ksw_2, asw_2, g1_2, g2_2, g3_2, g4_2, g5_2, g6_2, N_2, taumax_2, d_2, gm1_2, gm2_2, gm3_2, gm4_2, gm5_2, gm6_2, gravity, gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv, KIp_max, KId_max, Kn, Gc, wn, xi]  (p, then the law's g, then r)
+ *   P[64] = [l_1, m_1, lc_1, I_1, Jm_1, k_1, a1_1, a2_1, ksw_1, asw_1, g1_1, g2_1, g3_1, g4_1, g5_1, g6_1, N_1, taumax_1, d_1, gm1_1, gm2_1, gm3_1, gm4_1, gm5_1, gm6_1, l_2, m_2, lc_2, I_2, Jm_2, k_2, a1_2, a2_2, ksw_2, asw_2, g1_2, g2_2, g3_2, g4_2, g5_2, g6_2, N_2, taumax_2, d_2, gm1_2, gm2_2, gm3_2, gm4_2, gm5_2, gm6_2, gravity, gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, kv, kp_integral_max, kd_integral_max, kn, gravity_compensation, wn, xi]  (p, then the law's g, then r)
  *   h[1] = [h]  (s)
  * Outputs (res[i]):
  *   X_next[16] = [q1, q2, dq1, dq2, qm1, qm2, dqm1, dqm2, x_m, y_m, xdot_m, ydot_m, KIe11, KIe22, KIe13, KIe24]  (plant rad, rad/s; reference m, m/s; law state)

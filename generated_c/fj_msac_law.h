@@ -6,13 +6,13 @@
  *   3) user code: owned by the user
  *
  */
-/* fj_msac_law: MSAC direct adaptive composite law: torque, gains and state rate in one call (an embedded step).
+/* fj_msac_law: MSAC direct adaptive composite law: torque, monitor and state rate in one call (what the embedded step evaluates).
  *
  * Inputs (arg[i], in this order):
  *   x[8] = [q1, q2, dq1, dq2, qm1, qm2, dqm1, dqm2]  (rad, rad/s)
  *   target[4] = [x_target, y_target, xdot_target, ydot_target]  (m, m, m/s, m/s)
  *   z[4] = [KIe11, KIe22, KIe13, KIe24]  (the msac law's state)
- *   g[11] = [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, Kv, KIp_max, KId_max, Kn, Gc]  (the msac law's settings)
+ *   g[11] = [gamma_pp, gamma_pi, gamma_dp, gamma_di, sigma_p, sigma_d, kv, kp_integral_max, kd_integral_max, kn, gravity_compensation]  (the msac law's settings)
  *   p[51] = [l_1, m_1, lc_1, I_1, Jm_1, k_1, a1_1, a2_1, ksw_1, asw_1, g1_1, g2_1, g3_1, g4_1, g5_1, g6_1, N_1, taumax_1, d_1, gm1_1, gm2_1, gm3_1, gm4_1, gm5_1, gm6_1, l_2, m_2, lc_2, I_2, Jm_2, k_2, a1_2, a2_2, ksw_2, asw_2, g1_2, g2_2, g3_2, g4_2, g5_2, g6_2, N_2, taumax_2, d_2, gm1_2, gm2_2, gm3_2, gm4_2, gm5_2, gm6_2, gravity]  (per name: l m, m kg, lc m, I kg*m^2, Jm kg*m^2, k N*m/rad, a1 N*m/rad^3, a2 N*m/rad, ksw N*m/rad, asw 1/rad^2, g1 N*m, g2 s/rad, g3 s/rad, g4 N*m, g5 s/rad, g6 N*m*s/rad, N 1, taumax N*m, d N*m*s/rad, gm1 N·m, gm2 s/rad, gm3 s/rad, gm4 N·m, gm5 s/rad, gm6 N·m·s/rad; every link likewise)
  * Outputs (res[i]):
  *   tau[2] = [tau1, tau2]  (N*m)

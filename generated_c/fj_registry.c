@@ -19,13 +19,8 @@
 #include "fj_reference_feedforward_rk4_step.h"
 #include "fj_reference_printed.h"
 #include "fj_reference_printed_rk4_step.h"
-#include "fj_nonadaptive_torque.h"
 #include "fj_nonadaptive_law.h"
-#include "fj_msac_torque.h"
-#include "fj_msac_state_rate.h"
 #include "fj_msac_law.h"
-#include "fj_sli_torque.h"
-#include "fj_sli_state_rate.h"
 #include "fj_sli_law.h"
 #include "fj_linear_nonadaptive_rk4_step.h"
 #include "fj_linear_nonadaptive_outputs.h"
@@ -59,13 +54,8 @@ const fj_export_t FJ_EXPORTS[FJ_N_EXPORTS] = {
   {"fj_reference_feedforward_rk4_step", fj_reference_feedforward_rk4_step, fj_reference_feedforward_rk4_step_work, fj_reference_feedforward_rk4_step_n_in, fj_reference_feedforward_rk4_step_n_out, fj_reference_feedforward_rk4_step_sparsity_in, fj_reference_feedforward_rk4_step_sparsity_out, fj_reference_feedforward_rk4_step_name_in},
   {"fj_reference_printed", fj_reference_printed, fj_reference_printed_work, fj_reference_printed_n_in, fj_reference_printed_n_out, fj_reference_printed_sparsity_in, fj_reference_printed_sparsity_out, fj_reference_printed_name_in},
   {"fj_reference_printed_rk4_step", fj_reference_printed_rk4_step, fj_reference_printed_rk4_step_work, fj_reference_printed_rk4_step_n_in, fj_reference_printed_rk4_step_n_out, fj_reference_printed_rk4_step_sparsity_in, fj_reference_printed_rk4_step_sparsity_out, fj_reference_printed_rk4_step_name_in},
-  {"fj_nonadaptive_torque", fj_nonadaptive_torque, fj_nonadaptive_torque_work, fj_nonadaptive_torque_n_in, fj_nonadaptive_torque_n_out, fj_nonadaptive_torque_sparsity_in, fj_nonadaptive_torque_sparsity_out, fj_nonadaptive_torque_name_in},
   {"fj_nonadaptive_law", fj_nonadaptive_law, fj_nonadaptive_law_work, fj_nonadaptive_law_n_in, fj_nonadaptive_law_n_out, fj_nonadaptive_law_sparsity_in, fj_nonadaptive_law_sparsity_out, fj_nonadaptive_law_name_in},
-  {"fj_msac_torque", fj_msac_torque, fj_msac_torque_work, fj_msac_torque_n_in, fj_msac_torque_n_out, fj_msac_torque_sparsity_in, fj_msac_torque_sparsity_out, fj_msac_torque_name_in},
-  {"fj_msac_state_rate", fj_msac_state_rate, fj_msac_state_rate_work, fj_msac_state_rate_n_in, fj_msac_state_rate_n_out, fj_msac_state_rate_sparsity_in, fj_msac_state_rate_sparsity_out, fj_msac_state_rate_name_in},
   {"fj_msac_law", fj_msac_law, fj_msac_law_work, fj_msac_law_n_in, fj_msac_law_n_out, fj_msac_law_sparsity_in, fj_msac_law_sparsity_out, fj_msac_law_name_in},
-  {"fj_sli_torque", fj_sli_torque, fj_sli_torque_work, fj_sli_torque_n_in, fj_sli_torque_n_out, fj_sli_torque_sparsity_in, fj_sli_torque_sparsity_out, fj_sli_torque_name_in},
-  {"fj_sli_state_rate", fj_sli_state_rate, fj_sli_state_rate_work, fj_sli_state_rate_n_in, fj_sli_state_rate_n_out, fj_sli_state_rate_sparsity_in, fj_sli_state_rate_sparsity_out, fj_sli_state_rate_name_in},
   {"fj_sli_law", fj_sli_law, fj_sli_law_work, fj_sli_law_n_in, fj_sli_law_n_out, fj_sli_law_sparsity_in, fj_sli_law_sparsity_out, fj_sli_law_name_in},
   {"fj_linear_nonadaptive_rk4_step", fj_linear_nonadaptive_rk4_step, fj_linear_nonadaptive_rk4_step_work, fj_linear_nonadaptive_rk4_step_n_in, fj_linear_nonadaptive_rk4_step_n_out, fj_linear_nonadaptive_rk4_step_sparsity_in, fj_linear_nonadaptive_rk4_step_sparsity_out, fj_linear_nonadaptive_rk4_step_name_in},
   {"fj_linear_nonadaptive_outputs", fj_linear_nonadaptive_outputs, fj_linear_nonadaptive_outputs_work, fj_linear_nonadaptive_outputs_n_in, fj_linear_nonadaptive_outputs_n_out, fj_linear_nonadaptive_outputs_sparsity_in, fj_linear_nonadaptive_outputs_sparsity_out, fj_linear_nonadaptive_outputs_name_in},

@@ -15,7 +15,7 @@ typedef struct {
   const char *(*name_in)(long long int i);
 } fj_export_t;
 
-#define FJ_N_EXPORTS 38
+#define FJ_N_EXPORTS 33
 extern const fj_export_t FJ_EXPORTS[FJ_N_EXPORTS];
 
 #endif

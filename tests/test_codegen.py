@@ -92,12 +92,10 @@ def test_harness_equals_python(gcc_build):
     for r in closed_loop_differences(gcc_build):
         assert r.vs_python_rk4_m <= RK4_TOLERANCE, r
         assert r.vs_cvodes_m <= CVODES_TOLERANCE, r
-        # sampling at 1 kHz with zero-order hold costs under 5 mm, and the overshoots
-        # move by under 2 mm (reported by fjm check-c: 1.5 mm at the first corner of the
-        # adaptive linear run, where the command's velocity step enters K_pe at full size)
-        if r.law not in ("nonadaptive", "msac"):     # no embedded API: no sampled run
-            assert np.isnan(r.sampled_vs_continuous_m) and not r.overshoot_sampled_m, r
-            continue
+        # every law has its embedded API: sampling at 1 kHz with zero-order hold costs
+        # under 5 mm, and the overshoots move by under 2 mm (reported by fjm check-c: 1.5 mm
+        # at the first corner of the adaptive linear run, where the command's velocity
+        # step enters K_pe at full size)
         assert 0 < r.sampled_vs_continuous_m < 5e-3, r
         for a, b in zip(r.overshoot_continuous_m, r.overshoot_sampled_m):
             assert abs(a - b) < 2e-3, r
@@ -122,8 +120,11 @@ def test_harness_rejects_bad_arguments(gcc_build, argv):
     assert r.returncode == 2 and "usage" in r.stderr
 
 
-def _first_torques() -> list[float]:
-    return api_expected_torques(ExportConfig.paper())
+def _first_torques(law: str) -> list[float]:
+    """Python's first torques of one law of the paper's export (in FJ_CONTROLLERS order)."""
+    config = ExportConfig.paper()
+    k = [s.law.name for s in config.settings].index(law)
+    return api_expected_torques(config)[2 * k:2 * k + 2]
 
 
 def _api_test(c, wrapper=()):
@@ -134,7 +135,9 @@ def test_embedded_api_contract(gcc_build):
     r = _api_test(gcc_build)
     assert r.returncode == 0, r.stdout
     assert re.search(r"^\d+ passed, 0 failed$", r.stdout, flags=re.M), r.stdout
-    np.testing.assert_allclose(_first_torques()[:2], [93.4, 53.3], rtol=1e-3)   # the paper's
+    np.testing.assert_allclose(_first_torques("msac"), [93.4, 53.3], rtol=1e-3)  # the paper's
+    for law in ("nonadaptive", "msac", "sli"):   # every exported law has its API, checked
+        assert re.search(rf"^controller {law}: 1\d checks$", r.stdout, re.M), r.stdout
     assert subprocess.run([str(gcc_build.api_test)], capture_output=True).returncode == 2
 
 

@@ -17,7 +17,8 @@ pytestmark = pytest.mark.slow
 
 @pytest.mark.parametrize("cxx", ["g++", "clang++"])
 def test_the_cpp_wrapper_equals_the_c_api(cxx, tmp_path):
-    """fj::MsacController and fj::NonadaptiveController: 2000 steps bit-identical to the C
+    """fj::MsacController, fj::NonadaptiveController and fj::SliController (generated
+    with the C API from the law objects): 2000 steps bit-identical to the C
     API, statuses as fj::Status, a refused init as fj::Error; -std=c++17 -Wall -Wextra
     -Werror -pedantic."""
     if shutil.which(cxx) is None:
@@ -25,7 +26,7 @@ def test_the_cpp_wrapper_equals_the_c_api(cxx, tmp_path):
     lib = build("cpp", cc="gcc", target="library")
     exe = tmp_path / "fj_cpp_test"
     toolchain.compile_c(cxx, [*toolchain.STRICT_CXX, f"-I{generated_dir()}",
-                              f"-I{codegen_dir() / 'runtime'}", f"-I{codegen_dir() / 'harness'}"],
+                              f"-I{codegen_dir() / 'harness'}"],
                         [codegen_dir() / "harness" / "fj_cpp_test.cpp", lib.static], exe)
     r = subprocess.run([str(exe)], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout

@@ -1,6 +1,7 @@
 """A law is one object: a joint-space PID defined here, in the test file alone, simulates,
 exports its C and compiles it, touching no other module of the toolkit."""
 
+import ctypes
 import shutil
 from dataclasses import dataclass
 
@@ -13,7 +14,7 @@ from fjmodel.codegen.build import build, fresh_build_dir
 from fjmodel.codegen.generate import generate
 from fjmodel.codegen.registry import ExportConfig, registry
 from fjmodel.control.composite import tracking_error
-from fjmodel.control.law import Law, LawExpressions
+from fjmodel.control.law import Controller, Law, LawExpressions
 from fjmodel.control.settings import Tracks
 from fjmodel.core.params import ParameterLayout
 
@@ -68,23 +69,50 @@ def test_the_toy_law_simulates():
 
 @pytest.mark.slow
 def test_the_toy_law_exports_compiles_and_equals_python(tmp_path):
+    """Its kernels, closed loops and embedded API (fj_joint_pid_init/_step, generated from
+    the law object: no C written for it) compile, and equal Python."""
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
     config = ExportConfig(settings=(JointPidGains(),))
     names = {e.name for e in registry(config)}
-    assert {"fj_joint_pid_torque", "fj_joint_pid_state_rate", "fj_joint_pid_law",
-            "fj_linear_joint_pid_rk4_step", "fj_nonlinear_joint_pid_outputs"} <= names
+    assert {"fj_joint_pid_law", "fj_linear_joint_pid_rk4_step",
+            "fj_nonlinear_joint_pid_outputs"} <= names
     assert not any("msac" in n or "nonadaptive" in n for n in names)
     out = tmp_path / "generated"
     generate(out, config)
-    c = build("toy", directory=fresh_build_dir(), generated=out, target="kernels")
+    api = (out / "fj_controller.c").read_text()
+    assert "fj_status_t fj_joint_pid_step(" in (out / "fj_controller.h").read_text()
+    # z' = q_d - q depends on q itself: the API must not wrap the link angles for it
+    assert "memcpy(x, m->x, sizeof x);" in api and "law_state(" not in api
+    c = build("toy", directory=fresh_build_dir(), generated=out, target="shared")
     step = next(e.function for e in registry(config) if e.name == "fj_linear_joint_pid_rk4_step")
-    ext = ca.external(step.name(), str(c.kernels))
+    ext = ca.external(step.name(), str(c.shared))
     rng = np.random.default_rng(1)
     X = rng.uniform(-0.5, 0.5, step.numel_in(0))
     P = np.concatenate([paper_parameters().pack(), JointPidGains().pack(), [9.4, 0.85]])
     args = (X, 0.3, [6.3, -6.3, 0.0, 0.84], P, 1e-3)
     np.testing.assert_array_equal(np.asarray(ext(*args)[0]), np.asarray(step(*args)[0]))
+
+    # the embedded step: 50 samples of 1 ms at a fixed measurement against Python's law and
+    # explicit Euler of its state
+    lib = ctypes.CDLL(str(c.shared))
+    par, ctrl = ctypes.create_string_buffer(4096), ctypes.create_string_buffer(4096)
+    lib.fj_joint_pid_default_params(par)
+    assert lib.fj_joint_pid_init(ctrl, par) == 0
+    lib.fj_joint_pid_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p,
+                                      ctypes.c_void_p]
+    model = build_model("linear")
+    um = config.square.command(0.0)
+    x = model.rest_state(np.array([-0.6, 1.3]))
+    meas = np.ascontiguousarray(np.concatenate([x, um]))
+    tau = np.zeros(2)
+    law = Controller(JointPidGains(), paper_parameters())
+    z = np.zeros(2)
+    for _ in range(50):
+        assert lib.fj_joint_pid_step(ctrl, 1e-3, meas.ctypes.data, tau.ctypes.data) == 0
+        want, _ = law.torque(x, um, z)
+        np.testing.assert_allclose(tau, want, rtol=1e-12, atol=1e-12)
+        z = z + 1e-3 * law.state_rate(x, um, z)
 
 
 def test_a_law_name_must_be_a_c_identifier():

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import fjmodel as fj
-from fjmodel.codegen.generate import _statuses
+from fjmodel.codegen.controller_api import STATUSES
 from fjmodel.codegen.spatial_controller import (controller_kernel, controller_stem,
                                                 generate_controller)
 from fjmodel.codegen.toolchain import GENERATED, SINGLE, STRICT_C
@@ -21,7 +21,7 @@ from fjmodel.sim.robot_run import simulate_robot
 pytestmark = pytest.mark.slow
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 READY = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
-STATUS = {c: i for i, (_, c) in enumerate(_statuses())}
+STATUS = {s.c: s.code for s in STATUSES}
 
 DRIVER = r"""
 #define _POSIX_C_SOURCE 199309L

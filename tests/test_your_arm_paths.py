@@ -283,7 +283,7 @@ def test_the_c_loop_example_compiles_against_a_single_precision_export(tmp_path)
     lib = build("c-loop-single", generated=gen, directory=tmp_path / "b", target="library")
     exe = tmp_path / "c_loop"
     from fjmodel.codegen.toolchain import STRICT_C
-    subprocess.run(["gcc", *STRICT_C, f"-I{gen}", f"-I{codegen_dir() / 'runtime'}",
+    subprocess.run(["gcc", *STRICT_C, f"-I{gen}",
                     str(ROOT / "examples" / "c_loop" / "main.c"), str(lib.static), "-lm",
                     "-o", str(exe)], check=True)
     r = subprocess.run([str(exe), "6.0", "-5.0", "2", "2.5"], capture_output=True, text=True,

@@ -1,7 +1,9 @@
 /* fj_api_test: the embedded API's contract and its bad inputs, checked in C.
  *
- *   fj_api_test MSAC_TAU1 ... MSAC_TAUn NONADAPTIVE_TAU1 ... NONADAPTIVE_TAUn
+ *   fj_api_test TAU1 ... TAUn (for each law of FJ_CONTROLLERS, in its order)
  *
+ * Every controller of the table (every exported law) is checked generically; the paper's
+ * two laws (MSAC's adaptation, projection and bounds) in depth when the export has them.
  * For the configuration the C was generated for (FJ_N_LINKS links, fj_config.h): the
  * paper's, or an arm of fjm codegen --params.
  * Every bad input returns its own status and leaves the controller and tau_out as they
@@ -15,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fj_controller.h"
+#include "fj_controllers.h"
 #include "fj_harness.h"
 
 static int passed, failed;
@@ -29,7 +31,8 @@ static int passed, failed;
 #define TORQUE_TOL 1e-9
 #define REAL_MAX DBL_MAX
 #endif
-static double expected[2 * N]; /* first-step torques: MSAC j1..jn, nonadaptive j1..jn */
+/* first-step torques: j1..jn of each law of FJ_CONTROLLERS, in its order */
+static double expected[FJ_N_CONTROLLERS * N];
 
 static void check(int ok, const char *what) {
   if (ok) {
@@ -75,6 +78,72 @@ static double reach(void) {
   return r;
 }
 
+/* The expected first torques of a law. */
+static const double *expected_of(const char *law) {
+  int k;
+  for (k = 0; k < FJ_N_CONTROLLERS; ++k)
+    if (strcmp(FJ_CONTROLLERS[k].name, law) == 0) return expected + k * N;
+  return NULL;
+}
+
+/* Every controller of the table: its defaults accepted, its first torque Python's, bad
+ * samples refused with nothing touched, bad settings and state refused at init, a change
+ * after init and a zero-filled controller refused. */
+static void every_controller(void) {
+  int k;
+  for (k = 0; k < FJ_N_CONTROLLERS; ++k) {
+    const fj_controller_api_t *api = &FJ_CONTROLLERS[k];
+    static fj_any_controller_t c, before, zeroed;
+    fj_any_params_t par;
+    fj_measurement_t m = sample(), bad;
+    fj_real tau[N];
+    char label[160];
+    int checks = passed + failed;
+#define LABEL(what) (snprintf(label, sizeof label, "%s: %s", api->name, what), label)
+    fill(tau, -7.0);
+    api->default_params(&par);
+    check(api->init(&c, &par) == FJ_OK, LABEL("init with the defaults"));
+    check(api->step(&c, 1e-3, &m, tau) == FJ_OK, LABEL("first step"));
+    check(close_to(tau, expected + k * N), LABEL("first torque equals Python's"));
+    check(api->monitor(&c) != NULL && isfinite(api->monitor(&c)[0]),
+          LABEL("its monitor reported"));
+    before = c;
+    fill(tau, -7.0);
+    bad = m; bad.x[1] = nan("");
+    check(api->step(&c, 1e-3, &bad, tau) == FJ_ERR_NONFINITE_INPUT, LABEL("NaN refused"));
+    check(api->step(&c, -1e-3, &m, tau) == FJ_ERR_BAD_DT, LABEL("negative dt refused"));
+    bad = m; bad.um[0] = 1e10;
+    check(api->step(&c, 1e-3, &bad, tau) == FJ_ERR_IMPLAUSIBLE_COMMAND,
+          LABEL("implausible command refused"));
+    check(memcmp(&c, &before, api->controller_size) == 0 && all_equal(tau, -7.0),
+          LABEL("untouched after refusals"));
+    check(api->step(&c, 1e-3, &m, tau) == FJ_OK, LABEL("the next nominal sample served"));
+    api->g(&par)[0] = nan("");
+    check(api->init(&c, &par) == FJ_ERR_BAD_PARAMS, LABEL("a NaN setting refused"));
+    api->default_params(&par);
+    api->p(&par)[FJ_P_M] = -1.0;
+    check(api->init(&c, &par) == FJ_ERR_BAD_PARAMS, LABEL("a negative mass refused"));
+    if (api->n_z > 0) {
+      api->default_params(&par);
+      api->z0(&par)[0] = HUGE_VAL;
+      check(api->init(&c, &par) == FJ_ERR_BAD_PARAMS, LABEL("an infinite z(0) refused"));
+    }
+    api->default_params(&par);
+    check(api->init(&c, &par) == FJ_OK, LABEL("init before a change"));
+    api->g(&par)[0] *= 0.5;
+    check(api->step(&c, 1e-3, &m, tau) == FJ_ERR_PARAMS_CHANGED,
+          LABEL("settings changed after init refused"));
+    check(api->step(&zeroed, 1e-3, &m, tau) == FJ_ERR_NOT_INITIALIZED,
+          LABEL("a zero-filled controller refused"));
+    check(api->init(NULL, &par) == FJ_ERR_NULL && api->step(&c, 1e-3, NULL, tau) == FJ_ERR_NULL,
+          LABEL("NULL refused"));
+    printf("controller %s: %d checks\n", api->name, passed + failed - checks);
+#undef LABEL
+  }
+  check(fj_controller_named("no such law") == NULL, "an unknown law name has no controller");
+}
+
+#if defined(FJ_HAS_CONTROLLER_MSAC) && defined(FJ_HAS_CONTROLLER_NONADAPTIVE)
 /* A bad sample: the given status, the controller byte-identical, tau_out untouched, and
  * the next plausible sample served normally. */
 static void refused(fj_msac_t *c, fj_real dt, const fj_measurement_t *bad, fj_status_t want,
@@ -103,7 +172,7 @@ static void msac_steps(void) {
   fj_msac_default_params(&par);
   check(fj_msac_init(&c, &par) == FJ_OK, "msac init with the defaults");
   check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK, "msac first step");
-  check(close_to(tau, expected), "msac first torque equals Python's");
+  check(close_to(tau, expected_of("msac")), "msac first torque equals Python's");
   bad = m; bad.x[N + 1] = nan("");
   refused(&c, 1e-3, &bad, FJ_ERR_NONFINITE_INPUT, "NaN link rate");
   bad = m; bad.um[2] = HUGE_VAL;
@@ -164,7 +233,7 @@ static void msac_bounds(void) {
   par.limits[FJ_LIMIT_MAX_GAIN] = 1e-9;
   check(fj_msac_init(&c, &par) == FJ_OK, "init with a tiny gain bound");
   check(fj_msac_step(&c, 1e-3, &m, tau) == FJ_ERR_GAIN_BOUND, "gain bound enforced");
-  check(c.started == 0 && c.k_integral[3] == 0.0 && tau[0] == -7.0, "gain error: untouched");
+  check(c.started == 0 && c.z[3] == 0.0 && tau[0] == -7.0, "gain error: untouched");
   fj_msac_default_params(&par);
   par.limits[FJ_LIMIT_MAX_TORQUE] = 1.0;
   check(fj_msac_init(&c, &par) == FJ_OK, "init with a 1 N*m torque limit");
@@ -238,10 +307,10 @@ static void bad_params(void) {
       {FJ_MSAC_G_GAMMA_PP, -150.0, "negative gamma_pp"},
       {FJ_MSAC_G_GAMMA_DI, 0.0, "NaN gamma_di"}, {FJ_MSAC_G_SIGMA_P, 1.0, "sigma_p = 1"},
       {FJ_MSAC_G_SIGMA_D, -0.01, "negative sigma_d"}, {FJ_MSAC_G_KV, -35.0, "negative Kv"},
-      {FJ_MSAC_G_KIP_MAX, 0.0, "zero KIp bound"},
-      {FJ_MSAC_G_KID_MAX, -1.0, "negative KId bound"},
+      {FJ_MSAC_G_KP_INTEGRAL_MAX, 0.0, "zero KIp bound"},
+      {FJ_MSAC_G_KD_INTEGRAL_MAX, -1.0, "negative KId bound"},
       {FJ_MSAC_G_KN, -1.0, "negative null-space damping"},
-      {FJ_MSAC_G_GC, 1.5, "gravity compensation above 1"}};
+      {FJ_MSAC_G_GRAVITY_COMPENSATION, 1.5, "gravity compensation above 1"}};
   /* values that depend on the configuration's arm (C99: set after the initializers) */
   p_cases[5].value = p0[FJ_P_L] + 0.1;         /* beyond its link */
   p_cases[13].value = p0[FJ_P_A2];             /* k_sw = a2 */
@@ -296,8 +365,8 @@ static void msac_projection(void) {
   fj_real tau[N];
   int k, ok = 1, reached = 0;
   fj_msac_default_params(&par);
-  par.g[FJ_MSAC_G_KIP_MAX] = 0.5;
-  par.g[FJ_MSAC_G_KID_MAX] = 0.25;
+  par.g[FJ_MSAC_G_KP_INTEGRAL_MAX] = 0.5;
+  par.g[FJ_MSAC_G_KD_INTEGRAL_MAX] = 0.25;
   /* fast adaptation, so that the bound is reached within the 2 s for any arm's speed
    * (the command's speed is the velocity error at rest: 0.84 m/s on the paper's arm,
    * 0.07 m/s on a 0.7 m lab arm) */
@@ -306,9 +375,9 @@ static void msac_projection(void) {
   check(fj_msac_init(&c, &par) == FJ_OK, "init with integral-gain bounds");
   for (k = 0; k < 2000 && ok; ++k) {
     ok = fj_msac_step(&c, 1e-3, &m, tau) == FJ_OK;
-    ok = ok && c.k_integral[0] <= 0.5 && c.k_integral[1] <= 0.5 &&
-         c.k_integral[2] <= 0.25 && c.k_integral[3] <= 0.25;
-    reached = reached || c.k_integral[3] == 0.25;
+    ok = ok && c.z[0] <= 0.5 && c.z[1] <= 0.5 &&
+         c.z[2] <= 0.25 && c.z[3] <= 0.25;
+    reached = reached || c.z[3] == 0.25;
   }
   check(ok, "projected integral gains never exceed their bounds");
   check(reached, "the derivative integral gain reaches its bound and stays there");
@@ -323,7 +392,7 @@ static void nonadaptive(void) {
   fj_nonadaptive_default_params(&par);
   check(fj_nonadaptive_init(&c, &par) == FJ_OK, "nonadaptive init");
   check(fj_nonadaptive_step(&c, 1e-3, &m, tau) == FJ_OK, "nonadaptive step");
-  check(close_to(tau, expected + N), "nonadaptive first torque equals Python's");
+  check(close_to(tau, expected_of("nonadaptive")), "nonadaptive first torque equals Python's");
   before = c;
   fill(tau, -7.0);
   bad = m; bad.x[0] = nan("");
@@ -343,6 +412,8 @@ static void nonadaptive(void) {
         "status names");
 }
 
+#endif
+
 static void parameter_table(void) {
   fj_real p[FJ_N_P];
   memcpy(p, FJ_DEFAULT_P, sizeof p);
@@ -352,13 +423,15 @@ static void parameter_table(void) {
 
 int main(int argc, char **argv) {
   int i;
-  if (argc != 1 + 2 * N) {
-    fprintf(stderr, "usage: fj_api_test MSAC_TAU1 ... MSAC_TAU%d NONADAPTIVE_TAU1 ... "
-                    "NONADAPTIVE_TAU%d (the first-step torques Python computes)\n", N, N);
+  if (argc != 1 + FJ_N_CONTROLLERS * N) {
+    fprintf(stderr, "usage: fj_api_test TAU1 ... TAU%d (the first-step torques Python "
+                    "computes: %d per law of FJ_CONTROLLERS)\n", FJ_N_CONTROLLERS * N, N);
     return 2;
   }
-  for (i = 0; i < 2 * N; ++i) expected[i] = strtod(argv[i + 1], NULL);
+  for (i = 0; i < FJ_N_CONTROLLERS * N; ++i) expected[i] = strtod(argv[i + 1], NULL);
   parameter_table();
+  every_controller();
+#if defined(FJ_HAS_CONTROLLER_MSAC) && defined(FJ_HAS_CONTROLLER_NONADAPTIVE)
   msac_steps();
   msac_bounds();
   params_changed();
@@ -366,6 +439,7 @@ int main(int argc, char **argv) {
   bad_params();
   msac_projection();
   nonadaptive();
+#endif
   printf("%d passed, %d failed\n", passed, failed);
   return failed != 0;
 }

@@ -14,7 +14,7 @@
 #include <time.h>
 
 #include "fj_config.h"
-#include "fj_controller.h"
+#include "fj_controllers.h"
 #include "fj_harness.h"
 #include "fj_registry.h"
 
@@ -154,33 +154,29 @@ int main(int argc, char **argv) {
     }
     report(e->name, ns, reps, calls);
   }
-  {
-    fj_msac_t msac;
-    fj_nonadaptive_t na;
-    fj_msac_params_t mp;
-    fj_nonadaptive_params_t np;
+  for (k = 0; k < FJ_N_CONTROLLERS; ++k) {   /* every law's embedded step */
+    const fj_controller_api_t *api = &FJ_CONTROLLERS[k];
+    fj_any_controller_t ctrl;
+    fj_any_params_t par;
     fj_measurement_t m;
+    char name[64];
     double tau[FJ_N_LINKS];
     int i;
     for (i = 0; i < FJ_N_X; ++i) m.x[i] = 0.1 * (i + 1);
     memcpy(m.um, FJ_SQUARE_SEGMENTS[0], sizeof m.um);   /* the first corner's command */
-    fj_msac_default_params(&mp);
-    fj_nonadaptive_default_params(&np);
+    api->default_params(&par);
+    api->init(&ctrl, &par);
+    t0 = now_ns();
+    for (c = 0; c < 1000; ++c) api->step(&ctrl, 1e-3, &m, tau);
+    calls = calibrate_calls(min_ms * 1e6, (now_ns() - t0) / 1000.0);
     for (r = 0; r < reps; ++r) {
-      fj_msac_init(&msac, &mp);
-      calls = 200000;
+      api->init(&ctrl, &par);
       t0 = now_ns();
-      for (c = 0; c < calls; ++c) fj_msac_step(&msac, 1e-3, &m, tau);
+      for (c = 0; c < calls; ++c) api->step(&ctrl, 1e-3, &m, tau);
       ns[r] = (now_ns() - t0) / calls;
     }
-    report("fj_msac_step", ns, reps, calls);
-    for (r = 0; r < reps; ++r) {
-      fj_nonadaptive_init(&na, &np);
-      t0 = now_ns();
-      for (c = 0; c < calls; ++c) fj_nonadaptive_step(&na, 1e-3, &m, tau);
-      ns[r] = (now_ns() - t0) / calls;
-    }
-    report("fj_nonadaptive_step", ns, reps, calls);
+    snprintf(name, sizeof name, "fj_%s_step", api->name);
+    report(name, ns, reps, calls);
   }
   return 0;
 }

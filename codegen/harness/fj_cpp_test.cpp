@@ -82,6 +82,11 @@ int main() {
       fj_nonadaptive_step);
   refused_init<fj::MsacController>("msac refused");
   refused_init<fj::NonadaptiveController>("nonadaptive refused");
+#ifdef FJ_HAS_CONTROLLER_SLI  /* a law of two links in double precision */
+  same_as_c<fj::SliController, fj_sli_params_t, fj_sli_t>("sli init", fj_sli_default_params,
+                                                          fj_sli_init, fj_sli_step);
+  refused_init<fj::SliController>("sli refused");
+#endif
   std::printf("%d passed, %d failed\n", passed, failed);
   return failed != 0;
 }

@@ -1,6 +1,6 @@
 /* fj_sim: the paper's square tracking, entirely in C.
  *
- *   fj_sim --model linear|nonlinear --law msac|nonadaptive
+ *   fj_sim --model linear|nonlinear --law LAW (an exported law: FJ_CONTROLLERS)
  *          [--mode continuous|sampled] [--steps N] [--every M] [--stiffness K] [--laps N]
  *          [--out FILE]
  *
@@ -21,7 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fj_controller.h"
+#include "fj_controllers.h"
 #include "fj_linear_rk4_step.h"
 #include "fj_nonlinear_rk4_step.h"
 #include "fj_square.h"
@@ -89,11 +89,9 @@ static void sampled_row(FILE *f, double t, const double *x, const double *p, con
 
 static int run_sampled(const options_t *o, FILE *f) {
   double x[FJ_N_X], xn[FJ_N_X], c[4], um[4], tau[FJ_N_LINKS] = {0.0}, hs, xm[4];
-  const int msac = !strcmp(o->law, "msac");
-  fj_msac_t ms;
-  fj_nonadaptive_t na;
-  fj_msac_params_t mp;
-  fj_nonadaptive_params_t np;
+  const fj_controller_api_t *api = fj_controller_named(o->law);
+  fj_any_controller_t ctrl;
+  fj_any_params_t par;
   fj_measurement_t meas;
   kernel_fn plant = !strcmp(o->model, "nonlinear") ? fj_nonlinear_rk4_step : fj_linear_rk4_step;
   const double *arg[4];
@@ -102,11 +100,9 @@ static int run_sampled(const options_t *o, FILE *f) {
   double w[1];
   long k, n;
   int j, status;
-  fj_msac_default_params(&mp);
-  fj_nonadaptive_default_params(&np);
-  memcpy(mp.p, o->p, sizeof mp.p);
-  memcpy(np.p, o->p, sizeof np.p);
-  status = msac ? fj_msac_init(&ms, &mp) : fj_nonadaptive_init(&na, &np);
+  api->default_params(&par);
+  memcpy(api->p(&par), o->p, FJ_N_P * sizeof(double));
+  status = api->init(&ctrl, &par);
   if (status != FJ_OK) {
     fprintf(stderr, "fj_sim: init: %s\n", fj_status_name((fj_status_t)status));
     return 1;
@@ -123,15 +119,14 @@ static int run_sampled(const options_t *o, FILE *f) {
       um[3] = c[3];
       memcpy(meas.x, x, sizeof x);
       memcpy(meas.um, um, sizeof um);
-      status = msac ? fj_msac_step(&ms, hs * N_SUB, &meas, tau)
-                    : fj_nonadaptive_step(&na, hs * N_SUB, &meas, tau);
+      status = api->step(&ctrl, hs * N_SUB, &meas, tau);
       if (status != FJ_OK) {
         fprintf(stderr, "fj_sim: step at t = %.4f s: %s\n", t,
                 fj_status_name((fj_status_t)status));
         return 1;
       }
       if (n % o->every == 0) {
-        memcpy(xm, msac ? ms.xm : na.xm, sizeof xm);
+        memcpy(xm, api->xm(&ctrl), sizeof xm);
         sampled_row(f, t, x, o->p, um, tau, xm);
       }
       for (j = 0; j < N_SUB; ++j) {
@@ -147,14 +142,14 @@ static int run_sampled(const options_t *o, FILE *f) {
   }
   um[0] = c[0] + c[2] * FJ_SQUARE_TIME_PER_SIDE;
   um[1] = c[1] + c[3] * FJ_SQUARE_TIME_PER_SIDE;
-  memcpy(xm, msac ? ms.xm : na.xm, sizeof xm);
+  memcpy(xm, api->xm(&ctrl), sizeof xm);
   sampled_row(f, FJ_SQUARE_N_SEGMENTS * o->laps * FJ_SQUARE_TIME_PER_SIDE, x, o->p, um, tau,
               xm);
   return 0;
 }
 
 static int usage(void) {
-  fprintf(stderr, "usage: fj_sim --model linear|nonlinear --law msac|nonadaptive "
+  fprintf(stderr, "usage: fj_sim --model linear|nonlinear --law LAW "
                   "[--mode continuous|sampled] [--steps N] [--every M] [--stiffness K] "
                   "[--laps 1..%d] [--out FILE]\n", MAX_LAPS);
   return 2;
@@ -212,7 +207,7 @@ int main(int argc, char **argv) {
   if (o.every == 0) o.every = o.sampled ? FJ_SAMPLED_SAMPLE_EVERY : FJ_DEFAULT_SAMPLE_EVERY;
   cl = fj_closed_loop(o.model, o.law);
   if (cl == NULL || o.every > o.steps || !fj_params_valid(o.p)) return usage();
-  if (o.sampled && strcmp(o.law, "msac") && strcmp(o.law, "nonadaptive")) return usage();
+  if (o.sampled && fj_controller_named(o.law) == NULL) return usage();
   if (o.out && !(f = fopen(o.out, "w"))) {
     perror(o.out);
     return 1;

@@ -13,6 +13,7 @@
     fjm c-report    object size, stack, instructions, ns per call
     fjm fmu         FMI 2.0 FMUs of the plant, the controller and the closed loop
     fjm sweep       a Monte-Carlo sweep of the closed loop on Dask, to Parquet
+    fjm laws        the control laws and their settings (symbol, unit, range, default)
 
 Every failure is one line on stderr; exit codes: 0 success, 1 a check that did not pass,
 2 bad usage or a bad value, 3 a run that diverged, 4 a file that could not be read or
@@ -46,6 +47,7 @@ COMMANDS = {
     "c-report": ("export", "footprint of the generated C"),
     "fmu": ("fmu", "FMI 2.0 FMUs (ME + CS) of the plant, controller, closed loop"),
     "sweep": ("sweep", "Monte-Carlo sweep on Dask, results to Parquet"),
+    "laws": ("laws", "the control laws and their settings"),
 }
 
 

@@ -40,6 +40,37 @@ def number_list(text: str) -> list[float]:
     return values
 
 
+def setting_assignment(text: str) -> tuple[str, float]:
+    """``NAME=VALUE`` of ``--set``: a declared setting's name and a number."""
+    name, sep, value = text.partition("=")
+    try:
+        if not sep or not name.strip():
+            raise ValueError
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected NAME=VALUE with a number "
+                                         "(fjm laws lists each law's settings)") from None
+
+
+def add_set_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--set", type=setting_assignment, action="append", default=[],
+                   metavar="NAME=VALUE", help="one of the law's settings (repeatable; fjm "
+                   "laws lists them with their symbols, units, ranges and defaults)")
+
+
+def declared_changes(law, assignments) -> dict[str, float]:
+    """``--set`` assignments checked against the law's declared settings: {name: value}
+    (each value checked by the settings type when it is built)."""
+    names = [d.name for d in law.declared]
+    out = {}
+    for name, value in assignments:
+        if name not in names:
+            raise ValueError(f"--set {name}: the {law.name} law has no setting {name!r}; "
+                             f"allowed: {', '.join(names)}")
+        out[name] = value
+    return out
+
+
 def add_arm_arguments(p: argparse.ArgumentParser, stiffness: bool = True,
                       coupling: bool = True) -> None:
     p.add_argument("--params", metavar="FILE.toml", default=None,

@@ -230,7 +230,7 @@ def _check_c(args: argparse.Namespace) -> int:
         print(f"{r.model + ' ' + r.law:<26} {r.vs_python_rk4_m:16.1e} {r.vs_cvodes_m:12.1e} "
               f"{r.sampled_vs_continuous_m:14.1e}  {shifts}")
     api_ok = True
-    if config.embedded_api:
+    if config.paper_laws:
         r = api_contract(c, config)
         api_ok = r.returncode == 0
         print(f"\nembedded API contract (fj_api_test): {r.stdout.strip().splitlines()[-1]}")

@@ -17,7 +17,9 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--kind", action="append", choices=["plant", "controller", "closed_loop"],
                    default=None, help="which FMUs (repeat; default all three)")
     p.add_argument("--model", choices=["linear", "nonlinear"], default="nonlinear")
-    p.add_argument("--controller", choices=["msac", "nonadaptive", "sli"], default="msac",
+    from ..control.law import registered_laws
+    p.add_argument("--controller", choices=[law.name for law in registered_laws()],
+                   default="msac",
                    help="the law (sli: a --urdf robot's joint-space Slotine-Li)")
     p.add_argument("--trajectory", metavar="MOVES.toml", default=None,
                    help="with --urdf: the joint moves the closed-loop FMU follows")

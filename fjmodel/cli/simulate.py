@@ -26,8 +26,9 @@ from ..sim.output import SAMPLE_SUFFIXES, write_samples
 from ..sim.simulate import Integrator, SimulationDiverged, simulate
 from ..sim.trajectory import default_square
 from ..study.scenarios import paper_interpretation
-from .common import (add_arm_arguments, add_robot_arguments, add_space_arguments,
-                     arm_model, number_list, positive_int, robot_from_args, robot_gains)
+from .common import (add_arm_arguments, add_robot_arguments, add_set_argument,
+                     add_space_arguments, arm_model, declared_changes, number_list,
+                     positive_int, robot_from_args, robot_gains)
 
 __all__ = ["add_arguments", "run"]
 
@@ -60,6 +61,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                         "a --params arm; the time per side keeps the arm's speed)")
     p.add_argument("--tracks", choices=Tracks.values(), default=None,
                    help="default: the paper's choice for this law (fjmodel.control.presets)")
+    add_set_argument(p)
     p.add_argument("--kp-integral-max", type=float, default=None,
                    help="msac: bound on K_Ie11, K_Ie22 (the bounded adaptation; default none)")
     p.add_argument("--kd-integral-max", type=float, default=None,
@@ -95,6 +97,7 @@ def _settings(args: argparse.Namespace):
     if not set(changes) <= fields:
         raise ValueError("--kp-integral-max / --kd-integral-max bound the MSAC integral "
                          f"gains; the {gains.law.name} law has none")
+    changes.update(declared_changes(gains.law, args.set))
     return gains, reference, changes
 
 

@@ -52,8 +52,8 @@ __all__ = ["Linearization", "linearize", "StabilityMap", "stability_map", "Froze
 #: without position feedback sits at 0 up to rounding)
 STABILITY_TOLERANCE = 1e-7
 #: the ranges of the gains the analysis holds fixed, K_v, K_n, G_c (the laws' own)
-FIXED_GAIN_RANGES = {"kv": dict(NONADAPTIVE_SETTINGS)["Kv"], "kn": dict(NONADAPTIVE_SETTINGS)["Kn"],
-                     "gc": dict(NONADAPTIVE_SETTINGS)["Gc"]}
+FIXED_GAIN_RANGES = {"kv": dict(NONADAPTIVE_SETTINGS)["kv"], "kn": dict(NONADAPTIVE_SETTINGS)["kn"],
+                     "gc": dict(NONADAPTIVE_SETTINGS)["gravity_compensation"]}
 
 
 @lru_cache(maxsize=None)
@@ -361,8 +361,9 @@ def spectral_abscissa_along(model: Model, result, kv: float | None = None, every
         ke = result.gains[idx]
     X, T = rest_states(model, result.x[idx, :model.n_links])
     own = {name: float(v) for name, v in zip(law.settings, result.settings.pack())}
-    w = _fixed(own.get("Kv", PAPER_KV) if kv is None else kv,
-               own.get("Kn", NULL_SPACE_DAMPING), own.get("Gc", GRAVITY_COMPENSATION))
+    w = _fixed(own.get("kv", PAPER_KV) if kv is None else kv,
+               own.get("kn", NULL_SPACE_DAMPING),
+               own.get("gravity_compensation", GRAVITY_COMPENSATION))
     return result.t[idx], _batched_abscissa(model, X, T, ke.T, w)
 
 

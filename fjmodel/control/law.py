@@ -29,7 +29,7 @@ import casadi as ca
 import numpy as np
 
 from .composite import ControllerSymbols, controller_symbols, saturated
-from .settings import Tracks
+from .settings import Setting, Tracks, declared_settings
 
 __all__ = ["Law", "LawSettings", "LawExpressions", "LawFunctions", "Controller", "register",
            "law_named", "registered_laws"]
@@ -80,13 +80,17 @@ class Law:
 
     name: str
     title: str
-    settings: tuple[str, ...]
     state: tuple[str, ...]
     monitor: tuple[str, ...]
     expressions: Callable[[ControllerSymbols, ca.SX, ca.SX], LawExpressions]
-    #: its settings dataclass: ``settings_type()`` are its defaults, ``tracks=`` a keyword
+    #: its settings dataclass: ``settings_type()`` are its defaults, ``tracks=`` a keyword;
+    #: the settings it declares (``settings.setting``) are the law's g, in field order
     settings_type: type | None = None
-    #: the allowed range of each packed setting (the generated C checks them); () = any
+    #: the names of the packed settings g: read from ``settings_type``'s declarations
+    #: (give them only for a settings type that declares none)
+    settings: tuple[str, ...] = ()
+    #: the allowed range of each packed setting (the generated C checks them); () = any;
+    #: read from the declarations like ``settings``
     settings_ranges: tuple = ()
     #: (settings, reason) -> a likely cause of a divergence, or None for the generic one
     divergence_hint: Callable[[object, str], str | None] | None = None
@@ -100,6 +104,10 @@ class Law:
     #: the units of the monitor and state entries (saved runs name them); () = "1"
     monitor_units: tuple[str, ...] = ()
     state_units: tuple[str, ...] = ()
+    #: per state entry, the setting that bounds it from above (None: no bound): the
+    #: embedded step projects its explicit-Euler update onto it (``state_rate`` cuts the
+    #: rate at the bound already; this keeps a finite step from overshooting it)
+    state_ceilings: tuple = ()
     #: the numbers of links the law is built for (None: any)
     link_counts: tuple[int, ...] | None = None
     #: why the law is exported in double precision only (None: single is offered too)
@@ -111,6 +119,14 @@ class Law:
     check: Callable[[object, object, object, np.ndarray], None] | None = None
 
     def __post_init__(self) -> None:
+        declared = declared_settings(self.settings_type)
+        if declared:
+            if self.settings or self.settings_ranges:
+                raise ValueError(f"law {self.name!r}: its settings are declared by "
+                                 f"{self.settings_type.__name__}; give neither settings nor "
+                                 "settings_ranges")
+            object.__setattr__(self, "settings", tuple(d.name for d in declared))
+            object.__setattr__(self, "settings_ranges", tuple(d.range for d in declared))
         if not self.name.isidentifier() or self.name != self.name.lower():
             raise ValueError(f"law name {self.name!r} must be a lower-case identifier (it "
                              "prefixes C functions)")
@@ -119,12 +135,22 @@ class Law:
             if units and len(units) != len(names):
                 raise ValueError(f"law {self.name!r}: {len(units)} {what} units for "
                                  f"{len(names)} entries")
+        if self.state_ceilings and (len(self.state_ceilings) != len(self.state) or any(
+                c is not None and c not in self.settings for c in self.state_ceilings)):
+            raise ValueError(f"law {self.name!r}: state_ceilings must name, for each of its "
+                             f"{len(self.state)} state entries, one of its settings or None")
         if self.settings_ranges and len(self.settings_ranges) != len(self.settings):
             raise ValueError(f"law {self.name!r}: {len(self.settings_ranges)} settings ranges "
                              f"for {len(self.settings)} settings")
 
     def __repr__(self) -> str:
         return f"Law({self.name!r})"
+
+    @property
+    def declared(self) -> tuple[Setting, ...]:
+        """Its settings as declared (name, symbol, unit, range, default, meaning); empty
+        for a law whose settings type declares none."""
+        return declared_settings(self.settings_type)
 
     @property
     def has_state(self) -> bool:

@@ -8,7 +8,7 @@
 
 The four non-zero entries of K_Ie are the law's state z = k_I = [K_Ie11, K_Ie22, K_Ie13,
 K_Ie24] (``MSAC_GAIN_STATE``), integrated with the plant. Settings g = [Γ_pp, Γ_pi, Γ_dp,
-Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id, K_n, G_c] (``MSAC_SETTINGS``). The law reports K_e.
+Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id, K_n, G_c], declared once as the fields of ``MsacGains``. The law reports K_e.
 K_n damps the self-motion of a redundant arm (n > 2, ``composite.null_space_term``), G_c
 is the compensated fraction of gravity (``composite.gravity_term``), both beyond the paper.
 
@@ -33,13 +33,12 @@ import math
 from dataclasses import dataclass
 
 import casadi as ca
-import numpy as np
 
 from ..core.choices import Range
 from . import presets
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Law, LawExpressions, register
-from .settings import Tracks
+from .settings import DeclaredSettings, Tracks, declared_settings, setting
 
 __all__ = ["MsacGains", "MSAC", "MSAC_GAIN_STATE", "MSAC_SETTINGS"]
 
@@ -48,16 +47,11 @@ MSAC_GAIN_STATE = ("KIe11", "KIe22", "KIe13", "KIe24")
 _RATE = Range(0, 1e6)
 _SIGMA = Range(0, 1, high_open=True)
 _BOUND = Range(0, math.inf, low_open=True, unit="N/m or N·s/m", inf_ok=True)
-#: packed settings g, with their ranges (a bound of inf is no bound: the paper)
-MSAC_SETTINGS = (("gamma_pp", _RATE), ("gamma_pi", _RATE), ("gamma_dp", _RATE),
-                 ("gamma_di", _RATE), ("sigma_p", _SIGMA), ("sigma_d", _SIGMA),
-                 ("Kv", Range(0, 1e6, unit="N·m·s/rad")), ("KIp_max", _BOUND),
-                 ("KId_max", _BOUND), ("Kn", Range(0, 1e6, unit="N·m·s/rad")),
-                 ("Gc", Range(0, 1)))
+_DAMPING = Range(0, 1e6, unit="N·m·s/rad")
 
 
 @dataclass(frozen=True)
-class MsacGains:
+class MsacGains(DeclaredSettings):
     """MSAC adaptation, eqs. (42)–(43), Section VI: Γ_pp = Γ_pi = 150, Γ_dp = Γ_di = 25,
     σ_p = 0.008, σ_d = 0.023, K_v = diag(35), K_Ie(0) = 0, tracking the reference
     model's position with the command's velocity (``presets``).
@@ -94,26 +88,30 @@ class MsacGains:
     (150.0, 20.0)
     """
 
-    gamma_pp: float = presets.PAPER_GAMMA_PP
-    gamma_pi: float = presets.PAPER_GAMMA_PI
-    gamma_dp: float = presets.PAPER_GAMMA_DP
-    gamma_di: float = presets.PAPER_GAMMA_DI
-    sigma_p: float = presets.PAPER_SIGMA_P
-    sigma_d: float = presets.PAPER_SIGMA_D
-    kv: float = presets.PAPER_KV
+    gamma_pp: float = setting(presets.PAPER_GAMMA_PP, "Γ_pp", _RATE,
+                              "adaptation rate of the proportional gains, eq. (42)")
+    gamma_pi: float = setting(presets.PAPER_GAMMA_PI, "Γ_pi", _RATE,
+                              "adaptation rate of their integral part, eq. (43)")
+    gamma_dp: float = setting(presets.PAPER_GAMMA_DP, "Γ_dp", _RATE,
+                              "adaptation rate of the derivative gains, eq. (42)")
+    gamma_di: float = setting(presets.PAPER_GAMMA_DI, "Γ_di", _RATE,
+                              "adaptation rate of their integral part, eq. (43)")
+    sigma_p: float = setting(presets.PAPER_SIGMA_P, "σ_p", _SIGMA,
+                             "σ-modification leakage of the proportional gains, eq. (43)")
+    sigma_d: float = setting(presets.PAPER_SIGMA_D, "σ_d", _SIGMA,
+                             "σ-modification leakage of the derivative gains, eq. (43)")
+    kv: float = setting(presets.PAPER_KV, "K_v", _DAMPING, "the fast term on q̇ − q̇_m, "
+                        "eq. (44)", aliases=("Kv",))
     tracks: Tracks = Tracks(presets.PAPER_MSAC_TRACKS)
-    kp_integral_max: float = math.inf
-    kd_integral_max: float = math.inf
-    kn: float = presets.NULL_SPACE_DAMPING
-    gravity_compensation: float = presets.GRAVITY_COMPENSATION
-
-    _FIELDS = ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "sigma_p", "sigma_d", "kv",
-               "kp_integral_max", "kd_integral_max", "kn", "gravity_compensation")
-
-    def __post_init__(self) -> None:
-        for attr, (_, rng) in zip(self._FIELDS, MSAC_SETTINGS):
-            object.__setattr__(self, attr, rng.check("MsacGains", attr, getattr(self, attr)))
-        object.__setattr__(self, "tracks", Tracks.parse(self.tracks))
+    kp_integral_max: float = setting(math.inf, "K̄_Ip", _BOUND, "bound of K_Ie11, K_Ie22 "
+                                     "(inf: none, the paper)", aliases=("KIp_max",))
+    kd_integral_max: float = setting(math.inf, "K̄_Id", _BOUND, "bound of K_Ie13, K_Ie24 "
+                                     "(inf: none, the paper)", aliases=("KId_max",))
+    kn: float = setting(presets.NULL_SPACE_DAMPING, "K_n", _DAMPING,
+                        "null-space damping of a redundant arm (n > 2)", aliases=("Kn",))
+    gravity_compensation: float = setting(presets.GRAVITY_COMPENSATION, "G_c", Range(0, 1),
+                                          "the compensated fraction of gravity",
+                                          aliases=("Gc",))
 
     @property
     def law(self) -> Law:
@@ -124,15 +122,9 @@ class MsacGains:
         """True when the integral gains are projected onto a bound."""
         return math.isfinite(self.kp_integral_max) or math.isfinite(self.kd_integral_max)
 
-    def pack(self) -> np.ndarray:
-        """``MSAC_SETTINGS`` order: [Γ_pp, Γ_pi, Γ_dp, Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id, K_n,
-        G_c]."""
-        return np.array([getattr(self, attr) for attr in self._FIELDS])
-
-
 def _expressions(s, kI, g) -> LawExpressions:
     gpp, gpi, gdp, gdi, sp, sd, kv, kp_max, kd_max, kn, gc = (g[i] for i in
-                                                              range(len(MSAC_SETTINGS)))
+                                                              range(len(MSAC.settings)))
     e, J = tracking_error(s)
     e2 = e * e
     kpe = ca.vertcat(e2[0] * gpp, e2[1] * gpp, e2[2] * gdp, e2[3] * gdp)       # eq. (42)
@@ -155,11 +147,14 @@ def _hint(gains: MsacGains, reason: str) -> str | None:
     return None
 
 
+#: packed settings g, with their ranges (read from the declarations)
+MSAC_SETTINGS = tuple((s.name, s.range) for s in declared_settings(MsacGains))
+
 MSAC = register(Law(
     name="msac", title="MSAC direct adaptive composite law",
-    settings=tuple(n for n, _ in MSAC_SETTINGS),
-    settings_ranges=tuple(r for _, r in MSAC_SETTINGS), state=MSAC_GAIN_STATE, monitor=GAIN_NAMES,
+    state=MSAC_GAIN_STATE, monitor=GAIN_NAMES,
     expressions=_expressions, settings_type=MsacGains,
     divergence_hint=_hint, transpose_jacobian=True,
-    integral_gains=lambda z: z, monitor_bound=True, monitor_units=GAIN_UNITS,
+    integral_gains=lambda z: z, monitor_bound=True,
+    state_ceilings=("kp_integral_max", "kp_integral_max", "kd_integral_max", "kd_integral_max"), monitor_units=GAIN_UNITS,
     state_units=GAIN_UNITS))

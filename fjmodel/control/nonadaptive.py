@@ -4,7 +4,8 @@
 
 the slow term of eq. (39) with constant gains plus the fast term of eq. (38), where
 e = y_m − y_p and y_m is what ``NonadaptiveGains.tracks`` names (the paper: the command).
-Settings g = [K_p, K_d, K_v, K_n, G_c] (scalars times identity, ``NONADAPTIVE_SETTINGS``);
+Settings g = [K_p, K_d, K_v, K_n, G_c] (scalars times identity, declared once as the fields
+of ``NonadaptiveGains``);
 K_n damps the self-motion of a redundant arm (n > 2, ``composite.null_space_term``), G_c
 is the compensated fraction of gravity (``composite.gravity_term``), both beyond the paper.
 
@@ -16,27 +17,21 @@ Examples
 
 from __future__ import annotations
 
-import casadi as ca
 from dataclasses import dataclass
 
-import numpy as np
+import casadi as ca
 
 from ..core.choices import Range
 from . import presets
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Law, LawExpressions, register
-from .settings import Tracks
+from .settings import DeclaredSettings, Tracks, declared_settings, setting
 
 __all__ = ["NonadaptiveGains", "NONADAPTIVE", "NONADAPTIVE_SETTINGS"]
 
-#: packed settings g, with their ranges
-NONADAPTIVE_SETTINGS = (("Kp", Range(0, 1e6, unit="N/m")), ("Kd", Range(0, 1e6, unit="N·s/m")),
-                        ("Kv", Range(0, 1e6, unit="N·m·s/rad")),
-                        ("Kn", Range(0, 1e6, unit="N·m·s/rad")), ("Gc", Range(0, 1)))
-
 
 @dataclass(frozen=True)
-class NonadaptiveGains:
+class NonadaptiveGains(DeclaredSettings):
     """Transpose-Jacobian composite law, Section VI: K_p = diag(7), K_d = diag(10),
     K_v = diag(35) N·m·s/rad, tracking the command. Beyond the paper: ``kn``, the
     null-space damping of a redundant arm (n > 2), and ``gravity_compensation``, the
@@ -58,28 +53,22 @@ class NonadaptiveGains:
         G_c ∈ [0, 1].
     """
 
-    kp: float = presets.PAPER_KP
-    kd: float = presets.PAPER_KD
-    kv: float = presets.PAPER_KV
+    kp: float = setting(presets.PAPER_KP, "K_p", Range(0, 1e6, unit="N/m"),
+                        "proportional gain on the task error, eq. (44)", aliases=("Kp",))
+    kd: float = setting(presets.PAPER_KD, "K_d", Range(0, 1e6, unit="N·s/m"),
+                        "derivative gain on the task error's rate", aliases=("Kd",))
+    kv: float = setting(presets.PAPER_KV, "K_v", Range(0, 1e6, unit="N·m·s/rad"),
+                        "the fast term on q̇ − q̇_m", aliases=("Kv",))
     tracks: Tracks = Tracks(presets.PAPER_NONADAPTIVE_TRACKS)
-    kn: float = presets.NULL_SPACE_DAMPING
-    gravity_compensation: float = presets.GRAVITY_COMPENSATION
-
-    _FIELDS = ("kp", "kd", "kv", "kn", "gravity_compensation")
-
-    def __post_init__(self) -> None:
-        for attr, (_, rng) in zip(self._FIELDS, NONADAPTIVE_SETTINGS):
-            object.__setattr__(self, attr, rng.check("NonadaptiveGains", attr,
-                                                     getattr(self, attr)))
-        object.__setattr__(self, "tracks", Tracks.parse(self.tracks))
+    kn: float = setting(presets.NULL_SPACE_DAMPING, "K_n", Range(0, 1e6, unit="N·m·s/rad"),
+                        "null-space damping of a redundant arm (n > 2)", aliases=("Kn",))
+    gravity_compensation: float = setting(presets.GRAVITY_COMPENSATION, "G_c", Range(0, 1),
+                                          "the compensated fraction of gravity",
+                                          aliases=("Gc",))
 
     @property
     def law(self) -> Law:
         return NONADAPTIVE
-
-    def pack(self) -> np.ndarray:
-        """``[K_p, K_d, K_v, K_n, G_c]``."""
-        return np.array([getattr(self, attr) for attr in self._FIELDS])
 
 
 def _expressions(s, z, g) -> LawExpressions:
@@ -94,10 +83,12 @@ def _hint(gains: NonadaptiveGains, reason: str) -> str | None:
     return None
 
 
+#: packed settings g, with their ranges (read from the declarations)
+NONADAPTIVE_SETTINGS = tuple((s.name, s.range) for s in declared_settings(NonadaptiveGains))
+
 NONADAPTIVE = register(Law(
     name="nonadaptive", title="nonadaptive transpose-Jacobian composite law",
-    settings=tuple(n for n, _ in NONADAPTIVE_SETTINGS),
-    settings_ranges=tuple(r for _, r in NONADAPTIVE_SETTINGS), state=(), monitor=GAIN_NAMES,
+    state=(), monitor=GAIN_NAMES,
     expressions=_expressions, settings_type=NonadaptiveGains,
     divergence_hint=_hint, transpose_jacobian=True,
     monitor_bound=True, monitor_units=GAIN_UNITS))

@@ -1,6 +1,17 @@
-"""What the laws compare, and the reference model they run beside (paper Sections IV, VI):
-the tracked signal, the form and settings of eq. (49), and the order of the task-space
-signals (``TASK_SIGNAL``). The paper's values are the defaults (``presets``).
+"""A law's settings, what the laws compare, and the reference model they run beside
+(paper Sections IV, VI): the declaration of a setting (``Setting``, ``setting``,
+``DeclaredSettings``), the tracked signal, the form and settings of eq. (49), and the
+order of the task-space signals (``TASK_SIGNAL``). The paper's values are the defaults
+(``presets``).
+
+A law declares each of its settings once, as a field of its settings dataclass::
+
+    kv: float = setting(35.0, "K_v", Range(0, 1e6, unit="N·m·s/rad"), "the fast term")
+
+Its name is the field's (the keyword, the gains file's key, the C index
+``FJ_<LAW>_G_<NAME>``, the FMU's parameter), and its symbol, unit, range and default are
+read from there by the law (``Law.settings``, ``Law.settings_ranges``), the validation,
+``pack()``, the gains files, the generated C, the FMU, ``fjm laws`` and the docs.
 
 Examples
 --------
@@ -14,6 +25,7 @@ ValueError: ReferenceSettings.wn = 0 is out of range; allowed range (0, 10000] r
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,16 +33,65 @@ import numpy as np
 from ..core.choices import Choice, Range
 from . import presets
 
-__all__ = ["Tracks", "ReferenceForm", "ReferenceStart", "ReferenceSettings", "TASK_SIGNAL",
+__all__ = ["Setting", "setting", "declared_settings", "DeclaredSettings", "Tracks",
+           "ReferenceForm", "ReferenceStart", "ReferenceSettings", "TASK_SIGNAL",
            "REFERENCE_SETTINGS"]
+
+_KEY = "fjmodel.setting"
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One declared setting of a law: ``name`` (its field), the paper's ``symbol``, its
+    allowed ``range`` (with the unit), ``default``, what it does (``doc``) and the names
+    it had before (``aliases``: the C keeps them as deprecated macros)."""
+
+    name: str
+    symbol: str
+    range: Range
+    default: float
+    doc: str
+    aliases: tuple[str, ...] = ()
+
+    @property
+    def unit(self) -> str:
+        return self.range.unit
+
+
+def setting(default: float, symbol: str, range_: Range, doc: str, aliases=()):
+    """A settings dataclass field declaring one setting (``Setting``): its default, the
+    paper's symbol, its range with unit, what it does, and former names."""
+    return dataclasses.field(default=default,
+                             metadata={_KEY: (symbol, range_, doc, tuple(aliases))})
+
+
+def declared_settings(settings_type) -> tuple[Setting, ...]:
+    """The settings ``settings_type`` (a dataclass or an instance) declares with
+    ``setting``, in field order: the packed order g."""
+    if not dataclasses.is_dataclass(settings_type):
+        return ()
+    return tuple(Setting(f.name, *f.metadata[_KEY][:2], f.default, *f.metadata[_KEY][2:])
+                 for f in dataclasses.fields(settings_type) if _KEY in f.metadata)
+
+
+class DeclaredSettings:
+    """Base of a law's settings dataclass whose settings are declared with ``setting``:
+    each is checked against its range (one line naming the class, field and range), the
+    tracked signal parsed, and ``pack()`` is g in the declared order."""
+
+    def __post_init__(self) -> None:
+        owner = type(self).__name__
+        for s in declared_settings(type(self)):
+            object.__setattr__(self, s.name, s.range.check(owner, s.name, getattr(self, s.name)))
+        if hasattr(self, "tracks"):
+            object.__setattr__(self, "tracks", Tracks.parse(self.tracks))
+
+    def pack(self) -> np.ndarray:
+        """The packed settings g, in the declared order (``Law.settings``)."""
+        return np.array([getattr(self, s.name) for s in declared_settings(type(self))])
 
 #: order of the task-space signals u_m, y_m, y_p, e_y (eqs. 48–50)
 TASK_SIGNAL = ("x", "y", "xdot", "ydot")
-#: order of the packed reference settings r, and their ranges
-REFERENCE_SETTINGS = (("wn", Range(0, 1e4, low_open=True, unit="rad/s")),
-                      ("xi", Range(0, 100, low_open=True)))
-
-
 class Tracks(Choice):
     """The signal a law compares the end effector with (its "y_m" in eq. 50):
 
@@ -70,7 +131,7 @@ class ReferenceStart(Choice):
 
 
 @dataclass(frozen=True)
-class ReferenceSettings:
+class ReferenceSettings(DeclaredSettings):
     """The ideal model of eq. (49): form, natural frequency ω_n [rad/s], damping ξ and
     initial state. The paper gives neither ω_n nor ξ; the defaults are the reading
     ``fjm calibrate`` found (``presets``).
@@ -88,17 +149,18 @@ class ReferenceSettings:
     """
 
     form: ReferenceForm = ReferenceForm(presets.PAPER_REFERENCE_FORM)
-    wn: float = presets.PAPER_REFERENCE_WN
-    xi: float = presets.PAPER_REFERENCE_XI
+    wn: float = setting(presets.PAPER_REFERENCE_WN, "ω_n",
+                        Range(0, 1e4, low_open=True, unit="rad/s"),
+                        "the reference model's natural frequency, eq. (49)")
+    xi: float = setting(presets.PAPER_REFERENCE_XI, "ξ", Range(0, 100, low_open=True),
+                        "the reference model's damping ratio, eq. (49)")
     initial: ReferenceStart = ReferenceStart(presets.PAPER_REFERENCE_INITIAL)
 
     def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        set_(self, "form", ReferenceForm.parse(self.form))
-        set_(self, "initial", ReferenceStart.parse(self.initial))
-        for name, rng in REFERENCE_SETTINGS:
-            set_(self, name, rng.check("ReferenceSettings", name, getattr(self, name)))
+        object.__setattr__(self, "form", ReferenceForm.parse(self.form))
+        object.__setattr__(self, "initial", ReferenceStart.parse(self.initial))
+        super().__post_init__()
 
-    def pack(self) -> np.ndarray:
-        """``[ω_n, ξ]`` (``REFERENCE_SETTINGS`` order)."""
-        return np.array([self.wn, self.xi])
+
+#: order of the packed reference settings r = [ω_n, ξ], and their ranges (declared above)
+REFERENCE_SETTINGS = tuple((s.name, s.range) for s in declared_settings(ReferenceSettings))

@@ -158,7 +158,12 @@ def save_settings(settings, path, reference: ReferenceSettings | None = None) ->
         raise ValueError(f"settings must be a law's settings (MsacGains, NonadaptiveGains, "
                          f"...); got {type(settings).__name__}")
     out = [f'law = "{law.name}"', f'tracks = "{settings.tracks.value}"', "", "[gains]"]
-    out += [f"{name} = {_value(getattr(settings, name))}" for name in
+    declared = {d.name: d for d in law.declared}
+
+    def note(name: str) -> str:              # the declaration's symbol and unit
+        d = declared.get(name)
+        return "" if d is None else f"  # {d.symbol}" + (f" [{d.unit}]" if d.unit else "")
+    out += [f"{name} = {_value(getattr(settings, name))}{note(name)}" for name in
             _gain_fields(law.settings_type) if getattr(settings, name) is not None]
     if reference is not None:
         out += ["", "[reference]"] + [f"{name} = {_value(getattr(reference, name))}"

@@ -22,8 +22,8 @@ five base parameters of the planar two-link arm under gravity, θ̂ = [θ_h1, θ
 without gravity θ_h1 does not move the dynamics, its rate is zero and it stays at its
 prior). θ̂(0) is a stated prior: a fraction of the arm's true base parameters
 (``SliGains.prior_fraction``, 0.5 by default) or the vector itself (``SliGains.prior``).
-The law reports s (``monitor``). Settings g = [Λ, K_D, Γ, K_v, elbow] (``SLI_SETTINGS``;
-elbow +1: q2 > 0, the paper's "up").
+The law reports s (``monitor``). Settings g = [Λ, K_D, Γ, K_v, elbow] (declared in
+``SliGains``; elbow +1: q2 > 0, the paper's "up").
 
 Examples
 --------
@@ -51,7 +51,7 @@ from ..core.regressor import base_parameters, base_structure, regressor_function
 from . import presets
 from .composite import fast_term
 from .law import Law, LawExpressions, register
-from .settings import Tracks
+from .settings import DeclaredSettings, Tracks, declared_settings, setting
 
 __all__ = ["SliGains", "SLI", "SLI_SETTINGS", "SLI_STATE", "SLI_BASE", "desired_joints",
            "singularity_margin"]
@@ -60,19 +60,13 @@ __all__ = ["SliGains", "SLI", "SLI_SETTINGS", "SLI_STATE", "SLI_BASE", "desired_
 SLI_BASE = ("h_1", "Izz_1", "h_2", "Izz_2", "Jr_2")
 SLI_STATE = tuple(f"theta_{name}" for name in SLI_BASE)
 _STATE_UNITS = ("kg*m", "kg*m^2", "kg*m", "kg*m^2", "kg*m^2")
-#: packed settings g, with their ranges
-SLI_SETTINGS = (("Lambda", Range(0, 1e4, low_open=True, unit="1/s")),
-                ("KD", Range(0, 1e6, low_open=True, unit="N·m·s/rad")),
-                ("Gamma", Range(0, 1e6, low_open=True)),
-                ("Kv", Range(0, 1e6, unit="N·m·s/rad")),
-                ("elbow", Range(-1, 1)))
 #: the smallest |sin q_2| the desired path may reach: J(q_d)⁻¹ is unbounded at 0
 MIN_SIN_ELBOW = 0.05
 _PRIOR = Range(0, 10, low_open=True)
 
 
 @dataclass(frozen=True)
-class SliGains:
+class SliGains(DeclaredSettings):
     """Slotine–Li settings. The paper prints none (ref. [56] has them); the defaults are
     this toolkit's, by the rule of ``study.sli.gain_rule``: over Λ ∈ {3, 5, 7, 10} 1/s,
     K_D ∈ {20, 40, 80} N·m·s/rad, Γ ∈ {0.1, 1, 10}, the combination that completes one
@@ -104,20 +98,23 @@ class SliGains:
         The signal tracked.
     """
 
-    lam: float = 10.0
-    kd: float = 20.0
-    gamma: float = 0.1
-    kv: float = presets.PAPER_KV
-    elbow: float = 1.0 if presets.PAPER_ELBOW == "up" else -1.0
+    lam: float = setting(10.0, "Λ", Range(0, 1e4, low_open=True, unit="1/s"),
+                         "the sliding surface's slope: s = ė + Λe", aliases=("Lambda",))
+    kd: float = setting(20.0, "K_D", Range(0, 1e6, low_open=True, unit="N·m·s/rad"),
+                        "the gain on the sliding variable s", aliases=("KD",))
+    gamma: float = setting(0.1, "Γ", Range(0, 1e6, low_open=True),
+                           "the adaptation's rate: θ̂' = −Γ Yᵀ s", aliases=("Gamma",))
+    kv: float = setting(presets.PAPER_KV, "K_v", Range(0, 1e6, unit="N·m·s/rad"),
+                        "the fast term on q̇ − q̇_m", aliases=("Kv",))
+    elbow: float = setting(1.0 if presets.PAPER_ELBOW == "up" else -1.0, "elbow",
+                           Range(-1, 1), "the branch of the inverse kinematics: +1 up, −1 "
+                           "down")
     prior_fraction: float = 0.5
     prior: tuple | None = None
     tracks: Tracks = Tracks(presets.PAPER_MSAC_TRACKS)
 
-    _FIELDS = ("lam", "kd", "gamma", "kv", "elbow")
-
     def __post_init__(self) -> None:
-        for attr, (_, rng) in zip(self._FIELDS, SLI_SETTINGS):
-            object.__setattr__(self, attr, rng.check("SliGains", attr, getattr(self, attr)))
+        super().__post_init__()
         if self.elbow not in (-1.0, 1.0):
             raise ValueError(f"SliGains.elbow = {self.elbow:g} is out of range; allowed: 1 "
                              "(up, q2 > 0) or -1 (down)")
@@ -131,7 +128,6 @@ class SliGains:
             rng = Range(-1e6, 1e6)
             object.__setattr__(self, "prior", tuple(
                 rng.check("SliGains", f"prior[{i}]", v) for i, v in enumerate(values)))
-        object.__setattr__(self, "tracks", Tracks.parse(self.tracks))
 
     @property
     def law(self) -> Law:
@@ -140,11 +136,6 @@ class SliGains:
     @property
     def elbow_branch(self) -> Elbow:
         return Elbow.UP if self.elbow > 0 else Elbow.DOWN
-
-    def pack(self) -> np.ndarray:
-        """``SLI_SETTINGS`` order: [Λ, K_D, Γ, K_v, elbow]."""
-        return np.array([getattr(self, attr) for attr in self._FIELDS])
-
 
 def _two_links(n: int) -> None:
     if n != 2:  # (one link has no elbow to invert; more need an IK the law does not have)
@@ -195,7 +186,7 @@ def _wrap(angle):
 
 def _expressions(s, theta, g) -> LawExpressions:
     _two_links(s.n_links)
-    lam, kd, gamma, kv, elbow = (g[i] for i in range(len(SLI_SETTINGS)))
+    lam, kd, gamma, kv, elbow = (g[i] for i in range(len(SLI.settings)))
     lengths = ParameterLayout(2).split(s.p)["l"]
     qd, dqd, ddqd = _desired(s.target, lengths, elbow)
     e = _wrap(s.q - qd)
@@ -257,10 +248,11 @@ def _hint(gains: SliGains, reason: str) -> str | None:
             "(lower Lambda, K_D or Gamma)")
 
 
+#: packed settings g, with their ranges (read from the declarations)
+SLI_SETTINGS = tuple((s.name, s.range) for s in declared_settings(SliGains))
+
 SLI = register(Law(
-    name="sli", title="Slotine-Li adaptive composite law",
-    settings=tuple(n for n, _ in SLI_SETTINGS),
-    settings_ranges=tuple(r for _, r in SLI_SETTINGS), state=SLI_STATE, monitor=("s1", "s2"),
+    name="sli", title="Slotine-Li adaptive composite law", state=SLI_STATE, monitor=("s1", "s2"),
     expressions=_expressions, settings_type=SliGains, divergence_hint=_hint,
     monitor_units=("rad/s", "rad/s"), state_units=_STATE_UNITS,
     link_counts=(2,), initial=_initial, check=_check,
