@@ -1,3 +1,4 @@
+import json
 import subprocess
 import sys
 
@@ -206,3 +207,34 @@ def test_wings_never_import_upward():
                     assert rank[target] <= rank[wing] and not (
                         wing == "codegen" and target == "study"), \
                         f"{path.name} ({wing}) imports {mod} ({target})"
+
+
+def test_laws_lists_every_declared_setting(capsys):
+    """fjm laws prints each law's settings as declared; the JSON is the same table."""
+    import json
+
+    from fjmodel.control.law import registered_laws
+    assert main(["laws", "--json"]) == 0
+    table = json.loads(capsys.readouterr().out)
+    for law in registered_laws():
+        rows = table[law.name]["settings"]
+        assert [r["name"] for r in rows] == list(law.settings)
+        assert all(r["symbol"] and r["range"] for r in rows)
+    kv = next(r for r in table["msac"]["settings"] if r["name"] == "kv")
+    assert kv["symbol"] == "K_v" and kv["unit"] == "N·m·s/rad" and kv["default"] == "35"
+    assert main(["laws", "msac"]) == 0 and "kp_integral_max" in capsys.readouterr().out
+
+
+def test_simulate_set_changes_a_declared_setting(capsys):
+    assert main(["simulate", "--model", "linear", "--controller", "nonadaptive",
+                 "--set", "kv=20", "--set", "kp=5", "--t-end", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["settings"]["gains"]["kv"] == 20.0 and out["settings"]["gains"]["kp"] == 5.0
+    for bad, message in ((["--set", "Kv=20"], "has no setting 'Kv'; allowed: kp, kd, kv"),
+                         (["--set", "kv=-1"], "NonadaptiveGains.kv = -1 is out of range")):
+        assert main(["simulate", "--model", "linear", "--controller", "nonadaptive",
+                     "--t-end", "1", *bad]) == 2
+        assert message in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:             # argparse's one-line usage error
+        main(["simulate", "--model", "linear", "--controller", "nonadaptive", "--set", "kv"])
+    assert exit_.value.code == 2 and "expected NAME=VALUE" in capsys.readouterr().err
