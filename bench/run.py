@@ -256,11 +256,13 @@ def _cold_compile() -> float:
 SWEEP_RUNS, BIG_SWEEP_RUNS = 1000, 100_000
 #: the sweep's stiffness range and where its accuracy is checked against cvodes
 SWEEP_K = (200.0, 800.0)
+#: the sweep's tolerances: the loosest within 1e-6 m of cvodes at rtol 1e-11 over SWEEP_K
+RTOL, ATOL = 1e-6, 1e-8
 
 
 def _sweep_spec(law: str, runs: int, seed: int = 2026):
     from fjmodel.sim.sweep import Distribution, SweepSpec
-    return SweepSpec(runs=runs, seed=seed, model="linear", controller=law,
+    return SweepSpec(runs=runs, seed=seed, model="linear", controller=law, rtol=RTOL, atol=ATOL,
                      vary={"joints.stiffness": Distribution("uniform", SWEEP_K)})
 
 
@@ -281,9 +283,47 @@ def _timed_sweep(spec, client) -> tuple[float, object]:
         return seconds, read_results(tmp)
 
 
+def _per_run_budget(runs: int = 200) -> dict:
+    """One process, one core: ms per run of the sweep's batched path (``run_batch``) and
+    of its compiled integration and compiled outputs alone, at the same draws."""
+    from fjmodel.sim.batch import Draw
+    from fjmodel.sim.sweep import _apply, _draw, _runner, run_batch
+    from fjmodel.sim.simulate import closed_loop_initial_state
+    spec = _sweep_spec("msac", runs)
+    run_batch(spec, 0, 25)                                  # warm: derive, compile, load
+    t0 = time.perf_counter()
+    for b in range(runs // 25):
+        run_batch(spec, b, 25)
+    total = (time.perf_counter() - t0) / runs
+    rb = _runner(spec)
+    integrate = outputs = 0.0
+    for k in range(runs):
+        params, gains, reference = _apply(spec, _draw(spec, k))
+        d = Draw(fj.build_model("linear", params), gains, reference)
+        P = np.concatenate([d.model.p, gains.pack(), reference.pack()])
+        X0 = closed_loop_initial_state(d.model, rb.path, gains, reference, rb.elbow)
+        t0 = time.perf_counter()
+        _, X, _, _ = rb.loop.integrate(X0, rb.rows, P, rb.t_new, spec.rtol, spec.atol)
+        t1 = time.perf_counter()
+        rb.loop.outputs(np.vstack([X0, X]), rb.S, rb.C, P)
+        t2 = time.perf_counter()
+        integrate, outputs = integrate + t1 - t0, outputs + t2 - t1
+    return {"total_ms": total * 1e3, "integrate_ms": integrate / runs * 1e3,
+            "outputs_ms": outputs / runs * 1e3,
+            "python_ms": (total - (integrate + outputs) / runs) * 1e3}
+
+
+def budget_line(b: dict) -> str:
+    return (f"{b['total_ms']:.2f} ms: compiled integration {b['integrate_ms']:.2f} ms, "
+            f"compiled outputs {b['outputs_ms']:.2f} ms, Python {b['python_ms']:.2f} ms "
+            "(the draw, the arm's model, X(0), the checks, the figures, the row)")
+
+
 def sweep_section() -> tuple[list, dict]:
     from distributed import Client, LocalCluster
 
+    log("bench: sweep, the per-run budget (one process)")
+    budget = _per_run_budget()
     out = {}
     for workers in (1, 2):
         t0 = time.perf_counter()
@@ -303,7 +343,7 @@ def sweep_section() -> tuple[list, dict]:
             out["big"] = (seconds, table.num_rows, rss0, _rss(client))
         client.close()
         cluster.close()
-    # accuracy of the sweep's runs (compiled, rtol 1e-7) against cvodes at rtol 1e-11
+    # accuracy of the sweep's runs (compiled, RTOL) against cvodes at rtol 1e-11
     dev = 0.0
     gains, s = _gains("msac")
     for k in SWEEP_K:
@@ -311,7 +351,7 @@ def sweep_section() -> tuple[list, dict]:
         kw = dict(elbow=paper_interpretation().elbow)
         ref = simulate(m, square(), gains, s.reference, rtol=1e-11, atol=1e-13,
                        integrator="cvodes", **kw)
-        r = simulate(m, square(), gains, s.reference, rtol=1e-7, atol=1e-9, **kw)
+        r = simulate(m, square(), gains, s.reference, rtol=RTOL, atol=ATOL, **kw)
         dev = max(dev, _dev(r.end_effector[:, :2], ref))
     results = {law: out[f"{law}_2"][1] for law in ("msac", "nonadaptive")}
     _histogram({law: _ok_column(t, "overshoot_max_m") for law, t in results.items()})
@@ -329,7 +369,8 @@ def sweep_section() -> tuple[list, dict]:
     return rows, {"seconds": out["msac_2"][0], "seconds_1": out["msac_1"][0],
                   "scaling": out["msac_1"][0] / out["msac_2"][0], "dev": dev,
                   "startup": out["startup_2"], "big_seconds": big_s, "big_runs": big_n,
-                  "per_worker": big_n / big_s / 2, "rss_before": rss0, "rss_after": rss1}
+                  "per_worker": big_n / big_s / 2, "rss_before": rss0, "rss_after": rss1,
+                  "budget": budget}
 
 
 def _ok_column(table, name: str) -> np.ndarray:
@@ -477,9 +518,12 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
           f"k ~ U(200, 800) N·m/rad (the paper's 500 ± 60 %, seeded per run), through "
           f"`fjmodel.sweep` on a Dask LocalCluster of 2 worker processes (started in "
           f"{sw['startup']:.1f} s, warmed by one small sweep: not in the times), results "
-          f"streamed to Parquet. Each run is `simulate` with the compiled closed loop at "
-          f"rtol 1e-7, within {sw['dev']:.1e} m of cvodes at rtol 1e-11 (checked at k = "
-          f"200 and 800). One worker: {sw['seconds_1']:.2f} s for the same {SWEEP_RUNS} "
+          f"streamed to Parquet. The runs go through `sim.batch.RunBatch` (the loop compiled "
+          f"and the path prepared once per worker, each run one compiled integration and "
+          f"one compiled output call, the checks and figures over the batch; a draw alone "
+          f"gives the same row bit for bit) at rtol {RTOL:g}, the loosest within 1e-6 m: "
+          f"{sw['dev']:.1e} m from cvodes at rtol 1e-11 (checked at k = 200 and 800). "
+          f"Per run on one core ({budget_line(sw['budget'])}). One worker: {sw['seconds_1']:.2f} s for the same {SWEEP_RUNS} "
           f"runs, so two workers scale {sw['scaling']:.2f}x. {sw['big_runs']:,} runs: "
           f"{sw['big_seconds']:.0f} s, {sw['per_worker']:.0f} runs/s per worker; worker "
           f"memory {', '.join(f'{v:.0f}' for v in sw['rss_before'])} MiB before it and "

@@ -20,12 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:                                                    # pragma: no cover
-    import tomli as tomllib
-
-__all__ = ["write_text", "write_bytes", "replacing", "replacing_dir", "check_output",
+__all__ = ["cache_root", "write_text", "write_bytes", "replacing", "replacing_dir", "check_output",
            "read_toml", "input_path"]
 
 
@@ -69,6 +64,18 @@ def replacing(path: Path):
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def cache_root() -> Path:
+    """Where fjmodel keeps what it computes once per machine (compiled closed loops,
+    simplified equations): ``FJMODEL_CACHE``, else ~/.cache/fjmodel.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    import os
+    return Path(os.environ.get("FJMODEL_CACHE") or Path.home() / ".cache" / "fjmodel")
 
 
 def write_text(path: Path, text: str) -> Path:
@@ -204,6 +211,10 @@ def read_toml(path) -> dict:
     -------
     dict
     """
+    if sys.version_info >= (3, 11):      # imported here: a command that reads no file
+        import tomllib                   # never pays for it
+    else:                                                # pragma: no cover
+        import tomli as tomllib
     path = input_path(path)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))

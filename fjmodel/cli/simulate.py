@@ -18,6 +18,7 @@ import sys
 import numpy as np
 
 from ..control.law import law_named, registered_laws
+from ..control.presets import PAPER_ELBOW
 from ..control.settings import ReferenceForm, ReferenceSettings, ReferenceStart, Tracks
 from ..core.kinematics import Elbow
 from ..files import check_output, write_text
@@ -25,7 +26,6 @@ from ..sim.metrics import evaluate
 from ..sim.output import SAMPLE_SUFFIXES, write_samples
 from ..sim.simulate import Integrator, SimulationDiverged, simulate
 from ..sim.trajectory import default_square
-from ..study.scenarios import paper_interpretation
 from .common import (add_arm_arguments, add_robot_arguments, add_set_argument,
                      add_space_arguments, arm_model, declared_changes, number_list,
                      positive_int, robot_from_args, robot_gains)
@@ -137,16 +137,13 @@ def run(args: argparse.Namespace) -> int:
     out = check_output(args.out, SAMPLE_SUFFIXES, "--out") if args.out else None
     plot = check_output(args.plot, (".png",), "--plot") if args.plot else None
     gains, file_reference, changes = _settings(args)
-    interp = paper_interpretation()
-    reading = interp.for_law(gains.law.name) if gains.law.name in interp.readings else None
-    ref = file_reference or (reading.reference if reading else ReferenceSettings())
+    # the defaults are the law's and the reference model's own (the paper's, presets)
+    ref = file_reference or ReferenceSettings()
     reference = ReferenceSettings(args.form or ref.form, args.wn if args.wn is not None else
                                   ref.wn, args.xi if args.xi is not None else ref.xi,
                                   args.reference_start or ref.initial)
     if args.tracks:
         changes["tracks"] = Tracks(args.tracks)
-    elif not args.gains and reading is not None:
-        changes["tracks"] = reading.tracks
     gains = dataclasses.replace(gains, **changes)
     model = arm_model(args.model, args)
     if args.trajectory:
@@ -162,7 +159,7 @@ def run(args: argparse.Namespace) -> int:
         path = default_square(model.params if args.params else None, args.side,
                               args.repetitions or 1)
     try:
-        result = simulate(model, path, gains, reference, elbow=args.elbow or interp.elbow,
+        result = simulate(model, path, gains, reference, elbow=args.elbow or PAPER_ELBOW,
                           integrator=args.integrator, t_end=args.t_end, initial=args.initial,
                           dt_out=args.dt_out)
     except SimulationDiverged as err:       # the samples up to the divergence, kept

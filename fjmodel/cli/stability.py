@@ -8,10 +8,11 @@ import json
 import numpy as np
 
 from ..control.analysis import kd_limit, stability_map
+from ..control import presets
 from ..control.presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING, PAPER_KP, PAPER_KV
+from ..core.kinematics import Elbow
 from ..files import check_output
 from ..sim.trajectory import default_square, path_configurations
-from ..study.scenarios import paper_interpretation
 from .common import (add_arm_arguments, add_joint_law_arguments, add_robot_arguments,
                      add_space_arguments, robot_gains,
                      arm_model, joint_start, positive_int, robot_from_args)
@@ -74,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
         label += f" ({args.params})"
     path = default_square(model.params if args.params else None, args.side)
     q = path_configurations(path, tuple(lk.length for lk in model.params.links),
-                            paper_interpretation().elbow, args.points)
+                            Elbow(presets.PAPER_ELBOW), args.points)
     extra = {"kn": args.kn, "gc": args.gc}
     if not 0 <= args.check <= 50:
         raise ValueError(f"--check {args.check}: allowed range [0, 50] grid points")
@@ -84,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     checks, t_check = [], min(path.duration, 10.0)
     if args.check:
         from ..sim.stability_check import check_map
-        checks = check_map(model, m, path, args.check, t_check, paper_interpretation().elbow,
+        checks = check_map(model, m, path, args.check, t_check, Elbow(presets.PAPER_ELBOW),
                            **extra)
     if plot:
         from ..sim.plots import stability_maps_figure

@@ -19,7 +19,8 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
                    help="a Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a local "
                         "cluster of --workers processes)")
     p.add_argument("--workers", type=positive_int, default=2)
-    p.add_argument("--batch-size", type=positive_int, default=25)
+    p.add_argument("--batch-size", type=positive_int, default=None,
+                   help="runs per task (default: runs / 16 within [25, 100])")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
 

@@ -75,9 +75,52 @@ def to_sympy(expr: ca.SX, symbols: dict[str, sp.Symbol] | None = None) -> sp.Exp
     return walk(expr[0, 0] if expr.is_dense() else ca.densify(expr)[0, 0])
 
 
+#: bump when ``simplify_entry``'s algorithm changes (its cached results are keyed by it)
+SIMPLIFY_VERSION = 1
+
+
 def simplify_entry(expr: sp.Expr, collect_on: list[sp.Symbol]) -> sp.Expr:
     """Expand, cancel sin² + cos², then the shorter of: collected on ``collect_on`` (the
-    masses, as eq. 5 is written) or factored (as eq. 6 is written)."""
+    masses, as eq. 5 is written) or factored (as eq. 6 is written).
+
+    The result is cached on disk (``files.cache_root()`` / equations, keyed by the entry,
+    ``collect_on``, sympy's version and ``SIMPLIFY_VERSION``): a 3-link nonlinear arm's
+    51 entries take 9 s to simplify the first time and a fraction of a second after."""
+    import hashlib
+    key = hashlib.sha256("\n".join([sp.srepr(expr), sp.srepr(list(collect_on)),
+                                    sp.__version__, str(SIMPLIFY_VERSION)]).encode()
+                         ).hexdigest()[:32]
+    cached = _cached(key)
+    if cached is not None:
+        return cached
+    out = _simplify(expr, collect_on)
+    _store(key, out)
+    return out
+
+
+def _cache_file(key: str):
+    from ..files import cache_root
+    return cache_root() / "equations" / f"{key}.txt"
+
+
+def _cached(key: str) -> sp.Expr | None:
+    try:
+        return sp.sympify(_cache_file(key).read_text(encoding="utf-8"))
+    except (OSError, ValueError, SyntaxError, TypeError, sp.SympifyError):
+        return None                      # absent, unreadable or damaged: simplified again
+
+
+def _store(key: str, expr: sp.Expr) -> None:
+    from ..files import write_text
+    path = _cache_file(key)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_text(path, sp.srepr(expr))
+    except OSError:
+        pass                             # an unwritable cache costs time, never a result
+
+
+def _simplify(expr: sp.Expr, collect_on: list[sp.Symbol]) -> sp.Expr:
     e = sp.expand(expr, power_exp=False)
     if e.has(sp.sin, sp.cos):       # trigsimp costs ~0.4 s on a friction law it cannot change
         e = sp.expand(sp.trigsimp(e), power_exp=False)

@@ -19,6 +19,7 @@ Function serves every parameter set; the symbolic derivation is cached per
 from __future__ import annotations
 
 import dataclasses
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -786,8 +787,8 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
     1.0
     """
     kind = ModelKind.parse(kind)
-    from .chain import Robot
-    if isinstance(params, Robot):              # a spatial chain (core.spatial)
+    chain = sys.modules.get(f"{__package__}.chain")   # no Robot exists before it is imported
+    if chain is not None and isinstance(params, chain.Robot):   # a spatial chain (core.spatial)
         if rotor_inertia is False:
             raise ValueError("a spatial robot's rigid model carries the rotors' N² J_m "
                              "whenever it has drives")

@@ -29,10 +29,26 @@ import numpy as np
 
 from ..control.closed_loop import ClosedLoop
 
+try:
+    import fcntl
+except ImportError:                                       # pragma: no cover (Windows)
+    fcntl = None
+
 __all__ = ["CompiledLoop", "compiled_loop", "compiled_ode", "cache_dir", "compiler", "CompileError",
            "COMPILER_FLAGS", "unavailable_reason"]
 
 COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
+#: a generated source beyond this many characters is built at -O1 (a Slotine–Li loop of a
+#: 7-joint robot, 0.55 MB: 10.3 s at -O2, 6.4 s at -O1; the same arithmetic, no
+#: floating-point option changes, so the same numbers)
+LARGE_SOURCE = 300_000
+
+
+def compiler_flags(source: str) -> tuple[str, ...]:
+    """``COMPILER_FLAGS``, at -O1 for a source beyond ``LARGE_SOURCE`` characters."""
+    if len(source) > LARGE_SOURCE:
+        return ("-O1",) + COMPILER_FLAGS[1:]
+    return COMPILER_FLAGS
 _SOURCE = Path(__file__).parent / "native" / "dopri5.c"
 #: why the compiled path is unavailable, once known (the notice is printed once)
 _UNAVAILABLE: list[str] = []
@@ -43,9 +59,9 @@ class CompileError(RuntimeError):
 
 
 def cache_dir() -> Path:
-    """Where compiled closed loops are kept (``FJMODEL_CACHE``, else ~/.cache/fjmodel)."""
-    root = os.environ.get("FJMODEL_CACHE") or Path.home() / ".cache" / "fjmodel"
-    return Path(root) / "compiled"
+    """Where compiled closed loops are kept (``files.cache_root()`` / compiled)."""
+    from ..files import cache_root
+    return cache_root() / "compiled"
 
 
 @lru_cache(maxsize=None)
@@ -57,9 +73,17 @@ def compiler() -> str | None:
     return None
 
 
+@lru_cache(maxsize=None)
 def _version(cc: str) -> str:
-    r = subprocess.run([cc, "--version"], capture_output=True, text=True)
-    return r.stdout.splitlines()[0] if r.returncode == 0 and r.stdout else cc
+    """The compiler's identity in the cache key: its resolved binary, size and time (a
+    ``--version`` subprocess at every process start cost ~10 ms; an upgrade replaces the
+    binary, so the key changes with it)."""
+    path = os.path.realpath(shutil.which(cc) or cc)
+    try:
+        st = os.stat(path)
+    except OSError:
+        return cc
+    return f"{path}:{st.st_size}:{st.st_mtime_ns}"
 
 
 def _kernel_source(*functions: tuple[ca.Function, str]) -> str:
@@ -94,6 +118,8 @@ class CompiledLoop:
         lib.fj_integrate.argtypes = [dp, ctypes.c_int, dp, dp, dp, ctypes.c_int, dp,
                                      ctypes.c_int, dp, ctypes.c_double, ctypes.c_double,
                                      ctypes.c_double, ctypes.c_long, dp, dp, ip, dp, lp]
+        lib.fj_sample_peaks.restype = None
+        lib.fj_sample_peaks.argtypes = [ctypes.c_int, dp, ctypes.c_int, ip, dp, dp]
         if hasattr(lib, "fj_outputs"):
             lib.fj_outputs.restype = ctypes.c_int
             lib.fj_outputs.argtypes = [ctypes.c_int, dp, dp, dp, ctypes.c_int, dp, dp, dp, dp,
@@ -101,17 +127,21 @@ class CompiledLoop:
         object.__setattr__(self, "_lib", lib)
 
     def integrate(self, x0, segments: np.ndarray, P, t_samples, rtol: float, atol: float,
-                  h_max: float = np.inf, max_steps: int = 50_000_000, y_bound=None):
+                  h_max: float = np.inf, max_steps: int = 50_000_000, y_bound=None,
+                  out: np.ndarray | None = None):
         """(status, X at the samples reached, t_stop, number of right-hand sides) for the
         segment rows [a, b, c...]; ``y_bound``: |X_i| past which an accepted step stops the
-        run (status 4, the offending state last; default none)."""
+        run (status 4, the offending state last; default none); ``out``: a C-contiguous
+        (samples + 1, nx) array to write X into (many runs reuse one: no allocation)."""
         dp = ctypes.POINTER(ctypes.c_double)
         seg = np.ascontiguousarray(segments, dtype=float)
         a, b = np.ascontiguousarray(seg[:, 0]), np.ascontiguousarray(seg[:, 1])
         c = np.ascontiguousarray(seg[:, 2:])
         x0, P = (np.ascontiguousarray(v, dtype=float) for v in (x0, P))
         ts = np.ascontiguousarray(t_samples, dtype=float)
-        X = np.empty((len(ts) + 1, self.nx))
+        X = np.empty((len(ts) + 1, self.nx)) if out is None else out
+        if X.shape != (len(ts) + 1, self.nx) or not X.flags.c_contiguous:
+            raise ValueError(f"out must be a C-contiguous ({len(ts) + 1}, {self.nx}) array")
         bound = np.ascontiguousarray(np.full(self.nx, np.inf) if y_bound is None else
                                      np.minimum(np.asarray(y_bound, dtype=float), 1e300))
         n_out, t_stop, n_rhs = ctypes.c_int(0), ctypes.c_double(np.nan), ctypes.c_long(0)
@@ -125,13 +155,29 @@ class CompiledLoop:
         n = n_out.value
         return rc, X[:n + (1 if rc in (1, 4) else 0)], t_stop.value, n_rhs.value
 
-    def outputs(self, X, S, C, P):
-        """(tau, monitor, y_p, target) at every sample."""
+    def sample_peaks(self, X: np.ndarray, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(max |X_i| per column, max |X_a − X_b| per pair (a, b) of ``pairs``) over the
+        rows of X, in one pass in C (a NaN anywhere shows as a NaN peak)."""
+        dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+        X = np.ascontiguousarray(X, dtype=float)
+        pairs = np.ascontiguousarray(pairs, dtype=np.intc)
+        peak, pair_peak = np.empty(self.nx), np.empty(max(len(pairs), 1))
+        self._lib.fj_sample_peaks(len(X), X.ctypes.data_as(dp), len(pairs),
+                                  pairs.ctypes.data_as(ip), peak.ctypes.data_as(dp),
+                                  pair_peak.ctypes.data_as(dp))
+        return peak, pair_peak[:len(pairs)]
+
+    def outputs(self, X, S, C, P, out: tuple | None = None):
+        """(tau, monitor, y_p, target) at every sample; ``out``: the four arrays to write
+        them into ((n, ntau), (n, max(nmon, 1)), (n, 4), (n, 4), C-contiguous)."""
         dp = ctypes.POINTER(ctypes.c_double)
         n = len(X)
         X, S, C, P = (np.ascontiguousarray(v, dtype=float) for v in (X, S, C, P))
-        tau, mon = np.empty((n, self.ntau)), np.empty((n, max(self.nmon, 1)))
-        y, target = np.empty((n, 4)), np.empty((n, 4))
+        if out is None:
+            tau, mon = np.empty((n, self.ntau)), np.empty((n, max(self.nmon, 1)))
+            y, target = np.empty((n, 4)), np.empty((n, 4))
+        else:
+            tau, mon, y, target = out
         rc = self._lib.fj_outputs(n, X.ctypes.data_as(dp), S.ctypes.data_as(dp),
                                   C.ctypes.data_as(dp), C.shape[1], P.ctypes.data_as(dp),
                                   tau.ctypes.data_as(dp), mon.ctypes.data_as(dp),
@@ -148,7 +194,7 @@ def _build(source: str, sizes: dict, cc: str, target: Path) -> None:
         src.write_text(source)
         defines = [f"-D{k}={v}" for k, v in sizes.items()]
         out = Path(tmp) / target.name
-        r = subprocess.run([cc, *COMPILER_FLAGS, *defines, "-o", str(out), str(src),
+        r = subprocess.run([cc, *compiler_flags(source), *defines, "-o", str(out), str(src),
                             str(_SOURCE), "-lm"], capture_output=True, text=True)
         if r.returncode != 0:
             raise CompileError(f"compiling the closed loop failed: {r.stderr.strip()[:500]}")
@@ -188,12 +234,20 @@ def _library(cc: str, name: str, source: str, sizes: dict) -> Path | None:
     """The shared library of ``source`` with the integrator, built once into the cache
     (keyed by the source, the integrator's, the compiler and its flags), or None."""
     key = hashlib.sha256("\n".join([source, _SOURCE.read_text(), _version(cc),
-                                    " ".join(COMPILER_FLAGS), repr(sorted(sizes.items()))])
+                                    " ".join(compiler_flags(source)),
+                                    repr(sorted(sizes.items()))])
                          .encode()).hexdigest()[:24]
     library = cache_dir() / f"{name}-{key}.so"
     if not library.is_file():
         try:
-            _build(source, sizes, cc, library)
+            library.parent.mkdir(parents=True, exist_ok=True)
+            # one build per library: a process that finds another building it waits for
+            # that build (test workers, sweep workers) instead of compiling it again
+            with open(library.with_suffix(".lock"), "w") as lock:
+                if fcntl is not None:
+                    fcntl.flock(lock, fcntl.LOCK_EX)
+                if not library.is_file():
+                    _build(source, sizes, cc, library)
         except OSError as err:
             return _unavailable(f"cannot write the compiled closed loop into {library.parent} "
                                 f"({err.strerror or err}); set FJMODEL_CACHE to a writable "

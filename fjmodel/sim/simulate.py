@@ -267,18 +267,37 @@ class _Checker:
         out[n:2 * n] = out[3 * n:4 * n] = self.bounds.max_rate
         return out
 
+    def torsion_pairs(self) -> np.ndarray:
+        """The (q_m,i, q_i) column pairs of X whose difference is a torsion."""
+        n = self.n
+        return np.array([(2 * n + i, i) for i in range(n)])
+
+    def cleared(self, X: np.ndarray, err: np.ndarray, ke: np.ndarray, loop=None) -> bool:
+        """True when the whole run is inside its bounds (the usual case), in one pass per
+        quantity: |X| per column (a NaN or an infinity anywhere shows in its column's
+        peak), the torsions, the tracking error, the gains. ``loop``: a compiled loop, whose
+        C takes the peaks of X in one pass (numpy's column passes over a sample-major X
+        cost ten times as much)."""
+        n, b = self.n, self.bounds
+        if loop is not None:
+            peak, torsion = loop.sample_peaks(X, self.torsion_pairs())
+            torsion = torsion.max()
+        else:                            # columns contiguous: each reduction one pass
+            Xt = np.ascontiguousarray(X.T)
+            peak = np.maximum(Xt.max(axis=1), -Xt.min(axis=1))
+            torsion = np.abs(Xt[2 * n:3 * n] - Xt[:n]).max()
+        return bool(np.isfinite(peak).all() and max(peak[n:2 * n].max(), peak[3 * n:4 * n].max())
+                    <= b.max_rate and torsion <= b.max_torsion
+                    and not err.max(initial=-np.inf) > b.max_error and not (
+                        self.law.monitor_bound and ke.shape[1] and
+                        np.abs(ke).max() > b.max_gain))
+
     def first_violation(self, t: np.ndarray, X: np.ndarray, err: np.ndarray,
                         ke: np.ndarray) -> tuple[int, str] | None:
+        if self.cleared(X, err, ke):
+            return None
         n, b = self.n, self.bounds
         x = X[:, :4 * n]
-        # one pass per quantity over the whole run first: a run inside its bounds (the
-        # usual case) is cleared without locating anything
-        peak = np.abs(x).max(axis=0)
-        if np.isfinite(X).all() and max(peak[n:2 * n].max(), peak[3 * n:].max()) <= \
-                b.max_rate and np.abs(x[:, 2 * n:3 * n] - x[:, :n]).max() <= b.max_torsion \
-                and not (err > b.max_error).any() and not (
-                    self.law.monitor_bound and ke.shape[1] and np.abs(ke).max() > b.max_gain):
-            return None
         rates = np.maximum(np.abs(x[:, n:2 * n]).max(axis=1), np.abs(x[:, 3 * n:]).max(axis=1))
         tests = [
             (~np.isfinite(X).all(axis=1), "non-finite state"),

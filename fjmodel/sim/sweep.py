@@ -71,10 +71,18 @@ from ..core.choices import Range
 from ..files import input_path, read_toml, replacing, write_text
 
 __all__ = ["Distribution", "SweepSpec", "load_sweep", "run_one", "run_batch", "sweep",
-           "SweepResult", "read_results", "BATCH_SIZE"]
+           "SweepResult", "read_results", "BATCH_SIZE", "batch_size_for"]
 
 #: runs per Dask task (large enough to amortize scheduling, small enough to balance)
 BATCH_SIZE = 25
+
+
+def batch_size_for(runs: int) -> int:
+    """Runs per task by default: ``runs`` / 16 within [BATCH_SIZE, 100] (a task costs the
+    client a Parquet part and the cluster a round trip, ~20 ms on two cores: few large
+    batches for a long sweep, enough of them to keep every worker busy for a short one);
+    a function of ``runs`` alone, so a resumed sweep cuts its batches the same way."""
+    return min(100, max(BATCH_SIZE, runs // 16))
 _KINDS = {"uniform": 2, "normal": 2, "lognormal": 2, "choice": None, "fixed": 1}
 _TARGETS = ("joints", "links", "rotors", "friction", "motor_friction", "gains", "reference",
             "gravity")
@@ -543,9 +551,60 @@ def _robot_metrics(m) -> dict:
 
 
 def run_batch(spec: SweepSpec, batch: int, size: int = BATCH_SIZE) -> list[dict]:
-    """The rows of batch ``batch`` (runs batch·size … min(runs, (batch+1)·size) − 1)."""
+    """The rows of batch ``batch`` (runs batch·size … min(runs, (batch+1)·size) − 1): an
+    arm's runs through one ``batch.RunBatch`` (the loop compiled and the path prepared once,
+    the figures vectorised over the batch; a run alone gives the same row bit for bit),
+    a run it hands back (diverged, refused) and a robot's through ``run_one``."""
     first = batch * size
-    return [run_one(spec, k) for k in range(first, min(spec.runs, first + size))]
+    indices = range(first, min(spec.runs, first + size))
+    if spec.urdf is None:
+        runner = _runner(spec)
+        if runner is not None:
+            return _batched(spec, runner, indices)
+    return [run_one(spec, k) for k in indices]
+
+
+def _runner(spec: SweepSpec):
+    """The worker's ``RunBatch`` of the sweep's loop (None without a C compiler)."""
+    return _load_runner(spec.params, spec.gains, spec.trajectory, spec.controller, spec.laps,
+                        tuple(sorted(spec.inputs().items())), spec.model, spec.t_end,
+                        spec.rtol, spec.atol)
+
+
+@lru_cache(maxsize=8)
+def _load_runner(params_file, gains_file, trajectory_file, controller, laps, contents, model,
+                 t_end, rtol, atol):
+    from ..core.models import build_model
+    from .batch import RunBatch
+    params, settings, reference, path = _load_base(params_file, gains_file, trajectory_file,
+                                                   controller, laps, contents)
+    base = build_model(model, params)
+    try:
+        return RunBatch(base, path, settings, reference, t_end=t_end, rtol=rtol, atol=atol)
+    except ValueError:               # no C compiler: each run through simulate's fallback
+        return None
+
+
+def _batched(spec: SweepSpec, runner, indices) -> list[dict]:
+    from ..core.models import build_model
+    from .batch import Draw
+    rows, draws, slots = [], [], []
+    for k in indices:
+        values = _draw(spec, k)
+        row = {"run": k, "seed": spec.seed, **{f"vary:{n}": v for n, v in values.items()},
+               "status": "ok", "diverged_at_s": math.nan, "cause": ""}
+        try:
+            params, settings, reference = _apply(spec, values)
+            draws.append(Draw(build_model(spec.model, params), settings, reference))
+        except ValueError as err:
+            rows.append({**row, "status": "invalid", "cause": str(err), **_metrics(None)})
+            continue
+        slots.append(len(rows))
+        rows.append(row)
+    for slot, figures in zip(slots, runner.run(draws)):
+        rows[slot] = {**rows[slot], **figures} if figures is not None else \
+            run_one(spec, rows[slot]["run"])          # simulate names why
+    return rows
 
 
 def _part(out: Path, batch: int) -> Path:
@@ -607,7 +666,7 @@ def _progress(done: int, total: int, diverged: int, t0: float, stream) -> None:
 
 
 def sweep(spec: SweepSpec, out, *, scheduler: str | None = None, client=None,
-          n_workers: int = 2, batch_size: int = BATCH_SIZE, progress=True,
+          n_workers: int = 2, batch_size: int | None = None, progress=True,
           figure: bool = True) -> SweepResult:
     """Run the sweep on Dask into the folder ``out`` (resuming what is there), then write
     ``summary.json`` (and ``histogram.png``).
@@ -625,7 +684,7 @@ def sweep(spec: SweepSpec, out, *, scheduler: str | None = None, client=None,
     n_workers : int, optional
         The local cluster's processes (default 2).
     batch_size : int, optional
-        Runs per task (default 25).
+        Runs per task (default ``batch_size_for(spec.runs)``: 25 to 100).
     progress : bool or stream, optional
         Show progress (on stderr, or the stream given).
     figure : bool, optional
@@ -642,6 +701,8 @@ def sweep(spec: SweepSpec, out, *, scheduler: str | None = None, client=None,
     if not isinstance(spec, SweepSpec):
         raise ValueError(f"spec must be a SweepSpec (load_sweep(file)); got "
                          f"{type(spec).__name__}")
+    if batch_size is None:
+        batch_size = batch_size_for(spec.runs)
     if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
         raise ValueError(f"batch_size = {batch_size!r}: allowed an integer >= 1")
     out = Path(out)

@@ -191,6 +191,28 @@ int fj_integrate(const double *x0, int n_seg, const double *seg_a, const double 
   return 0;
 }
 
+/* Over the n samples X (n x NX, row-major, one pass): peak[i] = max |X_k,i| and
+ * pair_peak[p] = max |X_k,pairs[2p] - X_k,pairs[2p+1]| (a torsion); a NaN anywhere makes
+ * its peak NaN. What a run's divergence check reads of its samples, without the strided
+ * column passes of numpy. */
+static double peak_of(double peak, double v) {
+  v = fabs(v);
+  return peak != peak || v != v || v > peak ? (peak != peak ? peak : v) : peak;
+}
+
+void fj_sample_peaks(int n, const double *X, int n_pairs, const int *pairs, double *peak,
+                     double *pair_peak) {
+  int k, i;
+  for (i = 0; i < NX; ++i) peak[i] = 0.0;
+  for (i = 0; i < n_pairs; ++i) pair_peak[i] = 0.0;
+  for (k = 0; k < n; ++k) {
+    const double *x = X + (long)k * NX;
+    for (i = 0; i < NX; ++i) peak[i] = peak_of(peak[i], x[i]);
+    for (i = 0; i < n_pairs; ++i)
+      pair_peak[i] = peak_of(pair_peak[i], x[pairs[2 * i]] - x[pairs[2 * i + 1]]);
+  }
+}
+
 #ifdef FJ_OUTPUTS
 /* Every output at every sample: tau (n x FJ_NTAU), monitor (n x FJ_NMON), y_p and the
  * tracked signal (n x 4), from X (n x NX), the local times S and segment parameters C
