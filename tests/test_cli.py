@@ -154,18 +154,20 @@ def test_version(capsys):
 
 
 @pytest.mark.parametrize("wing", ["core", "control", "sim", "study", "codegen", "files",
-                                  "testing"])
+                                  "schema", "testing"])
 def test_a_wing_loads_no_higher_wing_at_run_time(wing):
     """Each wing with every module of it imported, in a fresh interpreter: sys.modules
     holds no higher wing (``import fjmodel`` is lazy, so nothing comes through it)."""
     import json
     import subprocess
     import sys
-    allowed = {"core": {"core", "files"}, "control": {"core", "files", "control"},
-               "sim": {"core", "files", "control", "sim"},
-               "study": {"core", "files", "control", "sim", "study", "testing"},
-               "codegen": {"core", "files", "control", "sim", "codegen", "testing"},
-               "files": {"files"}, "testing": {"core", "files", "testing"}}
+    base = {"files", "schema"}                  # the lowest: every wing may load them
+    allowed = {"core": base | {"core"}, "control": base | {"core", "control"},
+               "sim": base | {"core", "control", "sim"},
+               "study": base | {"core", "control", "sim", "study", "testing"},
+               "codegen": base | {"core", "control", "sim", "codegen", "testing"},
+               "files": {"files"}, "schema": {"schema"},
+               "testing": base | {"core", "testing"}}
     code = (f"import importlib, json, pkgutil, sys\nimport fjmodel.{wing} as W\n"
             "for m in pkgutil.iter_modules(getattr(W, '__path__', [])):\n"
             f"    importlib.import_module('fjmodel.{wing}.' + m.name)\n"
@@ -238,3 +240,24 @@ def test_simulate_set_changes_a_declared_setting(capsys):
     with pytest.raises(SystemExit) as exit_:             # argparse's one-line usage error
         main(["simulate", "--model", "linear", "--controller", "nonadaptive", "--set", "kv"])
     assert exit_.value.code == 2 and "expected NAME=VALUE" in capsys.readouterr().err
+
+
+def test_one_rotor_coupling_rule_at_every_entry_point(capsys, tmp_path):
+    """The nonlinear model's rotor coupling is ModelKind.default_coupling_for at every
+    entry point: the paper's printed one on the paper's arm (the API, the CLI, the export
+    agree), the energy-consistent one on any other arm."""
+    import fjmodel as fj
+    from fjmodel.codegen.registry import ExportConfig
+    from fjmodel.core.energies import PAPER_ROTOR_COUPLING, RotorCoupling
+    assert fj.build_model("nonlinear").rotor_coupling is PAPER_ROTOR_COUPLING
+    assert fj.build_model("nonlinear", fj.paper_parameters()).rotor_coupling is \
+        PAPER_ROTOR_COUPLING
+    other = fj.paper_parameters().with_joints(a1=50.0)
+    assert fj.build_model("nonlinear", other).rotor_coupling is RotorCoupling.ENERGY
+    assert fj.build_model("nonlinear", n_links=3).rotor_coupling is RotorCoupling.ENERGY
+    assert ExportConfig.paper().nonlinear_coupling is PAPER_ROTOR_COUPLING
+    assert ExportConfig.for_arm(other).nonlinear_coupling is RotorCoupling.ENERGY
+    assert main(["simulate", "--model", "nonlinear", "--controller", "msac", "--t-end", "1",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["settings"]["rotor_coupling"] == \
+        PAPER_ROTOR_COUPLING.value

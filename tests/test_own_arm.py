@@ -288,7 +288,8 @@ def test_gains_files(tmp_path):
     f = fj.save_settings(gains, tmp_path / "g.toml", ref)
     assert fj.load_settings(f) == (gains, ref)
     for text, msg in (('law = "pid"', "unknown controller 'pid'"),
-                      ('law = "msac"\n[gains]\nkp = 1.0', "unknown key 'kp' for the msac law"),
+                      ('law = "msac"\n[gains]\nkp = 1.0',
+                       r"gains \(the msac law\): unknown key 'kp'; allowed keys: gamma_di"),
                       ('law = "msac"\n[gains]\nsigma_p = 2.0', "sigma_p = 2 is out of range"),
                       ('[gains]\nkp = 1.0', "missing key 'law'"),
                       ('law = "nonadaptive"\n[reference]\nwn = -1', "wn = -1 is out of range")):

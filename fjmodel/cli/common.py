@@ -2,16 +2,16 @@
 
 Every command that builds a model takes ``--params FILE.toml`` (your arm,
 ``fjmodel.load_parameters``); without it the model is the paper's arm, the paper preset:
-its parameters, Spong's k from ``--stiffness``, and for the nonlinear model the paper's
-printed rotor coupling (``presets.PAPER_NONLINEAR_COUPLING``). A file's arm uses the
-energy-consistent coupling unless ``--rotor-coupling`` says otherwise.
+its parameters and Spong's k from ``--stiffness``. The rotor coupling of the nonlinear
+model follows the one rule ``build_model`` does (``ModelKind.default_coupling_for``): the
+paper's printed one on the paper's arm, the energy-consistent one on a file's arm, unless
+``--rotor-coupling`` says otherwise.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from ..control import presets
 from ..core.energies import RotorCoupling
 
 __all__ = ["positive_int", "paper_model", "add_arm_arguments", "arm_model", "arm_parameters",
@@ -169,11 +169,9 @@ def arm_model(kind: str, args: argparse.Namespace):
     """The model ``kind`` of the arm the options name (``--params`` or the paper's)."""
     from ..core.models import build_model
 
-    coupling = getattr(args, "rotor_coupling", None)
+    coupling = getattr(args, "rotor_coupling", None)   # None: ModelKind.default_coupling_for
     params = arm_parameters(args)
     if params is None:
-        if coupling is None and kind == "nonlinear":
-            coupling = presets.PAPER_NONLINEAR_COUPLING
         return paper_model(kind, getattr(args, "stiffness", None), coupling)
     if getattr(args, "stiffness", None) is not None:
         raise ValueError("--stiffness sets the paper's arm; a --params arm has its joint "

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..control import presets
 from ..core.energies import RotorCoupling
 from ..core.equations import equations_text
 from ..core.models import Features, ModelKind, build_model
@@ -43,10 +42,8 @@ def run(args: argparse.Namespace) -> int:
     if args.entry is not None:
         raise ValueError("--entry goes with --urdf (a planar arm's equations print whole)")
     params = arm_parameters(args)
-    coupling = args.rotor_coupling
+    coupling = args.rotor_coupling        # None: ModelKind.default_coupling_for, one rule
     if params is None:
-        if coupling is None and args.model == "nonlinear":
-            coupling = presets.PAPER_NONLINEAR_COUPLING
         model = build_model(args.model, n_links=args.n_links or 2, rotor_coupling=coupling)
     else:
         if args.n_links is not None and args.n_links != params.n_links:

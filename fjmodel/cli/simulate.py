@@ -182,8 +182,7 @@ def run(args: argparse.Namespace) -> int:
                 "params": args.params or "paper", "n_links": model.n_links,
                 "joints": _joint_record(model), "rotor_coupling": model.rotor_coupling.value,
                 "tracks": gains.tracks.value, "gains": _gain_record(gains),
-                "reference": {"form": reference.form.value, "wn": reference.wn,
-                              "xi": reference.xi, "initial": reference.initial.value},
+                "reference": reference.as_dict(),
                 "path": path.name, "elbow": result.elbow.value,
                 "integrator": result.integrator.value}
     if out:

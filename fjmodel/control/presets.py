@@ -17,8 +17,11 @@ checks that the two agree):
 * the reference model of eq. (49): a second-order filter of x_d, y_d with the ω_n and ξ
   below, started at rest on the first corner.
 
-This module holds numbers and names only (no imports), so every wing may read it.
+This module holds numbers and names only (it imports one name of ``core``, the lowest
+wing), so every wing above core may read it.
 """
+
+from ..core.energies import PAPER_ROTOR_COUPLING
 
 #: MSAC adaptation, eqs. (42)-(43): Γ_pp = Γ_pi = 150, Γ_dp = Γ_di = 25
 PAPER_GAMMA_PP = 150.0
@@ -56,6 +59,7 @@ NULL_SPACE_DAMPING = 10.0
 #: (``composite.gravity_term``; the paper's arm is horizontal)
 GRAVITY_COMPENSATION = 1.0
 
-#: the rotor coupling of the paper's nonlinear model: eq. (16) as printed
-#: (``core.energies.RotorCoupling``; a model built without one uses ``energy``)
-PAPER_NONLINEAR_COUPLING = "as_printed"
+#: the rotor coupling of the paper's nonlinear model: eq. (16) as printed (declared in
+#: ``core.energies``; ``ModelKind.default_coupling_for`` is the rule at every entry point:
+#: this on the paper's arm, ``energy`` on any other)
+PAPER_NONLINEAR_COUPLING = PAPER_ROTOR_COUPLING.value

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
@@ -89,6 +90,23 @@ class DeclaredSettings:
     def pack(self) -> np.ndarray:
         """The packed settings g, in the declared order (``Law.settings``)."""
         return np.array([getattr(self, s.name) for s in declared_settings(type(self))])
+
+    def as_dict(self) -> dict:
+        """Every field, JSON- and TOML-ready (a choice by its value), in field order: what
+        a record or a file of these settings holds (``from_dict`` reads it back)."""
+        return {f.name: getattr(self, f.name).value if isinstance(getattr(self, f.name), Enum)
+                else getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_dict(cls, d: dict):
+        """The settings of an ``as_dict`` mapping (the checks as the constructor's).
+
+        Parameters
+        ----------
+        d : dict
+            ``as_dict``'s mapping (or a subset: the rest keep their defaults).
+        """
+        return cls(**d)
 
 #: order of the task-space signals u_m, y_m, y_p, e_y (eqs. 48–50)
 TASK_SIGNAL = ("x", "y", "xdot", "ydot")

@@ -31,17 +31,25 @@ True
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 
 from ..files import input_path, read_toml, write_text
+from ..schema import Reader, toml_line
 from .law import law_named, registered_laws
-from .settings import ReferenceForm, ReferenceSettings, ReferenceStart, Tracks
+from .settings import ReferenceSettings, declared_settings
 
 __all__ = ["load_settings", "save_settings", "settings_from_dict"]
 
 _TOP = {"law", "tracks", "gains", "reference"}
-_REFERENCE = {"form", "wn", "xi", "initial"}
+#: the [reference] keys: ReferenceSettings' fields, in their order
+_REFERENCE_ORDER = tuple(f.name for f in dataclasses.fields(ReferenceSettings))
+_REFERENCE = set(_REFERENCE_ORDER)
+
+
+def _note(declared, name: str) -> str:
+    """A declared setting's symbol and unit, the comment beside it in the file."""
+    d = next((d for d in declared if d.name == name), None)
+    return "" if d is None else d.symbol + (f" [{d.unit}]" if d.unit else "")
 
 
 def _gain_fields(settings_type) -> list[str]:
@@ -51,55 +59,33 @@ def _gain_fields(settings_type) -> list[str]:
 
 def settings_from_dict(data: dict, source: str = "gains"):
     """(law settings, ReferenceSettings or None) from a parsed mapping."""
-    def fail(message: str) -> ValueError:
-        return ValueError(f"{source}: {message}")
-
-    if not isinstance(data, dict):
-        raise fail("expected a table at the top level")
-    unknown = sorted(set(data) - _TOP)
-    if unknown:
-        raise fail(f"unknown key {unknown[0]!r}; allowed keys: {', '.join(sorted(_TOP))}")
+    r = Reader(source)
+    r.table("", data)
+    r.keys("", data, _TOP)
     if "law" not in data:
-        raise fail(f"missing key 'law'; allowed: {', '.join(l.name for l in registered_laws())}")
+        raise r.fail("", f"missing key 'law'; allowed: "
+                     f"{', '.join(law.name for law in registered_laws())}")
     try:
         law = law_named(data["law"])
     except ValueError as err:
-        raise fail(f"law: {err}") from None
+        raise r.fail("law", str(err)) from None
     if law.settings_type is None:
-        raise fail(f"law {law.name!r} has no settings dataclass to read")
-    gains = data.get("gains", {})
-    if not isinstance(gains, dict):
-        raise fail("[gains] must be a table")
+        raise r.fail("", f"law {law.name!r} has no settings dataclass to read")
+    gains = r.table("gains", data.get("gains", {}))
     allowed = _gain_fields(law.settings_type)
-    unknown = sorted(set(gains) - set(allowed))
-    if unknown:
-        raise fail(f"gains: unknown key {unknown[0]!r} for the {law.name} law; allowed keys: "
-                   f"{', '.join(allowed)}")
-    for key, value in gains.items():
-        items = value if isinstance(value, list) else [value]
-        if not items or any(isinstance(v, bool) or not isinstance(v, (int, float))
-                            for v in items):
-            raise fail(f"gains: {key} = {value!r} is not a number (or a list of numbers)")
-    kwargs = dict(gains)
+    r.keys(f"gains (the {law.name} law)", gains, allowed)
+    kwargs = {key: r.numeric("gains", key, value) for key, value in gains.items()}
     if "tracks" in data:
         kwargs["tracks"] = data["tracks"]
     try:
         settings = law.settings_type(**kwargs)
     except ValueError as err:
-        raise fail(str(err)) from None
+        raise r.fail("", str(err)) from None
     reference = None
     if "reference" in data:
-        ref = data["reference"]
-        if not isinstance(ref, dict):
-            raise fail("[reference] must be a table")
-        unknown = sorted(set(ref) - _REFERENCE)
-        if unknown:
-            raise fail(f"reference: unknown key {unknown[0]!r}; allowed keys: "
-                       f"{', '.join(sorted(_REFERENCE))}")
-        try:
-            reference = ReferenceSettings(**ref)
-        except ValueError as err:
-            raise fail(f"reference: {err}") from None
+        ref = r.table("reference", data["reference"])
+        r.keys("reference", ref, _REFERENCE)
+        reference = r.build("reference", ReferenceSettings, **ref)
     return settings, reference
 
 
@@ -126,16 +112,6 @@ def load_settings(path):
     return settings_from_dict(data, str(path))
 
 
-def _value(v) -> str:
-    if isinstance(v, (tuple, list)):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
-    if isinstance(v, float) and math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    if isinstance(v, (ReferenceForm, ReferenceStart, Tracks)):
-        return f'"{v.value}"'
-    return repr(float(v))
-
-
 def save_settings(settings, path, reference: ReferenceSettings | None = None) -> Path:
     """Write a law's settings (and a reference model) as a gains file, atomically.
 
@@ -157,15 +133,11 @@ def save_settings(settings, path, reference: ReferenceSettings | None = None) ->
     if law is None or law.settings_type is None or not isinstance(settings, law.settings_type):
         raise ValueError(f"settings must be a law's settings (MsacGains, NonadaptiveGains, "
                          f"...); got {type(settings).__name__}")
-    out = [f'law = "{law.name}"', f'tracks = "{settings.tracks.value}"', "", "[gains]"]
-    declared = {d.name: d for d in law.declared}
-
-    def note(name: str) -> str:              # the declaration's symbol and unit
-        d = declared.get(name)
-        return "" if d is None else f"  # {d.symbol}" + (f" [{d.unit}]" if d.unit else "")
-    out += [f"{name} = {_value(getattr(settings, name))}{note(name)}" for name in
+    out = [toml_line("law", law.name), toml_line("tracks", settings.tracks), "", "[gains]"]
+    out += [toml_line(name, getattr(settings, name), _note(law.declared, name)) for name in
             _gain_fields(law.settings_type) if getattr(settings, name) is not None]
     if reference is not None:
-        out += ["", "[reference]"] + [f"{name} = {_value(getattr(reference, name))}"
-                                      for name in ("form", "wn", "xi", "initial")]
+        out += ["", "[reference]"] + [
+            toml_line(name, getattr(reference, name), _note(declared_settings(reference), name))
+            for name in _REFERENCE_ORDER]
     return write_text(Path(path), "\n".join(out) + "\n")

@@ -30,6 +30,7 @@ from .choices import Choice
 
 __all__ = [
     "RotorCoupling",
+    "PAPER_ROTOR_COUPLING",
     "link_kinetic_energy",
     "rotor_kinetic_energy",
     "rigid_rotor_kinetic_energy",
@@ -61,6 +62,11 @@ class RotorCoupling(Choice):
     ENERGY = "energy"
     EQ15_AS_PRINTED = "eq15_as_printed"
     label = classmethod(lambda cls: "rotor_coupling")
+
+
+#: the rotor coupling of the paper's nonlinear model (its numbers use eq. (16) as printed);
+#: ``control.presets.PAPER_NONLINEAR_COUPLING`` reads it (core may not read control)
+PAPER_ROTOR_COUPLING = RotorCoupling.AS_PRINTED
 
 
 def link_kinetic_energy(q, dq, lengths, masses, coms, inertias) -> ca.SX:

@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 
 from . import energies
-from .energies import RotorCoupling
+from .energies import PAPER_ROTOR_COUPLING, RotorCoupling
 from .folding import fold_powers_of_two
 from .kinematics import forward_kinematics
 from .lagrange import EquationsOfMotion, derive
@@ -52,10 +52,18 @@ class ModelKind(Choice):
 
     @property
     def default_coupling(self) -> RotorCoupling:
-        """ENERGY for the nonlinear model (physical: its kinetic energy is always positive
-        definite; the paper's printed coupling, ``as_printed``, is asked for by name, as
-        the paper preset does), Spong's NONE otherwise."""
-        return RotorCoupling.ENERGY if self is ModelKind.NONLINEAR else RotorCoupling.NONE
+        """``default_coupling_for(paper_arm=False)``: an arm other than the paper's."""
+        return self.default_coupling_for(False)
+
+    def default_coupling_for(self, paper_arm: bool) -> RotorCoupling:
+        """The one rule every entry point (``build_model``, the CLI, the export) follows:
+        Spong's NONE for the rigid and linear models; for the nonlinear model on the
+        paper's arm the paper's coupling (``energies.PAPER_ROTOR_COUPLING``: eq. (16) as
+        printed, what its numbers use), on any other arm ENERGY (physical: its kinetic
+        energy is positive definite on every arm; the printed one is not)."""
+        if self is not ModelKind.NONLINEAR:
+            return RotorCoupling.NONE
+        return PAPER_ROTOR_COUPLING if paper_arm else RotorCoupling.ENERGY
 
 
 @dataclass(frozen=True, eq=False)
@@ -762,8 +770,9 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
         Defaults to 2, or to the number of links of ``params``.
     rotor_coupling : RotorCoupling or str, optional
         ``"none"``, ``"as_printed"``, ``"energy"`` or ``"eq15_as_printed"`` (see
-        ``RotorCoupling``); defaults to ``energy`` for the nonlinear model (physical;
-        the paper's ``as_printed`` is asked for by name) and ``none`` otherwise.
+        ``RotorCoupling``); default ``ModelKind.default_coupling_for``: for the nonlinear
+        model the paper's ``as_printed`` on the paper's arm (its numbers), ``energy`` on
+        any other (physical), ``none`` for the others.
     rotor_inertia : bool, optional
         Rigid model only: add the locked rotors as reflected inertia N² J_m on each joint
         (H = M + N² J_m, eq. 37; Pinocchio's ``armature``). Default: on when the arm has
@@ -798,8 +807,8 @@ def build_model(kind: ModelKind | str, params: ArmParameters | None = None, *,
         params = paper_parameters(2 if n_links is None else n_links)
     elif n_links is not None and n_links != params.n_links:
         raise ValueError(f"n_links = {n_links} but params has {params.n_links} links")
-    coupling = kind.default_coupling if rotor_coupling is None else RotorCoupling.parse(
-        rotor_coupling)
+    coupling = kind.default_coupling_for(params == paper_parameters()) if rotor_coupling is None \
+        else RotorCoupling.parse(rotor_coupling)
     if kind is ModelKind.RIGID and coupling is not RotorCoupling.NONE:
         raise ValueError(f"rotor_coupling = {coupling.value!r} needs a flexible model; the "
                          "rigid model allows only 'none'")

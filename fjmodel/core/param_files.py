@@ -55,7 +55,7 @@ import math
 from pathlib import Path
 
 from ..files import input_path, read_toml, write_text
-from .choices import Range
+from ..schema import Reader, toml_line
 from .params import ArmParameters, Friction, FrictionScope, Joint, Link, ParameterLayout, Rotor
 
 __all__ = ["load_parameters", "save_parameters", "parameters_from_dict", "SCHEMA_VERSION"]
@@ -84,48 +84,18 @@ _TOP_KEYS = {"schema", "name", "gravity", "friction_scope", "links", "joints"}
 _REQUIRED = {"links": ("length", "mass"), "joints": ("stiffness", "rotor_inertia")}
 
 
-class _Reader:
-    """Checks one parsed file, naming it and the key in every error."""
-
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, message: str) -> ValueError:
-        return ValueError(f"{self.source}: {where}: {message}" if where else
-                          f"{self.source}: {message}")
-
-    def keys(self, where: str, table: dict, allowed) -> None:
-        unknown = sorted(set(table) - set(allowed))
-        if unknown:
-            raise self.fail(where, f"unknown key {unknown[0]!r}; allowed keys: "
-                            f"{', '.join(sorted(allowed))}")
-
-    def number(self, where: str, key: str, value, rng: Range) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(where, f"{key} = {value!r} is a {type(value).__name__}, not a "
-                            f"number; allowed range {rng.describe()}")
-        if not rng.contains(float(value)):
-            raise self.fail(where, f"{key} = {value!r} is out of range; allowed range "
-                            f"{rng.describe()}")
-        return float(value)
+class _Reader(Reader):
+    """The schema layer's reader with the arm file's own tables."""
 
     def values(self, where: str, table: dict, keys: dict) -> dict:
         return {k: self.number(where, k, v, keys[k].range) for k, v in table.items()
                 if k in keys}
 
-    def array(self, data: dict, name: str) -> list:
-        if name not in data:
-            raise self.fail("", f"missing [[{name}]]: one table per link, base to tip")
-        items = data[name]
-        if not isinstance(items, list) or not items or \
-                not all(isinstance(t, dict) for t in items):
-            raise self.fail(name, f"expected an array of tables [[{name}]], one per link")
-        return items
+    def links_or_joints(self, data: dict, name: str) -> list:
+        return self.array(data, name, "one table per link, base to tip")
 
-    def required(self, where: str, table: dict, group: str) -> None:
-        for key in _REQUIRED[group]:
-            if key not in table:
-                raise self.fail(where, f"missing key {key!r} ({_describe(group, key)})")
+    def required_of(self, where: str, table: dict, group: str) -> None:
+        self.required(where, table, _REQUIRED[group], lambda key: _describe(group, key))
 
     def friction(self, where: str, table) -> Friction:
         if not isinstance(table, dict):
@@ -134,12 +104,6 @@ class _Reader:
         v = self.values(where, table, _FRICTION_KEYS)
         return self.build(where, Friction, **{f"gamma{i}": v.get(f"gamma{i}", 0.0)
                                               for i in range(1, 7)})
-
-    def build(self, where: str, cls, **kwargs):
-        try:
-            return cls(**kwargs)
-        except ValueError as err:          # a relation between fields (core.params)
-            raise self.fail(where, str(err)) from None
 
 
 def _describe(group: str, key: str) -> str:
@@ -151,8 +115,7 @@ def parameters_from_dict(data: dict, source: str = "parameters") -> ArmParameter
     """``ArmParameters`` from a parsed schema-1 mapping (what ``load_parameters`` reads);
     ``source`` names it in errors."""
     r = _Reader(source)
-    if not isinstance(data, dict):
-        raise r.fail("", "expected a table at the top level")
+    r.table("", data)
     r.keys("", data, _TOP_KEYS)
     if "schema" in data and (isinstance(data["schema"], bool) or
                              data["schema"] != SCHEMA_VERSION):
@@ -162,11 +125,10 @@ def parameters_from_dict(data: dict, source: str = "parameters") -> ArmParameter
         raise r.fail("", f"name = {data['name']!r} must be a string")
     gravity = r.number("", "gravity", data.get("gravity", 0.0),
                        _field("ArmParameters", "gravity").range)
-    scope = data.get("friction_scope", FrictionScope.ALL.value)
-    if scope not in FrictionScope.values():
-        raise r.fail("", f"friction_scope = {scope!r}; allowed: "
-                     f"{', '.join(repr(v) for v in FrictionScope.values())}")
-    link_tables, joint_tables = r.array(data, "links"), r.array(data, "joints")
+    scope = r.choice("", "friction_scope", data.get("friction_scope", FrictionScope.ALL.value),
+                     FrictionScope)
+    link_tables, joint_tables = r.links_or_joints(data, "links"), r.links_or_joints(data,
+                                                                                     "joints")
     if len(link_tables) != len(joint_tables):
         raise r.fail("", f"{len(link_tables)} [[links]] but {len(joint_tables)} [[joints]]; "
                      "give one joint per link")
@@ -174,7 +136,7 @@ def parameters_from_dict(data: dict, source: str = "parameters") -> ArmParameter
     for i, t in enumerate(link_tables):
         where = f"links[{i}]"
         r.keys(where, t, _LINK_KEYS)
-        r.required(where, t, "links")
+        r.required_of(where, t, "links")
         v = r.values(where, t, _LINK_KEYS)
         com = v.get("com", v["length"] / 2)
         inertia = v.get("inertia", v["mass"] * v["length"] ** 2 / 12)
@@ -184,7 +146,7 @@ def parameters_from_dict(data: dict, source: str = "parameters") -> ArmParameter
     for i, t in enumerate(joint_tables):
         where = f"joints[{i}]"
         r.keys(where, t, set(_JOINT_KEYS) | _TABLES)
-        r.required(where, t, "joints")
+        r.required_of(where, t, "joints")
         v = r.values(where, t, _JOINT_KEYS)
         rotors.append(r.build(where, Rotor, inertia=v["rotor_inertia"],
                               gear_ratio=v.get("gear_ratio", 1.0),
@@ -197,7 +159,7 @@ def parameters_from_dict(data: dict, source: str = "parameters") -> ArmParameter
     try:
         return ArmParameters(tuple(links), tuple(rotors), tuple(joints), tuple(friction),
                              tuple(motor), gravity=gravity,
-                             friction_scope=FrictionScope(scope))
+                             friction_scope=scope)
     except ValueError as err:
         raise r.fail("", str(err)) from None
 
@@ -227,16 +189,10 @@ def load_parameters(path) -> ArmParameters:
     return parameters_from_dict(data, str(path))
 
 
-def _number(v: float) -> str:
-    if math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    return repr(float(v))
-
-
 def _friction_table(header: str, f: Friction) -> list[str]:
     if f.gammas == (0.0,) * 6:
         return []
-    return ["", f"[{header}]"] + [f"gamma{i} = {_number(g)}" for i, g in
+    return ["", f"[{header}]"] + [toml_line(f"gamma{i}", g) for i, g in
                                   enumerate(f.gammas, start=1)]
 
 
@@ -245,31 +201,27 @@ def parameters_to_toml(params: ArmParameters, name: str | None = None) -> str:
     out = [f"# fjmodel arm parameters (schema {SCHEMA_VERSION}); SI units; links and joints "
            "base to tip", f"schema = {SCHEMA_VERSION}"]
     if name:
-        out.append(f"name = {_quoted(name)}")
-    out.append(f"gravity = {_number(params.gravity)}    # m/s², along -y of the base frame")
+        out.append(toml_line("name", name))
+    out.append(toml_line("gravity", params.gravity, "m/s², along -y of the base frame"))
     if params.friction_scope is not FrictionScope.ALL:
-        out.append(f'friction_scope = "{params.friction_scope.value}"    # link friction '
-                   'enters the nonlinear model only')
+        out.append(toml_line("friction_scope", params.friction_scope,
+                             "link friction enters the nonlinear model only"))
     for link in params.links:
-        out += ["", "[[links]]", f"length = {_number(link.length)}",
-                f"mass = {_number(link.mass)}", f"com = {_number(link.com)}",
-                f"inertia = {_number(link.inertia)}"]
+        out += ["", "[[links]]", toml_line("length", link.length),
+                toml_line("mass", link.mass), toml_line("com", link.com),
+                toml_line("inertia", link.inertia)]
     for rotor, joint, fr, mf in zip(params.rotors, params.joints, params.friction,
                                     params.motor_friction):
-        out += ["", "[[joints]]", f"stiffness = {_number(joint.stiffness)}",
-                f"rotor_inertia = {_number(rotor.inertia)}",
-                f"gear_ratio = {_number(rotor.gear_ratio)}",
-                f"damping = {_number(joint.damping)}",
-                f"torque_limit = {_number(rotor.torque_limit)}",
-                f"a1 = {_number(joint.a1)}", f"a2 = {_number(joint.a2)}",
-                f"k_sw = {_number(joint.k_sw)}", f"a_sw = {_number(joint.a_sw)}"]
+        out += ["", "[[joints]]", toml_line("stiffness", joint.stiffness),
+                toml_line("rotor_inertia", rotor.inertia),
+                toml_line("gear_ratio", rotor.gear_ratio),
+                toml_line("damping", joint.damping),
+                toml_line("torque_limit", rotor.torque_limit),
+                toml_line("a1", joint.a1), toml_line("a2", joint.a2),
+                toml_line("k_sw", joint.k_sw), toml_line("a_sw", joint.a_sw)]
         out += _friction_table("joints.friction", fr) + \
             _friction_table("joints.motor_friction", mf)
     return "\n".join(out) + "\n"
-
-
-def _quoted(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
 
 
 def save_parameters(params: ArmParameters, path, name: str | None = None) -> Path:

@@ -348,24 +348,19 @@ def load_sweep(path) -> SweepSpec:
     -------
     SweepSpec
     """
+    from ..schema import Reader
     path = input_path(path, "load_sweep")
     data = read_toml(path)
-    known = {f.name for f in dataclasses.fields(SweepSpec)}
-    unknown = sorted(set(data) - known)
-    if unknown:
-        raise ValueError(f"{path}: unknown key {unknown[0]!r}; allowed keys: "
-                         f"{', '.join(sorted(known))}")
+    r = Reader(str(path))
+    r.keys("", data, [f.name for f in dataclasses.fields(SweepSpec)])
     vary = {}
-    for name, d in (data.get("vary") or {}).items():
+    for name, d in r.table("vary", data.get("vary") or {}).items():
         if not isinstance(d, dict) or len(d) != 1:
-            raise ValueError(f"{path}: vary.{name}: expected one distribution, e.g. "
-                             "{uniform = [200.0, 800.0]}")
+            raise r.fail(f"vary.{name}", "expected one distribution, e.g. "
+                         "{uniform = [200.0, 800.0]}")
         (kind, args), = d.items()
         args = args if isinstance(args, list) else [args]
-        try:
-            vary[name] = Distribution(kind, tuple(args))
-        except ValueError as err:
-            raise ValueError(f"{path}: vary.{name}: {err}") from None
+        vary[name] = r.build(f"vary.{name}", Distribution, kind=kind, args=tuple(args))
     base = path.parent          # file paths inside a sweep file are relative to it
     for key in ("params", "gains", "trajectory", "urdf", "drives"):
         if isinstance(data.get(key), str) and not Path(data[key]).is_absolute() and \

@@ -82,8 +82,7 @@ def scenario_record(o: Outcome) -> dict:
         "stiffness": sc.stiffness, "rotor_coupling": sc.rotor_coupling.value,
         "controller": sc.law.name, "repetitions": sc.repetitions,
         "tracks": o.reading.tracks.value,
-        "reference": {"form": ref.form.value, "wn": ref.wn, "xi": ref.xi,
-                      "initial": ref.initial.value},
+        "reference": ref.as_dict(),
         "corners": list(sc.corners),
         "overshoot_m": [round(v, 4) for v in o.quoted_overshoot],
         "overshoot_within_tolerance": [_within(a, b) for a, b in

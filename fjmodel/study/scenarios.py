@@ -51,13 +51,11 @@ class Reading:
     reference: ReferenceSettings
 
     def as_dict(self) -> dict:
-        r = self.reference
-        return {"tracks": self.tracks.value, "reference": {
-            "form": r.form.value, "wn": r.wn, "xi": r.xi, "initial": r.initial.value}}
+        return {"tracks": self.tracks.value, "reference": self.reference.as_dict()}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Reading":
-        return cls(Tracks.parse(d["tracks"]), ReferenceSettings(**d["reference"]))
+        return cls(Tracks.parse(d["tracks"]), ReferenceSettings.from_dict(d["reference"]))
 
 
 @dataclass(frozen=True)
