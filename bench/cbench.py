@@ -51,7 +51,8 @@ def build_bench(cc: str = "gcc") -> Path:
     (gen / "fj_registry.h").write_text(h)
     (gen / "fj_registry.c").write_text(c)
     exe = OUT / "fj_bench"
-    sources = [codegen_dir() / "harness" / "fj_bench.c", gen / "fj_registry.c"] + \
+    sources = [codegen_dir() / "harness" / "fj_bench.c", gen / "fj_registry.c",
+               generated_dir() / "fj_controllers.c"] + \
         [gen / f"{e.name}.c" for e in exports[-2:]]
     cmd = [cc, *STRICT, f"-I{gen}", f"-I{generated_dir()}",
            f"-I{codegen_dir() / 'harness'}", *map(str, sources), str(lib.static), "-lm",
