@@ -31,6 +31,7 @@ from .energies import PAPER_ROTOR_COUPLING, RotorCoupling
 from .folding import fold_powers_of_two
 from .kinematics import forward_kinematics
 from .lagrange import EquationsOfMotion, derive
+from .mapping import mapped
 from .choices import Choice, vector
 from .params import (ArmParameters, FrictionScope, ParameterLayout, StateLayout,
                      paper_parameters)
@@ -372,7 +373,7 @@ def _check_definite(model: "Model", samples: int = 256) -> None:
         q2 = rng.uniform(-np.pi, np.pi, (n - 1, samples))
         q2[:, 0], q2[:, 1] = 0.0, np.pi
     Q = np.vstack([np.zeros((1, q2.shape[1])), q2])
-    f = model.functions["full_mass_matrix"].map(Q.shape[1])
+    f = mapped(model.functions["full_mass_matrix"], Q.shape[1])
     Ms = np.asarray(f(Q, np.tile(model.p[:, None], (1, Q.shape[1]))))
     Ms = Ms.reshape(2 * n, Q.shape[1], 2 * n).transpose(1, 0, 2)
     eig = np.linalg.eigvalsh(Ms)

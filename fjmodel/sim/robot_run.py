@@ -31,6 +31,7 @@ from ..control.joint_space import joint_gains
 from ..control.robot_laws import (law_initial_state, law_state_size, reference_size,
                                   reference_start, robot_law)
 from ..core.choices import Range
+from ..core.mapping import mapped
 from .diverged import SimulationDiverged
 from .joint_moves import JointTrajectory, SampledJointTrajectory, segment_command
 
@@ -71,7 +72,7 @@ class RobotRun:
         """At each sample, the distance [m] of ``frame`` (default the task frame) from
         where the command puts it (the task path, for ``task_line``, ``task_circle``)."""
         frame = frame or self.model.robot.task_frame
-        f = self.model.frame_functions(frame)["position"].map(len(self.t))
+        f = mapped(self.model.frame_functions(frame)["position"], len(self.t))
         n = self.qd.shape[1]
         P = np.tile(self.model.p[:, None], (1, len(self.t)))
         return np.linalg.norm(np.asarray(f(self.x[:, :n].T, P)) -
@@ -239,7 +240,7 @@ def _run(model, gains, trajectory, t, X, C) -> RobotRun:
     evaluated on all of them at once."""
     _, out, _ = _loop(model, gains)
     nx, nr = model.state.size, reference_size(model, gains)
-    tau, qd = (np.asarray(v).T for v in out.map(len(t))(X.T, t[None, :], C.T))
+    tau, qd = (np.asarray(v).T for v in mapped(out, len(t))(X.T, t[None, :], C.T))
     return RobotRun(t, X[:, :nx], tau, qd, X[:, nx:nx + nr], X[:, nx + nr:], gains,
                     trajectory, model)
 

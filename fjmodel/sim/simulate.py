@@ -37,6 +37,7 @@ from ..control.reference import reference_initial_state
 from ..control.settings import ReferenceSettings
 from ..core.choices import Choice, Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
+from ..core.mapping import mapped
 from ..core.models import Model
 from .compiled import compiled_loop, unavailable_reason
 from .step_rule import run_step
@@ -325,9 +326,7 @@ def _cvodes(cl: ClosedLoop, grid: tuple, rtol: float, atol: float) -> ca.Functio
                           "regularity_check": True, "disable_internal_warnings": True})
 
 
-@lru_cache(maxsize=64)
-def _mapped(f: ca.Function, n: int) -> ca.Function:
-    return f.map(n)
+_mapped = mapped        # (the name the module's callers use)
 
 
 #: steps per CasADi mapaccum call: building one costs time in proportion to its length,
