@@ -348,7 +348,7 @@ def test_the_vertical_arm_from_its_file_to_compiled_c(tmp_path, capsys):
     ('[[waypoints]]\nx = 0.5\ny = 0.5\nduration = 1.0\n[[waypoints]]\nx = 0.6\ny = 0.5\n'
      'duration = 1.0', "waypoints[0]: unknown key 'duration'"),
     ('[[waypoints]]\nx = 0.5\ny = "up"\n[[waypoints]]\nx = 0.6\ny = 0.5\nduration = 1.0',
-     "waypoints[0]: y = 'up' is not a number"),
+     "waypoints[0]: y = 'up' is a str, not a number"),
     ('[[waypoints]]\nx = 0.5\ny = 0.5\n[[waypoints]]\nx = 0.6\ny = 0.5\nduration = -1.0',
      "durations[0] = -1 is out of range"),
     ('speed = 3\n[[waypoints]]\nx = 0.5\ny = 0.5', "unknown key 'speed'"),

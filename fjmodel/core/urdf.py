@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from ..files import input_path, read_toml
+from ..schema import Reader
 from .chain import DEFAULT_GRAVITY, Body, Drive, Frame, Joint3D, Robot
 from .params import Friction
 
@@ -217,61 +218,47 @@ _DRIVE_KEYS = {"stiffness", "rotor_inertia", "gear_ratio", "damping", "torque_li
                "friction", "motor_friction", "a1", "k_sw", "a_sw"}
 
 
-def _friction(source: str, where: str, table) -> Friction:
+def _friction(r: Reader, where: str, table) -> Friction:
     if not isinstance(table, dict):
-        raise ValueError(f"{source}: {where}: expected a table of gamma1 ... gamma6")
-    bad = sorted(set(table) - {f"gamma{i}" for i in range(1, 7)})
-    if bad:
-        raise ValueError(f"{source}: {where}: unknown key {bad[0]!r}; allowed gamma1 ... gamma6")
-    try:
-        return Friction(*(float(table.get(f"gamma{i}", 0.0)) for i in range(1, 7)))
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"{source}: {where}: {err}") from None
+        raise r.fail(where, "expected a table of gamma1 ... gamma6")
+    keys = [f"gamma{i}" for i in range(1, 7)]
+    r.keys(where, table, keys)
+    return r.build(where, Friction, **{k: r.numeric(where, k, table.get(k, 0.0)) for k in keys})
 
 
 def drives_from_dict(data: dict, joint_names, source: str = "drives") -> tuple:
     """One ``Drive`` per movable joint from a drives mapping (module docstring)."""
-    if not isinstance(data, dict):
-        raise ValueError(f"{source}: expected a table at the top level")
-    bad = sorted(set(data) - {"schema", "gravity", "drives", "name"})
-    if bad:
-        raise ValueError(f"{source}: unknown key {bad[0]!r}; allowed schema, name, gravity, "
-                         "drives")
+    r = Reader(source)
+    r.table("", data)
+    r.keys("", data, ("schema", "gravity", "drives", "name"))
     if data.get("schema", 1) != 1:
-        raise ValueError(f"{source}: schema = {data['schema']!r}; this fjmodel reads schema 1")
+        raise r.fail("", f"schema = {data['schema']!r}; this fjmodel reads schema 1")
     tables = data.get("drives", {})
     if not isinstance(tables, dict):
-        raise ValueError(f"{source}: [drives] must hold one table per joint")
+        raise r.fail("drives", "[drives] must hold one table per joint")
     extra = [n for n in tables if n not in joint_names]
     if extra:
-        raise ValueError(f"{source}: drives.{extra[0]}: not a movable joint of the robot; "
-                         f"they are {', '.join(joint_names)}")
+        raise r.fail(f"drives.{extra[0]}", "not a movable joint of the robot; they are "
+                     f"{', '.join(joint_names)}")
     missing = [n for n in joint_names if n not in tables]
     if missing:
-        raise ValueError(f"{source}: no [drives.{missing[0]}]: an elastic model needs a drive "
-                         "for every movable joint")
+        raise r.fail("", f"no [drives.{missing[0]}]: an elastic model needs a drive for "
+                     "every movable joint")
     out = []
     for name in joint_names:
-        t, where = tables[name], f"drives.{name}"
-        if not isinstance(t, dict):
-            raise ValueError(f"{source}: {where}: expected a table")
-        bad = sorted(set(t) - _DRIVE_KEYS)
-        if bad:
-            raise ValueError(f"{source}: {where}: unknown key {bad[0]!r}; allowed "
-                             f"{', '.join(sorted(_DRIVE_KEYS))}")
-        for key in ("stiffness", "rotor_inertia"):
-            if key not in t:
-                raise ValueError(f"{source}: {where}: missing key {key!r}")
-        try:
-            out.append(Drive(t["stiffness"], t["rotor_inertia"], t.get("gear_ratio", 1.0),
-                             t.get("damping", 0.0),
-                             _friction(source, f"{where}.friction", t.get("friction", {})),
-                             _friction(source, f"{where}.motor_friction",
-                                       t.get("motor_friction", {})),
-                             t.get("torque_limit", math.inf), t.get("a1", 0.0),
-                             t.get("k_sw", 0.0), t.get("a_sw", 1.0)))
-        except ValueError as err:
-            raise ValueError(f"{source}: {where}: {err}") from None
+        where = f"drives.{name}"
+        t = r.table(where, tables[name])
+        r.keys(where, t, _DRIVE_KEYS)
+        r.required(where, t, ("stiffness", "rotor_inertia"),
+                   lambda key: "N·m/rad" if key == "stiffness" else "kg·m²")
+        out.append(r.build(where, Drive, stiffness=t["stiffness"],
+                           rotor_inertia=t["rotor_inertia"],
+                           gear_ratio=t.get("gear_ratio", 1.0), damping=t.get("damping", 0.0),
+                           friction=_friction(r, f"{where}.friction", t.get("friction", {})),
+                           motor_friction=_friction(r, f"{where}.motor_friction",
+                                                    t.get("motor_friction", {})),
+                           torque_limit=t.get("torque_limit", math.inf), a1=t.get("a1", 0.0),
+                           k_sw=t.get("k_sw", 0.0), a_sw=t.get("a_sw", 1.0)))
     return tuple(out)
 
 

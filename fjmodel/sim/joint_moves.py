@@ -209,41 +209,28 @@ def read_joint_trajectory(file, n_joints: int | None = None) -> JointTrajectory:
     -------
     JointTrajectory
     """
+    from ..schema import Reader
     file = input_path(file, "read_joint_trajectory")
     data = read_toml(file)
     where = str(file)
-    unknown = set(data) - {"schema", "waypoints"}
-    if unknown:
-        raise ValueError(f"{where}: unknown key {sorted(unknown)[0]!r}; allowed: schema, "
-                         "waypoints")
-    pts = data.get("waypoints")
-    if not isinstance(pts, list) or not pts:
-        raise ValueError(f"{where}: at least one [[waypoints]] with q = [...] [rad]")
+    r = Reader(where)
+    r.table("", data)
+    r.keys("", data, ("schema", "waypoints"))
+    pts = r.array(data, "waypoints", "at least one, with q = [...] [rad]")
     qs, durations, dwells = [], [], []
     for i, p in enumerate(pts):
-        if not isinstance(p, dict):
-            raise ValueError(f"{where}: waypoints[{i}] must be a table")
-        bad = set(p) - {"q", "duration", "dwell"}
-        if bad:
-            raise ValueError(f"{where}: waypoints[{i}]: unknown key {sorted(bad)[0]!r}; "
-                             "allowed: q, duration, dwell")
-        if "q" not in p:
-            raise ValueError(f"{where}: waypoints[{i}]: missing key 'q' (angles [rad])")
+        at = f"waypoints[{i}]"
+        # the first waypoint is the start: it has no move (no duration) to it
+        r.keys(at, p, ("q", "dwell") if i == 0 else ("q", "duration", "dwell"))
+        r.required(at, p, ("q", "duration") if i else ("q",),
+                   lambda key: "angles [rad]" if key == "q" else "the move to it [s]")
         n = n_joints if n_joints is not None else len(np.atleast_1d(p["q"]))
-        qs.append(tuple(vector(p["q"], n, f"{where}: waypoints[{i}].q")))
-        if i and "duration" not in p:
-            raise ValueError(f"{where}: waypoints[{i}]: missing key 'duration' (the move "
-                             "to it [s])")
-        if not i and "duration" in p:
-            raise ValueError(f"{where}: waypoints[0]: unknown key 'duration' (the first "
-                             "waypoint is the start)")
+        qs.append(tuple(vector(p["q"], n, f"{where}: {at}.q")))
         if i:
-            durations.append(_number(p["duration"], f"{where}: waypoints[{i}].duration"))
-        dwells.append(_number(p.get("dwell", 0.0), f"{where}: waypoints[{i}].dwell"))
+            durations.append(r.number(at, "duration", p["duration"], _ANY))
+        dwells.append(r.number(at, "dwell", p.get("dwell", 0.0), _ANY))
     return JointTrajectory(tuple(qs), tuple(durations), tuple(dwells), name=where)
 
 
-def _number(v, what: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"{what} = {v!r} is not a number")
-    return float(v)
+#: a duration or dwell: a number (JointTrajectory checks its range)
+_ANY = Range()

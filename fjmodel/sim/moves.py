@@ -211,37 +211,34 @@ def read_path_csv(file) -> Trajectory:
 
 
 def _waypoints_from_dict(data: dict, source: str) -> Trajectory:
-    def fail(message: str) -> ValueError:
-        return ValueError(f"{source}: {message}")
-
-    unknown = sorted(set(data) - {"profile", "waypoints", "name"})
-    if unknown:
-        raise fail(f"unknown key {unknown[0]!r}; allowed keys: name, profile, waypoints")
+    from ..schema import Reader
+    r = Reader(source)
+    r.table("", data)
+    r.keys("", data, ("name", "profile", "waypoints"))
     wps = data.get("waypoints")
     if not isinstance(wps, list) or len(wps) < 2 or not all(isinstance(w, dict) for w in wps):
-        raise fail("expected at least two [[waypoints]] tables (the start, then each target)")
+        raise r.fail("", "expected at least two [[waypoints]] tables (the start, then each "
+                     "target)")
     pts, durations, dwells = [], [], []
     for i, w in enumerate(wps):
-        allowed = {"x", "y"} if i == 0 else {"x", "y", "duration", "dwell"}
-        unknown = sorted(set(w) - allowed)
-        if unknown:
-            raise fail(f"waypoints[{i}]: unknown key {unknown[0]!r}; allowed keys: "
-                       f"{', '.join(sorted(allowed))}")
-        for key in ("x", "y") + (("duration",) if i else ()):
-            if key not in w:
-                raise fail(f"waypoints[{i}]: missing key {key!r}")
-        for key, value in w.items():
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise fail(f"waypoints[{i}]: {key} = {value!r} is not a number")
-        pts.append((w["x"], w["y"]))
+        where = f"waypoints[{i}]"
+        r.keys(where, w, ("x", "y") if i == 0 else ("x", "y", "duration", "dwell"))
+        r.required(where, w, ("x", "y") + (("duration",) if i else ()),
+                   lambda key: "a number: m, or s for a duration")
+        v = {key: r.number(where, key, value, _ANY) for key, value in w.items()}
+        pts.append((v["x"], v["y"]))
         if i:
-            durations.append(w["duration"])
-            dwells.append(w.get("dwell", 0.0))
+            durations.append(v["duration"])
+            dwells.append(v.get("dwell", 0.0))
     try:
         return point_to_point(pts, durations, dwells, data.get("profile", "minimum_jerk"),
                               name=str(data.get("name", FilePath(source).name)))
     except ValueError as err:
-        raise fail(str(err)) from None
+        raise r.fail("", str(err)) from None
+
+
+#: a waypoint's coordinates and times: any finite number (point_to_point checks the rest)
+_ANY = Range()
 
 
 def read_trajectory(file) -> Trajectory:
