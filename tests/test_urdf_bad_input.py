@@ -130,3 +130,35 @@ def test_a_spatial_models_options_are_checked():
     with pytest.raises(ValueError, match="frame 'hand': the robot has"):
         m.frame_position([0.0] * 6, "hand")
     assert m.frame_functions("tool0") is m.frame_functions("tool0")    # built once
+
+
+def test_a_cached_parse_is_the_parse(tmp_path, monkeypatch):
+    """The second load of a URDF reads its cached parse (no yourdfpy, no trimesh) and gives
+    the same robot; an edited file is parsed again."""
+    import shutil
+    import subprocess
+    import sys
+
+    from fjmodel.core.urdf import example_urdf
+    monkeypatch.setenv("FJMODEL_CACHE", str(tmp_path / "cache"))
+    urdf = tmp_path / "panda.urdf"
+    shutil.copy(example_urdf("panda"), urdf)
+    code = ("import sys, numpy as np, fjmodel as fj\n"
+            f"r = fj.load_robot({str(urdf)!r}, locked=('panda_finger_joint1', "
+            "'panda_finger_joint2'))\n"
+            "print(repr([(b.name, b.mass, tuple(b.com), np.asarray(b.inertia).tolist()) "
+            "for b in r.bodies] + [(j.name, np.asarray(j.origin).tolist(), tuple(j.axis)) "
+            "for j in r.joints]))\n"
+            "print('trimesh' in sys.modules)")
+
+    def load():
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             check=True).stdout.splitlines()
+        return out[0], out[1] == "True"
+    first, parsed = load()
+    second, parsed_again = load()
+    assert first == second and parsed and not parsed_again
+    urdf.write_text(urdf.read_text().replace('<mass value="4.970684"/>',
+                                             '<mass value="5.0"/>', 1))
+    third, parsed_edit = load()
+    assert parsed_edit and third != first           # the edited file parsed, its mass read

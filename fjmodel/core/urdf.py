@@ -71,7 +71,47 @@ def example_urdf(name: str) -> Path:
     return path
 
 
+#: bump when ``_plain``'s structure changes (cached parses are keyed by it)
+_PARSE_VERSION = 1
+
+
 def _parse(path: Path):
+    """The URDF's joints and links as plain namespaces (what ``load_robot`` reads of
+    them: names, parents, types, origins, axes, mimics, inertials), parsed by yourdfpy.
+
+    A parse is cached on disk (``files.cache_root()`` / urdf, as JSON, keyed by the file's
+    bytes, yourdfpy's version and ``_PARSE_VERSION``): yourdfpy imports trimesh and scipy
+    (1.3 s of every process that reads a URDF); a cached parse takes milliseconds."""
+    import hashlib
+    import json
+    from types import SimpleNamespace
+    try:
+        version = metadata.version("yourdfpy")
+    except metadata.PackageNotFoundError:
+        raise ImportError("URDF import needs yourdfpy: pip install 'fjmodel[urdf]'") from None
+    key = hashlib.sha256(path.read_bytes() + f"\n{version}\n{_PARSE_VERSION}".encode()
+                         ).hexdigest()[:32]
+    from ..files import cache_root, write_text
+    cached = cache_root() / "urdf" / f"{key}.json"
+    try:
+        plain = json.loads(cached.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        plain = _plain(_parse_with_yourdfpy(path))
+        try:
+            cached.parent.mkdir(parents=True, exist_ok=True)
+            write_text(cached, json.dumps(plain))
+        except OSError:
+            pass                          # an unwritable cache costs time, never a result
+
+    def ns(d):
+        return None if d is None else SimpleNamespace(**d)
+    joints = [SimpleNamespace(**{**j, "mimic": ns(j["mimic"])}) for j in plain["joints"]]
+    links = [SimpleNamespace(name=lk["name"], inertial=ns(lk["inertial"]))
+             for lk in plain["links"]]
+    return SimpleNamespace(joints=joints, links=links)
+
+
+def _parse_with_yourdfpy(path: Path):
     try:
         import yourdfpy
     except ImportError:
@@ -84,6 +124,25 @@ def _parse(path: Path):
         raise ValueError(f"{path}: not a URDF yourdfpy can read "
                          f"({type(err).__name__}: {str(err).splitlines()[0][:200]})") from None
     return urdf.robot
+
+
+def _matrix(v):
+    return None if v is None else np.asarray(v, dtype=float).tolist()
+
+
+def _plain(robot) -> dict:
+    """yourdfpy's robot as JSON-ready dicts (only what ``load_robot`` reads)."""
+    def inertial(i):
+        if i is None:
+            return None
+        return {"mass": None if i.mass is None else float(i.mass),
+                "origin": _matrix(i.origin), "inertia": _matrix(i.inertia)}
+    return {"joints": [{"name": j.name, "parent": j.parent, "child": j.child, "type": j.type,
+                        "origin": _matrix(j.origin), "axis": _matrix(j.axis),
+                        "mimic": None if j.mimic is None else {"joint": j.mimic.joint}}
+                       for j in robot.joints],
+            "links": [{"name": lk.name, "inertial": inertial(lk.inertial)}
+                      for lk in robot.links]}
 
 
 class _Mass:
