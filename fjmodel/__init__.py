@@ -33,7 +33,8 @@ _LAZY = {
     **dict.fromkeys(['MSAC', 'MsacGains'], '.control.msac'),
     **dict.fromkeys(['SLI', 'SliGains'], '.control.sli'),
     **dict.fromkeys(['NONADAPTIVE', 'NonadaptiveGains'], '.control.nonadaptive'),
-    **dict.fromkeys(['ReferenceSettings', 'Tracks'], '.control.settings'),
+    **dict.fromkeys(['ReferenceSettings', 'Tracks', 'set_defaults', 'reset_defaults',
+                     'use_preset'], '.control.settings'),
     **dict.fromkeys(['load_settings', 'save_settings'], '.control.settings_files'),
     **dict.fromkeys(['RotorCoupling'], '.core.energies'),
     **dict.fromkeys(['linearize'], '.control.analysis'),
@@ -73,10 +74,12 @@ __all__ = [
     "save_parameters", "save_settings", "simulate", "square", "sweep", "SweepSpec",
     "load_sweep", "write_samples", "joint_gains", "JointMsacGains", "JointNonadaptiveGains",
     "JointTrajectory", "read_joint_trajectory", "simulate_robot", "task_line", "task_circle",
-    "task_gains", "TaskMsacGains", "TaskNonadaptiveGains",
+    "task_gains", "TaskMsacGains", "TaskNonadaptiveGains", "set_defaults", "reset_defaults",
+    "use_preset",
 ]
 
-_SUBMODULES = ("core", "control", "sim", "study", "codegen", "cli", "files", "testing")
+_SUBMODULES = ("core", "control", "sim", "study", "codegen", "cli", "files", "schema",
+               "testing")
 
 
 def __getattr__(name: str):

@@ -147,3 +147,28 @@ def test_bad_integral_bounds():
         with pytest.raises(ValueError, match="MsacGains.kd_integral_max"):
             MsacGains(kd_integral_max=bad)
     assert not MsacGains().bounded and MsacGains(kp_integral_max=3).bounded
+
+
+def test_the_defaults_table_is_read_when_settings_are_built():
+    """One defaults table (presets.defaults, the paper's preset until changed): every
+    settings object built after set_defaults takes the change, a bad key or value is one
+    line and changes nothing, reset_defaults restores the paper's."""
+    import fjmodel as fj
+    from fjmodel.control import presets
+    try:
+        fj.set_defaults({"msac.kv": 20.0, "reference.wn": 5.0, "nonadaptive.tracks": "reference"})
+        assert fj.MsacGains().kv == 20.0 and fj.NonadaptiveGains().kv == 35.0
+        assert fj.ReferenceSettings().wn == 5.0
+        assert fj.NonadaptiveGains().tracks is fj.Tracks.REFERENCE
+        kv = next(d for d in fj.MSAC.declared if d.name == "kv")
+        assert kv.default == 20.0                       # fjm laws shows the table's
+        before = dict(presets.defaults)
+        for bad, msg in (({"msac.kv": -1.0}, "defaults.msac.kv = -1 is out of range"),
+                         ({"msac.Kv": 1.0}, "unknown key 'msac.Kv'"),
+                         ({"msac.tracks": "x"}, "unknown tracked signal 'x'")):
+            with pytest.raises(ValueError, match=msg):
+                fj.set_defaults(bad)
+            assert presets.defaults == before
+    finally:
+        fj.reset_defaults()
+    assert fj.MsacGains() == fj.MsacGains(kv=35.0) and presets.defaults == presets.PAPER

@@ -286,3 +286,20 @@ def test_a_batch_is_each_draw_alone_bit_for_bit():
                 assert v == pytest.approx(ref[key], rel=1e-12, abs=0.0), key
             else:
                 assert v == ref[key] or (v != v and ref[key] != ref[key]), key
+
+
+def test_the_defaults_table_travels_to_the_workers(client):
+    """A spec made after set_defaults carries the table: its workers build its settings
+    with it, whatever their own table; a sweep file's [defaults] changes it too."""
+    import fjmodel as fj
+    from fjmodel.sim.sweep import _base
+    try:
+        fj.set_defaults({"nonadaptive.kv": 20.0})
+        spec = SweepSpec(runs=2, model="linear", controller="nonadaptive", t_end=1.0)
+    finally:
+        fj.reset_defaults()
+    assert client.submit(lambda s: _base(s)[1].kv, spec).result() == 20.0
+    assert _base(SweepSpec(runs=2, model="linear", controller="nonadaptive",
+                           defaults={"nonadaptive.kp": 5.0}))[1].kp == 5.0
+    with pytest.raises(ValueError, match="defaults: unknown key 'kv'"):
+        SweepSpec(runs=2, model="linear", defaults={"kv": 1.0})

@@ -35,10 +35,9 @@ from dataclasses import dataclass
 import casadi as ca
 
 from ..core.choices import Range
-from . import presets
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Law, LawExpressions, register
-from .settings import DeclaredSettings, Tracks, declared_settings, setting
+from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
 
 __all__ = ["MsacGains", "MSAC", "MSAC_GAIN_STATE", "MSAC_SETTINGS"]
 
@@ -88,28 +87,28 @@ class MsacGains(DeclaredSettings):
     (150.0, 20.0)
     """
 
-    gamma_pp: float = setting(presets.PAPER_GAMMA_PP, "Γ_pp", _RATE,
+    gamma_pp: float = setting("msac.gamma_pp", "Γ_pp", _RATE,
                               "adaptation rate of the proportional gains, eq. (42)")
-    gamma_pi: float = setting(presets.PAPER_GAMMA_PI, "Γ_pi", _RATE,
+    gamma_pi: float = setting("msac.gamma_pi", "Γ_pi", _RATE,
                               "adaptation rate of their integral part, eq. (43)")
-    gamma_dp: float = setting(presets.PAPER_GAMMA_DP, "Γ_dp", _RATE,
+    gamma_dp: float = setting("msac.gamma_dp", "Γ_dp", _RATE,
                               "adaptation rate of the derivative gains, eq. (42)")
-    gamma_di: float = setting(presets.PAPER_GAMMA_DI, "Γ_di", _RATE,
+    gamma_di: float = setting("msac.gamma_di", "Γ_di", _RATE,
                               "adaptation rate of their integral part, eq. (43)")
-    sigma_p: float = setting(presets.PAPER_SIGMA_P, "σ_p", _SIGMA,
+    sigma_p: float = setting("msac.sigma_p", "σ_p", _SIGMA,
                              "σ-modification leakage of the proportional gains, eq. (43)")
-    sigma_d: float = setting(presets.PAPER_SIGMA_D, "σ_d", _SIGMA,
+    sigma_d: float = setting("msac.sigma_d", "σ_d", _SIGMA,
                              "σ-modification leakage of the derivative gains, eq. (43)")
-    kv: float = setting(presets.PAPER_KV, "K_v", _DAMPING, "the fast term on q̇ − q̇_m, "
+    kv: float = setting("msac.kv", "K_v", _DAMPING, "the fast term on q̇ − q̇_m, "
                         "eq. (44)", aliases=("Kv",))
-    tracks: Tracks = Tracks(presets.PAPER_MSAC_TRACKS)
-    kp_integral_max: float = setting(math.inf, "K̄_Ip", _BOUND, "bound of K_Ie11, K_Ie22 "
+    tracks: Tracks = preset("msac.tracks")
+    kp_integral_max: float = setting("msac.kp_integral_max", "K̄_Ip", _BOUND, "bound of K_Ie11, K_Ie22 "
                                      "(inf: none, the paper)", aliases=("KIp_max",))
-    kd_integral_max: float = setting(math.inf, "K̄_Id", _BOUND, "bound of K_Ie13, K_Ie24 "
+    kd_integral_max: float = setting("msac.kd_integral_max", "K̄_Id", _BOUND, "bound of K_Ie13, K_Ie24 "
                                      "(inf: none, the paper)", aliases=("KId_max",))
-    kn: float = setting(presets.NULL_SPACE_DAMPING, "K_n", _DAMPING,
+    kn: float = setting("msac.kn", "K_n", _DAMPING,
                         "null-space damping of a redundant arm (n > 2)", aliases=("Kn",))
-    gravity_compensation: float = setting(presets.GRAVITY_COMPENSATION, "G_c", Range(0, 1),
+    gravity_compensation: float = setting("msac.gravity_compensation", "G_c", Range(0, 1),
                                           "the compensated fraction of gravity",
                                           aliases=("Gc",))
 

@@ -22,10 +22,9 @@ from dataclasses import dataclass
 import casadi as ca
 
 from ..core.choices import Range
-from . import presets
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Law, LawExpressions, register
-from .settings import DeclaredSettings, Tracks, declared_settings, setting
+from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
 
 __all__ = ["NonadaptiveGains", "NONADAPTIVE", "NONADAPTIVE_SETTINGS"]
 
@@ -53,16 +52,16 @@ class NonadaptiveGains(DeclaredSettings):
         G_c ∈ [0, 1].
     """
 
-    kp: float = setting(presets.PAPER_KP, "K_p", Range(0, 1e6, unit="N/m"),
+    kp: float = setting("nonadaptive.kp", "K_p", Range(0, 1e6, unit="N/m"),
                         "proportional gain on the task error, eq. (44)", aliases=("Kp",))
-    kd: float = setting(presets.PAPER_KD, "K_d", Range(0, 1e6, unit="N·s/m"),
+    kd: float = setting("nonadaptive.kd", "K_d", Range(0, 1e6, unit="N·s/m"),
                         "derivative gain on the task error's rate", aliases=("Kd",))
-    kv: float = setting(presets.PAPER_KV, "K_v", Range(0, 1e6, unit="N·m·s/rad"),
+    kv: float = setting("nonadaptive.kv", "K_v", Range(0, 1e6, unit="N·m·s/rad"),
                         "the fast term on q̇ − q̇_m", aliases=("Kv",))
-    tracks: Tracks = Tracks(presets.PAPER_NONADAPTIVE_TRACKS)
-    kn: float = setting(presets.NULL_SPACE_DAMPING, "K_n", Range(0, 1e6, unit="N·m·s/rad"),
+    tracks: Tracks = preset("nonadaptive.tracks")
+    kn: float = setting("nonadaptive.kn", "K_n", Range(0, 1e6, unit="N·m·s/rad"),
                         "null-space damping of a redundant arm (n > 2)", aliases=("Kn",))
-    gravity_compensation: float = setting(presets.GRAVITY_COMPENSATION, "G_c", Range(0, 1),
+    gravity_compensation: float = setting("nonadaptive.gravity_compensation", "G_c", Range(0, 1),
                                           "the compensated fraction of gravity",
                                           aliases=("Gc",))
 

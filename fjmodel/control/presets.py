@@ -63,3 +63,31 @@ GRAVITY_COMPENSATION = 1.0
 #: ``core.energies``; ``ModelKind.default_coupling_for`` is the rule at every entry point:
 #: this on the paper's arm, ``energy`` on any other)
 PAPER_NONLINEAR_COUPLING = PAPER_ROTOR_COUPLING.value
+
+
+#: the paper's set-up as one named preset: the default of every setting a law's settings
+#: class, the reference model and the tracked signals declare, by key (``settings.setting``)
+PAPER = {
+    "msac.gamma_pp": PAPER_GAMMA_PP, "msac.gamma_pi": PAPER_GAMMA_PI,
+    "msac.gamma_dp": PAPER_GAMMA_DP, "msac.gamma_di": PAPER_GAMMA_DI,
+    "msac.sigma_p": PAPER_SIGMA_P, "msac.sigma_d": PAPER_SIGMA_D, "msac.kv": PAPER_KV,
+    "msac.kp_integral_max": float("inf"), "msac.kd_integral_max": float("inf"),
+    "msac.kn": NULL_SPACE_DAMPING, "msac.gravity_compensation": GRAVITY_COMPENSATION,
+    "msac.tracks": PAPER_MSAC_TRACKS,
+    "nonadaptive.kp": PAPER_KP, "nonadaptive.kd": PAPER_KD, "nonadaptive.kv": PAPER_KV,
+    "nonadaptive.kn": NULL_SPACE_DAMPING,
+    "nonadaptive.gravity_compensation": GRAVITY_COMPENSATION,
+    "nonadaptive.tracks": PAPER_NONADAPTIVE_TRACKS,
+    # Slotine-Li: the paper prints none; study.sli.gain_rule's choice (SliGains)
+    "sli.lam": 10.0, "sli.kd": 20.0, "sli.gamma": 0.1, "sli.kv": PAPER_KV,
+    "sli.elbow": 1.0 if PAPER_ELBOW == "up" else -1.0, "sli.prior_fraction": 0.5,
+    "sli.tracks": PAPER_MSAC_TRACKS,
+    "reference.form": PAPER_REFERENCE_FORM, "reference.wn": PAPER_REFERENCE_WN,
+    "reference.xi": PAPER_REFERENCE_XI, "reference.initial": PAPER_REFERENCE_INITIAL,
+}
+#: the named presets (``settings.use_preset``)
+PRESETS = {"paper": PAPER}
+#: the defaults in force, read when a settings object is built (python-control's
+#: ``config.defaults`` is the model): the paper's until ``settings.set_defaults`` changes
+#: them; ``settings.reset_defaults`` restores the paper's
+defaults = dict(PAPER)

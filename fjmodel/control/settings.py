@@ -6,7 +6,12 @@ order of the task-space signals (``TASK_SIGNAL``). The paper's values are the de
 
 A law declares each of its settings once, as a field of its settings dataclass::
 
-    kv: float = setting(35.0, "K_v", Range(0, 1e6, unit="N·m·s/rad"), "the fast term")
+    kv: float = setting("msac.kv", "K_v", Range(0, 1e6, unit="N·m·s/rad"), "the fast term")
+
+whose default is the key's in the one defaults table (``presets.defaults``, read when an
+object is built: the paper's set-up, ``presets.PAPER``, until ``set_defaults`` changes it;
+``reset_defaults`` or ``use_preset("paper")`` restores it; python-control's
+``config.defaults`` is the model).
 
 Its name is the field's (the keyword, the gains file's key, the C index
 ``FJ_<LAW>_G_<NAME>``, the FMU's parameter), and its symbol, unit, range and default are
@@ -26,6 +31,7 @@ ValueError: ReferenceSettings.wn = 0 is out of range; allowed range (0, 10000] r
 from __future__ import annotations
 
 import dataclasses
+from contextlib import contextmanager
 from dataclasses import dataclass
 from enum import Enum
 
@@ -34,7 +40,8 @@ import numpy as np
 from ..core.choices import Choice, Range
 from . import presets
 
-__all__ = ["Setting", "setting", "declared_settings", "DeclaredSettings", "Tracks",
+__all__ = ["Setting", "setting", "preset", "declared_settings", "set_defaults",
+           "reset_defaults", "use_preset", "defaults_as", "checked_defaults", "DeclaredSettings", "Tracks",
            "ReferenceForm", "ReferenceStart", "ReferenceSettings", "TASK_SIGNAL",
            "REFERENCE_SETTINGS"]
 
@@ -59,20 +66,132 @@ class Setting:
         return self.range.unit
 
 
-def setting(default: float, symbol: str, range_: Range, doc: str, aliases=()):
-    """A settings dataclass field declaring one setting (``Setting``): its default, the
-    paper's symbol, its range with unit, what it does, and former names."""
-    return dataclasses.field(default=default,
-                             metadata={_KEY: (symbol, range_, doc, tuple(aliases))})
+def setting(key: str, symbol: str, range_: Range, doc: str, aliases=(), default=None):
+    """A settings dataclass field declaring one setting (``Setting``): the key of its
+    default in the defaults table (``presets.defaults``, read when an object is built),
+    the paper's symbol, its range with unit, what it does, former names; ``default``: a
+    law beyond the paper's brings its own default into the table (a key the paper's
+    preset lacks)."""
+    if key not in presets.PAPER:
+        if default is None:
+            raise ValueError(f"setting {key!r}: not a key of presets.PAPER; give its "
+                             "default=")
+        _OWN[key] = range_.check("setting", key, default)
+        presets.defaults.setdefault(key, _OWN[key])
+    _RANGES[key] = range_
+    return dataclasses.field(default_factory=lambda: presets.defaults[key],
+                             metadata={_KEY: (symbol, range_, doc, tuple(aliases), key)})
+
+
+def preset(key: str):
+    """A settings dataclass field (not a number: a choice) whose default is the defaults
+    table's ``key``, read when an object is built."""
+    if key not in presets.PAPER:
+        raise ValueError(f"field {key!r}: no default of that key in presets.PAPER")
+    return dataclasses.field(default_factory=lambda: presets.defaults[key])
+
+
+#: the range of each declared setting's default, by key (``set_defaults`` checks them)
+_RANGES: dict[str, Range] = {}
+#: the defaults of the settings beyond the paper's preset (laws registered later)
+_OWN: dict[str, float] = {}
 
 
 def declared_settings(settings_type) -> tuple[Setting, ...]:
     """The settings ``settings_type`` (a dataclass or an instance) declares with
-    ``setting``, in field order: the packed order g."""
+    ``setting``, in field order: the packed order g, their defaults the table's now."""
     if not dataclasses.is_dataclass(settings_type):
         return ()
-    return tuple(Setting(f.name, *f.metadata[_KEY][:2], f.default, *f.metadata[_KEY][2:])
-                 for f in dataclasses.fields(settings_type) if _KEY in f.metadata)
+    out = []
+    for f in dataclasses.fields(settings_type):
+        if _KEY in f.metadata:
+            symbol, rng, doc, aliases, _ = f.metadata[_KEY]
+            out.append(Setting(f.name, symbol, rng, f.default_factory(), doc, aliases))
+    return tuple(out)
+
+
+def checked_defaults(changes: dict, owner: str = "set_defaults") -> dict:
+    """``changes`` checked against the defaults table (its keys, each setting's range, each
+    choice's values): the checked values, or one line naming the bad key.
+
+    Parameters
+    ----------
+    changes : dict
+        key -> value.
+    owner : str, optional
+        What the error names.
+    """
+    if not isinstance(changes, dict):
+        raise ValueError(f"{owner} takes a table of key -> value; got "
+                         f"{type(changes).__name__}")
+    choices = {"tracks": Tracks, "form": ReferenceForm, "initial": ReferenceStart}
+    checked = {}
+    for key, value in changes.items():
+        if key not in presets.PAPER and key not in _OWN:
+            raise ValueError(f"{owner}: unknown key {key!r}; allowed: "
+                             f"{', '.join(sorted({**presets.PAPER, **_OWN}))}")
+        field_name = key.split(".")[-1]
+        if key in _RANGES:
+            checked[key] = _RANGES[key].check("defaults", key, value)
+        elif field_name in choices:
+            checked[key] = choices[field_name].parse(value).value
+        else:                            # a number the class checks (sli.prior_fraction)
+            checked[key] = Range().check("defaults", key, value)
+    return checked
+
+
+def set_defaults(changes: dict) -> None:
+    """Change defaults of the table (``{"msac.kv": 20.0, "reference.wn": 5.0}``): every
+    settings object built afterwards takes them (a sweep made afterwards carries them to
+    its workers); a key the table lacks or a value out of its setting's range is refused
+    (one line), and nothing changes.
+
+    Parameters
+    ----------
+    changes : dict
+        key -> value; the keys are ``presets.PAPER``'s (``fjm laws`` lists a law's).
+    """
+    presets.defaults.update(checked_defaults(changes))
+
+
+@contextmanager
+def defaults_as(table: dict):
+    """Within the block the defaults table is ``table`` (a sweep's, in its worker); the
+    one before is restored after it.
+
+    Parameters
+    ----------
+    table : dict
+        key -> value (``presets.defaults``' keys).
+    """
+    saved = dict(presets.defaults)
+    presets.defaults.clear()
+    presets.defaults.update(table)
+    try:
+        yield
+    finally:
+        presets.defaults.clear()
+        presets.defaults.update(saved)
+
+
+def reset_defaults() -> None:
+    """Restore the paper's defaults (``presets.PAPER``)."""
+    use_preset("paper")
+
+
+def use_preset(name: str) -> None:
+    """Make the named preset (``presets.PRESETS``: ``"paper"``) the defaults (the laws
+    beyond it keep their own).
+
+    Parameters
+    ----------
+    name : str
+        The preset.
+    """
+    if name not in presets.PRESETS:
+        raise ValueError(f"preset {name!r}: allowed {', '.join(presets.PRESETS)}")
+    presets.defaults.clear()
+    presets.defaults.update({**_OWN, **presets.PRESETS[name]})
 
 
 class DeclaredSettings:
@@ -166,13 +285,13 @@ class ReferenceSettings(DeclaredSettings):
         Where the reference model starts (on the command, or at rest).
     """
 
-    form: ReferenceForm = ReferenceForm(presets.PAPER_REFERENCE_FORM)
-    wn: float = setting(presets.PAPER_REFERENCE_WN, "ω_n",
+    form: ReferenceForm = preset("reference.form")
+    wn: float = setting("reference.wn", "ω_n",
                         Range(0, 1e4, low_open=True, unit="rad/s"),
                         "the reference model's natural frequency, eq. (49)")
-    xi: float = setting(presets.PAPER_REFERENCE_XI, "ξ", Range(0, 100, low_open=True),
+    xi: float = setting("reference.xi", "ξ", Range(0, 100, low_open=True),
                         "the reference model's damping ratio, eq. (49)")
-    initial: ReferenceStart = ReferenceStart(presets.PAPER_REFERENCE_INITIAL)
+    initial: ReferenceStart = preset("reference.initial")
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "form", ReferenceForm.parse(self.form))

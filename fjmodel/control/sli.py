@@ -48,10 +48,9 @@ from ..core.kinematics import Elbow, jacobian
 from ..core.params import ParameterLayout
 from ..core.regressor import base_parameters, base_structure, regressor_function, \
     standard_names
-from . import presets
 from .composite import fast_term
 from .law import Law, LawExpressions, register
-from .settings import DeclaredSettings, Tracks, declared_settings, setting
+from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
 
 __all__ = ["SliGains", "SLI", "SLI_SETTINGS", "SLI_STATE", "SLI_BASE", "desired_joints",
            "singularity_margin"]
@@ -98,20 +97,20 @@ class SliGains(DeclaredSettings):
         The signal tracked.
     """
 
-    lam: float = setting(10.0, "Λ", Range(0, 1e4, low_open=True, unit="1/s"),
+    lam: float = setting("sli.lam", "Λ", Range(0, 1e4, low_open=True, unit="1/s"),
                          "the sliding surface's slope: s = ė + Λe", aliases=("Lambda",))
-    kd: float = setting(20.0, "K_D", Range(0, 1e6, low_open=True, unit="N·m·s/rad"),
+    kd: float = setting("sli.kd", "K_D", Range(0, 1e6, low_open=True, unit="N·m·s/rad"),
                         "the gain on the sliding variable s", aliases=("KD",))
-    gamma: float = setting(0.1, "Γ", Range(0, 1e6, low_open=True),
+    gamma: float = setting("sli.gamma", "Γ", Range(0, 1e6, low_open=True),
                            "the adaptation's rate: θ̂' = −Γ Yᵀ s", aliases=("Gamma",))
-    kv: float = setting(presets.PAPER_KV, "K_v", Range(0, 1e6, unit="N·m·s/rad"),
+    kv: float = setting("sli.kv", "K_v", Range(0, 1e6, unit="N·m·s/rad"),
                         "the fast term on q̇ − q̇_m", aliases=("Kv",))
-    elbow: float = setting(1.0 if presets.PAPER_ELBOW == "up" else -1.0, "elbow",
+    elbow: float = setting("sli.elbow", "elbow",
                            Range(-1, 1), "the branch of the inverse kinematics: +1 up, −1 "
                            "down")
-    prior_fraction: float = 0.5
+    prior_fraction: float = preset("sli.prior_fraction")
     prior: tuple | None = None
-    tracks: Tracks = Tracks(presets.PAPER_MSAC_TRACKS)
+    tracks: Tracks = preset("sli.tracks")
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -161,6 +161,10 @@ class SweepSpec:
         Its joints held.
     space : str, optional
         ``"joint"`` or ``"task"``, the robot's law.
+    defaults : dict, optional
+        Changes to the defaults table its settings are built with (``set_defaults``' keys;
+        a sweep file's ``[defaults]``); the table in force when the spec is made by
+        default, carried to the workers.
     """
 
     runs: int
@@ -179,8 +183,14 @@ class SweepSpec:
     drives: str | None = None
     lock: tuple = ()
     space: str = "joint"
+    #: the defaults table its settings are built with (``set_defaults``): the one in force
+    #: when the spec is made, carried to the workers
+    defaults: dict = field(default_factory=lambda: dict(_presets().defaults))
 
     def __post_init__(self) -> None:
+        from ..control.settings import checked_defaults
+        object.__setattr__(self, "defaults", {**_presets().defaults, **checked_defaults(
+            self.defaults, "defaults")})
         if isinstance(self.runs, bool) or not isinstance(self.runs, int) or \
                 not 1 <= self.runs <= 10_000_000:
             raise ValueError(f"runs = {self.runs!r}: allowed range [1, 1e7] (an integer)")
@@ -302,17 +312,36 @@ def _check_targets(spec: "SweepSpec") -> None:
                                  f"{n_links - 1})")
 
 
+def _presets():
+    from ..control import presets
+    return presets
+
+
+def _defaults_key(spec: "SweepSpec") -> tuple:
+    return tuple(sorted(spec.defaults.items()))
+
+
 def _base(spec: "SweepSpec"):
     """(params, settings, reference, path) of the sweep before any draw (read once per
     worker: the files' contents are checked against the manifest's hashes)."""
     return _load_base(spec.params, spec.gains, spec.trajectory, spec.controller, spec.laps,
-                      tuple(sorted(spec.inputs().items())))
+                      tuple(sorted(spec.inputs().items())), _defaults_key(spec))
 
 
 @lru_cache(maxsize=8)
-def _load_base(params_file, gains_file, trajectory_file, controller, laps, contents):
+def _load_base(params_file, gains_file, trajectory_file, controller, laps, contents,
+               defaults=()):
     """(keyed by the files' contents too: an edited file is read again, never served
-    from the cache)"""
+    from the cache; and by the spec's defaults table, in force while it is read, in this
+    worker too)"""
+    from contextlib import nullcontext
+
+    from ..control.settings import defaults_as
+    with defaults_as(dict(defaults)) if defaults else nullcontext():
+        return _read_base(params_file, gains_file, trajectory_file, controller, laps)
+
+
+def _read_base(params_file, gains_file, trajectory_file, controller, laps):
     from ..control.law import law_named
     from ..control.settings import ReferenceSettings
     from ..control.settings_files import load_settings
@@ -562,17 +591,17 @@ def run_batch(spec: SweepSpec, batch: int, size: int = BATCH_SIZE) -> list[dict]
 def _runner(spec: SweepSpec):
     """The worker's ``RunBatch`` of the sweep's loop (None without a C compiler)."""
     return _load_runner(spec.params, spec.gains, spec.trajectory, spec.controller, spec.laps,
-                        tuple(sorted(spec.inputs().items())), spec.model, spec.t_end,
-                        spec.rtol, spec.atol)
+                        tuple(sorted(spec.inputs().items())), _defaults_key(spec), spec.model,
+                        spec.t_end, spec.rtol, spec.atol)
 
 
 @lru_cache(maxsize=8)
-def _load_runner(params_file, gains_file, trajectory_file, controller, laps, contents, model,
-                 t_end, rtol, atol):
+def _load_runner(params_file, gains_file, trajectory_file, controller, laps, contents,
+                 defaults, model, t_end, rtol, atol):
     from ..core.models import build_model
     from .batch import RunBatch
     params, settings, reference, path = _load_base(params_file, gains_file, trajectory_file,
-                                                   controller, laps, contents)
+                                                   controller, laps, contents, defaults)
     base = build_model(model, params)
     try:
         return RunBatch(base, path, settings, reference, t_end=t_end, rtol=rtol, atol=atol)
