@@ -62,7 +62,7 @@ def test_the_toy_law_simulates():
     # half the square: on the left side atan2 would wrap q_d by 2π (a toy law's limit)
     r = simulate(build_model("linear"), square(), JointPidGains(), t_end=30.0)
     assert r.law is JOINT_PID and r.law_state.shape == (len(r.t), 2)
-    assert r.gains.shape == (len(r.t), 2)                      # its monitor: x_e, y_e
+    assert r.monitor.shape == (len(r.t), 2)                    # its monitor: x_e, y_e
     err = np.hypot(*(r.end_effector[:, :2] - r.desired[:, :2]).T)
     assert err[len(r.t) // 2:].max() < 1.0 and np.isfinite(r.tau).all()
 

@@ -36,7 +36,7 @@ def test_tracking_error_bounded_and_gains_bounded_over_five_laps(linear):
     assert err.max() < 0.5
     lag = np.hypot(*(r.reference[:, :2] - r.desired[:, :2]).T)
     assert lag.max() < 2 * REF.xi / REF.wn * 0.84 * 1.2     # a 2nd-order filter lags a ramp
-    lap_peaks = [r.gains[(r.t >= 60 * k) & (r.t < 60 * (k + 1))].max() for k in range(5)]
+    lap_peaks = [r.monitor[(r.t >= 60 * k) & (r.t < 60 * (k + 1))].max() for k in range(5)]
     assert max(lap_peaks) < 100
     assert lap_peaks[4] < 1.5 * lap_peaks[1]          # bounded, not growing lap after lap
     assert (r.law_state >= -1e-9).all()
@@ -166,3 +166,12 @@ def test_an_unwritable_cache_falls_back_naming_it(fresh_compiled, monkeypatch, t
     assert "set FJMODEL_CACHE to a writable folder" in capsys.readouterr().err
     with pytest.raises(ValueError, match="cannot write the compiled closed loop into"):
         _short_run("compiled")
+
+
+def test_the_monitor_was_called_gains():
+    """SimResult.monitor (the law's reported signals); .gains still reads it, with a
+    DeprecationWarning, for one release."""
+    import fjmodel as fj
+    r = fj.simulate(fj.build_model("linear"), fj.square(), fj.NonadaptiveGains(), t_end=1.0)
+    with pytest.warns(DeprecationWarning, match="SimResult.monitor"):
+        assert r.gains is r.monitor

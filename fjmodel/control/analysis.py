@@ -359,7 +359,7 @@ def spectral_abscissa_along(model: Model, result, kv: float | None = None, every
     if which is FrozenGains.INTEGRAL and law.integral_gains is not None:
         ke = law.integral_gains(result.law_state[idx])
     else:
-        ke = result.gains[idx]
+        ke = result.monitor[idx]
     X, T = rest_states(model, result.x[idx, :model.n_links])
     own = {name: float(v) for name, v in zip(law.settings, result.settings.pack())}
     w = _fixed(own.get("kv", PAPER_KV) if kv is None else kv,

@@ -45,7 +45,7 @@ class Draw:
     model (the loop's structure, the law and the tracked signal as the batch's)."""
 
     model: Model
-    gains: object
+    settings: object
     reference: ReferenceSettings
 
 
@@ -132,20 +132,20 @@ class RunBatch:
             check_workspace(self.path, lengths)
             self._checked_lengths.add(lengths)
         if self.law.check is not None:
-            self.law.check(d.gains, d.model, self.path, closed_loop_initial_state(
-                d.model, self.path, d.gains, d.reference, self.elbow)[:d.model.state.size])
+            self.law.check(d.settings, d.model, self.path, closed_loop_initial_state(
+                d.model, self.path, d.settings, d.reference, self.elbow)[:d.model.state.size])
 
     def _one(self, d: Draw, px: np.ndarray, py: np.ndarray, tau: np.ndarray):
         """The run's final monitor (its end effector's x, y and |τ| written into ``px``,
         ``py`` and ``tau``) if it stayed within its bounds, else None."""
-        if d.model.symbolic is not self.symbolic or d.gains.law is not self.law or \
-                d.gains.tracks is not self.tracks or d.reference.form is not self.form:
+        if d.model.symbolic is not self.symbolic or d.settings.law is not self.law or \
+                d.settings.tracks is not self.tracks or d.reference.form is not self.form:
             raise ValueError("a draw changes the loop's structure (its model kind or effects, "
                              "its law, tracked signal or reference form): run it alone")
         self._checks(d)
-        P = np.concatenate([d.model.p, d.gains.pack(), d.reference.pack()])
-        X0 = closed_loop_initial_state(d.model, self.path, d.gains, d.reference, self.elbow)
-        checker = _Checker(d.model.n_links, self.bounds, self.law, d.gains,
+        P = np.concatenate([d.model.p, d.settings.pack(), d.reference.pack()])
+        X0 = closed_loop_initial_state(d.model, self.path, d.settings, d.reference, self.elbow)
+        checker = _Checker(d.model.n_links, self.bounds, self.law, d.settings,
                            _context(d.model, self.path, X0, self.bounds))
         T = len(self.t)
         rc, _, _, _ = self.loop.integrate(X0, self.rows, P, self.t_new, self.rtol, self.atol,

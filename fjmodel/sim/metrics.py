@@ -210,6 +210,6 @@ def evaluate(result: SimResult) -> Metrics:
         max_error_desired_m=float(err_d.max()),
         max_error_reference_m=float(err_r.max()),
         peak_torque_rate_Nm_s=rate.max(axis=0).tolist(),
-        final_gains=result.gains[-1].tolist(),
-        peak_gains=result.gains.max(axis=0).tolist(),
+        final_gains=result.monitor[-1].tolist(),
+        peak_gains=result.monitor.max(axis=0).tolist(),
     )

@@ -61,7 +61,7 @@ def samples_table(result: SimResult) -> tuple[list[tuple[str, str]], np.ndarray]
     names += [(f"tau{j + 1}", "N*m") for j in range(result.tau.shape[1])]
     cols.append(result.tau)
     names += list(zip(law.monitor, law.monitor_units or ("1",) * len(law.monitor)))
-    cols.append(result.gains)
+    cols.append(result.monitor)
     if result.law_state is not None:
         names += list(zip(law.state, law.state_units or ("1",) * len(law.state)))
         cols.append(result.law_state)

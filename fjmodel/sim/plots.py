@@ -45,7 +45,7 @@ def path_figure(result: SimResult, title: str, out: Path) -> Path:
     ax = axes[1]
     if adaptive:
         for k, label in enumerate(result.law.monitor):
-            ax.plot(result.t, result.gains[:, k], lw=1, label=label)
+            ax.plot(result.t, result.monitor[:, k], lw=1, label=label)
         ax.set_ylabel(f"{result.law.name} gains")
     else:
         for j in range(result.tau.shape[1]):

@@ -105,7 +105,7 @@ def _plan(model: Model, path: Trajectory, law: Law, t_end: float, dt_out: float,
 class SimResult:
     """Sampled closed-loop run. Arrays have one row per output time ``t``.
 
-    x: plant state [q, q̇, q_m, q̇_m]; tau: motor torques [N·m]; gains: the law's reported
+    x: plant state [q, q̇, q_m, q̇_m]; tau: motor torques [N·m]; monitor: the law's reported
     signals (``law.monitor``; for the composite laws K_e = [K_p11, K_p22, K_d11, K_d22],
     eq. 41, constant for the nonadaptive law); law_state: the law's state z (the MSAC
     integral gains k_I; None for a static law); reference: the reference-model state x_m
@@ -116,7 +116,7 @@ class SimResult:
     ----------
     t : numpy.ndarray
         The output times [s].
-    x, tau, gains, reference, desired, end_effector, target : numpy.ndarray
+    x, tau, monitor, reference, desired, end_effector, target : numpy.ndarray
         One row per time (above).
     law_state : numpy.ndarray or None
         The law's state.
@@ -141,7 +141,7 @@ class SimResult:
     t: np.ndarray
     x: np.ndarray
     tau: np.ndarray
-    gains: np.ndarray
+    monitor: np.ndarray
     reference: np.ndarray
     desired: np.ndarray
     end_effector: np.ndarray
@@ -162,6 +162,14 @@ class SimResult:
     @property
     def corner_times(self) -> np.ndarray:
         return self.path.corner_times
+
+    @property
+    def gains(self) -> np.ndarray:
+        """``monitor``, its name before 0.3 (one release: a DeprecationWarning)."""
+        import warnings
+        warnings.warn("SimResult.gains is now SimResult.monitor (the law's reported "
+                      "signals, K_e for the composite laws)", DeprecationWarning, stacklevel=2)
+        return self.monitor
 
     def head(self, n: int) -> "SimResult":
         """The first ``n`` samples.
@@ -553,7 +561,7 @@ def simulate(model: Model, path: Trajectory, gains: LawSettings,
     t, X = np.concatenate(ts), np.vstack(Xs)
     result = _assemble(cl, path, t, X, P, info, loop)
     err = np.hypot(*(result.target[:, :2] - result.end_effector[:, :2]).T)
-    bad = checker.first_violation(t, X, err, result.gains)
+    bad = checker.first_violation(t, X, err, result.monitor)
     if bad:
         raise checker.error(t, X, bad[0], bad[1], result.head(bad[0]) if bad[0] > 1 else None)
     return result
@@ -576,7 +584,7 @@ def _assemble(cl: ClosedLoop, path: Trajectory, t, X, P, info: dict, loop=None) 
                                           np.tile(P[:, None], (1, len(t))))
         tau, monitor, y_p, target = (np.asarray(o).T for o in out)
     lay = cl.layout
-    return SimResult(t=t, x=X[:, lay.plant], tau=tau, gains=monitor.reshape(len(t), -1),
+    return SimResult(t=t, x=X[:, lay.plant], tau=tau, monitor=monitor.reshape(len(t), -1),
                      reference=X[:, lay.reference], desired=desired,
                      end_effector=y_p, target=target,
                      law_state=X[:, lay.law_state] if lay.law.has_state else None,
