@@ -176,6 +176,11 @@ class _Mass:
         return Body(name, self.m, tuple(c), I_c)
 
 
+#: the robots this process has loaded, by their files' contents and options (a Robot is
+#: immutable: the same one serves every caller, and its derived models are cached with it)
+_LOADED: dict = {}
+
+
 def load_robot(urdf, drives=None, locked=(), gravity=None, task_frame: str | None = None
                ) -> Robot:
     """The ``Robot`` of a URDF file (module docstring).
@@ -193,10 +198,41 @@ def load_robot(urdf, drives=None, locked=(), gravity=None, task_frame: str | Non
     task_frame : str, optional
         The frame whose origin is the task space (default: the last frame of the last
         moving body not carried by a locked joint: a gripper's locked fingers are not it).
+
+    The same files (by their contents) with the same options give the same ``Robot``
+    object in one process, so a model derived from it once (``build_model``) is not
+    derived again.
     """
     path = input_path(urdf, "load_robot")
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such URDF file")
+    key = _load_key(path, drives, locked, gravity, task_frame)
+    if key is not None and key in _LOADED:
+        return _LOADED[key]
+    robot = _load_robot(path, drives, locked, gravity, task_frame)
+    if key is not None:
+        if len(_LOADED) >= 16:
+            _LOADED.pop(next(iter(_LOADED)))
+        _LOADED[key] = robot
+    return robot
+
+
+def _load_key(path: Path, drives, locked, gravity, task_frame):
+    """What a loaded robot depends on, or None (drives given as a mapping: not cached)."""
+    import hashlib
+    if isinstance(drives, dict):
+        return None
+    try:
+        d = None if drives is None else (str(Path(drives).resolve()), hashlib.sha256(
+            Path(drives).read_bytes()).hexdigest())
+        return (str(path.resolve()), hashlib.sha256(path.read_bytes()).hexdigest(), d,
+                tuple(locked), None if gravity is None else tuple(float(g) for g in gravity),
+                task_frame)
+    except (OSError, TypeError, ValueError):
+        return None                      # the loader says what is wrong
+
+
+def _load_robot(path: Path, drives, locked, gravity, task_frame) -> Robot:
     model = _parse(path)
     joints = {j.name: j for j in model.joints}
     locked = tuple(locked)
