@@ -29,7 +29,6 @@ import fjmodel as fj
 from fjmodel.codegen.build import build
 from fjmodel.codegen.generate import generate
 from fjmodel.codegen.registry import ExportConfig
-from fjmodel.codegen.resources import codegen_dir
 
 #: the example's folder (sphinx-gallery runs an example there, without __file__)
 HERE = Path(globals().get("__file__", "./_")).resolve().parent

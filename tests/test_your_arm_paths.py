@@ -277,7 +277,6 @@ def test_the_c_loop_example_compiles_against_a_single_precision_export(tmp_path)
     from fjmodel.codegen.build import build
     from fjmodel.codegen.generate import generate
     from fjmodel.codegen.registry import ExportConfig
-    from fjmodel.codegen.resources import codegen_dir
     gen = tmp_path / "gen"
     generate(gen, ExportConfig(precision="single"))
     lib = build("c-loop-single", generated=gen, directory=tmp_path / "b", target="library")
