@@ -23,7 +23,7 @@ import numpy as np
 
 from fjmodel.control.law import Law
 
-from .registry import ExportConfig
+from .registry import ExportConfig, registry
 from .render import render
 
 __all__ = ["Status", "STATUSES", "controller_api_files", "api_kernels", "periodic_in_angles"]
@@ -114,7 +114,6 @@ def _work(config: ExportConfig, kernels) -> dict:
     """The largest work of ``kernels`` (one reservation on the stack of a call): their
     ports; an SX kernel's registers are locals of its generated C, so it needs no iw or w
     (init checks each kernel's own figures against the reservation)."""
-    from .registry import registry
     fns = [e.function for e in registry(config) if e.name in kernels]
 
     def need(f, k):

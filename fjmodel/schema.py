@@ -100,8 +100,10 @@ class Reader:
             The allowed range.
         """
         if isinstance(value, bool) or not isinstance(value, (int, float)):
+            allowed = "a finite number" if math.isinf(rng.low) and math.isinf(rng.high) \
+                else f"allowed range {rng.describe()}"
             raise self.fail(where, f"{key} = {value!r} is a {type(value).__name__}, not a "
-                            f"number; allowed range {rng.describe()}")
+                            f"number; {allowed}")
         if not rng.contains(float(value)):
             raise self.fail(where, f"{key} = {value!r} is out of range; allowed range "
                             f"{rng.describe()}")

@@ -225,6 +225,8 @@ def test_laws_lists_every_declared_setting(capsys):
     kv = next(r for r in table["msac"]["settings"] if r["name"] == "kv")
     assert kv["symbol"] == "K_v" and kv["unit"] == "N·m·s/rad" and kv["default"] == "35"
     assert main(["laws", "msac"]) == 0 and "kp_integral_max" in capsys.readouterr().out
+    assert main(["laws", "pid"]) == 2
+    assert "unknown controller 'pid'; allowed: " in capsys.readouterr().err
 
 
 def test_simulate_set_changes_a_declared_setting(capsys):

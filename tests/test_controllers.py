@@ -172,3 +172,34 @@ def test_the_defaults_table_is_read_when_settings_are_built():
     finally:
         fj.reset_defaults()
     assert fj.MsacGains() == fj.MsacGains(kv=35.0) and presets.defaults == presets.PAPER
+
+
+def test_a_law_beyond_the_paper_declares_its_own_defaults():
+    """setting(key, ..., default=) puts a new law's default in the table: its class reads
+    it, set_defaults changes it, reset_defaults keeps it (the paper's preset lacks it); a
+    key without a default, a default out of range and an unknown preset are one line."""
+    from dataclasses import dataclass
+
+    import fjmodel as fj
+    from fjmodel.control.settings import DeclaredSettings, setting
+    from fjmodel.core.choices import Range
+
+    @dataclass(frozen=True)
+    class OwnGains(DeclaredSettings):
+        k: float = setting("own_law.k", "k", Range(0, 10, unit="N"), "a gain", default=2.0)
+
+    try:
+        assert OwnGains().k == 2.0 and OwnGains().pack().tolist() == [2.0]
+        fj.set_defaults({"own_law.k": 3.0})
+        assert OwnGains().k == 3.0
+    finally:
+        fj.reset_defaults()
+    assert OwnGains().k == 2.0
+    with pytest.raises(ValueError, match="OwnGains.k = 11 is out of range"):
+        OwnGains(k=11.0)
+    with pytest.raises(ValueError, match="not a key of presets.PAPER; give its default="):
+        setting("own_law.m", "m", Range(0, 1), "no default")
+    with pytest.raises(ValueError, match="setting.own_law.n = -1 is out of range"):
+        setting("own_law.n", "n", Range(0, 1), "bad default", default=-1.0)
+    with pytest.raises(ValueError, match="preset 'lab': allowed paper"):
+        fj.use_preset("lab")

@@ -380,6 +380,8 @@ static void msac_projection(void) {
     reached = reached || c.z[3] == 0.25;
   }
   check(ok, "projected integral gains never exceed their bounds");
+  par.z0[3] = 0.5;                         /* K_Ie24(0) above its bound of 0.25 */
+  check(fj_msac_init(&c, &par) == FJ_ERR_BAD_PARAMS, "z(0) above its projection bound refused");
   check(reached, "the derivative integral gain reaches its bound and stays there");
 }
 

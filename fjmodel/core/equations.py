@@ -84,8 +84,9 @@ def simplify_entry(expr: sp.Expr, collect_on: list[sp.Symbol]) -> sp.Expr:
     masses, as eq. 5 is written) or factored (as eq. 6 is written).
 
     The result is cached on disk (``files.cache_root()`` / equations, keyed by the entry,
-    ``collect_on``, sympy's version and ``SIMPLIFY_VERSION``): a 3-link nonlinear arm's
-    51 entries take 9 s to simplify the first time and a fraction of a second after."""
+    ``collect_on``, sympy's version and ``SIMPLIFY_VERSION``): ``time fjm equations --model
+    nonlinear --params examples/arms/vertical_3link.toml``, run twice, took 3.4 s and
+    then 1.0 s here."""
     import hashlib
     key = hashlib.sha256("\n".join([sp.srepr(expr), sp.srepr(list(collect_on)),
                                     sp.__version__, str(SIMPLIFY_VERSION)]).encode()

@@ -1,8 +1,8 @@
 """``mapped(f, n)``: a CasADi Function's ``map`` over n columns, built once per (f, n).
 
-Building a map costs milliseconds (4.7 ms on average over the stability maps of ``fjm
-reproduce``, 315 of them); calling one costs microseconds, so every repeated map of the
-toolkit goes through this cache.
+Building a map costs milliseconds (the stability maps of ``fjm reproduce`` built hundreds
+of them before this cache); calling one costs microseconds, so every repeated map of the
+toolkit goes through it.
 
 Examples
 --------

@@ -81,7 +81,8 @@ def _parse(path: Path):
 
     A parse is cached on disk (``files.cache_root()`` / urdf, as JSON, keyed by the file's
     bytes, yourdfpy's version and ``_PARSE_VERSION``): yourdfpy imports trimesh and scipy
-    (1.3 s of every process that reads a URDF); a cached parse takes milliseconds."""
+    (about a second of every process that reads a URDF, by `python -X importtime`); a
+    cached parse takes milliseconds."""
     import hashlib
     import json
     from types import SimpleNamespace

@@ -122,18 +122,17 @@ class RunBatch:
         self._out = (np.empty((T, lay.n_links)), np.empty((T, max(len(self.law.monitor), 1))),
                      np.empty((T, 4)), np.empty((T, 4)))
 
-    def _checks(self, d: Draw) -> None:
+    def _checks(self, d: Draw, X0: np.ndarray) -> None:
         """What ``simulate`` refuses of a run's numbers (the structure's checks were made
         once): an indefinite kinetic energy, a path outside this arm's workspace, a law's
-        own refusal."""
+        own refusal of this start X0."""
         d.model.check_definite()
         lengths = tuple(link.length for link in d.model.params.links)
         if lengths not in self._checked_lengths:
             check_workspace(self.path, lengths)
             self._checked_lengths.add(lengths)
         if self.law.check is not None:
-            self.law.check(d.settings, d.model, self.path, closed_loop_initial_state(
-                d.model, self.path, d.settings, d.reference, self.elbow)[:d.model.state.size])
+            self.law.check(d.settings, d.model, self.path, X0[:d.model.state.size])
 
     def _one(self, d: Draw, px: np.ndarray, py: np.ndarray, tau: np.ndarray):
         """The run's final monitor (its end effector's x, y and |τ| written into ``px``,
@@ -142,9 +141,9 @@ class RunBatch:
                 d.settings.tracks is not self.tracks or d.reference.form is not self.form:
             raise ValueError("a draw changes the loop's structure (its model kind or effects, "
                              "its law, tracked signal or reference form): run it alone")
-        self._checks(d)
-        P = np.concatenate([d.model.p, d.settings.pack(), d.reference.pack()])
         X0 = closed_loop_initial_state(d.model, self.path, d.settings, d.reference, self.elbow)
+        self._checks(d, X0)
+        P = np.concatenate([d.model.p, d.settings.pack(), d.reference.pack()])
         checker = _Checker(d.model.n_links, self.bounds, self.law, d.settings,
                            _context(d.model, self.path, X0, self.bounds))
         T = len(self.t)

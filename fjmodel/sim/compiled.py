@@ -39,8 +39,9 @@ __all__ = ["CompiledLoop", "compiled_loop", "compiled_ode", "cache_dir", "compil
 
 COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
 #: a generated source beyond this many characters is built at -O1 (a Slotine–Li loop of a
-#: 7-joint robot, 0.55 MB: 10.3 s at -O2, 6.4 s at -O1; the same arithmetic, no
-#: floating-point option changes, so the same numbers)
+#: 7-joint robot is 0.55 MB; gcc 12 took 10.3 s on it at -O2 and 6.4 s at -O1 on this
+#: project's 2-core machine; the same arithmetic, no floating-point option changes, so the
+#: same numbers)
 LARGE_SOURCE = 300_000
 
 

@@ -334,7 +334,6 @@ def _cvodes(cl: ClosedLoop, grid: tuple, rtol: float, atol: float) -> ca.Functio
                           "regularity_check": True, "disable_internal_warnings": True})
 
 
-_mapped = mapped        # (the name the module's callers use)
 
 
 #: steps per CasADi mapaccum call: building one costs time in proportion to its length,
@@ -580,7 +579,7 @@ def _assemble(cl: ClosedLoop, path: Trajectory, t, X, P, info: dict, loop=None) 
     if loop is not None:
         tau, monitor, y_p, target = loop.outputs(X, S, C, P)
     else:
-        out = _mapped(cl.outputs, len(t))(X.T, S[None, :], C.T,
+        out = mapped(cl.outputs, len(t))(X.T, S[None, :], C.T,
                                           np.tile(P[:, None], (1, len(t))))
         tau, monitor, y_p, target = (np.asarray(o).T for o in out)
     lay = cl.layout
