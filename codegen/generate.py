@@ -46,6 +46,7 @@ from fjmodel.sim.step_rule import plant_step
 
 from .controller_api import controller_api_files
 from .precision import Precision, single_precision_source
+from .render import c_real
 from .registry import (HARNESS_DT, HARNESS_OUT_PERIOD, Export, ExportConfig, closed_loop_name,
                        registry)
 from .resources import generated_dir
@@ -110,18 +111,8 @@ def write_function(e: Export, out: Path, precision: Precision) -> None:
     header.write_text(_BANNER.format(version=__version__) + text[:cut] + _doc(e) + text[cut:])
 
 
-def _c_number(v: float) -> str:
-    """A real of the tables: FJ_R(literal) (fj_config.h gives it the export's type)."""
-    v = float(v)
-    if v == math.inf:
-        return "FJ_HUGE"
-    if v == -math.inf:
-        return "-FJ_HUGE"
-    return f"FJ_R({v!r})"
-
-
 def _c_array(name: str, values, comment: str, ctype: str = "fj_real") -> str:
-    body = ", ".join(_c_number(v) if ctype == "fj_real" else str(int(v)) for v in values)
+    body = ", ".join(c_real(v, config=True) if ctype == "fj_real" else str(int(v)) for v in values)
     return f"/* {comment} */\nstatic const {ctype} {name}[{max(len(values), 1)}] = " \
            f"{{{body or '0'}}};\n"
 
@@ -262,7 +253,7 @@ def harness_header(config: ExportConfig) -> str:
     cols = harness_columns(config.n_links)
     x0 = initial_state(Model(config.model(ModelKind.LINEAR), config.params), path, config.elbow)
     # (at rest on the first corner; under gravity the motor angles hold the links)
-    rows = ",\n    ".join("{" + ", ".join(_c_number(v) for v in s.padded(1)) + "}"
+    rows = ",\n    ".join("{" + ", ".join(c_real(v, config=True) for v in s.padded(1)) + "}"
                           for s in seg)
     return "\n".join([
         _BANNER.format(version=__version__),
@@ -271,7 +262,7 @@ def harness_header(config: ExportConfig) -> str:
         "#ifndef FJ_HARNESS_H", "#define FJ_HARNESS_H", "",
         '#include "fj_config.h"', "",
         f"#define FJ_SQUARE_N_SEGMENTS {len(seg)}",
-        f"#define FJ_SQUARE_TIME_PER_SIDE {_c_number(duration)}",
+        f"#define FJ_SQUARE_TIME_PER_SIDE {c_real(duration, config=True)}",
         "/* segment k of a lap: [p0x, p0y, vx, vy], u_m(s) = [p0 + v s, v] */",
         f"static const fj_real FJ_SQUARE_SEGMENTS[{len(seg)}][4] = {{\n    {rows}}};", "",
         _c_array("FJ_X0_PLANT", x0, f"plant at rest on the first corner (elbow "

@@ -23,12 +23,19 @@ __all__ = ["render", "TEMPLATES", "c_real", "xml_number"]
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 
 
-def c_real(v: float, single: bool = False) -> str:
-    """A double as C reads it back exactly (infinities as HUGE_VAL); ``single``: a float
-    literal (``2.5f``, ``HUGE_VALF``), the double's nearest float."""
+def c_real(v: float, single: bool = False, config: bool = False) -> str:
+    """A real as C reads it back exactly: the one C number formatter of the export.
+
+    A double literal (infinities as ``HUGE_VAL``); ``single``: a float literal (``2.5f``,
+    ``HUGE_VALF``), the double's nearest float; ``config``: a literal of the export's
+    own type, ``FJ_R(2.5)`` (infinities ``FJ_HUGE``), which ``fj_config.h`` makes a
+    double or a float (the tables of the generated headers)."""
     v = float(v)
     if math.isinf(v):
-        return ("-" if v < 0 else "") + ("HUGE_VALF" if single else "HUGE_VAL")
+        sign = "-" if v < 0 else ""
+        return sign + ("FJ_HUGE" if config else "HUGE_VALF" if single else "HUGE_VAL")
+    if config:
+        return f"FJ_R({v!r})"
     if single:
         import numpy as np
         text = str(np.float32(v))            # the shortest text of the float
