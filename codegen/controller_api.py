@@ -131,7 +131,7 @@ def _law_context(settings, config: ExportConfig) -> dict:
             "n_monitor": len(law.monitor), "ranged": bool(law.settings_ranges),
             "kernel": f"fj_{law.name}_law", "ceilings": ceilings,
             "monitor_bound": law.monitor_bound,
-            "state_error": "FJ_ERR_GAIN_BOUND" if law.integral_gains is not None
+            "state_error": "FJ_ERR_GAIN_BOUND" if law.composite and law.composite.integral_gains
             else "FJ_ERR_NONFINITE_OUTPUT",
             "wraps": periodic_in_angles(law, settings, config),
             "work": _work(config, [f"fj_{law.name}_law"]),

@@ -351,13 +351,13 @@ def spectral_abscissa_along(model: Model, result, kv: float | None = None, every
         raise ValueError(f"every = {every}: allowed range (0, inf) s")
     which = FrozenGains.parse(gains)
     law = result.law
-    if not law.transpose_jacobian:
+    if law.composite is None:
         raise ValueError(f"the frozen-gain analysis freezes the composite law's K_e; law "
                          f"{law.name!r} reports none")
     idx = np.searchsorted(result.t, np.arange(0.0, result.t[-1] + 1e-9, every))
     idx = np.unique(np.append(idx[idx < len(result.t)], len(result.t) - 1))   # and the last
-    if which is FrozenGains.INTEGRAL and law.integral_gains is not None:
-        ke = law.integral_gains(result.law_state[idx])
+    if which is FrozenGains.INTEGRAL and law.composite.integral_gains is not None:
+        ke = law.composite.integral_gains(result.law_state[idx])
     else:
         ke = result.monitor[idx]
     X, T = rest_states(model, result.x[idx, :model.n_links])

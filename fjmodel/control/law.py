@@ -31,7 +31,7 @@ import numpy as np
 from .composite import ControllerSymbols, controller_symbols, saturated
 from .settings import Setting, Tracks, declared_settings
 
-__all__ = ["Law", "LawSettings", "LawExpressions", "LawFunctions", "Controller", "register",
+__all__ = ["Law", "Composite", "LawSettings", "LawExpressions", "LawFunctions", "Controller", "register",
            "law_named", "registered_laws"]
 
 
@@ -54,6 +54,17 @@ class LawExpressions:
     tau: ca.SX
     monitor: ca.SX
     state_rate: ca.SX
+
+
+@dataclass(frozen=True)
+class Composite:
+    """What a law of the paper's transpose-Jacobian composite family (eqs. 38, 44) has
+    beyond the protocol: its monitor is K_e = [K_p11, K_p22, K_d11, K_d22], bounded (a
+    run past the divergence bound on it has diverged) and frozen by the stability
+    analysis (``analysis``); ``integral_gains(z)`` is the part of K_e that persists
+    between the corners (None: all of K_e)."""
+
+    integral_gains: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,13 +105,9 @@ class Law:
     settings_ranges: tuple = ()
     #: (settings, reason) -> a likely cause of a divergence, or None for the generic one
     divergence_hint: Callable[[object, str], str | None] | None = None
-    #: the monitor is the composite family's K_e = [K_p11, K_p22, K_d11, K_d22]
-    #: (``analysis`` can freeze it), and ``integral_gains`` maps z to the part of K_e
-    #: that persists between the corners (None: all of K_e)
-    transpose_jacobian: bool = False
-    integral_gains: Callable[[np.ndarray], np.ndarray] | None = None
-    #: bound on |monitor| entries past which a run is declared diverged (None: none)
-    monitor_bound: bool = False
+    #: the composite family's traits (its monitor K_e bounded and frozen by the analysis),
+    #: or None for a law of another family
+    composite: Composite | None = None
     #: the units of the monitor and state entries (saved runs name them); () = "1"
     monitor_units: tuple[str, ...] = ()
     state_units: tuple[str, ...] = ()
@@ -151,6 +158,12 @@ class Law:
         """Its settings as declared (name, symbol, unit, range, default, meaning); empty
         for a law whose settings type declares none."""
         return declared_settings(self.settings_type)
+
+    @property
+    def monitor_bound(self) -> bool:
+        """Whether a run is declared diverged past a bound on its monitor (K_e: the
+        composite family's)."""
+        return self.composite is not None
 
     @property
     def has_state(self) -> bool:

@@ -36,7 +36,7 @@ import casadi as ca
 
 from ..core.choices import Range
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
-from .law import Law, LawExpressions, register
+from .law import Composite, Law, LawExpressions, register
 from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
 
 __all__ = ["MsacGains", "MSAC", "MSAC_GAIN_STATE", "MSAC_SETTINGS"]
@@ -153,7 +153,6 @@ MSAC = register(Law(
     name="msac", title="MSAC direct adaptive composite law",
     state=MSAC_GAIN_STATE, monitor=GAIN_NAMES,
     expressions=_expressions, settings_type=MsacGains,
-    divergence_hint=_hint, transpose_jacobian=True,
-    integral_gains=lambda z: z, monitor_bound=True,
+    divergence_hint=_hint, composite=Composite(integral_gains=lambda z: z),
     state_ceilings=("kp_integral_max", "kp_integral_max", "kd_integral_max", "kd_integral_max"), monitor_units=GAIN_UNITS,
     state_units=GAIN_UNITS))

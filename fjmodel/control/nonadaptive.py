@@ -23,7 +23,7 @@ import casadi as ca
 
 from ..core.choices import Range
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
-from .law import Law, LawExpressions, register
+from .law import Composite, Law, LawExpressions, register
 from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
 
 __all__ = ["NonadaptiveGains", "NONADAPTIVE", "NONADAPTIVE_SETTINGS"]
@@ -89,5 +89,4 @@ NONADAPTIVE = register(Law(
     name="nonadaptive", title="nonadaptive transpose-Jacobian composite law",
     state=(), monitor=GAIN_NAMES,
     expressions=_expressions, settings_type=NonadaptiveGains,
-    divergence_hint=_hint, transpose_jacobian=True,
-    monitor_bound=True, monitor_units=GAIN_UNITS))
+    divergence_hint=_hint, composite=Composite(), monitor_units=GAIN_UNITS))
