@@ -39,7 +39,7 @@ def divergence_rows() -> list[tuple[str, float, str]]:
     rows = []
 
     def normal():
-        fj.simulate(m, path, fj.MsacGains())
+        fj.simulate(m, path, fj.MsacSettings())
     rows.append(("paper's MSAC run, 60 s", _median_ms(normal), "runs to 60 s"))
     for kd, label in ((1e4, "K_d = 1e4 (joint vibration)"), (30.0, "K_d = 30 (beyond the "
                                                                     "stable band)")):
@@ -47,7 +47,7 @@ def divergence_rows() -> list[tuple[str, float, str]]:
 
         def bad():
             try:
-                fj.simulate(m, path, fj.NonadaptiveGains(kd=kd))
+                fj.simulate(m, path, fj.NonadaptiveSettings(kd=kd))
             except SimulationDiverged as err:
                 stopped[:] = [err.t]
         ms = _median_ms(bad)

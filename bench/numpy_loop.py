@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from fjmodel.control.msac import MsacGains
-from fjmodel.control.nonadaptive import NonadaptiveGains
+from fjmodel.control.msac import MsacSettings
+from fjmodel.control.nonadaptive import NonadaptiveSettings
 from fjmodel.control.reference import reference_initial_state
 from fjmodel.control.settings import Tracks
 from fjmodel.core.kinematics import Elbow, inverse_kinematics
@@ -30,7 +30,7 @@ def _rhs(model: str, params: ArmParameters, law: str, settings: Reading, c: np.n
     l1, l2 = params.links[0].length, params.links[1].length
     plant = hc.linear_forward_dynamics if model == "linear" else hc.nonlinear_forward_dynamics
     wn, xi = settings.reference.wn, settings.reference.xi
-    g_na, g_ms = NonadaptiveGains(), MsacGains()
+    g_na, g_ms = NonadaptiveSettings(), MsacSettings()
     rate_p = np.array([g_ms.gamma_pp, g_ms.gamma_pp, g_ms.gamma_dp, g_ms.gamma_dp])
     rate_i = np.array([g_ms.gamma_pi, g_ms.gamma_pi, g_ms.gamma_di, g_ms.gamma_di])
     sigma = np.array([g_ms.sigma_p, g_ms.sigma_p, g_ms.sigma_d, g_ms.sigma_d])

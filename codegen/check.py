@@ -194,4 +194,4 @@ def check_manifest(generated, config: ExportConfig) -> None:
     for key, value in want.items():
         if have.get(key) != value:
             raise ValueError(f"{generated} was generated for another configuration ({key} "
-                             f"differs): pass the --params and --gains it was generated with")
+                             f"differs): pass the --params and --settings it was generated with")

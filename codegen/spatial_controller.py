@@ -24,10 +24,10 @@ import casadi as ca
 import numpy as np
 
 from fjmodel import __version__
-from fjmodel.control.joint_space import JointMsacGains, joint_law
+from fjmodel.control.joint_space import JointMsacSettings, joint_law
 from fjmodel.control.robot_laws import (is_task_space, law_initial_state, law_state_size,
                                         reference_size)
-from fjmodel.control.task_space import TaskMsacGains, task_law_at
+from fjmodel.control.task_space import TaskMsacSettings, task_law_at
 from fjmodel.core.spatial import SpatialModel, identifier
 from fjmodel.files import replacing_dir
 from fjmodel.sim.robot_run import MAX_RATE, MAX_TORSION
@@ -99,7 +99,7 @@ def start_kernel(model: SpatialModel, gains) -> ca.Function:
 def _max_dt(model, gains) -> float:
     """RK4's stable step for the law's own state: the reference model's poles (ω_n, ξ);
     a law without a reference model (nonadaptive: its x_r is not used) 10 ms."""
-    if isinstance(gains, (JointMsacGains, TaskMsacGains)):
+    if isinstance(gains, (JointMsacSettings, TaskMsacSettings)):
         from fjmodel.sim.step_rule import rk4_stable_step
         wn, xi = gains.wn, gains.xi
         root = np.sqrt(complex(xi ** 2 - 1))

@@ -17,7 +17,7 @@ def laws_page() -> str:
     from fjmodel.control.law import registered_laws
     out = ["# The laws and their settings", "",
            "Each law's settings as its settings class declares them (`fjm laws` prints the "
-           "same): the name is the keyword, the gains file's key, `fjm simulate --set "
+           "same): the name is the keyword, the settings file's key, `fjm simulate --set "
            "NAME=VALUE`, the C index `FJ_<LAW>_G_<NAME>` and the FMU's parameter.", ""]
     for law in registered_laws():
         out += [f"## `{law.name}`: {law.title}", "",

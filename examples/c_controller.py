@@ -6,7 +6,7 @@ seconds, and checked against Python.
 
     python examples/c_controller.py [OUT_DIR]
 
-1. ``fjm codegen --params examples/arms/vertical_3link.toml --gains ... --out OUT/gen``:
+1. ``fjm codegen --params examples/arms/vertical_3link.toml --settings ... --out OUT/gen``:
    the kernels and the embedded API's tables for this arm (3 links, gravity, gears, ...);
 2. ``make -C codegen library``: libfjmodel.a (no heap, -std=c99 -Wall -Wextra -Werror
    -pedantic);
@@ -39,7 +39,7 @@ TOLERANCE_M = 2e-3       # the 1 kHz zero-order hold alone accounts for ~0.8 mm
 
 def main(out: Path) -> int:
     params = fj.load_parameters(HERE / "arms" / "vertical_3link.toml")
-    settings = [fj.load_settings(HERE / "gains" / f"vertical_3link_{law}.toml")
+    settings = [fj.load_settings(HERE / "settings" / f"vertical_3link_{law}.toml")
                 for law in ("nonadaptive", "msac")]
     config = ExportConfig.for_arm(params, tuple(s for s, _ in settings), settings[1][1])
     gen = out / "gen"

@@ -7,7 +7,7 @@ Linearize your arm under the composite law and hand it to python-control.
 
 The vertical 3-link arm (examples/arms/vertical_3link.toml) at rest in a configuration,
 its springs holding it against gravity, under the transpose-Jacobian law with the gains
-of examples/gains/vertical_3link_nonadaptive.toml frozen: δẋ = A δx + B δy_m,
+of examples/settings/vertical_3link_nonadaptive.toml frozen: δẋ = A δx + B δy_m,
 δy_p = C δx. python-control gives the poles, the damping of the slowest modes and the
 Bode plot from the commanded x to the end effector's x (a PNG in OUT_DIR). Needs the
 ``control`` extra (pip install 'fjmodel[control]').
@@ -32,7 +32,7 @@ def main(out: Path) -> None:
     import matplotlib.pyplot as plt
 
     params = fj.load_parameters(HERE / "arms" / "vertical_3link.toml")
-    gains, _ = fj.load_settings(HERE / "gains" / "vertical_3link_nonadaptive.toml")
+    gains, _ = fj.load_settings(HERE / "settings" / "vertical_3link_nonadaptive.toml")
     model = fj.build_model("linear", params)
     x = model.rest_state(fj.inverse_kinematics((0.8, 0.3), (0.6, 0.45, 0.3), "up"))
     y = fj.Kinematics(params).task_output(x[:3], x[3:6])

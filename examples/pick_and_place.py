@@ -7,7 +7,7 @@ under both laws, its stops judged and the path plotted.
     python examples/pick_and_place.py [OUT_DIR]
 
 The same as ``fjm simulate --model nonlinear --params examples/arms/vertical_3link.toml
---gains examples/gains/vertical_3link_msac.toml --trajectory
+--settings examples/settings/vertical_3link_msac.toml --trajectory
 examples/trajectories/pick_and_place.toml --out run.csv --plot run.png``.
 """
 
@@ -27,7 +27,7 @@ def main(out: Path) -> None:
     model = fj.build_model("nonlinear", params)
     path = fj.read_trajectory(HERE / "trajectories" / "pick_and_place.toml")
     for law in ("nonadaptive", "msac"):
-        gains, reference = fj.load_settings(HERE / "gains" / f"vertical_3link_{law}.toml")
+        gains, reference = fj.load_settings(HERE / "settings" / f"vertical_3link_{law}.toml")
         run = fj.simulate(model, path, gains, reference)
         m = fj.evaluate(run)
         print(f"{law:>12}: max error {1000 * m.max_error_desired_m:.2f} mm, RMS "

@@ -20,7 +20,7 @@ Start with ``build_model`` and ``paper_parameters``:
 
 and the paper's closed loop, whose defaults are the paper's set-up:
 
->>> run = fj.simulate(model, fj.square(), fj.MsacGains())
+>>> run = fj.simulate(model, fj.square(), fj.MsacSettings())
 >>> [round(v, 3) for v in fj.evaluate(run).overshoot_m]
 [0.107, 0.104, 0.082]
 """
@@ -30,9 +30,9 @@ __version__ = "0.2.0"
 #: each public name and the module that defines it: imported on first use (PEP 562), so
 #: ``import fjmodel`` (and ``fjm --version``) loads no wing it does not need
 _LAZY = {
-    **dict.fromkeys(['MSAC', 'MsacGains'], '.control.msac'),
-    **dict.fromkeys(['SLI', 'SliGains'], '.control.sli'),
-    **dict.fromkeys(['NONADAPTIVE', 'NonadaptiveGains'], '.control.nonadaptive'),
+    **dict.fromkeys(['MSAC', 'MsacSettings'], '.control.msac'),
+    **dict.fromkeys(['SLI', 'SliSettings'], '.control.sli'),
+    **dict.fromkeys(['NONADAPTIVE', 'NonadaptiveSettings'], '.control.nonadaptive'),
     **dict.fromkeys(['ReferenceSettings', 'Tracks', 'set_defaults', 'reset_defaults',
                      'use_preset'], '.control.settings'),
     **dict.fromkeys(['load_settings', 'save_settings'], '.control.settings_files'),
@@ -44,9 +44,9 @@ _LAZY = {
     **dict.fromkeys(['load_parameters', 'save_parameters'], '.core.param_files'),
     **dict.fromkeys(['load_robot'], '.core.urdf'),
     **dict.fromkeys(['base_regressor'], '.core.spatial_regressor'),
-    **dict.fromkeys(['joint_gains', 'JointMsacGains', 'JointNonadaptiveGains'],
+    **dict.fromkeys(['joint_gains', 'JointMsacSettings', 'JointNonadaptiveSettings'],
                     '.control.joint_space'),
-    **dict.fromkeys(['task_gains', 'TaskMsacGains', 'TaskNonadaptiveGains'],
+    **dict.fromkeys(['task_gains', 'TaskMsacSettings', 'TaskNonadaptiveSettings'],
                     '.control.task_space'),
     **dict.fromkeys(['JointTrajectory', 'read_joint_trajectory'], '.sim.joint_moves'),
     **dict.fromkeys(['simulate_robot'], '.sim.robot_run'),
@@ -65,29 +65,36 @@ _LAZY = {
 
 __all__ = [
     "ArmParameters", "Drive", "Robot", "load_robot", "base_regressor", "Elbow", "Friction", "Joint", "Kinematics",
-    "Link", "MSAC", "Model", "ModelKind", "MsacGains", "SLI", "SliGains", "NONADAPTIVE",
-    "NonadaptiveGains", "ParameterLayout", "Trajectory",
+    "Link", "MSAC", "Model", "ModelKind", "MsacSettings", "SLI", "SliSettings", "NONADAPTIVE",
+    "NonadaptiveSettings", "ParameterLayout", "Trajectory",
     "ReferenceSettings", "Rotor", "RotorCoupling", "SimResult", "SimulationDiverged",
     "StateLayout", "Tracks", "build_model", "circle", "compare", "evaluate", "fitted_square",
     "inverse_kinematics", "line", "linearize", "load_parameters", "load_settings",
     "paper_parameters", "point_to_point", "read_trajectory", "samples_table", "sampled_path",
     "save_parameters", "save_settings", "simulate", "square", "sweep", "SweepSpec",
-    "load_sweep", "write_samples", "joint_gains", "JointMsacGains", "JointNonadaptiveGains",
+    "load_sweep", "write_samples", "joint_gains", "JointMsacSettings", "JointNonadaptiveSettings",
     "JointTrajectory", "read_joint_trajectory", "simulate_robot", "task_line", "task_circle",
-    "task_gains", "TaskMsacGains", "TaskNonadaptiveGains", "set_defaults", "reset_defaults",
+    "task_gains", "TaskMsacSettings", "TaskNonadaptiveSettings", "set_defaults", "reset_defaults",
     "use_preset",
 ]
+
+#: former name -> (new name, why): still read, with a DeprecationWarning, until 0.3
+_RENAMED = {"Path": ("Trajectory", "Path clashed with pathlib.Path"),
+            **{f"{law}Gains": (f"{law}Settings", "a law has settings, not only gains")
+               for law in ("Msac", "Nonadaptive", "Sli", "JointMsac", "JointNonadaptive",
+                           "TaskMsac", "TaskNonadaptive")}}
 
 _SUBMODULES = ("core", "control", "sim", "study", "codegen", "cli", "files", "schema",
                "testing")
 
 
 def __getattr__(name: str):
-    if name == "Path":                           # the name before 0.3 (one release)
+    if name in _RENAMED:                         # the names before 0.3 (one release)
         import warnings
-        warnings.warn("fjmodel.Path is now fjmodel.Trajectory (Path clashed with "
-                      "pathlib.Path)", DeprecationWarning, stacklevel=2)
-        return __getattr__("Trajectory")
+        new, why = _RENAMED[name]
+        warnings.warn(f"fjmodel.{name} is now fjmodel.{new} ({why})", DeprecationWarning,
+                      stacklevel=2)
+        return __getattr__(new)
     if name in _LAZY:
         import importlib
         value = getattr(importlib.import_module(_LAZY[name], __name__), name)

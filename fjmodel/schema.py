@@ -10,12 +10,12 @@ A file's module declares its keys (their ranges come from the dataclasses the fi
 
 Examples
 --------
->>> r = Reader("gains.toml")
->>> r.keys("gains", {"kv": 1.0}, ("kv", "kp"))
->>> r.keys("gains", {"Kv": 1.0}, ("kv", "kp"))
+>>> r = Reader("msac.toml")
+>>> r.keys("settings", {"kv": 1.0}, ("kv", "kp"))
+>>> r.keys("settings", {"Kv": 1.0}, ("kv", "kp"))
 Traceback (most recent call last):
 ...
-ValueError: gains.toml: gains: unknown key 'Kv'; allowed keys: kp, kv
+ValueError: msac.toml: settings: unknown key 'Kv'; allowed keys: kp, kv
 >>> toml_value(float("inf")), toml_value(0.1), toml_value([1.0, 2.5]), toml_value("up")
 ('inf', '0.1', '[1.0, 2.5]', '"up"')
 """

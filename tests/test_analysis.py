@@ -9,7 +9,7 @@ from fjmodel import build_model, paper_parameters
 from fjmodel.control.analysis import (STABILITY_TOLERANCE, FrozenGains, _worst_abscissa,
                                       kd_limit, linearize, msac_integral_bound, rest_states,
                                       spectral_abscissa_along, stability_map)
-from fjmodel import MsacGains
+from fjmodel import MsacSettings
 from fjmodel.sim.simulate import SimulationDiverged, simulate
 from fjmodel.core.kinematics import Elbow
 from fjmodel.sim.trajectory import path_configurations, square
@@ -142,7 +142,7 @@ def test_abscissa_turns_positive_where_the_long_run_diverges(soft):
     """k = 200: the paper's law diverges in its second lap; the integral gains frozen at
     rest stop stabilizing the arm just before."""
     with pytest.raises(SimulationDiverged) as err:
-        simulate(soft, square(repetitions=2), MsacGains())
+        simulate(soft, square(repetitions=2), MsacSettings())
     e = err.value
     assert 60 < e.t < 120 and e.partial is not None and e.partial.t[-1] < e.t
     t, a = spectral_abscissa_along(soft, e.partial, every=0.5)
@@ -161,7 +161,7 @@ def test_bounded_adaptation_keeps_the_soft_arm_bounded(linear, soft):
     for m in (linear, soft):      # the box's top is inside both plants' stable regions
         corner = _worst_abscissa(m, q, np.array([[kp_max, kp_max, kd_max, kd_max]]).T, np.array([35.0, 10.0, 1.0]))
         assert corner[0] < 0
-    r = simulate(soft, square(repetitions=3), MsacGains(kp_integral_max=kp_max,
+    r = simulate(soft, square(repetitions=3), MsacSettings(kp_integral_max=kp_max,
                                                         kd_integral_max=kd_max))
     # the projection is a switch in the ODE: cvodes steps across it within its tolerance
     assert r.law_state[:, :2].max() <= kp_max * (1 + 1e-5)

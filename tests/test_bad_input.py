@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from conftest import check_cli_error
 
-from fjmodel import MsacGains, NonadaptiveGains, ReferenceSettings, build_model, square
+from fjmodel import MsacSettings, NonadaptiveSettings, ReferenceSettings, build_model, square
 from fjmodel.control.analysis import FrozenGains, kd_limit, linearize, stability_map
 from fjmodel.control.law import Law, law_named
 from fjmodel.control.limits import OperatingLimits
@@ -27,7 +27,7 @@ Q = path_configurations(square(), (4.5, 4.5), "up", 4)
 
 
 def _sim(**kw):
-    return simulate(LIN, square(), NonadaptiveGains(), **kw)
+    return simulate(LIN, square(), NonadaptiveSettings(), **kw)
 
 
 PYTHON = {
@@ -113,28 +113,28 @@ PYTHON = {
         ("integrator euler", lambda: _sim(integrator="euler"), "allowed: auto, compiled, cvodes, rk4"),
         ("elbow sideways", lambda: _sim(elbow="sideways"), "allowed: up, down"),
         ("gains a string", lambda: simulate(LIN, square(), "pid"), "settings of a control law"),
-        ("model a string", lambda: simulate("linear", square(), NonadaptiveGains()),
+        ("model a string", lambda: simulate("linear", square(), NonadaptiveSettings()),
          "must be a Model"),
-        ("path a list", lambda: simulate(LIN, [(0, 0)], NonadaptiveGains()), "must be a Trajectory"),
-        ("reference a dict", lambda: simulate(LIN, square(), MsacGains(), {"wn": 1}),
+        ("path a list", lambda: simulate(LIN, [(0, 0)], NonadaptiveSettings()), "must be a Trajectory"),
+        ("reference a dict", lambda: simulate(LIN, square(), MsacSettings(), {"wn": 1}),
          "ReferenceSettings"),
         ("bounds a dict", lambda: _sim(bounds={"max_rate": 1}), "DivergenceBounds"),
-        ("rigid model", lambda: simulate(build_model("rigid"), square(), NonadaptiveGains()),
+        ("rigid model", lambda: simulate(build_model("rigid"), square(), NonadaptiveSettings()),
          "flexible-joint model"),
-        ("square off the workspace", lambda: simulate(LIN, square(side=13), MsacGains()),
+        ("square off the workspace", lambda: simulate(LIN, square(side=13), MsacSettings()),
          "leaves the workspace"),
-        ("square in the base", lambda: simulate(LIN, square(side=0.05), MsacGains()),
+        ("square in the base", lambda: simulate(LIN, square(side=0.05), MsacSettings()),
          "inner singular region"),
     ],
     "settings": [
-        ("msac gamma nan", lambda: MsacGains(gamma_pp=math.nan), "MsacGains.gamma_pp"),
-        ("msac sigma 1", lambda: MsacGains(sigma_d=1.0), "MsacGains.sigma_d"),
-        ("msac kv -1", lambda: MsacGains(kv=-1), "MsacGains.kv"),
-        ("msac bound 0", lambda: MsacGains(kp_integral_max=0), "MsacGains.kp_integral_max"),
-        ("msac bound -inf", lambda: MsacGains(kd_integral_max=-math.inf), "kd_integral_max"),
-        ("msac tracks", lambda: MsacGains(tracks="mouse"), "unknown tracked signal"),
-        ("nonadaptive kp inf", lambda: NonadaptiveGains(kp=math.inf), "NonadaptiveGains.kp"),
-        ("nonadaptive kd 1e9", lambda: NonadaptiveGains(kd=1e9), "NonadaptiveGains.kd"),
+        ("msac gamma nan", lambda: MsacSettings(gamma_pp=math.nan), "MsacSettings.gamma_pp"),
+        ("msac sigma 1", lambda: MsacSettings(sigma_d=1.0), "MsacSettings.sigma_d"),
+        ("msac kv -1", lambda: MsacSettings(kv=-1), "MsacSettings.kv"),
+        ("msac bound 0", lambda: MsacSettings(kp_integral_max=0), "MsacSettings.kp_integral_max"),
+        ("msac bound -inf", lambda: MsacSettings(kd_integral_max=-math.inf), "kd_integral_max"),
+        ("msac tracks", lambda: MsacSettings(tracks="mouse"), "unknown tracked signal"),
+        ("nonadaptive kp inf", lambda: NonadaptiveSettings(kp=math.inf), "NonadaptiveSettings.kp"),
+        ("nonadaptive kd 1e9", lambda: NonadaptiveSettings(kd=1e9), "NonadaptiveSettings.kd"),
         ("reference wn 1e5", lambda: ReferenceSettings(wn=1e5), "ReferenceSettings.wn"),
         ("reference xi nan", lambda: ReferenceSettings(xi=math.nan), "ReferenceSettings.xi"),
         ("reference form", lambda: ReferenceSettings(form="cubic"), "unknown reference form"),
@@ -147,7 +147,7 @@ PYTHON = {
          "settings ranges"),
         ("law settings twice", lambda: Law(name="x", title="", settings=("kv",), state=(),
                                            monitor=(), expressions=None,
-                                           settings_type=MsacGains), "declared by MsacGains"),
+                                           settings_type=MsacSettings), "declared by MsacSettings"),
         ("law ceilings", lambda: Law(name="x", title="", settings=("a",), state=("z",),
                                      monitor=(), expressions=None, state_ceilings=("b",)),
          "state_ceilings"),
@@ -170,14 +170,14 @@ PYTHON = {
         ("frozen gains", lambda: FrozenGains.parse("all"), "allowed: integral, total"),
     ],
     "export": [
-        ("duplicate laws", lambda: _export(settings=(MsacGains(), MsacGains())),
+        ("duplicate laws", lambda: _export(settings=(MsacSettings(), MsacSettings())),
          "one settings object per law"),
         ("no laws", lambda: _export(settings=()), "at least one law"),
         ("generate over a folder", lambda: _generate_into_foreign(), "not a folder of generated"),
         ("native laps 0", lambda: _native(laps=0), "laps"),
         ("native dt 1", lambda: _native(dt=1.0), "dt = 1"),
         ("native rigid", lambda: _native(model="rigid"), "closed loops"),
-        ("native tracks", lambda: _native(settings=MsacGains(tracks="command")), "tracks"),
+        ("native tracks", lambda: _native(settings=MsacSettings(tracks="command")), "tracks"),
     ],
 }
 
@@ -320,7 +320,7 @@ def test_files_are_whole_or_absent(tmp_path, monkeypatch):
 
 def test_samples_are_written_atomically(tmp_path, monkeypatch):
     from fjmodel.sim import output
-    run = simulate(LIN, square(), NonadaptiveGains(), t_end=2.0)
+    run = simulate(LIN, square(), NonadaptiveSettings(), t_end=2.0)
     path = output.write_samples(run, tmp_path / "run.csv")
     first = path.read_bytes()
     assert first.splitlines()[1].startswith(b"# units: s,m,m")

@@ -63,9 +63,9 @@ OPEN_LOOP = [
     ("gravity q short", lambda: LIN.gravity([0.1]), "gravity: q"),
     ("rk4 through the rule", lambda: fj.sim.step_rule.StepRule(1e-4, -1e4, (0, 0)).check(
         1e-3, "rk4_step"), "allowed up to 0.0001 s"),
-    ("rk4_step 0", lambda: fj.simulate(LIN, fj.square(), fj.NonadaptiveGains(),
+    ("rk4_step 0", lambda: fj.simulate(LIN, fj.square(), fj.NonadaptiveSettings(),
                                        integrator="rk4", rk4_step=0.0), "simulate.rk4_step"),
-    ("dt_out negative", lambda: fj.simulate(LIN, fj.square(), fj.NonadaptiveGains(),
+    ("dt_out negative", lambda: fj.simulate(LIN, fj.square(), fj.NonadaptiveSettings(),
                                             dt_out=-0.01), "simulate.dt_out"),
 ]
 
@@ -216,7 +216,8 @@ SWEEPS = [
     ("unknown key", "runs = 2\nworkers = 4\n", "unknown key 'workers'"),
     ("params missing", 'runs = 2\nparams = "/no/such/arm.toml"\n', "arm.toml"),
     ("params number", "runs = 2\nparams = 3\n", "params = 3: expected a file path"),
-    ("gains other law", _RUN + f'gains = "{ROOT}/examples/gains/vertical_3link_msac.toml"\n',
+    ("settings other law",
+     _RUN + f'settings = "{ROOT}/examples/settings/vertical_3link_msac.toml"\n',
      "is for the msac law; the sweep's controller is nonadaptive"),
     ("trajectory and laps", _RUN + 'laps = 2\ntrajectory = '
      f'"{ROOT}/examples/trajectories/pick_and_place.toml"\n', "laps shape the default square"),
@@ -244,8 +245,8 @@ SWEEPS = [
      "Rotor has no field 'ratio'"),
     ("vary friction field", _RUN + '[vary]\n"friction.gamma7" = {fixed = 1.0}\n',
      "Friction has no field 'gamma7'"),
-    ("vary gains field", _RUN + '[vary]\n"gains.gamma_pp" = {fixed = 1.0}\n',
-     "NonadaptiveGains has no field 'gamma_pp'"),
+    ("vary settings field", _RUN + '[vary]\n"settings.gamma_pp" = {fixed = 1.0}\n',
+     "NonadaptiveSettings has no field 'gamma_pp'"),
     ("vary reference field", _RUN + '[vary]\n"reference.zeta" = {fixed = 1.0}\n',
      "ReferenceSettings has no field 'zeta'"),
     ("vary index too large", _RUN + '[vary]\n"joints[2].a2" = {fixed = 1.0}\n',

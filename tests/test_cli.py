@@ -120,7 +120,7 @@ def test_stability_prints_the_kd_limit(tmp_path, capsys):
     (["simulate", "--model", "linear", "--controller", "nonadaptive",
       "--kd-integral-max", "5"], "the nonadaptive law has none"),
     (["simulate", "--model", "linear", "--controller", "msac", "--kd-integral-max", "0"],
-     "MsacGains.kd_integral_max"),
+     "MsacSettings.kd_integral_max"),
 ])
 def test_bad_values_are_one_line(argv, message, capsys):
     assert main(argv) == 2
@@ -143,7 +143,7 @@ def test_simulate_reports_what_ran(capsys):
     assert s["joints"] == [{"a1": 500.0, "a2": 500.0, "k_sw": 10.0, "a_sw": 3000.0}] * 2
     assert s["rotor_coupling"] == "as_printed" and s["params"] == "paper"   # the preset
     assert s["tracks"] == "reference_position" and s["elbow"] == "up"
-    assert s["gains"]["kd_integral_max"] is None and s["gains"]["gamma_dp"] == 25.0
+    assert s["law_settings"]["kd_integral_max"] is None and s["law_settings"]["gamma_dp"] == 25.0
 
 
 def test_version(capsys):
@@ -154,19 +154,19 @@ def test_version(capsys):
 
 
 @pytest.mark.parametrize("wing", ["core", "control", "sim", "study", "codegen", "files",
-                                  "schema", "testing"])
+                                  "schema", "deprecation", "testing"])
 def test_a_wing_loads_no_higher_wing_at_run_time(wing):
     """Each wing with every module of it imported, in a fresh interpreter: sys.modules
     holds no higher wing (``import fjmodel`` is lazy, so nothing comes through it)."""
     import json
     import subprocess
     import sys
-    base = {"files", "schema"}                  # the lowest: every wing may load them
+    base = {"files", "schema", "deprecation"}   # the lowest: every wing may load them
     allowed = {"core": base | {"core"}, "control": base | {"core", "control"},
                "sim": base | {"core", "control", "sim"},
                "study": base | {"core", "control", "sim", "study", "testing"},
                "codegen": base | {"core", "control", "sim", "codegen", "testing"},
-               "files": {"files"}, "schema": {"schema"},
+               "files": {"files"}, "schema": {"schema"}, "deprecation": {"deprecation"},
                "testing": base | {"core", "testing"}}
     code = (f"import importlib, json, pkgutil, sys\nimport fjmodel.{wing} as W\n"
             "for m in pkgutil.iter_modules(getattr(W, '__path__', [])):\n"
@@ -233,9 +233,9 @@ def test_simulate_set_changes_a_declared_setting(capsys):
     assert main(["simulate", "--model", "linear", "--controller", "nonadaptive",
                  "--set", "kv=20", "--set", "kp=5", "--t-end", "2", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["settings"]["gains"]["kv"] == 20.0 and out["settings"]["gains"]["kp"] == 5.0
+    assert out["settings"]["law_settings"]["kv"] == 20.0 and out["settings"]["law_settings"]["kp"] == 5.0
     for bad, message in ((["--set", "Kv=20"], "has no setting 'Kv'; allowed: kp, kd, kv"),
-                         (["--set", "kv=-1"], "NonadaptiveGains.kv = -1 is out of range")):
+                         (["--set", "kv=-1"], "NonadaptiveSettings.kv = -1 is out of range")):
         assert main(["simulate", "--model", "linear", "--controller", "nonadaptive",
                      "--t-end", "1", *bad]) == 2
         assert message in capsys.readouterr().err

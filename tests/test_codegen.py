@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from fjmodel import NonadaptiveGains, build_model, paper_parameters
+from fjmodel import NonadaptiveSettings, build_model, paper_parameters
 from fjmodel.codegen.build import build, fresh_build_dir, run_harness
 from fjmodel.codegen.check import (CVODES_TOLERANCE, KERNEL_TOLERANCE, RK4_TOLERANCE,
                                    api_contract, api_expected_torques,
@@ -190,7 +190,7 @@ def test_native_runner_equals_python_rk4(gcc_build):
     from fjmodel.codegen.native import run_square
     p = paper_parameters().with_joints(stiffness=300.0)
     r = run_square("linear", "nonadaptive", p)
-    py = simulate(build_model("linear", p), square(), NonadaptiveGains(), integrator="rk4")
+    py = simulate(build_model("linear", p), square(), NonadaptiveSettings(), integrator="rk4")
     assert not r.diverged and r.t.shape == py.t.shape
     assert np.abs(r.end_effector - py.end_effector[:, :2]).max() <= RK4_TOLERANCE
     np.testing.assert_allclose(r.tau, py.tau, rtol=1e-9, atol=1e-9)

@@ -5,8 +5,8 @@ import pytest
 
 from fjmodel import MSAC, NONADAPTIVE, Kinematics, paper_parameters
 from fjmodel.control.reference import reference_functions, reference_initial_state
-from fjmodel.control.msac import MsacGains
-from fjmodel.control.nonadaptive import NonadaptiveGains
+from fjmodel.control.msac import MsacSettings
+from fjmodel.control.nonadaptive import NonadaptiveSettings
 from fjmodel.control.settings import ReferenceForm, ReferenceSettings, ReferenceStart
 
 
@@ -22,7 +22,7 @@ def _state(rng):
 def test_nonadaptive_torque_formula(rng):
     params = paper_parameters()
     kin, f = Kinematics(params), NONADAPTIVE.functions(2).torque
-    g = NonadaptiveGains()
+    g = NonadaptiveSettings()
     for _ in range(50):
         x, target = _state(rng), rng.uniform(-5, 5, 4)
         e = target - kin.task_output(x[:2], x[2:4])
@@ -34,7 +34,7 @@ def test_nonadaptive_torque_formula(rng):
 def test_msac_gains_and_torque_formula(rng):
     params = paper_parameters()
     kin, fns = Kinematics(params), MSAC.functions(2)
-    g = MsacGains()
+    g = MsacSettings()
     for _ in range(50):
         x, target, kI = _state(rng), rng.uniform(-5, 5, 4), rng.uniform(0, 30, 4)
         e = target - kin.task_output(x[:2], x[2:4])
@@ -87,15 +87,15 @@ def test_reference_initial_state():
 
 
 @pytest.mark.parametrize("make, field", [
-    (lambda: MsacGains(gamma_pp=-1), "MsacGains.gamma_pp"),
-    (lambda: MsacGains(gamma_di=-0.1), "MsacGains.gamma_di"),
-    (lambda: MsacGains(sigma_p=1.0), "MsacGains.sigma_p"),
-    (lambda: MsacGains(sigma_d=-0.01), "MsacGains.sigma_d"),
-    (lambda: NonadaptiveGains(kd=-10), "NonadaptiveGains.kd"),
+    (lambda: MsacSettings(gamma_pp=-1), "MsacSettings.gamma_pp"),
+    (lambda: MsacSettings(gamma_di=-0.1), "MsacSettings.gamma_di"),
+    (lambda: MsacSettings(sigma_p=1.0), "MsacSettings.sigma_p"),
+    (lambda: MsacSettings(sigma_d=-0.01), "MsacSettings.sigma_d"),
+    (lambda: NonadaptiveSettings(kd=-10), "NonadaptiveSettings.kd"),
     (lambda: ReferenceSettings(wn=0.0), "ReferenceSettings.wn"),
     (lambda: ReferenceSettings(wn=-1.0), "ReferenceSettings.wn"),
     (lambda: ReferenceSettings(form="third_order"), "unknown reference form"),
-    (lambda: MsacGains(tracks="nowhere"), "unknown tracked signal"),
+    (lambda: MsacSettings(tracks="nowhere"), "unknown tracked signal"),
 ])
 def test_bad_controller_settings(make, field):
     with pytest.raises(ValueError, match=field.replace(".", r"\.")) as err:
@@ -108,11 +108,11 @@ def test_numpy_wrappers_match_the_functions(rng):
     from fjmodel.control.reference import ReferenceModel
     params = paper_parameters()
     x, target, kI = _state(rng), rng.uniform(-5, 5, 4), rng.uniform(0, 30, 4)
-    na = Controller(NonadaptiveGains(), params)
+    na = Controller(NonadaptiveSettings(), params)
     np.testing.assert_array_equal(na.torque(x, target)[0], _v(NONADAPTIVE.functions(2).torque(
-        x, target, NonadaptiveGains().pack(), params.pack())[0]))
+        x, target, NonadaptiveSettings().pack(), params.pack())[0]))
     assert na.state_rate(x, target).shape == (0,)
-    ms = Controller(MsacGains(), params)
+    ms = Controller(MsacSettings(), params)
     tau, ke = ms.torque(x, target, kI)
     assert tau.shape == (2,) and ke.shape == (4,) and ms.state_rate(x, target, kI).shape == (4,)
     ref = ReferenceModel(ReferenceSettings(wn=2.0, xi=0.5))
@@ -122,7 +122,7 @@ def test_numpy_wrappers_match_the_functions(rng):
 def test_projection_cuts_the_rate_at_the_bound_only(rng):
     params = paper_parameters()
     f = MSAC.functions(2).state_rate
-    free, bounded = MsacGains(), MsacGains(kp_integral_max=5.0, kd_integral_max=8.0)
+    free, bounded = MsacSettings(), MsacSettings(kp_integral_max=5.0, kd_integral_max=8.0)
     for _ in range(50):
         x, target = _state(rng), rng.uniform(-5, 5, 4)
         kI = rng.uniform(0, 12, 4)
@@ -144,9 +144,9 @@ def test_tracked_signals():
 
 def test_bad_integral_bounds():
     for bad in (0.0, -3.0, float("nan")):
-        with pytest.raises(ValueError, match="MsacGains.kd_integral_max"):
-            MsacGains(kd_integral_max=bad)
-    assert not MsacGains().bounded and MsacGains(kp_integral_max=3).bounded
+        with pytest.raises(ValueError, match="MsacSettings.kd_integral_max"):
+            MsacSettings(kd_integral_max=bad)
+    assert not MsacSettings().bounded and MsacSettings(kp_integral_max=3).bounded
 
 
 def test_the_defaults_table_is_read_when_settings_are_built():
@@ -157,9 +157,9 @@ def test_the_defaults_table_is_read_when_settings_are_built():
     from fjmodel.control import presets
     try:
         fj.set_defaults({"msac.kv": 20.0, "reference.wn": 5.0, "nonadaptive.tracks": "reference"})
-        assert fj.MsacGains().kv == 20.0 and fj.NonadaptiveGains().kv == 35.0
+        assert fj.MsacSettings().kv == 20.0 and fj.NonadaptiveSettings().kv == 35.0
         assert fj.ReferenceSettings().wn == 5.0
-        assert fj.NonadaptiveGains().tracks is fj.Tracks.REFERENCE
+        assert fj.NonadaptiveSettings().tracks is fj.Tracks.REFERENCE
         kv = next(d for d in fj.MSAC.declared if d.name == "kv")
         assert kv.default == 20.0                       # fjm laws shows the table's
         before = dict(presets.defaults)
@@ -171,7 +171,7 @@ def test_the_defaults_table_is_read_when_settings_are_built():
             assert presets.defaults == before
     finally:
         fj.reset_defaults()
-    assert fj.MsacGains() == fj.MsacGains(kv=35.0) and presets.defaults == presets.PAPER
+    assert fj.MsacSettings() == fj.MsacSettings(kv=35.0) and presets.defaults == presets.PAPER
 
 
 def test_a_law_beyond_the_paper_declares_its_own_defaults():

@@ -95,7 +95,7 @@ def test_the_closed_loop_fmu_reproduces_the_paper(fmus, fmi_type):
                      relative_tolerance=1e-8 if fmi_type == "ModelExchange" else None)
     os_fmu = corner_overshoots(r["time"], np.column_stack([r["x_p"], r["y_p"]]), fj.square())
     py = fj.simulate(fj.build_model("nonlinear", rotor_coupling="as_printed"), fj.square(),
-                     fj.MsacGains())
+                     fj.MsacSettings())
     np.testing.assert_allclose(os_fmu, fj.evaluate(py).overshoot_m, atol=1e-3)
     np.testing.assert_allclose(os_fmu, [0.111, 0.092, 0.081], atol=2e-3)   # the paper's
 
@@ -109,13 +109,13 @@ def test_a_stiffness_changed_in_the_tool_is_the_arm_with_that_stiffness(fmus):
     os_fmu = corner_overshoots(r["time"], np.column_stack([r["x_p"], r["y_p"]]), fj.square())
     soft = fj.build_model("linear", fj.paper_parameters().with_joints(stiffness=200.0))
     np.testing.assert_allclose(os_fmu, fj.evaluate(fj.simulate(soft, fj.square(),
-                                                               fj.MsacGains())).overshoot_m,
+                                                               fj.MsacSettings())).overshoot_m,
                                atol=1e-3)
 
 
 def test_the_plant_fmu_under_pythons_torques(fmus):
     model = fj.build_model("nonlinear", rotor_coupling="as_printed")
-    run = fj.simulate(model, fj.square(), fj.MsacGains(), integrator="rk4", t_end=10.0,
+    run = fj.simulate(model, fj.square(), fj.MsacSettings(), integrator="rk4", t_end=10.0,
                       dt_out=1e-3)
     table = np.zeros(len(run.t), dtype=[("time", float), ("tau1", float), ("tau2", float)])
     table["time"], table["tau1"], table["tau2"] = run.t, run.tau[:, 0], run.tau[:, 1]

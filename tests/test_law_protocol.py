@@ -39,7 +39,7 @@ def _expressions(s, z, g) -> LawExpressions:
 
 
 @dataclass(frozen=True)
-class JointPidGains:
+class JointPidSettings:
     kp: float = 400.0
     ki: float = 20.0
     kd: float = 150.0
@@ -55,12 +55,12 @@ class JointPidGains:
 
 JOINT_PID = Law(name="joint_pid", title="joint-space PID (a toy law)",
                 settings=("kp", "ki", "kd"), state=("z1", "z2"), monitor=("x_e", "y_e"),
-                expressions=_expressions, settings_type=JointPidGains)
+                expressions=_expressions, settings_type=JointPidSettings)
 
 
 def test_the_toy_law_simulates():
     # half the square: on the left side atan2 would wrap q_d by 2π (a toy law's limit)
-    r = simulate(build_model("linear"), square(), JointPidGains(), t_end=30.0)
+    r = simulate(build_model("linear"), square(), JointPidSettings(), t_end=30.0)
     assert r.law is JOINT_PID and r.law_state.shape == (len(r.t), 2)
     assert r.monitor.shape == (len(r.t), 2)                    # its monitor: x_e, y_e
     err = np.hypot(*(r.end_effector[:, :2] - r.desired[:, :2]).T)
@@ -73,7 +73,7 @@ def test_the_toy_law_exports_compiles_and_equals_python(tmp_path):
     the law object: no C written for it) compile, and equal Python."""
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
-    config = ExportConfig(settings=(JointPidGains(),))
+    config = ExportConfig(settings=(JointPidSettings(),))
     names = {e.name for e in registry(config)}
     assert {"fj_joint_pid_law", "fj_linear_joint_pid_rk4_step",
             "fj_nonlinear_joint_pid_outputs"} <= names
@@ -89,7 +89,7 @@ def test_the_toy_law_exports_compiles_and_equals_python(tmp_path):
     ext = ca.external(step.name(), str(c.shared))
     rng = np.random.default_rng(1)
     X = rng.uniform(-0.5, 0.5, step.numel_in(0))
-    P = np.concatenate([paper_parameters().pack(), JointPidGains().pack(), [9.4, 0.85]])
+    P = np.concatenate([paper_parameters().pack(), JointPidSettings().pack(), [9.4, 0.85]])
     args = (X, 0.3, [6.3, -6.3, 0.0, 0.84], P, 1e-3)
     np.testing.assert_array_equal(np.asarray(ext(*args)[0]), np.asarray(step(*args)[0]))
 
@@ -106,7 +106,7 @@ def test_the_toy_law_exports_compiles_and_equals_python(tmp_path):
     x = model.rest_state(np.array([-0.6, 1.3]))
     meas = np.ascontiguousarray(np.concatenate([x, um]))
     tau = np.zeros(2)
-    law = Controller(JointPidGains(), paper_parameters())
+    law = Controller(JointPidSettings(), paper_parameters())
     z = np.zeros(2)
     for _ in range(50):
         assert lib.fj_joint_pid_step(ctrl, 1e-3, meas.ctypes.data, tau.ctypes.data) == 0

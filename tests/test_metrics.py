@@ -49,9 +49,9 @@ def test_peak_torque_after_the_transient_is_judged_from_a_quarter_side_on():
     those of the peaks."""
     import dataclasses
 
-    from fjmodel import NonadaptiveGains, build_model, simulate
+    from fjmodel import NonadaptiveSettings, build_model, simulate
     from fjmodel.sim.metrics import evaluate
-    r = simulate(build_model("linear"), square(), NonadaptiveGains(), t_end=20.0)
+    r = simulate(build_model("linear"), square(), NonadaptiveSettings(), t_end=20.0)
     tau = np.zeros_like(r.tau)
     at = {t: int(np.argmin(np.abs(r.t - t))) for t in (0.0, 3.74, 3.75, 12.0)}
     tau[at[0.0], 0] = 50.0          # the initial step

@@ -125,15 +125,15 @@ def test_at_rest_the_laws_hold_the_arm_against_gravity(vertical):
     hold = m.stiffness_torque(x[:3], x[6:9])
     np.testing.assert_allclose(m.forward_dynamics(x, hold), 0, atol=1e-9)
     y = Kinematics(vertical).task_output(x[:3], x[3:6])
-    for gains in (fj.NonadaptiveGains(kp=2000, kd=50, kv=5), fj.MsacGains(kv=5)):
+    for gains in (fj.NonadaptiveSettings(kp=2000, kd=50, kv=5), fj.MsacSettings(kv=5)):
         tau, _ = Controller(gains, vertical).torque(x, y)
         np.testing.assert_allclose(tau, hold, rtol=1e-12, atol=1e-12)
-    tau0, _ = Controller(fj.NonadaptiveGains(gravity_compensation=0.0), vertical).torque(x, y)
+    tau0, _ = Controller(fj.NonadaptiveSettings(gravity_compensation=0.0), vertical).torque(x, y)
     np.testing.assert_allclose(tau0, 0, atol=1e-12)              # the paper's law: none
 
 
 def test_the_laws_saturate_at_the_torque_limits(vertical):
-    c = Controller(fj.NonadaptiveGains(kp=1e5, kd=0, kv=0), vertical)
+    c = Controller(fj.NonadaptiveSettings(kp=1e5, kd=0, kv=0), vertical)
     x = fj.build_model("linear", vertical).rest_state([-0.4, 0.9, 0.7])
     far = Kinematics(vertical).task_output(x[:3], x[3:6]) + [0.3, -0.3, 0, 0]
     tau, _ = c.torque(x, far)
@@ -170,7 +170,7 @@ def test_equal_bend_inverse_kinematics(n, elbow, rng):
 def test_simulate_initial_state(vertical):
     m = fj.build_model("linear", vertical)
     path = point_to_point([(0.8, 0.2), (0.7, 0.4)], 1.0, 0.5)
-    gains = fj.NonadaptiveGains(kp=2000, kd=50, kv=5)
+    gains = fj.NonadaptiveSettings(kp=2000, kd=50, kv=5)
     q0 = inverse_kinematics((0.8, 0.2), (0.6, 0.45, 0.3), "down")
     run = fj.simulate(m, path, gains, initial=q0, t_end=0.2)
     np.testing.assert_allclose(run.x[0], m.rest_state(q0))
@@ -195,7 +195,7 @@ def test_an_indefinite_model_is_never_simulated():
     unchecked = Model(symbolic_model(fj.ModelKind.NONLINEAR, 2, fj.RotorCoupling.AS_PRINTED),
                       light, check_definite=False)
     with pytest.raises(ValueError, match="kinetic energy is indefinite"):
-        fj.simulate(unchecked, fj.line((0.4, 0.1), (0.3, 0.2), 1.0), fj.NonadaptiveGains())
+        fj.simulate(unchecked, fj.line((0.4, 0.1), (0.3, 0.2), 1.0), fj.NonadaptiveSettings())
     fj.build_model("nonlinear", light)               # energy coupling: always definite
 
 
@@ -260,7 +260,7 @@ def test_the_pick_and_place_file():
 def test_a_polynomial_path_runs_and_its_stops_are_judged(vertical):
     m = fj.build_model("linear", vertical)
     path = point_to_point([(0.8, 0.2), (0.6, 0.5)], 1.0, 1.0)
-    run = fj.simulate(m, path, fj.NonadaptiveGains(kp=2000, kd=50, kv=5))
+    run = fj.simulate(m, path, fj.NonadaptiveSettings(kp=2000, kd=50, kv=5))
     metrics = fj.evaluate(run)
     assert metrics.overshoot_m == [] and len(metrics.stop_overshoot_m) == 1
     assert metrics.max_error_desired_m < 0.02 and metrics.settling_time_s[0] is not None
@@ -283,15 +283,15 @@ def test_stop_metrics_on_a_known_excursion():
 # --- gains files ---------------------------------------------------------------------
 
 def test_gains_files(tmp_path):
-    gains, ref = fj.load_settings(ROOT / "examples" / "gains" / "vertical_3link_msac.toml")
+    gains, ref = fj.load_settings(ROOT / "examples" / "settings" / "vertical_3link_msac.toml")
     assert gains.law is fj.MSAC and gains.kn == 2.0 and ref.wn == 30.0 and ref.form.value == "feedforward"
     f = fj.save_settings(gains, tmp_path / "g.toml", ref)
     assert fj.load_settings(f) == (gains, ref)
     for text, msg in (('law = "pid"', "unknown controller 'pid'"),
-                      ('law = "msac"\n[gains]\nkp = 1.0',
-                       r"gains \(the msac law\): unknown key 'kp'; allowed keys: gamma_di"),
-                      ('law = "msac"\n[gains]\nsigma_p = 2.0', "sigma_p = 2 is out of range"),
-                      ('[gains]\nkp = 1.0', "missing key 'law'"),
+                      ('law = "msac"\n[settings]\nkp = 1.0',
+                       r"settings \(the msac law\): unknown key 'kp'; allowed keys: gamma_di"),
+                      ('law = "msac"\n[settings]\nsigma_p = 2.0', "sigma_p = 2 is out of range"),
+                      ('[settings]\nkp = 1.0', "missing key 'law'"),
                       ('law = "nonadaptive"\n[reference]\nwn = -1', "wn = -1 is out of range")):
         f.write_text(text)
         with pytest.raises(ValueError, match=msg):
@@ -307,12 +307,12 @@ def test_the_vertical_arm_from_its_file_to_compiled_c(tmp_path, capsys):
 
     from fjmodel.cli import main
     arm = str(VERTICAL)
-    gains = [str(ROOT / "examples" / "gains" / f"vertical_3link_{law}.toml")
+    gains = [str(ROOT / "examples" / "settings" / f"vertical_3link_{law}.toml")
              for law in ("nonadaptive", "msac")]
     assert main(["equations", "--model", "nonlinear", "--params", arm]) == 0
     assert "gravity" in capsys.readouterr().out
     csv = tmp_path / "run.csv"
-    assert main(["simulate", "--model", "nonlinear", "--params", arm, "--gains", gains[1],
+    assert main(["simulate", "--model", "nonlinear", "--params", arm, "--settings", gains[1],
                  "--trajectory", str(ROOT / "examples" / "trajectories" / "pick_and_place.toml"),
                  "--initial=1.25,-0.9,-1.0", "--t-end", "3", "--out", str(csv), "--json"]) == 0
     import json
@@ -327,7 +327,7 @@ def test_the_vertical_arm_from_its_file_to_compiled_c(tmp_path, capsys):
     if shutil.which("gcc") is None:
         pytest.skip("no C compiler")
     gen = tmp_path / "gen"
-    config = ["--params", arm, "--gains", gains[0], "--gains", gains[1]]
+    config = ["--params", arm, "--settings", gains[0], "--settings", gains[1]]
     assert main(["codegen", *config, "--out", str(gen)]) == 0
     assert "3 links" in capsys.readouterr().out
     header = (gen / "fj_config.h").read_text()

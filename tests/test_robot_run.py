@@ -10,7 +10,7 @@ import pytest
 
 import fjmodel as fj
 from conftest import check_cli_error
-from fjmodel.control.joint_space import (BANDWIDTH_FRACTION, JointNonadaptiveGains,
+from fjmodel.control.joint_space import (BANDWIDTH_FRACTION, JointNonadaptiveSettings,
                                          joint_gains)
 from fjmodel.core.urdf import example_urdf
 from fjmodel.sim.diverged import SimulationDiverged
@@ -87,7 +87,7 @@ def test_the_gain_rule_is_the_stated_one(panda):
 
 def test_a_run_that_does_not_reach_its_target_says_so(panda):
     far = [0.8, -0.1, 0.5, -1.5, 0.4, 2.2, 0.2]
-    soft = JointNonadaptiveGains((1.0,) * 7, (1.0,) * 7, (1.0,) * 7)
+    soft = JointNonadaptiveSettings((1.0,) * 7, (1.0,) * 7, (1.0,) * 7)
     run = simulate_robot(panda, JointTrajectory((READY, far), (0.5,)), soft)
     m = run.metrics()
     assert not m["reached"] and m["final_error_rad"] > 0.01
@@ -103,7 +103,7 @@ def test_divergence_names_the_time_and_the_state(integrator):
     robot = fj.load_robot(example_urdf("ur5")).with_drives((Drive(100.0, 1e-4, 100.0),) * 6)
     model = fj.build_model("linear", robot)
     q0 = [0.0, -1.0, 1.0, 0.0, 0.5, 0.0]
-    wild = JointNonadaptiveGains((1e5,) * 6, (0.0,) * 6, (0.0,) * 6)
+    wild = JointNonadaptiveSettings((1e5,) * 6, (0.0,) * 6, (0.0,) * 6)
     with pytest.raises(SimulationDiverged) as err:
         simulate_robot(model, JointTrajectory((q0, [0.3] * 6), (1.0,)), wild,
                        integrator=integrator)
@@ -177,7 +177,7 @@ def test_fjm_simulate_urdf(capsys, tmp_path):
     assert main(["simulate", "--model", "linear", "--controller", "nonadaptive", *robot,
                  "--trajectory", str(MOVES), "--out", str(out), "--json"]) == 0
     r = json.loads(capsys.readouterr().out)
-    assert r["metrics"]["reached"] and "lowest joint resonance" in r["settings"]["gains_rule"]
+    assert r["metrics"]["reached"] and "lowest joint resonance" in r["settings"]["rule"]
     header = out.read_text().splitlines()[0].split(",")
     assert header[:2] == ["t", "q1"] and "tau7" in header and "qd7" in header
     assert main(["simulate", "--model", "linear", "--controller", "msac", *robot,
@@ -264,7 +264,7 @@ def test_fjm_stability_urdf(capsys):
     assert main(["stability", "--model", "linear", *robot, "--controller", "msac", q,
                  "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
-    assert s["stable"] and s["closed_loop_max_real"] < 0 and "gains_rule" in s
+    assert s["stable"] and s["closed_loop_max_real"] < 0 and "rule" in s
     check_cli_error(["stability", "--model", "linear", *robot, "--controller", "msac",
                      "--kp", "1:2:2"], "--kp is the planar map's", 2, capsys)
     check_cli_error(["stability", "--model", "linear", *robot], "give --controller", 2,
@@ -274,7 +274,7 @@ def test_fjm_stability_urdf(capsys):
 
 
 def _bad_inputs(panda):
-    from fjmodel.control.joint_space import JointMsacGains, JointSliGains
+    from fjmodel.control.joint_space import JointMsacSettings, JointSliSettings
     from fjmodel.sim.robot_stability import linearize_robot
     from fjmodel.sim.task_paths import task_circle, task_line
     g = joint_gains(panda, "nonadaptive", READY)
@@ -286,11 +286,11 @@ def _bad_inputs(panda):
         (lambda: simulate_robot(panda, moves, g, rtol=0.0), "rtol = 0 is out of range"),
         (lambda: simulate_robot(panda, moves, g, t_end=2.0), "t_end = 2 is out of range"),
         (lambda: simulate_robot(panda, [READY], g), "trajectory must be a JointTrajectory"),
-        (lambda: JointNonadaptiveGains((-1.0,) * 7, seven, seven), "kp[0] = -1 is out of range"),
-        (lambda: JointNonadaptiveGains(seven, seven, seven, gc=2.0), "gc = 2 is out of range"),
-        (lambda: JointNonadaptiveGains(seven, (1.0,) * 6, seven), "kd: expected 7 finite"),
-        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=0.0), "wn = 0 is out"),
-        (lambda: JointSliGains(seven, seven, seven, prior=-1.0), "prior = -1 is out of range"),
+        (lambda: JointNonadaptiveSettings((-1.0,) * 7, seven, seven), "kp[0] = -1 is out of range"),
+        (lambda: JointNonadaptiveSettings(seven, seven, seven, gc=2.0), "gc = 2 is out of range"),
+        (lambda: JointNonadaptiveSettings(seven, (1.0,) * 6, seven), "kd: expected 7 finite"),
+        (lambda: JointMsacSettings(seven, seven, seven, seven, seven, wn=0.0), "wn = 0 is out"),
+        (lambda: JointSliSettings(seven, seven, seven, prior=-1.0), "prior = -1 is out of range"),
         (lambda: JointTrajectory((READY,), ()), "one waypoint needs a dwell > 0"),
         (lambda: JointTrajectory((READY, READY), (1.0,), (0.0, -1.0)), "dwells[1] = -1"),
         (lambda: task_line(panda, READY, p0, 0.0), "duration = 0 is out of range"),
@@ -307,13 +307,13 @@ def _bad_inputs(panda):
         (lambda: simulate_robot(panda, moves, g, plant=[1.0, 2.0]),
          "simulate_robot: plant: expected 213 numbers"),
         (lambda: panda.rest_state(READY, [float("nan")] * 213), "rest_state: p: expected 213"),
-        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=1.0, kp_max=(1.0,) * 6),
+        (lambda: JointMsacSettings(seven, seven, seven, seven, seven, wn=1.0, kp_max=(1.0,) * 6),
          "kp_max: expected 7 finite"),
-        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=1.0, kd_max=(-1.0,) * 7),
+        (lambda: JointMsacSettings(seven, seven, seven, seven, seven, wn=1.0, kd_max=(-1.0,) * 7),
          "kd_max[0] = -1 is out of range"),
-        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=1.0, form="printed"),
+        (lambda: JointMsacSettings(seven, seven, seven, seven, seven, wn=1.0, form="printed"),
          "joint gains: form 'printed'"),
-        (lambda: JointMsacGains(seven, seven, seven, seven, seven, wn=1.0, form="square"),
+        (lambda: JointMsacSettings(seven, seven, seven, seven, seven, wn=1.0, form="square"),
          "unknown reference form 'square'"),
     ]
 

@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 from fjmodel import build_model, paper_parameters
-from fjmodel import MsacGains, NonadaptiveGains
+from fjmodel import MsacSettings, NonadaptiveSettings
 from fjmodel.control.settings import ReferenceSettings, ReferenceStart
 from fjmodel.sim.metrics import evaluate
 from fjmodel.sim.simulate import SimulationDiverged, simulate
 from fjmodel.sim.trajectory import circle, square
 
 REF = ReferenceSettings(wn=1.0, xi=0.8, initial=ReferenceStart.ON_COMMAND)
-ADAPTIVE = MsacGains(tracks="reference")
+ADAPTIVE = MsacSettings(tracks="reference")
 
 
 @pytest.fixture(scope="module")
@@ -22,7 +22,7 @@ def linear():
 def test_nonadaptive_reproduces_the_paper(linear):
     """Tracking the command from the elbow-up start: the paper's 0.553 m overshoots and its
     initial torque peaks, 52.9 and 30.24 N·m (Section VI)."""
-    r = simulate(linear, square(), NonadaptiveGains(), elbow="up")
+    r = simulate(linear, square(), NonadaptiveSettings(), elbow="up")
     m = evaluate(r)
     np.testing.assert_allclose(m.overshoot_m, [0.553] * 3, rtol=5e-3)
     np.testing.assert_allclose(m.peak_torque_Nm, [52.9, 30.24], rtol=2e-3)
@@ -43,7 +43,7 @@ def test_tracking_error_bounded_and_gains_bounded_over_five_laps(linear):
 
 
 def test_without_sigma_the_integral_gains_never_decrease(linear):
-    g = MsacGains(sigma_p=0.0, sigma_d=0.0, tracks="reference")
+    g = MsacSettings(sigma_p=0.0, sigma_d=0.0, tracks="reference")
     r = simulate(linear, square(), g, REF, elbow="up", t_end=20.0)
     assert (np.diff(r.law_state, axis=0) >= -1e-9).all()
     with_sigma = simulate(linear, square(), ADAPTIVE, REF, elbow="up", t_end=20.0)
@@ -60,7 +60,7 @@ def test_rk4_matches_cvodes(linear):
 def test_corners_are_not_smeared():
     """The command's velocity jumps at the corners; the step there is an output sample,
     so the torque at t = 15 s shows the step response, and nothing before 15 s does."""
-    r = simulate(build_model("linear"), square(), NonadaptiveGains(), elbow="up")
+    r = simulate(build_model("linear"), square(), NonadaptiveSettings(), elbow="up")
     i = np.searchsorted(r.t, 15.0)
     assert r.t[i] == pytest.approx(15.0)
     jump = np.abs(r.tau[i] - r.tau[i - 1]).max()
@@ -69,14 +69,14 @@ def test_corners_are_not_smeared():
 
 def test_nonlinear_and_other_paths_run():
     m = build_model("nonlinear")
-    r = simulate(m, circle(6.0, 60.0), NonadaptiveGains(), elbow="up", t_end=20.0)
+    r = simulate(m, circle(6.0, 60.0), NonadaptiveSettings(), elbow="up", t_end=20.0)
     assert np.isfinite(r.x).all() and r.t[-1] == pytest.approx(20.0)
     assert np.hypot(*(r.end_effector[-1, :2] - r.desired[-1, :2])) < 0.3
 
 
 @pytest.mark.parametrize("gains, cause", [
-    (NonadaptiveGains(kv=0.0), "K_v = 0"),
-    (NonadaptiveGains(kd=5e4), "joint vibration"),
+    (NonadaptiveSettings(kv=0.0), "K_v = 0"),
+    (NonadaptiveSettings(kd=5e4), "joint vibration"),
 ])
 def test_divergence_is_detected(linear, gains, cause):
     with pytest.raises(SimulationDiverged) as err:
@@ -87,13 +87,13 @@ def test_divergence_is_detected(linear, gains, cause):
 
 
 @pytest.mark.parametrize("make, message", [
-    (lambda m: simulate(m, square(side=13.0), NonadaptiveGains()), "leaves the workspace"),
+    (lambda m: simulate(m, square(side=13.0), NonadaptiveSettings()), "leaves the workspace"),
     (lambda m: simulate(m, square(), "pid"), "must be the settings of a control law"),
-    (lambda m: simulate(m, square(), NonadaptiveGains(), integrator="euler"),
+    (lambda m: simulate(m, square(), NonadaptiveSettings(), integrator="euler"),
      "allowed: auto, compiled, cvodes, rk4"),
-    (lambda m: simulate(build_model("rigid"), square(), NonadaptiveGains()),
+    (lambda m: simulate(build_model("rigid"), square(), NonadaptiveSettings()),
      "flexible-joint model"),
-    (lambda m: simulate(m, square(), NonadaptiveGains(), elbow="sideways"), "allowed: up, down"),
+    (lambda m: simulate(m, square(), NonadaptiveSettings(), elbow="sideways"), "allowed: up, down"),
     (lambda m: build_model("linear", paper_parameters().with_joints(stiffness=0)),
      "Joint.stiffness"),
 ])
@@ -103,20 +103,20 @@ def test_bad_inputs(linear, make, message):
 
 
 def test_library_defaults_are_the_paper(linear):
-    """simulate(build_model("linear"), square(), MsacGains()) is Fig. 7 and
-    NonadaptiveGains() Fig. 6, with no other argument (fjmodel.control.presets)."""
-    m = evaluate(simulate(linear, square(), MsacGains()))
+    """simulate(build_model("linear"), square(), MsacSettings()) is Fig. 7 and
+    NonadaptiveSettings() Fig. 6, with no other argument (fjmodel.control.presets)."""
+    m = evaluate(simulate(linear, square(), MsacSettings()))
     np.testing.assert_allclose(m.overshoot_m, [0.107, 0.104, 0.082], atol=3e-3)
     np.testing.assert_allclose(m.peak_torque_Nm, [93.4, 53.3], rtol=1e-2)
     np.testing.assert_allclose(m.peak_torque_after_transient_Nm, [43.6, 31.8], rtol=5e-2)
     assert 44 < m.peak_torque_after_transient_time_s[0] < 46      # the third corner
-    n = evaluate(simulate(linear, square(), NonadaptiveGains()))
+    n = evaluate(simulate(linear, square(), NonadaptiveSettings()))
     np.testing.assert_allclose(n.overshoot_m, [0.553] * 3, rtol=5e-3)
     np.testing.assert_allclose(n.peak_torque_Nm, [52.9, 30.24], rtol=2e-3)
 
 
 def test_msac_compares_reference_position_with_command_velocity(linear):
-    r = simulate(linear, square(), MsacGains(), t_end=20.0)
+    r = simulate(linear, square(), MsacSettings(), t_end=20.0)
     np.testing.assert_array_equal(r.target[:, 2:], r.desired[:, 2:])
     np.testing.assert_array_equal(r.target[:, :2], r.reference[:, :2])
     assert np.abs(r.reference[:, 2:] - r.desired[:, 2:]).max() > 0.1   # the filter's own
@@ -124,7 +124,7 @@ def test_msac_compares_reference_position_with_command_velocity(linear):
 
 def test_divergence_carries_the_samples_before_it(linear):
     with pytest.raises(SimulationDiverged) as err:
-        simulate(linear, square(), NonadaptiveGains(kd=30.0))   # beyond the stable K_d band
+        simulate(linear, square(), NonadaptiveSettings(kd=30.0))   # beyond the stable K_d band
     p = err.value.partial
     assert p is not None and p.t[-1] < err.value.t and np.isfinite(p.x).all()
     assert p.tau.shape == (len(p.t), 2)
@@ -141,7 +141,7 @@ def fresh_compiled(monkeypatch):
 
 
 def _short_run(integrator):
-    return simulate(build_model("linear"), square(), NonadaptiveGains(), t_end=2.0,
+    return simulate(build_model("linear"), square(), NonadaptiveSettings(), t_end=2.0,
                     integrator=integrator)
 
 
@@ -172,6 +172,6 @@ def test_the_monitor_was_called_gains():
     """SimResult.monitor (the law's reported signals); .gains still reads it, with a
     DeprecationWarning, for one release."""
     import fjmodel as fj
-    r = fj.simulate(fj.build_model("linear"), fj.square(), fj.NonadaptiveGains(), t_end=1.0)
+    r = fj.simulate(fj.build_model("linear"), fj.square(), fj.NonadaptiveSettings(), t_end=1.0)
     with pytest.warns(DeprecationWarning, match="SimResult.monitor"):
         assert r.gains is r.monitor

@@ -47,7 +47,7 @@ def test_on_the_desired_motion_the_law_is_the_computed_torque():
     params = fj.paper_parameters()
     rigid = fj.build_model("rigid", params, rotor_inertia=True)
     theta, _ = base_parameters(params, base_structure(2, True))
-    c = Controller(fj.SliGains(), params)
+    c = Controller(fj.SliSettings(), params)
     target = np.array([6.3, -6.3, -0.3, 0.84])
     qd, dqd, ddqd = desired_joints(target, (4.5, 4.5), 1.0)
     x = np.r_[qd, dqd, qd, dqd]
@@ -61,7 +61,7 @@ def test_on_the_desired_motion_the_law_is_the_computed_torque():
 def test_adaptation_is_the_gradient_of_the_sliding_error():
     """θ̂̇ = −Γ Y_bᵀ s: its change of the slow torque opposes s (d/dθ̂ of sᵀτ_s is Yᵀs)."""
     params = fj.paper_parameters()
-    g = fj.SliGains(gamma=2.0)
+    g = fj.SliSettings(gamma=2.0)
     c = Controller(g, params)
     rng = np.random.default_rng(1)
     target = np.array([6.3, -6.3, -0.3, 0.84])
@@ -79,7 +79,7 @@ def test_sli_tracks_a_stiff_arm_with_the_true_parameters():
     """Nearly rigid joints, θ̂(0) = θ, the command tracked: the end effector settles onto
     each side (under 2 mm from the side over the second half of every side)."""
     stiff = fj.build_model("linear", fj.paper_parameters().with_joints(stiffness=1e5))
-    run = fj.simulate(stiff, fj.square(), fj.SliGains(prior_fraction=1.0, tracks="command",
+    run = fj.simulate(stiff, fj.square(), fj.SliSettings(prior_fraction=1.0, tracks="command",
                                                       lam=5.0, kd=100.0, gamma=1e-6),
                       integrator="cvodes")
     assert max(side_oscillations(run.t, run.end_effector[:, :2], run.path)) < 2e-3
@@ -90,7 +90,7 @@ def test_compiled_and_cvodes_agree_for_sli():
     """The compiled DOPRI5 rejects a trial step that leaves the law's domain (NaN) like any
     other (it once declared it a divergence at t = 0.01 s)."""
     m = fj.build_model("linear")
-    g = fj.SliGains(tracks="reference")
+    g = fj.SliSettings(tracks="reference")
     a = fj.simulate(m, fj.square(), g, t_end=10.0, integrator="compiled")
     b = fj.simulate(m, fj.square(), g, t_end=10.0, integrator="cvodes", rtol=1e-10,
                     atol=1e-12)
@@ -99,11 +99,11 @@ def test_compiled_and_cvodes_agree_for_sli():
 
 @pytest.mark.slow
 def test_the_gain_rule_gives_the_defaults():
-    """``gain_rule`` over ``GAIN_GRID`` picks the ``SliGains`` defaults, and the faster
+    """``gain_rule`` over ``GAIN_GRID`` picks the ``SliSettings`` defaults, and the faster
     adaptations of the grid do not complete the lap on every plant."""
     interp = paper_interpretation()
     best, table = gain_rule(interp)
-    d = fj.SliGains()
+    d = fj.SliSettings()
     assert best == {"lam": d.lam, "kd": d.kd, "gamma": d.gamma}
     assert len(table) == np.prod([len(v) for v in GAIN_GRID.values()])
     assert all(r["worst_overshoot_m"] == np.inf for r in table if r["gamma"] == 10.0)
@@ -127,23 +127,23 @@ def test_the_comparison_shows_the_sustained_oscillation():
 
 
 def test_lateral_error_is_zero_on_the_path():
-    run = fj.simulate(fj.build_model("linear"), fj.square(), fj.NonadaptiveGains(),
+    run = fj.simulate(fj.build_model("linear"), fj.square(), fj.NonadaptiveSettings(),
                       t_end=5.0)
     assert np.abs(lateral_error(run.t, run.desired[:, :2], run.path)).max() < 1e-12
 
 
 @pytest.mark.parametrize("kwargs,message", [
-    ({"lam": 0.0}, "SliGains.lam = 0 is out of range; allowed range (0, 10000] 1/s"),
-    ({"kd": -1.0}, "SliGains.kd = -1 is out of range; allowed range (0, 1e+06] N·m·s/rad"),
-    ({"gamma": 0.0}, "SliGains.gamma = 0 is out of range; allowed range (0, 1e+06]"),
-    ({"elbow": 0.5}, "SliGains.elbow = 0.5 is out of range; allowed: 1 (up, q2 > 0) or -1"),
-    ({"prior": [1.0, 2.0]}, "SliGains.prior has 2 entries; expected 5 (theta_h_1, "),
-    ({"prior": [1.0, 2.0, 3.0, float("nan"), 1.0]}, "SliGains.prior[3] = nan is not finite"),
-    ({"prior_fraction": 0.0}, "SliGains.prior_fraction = 0 is out of range"),
+    ({"lam": 0.0}, "SliSettings.lam = 0 is out of range; allowed range (0, 10000] 1/s"),
+    ({"kd": -1.0}, "SliSettings.kd = -1 is out of range; allowed range (0, 1e+06] N·m·s/rad"),
+    ({"gamma": 0.0}, "SliSettings.gamma = 0 is out of range; allowed range (0, 1e+06]"),
+    ({"elbow": 0.5}, "SliSettings.elbow = 0.5 is out of range; allowed: 1 (up, q2 > 0) or -1"),
+    ({"prior": [1.0, 2.0]}, "SliSettings.prior has 2 entries; expected 5 (theta_h_1, "),
+    ({"prior": [1.0, 2.0, 3.0, float("nan"), 1.0]}, "SliSettings.prior[3] = nan is not finite"),
+    ({"prior_fraction": 0.0}, "SliSettings.prior_fraction = 0 is out of range"),
 ])
 def test_bad_settings_are_one_line(kwargs, message):
     with pytest.raises(ValueError) as err:
-        fj.SliGains(**kwargs)
+        fj.SliSettings(**kwargs)
     assert str(err.value).startswith(message) and "\n" not in str(err.value)
 
 
@@ -156,25 +156,25 @@ def test_a_path_the_law_cannot_follow_is_refused():
     assert margin < 0.05
     with pytest.raises(ValueError, match=r"the sli law cannot follow this path: at t = "
                                          r".* \|sin q2\| = 0\.\d+ < 0\.05"):
-        fj.simulate(m, near, fj.SliGains())
-    with pytest.raises(ValueError, match=r"SliGains.elbow = 1 \(up\) but the arm starts on "
+        fj.simulate(m, near, fj.SliSettings())
+    with pytest.raises(ValueError, match=r"SliSettings.elbow = 1 \(up\) but the arm starts on "
                                          r"the other branch"):
-        fj.simulate(m, fj.square(), fj.SliGains(), elbow="down")
+        fj.simulate(m, fj.square(), fj.SliSettings(), elbow="down")
 
 
 def test_more_links_are_refused_in_one_line():
     arm = fj.load_parameters("examples/arms/vertical_3link.toml")
     with pytest.raises(ValueError, match=r"^the sli law is built for two links .*; the arm "
                                          r"has 3$"):
-        fj.simulate(fj.build_model("linear", arm), fj.fitted_square(arm), fj.SliGains())
+        fj.simulate(fj.build_model("linear", arm), fj.fitted_square(arm), fj.SliSettings())
 
 
 def test_gains_file_round_trip(tmp_path):
-    g = fj.SliGains(lam=7.0, prior=(1.0, 2.0, 3.0, 4.0, 5.0))
+    g = fj.SliSettings(lam=7.0, prior=(1.0, 2.0, 3.0, 4.0, 5.0))
     f = save_settings(g, tmp_path / "sli.toml")
     assert "prior = [1.0, 2.0, 3.0, 4.0, 5.0]" in f.read_text()
     assert load_settings(f)[0] == g
-    assert load_settings(save_settings(fj.SliGains(), tmp_path / "d.toml"))[0] == fj.SliGains()
+    assert load_settings(save_settings(fj.SliSettings(), tmp_path / "d.toml"))[0] == fj.SliSettings()
 
 
 def test_sli_settings_follow_the_interpretation():
@@ -184,16 +184,16 @@ def test_sli_settings_follow_the_interpretation():
 
 
 def test_the_export_refuses_sli_where_it_is_not_built(tmp_path, capsys):
-    """`--gains sli.toml` for a three-link arm, or with --precision single: one line each,
-    exit 2; without --gains such exports simply leave the law out."""
+    """`--settings sli.toml` for a three-link arm, or with --precision single: one line each,
+    exit 2; without --settings such exports simply leave the law out."""
     from fjmodel.cli import main
-    gains = save_settings(fj.SliGains(), tmp_path / "sli.toml")
+    gains = save_settings(fj.SliSettings(), tmp_path / "sli.toml")
     arm = "examples/arms/vertical_3link.toml"
-    assert main(["codegen", "--params", arm, "--gains", str(gains), "--out",
+    assert main(["codegen", "--params", arm, "--settings", str(gains), "--out",
                  str(tmp_path / "a")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "the sli law is built for 2 links; the arm has 3" in err
-    assert main(["codegen", "--precision", "single", "--gains", str(gains), "--out",
+    assert main(["codegen", "--precision", "single", "--settings", str(gains), "--out",
                  str(tmp_path / "b")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "exported in double precision only" in err

@@ -247,8 +247,8 @@ def test_fjm_codegen_writes_the_controller(tmp_path, capsys):
                     capsys)
     check_cli_error(["c-report", *robot, "--controller", "msac"],
                     "--controller and --q: with --target", 2, capsys)
-    check_cli_error(["c-report", *robot, "--gains", "g.toml", "--controller", "msac",
-                     "--target", "cortex-m4f"], "--gains: a --urdf robot's controller takes "
+    check_cli_error(["c-report", *robot, "--settings", "g.toml", "--controller", "msac",
+                     "--target", "cortex-m4f"], "--settings: a --urdf robot's controller takes "
                     "its gains by the rule", 2, capsys)
 
 

@@ -47,15 +47,15 @@ def test_simulate_rk4_sub_steps_a_stiff_arm(lab):
     """Before: the 1 ms RK4 run of this arm was 0.81 mm off and said nothing."""
     m = fj.build_model("linear", lab)
     path = fj.fitted_square(lab)
-    run = fj.simulate(m, path, fj.NonadaptiveGains(), integrator="rk4", t_end=0.3)
+    run = fj.simulate(m, path, fj.NonadaptiveSettings(), integrator="rk4", t_end=0.3)
     assert run.rk4_step < 6e-5 and 1e-3 / run.rk4_step == pytest.approx(
         round(1e-3 / run.rk4_step))                         # 1 ms in equal sub-steps
     assert "sub-stepping" in run.notes[0] and "-4.2e+04" in run.notes[0].replace(
         "-4.196e+04", "-4.2e+04")
-    ref = fj.simulate(m, path, fj.NonadaptiveGains(), integrator="cvodes", t_end=0.3,
+    ref = fj.simulate(m, path, fj.NonadaptiveSettings(), integrator="cvodes", t_end=0.3,
                       rtol=1e-11, atol=1e-12)
     assert np.abs(run.end_effector[:, :2] - ref.end_effector[:, :2]).max() < 1e-8
-    paper = fj.simulate(fj.build_model("linear"), fj.square(), fj.NonadaptiveGains(),
+    paper = fj.simulate(fj.build_model("linear"), fj.square(), fj.NonadaptiveSettings(),
                         integrator="rk4", t_end=0.1)
     assert paper.rk4_step == 1e-3 and paper.notes == ()
 
@@ -65,7 +65,7 @@ def test_the_harness_step_follows_the_arm(lab):
     dt = ExportConfig.for_arm(lab).harness_dt
     assert dt < 6e-5 and 1e-3 / dt == pytest.approx(round(1e-3 / dt))
     rule = run_step(fj.build_model("nonlinear", lab, rotor_coupling="energy"),
-                    ExportConfig.for_arm(lab).square, fj.MsacGains(), fj.ReferenceSettings())
+                    ExportConfig.for_arm(lab).square, fj.MsacSettings(), fj.ReferenceSettings())
     assert dt <= rule.h_max
 
 

@@ -120,13 +120,13 @@ def test_a_sweep_of_your_arm_with_its_gains(client, tmp_path):
     """Before: the sweep ran the paper's 12.6 m square on any arm (every run invalid)."""
     spec = SweepSpec(runs=4, seed=3, model="linear", controller="nonadaptive", t_end=2.0,
                      params=str(EXAMPLES / "arms" / "vertical_3link.toml"),
-                     gains=str(EXAMPLES / "gains" / "vertical_3link_nonadaptive.toml"),
+                     settings=str(EXAMPLES / "settings" / "vertical_3link_nonadaptive.toml"),
                      vary={"joints[2].stiffness": Distribution("uniform", (1500.0, 2500.0)),
-                           "gains.kd": Distribution("uniform", (40.0, 60.0))})
+                           "settings.kd": Distribution("uniform", (40.0, 60.0))})
     sweep(spec, tmp_path, client=client, batch_size=2, progress=False)
     rows = read_results(tmp_path).to_pylist()
     assert [r["status"] for r in rows] == ["ok"] * 4, rows[0]["cause"]
-    assert all(40 <= r["vary:gains.kd"] <= 60 for r in rows)
+    assert all(40 <= r["vary:settings.kd"] <= 60 for r in rows)
 
 
 def test_an_all_invalid_sweep_fails_naming_why(tmp_path, capsys):
@@ -143,7 +143,7 @@ def test_an_all_invalid_sweep_fails_naming_why(tmp_path, capsys):
 @pytest.mark.parametrize("vary, says", [
     ('"joints.stifness" = {uniform = [1.0, 2.0]}', "Joint has no field 'stifness'; allowed: "
                                                     "stiffness, a1"),
-    ('"gains.gamma" = {uniform = [1.0, 2.0]}', "MsacGains has no field 'gamma'"),
+    ('"settings.gamma" = {uniform = [1.0, 2.0]}', "MsacSettings has no field 'gamma'"),
     ('"joints[5].a2" = {uniform = [1.0, 2.0]}', r"the arm has 2 joints \(indices 0 to 1\)"),
     ('"reference.omega" = {uniform = [1.0, 2.0]}', "ReferenceSettings has no field 'omega'")])
 def test_a_bad_vary_key_is_refused_when_the_file_is_read(tmp_path, vary, says):
@@ -271,7 +271,7 @@ def test_a_batch_is_each_draw_alone_bit_for_bit():
     spec = SweepSpec(runs=8, seed=3, model="linear", controller="nonadaptive", t_end=20.0,
                      rtol=1e-6, atol=1e-8,
                      vary={"joints.stiffness": Distribution("uniform", (300.0, 700.0)),
-                           "gains.kd": Distribution("choice", (10.0, 30.0)),
+                           "settings.kd": Distribution("choice", (10.0, 30.0)),
                            "links.mass": Distribution("normal", (1.5, 0.8))})
     batch = run_batch(spec, 0, 8)
     alone = [run_batch(spec, k, 1)[0] for k in range(8)]

@@ -107,11 +107,11 @@ def test_bad_task_input_is_one_line(panda, capsys):
             (lambda: task_gains(panda, "sli", READY), "unknown task-space law 'sli'"),
             (lambda: task_gains(panda, "msac", READY, "nope"), "frame 'nope'"),
             (lambda: task_gains(panda, "msac", READY[:3]), "q0: expected 7"),
-            (lambda: fj.TaskNonadaptiveGains((1.0,) * 2, (1.0,) * 3, (0.0,) * 7, "x"),
+            (lambda: fj.TaskNonadaptiveSettings((1.0,) * 2, (1.0,) * 3, (0.0,) * 7, "x"),
              "kp: expected 3"),
-            (lambda: fj.TaskMsacGains(*((1.0,) * 3,) * 4, (0.0,) * 7, "x", wn=-1.0),
+            (lambda: fj.TaskMsacSettings(*((1.0,) * 3,) * 4, (0.0,) * 7, "x", wn=-1.0),
              "wn = -1 is out of range"),
-            (lambda: fj.TaskMsacGains(*((1.0,) * 3,) * 4, (0.0,) * 7, "x", wn=1.0,
+            (lambda: fj.TaskMsacSettings(*((1.0,) * 3,) * 4, (0.0,) * 7, "x", wn=1.0,
                                       form="printed"), "form 'printed'")]:
         with pytest.raises(ValueError) as err:
             make()

@@ -200,7 +200,7 @@ def test_a_long_dwell_no_longer_hides_a_move_through_the_base():
 def test_an_absurd_command_speed_is_refused():
     path = fj.line((6.0, -6.0), (6.0, 6.0), 5e-7)
     with pytest.raises(ValueError, match=r"commands 2.4e\+07 m/s; allowed up to 10 m/s"):
-        fj.simulate(fj.build_model("linear"), path, fj.NonadaptiveGains())
+        fj.simulate(fj.build_model("linear"), path, fj.NonadaptiveSettings())
 
 
 def test_a_divergence_names_the_start_not_the_gains():
@@ -209,7 +209,7 @@ def test_a_divergence_names_the_start_not_the_gains():
     x0 = np.r_[q, 40.0, 40.0, q, 40.0, 40.0]
     with pytest.raises(fj.SimulationDiverged, match="likely cause: the start: its rates "
                                                     "reach 40 rad/s"):
-        fj.simulate(m, fj.square(), fj.NonadaptiveGains(), initial=x0, t_end=2.0)
+        fj.simulate(m, fj.square(), fj.NonadaptiveSettings(), initial=x0, t_end=2.0)
 
 
 def test_the_corner_window_includes_its_last_sample():
@@ -261,9 +261,9 @@ def test_forward_dynamics_beyond_double_is_an_error():
 
 def test_a_diverged_run_keeps_its_samples(tmp_path, capsys):
     gains = tmp_path / "g.toml"
-    gains.write_text('law = "nonadaptive"\n[gains]\nkp = 40.0\nkd = 40.0\n')
+    gains.write_text('law = "nonadaptive"\n[settings]\nkp = 40.0\nkd = 40.0\n')
     out, plot = tmp_path / "run.csv", tmp_path / "run.png"
-    assert main(["simulate", "--model", "linear", "--gains", str(gains), "--out", str(out),
+    assert main(["simulate", "--model", "linear", "--settings", str(gains), "--out", str(out),
                  "--plot", str(plot), "--dt-out", "0.005"]) == 3
     t = np.genfromtxt(out, delimiter=",", names=True, comments="#")["t"]
     assert 0.4 < t[-1] < 0.47 and np.allclose(np.diff(t)[:5], 0.005) and plot.exists()

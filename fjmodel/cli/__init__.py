@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 
 from .. import __version__
 
@@ -96,12 +97,23 @@ def _unknown_options(ap: argparse.ArgumentParser, argv: list[str]) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line
+        ap = parser(argv)
+        _unknown_options(ap, argv)
+        args = ap.parse_args(argv)
+        return _run(args)
+
+
+def _one_line(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning (a former name's notice, ``deprecation.former_key``) as one line."""
+    print(f"fjm: warning: {message}", file=sys.stderr)
+
+
+def _run(args: argparse.Namespace) -> int:
     from ..sim.diverged import SimulationDiverged
 
-    argv = sys.argv[1:] if argv is None else list(argv)
-    ap = parser(argv)
-    _unknown_options(ap, argv)
-    args = ap.parse_args(argv)
     try:
         return args.run(args)
     except ValueError as err:

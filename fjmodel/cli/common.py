@@ -14,7 +14,7 @@ import argparse
 
 from ..core.energies import RotorCoupling
 
-__all__ = ["positive_int", "paper_model", "add_arm_arguments", "arm_model", "arm_parameters",
+__all__ = ["add_settings_file_argument", "positive_int", "paper_model", "add_arm_arguments", "arm_model", "arm_parameters",
            "number_list", "add_robot_arguments", "robot_from_args"]
 
 
@@ -38,6 +38,32 @@ def number_list(text: str) -> list[float]:
     if not values:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}")
     return values
+
+
+class _Former(argparse.Action):
+    """An option under its name before 0.3: stored as the new one (``dest``), with the
+    one-line notice (``deprecation.former_key``)."""
+
+    def __init__(self, *args, new: str, append: bool, **kwargs):
+        self.new, self.append = new, append
+        super().__init__(*args, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from ..deprecation import former_key
+        former_key(parser.prog, option_string, self.new)
+        if self.append:
+            values = [*(getattr(namespace, self.dest) or []), values]
+        setattr(namespace, self.dest, values)
+
+
+def add_settings_file_argument(p: argparse.ArgumentParser, help_: str,
+                               append: bool = False) -> None:
+    """``--settings FILE.toml`` (a law's settings file, ``control.settings_files``; once per
+    law with ``append``) and its name before 0.3, ``--gains``, read with a notice."""
+    p.add_argument("--settings", metavar="FILE.toml", help=help_,
+                   **({"action": "append", "default": []} if append else {"default": None}))
+    p.add_argument("--gains", dest="settings", metavar="FILE.toml", action=_Former,
+                   new="--settings", append=append, help=argparse.SUPPRESS)
 
 
 def setting_assignment(text: str) -> tuple[str, float]:

@@ -1,6 +1,6 @@
 """``fjm codegen``, ``fjm check-c``, ``fjm c-report``: the C export (``fjmodel.codegen``)
 of the paper's set-up (``ExportConfig.paper()``), or of your arm with ``--params FILE``
-(and ``--gains FILE`` per law: ``ExportConfig.for_arm``), sized for its links and effects;
+(and ``--settings FILE`` per law: ``ExportConfig.for_arm``), sized for its links and effects;
 ``--precision single`` for an MCU's single-precision FPU, ``fjm c-report --target
 cortex-m4f`` for what it costs there."""
 
@@ -9,16 +9,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import (add_joint_law_arguments, add_space_arguments, joint_start,
+from .common import (add_joint_law_arguments, add_settings_file_argument, add_space_arguments,
+                     joint_start,
                      positive_int, robot_gains)
 
 
 def _add_config(p: argparse.ArgumentParser) -> None:
     p.add_argument("--params", metavar="FILE.toml", default=None,
                    help="your arm (default: the paper's set-up)")
-    p.add_argument("--gains", metavar="FILE.toml", action="append", default=[],
-                   help="a law's gains and reference model (once per law; the others keep "
-                        "their defaults)")
+    add_settings_file_argument(p, "a law's settings and reference model (once per law; the "
+                                  "others keep their defaults)", append=True)
     p.add_argument("--precision", choices=["double", "single"], default="double",
                    help="the real type of the C (single: float throughout, for an MCU)")
 
@@ -44,12 +44,12 @@ def export_config(args: argparse.Namespace):
     params = arm_parameters(args) if args.params else None
     base = ExportConfig(precision=precision) if params is None else \
         ExportConfig.for_arm(params, precision=precision)
-    if not args.gains:
+    if not args.settings:
         return base
     n_links = base.n_links
     by_law = {s.law.name: s for s in base.settings}
     references = set()
-    for file in args.gains:
+    for file in args.settings:
         settings, reference = load_settings(file)
         if not settings.law.supports(n_links):
             raise ValueError(f"{file}: the {settings.law.name} law is built for "
@@ -65,7 +65,7 @@ def export_config(args: argparse.Namespace):
         if reference is not None:
             references.add(reference)
     if len(references) > 1:
-        raise ValueError("--gains: the files give different reference models; the export "
+        raise ValueError("--settings: the files give different reference models; the export "
                          "runs one beside every law")
     reference = references.pop() if references else None
     return dataclasses.replace(base, settings=tuple(by_law.values()),
@@ -76,7 +76,7 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     if name == "codegen":
         p.add_argument("--out", default=None,
                        help="an empty or new folder (default: the checkout's generated_c/; "
-                            "required with --params or --gains)")
+                            "required with --params or --settings)")
         _add_config(p)
         _add_robot(p)
         p.add_argument("--fold-parameters", action="store_true",
@@ -128,8 +128,8 @@ def _spatial(args: argparse.Namespace, robot) -> int:
     """The C of a spatial robot (``codegen.spatial``): its kernels, checked and measured."""
     from ..codegen import spatial as sc
     from ..core.spatial import build_spatial_model
-    if args.gains:
-        raise ValueError("--gains: a --urdf robot's controller takes its gains by the rule "
+    if args.settings:
+        raise ValueError("--settings: a --urdf robot's controller takes its gains by the rule "
                          "(--controller LAW --q ...)")
     controller = getattr(args, "controller", None)
     if args.precision != "double" and not (args.command == "codegen" and controller):
@@ -187,8 +187,8 @@ def _spatial(args: argparse.Namespace, robot) -> int:
 def _codegen(args: argparse.Namespace) -> int:
     from ..codegen.generate import generate
 
-    if (args.params or args.gains or args.precision != "double") and not args.out:
-        raise ValueError("--params / --gains / --precision export your set-up: give --out DIR "
+    if (args.params or args.settings or args.precision != "double") and not args.out:
+        raise ValueError("--params / --settings / --precision export your set-up: give --out DIR "
                          "(the checkout's generated_c/ holds the paper's, in double)")
     config = export_config(args)
     files = generate(Path(args.out) if args.out else None, config)
@@ -208,8 +208,8 @@ def _check_c(args: argparse.Namespace) -> int:
 
     gen = Path(args.generated) if args.generated else None
     config = export_config(args)
-    if (args.params or args.gains or args.precision != "double") and gen is None:
-        raise ValueError("--params / --gains / --precision: give --generated DIR, the C "
+    if (args.params or args.settings or args.precision != "double") and gen is None:
+        raise ValueError("--params / --settings / --precision: give --generated DIR, the C "
                          "generated for them")
     if gen is not None:
         check_manifest(gen, config)
@@ -292,7 +292,7 @@ def _c_report(args: argparse.Namespace) -> int:
         if args.generated:
             raise ValueError("--generated is the host report's; --target "
                              f"{args.target} generates the single-precision controller of "
-                             "--params / --gains itself")
+                             "--params / --settings itself")
         report = mcu_report(args.target, export_config(args))
         if args.json:
             import dataclasses
@@ -307,7 +307,7 @@ def _c_report(args: argparse.Namespace) -> int:
     if not 0 < args.min_ms <= 10_000:
         raise ValueError(f"--min-ms {args.min_ms}: allowed range (0, 10000] ms")
     gen = Path(args.generated) if args.generated else None
-    if args.params or args.gains or args.precision != "double":
+    if args.params or args.settings or args.precision != "double":
         from ..codegen.check import check_manifest
         config = export_config(args)
         if gen is None:                  # the arm's C, generated for the report

@@ -71,8 +71,8 @@ def _robot(args: argparse.Namespace, robot) -> int:
     from .common import robot_gains
     if args.kind and args.kind != ["closed_loop"]:
         raise ValueError("--kind: a --urdf robot's FMU is its closed loop (closed_loop)")
-    if args.params or args.gains or args.precision != "double":
-        raise ValueError("--params, --gains, --precision: a --urdf robot's FMU takes its "
+    if args.params or args.settings or args.precision != "double":
+        raise ValueError("--params, --settings, --precision: a --urdf robot's FMU takes its "
                          "robot from --urdf/--drives, its gains by the rule, doubles")
     if not args.trajectory:
         raise ValueError("--urdf: give --trajectory MOVES.toml (the joint moves the closed "

@@ -1,6 +1,6 @@
 """``fjm laws``: the registered control laws and their settings, as each declares them
 (name, the paper's symbol, unit, allowed range, default, meaning): what ``--set
-NAME=VALUE``, a gains file's ``[gains]``, the C's ``FJ_<LAW>_G_<NAME>`` and the FMU's
+NAME=VALUE``, a settings file's ``[settings]``, the C's ``FJ_<LAW>_G_<NAME>`` and the FMU's
 parameters take."""
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """``fjm simulate``: one closed-loop run, metrics printed (or as JSON), samples saved.
 
 Without files it is the paper's set-up: its arm, the law's paper gains and reading, the
-12.6 m square. Each part can be yours: ``--params`` (the arm, TOML), ``--gains`` (the law,
+12.6 m square. Each part can be yours: ``--params`` (the arm, TOML), ``--settings`` (the law,
 its gains and reference model, TOML; ``fjmodel.control.settings_files``), ``--trajectory``
 (a CSV of samples or a TOML of waypoints; ``fjmodel.sim.moves``), ``--initial`` (link
 angles or the whole state).
@@ -27,6 +27,7 @@ from ..sim.output import SAMPLE_SUFFIXES, write_samples
 from ..sim.simulate import Integrator, SimulationDiverged, simulate
 from ..sim.trajectory import default_square
 from .common import (add_arm_arguments, add_robot_arguments, add_set_argument,
+                     add_settings_file_argument,
                      add_space_arguments, arm_model, declared_changes, number_list,
                      positive_int, robot_from_args, robot_gains)
 
@@ -36,13 +37,12 @@ __all__ = ["add_arguments", "run"]
 def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
     p.add_argument("--model", required=True, choices=["linear", "nonlinear"])
     p.add_argument("--controller", default=None, choices=[law.name for law in registered_laws()],
-                   help="the law (required unless --gains names it)")
+                   help="the law (required unless --settings names it)")
     add_arm_arguments(p)
     add_robot_arguments(p)
     add_space_arguments(p, "runs")
-    p.add_argument("--gains", metavar="FILE.toml", default=None,
-                   help="the law, its gains and reference model (fjmodel.control."
-                        "settings_files); default: the paper's gains for --controller")
+    add_settings_file_argument(p, "the law, its settings and reference model (fjmodel."
+                               "control.settings_files); default: the paper's for --controller")
     p.add_argument("--trajectory", metavar="FILE", default=None,
                    help="a .csv of samples t,x,y[,vx,vy] or a .toml of waypoints "
                         "(fjmodel.sim.moves); default: the square")
@@ -80,17 +80,17 @@ def add_arguments(p: argparse.ArgumentParser, name: str) -> None:
 
 
 def _settings(args: argparse.Namespace):
-    """(law settings, reference from the gains file or None)."""
-    if args.gains:
+    """(law settings, reference from the settings file or None)."""
+    if args.settings:
         from ..control.settings_files import load_settings
-        gains, reference = load_settings(args.gains)
+        gains, reference = load_settings(args.settings)
         if args.controller and args.controller != gains.law.name:
-            raise ValueError(f"--controller {args.controller} but --gains {args.gains} is for "
+            raise ValueError(f"--controller {args.controller} but --settings {args.settings} is for "
                              f"the {gains.law.name} law")
     elif args.controller:
         gains, reference = law_named(args.controller).settings_type(), None
     else:
-        raise ValueError("give --controller (the paper's gains) or --gains FILE")
+        raise ValueError("give --controller (the paper's settings) or --settings FILE")
     changes = {k: v for k, v in (("kp_integral_max", args.kp_integral_max),
                                  ("kd_integral_max", args.kd_integral_max)) if v is not None}
     fields = {f.name for f in dataclasses.fields(gains)}
@@ -101,7 +101,7 @@ def _settings(args: argparse.Namespace):
     return gains, reference, changes
 
 
-def _gain_record(gains) -> dict:
+def _settings_record(gains) -> dict:
     """The law's numeric settings, JSON-ready (an infinite bound, i.e. none, is null)."""
     out = {}
     for f in dataclasses.fields(gains):
@@ -181,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
     settings = {"model": args.model, "controller": result.law.name,
                 "params": args.params or "paper", "n_links": model.n_links,
                 "joints": _joint_record(model), "rotor_coupling": model.rotor_coupling.value,
-                "tracks": gains.tracks.value, "gains": _gain_record(gains),
+                "tracks": gains.tracks.value, "law_settings": _settings_record(gains),
                 "reference": reference.as_dict(),
                 "path": path.name, "elbow": result.elbow.value,
                 "integrator": result.integrator.value}
@@ -194,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps({"settings": settings, "metrics": metrics}, indent=1))
     else:
         print(" ".join(f"{k}={v}" for k, v in settings.items()
-                       if k not in ("reference", "gains", "joints")),
+                       if k not in ("reference", "law_settings", "joints")),
               f"reference={settings['reference']}")
         for k, v in metrics.items():
             shown = [x if x is None else round(x, 4) for x in v] if isinstance(v, list) else \
@@ -204,7 +204,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 #: the options of the planar closed loop that a --urdf robot's joint-space run has not
-_PLANAR_ONLY = ("gains", "repetitions", "side", "tracks", "kp_integral_max",
+_PLANAR_ONLY = ("settings", "repetitions", "side", "tracks", "kp_integral_max",
                 "kd_integral_max", "form", "reference_start", "elbow", "initial", "plot")
 
 
@@ -251,9 +251,10 @@ def _robot(args: argparse.Namespace, robot) -> int:
         np.savetxt(buf, table, delimiter=",", header=",".join(["t", *names]), comments="")
         write_text(out, buf.getvalue())
     settings = {"robot": robot.name, "joints": list(robot.joint_names), "model": args.model,
-                "controller": args.controller, "space": space, "gains_rule": gains.rule,
-                "gains": {k: getattr(v, "value", v) for k, v in dataclasses.asdict(gains).items()
-                          if k != "rule"},
+                "controller": args.controller, "space": space, "rule": gains.rule,
+                "law_settings": {k: getattr(v, "value", v) for k, v in
+                                 dataclasses.asdict(gains).items()
+                                 if k != "rule"},
                 "trajectory": str(args.trajectory), "t_end": float(run.t[-1])}
     if args.json:
         print(json.dumps({"settings": settings, "metrics": metrics}, indent=1))

@@ -158,7 +158,7 @@ def _robot(args: argparse.Namespace, robot) -> int:
             joint_gains(model, "nonadaptive", q0)
         frozen = [*ref.kp, *ref.kd]
     s = linearize_robot(model, gains, q0, frozen).summary()
-    s["gains_rule"] = gains.rule
+    s["rule"] = gains.rule
     if frozen is not None:
         s["law_state"] = "frozen at K_Ip = Kp, K_Id = Kd of the rule (MSAC's adaptive " \
                          "gains vanish at rest)"

@@ -21,7 +21,7 @@ module checks stability directly, on the full flexible model, by linearization:
   at t, at rest in its configuration at t): positive where the adapted gains have left
   the stable region.
 * ``kd_limit``, ``msac_integral_bound``: the upper edge of the stable K_d interval, and
-  from it the bounds of the MSAC projection (``MsacGains.kd_integral_max``) for a set of
+  from it the bounds of the MSAC projection (``MsacSettings.kd_integral_max``) for a set of
   design plants.
 """
 
@@ -410,7 +410,7 @@ def msac_integral_bound(models: list[Model], configurations, kp_bound: float = 1
                         margin: float = 0.8, kv: float = PAPER_KV, *,
                         kn: float = NULL_SPACE_DAMPING,
                         gc: float = GRAVITY_COMPENSATION) -> tuple[float, float]:
-    """Bounds (K̄_Ip, K̄_Id) for the MSAC projection (``MsacGains.kp_integral_max``,
+    """Bounds (K̄_Ip, K̄_Id) for the MSAC projection (``MsacSettings.kp_integral_max``,
     ``kd_integral_max``), from the constant-gain stability map of the design plants.
 
     Between the corners the errors vanish, K_pe ≈ 0, and MSAC is the constant-gain law

@@ -41,15 +41,20 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..deprecation import renamed
 from ..core.choices import Range, vector
 from . import presets
 from .settings import ReferenceForm
 
-__all__ = ["JOINT_LAWS", "JointNonadaptiveGains", "JointMsacGains", "JointSliGains",
+__all__ = ["JOINT_LAWS", "JointNonadaptiveSettings", "JointMsacSettings", "JointSliSettings",
            "joint_gains",
            "joint_law", "law_state_size", "law_initial_state", "check_adaptation",
            "msac_adaptation", "reference_rate",
            "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S", "CEILING_BANDWIDTH"]
+
+#: the names before 0.3 (one release): JointNonadaptiveGains, JointMsacGains, JointSliGains
+__getattr__ = renamed(__name__, {'JointNonadaptiveGains': 'JointNonadaptiveSettings', 'JointMsacGains': 'JointMsacSettings', 'JointSliGains': 'JointSliSettings'},
+                      'a law has settings, not only gains')
 
 #: the joint-space laws (``joint_gains`` names them so)
 JOINT_LAWS = ("nonadaptive", "msac", "sli")
@@ -86,7 +91,7 @@ def _per_joint(gains, names: tuple[str, ...]) -> None:
 
 
 @dataclass(frozen=True)
-class JointNonadaptiveGains:
+class JointNonadaptiveSettings:
     """The joint-space nonadaptive composite law's gains.
 
     Parameters
@@ -117,7 +122,7 @@ class JointNonadaptiveGains:
 
 
 @dataclass(frozen=True)
-class JointMsacGains:
+class JointMsacSettings:
     """MSAC per joint: Γ_pp, Γ_pi [N·m/rad³], Γ_dp, Γ_di [N·m·s³/rad³], σ_p, σ_d, K_v,
     the reference model's ω_n [rad/s] and ξ, G_c; beyond the paper, the ceilings
     ``kp_max`` [N·m/rad] and ``kd_max`` [N·m·s/rad] per joint of the total gains
@@ -177,7 +182,7 @@ class JointMsacGains:
 
 
 @dataclass(frozen=True)
-class JointSliGains:
+class JointSliSettings:
     """Slotine–Li per joint: Λ [1/s], K_D [N·m·s/rad], K_v [N·m·s/rad]; the adaptation
     Γ = diag(γ (|θ_j| + θ_min)²) (each base parameter adapting at a rate relative to its
     size); θ̂(0) = ``prior`` × the robot's base parameters.
@@ -218,16 +223,16 @@ class JointSliGains:
 
 def law_state_size(model, gains) -> int:
     """The size of the law's state z (MSAC: 2n integral gains; SLI: the base parameters)."""
-    if isinstance(gains, JointMsacGains):
+    if isinstance(gains, JointMsacSettings):
         return 2 * model.n_links
-    if isinstance(gains, JointSliGains):
+    if isinstance(gains, JointSliSettings):
         return _base(model).n_base
     return 0
 
 
 def law_initial_state(model, gains) -> np.ndarray:
     """z(0): K_I(0) = 0 for MSAC, θ̂(0) = prior × θ for SLI."""
-    if isinstance(gains, JointSliGains):
+    if isinstance(gains, JointSliSettings):
         return gains.prior * _base(model).theta
     return np.zeros(law_state_size(model, gains))
 
@@ -250,7 +255,7 @@ def _lowest_resonance(model, q0) -> float:
     return float(np.sqrt(max(elastic[0], 0.0)))
 
 
-def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
+def joint_gains(model, law: str, q0) -> JointNonadaptiveSettings | JointMsacSettings:
     """Gains for ``model`` (a ``SpatialModel``) starting at ``q0``, by a stated rule: a
     closed-loop bandwidth ω_c of ``BANDWIDTH_FRACTION`` of the lowest joint resonance
     ω_r (the plant linearized at rest in q0; 10 rad/s for a rigid model), per joint
@@ -277,7 +282,7 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
 
     Returns
     -------
-    JointNonadaptiveGains, JointMsacGains or JointSliGains
+    JointNonadaptiveSettings, JointMsacSettings or JointSliSettings
         With ``rule`` saying how.
     """
     if law not in JOINT_LAWS:
@@ -303,15 +308,15 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveGains | JointMsacGains:
     rule = (f"{where}; Kp = J_i omega_c^2, Kd = 2 J_i omega_c ({inertia} at q0), Kv = "
             f"2 x {TORSION_DAMPING:g} sqrt(k N^2 Jm)")
     if law == "nonadaptive":
-        return JointNonadaptiveGains(tuple(kp), tuple(kd), kv, rule=rule)
+        return JointNonadaptiveSettings(tuple(kp), tuple(kd), kv, rule=rule)
     if law == "sli":
-        return JointSliGains((wc,) * n, tuple(m * wc), kv, rule=(
+        return JointSliSettings((wc,) * n, tuple(m * wc), kv, rule=(
             f"{where}; Lambda = omega_c, K_D = J_i omega_c ({inertia} at q0), Kv = 2 x "
             f"{TORSION_DAMPING:g} sqrt(k N^2 Jm); Gamma = diag((|theta_j| + 1e-3)^2), "
             "theta(0) = the model's base parameters"))
     gp, gd = kp / ERROR_SCALE_RAD ** 2, kd / RATE_SCALE_RAD_S ** 2
     cp, cd = CEILING_BANDWIDTH ** 2, CEILING_BANDWIDTH
-    return JointMsacGains(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, wn=wc,
+    return JointMsacSettings(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, wn=wc,
                           kp_max=tuple(cp * kp), kd_max=tuple(cd * kd),
                           form=ReferenceForm.FEEDFORWARD,
                           rule=rule + f"; MSAC Gamma_p = Kp/({ERROR_SCALE_RAD:g} rad)^2, "
@@ -341,15 +346,15 @@ def joint_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
     G = model.functions["gravity"](q, model.p)
     fast = ca.DM(gains.kv) * (dq - x[3 * n:4 * n]) if model.flexible else 0
     qr = xr[:n]
-    if isinstance(gains, JointNonadaptiveGains):
+    if isinstance(gains, JointNonadaptiveSettings):
         e, de = qd - q, dqd - dq
         tau = ca.DM(gains.kp) * e + ca.DM(gains.kd) * de + gains.gc * G + fast
         zdot = ca.SX.zeros(0)
-    elif isinstance(gains, JointMsacGains):
+    elif isinstance(gains, JointMsacSettings):
         e, de = qr - q, dqd - dq
         kp, kd, zdot = msac_adaptation(gains, e, de, z)
         tau = kp * e + kd * de + gains.gc * G + fast
-    elif isinstance(gains, JointSliGains):
+    elif isinstance(gains, JointSliSettings):
         lam = ca.DM(gains.lam)
         v = dqd - lam * (q - qd)
         a = ddqd - lam * (dq - dqd)
@@ -360,8 +365,8 @@ def joint_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
         w = ca.DM((gains.gamma * (np.abs(base.theta) + gains.theta_min) ** 2).tolist())
         zdot = -w * ca.mtimes(Y.T, sv)
     else:
-        raise ValueError(f"gains must be JointNonadaptiveGains, JointMsacGains or "
-                         f"JointSliGains; got {type(gains).__name__}")
+        raise ValueError(f"gains must be JointNonadaptiveSettings, JointMsacSettings or "
+                         f"JointSliSettings; got {type(gains).__name__}")
     return JointLaw(tau, reference_rate(gains, qd, dqd, xr), zdot, zdot.shape[0])
 
 

@@ -10,7 +10,7 @@ integral gains; empty for a static law) and of the signals it reports beside the
 from the plant state x, the tracked signal y_m = [x, y, ẋ, ẏ], the packed arm
 parameters p. The closed loop, ``simulate``, the scenarios, the C export and the
 benchmarks ask the law; none branches on its name. A law's settings object (its gains,
-e.g. ``MsacGains``) names its law (``settings.law``), carries the tracked signal
+e.g. ``MsacSettings``) names its law (``settings.law``), carries the tracked signal
 (``settings.tracks``) and packs itself (``settings.pack()``); ``simulate(model, path,
 settings)`` needs nothing else.
 
@@ -250,8 +250,8 @@ class Controller:
     """numpy wrapper of one law for one arm: τ, its gains and its state rate.
 
     >>> import numpy as np
-    >>> from fjmodel import paper_parameters, NonadaptiveGains
-    >>> c = Controller(NonadaptiveGains(), paper_parameters())
+    >>> from fjmodel import paper_parameters, NonadaptiveSettings
+    >>> c = Controller(NonadaptiveSettings(), paper_parameters())
     >>> tau, gains = c.torque(np.zeros(8), [9.0, 0.0, 0.0, 0.0])
     >>> tau.round(6).tolist(), gains.tolist()
     ([0.0, 0.0], [7.0, 7.0, 10.0, 10.0])

@@ -8,7 +8,7 @@
 
 The four non-zero entries of K_Ie are the law's state z = k_I = [K_Ie11, K_Ie22, K_Ie13,
 K_Ie24] (``MSAC_GAIN_STATE``), integrated with the plant. Settings g = [Γ_pp, Γ_pi, Γ_dp,
-Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id, K_n, G_c], declared once as the fields of ``MsacGains``. The law reports K_e.
+Γ_di, σ_p, σ_d, K_v, K̄_Ip, K̄_Id, K_n, G_c], declared once as the fields of ``MsacSettings``. The law reports K_e.
 K_n damps the self-motion of a redundant arm (n > 2, ``composite.null_space_term``), G_c
 is the compensated fraction of gravity (``composite.gravity_term``), both beyond the paper.
 
@@ -21,10 +21,10 @@ Examples
 --------
 >>> MSAC.name, MSAC.state
 ('msac', ('KIe11', 'KIe22', 'KIe13', 'KIe24'))
->>> MsacGains(sigma_p=1.0)
+>>> MsacSettings(sigma_p=1.0)
 Traceback (most recent call last):
 ...
-ValueError: MsacGains.sigma_p = 1 is out of range; allowed range [0, 1)
+ValueError: MsacSettings.sigma_p = 1 is out of range; allowed range [0, 1)
 """
 
 from __future__ import annotations
@@ -34,12 +34,17 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from ..deprecation import renamed
 from ..core.choices import Range
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Composite, Law, LawExpressions, register
 from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
 
-__all__ = ["MsacGains", "MSAC", "MSAC_GAIN_STATE", "MSAC_SETTINGS"]
+__all__ = ["MsacSettings", "MSAC", "MSAC_GAIN_STATE", "MSAC_SETTINGS"]
+
+#: the names before 0.3 (one release): MsacGains
+__getattr__ = renamed(__name__, {'MsacGains': 'MsacSettings'},
+                      'a law has settings, not only gains')
 
 #: the law state k_I: the non-zero entries of K_Ie, eq. (43)
 MSAC_GAIN_STATE = ("KIe11", "KIe22", "KIe13", "KIe24")
@@ -50,7 +55,7 @@ _DAMPING = Range(0, 1e6, unit="N·m·s/rad")
 
 
 @dataclass(frozen=True)
-class MsacGains(DeclaredSettings):
+class MsacSettings(DeclaredSettings):
     """MSAC adaptation, eqs. (42)–(43), Section VI: Γ_pp = Γ_pi = 150, Γ_dp = Γ_di = 25,
     σ_p = 0.008, σ_d = 0.023, K_v = diag(35), K_Ie(0) = 0, tracking the reference
     model's position with the command's velocity (``presets``).
@@ -83,7 +88,7 @@ class MsacGains(DeclaredSettings):
 
     Examples
     --------
-    >>> MsacGains().gamma_pp, MsacGains(kv=20.0).kv
+    >>> MsacSettings().gamma_pp, MsacSettings(kv=20.0).kv
     (150.0, 20.0)
     """
 
@@ -138,7 +143,7 @@ def _expressions(s, kI, g) -> LawExpressions:
     return LawExpressions(tau, ke, kI_dot)
 
 
-def _hint(gains: MsacGains, reason: str) -> str | None:
+def _hint(gains: MsacSettings, reason: str) -> str | None:
     if gains.kv == 0:
         return "no joint damping (K_v = 0): the elastic modes of the joints are undamped"
     if "gain" in reason:
@@ -147,12 +152,12 @@ def _hint(gains: MsacGains, reason: str) -> str | None:
 
 
 #: packed settings g, with their ranges (read from the declarations)
-MSAC_SETTINGS = tuple((s.name, s.range) for s in declared_settings(MsacGains))
+MSAC_SETTINGS = tuple((s.name, s.range) for s in declared_settings(MsacSettings))
 
 MSAC = register(Law(
     name="msac", title="MSAC direct adaptive composite law",
     state=MSAC_GAIN_STATE, monitor=GAIN_NAMES,
-    expressions=_expressions, settings_type=MsacGains,
+    expressions=_expressions, settings_type=MsacSettings,
     divergence_hint=_hint, composite=Composite(integral_gains=lambda z: z),
     state_ceilings=("kp_integral_max", "kp_integral_max", "kd_integral_max", "kd_integral_max"), monitor_units=GAIN_UNITS,
     state_units=GAIN_UNITS))

@@ -3,15 +3,15 @@
     τ = J(q)ᵀ [K_p e_pos + K_d e_vel] + K_v (q̇ − q̇_m)
 
 the slow term of eq. (39) with constant gains plus the fast term of eq. (38), where
-e = y_m − y_p and y_m is what ``NonadaptiveGains.tracks`` names (the paper: the command).
+e = y_m − y_p and y_m is what ``NonadaptiveSettings.tracks`` names (the paper: the command).
 Settings g = [K_p, K_d, K_v, K_n, G_c] (scalars times identity, declared once as the fields
-of ``NonadaptiveGains``);
+of ``NonadaptiveSettings``);
 K_n damps the self-motion of a redundant arm (n > 2, ``composite.null_space_term``), G_c
 is the compensated fraction of gravity (``composite.gravity_term``), both beyond the paper.
 
 Examples
 --------
->>> NONADAPTIVE.name, NonadaptiveGains().pack().tolist()
+>>> NONADAPTIVE.name, NonadaptiveSettings().pack().tolist()
 ('nonadaptive', [7.0, 10.0, 35.0, 10.0, 1.0])
 """
 
@@ -21,16 +21,21 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from ..deprecation import renamed
 from ..core.choices import Range
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Composite, Law, LawExpressions, register
 from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
 
-__all__ = ["NonadaptiveGains", "NONADAPTIVE", "NONADAPTIVE_SETTINGS"]
+__all__ = ["NonadaptiveSettings", "NONADAPTIVE", "NONADAPTIVE_SETTINGS"]
+
+#: the names before 0.3 (one release): NonadaptiveGains
+__getattr__ = renamed(__name__, {'NonadaptiveGains': 'NonadaptiveSettings'},
+                      'a law has settings, not only gains')
 
 
 @dataclass(frozen=True)
-class NonadaptiveGains(DeclaredSettings):
+class NonadaptiveSettings(DeclaredSettings):
     """Transpose-Jacobian composite law, Section VI: K_p = diag(7), K_d = diag(10),
     K_v = diag(35) N·m·s/rad, tracking the command. Beyond the paper: ``kn``, the
     null-space damping of a redundant arm (n > 2), and ``gravity_compensation``, the
@@ -76,17 +81,17 @@ def _expressions(s, z, g) -> LawExpressions:
     return LawExpressions(transpose_jacobian_torque(s, e, J, ke, g[2], g[3], g[4]), ke, ca.SX(0, 1))
 
 
-def _hint(gains: NonadaptiveGains, reason: str) -> str | None:
+def _hint(gains: NonadaptiveSettings, reason: str) -> str | None:
     if gains.kv == 0:
         return "no joint damping (K_v = 0): the elastic modes of the joints are undamped"
     return None
 
 
 #: packed settings g, with their ranges (read from the declarations)
-NONADAPTIVE_SETTINGS = tuple((s.name, s.range) for s in declared_settings(NonadaptiveGains))
+NONADAPTIVE_SETTINGS = tuple((s.name, s.range) for s in declared_settings(NonadaptiveSettings))
 
 NONADAPTIVE = register(Law(
     name="nonadaptive", title="nonadaptive transpose-Jacobian composite law",
     state=(), monitor=GAIN_NAMES,
-    expressions=_expressions, settings_type=NonadaptiveGains,
+    expressions=_expressions, settings_type=NonadaptiveSettings,
     divergence_hint=_hint, composite=Composite(), monitor_units=GAIN_UNITS))

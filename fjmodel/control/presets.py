@@ -2,7 +2,7 @@
 
 Every default of the library, the CLI, the generated ``fj_config.h``, the benchmarks and
 the README comes from here, so that ``simulate(build_model("linear"), square(),
-MsacGains())`` is the paper's adaptive run and ``NonadaptiveGains()`` its nonadaptive
+MsacSettings())`` is the paper's adaptive run and ``NonadaptiveSettings()`` its nonadaptive
 one, with no other argument.
 
 Printed in the paper: the gains (Γ, σ, K_p, K_d, K_v), the square (12.6 m, 15 s a side,
@@ -78,7 +78,7 @@ PAPER = {
     "nonadaptive.kn": NULL_SPACE_DAMPING,
     "nonadaptive.gravity_compensation": GRAVITY_COMPENSATION,
     "nonadaptive.tracks": PAPER_NONADAPTIVE_TRACKS,
-    # Slotine-Li: the paper prints none; study.sli.gain_rule's choice (SliGains)
+    # Slotine-Li: the paper prints none; study.sli.gain_rule's choice (SliSettings)
     "sli.lam": 10.0, "sli.kd": 20.0, "sli.gamma": 0.1, "sli.kv": PAPER_KV,
     "sli.elbow": 1.0 if PAPER_ELBOW == "up" else -1.0, "sli.prior_fraction": 0.5,
     "sli.tracks": PAPER_MSAC_TRACKS,

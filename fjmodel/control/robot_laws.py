@@ -38,7 +38,7 @@ def reference_start(model, gains, q0) -> np.ndarray:
 def law_state_size(model, gains) -> int:
     """The size of the law's own state (MSAC's integral gains, Slotine–Li's θ̂)."""
     if is_task_space(gains):
-        return 6 if isinstance(gains, task_space.TaskMsacGains) else 0
+        return 6 if isinstance(gains, task_space.TaskMsacSettings) else 0
     return joint_space.law_state_size(model, gains)
 
 

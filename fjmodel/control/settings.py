@@ -13,10 +13,10 @@ object is built: the paper's set-up, ``presets.PAPER``, until ``set_defaults`` c
 ``reset_defaults`` or ``use_preset("paper")`` restores it; python-control's
 ``config.defaults`` is the model).
 
-Its name is the field's (the keyword, the gains file's key, the C index
+Its name is the field's (the keyword, the settings file's key, the C index
 ``FJ_<LAW>_G_<NAME>``, the FMU's parameter), and its symbol, unit, range and default are
 read from there by the law (``Law.settings``, ``Law.settings_ranges``), the validation,
-``pack()``, the gains files, the generated C, the FMU, ``fjm laws`` and the docs.
+``pack()``, the settings files, the generated C, the FMU, ``fjm laws`` and the docs.
 
 Examples
 --------

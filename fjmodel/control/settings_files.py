@@ -1,10 +1,10 @@
-"""A law's gains (and the reference model beside it) in a TOML file.
+"""A law's settings (and the reference model beside it) in a TOML file: a settings file.
 
     law = "msac"                      # a registered law: msac, nonadaptive, ...
     tracks = "reference_position"     # optional: command, reference, reference_position
 
-    [gains]                           # the fields of the law's settings dataclass
-    gamma_pp = 150.0                  # (MsacGains, NonadaptiveGains, ...): any left out
+    [settings]                        # the fields of the law's settings dataclass
+    gamma_pp = 150.0                  # (MsacSettings, NonadaptiveSettings, ...): any left out
     kv = 35.0                         # keep their defaults; inf is "no bound"
     kp_integral_max = inf
 
@@ -16,15 +16,16 @@
 
 ``load_settings(path)`` returns ``(settings, reference)`` (reference None when the file has
 no ``[reference]``); ``save_settings`` writes one back. A bad file is one line naming the
-file, the key and what is allowed.
+file, the key and what is allowed. The table's name before 0.3, ``[gains]``, is read with
+a notice.
 
 Examples
 --------
 >>> import tempfile, pathlib
->>> from fjmodel import MsacGains
->>> f = pathlib.Path(tempfile.mkdtemp()) / "gains.toml"
->>> _ = save_settings(MsacGains(kv=20.0), f)
->>> load_settings(f)[0] == MsacGains(kv=20.0)
+>>> from fjmodel import MsacSettings
+>>> f = pathlib.Path(tempfile.mkdtemp()) / "msac.toml"
+>>> _ = save_settings(MsacSettings(kv=20.0), f)
+>>> load_settings(f)[0] == MsacSettings(kv=20.0)
 True
 """
 
@@ -33,6 +34,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+from ..deprecation import former_key
 from ..files import input_path, read_toml, write_text
 from ..schema import Reader, toml_line
 from .law import law_named, registered_laws
@@ -40,7 +42,7 @@ from .settings import ReferenceSettings, declared_settings
 
 __all__ = ["load_settings", "save_settings", "settings_from_dict"]
 
-_TOP = {"law", "tracks", "gains", "reference"}
+_TOP = {"law", "tracks", "settings", "gains", "reference"}
 #: the [reference] keys: ReferenceSettings' fields, in their order
 _REFERENCE_ORDER = tuple(f.name for f in dataclasses.fields(ReferenceSettings))
 _REFERENCE = set(_REFERENCE_ORDER)
@@ -52,16 +54,21 @@ def _note(declared, name: str) -> str:
     return "" if d is None else d.symbol + (f" [{d.unit}]" if d.unit else "")
 
 
-def _gain_fields(settings_type) -> list[str]:
+def _setting_fields(settings_type) -> list[str]:
     return [f.name for f in dataclasses.fields(settings_type) if f.name != "tracks"
             and not f.name.startswith("_")]
 
 
-def settings_from_dict(data: dict, source: str = "gains"):
+def settings_from_dict(data: dict, source: str = "settings"):
     """(law settings, ReferenceSettings or None) from a parsed mapping."""
     r = Reader(source)
     r.table("", data)
     r.keys("", data, _TOP)
+    if "gains" in data:
+        if "settings" in data:
+            raise r.fail("", "give [settings] once ([gains] is its name before 0.3)")
+        former_key(source, "[gains]", "[settings]")
+        data = {**data, "settings": data["gains"]}
     if "law" not in data:
         raise r.fail("", f"missing key 'law'; allowed: "
                      f"{', '.join(law.name for law in registered_laws())}")
@@ -71,10 +78,9 @@ def settings_from_dict(data: dict, source: str = "gains"):
         raise r.fail("law", str(err)) from None
     if law.settings_type is None:
         raise r.fail("", f"law {law.name!r} has no settings dataclass to read")
-    gains = r.table("gains", data.get("gains", {}))
-    allowed = _gain_fields(law.settings_type)
-    r.keys(f"gains (the {law.name} law)", gains, allowed)
-    kwargs = {key: r.numeric("gains", key, value) for key, value in gains.items()}
+    table = r.table("settings", data.get("settings", {}))
+    r.keys(f"settings (the {law.name} law)", table, _setting_fields(law.settings_type))
+    kwargs = {key: r.numeric("settings", key, value) for key, value in table.items()}
     if "tracks" in data:
         kwargs["tracks"] = data["tracks"]
     try:
@@ -90,7 +96,7 @@ def settings_from_dict(data: dict, source: str = "gains"):
 
 
 def load_settings(path):
-    """(settings, reference or None) of a gains file (schema above).
+    """(settings, reference or None) of a settings file (schema above).
 
     Parameters
     ----------
@@ -113,11 +119,11 @@ def load_settings(path):
 
 
 def save_settings(settings, path, reference: ReferenceSettings | None = None) -> Path:
-    """Write a law's settings (and a reference model) as a gains file, atomically.
+    """Write a law's settings (and a reference model) as a settings file, atomically.
 
     Parameters
     ----------
-    settings : MsacGains, NonadaptiveGains or SliGains
+    settings : MsacSettings, NonadaptiveSettings or SliSettings
         The law's settings.
     path : str or pathlib.Path
         The TOML file to write.
@@ -131,11 +137,11 @@ def save_settings(settings, path, reference: ReferenceSettings | None = None) ->
     """
     law = getattr(settings, "law", None)
     if law is None or law.settings_type is None or not isinstance(settings, law.settings_type):
-        raise ValueError(f"settings must be a law's settings (MsacGains, NonadaptiveGains, "
+        raise ValueError(f"settings must be a law's settings (MsacSettings, NonadaptiveSettings, "
                          f"...); got {type(settings).__name__}")
-    out = [toml_line("law", law.name), toml_line("tracks", settings.tracks), "", "[gains]"]
+    out = [toml_line("law", law.name), toml_line("tracks", settings.tracks), "", "[settings]"]
     out += [toml_line(name, getattr(settings, name), _note(law.declared, name)) for name in
-            _gain_fields(law.settings_type) if getattr(settings, name) is not None]
+            _setting_fields(law.settings_type) if getattr(settings, name) is not None]
     if reference is not None:
         out += ["", "[reference]"] + [
             toml_line(name, getattr(reference, name), _note(declared_settings(reference), name))

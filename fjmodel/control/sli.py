@@ -21,18 +21,18 @@ five base parameters of the planar two-link arm under gravity, θ̂ = [θ_h1, θ
 θ_Izz2, θ_Jr2] (``SLI_STATE``, the columns ``base_structure(2, gravity=True)`` keeps;
 without gravity θ_h1 does not move the dynamics, its rate is zero and it stays at its
 prior). θ̂(0) is a stated prior: a fraction of the arm's true base parameters
-(``SliGains.prior_fraction``, 0.5 by default) or the vector itself (``SliGains.prior``).
+(``SliSettings.prior_fraction``, 0.5 by default) or the vector itself (``SliSettings.prior``).
 The law reports s (``monitor``). Settings g = [Λ, K_D, Γ, K_v, elbow] (declared in
-``SliGains``; elbow +1: q2 > 0, the paper's "up").
+``SliSettings``; elbow +1: q2 > 0, the paper's "up").
 
 Examples
 --------
 >>> SLI.state
 ('theta_h_1', 'theta_Izz_1', 'theta_h_2', 'theta_Izz_2', 'theta_Jr_2')
->>> SliGains(gamma=0.0)
+>>> SliSettings(gamma=0.0)
 Traceback (most recent call last):
 ...
-ValueError: SliGains.gamma = 0 is out of range; allowed range (0, 1e+06]
+ValueError: SliSettings.gamma = 0 is out of range; allowed range (0, 1e+06]
 """
 
 from __future__ import annotations
@@ -43,6 +43,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from ..deprecation import renamed
 from ..core.choices import Range
 from ..core.kinematics import Elbow, jacobian
 from ..core.params import ParameterLayout
@@ -52,8 +53,12 @@ from .composite import fast_term
 from .law import Law, LawExpressions, register
 from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
 
-__all__ = ["SliGains", "SLI", "SLI_SETTINGS", "SLI_STATE", "SLI_BASE", "desired_joints",
+__all__ = ["SliSettings", "SLI", "SLI_SETTINGS", "SLI_STATE", "SLI_BASE", "desired_joints",
            "singularity_margin"]
+
+#: the names before 0.3 (one release): SliGains
+__getattr__ = renamed(__name__, {'SliGains': 'SliSettings'},
+                      'a law has settings, not only gains')
 
 #: the base parameters θ̂ adapts (``base_structure(2, gravity=True).names``; a test checks)
 SLI_BASE = ("h_1", "Izz_1", "h_2", "Izz_2", "Jr_2")
@@ -65,7 +70,7 @@ _PRIOR = Range(0, 10, low_open=True)
 
 
 @dataclass(frozen=True)
-class SliGains(DeclaredSettings):
+class SliSettings(DeclaredSettings):
     """Slotine–Li settings. The paper prints none (ref. [56] has them); the defaults are
     this toolkit's, by the rule of ``study.sli.gain_rule``: over Λ ∈ {3, 5, 7, 10} 1/s,
     K_D ∈ {20, 40, 80} N·m·s/rad, Γ ∈ {0.1, 1, 10}, the combination that completes one
@@ -115,18 +120,18 @@ class SliGains(DeclaredSettings):
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.elbow not in (-1.0, 1.0):
-            raise ValueError(f"SliGains.elbow = {self.elbow:g} is out of range; allowed: 1 "
+            raise ValueError(f"SliSettings.elbow = {self.elbow:g} is out of range; allowed: 1 "
                              "(up, q2 > 0) or -1 (down)")
-        object.__setattr__(self, "prior_fraction", _PRIOR.check("SliGains", "prior_fraction",
+        object.__setattr__(self, "prior_fraction", _PRIOR.check("SliSettings", "prior_fraction",
                                                                 self.prior_fraction))
         if self.prior is not None:
             values = np.atleast_1d(np.asarray(self.prior, dtype=object))
             if values.ndim != 1 or values.size != len(SLI_STATE):
-                raise ValueError(f"SliGains.prior has {values.size} entries; expected "
+                raise ValueError(f"SliSettings.prior has {values.size} entries; expected "
                                  f"{len(SLI_STATE)} ({', '.join(SLI_STATE)})")
             rng = Range(-1e6, 1e6)
             object.__setattr__(self, "prior", tuple(
-                rng.check("SliGains", f"prior[{i}]", v) for i, v in enumerate(values)))
+                rng.check("SliSettings", f"prior[{i}]", v) for i, v in enumerate(values)))
 
     @property
     def law(self) -> Law:
@@ -199,7 +204,7 @@ def _expressions(s, theta, g) -> LawExpressions:
     return LawExpressions(tau, sliding, -gamma * ca.mtimes(Yb.T, sliding))
 
 
-def _initial(settings: SliGains, params) -> np.ndarray:
+def _initial(settings: SliSettings, params) -> np.ndarray:
     """θ̂(0): the stated prior."""
     if settings.prior is not None:
         return np.asarray(settings.prior, dtype=float)
@@ -221,7 +226,7 @@ def singularity_margin(path, lengths, samples_per_second: float = 20.0):
     return float(sin2[i]), float(t[i])
 
 
-def _check(settings: SliGains, model, path, x0) -> None:
+def _check(settings: SliSettings, model, path, x0) -> None:
     """The law can follow this path on this arm from this start: two links, the desired
     path away from the singular (stretched or folded) elbow, the arm starting on the
     elbow branch of the law."""
@@ -235,12 +240,12 @@ def _check(settings: SliGains, model, path, x0) -> None:
                          f"< {MIN_SIN_ELBOW} (the elbow stretched or folded; allowed: the "
                          "path inside the annulus where J(q_d) is invertible)")
     if np.sign(np.sin(x0[1])) != settings.elbow:
-        raise ValueError(f"SliGains.elbow = {settings.elbow:g} ({settings.elbow_branch.value}) "
+        raise ValueError(f"SliSettings.elbow = {settings.elbow:g} ({settings.elbow_branch.value}) "
                          f"but the arm starts on the other branch (q2 = {x0[1]:.3f} rad); "
                          "allowed: the elbow the run starts with")
 
 
-def _hint(gains: SliGains, reason: str) -> str | None:
+def _hint(gains: SliSettings, reason: str) -> str | None:
     if gains.kv == 0:
         return "no joint damping (K_v = 0): the elastic modes of the joints are undamped"
     return ("the slow loop too fast for the joint stiffness, or the adaptation too fast "
@@ -248,11 +253,11 @@ def _hint(gains: SliGains, reason: str) -> str | None:
 
 
 #: packed settings g, with their ranges (read from the declarations)
-SLI_SETTINGS = tuple((s.name, s.range) for s in declared_settings(SliGains))
+SLI_SETTINGS = tuple((s.name, s.range) for s in declared_settings(SliSettings))
 
 SLI = register(Law(
     name="sli", title="Slotine-Li adaptive composite law", state=SLI_STATE, monitor=("s1", "s2"),
-    expressions=_expressions, settings_type=SliGains, divergence_hint=_hint,
+    expressions=_expressions, settings_type=SliSettings, divergence_hint=_hint,
     monitor_units=("rad/s", "rad/s"), state_units=_STATE_UNITS,
     link_counts=(2,), initial=_initial, check=_check,
     double_only="its float kernels lose up to three digits where J(q_d) is ill-conditioned "

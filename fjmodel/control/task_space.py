@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..deprecation import renamed
 from ..core.choices import Range, vector
 from . import presets
 from .joint_space import (BANDWIDTH_FRACTION, CEILING_BANDWIDTH, RIGID_BANDWIDTH,
@@ -42,9 +43,13 @@ from .joint_space import (BANDWIDTH_FRACTION, CEILING_BANDWIDTH, RIGID_BANDWIDTH
                           check_adaptation, msac_adaptation, reference_rate)
 from .settings import ReferenceForm
 
-__all__ = ["TASK_LAWS", "TaskNonadaptiveGains", "TaskMsacGains", "task_gains", "task_law",
+__all__ = ["TASK_LAWS", "TaskNonadaptiveSettings", "TaskMsacSettings", "task_gains", "task_law",
            "task_law_at",
            "ERROR_SCALE_M", "RATE_SCALE_M_S"]
+
+#: the names before 0.3 (one release): TaskNonadaptiveGains, TaskMsacGains
+__getattr__ = renamed(__name__, {'TaskNonadaptiveGains': 'TaskNonadaptiveSettings', 'TaskMsacGains': 'TaskMsacSettings'},
+                      'a law has settings, not only gains')
 
 #: the task-space laws (``task_gains`` names them so)
 TASK_LAWS = ("nonadaptive", "msac")
@@ -71,7 +76,7 @@ def _common(gains) -> None:
 
 
 @dataclass(frozen=True)
-class TaskNonadaptiveGains:
+class TaskNonadaptiveSettings:
     """The task-space nonadaptive law's gains.
 
     Parameters
@@ -110,7 +115,7 @@ class TaskNonadaptiveGains:
 
 
 @dataclass(frozen=True)
-class TaskMsacGains:
+class TaskMsacSettings:
     """MSAC per axis: Γ_pp, Γ_pi [N/m³], Γ_dp, Γ_di [N·s³/m³], the ceilings ``kp_max``
     [N/m] and ``kd_max`` [N·s/m] (empty: none, the paper's law), σ_p, σ_d, the reference
     model's ω_n [rad/s], ξ and form; per joint K_v; K_n, G_c as the nonadaptive law.
@@ -195,7 +200,7 @@ def task_gains(model, law: str, q0, frame: str | None = None):
 
     Returns
     -------
-    TaskNonadaptiveGains or TaskMsacGains
+    TaskNonadaptiveSettings or TaskMsacSettings
     """
     if law not in TASK_LAWS:
         raise ValueError(f"unknown task-space law {law!r}; allowed: {', '.join(TASK_LAWS)}")
@@ -223,10 +228,10 @@ def task_gains(model, law: str, q0, frame: str | None = None):
             f"(Lambda = (J Jm^-1 J^T)^-1 at q0, Jm = M + N^2 Jm), Kn = 2 omega_c min Jm_ii, "
             f"Kv = 2 x {TORSION_DAMPING:g} sqrt(k N^2 Jm)")
     if law == "nonadaptive":
-        return TaskNonadaptiveGains(tuple(kp), tuple(kd), kv, frame, kn=kn, rule=rule)
+        return TaskNonadaptiveSettings(tuple(kp), tuple(kd), kv, frame, kn=kn, rule=rule)
     gp, gd = kp / ERROR_SCALE_M ** 2, kd / RATE_SCALE_M_S ** 2
     cp, cd = CEILING_BANDWIDTH ** 2, CEILING_BANDWIDTH
-    return TaskMsacGains(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, frame, wn=wc,
+    return TaskMsacSettings(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, frame, wn=wc,
                          kp_max=tuple(cp * kp), kd_max=tuple(cd * kd), kn=kn,
                          rule=rule + f"; MSAC Gamma_p = Kp/({ERROR_SCALE_M:g} m)^2, Gamma_d = "
                          f"Kd/({RATE_SCALE_M_S:g} m/s)^2, the reference model at omega_n = "
@@ -260,15 +265,15 @@ def task_law_at(model, gains, x, pd, vd, xr, z) -> JointLaw:
     fast = ca.DM(gains.kv) * (dq - x[3 * n:4 * n]) if model.flexible else 0
     projector = ca.DM.eye(n) - ca.mtimes(J.T, ca.solve(ca.mtimes(J, J.T), J))
     null = -gains.kn * ca.mtimes(projector, rotor_rate) if gains.kn else 0
-    if isinstance(gains, TaskNonadaptiveGains):
+    if isinstance(gains, TaskNonadaptiveSettings):
         force = ca.DM(gains.kp) * (pd - p) + ca.DM(gains.kd) * (vd - v)
         zdot = ca.SX.zeros(0)
-    elif isinstance(gains, TaskMsacGains):
+    elif isinstance(gains, TaskMsacSettings):
         e, de = xr[:3] - p, vd - v
         kp, kd, zdot = msac_adaptation(gains, e, de, z)
         force = kp * e + kd * de
     else:
-        raise ValueError(f"gains must be TaskNonadaptiveGains or TaskMsacGains; got "
+        raise ValueError(f"gains must be TaskNonadaptiveSettings or TaskMsacSettings; got "
                          f"{type(gains).__name__}")
     tau = ca.mtimes(J.T, force) + null + gains.gc * G + fast
     return JointLaw(tau, reference_rate(gains, pd, vd, xr), zdot, zdot.shape[0])

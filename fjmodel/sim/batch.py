@@ -7,7 +7,7 @@ outputs, the corner windows of the metrics. ``RunBatch`` does it once, then per 
 packs P and X(0), integrates in one compiled call, evaluates the outputs in a second,
 and computes the sweep's figures for the whole batch at once (vectorised over the runs):
 
-    rows = RunBatch(model, path, gains, reference, t_end=60.0).run(draws)
+    rows = RunBatch(model, path, settings, reference, t_end=60.0).run(draws)
 
 Each figure is computed by the same arithmetic whatever the batch's size, so a draw run
 alone (a batch of one) gives the same row bit for bit; a test checks it, and checks the
@@ -50,7 +50,7 @@ class Draw:
 
 
 class RunBatch:
-    """Runs of the closed loop of ``model``'s structure under ``gains``' law along ``path``
+    """Runs of the closed loop of ``model``'s structure under ``settings``' law along ``path``
     (``simulate``'s arguments), compiled once; ``run`` takes the draws.
 
     Parameters
@@ -59,7 +59,7 @@ class RunBatch:
         The base arm (its kind and effects fix the loop; each draw brings its own numbers).
     path : Trajectory
         The command.
-    gains : LawSettings
+    settings : LawSettings
         The base settings (their law and tracked signal fix the loop).
     reference : ReferenceSettings, optional
         The base reference model (its form fixes the loop).
@@ -81,17 +81,17 @@ class RunBatch:
         ``simulate`` refuses.
     """
 
-    def __init__(self, model: Model, path: Trajectory, gains, reference=None, *,
+    def __init__(self, model: Model, path: Trajectory, settings, reference=None, *,
                  elbow=Elbow.UP, t_end: float | None = None, rtol: float = 1e-8,
                  atol: float = 1e-10, dt_out: float = 0.01,
                  bounds: DivergenceBounds = DivergenceBounds()) -> None:
         reference = reference or ReferenceSettings()
-        self.path, self.law, self.elbow = path, gains.law, Elbow.parse(elbow)
-        self.tracks, self.form = gains.tracks, reference.form
+        self.path, self.law, self.elbow = path, settings.law, Elbow.parse(elbow)
+        self.tracks, self.form = settings.tracks, reference.form
         self.rtol, self.atol, self.bounds = rtol, atol, bounds
         t_end = path.duration if t_end is None else float(t_end)
         _plan(model, path, self.law, t_end, dt_out, Integrator.COMPILED, 1e-3)
-        self.cl = closed_loop(model.symbolic, self.law, gains.tracks, reference.form,
+        self.cl = closed_loop(model.symbolic, self.law, settings.tracks, reference.form,
                               path.degree)
         self.loop = compiled_loop(self.cl)
         if self.loop is None:

@@ -180,8 +180,8 @@ def evaluate(result: SimResult) -> Metrics:
 
     Examples
     --------
-    >>> from fjmodel import NonadaptiveGains, build_model, simulate, square
-    >>> m = evaluate(simulate(build_model("linear"), square(), NonadaptiveGains()))
+    >>> from fjmodel import NonadaptiveSettings, build_model, simulate, square
+    >>> m = evaluate(simulate(build_model("linear"), square(), NonadaptiveSettings()))
     >>> [round(v, 3) for v in m.overshoot_m], [round(v, 2) for v in m.peak_torque_Nm]
     ([0.553, 0.553, 0.553], [52.92, 30.24])
     """

@@ -97,7 +97,7 @@ def linearize_robot(model, gains, q0, frozen_law_state=None) -> RobotLinearizati
     ----------
     model : SpatialModel
         A flexible model of the robot (``build_model("linear" | "nonlinear", robot)``).
-    gains : JointNonadaptiveGains, JointMsacGains or JointSliGains
+    gains : JointNonadaptiveSettings, JointMsacSettings or JointSliSettings
         The joint-space law.
     q0 : array-like
         The configuration [rad].

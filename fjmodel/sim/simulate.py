@@ -1,6 +1,6 @@
 """Closed-loop simulation of the scenarios of Section VI.
 
-``simulate(model, path, gains, reference)`` integrates plant + reference model +
+``simulate(model, path, settings, reference)`` integrates plant + reference model +
 controller (+ MSAC gains) as one ODE (``closed_loop.py``), segment by segment: the
 integrator restarts at every breakpoint of the path, where the commanded velocity jumps,
 so the jumps are never smeared. The integrators:
@@ -23,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -390,14 +391,14 @@ def _locate_failure(checker, cl, X0, c, P, a, b, dt_out, rk4_step):
     return (a + t_loc, X, bad) if bad else None
 
 
-def simulate(model: Model, path: Trajectory, gains: LawSettings,
+def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None,
              reference: ReferenceSettings | None = None, *,
              elbow: Elbow | str = Elbow(presets.PAPER_ELBOW),
              integrator: Integrator | str = Integrator.AUTO, dt_out: float = 0.01,
              rtol: float = 1e-8, atol: float = 1e-10, rk4_step: float = 1e-3,
              t_end: float | None = None, bounds: DivergenceBounds = DivergenceBounds(),
-             check_path: bool = True, initial=None) -> SimResult:
-    """Simulate ``model`` following ``path`` under the law whose settings are ``gains``.
+             check_path: bool = True, initial=None, gains: LawSettings | None = None) -> SimResult:
+    """Simulate ``model`` following ``path`` under the law whose settings are ``settings``.
 
     With no optional argument this is the paper's run (``control.presets``).
 
@@ -407,8 +408,8 @@ def simulate(model: Model, path: Trajectory, gains: LawSettings,
         A flexible-joint model (``build_model("linear" | "nonlinear")``).
     path : Trajectory
         The command u_m(t) (``square()``, ``circle``, ``line``).
-    gains : LawSettings
-        ``MsacGains()``, ``NonadaptiveGains()``, or any law's settings (``control.law``).
+    settings : LawSettings
+        ``MsacSettings()``, ``NonadaptiveSettings()``, or any law's settings (``control.law``).
     reference : ReferenceSettings, optional
         The ideal model of eq. (49); default ``ReferenceSettings()``, the paper's.
     elbow : Elbow or str
@@ -432,6 +433,8 @@ def simulate(model: Model, path: Trajectory, gains: LawSettings,
         The ``rk4`` integrator's largest step [s] (default 1e-3).
     check_path : bool, optional
         Refuse a path that leaves the arm's workspace (default True).
+    gains : LawSettings, optional
+        The name of ``settings`` before 0.3 (deprecated).
 
     Returns
     -------
@@ -445,15 +448,21 @@ def simulate(model: Model, path: Trajectory, gains: LawSettings,
 
     Examples
     --------
-    >>> from fjmodel import NonadaptiveGains, build_model, square
-    >>> run = simulate(build_model("linear"), square(), NonadaptiveGains(), t_end=15.0)
+    >>> from fjmodel import NonadaptiveSettings, build_model, square
+    >>> run = simulate(build_model("linear"), square(), NonadaptiveSettings(), t_end=15.0)
     >>> float(run.t[-1]), run.tau.shape, run.law.name
     (15.0, (1501, 2), 'nonadaptive')
     """
-    law = getattr(gains, "law", None)
+    if gains is not None:
+        warnings.warn("simulate(gains=...) is now simulate(settings=...) (a law has "
+                      "settings, not only gains)", DeprecationWarning, stacklevel=2)
+        if settings is not None:
+            raise ValueError("simulate: give the law's settings once (settings=)")
+        settings = gains
+    law = getattr(settings, "law", None)
     if not isinstance(law, Law):
-        raise ValueError(f"gains must be the settings of a control law (MsacGains, "
-                         f"NonadaptiveGains, ...); got {type(gains).__name__}")
+        raise ValueError(f"settings must be the settings of a control law (MsacSettings, "
+                         f"NonadaptiveSettings, ...); got {type(settings).__name__}")
     if not isinstance(model, Model):
         raise ValueError(f"model must be a Model (build_model(...)); got {type(model).__name__}")
     if not isinstance(path, Trajectory):
@@ -481,17 +490,17 @@ def simulate(model: Model, path: Trajectory, gains: LawSettings,
                          f"to {speed_limit:g} m/s (OperatingLimits.max_command_speed, what "
                          "the embedded controller accepts)")
     if law.check is not None:          # before anything is built or compiled
-        law.check(gains, model, path, initial_state(model, path, elbow, initial))
+        law.check(settings, model, path, initial_state(model, path, elbow, initial))
     notes = []
     if integrator is Integrator.RK4:   # never a step beyond RK4's stability for this arm
-        rule = run_step(model, path, gains, reference, elbow, initial)
+        rule = run_step(model, path, settings, reference, elbow, initial)
         if rk4_step > rule.h_max:
             h = substep(rk4_step, rule.h_max)
             notes.append(f"rk4: sub-stepping at {h:.3g} s ({rk4_step / h:.0f} steps per "
                          f"{rk4_step:g} s asked; {rule.describe()})")
             rk4_step = h
             _plan(model, path, law, t_end, dt_out, integrator, rk4_step)
-    cl = closed_loop(model.symbolic, law, gains.tracks, reference.form, path.degree)
+    cl = closed_loop(model.symbolic, law, settings.tracks, reference.form, path.degree)
     loop = None
     if integrator in (Integrator.AUTO, Integrator.COMPILED):
         loop = compiled_loop(cl)
@@ -499,11 +508,11 @@ def simulate(model: Model, path: Trajectory, gains: LawSettings,
             raise ValueError(f"integrator 'compiled' is unavailable: {unavailable_reason()}; "
                              "allowed without it: auto, cvodes, rk4")
         integrator = Integrator.COMPILED if loop is not None else Integrator.CVODES
-    P = np.concatenate([model.p, gains.pack(), reference.pack()])
-    X0 = closed_loop_initial_state(model, path, gains, reference, elbow, initial)
+    P = np.concatenate([model.p, settings.pack(), reference.pack()])
+    X0 = closed_loop_initial_state(model, path, settings, reference, elbow, initial)
     edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
-    checker = _Checker(model.n_links, bounds, law, gains, _context(model, path, X0, bounds))
-    info = {"settings": gains, "reference_settings": reference, "model": model,
+    checker = _Checker(model.n_links, bounds, law, settings, _context(model, path, X0, bounds))
+    info = {"settings": settings, "reference_settings": reference, "model": model,
             "elbow": elbow, "integrator": integrator, "notes": tuple(notes),
             "rk4_step": rk4_step if integrator is Integrator.RK4 else None}
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control.analysis import StabilityMap
-from ..control.nonadaptive import NonadaptiveGains
+from ..control.nonadaptive import NonadaptiveSettings
 from ..control.presets import GRAVITY_COMPENSATION, NULL_SPACE_DAMPING
 from ..core.choices import Range
 
@@ -89,7 +89,7 @@ def check_map(model, smap: StabilityMap, path, points: int = 6, t_end: float | N
     out = []
     for i, j in grid_samples(smap, points):
         kp, kd = float(smap.kp[i]), float(smap.kd[j])
-        gains = NonadaptiveGains(kp=kp, kd=kd, kv=smap.kv, kn=kn, gravity_compensation=gc)
+        gains = NonadaptiveSettings(kp=kp, kd=kd, kv=smap.kv, kn=kn, gravity_compensation=gc)
         try:
             simulate(model, path, gains, elbow=elbow, t_end=t_end)
             diverged, cause = None, ""

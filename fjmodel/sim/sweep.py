@@ -1,6 +1,6 @@
 """Monte-Carlo sweeps of the closed loop on Dask (``fjm sweep``, ``fjmodel.sweep``).
 
-A sweep is a ``SweepSpec``: the arm, the law and its gains, the reference model, the path,
+A sweep is a ``SweepSpec``: the arm, the law and its settings, the reference model, the path,
 and the distributions of what varies::
 
     runs = 1000
@@ -8,9 +8,9 @@ and the distributions of what varies::
     model = "nonlinear"                      # linear | nonlinear
     controller = "msac"                      # any registered law
     params = "examples/arms/paper_2link.toml"   # optional; default the paper's arm
-    gains = "examples/gains/my_msac.toml"    # optional: the law's gains and reference model
-                                             # (fjmodel.control.settings_files); default:
-                                             # the law's defaults
+    settings = "examples/settings/my_msac.toml"   # optional: the law's settings and reference
+                                             # model (fjmodel.control.settings_files);
+                                             # default: the law's defaults
     trajectory = "examples/trajectories/pick_and_place.toml"   # optional; default the
                                              # square every command runs (the paper's, or
                                              # the one fitted to a params arm)
@@ -21,7 +21,7 @@ and the distributions of what varies::
     "joints[1].a2" = {normal = [500.0, 50.0]}           # one joint
     "links.mass" = {lognormal = [0.4, 0.1]}             # ln-mean, ln-sd
     "rotors.inertia" = {choice = [0.5, 1.0, 2.0]}
-    "gains.gamma_pp" = {uniform = [100.0, 200.0]}       # the law's settings (MsacGains)
+    "settings.gamma_pp" = {uniform = [100.0, 200.0]}    # the law's settings (MsacSettings)
     "reference.wn" = {uniform = [5.0, 15.0]}            # the reference model
 
 A robot from its URDF (the drawn robot is the plant; the law, its gains by the stated rule
@@ -62,12 +62,13 @@ import math
 import sys
 import time
 from functools import lru_cache
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..core.choices import Range
+from ..deprecation import former_key
 from ..files import input_path, read_toml, replacing, write_text
 
 __all__ = ["Distribution", "SweepSpec", "load_sweep", "run_one", "run_batch", "sweep",
@@ -84,7 +85,7 @@ def batch_size_for(runs: int) -> int:
     a function of ``runs`` alone, so a resumed sweep cuts its batches the same way."""
     return min(100, max(BATCH_SIZE, runs // 16))
 _KINDS = {"uniform": 2, "normal": 2, "lognormal": 2, "choice": None, "fixed": 1}
-_TARGETS = ("joints", "links", "rotors", "friction", "motor_friction", "gains", "reference",
+_TARGETS = ("joints", "links", "rotors", "friction", "motor_friction", "settings", "reference",
             "gravity")
 #: ``urdf = "example-robot-data:panda"`` names a URDF of example-robot-data
 EXAMPLE_PREFIX = "example-robot-data:"
@@ -145,8 +146,8 @@ class SweepSpec:
         Run k draws from ``default_rng([seed, k])``.
     model, controller : str, optional
         The model and the law.
-    params, gains, trajectory : str, optional
-        Files: the arm, the law's gains, the path.
+    params, settings, trajectory : str, optional
+        Files: the arm, the law's settings, the path.
     laps : int, optional
         Laps of the default square.
     t_end : float, optional
@@ -165,6 +166,8 @@ class SweepSpec:
         Changes to the defaults table its settings are built with (``set_defaults``' keys;
         a sweep file's ``[defaults]``); the table in force when the spec is made by
         default, carried to the workers.
+    gains : str, optional
+        ``settings``' name before 0.3 (read with a notice).
     """
 
     runs: int
@@ -172,7 +175,7 @@ class SweepSpec:
     model: str = "nonlinear"
     controller: str = "msac"
     params: str | None = None
-    gains: str | None = None
+    settings: str | None = None
     trajectory: str | None = None
     laps: int = 1
     t_end: float | None = None
@@ -186,8 +189,20 @@ class SweepSpec:
     #: the defaults table its settings are built with (``set_defaults``): the one in force
     #: when the spec is made, carried to the workers
     defaults: dict = field(default_factory=lambda: dict(_presets().defaults))
+    #: ``settings``' name before 0.3 (read with a notice)
+    gains: InitVar[str | None] = None
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, gains) -> None:
+        if gains is not None:
+            if self.settings is not None:
+                raise ValueError("give the settings file once (settings =; gains is its "
+                                 "name before 0.3)")
+            former_key("sweep", "gains", "settings")
+            object.__setattr__(self, "settings", gains)
+        if any(name.startswith("gains.") for name in self.vary):
+            former_key("sweep", "vary.gains.*", "vary.settings.*")
+            object.__setattr__(self, "vary", {("settings." + k[6:] if k.startswith("gains.")
+                                               else k): v for k, v in self.vary.items()})
         from ..control.settings import checked_defaults
         object.__setattr__(self, "defaults", {**_presets().defaults, **checked_defaults(
             self.defaults, "defaults")})
@@ -210,7 +225,7 @@ class SweepSpec:
             law_named(self.controller)
         if self.t_end is not None:
             Range(0, 1e6, low_open=True, unit="s").check("sweep", "t_end", self.t_end)
-        for key in ("params", "gains", "trajectory", "urdf", "drives"):
+        for key in ("params", "settings", "trajectory", "urdf", "drives"):
             if getattr(self, key) is not None and not isinstance(getattr(self, key), str):
                 raise ValueError(f"{key} = {getattr(self, key)!r}: expected a file path")
         if self.trajectory is not None and self.laps != 1:
@@ -238,7 +253,7 @@ class SweepSpec:
         if self.controller not in laws:
             raise ValueError(f"controller = {self.controller!r}: the {self.space}-space laws "
                              f"are {', '.join(laws)}")
-        for key in ("params", "gains"):
+        for key in ("params", "settings"):
             if getattr(self, key) is not None:
                 raise ValueError(f"{key}: a robot's sweep (urdf) takes its gains by the rule "
                                  "and its robot from urdf and drives")
@@ -253,7 +268,7 @@ class SweepSpec:
         """{key: sha256 of the file's contents} of every input file the sweep reads."""
         import hashlib
         out = {}
-        for key in ("params", "gains", "trajectory", "urdf", "drives"):
+        for key in ("params", "settings", "trajectory", "urdf", "drives"):
             name = getattr(self, key)
             if name is not None:
                 out[key] = hashlib.sha256(Path(name).read_bytes()).hexdigest()
@@ -293,7 +308,7 @@ def _check_targets(spec: "SweepSpec") -> None:
     from ..control.settings import ReferenceSettings
     from ..core.params import Friction, Joint, Link, Rotor
     kinds = {"links": Link, "rotors": Rotor, "joints": Joint, "friction": Friction,
-             "motor_friction": Friction, "gains": law_named(spec.controller).settings_type,
+             "motor_friction": Friction, "settings": law_named(spec.controller).settings_type,
              "reference": ReferenceSettings}
     n_links = None
     for name in spec.vary:
@@ -324,12 +339,12 @@ def _defaults_key(spec: "SweepSpec") -> tuple:
 def _base(spec: "SweepSpec"):
     """(params, settings, reference, path) of the sweep before any draw (read once per
     worker: the files' contents are checked against the manifest's hashes)."""
-    return _load_base(spec.params, spec.gains, spec.trajectory, spec.controller, spec.laps,
+    return _load_base(spec.params, spec.settings, spec.trajectory, spec.controller, spec.laps,
                       tuple(sorted(spec.inputs().items())), _defaults_key(spec))
 
 
 @lru_cache(maxsize=8)
-def _load_base(params_file, gains_file, trajectory_file, controller, laps, contents,
+def _load_base(params_file, settings_file, trajectory_file, controller, laps, contents,
                defaults=()):
     """(keyed by the files' contents too: an edited file is read again, never served
     from the cache; and by the spec's defaults table, in force while it is read, in this
@@ -338,10 +353,10 @@ def _load_base(params_file, gains_file, trajectory_file, controller, laps, conte
 
     from ..control.settings import defaults_as
     with defaults_as(dict(defaults)) if defaults else nullcontext():
-        return _read_base(params_file, gains_file, trajectory_file, controller, laps)
+        return _read_base(params_file, settings_file, trajectory_file, controller, laps)
 
 
-def _read_base(params_file, gains_file, trajectory_file, controller, laps):
+def _read_base(params_file, settings_file, trajectory_file, controller, laps):
     from ..control.law import law_named
     from ..control.settings import ReferenceSettings
     from ..control.settings_files import load_settings
@@ -349,10 +364,10 @@ def _read_base(params_file, gains_file, trajectory_file, controller, laps):
     from ..core.params import paper_parameters
     from .trajectory import default_square
     params = load_parameters(params_file) if params_file else paper_parameters()
-    if gains_file:
-        settings, reference = load_settings(gains_file)
+    if settings_file:
+        settings, reference = load_settings(settings_file)
         if settings.law.name != controller:
-            raise ValueError(f"gains = {gains_file!r} is for the {settings.law.name} law; the "
+            raise ValueError(f"settings = {settings_file!r} is for the {settings.law.name} law; the "
                              f"sweep's controller is {controller}")
         reference = reference or ReferenceSettings()
     else:
@@ -381,7 +396,7 @@ def load_sweep(path) -> SweepSpec:
     path = input_path(path, "load_sweep")
     data = read_toml(path)
     r = Reader(str(path))
-    r.keys("", data, [f.name for f in dataclasses.fields(SweepSpec)])
+    r.keys("", data, [f.name for f in dataclasses.fields(SweepSpec)] + ["gains"])
     vary = {}
     for name, d in r.table("vary", data.get("vary") or {}).items():
         if not isinstance(d, dict) or len(d) != 1:
@@ -391,7 +406,7 @@ def load_sweep(path) -> SweepSpec:
         args = args if isinstance(args, list) else [args]
         vary[name] = r.build(f"vary.{name}", Distribution, kind=kind, args=tuple(args))
     base = path.parent          # file paths inside a sweep file are relative to it
-    for key in ("params", "gains", "trajectory", "urdf", "drives"):
+    for key in ("params", "settings", "trajectory", "urdf", "drives"):
         if isinstance(data.get(key), str) and not Path(data[key]).is_absolute() and \
                 not Path(data[key]).exists() and (base / data[key]).exists():
             data[key] = str(base / data[key])
@@ -407,16 +422,16 @@ def _draw(spec: SweepSpec, index: int) -> dict:
 
 
 def _apply(spec: SweepSpec, values: dict):
-    """(params, gains, reference) with the drawn values."""
+    """(params, settings, reference) with the drawn values."""
     params, base_settings, base_reference, _ = _base(spec)
-    gains, ref = {}, {}
+    drawn, ref = {}, {}
     groups = {g: list(getattr(params, g)) for g in ("links", "rotors", "joints", "friction",
                                                      "motor_friction")}
     gravity = params.gravity
     for name, value in values.items():
         head, index, attr = _parse_target(name)
-        if head == "gains":
-            gains[attr] = value
+        if head == "settings":
+            drawn[attr] = value
         elif head == "reference":
             ref[attr] = value
         elif head == "gravity":
@@ -432,7 +447,7 @@ def _apply(spec: SweepSpec, values: dict):
                                      f"field {attr!r}")
                 items[i] = dataclasses.replace(items[i], **{attr: value})
     params = dataclasses.replace(params, **groups, gravity=gravity)
-    settings = dataclasses.replace(base_settings, **gains)
+    settings = dataclasses.replace(base_settings, **drawn)
     reference = dataclasses.replace(base_reference, **ref)
     return params, settings, reference
 
@@ -590,17 +605,17 @@ def run_batch(spec: SweepSpec, batch: int, size: int = BATCH_SIZE) -> list[dict]
 
 def _runner(spec: SweepSpec):
     """The worker's ``RunBatch`` of the sweep's loop (None without a C compiler)."""
-    return _load_runner(spec.params, spec.gains, spec.trajectory, spec.controller, spec.laps,
+    return _load_runner(spec.params, spec.settings, spec.trajectory, spec.controller, spec.laps,
                         tuple(sorted(spec.inputs().items())), _defaults_key(spec), spec.model,
                         spec.t_end, spec.rtol, spec.atol)
 
 
 @lru_cache(maxsize=8)
-def _load_runner(params_file, gains_file, trajectory_file, controller, laps, contents,
+def _load_runner(params_file, settings_file, trajectory_file, controller, laps, contents,
                  defaults, model, t_end, rtol, atol):
     from ..core.models import build_model
     from .batch import RunBatch
-    params, settings, reference, path = _load_base(params_file, gains_file, trajectory_file,
+    params, settings, reference, path = _load_base(params_file, settings_file, trajectory_file,
                                                    controller, laps, contents, defaults)
     base = build_model(model, params)
     try:

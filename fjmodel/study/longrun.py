@@ -2,7 +2,7 @@
 
 The paper runs five laps (Fig. 11). ``long_runs`` runs ``LONG_RUN_LAPS`` laps of each
 plant of its adaptive scenarios (linear k = 500, linear k = 200, the nonlinear joint)
-under the paper's law and again under the bounded adaptation (``MsacGains`` with the
+under the paper's law and again under the bounded adaptation (``MsacSettings`` with the
 bounds ``analysis.msac_integral_bound`` derives), and records for each run: whether and
 when it diverges, the peak integral gains per lap, and the frozen-gain spectral
 abscissa along the run (``analysis.spectral_abscissa_along``), whose first positive value

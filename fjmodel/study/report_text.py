@@ -141,7 +141,7 @@ def _long_run_section(results: dict) -> list[str]:
                   f"{k} {v:.0%}" for k, v in st["stable_fraction"].items()) + ".", "",
               "![Stability maps](stability_maps.png)", "",
               "## A remedy: bounded adaptation", "",
-              f"`MsacGains(kp_integral_max={rem['kp_integral_max']:g}, kd_integral_max="
+              f"`MsacSettings(kp_integral_max={rem['kp_integral_max']:g}, kd_integral_max="
               f"{rem['kd_integral_max']:.4g})` projects eq. (43): an integral gain at its bound "
               "stops growing. The bound follows from the map (`analysis.msac_integral_bound`): "
               "K̄_Id = 0.8 × the smallest upper edge of the stable K_d band over K_p ∈ "

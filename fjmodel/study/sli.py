@@ -11,7 +11,7 @@ velocity), from θ̂(0) = 0.5 θ.
 
 Gains by a stated rule (``gain_rule``): over the grid ``GAIN_GRID`` (Λ × K_D × Γ), the
 combination that completes one lap on all three plants with the smallest worst-case
-overshoot; it gives the ``SliGains`` defaults (a test reruns the rule). The sensitivity
+overshoot; it gives the ``SliSettings`` defaults (a test reruns the rule). The sensitivity
 table moves each gain alone by the factors of ``SENSITIVITY``.
 
 Measured beside the overshoots: peak torques and torque rates, and the sustained
@@ -26,10 +26,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..control.msac import MsacGains
-from ..control.nonadaptive import NonadaptiveGains
+from ..control.msac import MsacSettings
+from ..control.nonadaptive import NonadaptiveSettings
 from ..control.settings import Tracks
-from ..control.sli import SliGains
+from ..control.sli import SliSettings
 from ..sim.metrics import evaluate, lateral_error, side_oscillations
 from ..sim.simulate import SimulationDiverged, simulate
 from ..sim.trajectory import square
@@ -54,11 +54,11 @@ GAIN_GRID = {"lam": (3.0, 5.0, 7.0, 10.0), "kd": (20.0, 40.0, 80.0), "gamma": (0
 SENSITIVITY = {"lam": (0.5, 1.5), "kd": (0.5, 2.0), "gamma": (10.0, 100.0)}
 
 
-def sli_settings(interpretation: Interpretation, **gains) -> SliGains:
+def sli_settings(interpretation: Interpretation, **gains) -> SliSettings:
     """SLI on the interpretation's MSAC reading (same tracked signal), its elbow."""
     tracks = interpretation.for_law("msac").tracks
     elbow = 1.0 if interpretation.elbow.value == "up" else -1.0
-    return SliGains(tracks=tracks, elbow=elbow, **gains)
+    return SliSettings(tracks=tracks, elbow=elbow, **gains)
 
 
 def _run(plant: str, settings, interpretation: Interpretation, **sim_options):
@@ -122,18 +122,18 @@ def gain_rule(interpretation: Interpretation, progress=lambda msg: None,
     return {k: best[k] for k in GAIN_GRID}, table
 
 
-def compare_laws(interpretation: Interpretation, sli: SliGains | None = None,
+def compare_laws(interpretation: Interpretation, sli: SliSettings | None = None,
                  runs: dict | None = None, **sim_options) -> list[dict]:
     """Nonadaptive, MSAC and SLI on each plant (the library's readings and defaults);
     ``runs`` receives the runs (``run_row``)."""
     sli = sli or sli_settings(interpretation)
-    laws = [NonadaptiveGains(tracks=interpretation.for_law("nonadaptive").tracks),
-            MsacGains(tracks=interpretation.for_law("msac").tracks), sli]
+    laws = [NonadaptiveSettings(tracks=interpretation.for_law("nonadaptive").tracks),
+            MsacSettings(tracks=interpretation.for_law("msac").tracks), sli]
     return [run_row(plant, settings, interpretation, runs, **sim_options)
             for plant, _ in COMPARISON_PLANTS for settings in laws]
 
 
-def sensitivity(interpretation: Interpretation, sli: SliGains | None = None,
+def sensitivity(interpretation: Interpretation, sli: SliSettings | None = None,
                 **sim_options) -> list[dict]:
     """SLI with one gain moved at a time (``SENSITIVITY``), on every plant."""
     base = sli or sli_settings(interpretation)
