@@ -12,16 +12,19 @@ import fjmodel
 
 def laws_page() -> str:
     """``api/laws.md``: every registered law and its settings, from their declarations
-    (``fjmodel.control.settings.setting``: the same table ``fjm laws`` prints)."""
-    from fjmodel.cli.laws import settings_table
-    from fjmodel.control.law import registered_laws
+    (``fjmodel.control.settings.setting``: the same table ``fjm laws`` prints), then a
+    robot's laws."""
+    from fjmodel.cli.laws import listed_laws, settings_table
     out = ["# The laws and their settings", "",
            "Each law's settings as its settings class declares them (`fjm laws` prints the "
            "same): the name is the keyword, the settings file's key, `fjm simulate --set "
-           "NAME=VALUE`, the C index `FJ_<LAW>_G_<NAME>` and the FMU's parameter.", ""]
-    for law in registered_laws():
-        out += [f"## `{law.name}`: {law.title}", "",
-                f"Settings class: `{law.settings_type.__name__}`.", "",
+           "NAME=VALUE`, the C index `FJ_<LAW>_G_<NAME>` and the FMU's parameter. A robot's "
+           "laws (`joint:msac`, ...) take per-joint gains a rule gives (`joint_gains`, "
+           "`task_gains`): their default is *given*.", ""]
+    for name, title, law in listed_laws(None):
+        cls = getattr(law, "settings_type", law)
+        out += [f"## `{name}`: {title}", "",
+                f"Settings class: `{cls.__name__}`.", "",
                 "| name | symbol | range | default | meaning |", "|---|---|---|---|---|"]
         out += [f"| `{r['name']}` | {r['symbol']} | {r['range']} | {r['default']} | "
                 f"{r['doc']} |" for r in settings_table(law)]

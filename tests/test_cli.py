@@ -229,11 +229,50 @@ def test_laws_lists_every_declared_setting(capsys):
     assert "unknown controller 'pid'; allowed: " in capsys.readouterr().err
 
 
+def test_a_robots_laws_declare_their_settings_once(capsys):
+    """The joint- and task-space laws' settings are declared as the planar laws' are: fjm
+    laws lists them (per joint or axis, the rule's "given"), the checks come from the
+    declaration (one line with the range and unit), their defaults are keys of the table."""
+    import fjmodel as fj
+    from fjmodel.control.robot_laws import ROBOT_SETTINGS
+    assert main(["laws", "--json"]) == 0
+    table = json.loads(capsys.readouterr().out)
+    assert set(ROBOT_SETTINGS) <= set(table)
+    rows = {r["name"]: r for r in table["joint:msac"]["settings"]}
+    assert rows["gamma_pp"]["range"] == "[0, 1e+09] N·m/rad³ per joint"
+    assert rows["gamma_pp"]["default"] == "given" and rows["kp_max"]["default"] == "none"
+    assert rows["sigma_p"]["default"] == "0.008"
+    assert {r["name"] for r in table["task:msac"]["settings"]} >= {"gamma_pp", "kv", "kn"}
+    three = (1.0,) * 3
+    for make, message in [
+            (lambda: fj.JointMsacSettings((-1.0, 1.0, 1.0), three, three, three, three, wn=1.0),
+             "JointMsacSettings.gamma_pp[0] = -1 is out of range; allowed range [0, 1e+09] "
+             "N·m/rad³"),
+            (lambda: fj.JointMsacSettings(three, three, three, three, (1.0,) * 2, wn=1.0),
+             "JointMsacSettings.kv: expected 3 finite numbers"),
+            (lambda: fj.TaskMsacSettings(three, three, three, (1.0,) * 4, (1.0,) * 7, "hand",
+                                         wn=1.0), "TaskMsacSettings.gamma_di: expected 3"),
+            (lambda: fj.JointNonadaptiveSettings(three, three, three, gc=1.5),
+             "JointNonadaptiveSettings.gc = 1.5 is out of range; allowed range [0, 1]")]:
+        with pytest.raises(ValueError) as err:
+            make()
+        assert message in str(err.value) and "\n" not in str(err.value)
+    try:
+        fj.set_defaults({"joint_msac.sigma_p": 0.05})
+        assert fj.JointMsacSettings(three, three, three, three, three, wn=1.0).sigma_p == 0.05
+    finally:
+        fj.reset_defaults()
+    assert fj.JointMsacSettings(three, three, three, three, three, wn=1.0).sigma_p == 0.008
+    assert main(["laws", "joint:pid"]) == 2
+    assert "unknown robot law 'joint:pid'; allowed: joint:nonadaptive" in capsys.readouterr().err
+
+
 def test_simulate_set_changes_a_declared_setting(capsys):
     assert main(["simulate", "--model", "linear", "--controller", "nonadaptive",
                  "--set", "kv=20", "--set", "kp=5", "--t-end", "2", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["settings"]["law_settings"]["kv"] == 20.0 and out["settings"]["law_settings"]["kp"] == 5.0
+    law_settings = out["settings"]["law_settings"]
+    assert law_settings["kv"] == 20.0 and law_settings["kp"] == 5.0
     for bad, message in ((["--set", "Kv=20"], "has no setting 'Kv'; allowed: kp, kd, kv"),
                          (["--set", "kv=-1"], "NonadaptiveSettings.kv = -1 is out of range")):
         assert main(["simulate", "--model", "linear", "--controller", "nonadaptive",

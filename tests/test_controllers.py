@@ -171,7 +171,8 @@ def test_the_defaults_table_is_read_when_settings_are_built():
             assert presets.defaults == before
     finally:
         fj.reset_defaults()
-    assert fj.MsacSettings() == fj.MsacSettings(kv=35.0) and presets.defaults == presets.PAPER
+    assert fj.MsacSettings() == fj.MsacSettings(kv=35.0)
+    assert {k: presets.defaults[k] for k in presets.PAPER} == presets.PAPER
 
 
 def test_a_law_beyond_the_paper_declares_its_own_defaults():

@@ -312,7 +312,7 @@ def _bad_inputs(panda):
         (lambda: JointMsacSettings(seven, seven, seven, seven, seven, wn=1.0, kd_max=(-1.0,) * 7),
          "kd_max[0] = -1 is out of range"),
         (lambda: JointMsacSettings(seven, seven, seven, seven, seven, wn=1.0, form="printed"),
-         "joint gains: form 'printed'"),
+         "JointMsacSettings.form = 'printed'"),
         (lambda: JointMsacSettings(seven, seven, seven, seven, seven, wn=1.0, form="square"),
          "unknown reference form 'square'"),
     ]

@@ -112,7 +112,7 @@ def test_bad_task_input_is_one_line(panda, capsys):
             (lambda: fj.TaskMsacSettings(*((1.0,) * 3,) * 4, (0.0,) * 7, "x", wn=-1.0),
              "wn = -1 is out of range"),
             (lambda: fj.TaskMsacSettings(*((1.0,) * 3,) * 4, (0.0,) * 7, "x", wn=1.0,
-                                      form="printed"), "form 'printed'")]:
+                                      form="printed"), "form = 'printed'")]:
         with pytest.raises(ValueError) as err:
             make()
         assert message in str(err.value) and "\n" not in str(err.value), (message, err.value)

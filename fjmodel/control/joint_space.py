@@ -44,13 +44,13 @@ import numpy as np
 from ..deprecation import renamed
 from ..core.choices import Range, vector
 from . import presets
-from .settings import ReferenceForm
+from .settings import DeclaredSettings, ReferenceForm, given, setting
 
 __all__ = ["JOINT_LAWS", "JointNonadaptiveSettings", "JointMsacSettings", "JointSliSettings",
            "joint_gains",
-           "joint_law", "law_state_size", "law_initial_state", "check_adaptation",
+           "joint_law", "law_state_size", "law_initial_state", "check_form",
            "msac_adaptation", "reference_rate",
-           "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S", "CEILING_BANDWIDTH"]
+           "GainRule", "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S", "CEILING_BANDWIDTH"]
 
 #: the names before 0.3 (one release): JointNonadaptiveGains, JointMsacGains, JointSliGains
 __getattr__ = renamed(__name__, {'JointNonadaptiveGains': 'JointNonadaptiveSettings', 'JointMsacGains': 'JointMsacSettings', 'JointSliGains': 'JointSliSettings'},
@@ -65,6 +65,9 @@ RIGID_BANDWIDTH = 10.0
 #: MSAC's adaptation: at these errors the proportional gains equal K_p and K_d
 ERROR_SCALE_RAD = 0.005
 RATE_SCALE_RAD_S = 0.05
+#: and in task space (``task_space.task_gains``) [m], [m/s]
+ERROR_SCALE_M = 0.005
+RATE_SCALE_M_S = 0.05
 #: MSAC's total gains stop at those of this multiple of ω_c (critically damped: K̄_p =
 #: 2.25 K_p, K̄_d = 1.5 K_d at 1.5): 0.3 of the lowest resonance. Without a ceiling the
 #: gains Γ e² grow with the error's square, and the Panda's 10-s pick-and-place
@@ -76,23 +79,63 @@ CEILING_BANDWIDTH = 1.5
 #: the torsion's damping ratio the rule gives K_v (the rotor against its spring)
 TORSION_DAMPING = 0.5
 
-_GAIN = Range(0, 1e9)
-_SIGMA = Range(0, 1, high_open=True)
+@dataclass(frozen=True)
+class GainRule(DeclaredSettings):
+    """The constants of the stated gain rule (``joint_gains``, ``task_gains``), each a key
+    ``gain_rule.<name>`` of the defaults table, read when the rule runs
+    (``set_defaults({"gain_rule.bandwidth_fraction": 0.1})``); the module's constants of
+    the same names are their defaults.
+
+    Parameters
+    ----------
+    bandwidth_fraction, rigid_bandwidth, error_scale_rad, rate_scale_rad_s, error_scale_m, rate_scale_m_s, ceiling_bandwidth, torsion_damping : float, optional
+        As their declarations say.
+    """
+
+    bandwidth_fraction: float = setting(
+        "gain_rule.bandwidth_fraction", "ω_c/ω_r", Range(0, 1, low_open=True),
+        "the closed-loop bandwidth as a fraction of the lowest joint resonance",
+        default=BANDWIDTH_FRACTION)
+    rigid_bandwidth: float = setting(
+        "gain_rule.rigid_bandwidth", "ω_c", Range(0, 1e4, low_open=True, unit="rad/s"),
+        "the bandwidth on a rigid model (no resonance)", default=RIGID_BANDWIDTH)
+    error_scale_rad: float = setting(
+        "gain_rule.error_scale_rad", "e₀", Range(0, 10, low_open=True, unit="rad"),
+        "MSAC in joint space: at this error K_pe = K_p", default=ERROR_SCALE_RAD)
+    rate_scale_rad_s: float = setting(
+        "gain_rule.rate_scale_rad_s", "ė₀", Range(0, 100, low_open=True, unit="rad/s"),
+        "MSAC in joint space: at this rate error K_de = K_d", default=RATE_SCALE_RAD_S)
+    error_scale_m: float = setting(
+        "gain_rule.error_scale_m", "e₀", Range(0, 10, low_open=True, unit="m"),
+        "MSAC in task space: at this error K_pe = K_p", default=ERROR_SCALE_M)
+    rate_scale_m_s: float = setting(
+        "gain_rule.rate_scale_m_s", "ė₀", Range(0, 100, low_open=True, unit="m/s"),
+        "MSAC in task space: at this rate error K_de = K_d", default=RATE_SCALE_M_S)
+    ceiling_bandwidth: float = setting(
+        "gain_rule.ceiling_bandwidth", "ω̄/ω_c", Range(1, 100),
+        "MSAC's total gains stop at those of this multiple of ω_c",
+        default=CEILING_BANDWIDTH)
+    torsion_damping: float = setting(
+        "gain_rule.torsion_damping", "ζ", Range(0, 10, low_open=True),
+        "the torsion's damping ratio K_v gives (the rotor against its spring)",
+        default=TORSION_DAMPING)
 
 
-def _per_joint(gains, names: tuple[str, ...]) -> None:
-    """Each of ``names`` a tuple of one gain ≥ 0 per joint (as many as the first has)."""
-    n = len(np.atleast_1d(getattr(gains, names[0])))
-    for name in names:
-        v = vector(getattr(gains, name), n, name)
-        for i, x in enumerate(v):
-            _GAIN.check("joint gains", f"{name}[{i}]", x)
-        object.__setattr__(gains, name, tuple(float(x) for x in v))
+def _gain(unit: str) -> Range:
+    return Range(0, 1e9, unit=unit)
+
+
+_NM_RAD, _NMS_RAD = "N·m/rad", "N·m·s/rad"
+#: ω_n, ξ and σ of MSAC's reference model and leakage, in joint or task space
+WN_RANGE = Range(0, 1e4, low_open=True, unit="rad/s")
+XI_RANGE = Range(0, 10, low_open=True)
+SIGMA_RANGE = Range(0, 1, high_open=True)
+GC_RANGE = Range(0, 1)
 
 
 @dataclass(frozen=True)
-class JointNonadaptiveSettings:
-    """The joint-space nonadaptive composite law's gains.
+class JointNonadaptiveSettings(DeclaredSettings):
+    """The joint-space nonadaptive composite law's settings.
 
     Parameters
     ----------
@@ -104,17 +147,14 @@ class JointNonadaptiveSettings:
         How they were chosen (printed with a run).
     """
 
-    kp: tuple
-    kd: tuple
-    kv: tuple
-    gc: float = presets.GRAVITY_COMPENSATION
+    kp: tuple = given("K_p", _gain(_NM_RAD), "the joint stiffness", per="joint")
+    kd: tuple = given("K_d", _gain(_NMS_RAD), "the joint damping", per="joint")
+    kv: tuple = given("K_v", _gain(_NMS_RAD), "the fast term (the rotors' rates)", per="joint")
+    gc: float = setting("joint_nonadaptive.gc", "G_c", GC_RANGE,
+                        "the fraction of G(q) compensated", default=presets.GRAVITY_COMPENSATION)
     #: how the gains were chosen (printed with a run)
     rule: str = field(default="given", compare=False)
     law = "nonadaptive"
-
-    def __post_init__(self) -> None:
-        _per_joint(self, ("kp", "kd", "kv"))
-        Range(0, 1).check("joint gains", "gc", self.gc)
 
     @property
     def n_joints(self) -> int:
@@ -122,7 +162,7 @@ class JointNonadaptiveSettings:
 
 
 @dataclass(frozen=True)
-class JointMsacSettings:
+class JointMsacSettings(DeclaredSettings):
     """MSAC per joint: Γ_pp, Γ_pi [N·m/rad³], Γ_dp, Γ_di [N·m·s³/rad³], σ_p, σ_d, K_v,
     the reference model's ω_n [rad/s] and ξ, G_c; beyond the paper, the ceilings
     ``kp_max`` [N·m/rad] and ``kd_max`` [N·m·s/rad] per joint of the total gains
@@ -152,29 +192,33 @@ class JointMsacSettings:
         How they were chosen.
     """
 
-    gamma_pp: tuple
-    gamma_pi: tuple
-    gamma_dp: tuple
-    gamma_di: tuple
-    kv: tuple
-    wn: float
-    xi: float = presets.PAPER_REFERENCE_XI
-    sigma_p: float = presets.PAPER_SIGMA_P
-    sigma_d: float = presets.PAPER_SIGMA_D
-    gc: float = presets.GRAVITY_COMPENSATION
-    kp_max: tuple = ()
-    kd_max: tuple = ()
+    gamma_pp: tuple = given("Γ_pp", _gain("N·m/rad³"), "K_pe = Γ_pp e²", per="joint")
+    gamma_pi: tuple = given("Γ_pi", _gain("N·m/rad³"), "K̇_Ip = Γ_pi e² − σ_p K_Ip",
+                            per="joint")
+    gamma_dp: tuple = given("Γ_dp", _gain("N·m·s³/rad³"), "K_de = Γ_dp ė²", per="joint")
+    gamma_di: tuple = given("Γ_di", _gain("N·m·s³/rad³"), "K̇_Id = Γ_di ė² − σ_d K_Id",
+                            per="joint")
+    kv: tuple = given("K_v", _gain(_NMS_RAD), "the fast term (the rotors' rates)", per="joint")
+    wn: float = given("ω_n", WN_RANGE, "the reference model's natural frequency")
+    xi: float = setting("joint_msac.xi", "ξ", XI_RANGE, "the reference model's damping",
+                        default=presets.PAPER_REFERENCE_XI)
+    sigma_p: float = setting("joint_msac.sigma_p", "σ_p", SIGMA_RANGE, "K_Ip's leakage",
+                             default=presets.PAPER_SIGMA_P)
+    sigma_d: float = setting("joint_msac.sigma_d", "σ_d", SIGMA_RANGE, "K_Id's leakage",
+                             default=presets.PAPER_SIGMA_D)
+    gc: float = setting("joint_msac.gc", "G_c", GC_RANGE, "the fraction of G(q) compensated",
+                        default=presets.GRAVITY_COMPENSATION)
+    kp_max: tuple = given("K̄_p", _gain(_NM_RAD), "the ceiling of K_pe + K_Ip (none: the "
+                          "paper's law)", per="joint", optional=True)
+    kd_max: tuple = given("K̄_d", _gain(_NMS_RAD), "the ceiling of K_de + K_Id", per="joint",
+                          optional=True)
     form: ReferenceForm = ReferenceForm.SECOND_ORDER
     rule: str = field(default="given", compare=False)
     law = "msac"
 
     def __post_init__(self) -> None:
-        _per_joint(self, ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di", "kv"))
-        for name in ("kp_max", "kd_max"):
-            if len(getattr(self, name)):
-                _per_joint(self, ("gamma_pp", name))
-        Range(0, 1).check("joint gains", "gc", self.gc)
-        check_adaptation(self, "joint gains")
+        super().__post_init__()
+        check_form(self)
 
     @property
     def n_joints(self) -> int:
@@ -182,7 +226,7 @@ class JointMsacSettings:
 
 
 @dataclass(frozen=True)
-class JointSliSettings:
+class JointSliSettings(DeclaredSettings):
     """Slotine–Li per joint: Λ [1/s], K_D [N·m·s/rad], K_v [N·m·s/rad]; the adaptation
     Γ = diag(γ (|θ_j| + θ_min)²) (each base parameter adapting at a rate relative to its
     size); θ̂(0) = ``prior`` × the robot's base parameters.
@@ -201,20 +245,17 @@ class JointSliSettings:
         How they were chosen.
     """
 
-    lam: tuple
-    kd: tuple
-    kv: tuple
-    gamma: float = 1.0
-    prior: float = 1.0
-    theta_min: float = 1e-3
+    lam: tuple = given("Λ", _gain("1/s"), "the sliding surface's slope", per="joint")
+    kd: tuple = given("K_D", _gain(_NMS_RAD), "the sliding surface's damping", per="joint")
+    kv: tuple = given("K_v", _gain(_NMS_RAD), "the fast term (the rotors' rates)", per="joint")
+    gamma: float = setting("joint_sli.gamma", "γ", Range(0, 1e6), "the adaptation's rate",
+                           default=1.0)
+    prior: float = setting("joint_sli.prior", "θ̂(0)/θ", Range(0, 10), "θ̂(0) as a fraction "
+                           "of the base parameters", default=1.0)
+    theta_min: float = setting("joint_sli.theta_min", "θ_min", Range(0, 1e3, low_open=True),
+                               "the adaptation's scaling floor", default=1e-3)
     rule: str = field(default="given", compare=False)
     law = "sli"
-
-    def __post_init__(self) -> None:
-        _per_joint(self, ("lam", "kd", "kv"))
-        Range(0, 1e6).check("joint gains", "gamma", self.gamma)
-        Range(0, 10).check("joint gains", "prior", self.prior)
-        Range(0, 1e3, low_open=True).check("joint gains", "theta_min", self.theta_min)
 
     @property
     def n_joints(self) -> int:
@@ -257,19 +298,20 @@ def _lowest_resonance(model, q0) -> float:
 
 def joint_gains(model, law: str, q0) -> JointNonadaptiveSettings | JointMsacSettings:
     """Gains for ``model`` (a ``SpatialModel``) starting at ``q0``, by a stated rule: a
-    closed-loop bandwidth ω_c of ``BANDWIDTH_FRACTION`` of the lowest joint resonance
+    closed-loop bandwidth ω_c of ``GainRule.bandwidth_fraction`` (0.2) of the lowest joint resonance
     ω_r (the plant linearized at rest in q0; 10 rad/s for a rigid model), per joint
     K_p = J_i ω_c², K_d = 2 J_i ω_c, critically damped on the inertia the joint's motor
     moves below the resonance, J_i = M_ii(q0) + N² J_m (link and rotor together: on the
     Panda's wrist the rotor's is ten times the link's, and a rule on M_ii alone leaves
     joint 7 at a damping ratio of 0.25),
-    K_v = 2 ζ √(k N² J_m) with ζ = ``TORSION_DAMPING`` (the rotor against its spring);
+    K_v = 2 ζ √(k N² J_m) with ζ = ``GainRule.torsion_damping`` (0.5; the rotor against its spring);
     MSAC: Γ_pp = Γ_pi = K_p / e₀², Γ_dp = Γ_di = K_d / ė₀² (e₀ = 0.005 rad, ė₀ = 0.05 rad/s:
     at those errors its proportional gains are K_p and K_d), the reference model at
     ω_n = ω_c with the paper's ξ and σ in its ``feedforward`` form (the command's rate fed
     forward: the second-order filter's lag behind a 10-s pick-and-place is 0.07 rad, six
     times the error it leaves), the total gains at most those of
-    ``CEILING_BANDWIDTH`` × ω_c (2.25 K_p, 1.5 K_d); Slotine–Li: Λ = ω_c, K_D = J_i ω_c.
+    ``GainRule.ceiling_bandwidth`` × ω_c (1.5: 2.25 K_p, 1.5 K_d); the rule's constants are
+    keys of the defaults table (``GainRule``); Slotine–Li: Λ = ω_c, K_D = J_i ω_c.
 
     Parameters
     ----------
@@ -287,40 +329,40 @@ def joint_gains(model, law: str, q0) -> JointNonadaptiveSettings | JointMsacSett
     """
     if law not in JOINT_LAWS:
         raise ValueError(f"unknown joint-space law {law!r}; allowed: {', '.join(JOINT_LAWS)}")
-    n = model.n_links
+    n, r = model.n_links, GainRule()
     q0 = vector(q0, n, "joint_gains: q0")
     M = np.asarray(model.mass_matrix(q0))
     m = np.diag(M)
     if model.flexible:
         wr = _lowest_resonance(model, q0)
-        wc = BANDWIDTH_FRACTION * wr
+        wc = r.bandwidth_fraction * wr
         d = model.robot.drives
         m = m + np.array([x.gear_ratio ** 2 * x.rotor_inertia for x in d])
-        kv = tuple(2 * TORSION_DAMPING * math.sqrt(x.stiffness * x.gear_ratio ** 2 *
+        kv = tuple(2 * r.torsion_damping * math.sqrt(x.stiffness * x.gear_ratio ** 2 *
                                                   x.rotor_inertia) for x in d)
-        where = (f"omega_c = {BANDWIDTH_FRACTION:g} x the lowest joint resonance "
+        where = (f"omega_c = {r.bandwidth_fraction:g} x the lowest joint resonance "
                  f"{wr:.4g} rad/s = {wc:.4g} rad/s")
     else:
-        wc, kv = RIGID_BANDWIDTH, (0.0,) * n
+        wc, kv = r.rigid_bandwidth, (0.0,) * n
         where = f"omega_c = {wc:g} rad/s (a rigid model has no joint resonance)"
     kp, kd = m * wc ** 2, 2 * m * wc
     inertia = "J_i = M_ii + N^2 Jm" if model.flexible else "J_i = M_ii"
     rule = (f"{where}; Kp = J_i omega_c^2, Kd = 2 J_i omega_c ({inertia} at q0), Kv = "
-            f"2 x {TORSION_DAMPING:g} sqrt(k N^2 Jm)")
+            f"2 x {r.torsion_damping:g} sqrt(k N^2 Jm)")
     if law == "nonadaptive":
         return JointNonadaptiveSettings(tuple(kp), tuple(kd), kv, rule=rule)
     if law == "sli":
         return JointSliSettings((wc,) * n, tuple(m * wc), kv, rule=(
             f"{where}; Lambda = omega_c, K_D = J_i omega_c ({inertia} at q0), Kv = 2 x "
-            f"{TORSION_DAMPING:g} sqrt(k N^2 Jm); Gamma = diag((|theta_j| + 1e-3)^2), "
+            f"{r.torsion_damping:g} sqrt(k N^2 Jm); Gamma = diag((|theta_j| + 1e-3)^2), "
             "theta(0) = the model's base parameters"))
-    gp, gd = kp / ERROR_SCALE_RAD ** 2, kd / RATE_SCALE_RAD_S ** 2
-    cp, cd = CEILING_BANDWIDTH ** 2, CEILING_BANDWIDTH
+    gp, gd = kp / r.error_scale_rad ** 2, kd / r.rate_scale_rad_s ** 2
+    cp, cd = r.ceiling_bandwidth ** 2, r.ceiling_bandwidth
     return JointMsacSettings(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, wn=wc,
                           kp_max=tuple(cp * kp), kd_max=tuple(cd * kd),
                           form=ReferenceForm.FEEDFORWARD,
-                          rule=rule + f"; MSAC Gamma_p = Kp/({ERROR_SCALE_RAD:g} rad)^2, "
-                          f"Gamma_d = Kd/({RATE_SCALE_RAD_S:g} rad/s)^2, the reference model "
+                          rule=rule + f"; MSAC Gamma_p = Kp/({r.error_scale_rad:g} rad)^2, "
+                          f"Gamma_d = Kd/({r.rate_scale_rad_s:g} rad/s)^2, the reference model "
                           f"at omega_n = omega_c with the command's rate fed forward, "
                           f"ceilings {cp:g} Kp, {cd:g} Kd")
 
@@ -370,17 +412,13 @@ def joint_law(model, gains, x, qd, dqd, ddqd, xr, z) -> JointLaw:
     return JointLaw(tau, reference_rate(gains, qd, dqd, xr), zdot, zdot.shape[0])
 
 
-def check_adaptation(gains, what: str) -> None:
-    """MSAC's reference model and leakage in range (ω_n, ξ, σ_p, σ_d) and its form one
-    of second_order, feedforward: the joint- and task-space gains' shared checks."""
-    Range(0, 1e4, low_open=True, unit="rad/s").check(what, "wn", gains.wn)
-    Range(0, 10, low_open=True).check(what, "xi", gains.xi)
-    _SIGMA.check(what, "sigma_p", gains.sigma_p)
-    _SIGMA.check(what, "sigma_d", gains.sigma_d)
+def check_form(gains) -> None:
+    """MSAC's reference-model form one of second_order, feedforward (the joint- and
+    task-space settings' shared check)."""
     form = ReferenceForm.parse(gains.form)
     if form is ReferenceForm.PRINTED:
-        raise ValueError(f"{what}: form 'printed' (eq. 49's garbled matrices) is the "
-                         "planar study's; allowed: second_order, feedforward")
+        raise ValueError(f"{type(gains).__name__}.form = 'printed': eq. 49's garbled "
+                         "matrices are the planar study's; allowed: second_order, feedforward")
     object.__setattr__(gains, "form", form)
 
 

@@ -9,8 +9,18 @@ import numpy as np
 
 from . import joint_space, task_space
 
-__all__ = ["robot_law", "is_task_space", "reference_size", "reference_start",
+__all__ = ["ROBOT_SETTINGS", "robot_law", "is_task_space", "reference_size", "reference_start",
            "law_state_size", "law_initial_state"]
+
+
+#: a robot's laws, "space:law" -> their settings class (``fjm laws`` lists their settings)
+ROBOT_SETTINGS = {
+    "joint:nonadaptive": joint_space.JointNonadaptiveSettings,
+    "joint:msac": joint_space.JointMsacSettings,
+    "joint:sli": joint_space.JointSliSettings,
+    "task:nonadaptive": task_space.TaskNonadaptiveSettings,
+    "task:msac": task_space.TaskMsacSettings,
+}
 
 
 def is_task_space(gains) -> bool:

@@ -37,15 +37,16 @@ from enum import Enum
 
 import numpy as np
 
-from ..core.choices import Choice, Range
+from ..core.choices import Choice, Range, vector
 from . import presets
 
-__all__ = ["Setting", "setting", "preset", "declared_settings", "set_defaults",
+__all__ = ["Setting", "setting", "given", "preset", "declared_settings", "set_defaults",
            "reset_defaults", "use_preset", "defaults_as", "checked_defaults", "DeclaredSettings", "Tracks",
-           "ReferenceForm", "ReferenceStart", "ReferenceSettings", "TASK_SIGNAL",
+           "ReferenceForm", "ReferenceStart", "ReferenceSettings", "Tolerances", "TASK_SIGNAL",
            "REFERENCE_SETTINGS"]
 
 _KEY = "fjmodel.setting"
+_PER = "fjmodel.setting.per"
 
 
 @dataclass(frozen=True)
@@ -57,9 +58,13 @@ class Setting:
     name: str
     symbol: str
     range: Range
-    default: float
+    #: None for a setting with no default (``given``: the user or a rule gives it); ()
+    #: for an optional one given per joint or axis (none)
+    default: float | tuple | None
     doc: str
     aliases: tuple[str, ...] = ()
+    #: None: one number; ``"joint"``: one per joint; ``"axis"``: one per axis (3)
+    per: str | None = None
 
     @property
     def unit(self) -> str:
@@ -71,8 +76,9 @@ def setting(key: str, symbol: str, range_: Range, doc: str, aliases=(), default=
     default in the defaults table (``presets.defaults``, read when an object is built),
     the paper's symbol, its range with unit, what it does, former names; ``default``: a
     law beyond the paper's brings its own default into the table (a key the paper's
-    preset lacks)."""
-    if key not in presets.PAPER:
+    preset lacks; a second declaration of that key, another class's field reading the
+    same default, gives none)."""
+    if key not in presets.PAPER and (default is not None or key not in _OWN):
         if default is None:
             raise ValueError(f"setting {key!r}: not a key of presets.PAPER; give its "
                              "default=")
@@ -81,6 +87,35 @@ def setting(key: str, symbol: str, range_: Range, doc: str, aliases=(), default=
     _RANGES[key] = range_
     return dataclasses.field(default_factory=lambda: presets.defaults[key],
                              metadata={_KEY: (symbol, range_, doc, tuple(aliases), key)})
+
+
+def given(symbol: str, range_: Range, doc: str, per: str | None = None,
+          optional: bool = False):
+    """A settings dataclass field declaring a setting with no default: the user or a rule
+    gives it (a robot's gains, from ``joint_gains``). ``per``: ``"joint"`` (a tuple of one
+    number per joint, as many as the settings' other per-joint fields) or ``"axis"`` (one
+    per axis of the frame's position, 3); ``optional``: empty by default (none: MSAC's
+    ceilings).
+
+    Parameters
+    ----------
+    symbol : str
+        The symbol (the paper's, or the law's).
+    range_ : Range
+        Each number's allowed range, with the unit.
+    doc : str
+        What it does.
+    per : {None, "joint", "axis"}, optional
+        One number, or one per joint or axis.
+    optional : bool, optional
+        Empty by default (only with ``per``).
+    """
+    if per not in (None, "joint", "axis") or (optional and per is None):
+        raise ValueError(f"given {symbol!r}: per must be None, 'joint' or 'axis' (optional "
+                         "only with per)")
+    meta = {_KEY: (symbol, range_, doc, (), None), _PER: per}
+    return dataclasses.field(default=(), metadata=meta) if optional else \
+        dataclasses.field(metadata=meta)
 
 
 def preset(key: str):
@@ -105,8 +140,11 @@ def declared_settings(settings_type) -> tuple[Setting, ...]:
     out = []
     for f in dataclasses.fields(settings_type):
         if _KEY in f.metadata:
-            symbol, rng, doc, aliases, _ = f.metadata[_KEY]
-            out.append(Setting(f.name, symbol, rng, f.default_factory(), doc, aliases))
+            symbol, rng, doc, aliases, key = f.metadata[_KEY]
+            default = f.default_factory() if key is not None else \
+                None if f.default is dataclasses.MISSING else f.default
+            out.append(Setting(f.name, symbol, rng, default, doc, aliases,
+                               f.metadata.get(_PER)))
     return tuple(out)
 
 
@@ -124,6 +162,7 @@ def checked_defaults(changes: dict, owner: str = "set_defaults") -> dict:
     if not isinstance(changes, dict):
         raise ValueError(f"{owner} takes a table of key -> value; got "
                          f"{type(changes).__name__}")
+    from . import limits, task_space  # noqa: F401  (declaring limits.*, gain_rule.*, ...)
     choices = {"tracks": Tracks, "form": ReferenceForm, "initial": ReferenceStart}
     checked = {}
     for key, value in changes.items():
@@ -201,14 +240,30 @@ class DeclaredSettings:
 
     def __post_init__(self) -> None:
         owner = type(self).__name__
+        joints = None
         for s in declared_settings(type(self)):
-            object.__setattr__(self, s.name, s.range.check(owner, s.name, getattr(self, s.name)))
+            value = getattr(self, s.name)
+            if s.per is None:
+                object.__setattr__(self, s.name, s.range.check(owner, s.name, value))
+                continue
+            if s.default == () and isinstance(value, (tuple, list)) and not value:
+                object.__setattr__(self, s.name, ())
+                continue                                 # optional, none given
+            size = 3 if s.per == "axis" else joints
+            v = vector(value, size if size is not None else len(np.atleast_1d(value)),
+                       f"{owner}.{s.name}")
+            if s.per == "joint":
+                joints = len(v)
+            object.__setattr__(self, s.name, tuple(
+                s.range.check(owner, f"{s.name}[{i}]", x) for i, x in enumerate(v)))
         if hasattr(self, "tracks"):
             object.__setattr__(self, "tracks", Tracks.parse(self.tracks))
 
     def pack(self) -> np.ndarray:
-        """The packed settings g, in the declared order (``Law.settings``)."""
-        return np.array([getattr(self, s.name) for s in declared_settings(type(self))])
+        """The packed settings g, in the declared order (``Law.settings``; a setting per
+        joint or axis gives its numbers in turn)."""
+        return np.hstack([np.atleast_1d(getattr(self, s.name)) for s in
+                          declared_settings(type(self))]).astype(float)
 
     def as_dict(self) -> dict:
         """Every field, JSON- and TOML-ready (a choice by its value), in field order: what
@@ -301,3 +356,29 @@ class ReferenceSettings(DeclaredSettings):
 
 #: order of the packed reference settings r = [ω_n, ξ], and their ranges (declared above)
 REFERENCE_SETTINGS = tuple((s.name, s.range) for s in declared_settings(ReferenceSettings))
+
+
+_TOLERANCE = Range(0, 0.1, low_open=True)
+
+
+@dataclass(frozen=True)
+class Tolerances(DeclaredSettings):
+    """The adaptive integrators' tolerances when a call gives none, keys of the defaults
+    table: a run's (``simulate``, ``simulate_robot``, a batch: ``simulate.rtol``,
+    ``simulate.atol``) and a sweep's (``sweep.rtol``, ``sweep.atol``: looser, within 1e-6 m
+    of the converged figures on the paper's arm).
+
+    Parameters
+    ----------
+    rtol, atol, sweep_rtol, sweep_atol : float, optional
+        In (0, 0.1].
+    """
+
+    rtol: float = setting("simulate.rtol", "rtol", _TOLERANCE, "a run's relative tolerance",
+                          default=1e-8)
+    atol: float = setting("simulate.atol", "atol", _TOLERANCE, "a run's absolute tolerance",
+                          default=1e-10)
+    sweep_rtol: float = setting("sweep.rtol", "rtol", _TOLERANCE,
+                                "a sweep's relative tolerance", default=1e-7)
+    sweep_atol: float = setting("sweep.atol", "atol", _TOLERANCE,
+                                "a sweep's absolute tolerance", default=1e-9)

@@ -38,10 +38,9 @@ import numpy as np
 from ..deprecation import renamed
 from ..core.choices import Range, vector
 from . import presets
-from .joint_space import (BANDWIDTH_FRACTION, CEILING_BANDWIDTH, RIGID_BANDWIDTH,
-                          TORSION_DAMPING, JointLaw, _lowest_resonance, _per_joint,
-                          check_adaptation, msac_adaptation, reference_rate)
-from .settings import ReferenceForm
+from .joint_space import (ERROR_SCALE_M, RATE_SCALE_M_S, GC_RANGE, SIGMA_RANGE, WN_RANGE, XI_RANGE, GainRule, JointLaw,
+                          _lowest_resonance, check_form, msac_adaptation, reference_rate)
+from .settings import DeclaredSettings, ReferenceForm, given, setting
 
 __all__ = ["TASK_LAWS", "TaskNonadaptiveSettings", "TaskMsacSettings", "task_gains", "task_law",
            "task_law_at",
@@ -53,31 +52,19 @@ __getattr__ = renamed(__name__, {'TaskNonadaptiveGains': 'TaskNonadaptiveSetting
 
 #: the task-space laws (``task_gains`` names them so)
 TASK_LAWS = ("nonadaptive", "msac")
-#: MSAC's adaptation: at these errors its proportional gains equal K_p and K_d
-ERROR_SCALE_M = 0.005
-RATE_SCALE_M_S = 0.05
-_GAIN = Range(0, 1e9)
+def _gain(unit: str) -> Range:
+    return Range(0, 1e9, unit=unit)
 
 
-def _axes(gains, names) -> None:
-    for name in names:
-        v = vector(getattr(gains, name), 3, f"task gains: {name}")
-        for i, x in enumerate(v):
-            _GAIN.check("task gains", f"{name}[{i}]", x)
-        object.__setattr__(gains, name, tuple(float(x) for x in v))
-
-
-def _common(gains) -> None:
-    _per_joint(gains, ("kv",))
-    _GAIN.check("task gains", "kn", gains.kn)
-    Range(0, 1).check("task gains", "gc", gains.gc)
+def _check_frame(gains) -> None:
     if not isinstance(gains.frame, str) or not gains.frame:
-        raise ValueError("task gains: frame must name a frame of the robot")
+        raise ValueError(f"{type(gains).__name__}.frame must name a frame of the robot; got "
+                         f"{gains.frame!r}")
 
 
 @dataclass(frozen=True)
-class TaskNonadaptiveSettings:
-    """The task-space nonadaptive law's gains.
+class TaskNonadaptiveSettings(DeclaredSettings):
+    """The task-space nonadaptive law's settings.
 
     Parameters
     ----------
@@ -95,19 +82,22 @@ class TaskNonadaptiveSettings:
         How they were chosen.
     """
 
-    kp: tuple
-    kd: tuple
-    kv: tuple
+    kp: tuple = given("K_p", _gain("N/m"), "the task stiffness", per="axis")
+    kd: tuple = given("K_d", _gain("N·s/m"), "the task damping", per="axis")
+    kv: tuple = given("K_v", _gain("N·m·s/rad"), "the fast term (the rotors' rates)",
+                      per="joint")
     frame: str
-    kn: float = 0.0
-    gc: float = presets.GRAVITY_COMPENSATION
+    kn: float = setting("task_nonadaptive.kn", "K_n", _gain("N·m·s/rad"),
+                        "the null-space damping", default=0.0)
+    gc: float = setting("task_nonadaptive.gc", "G_c", GC_RANGE,
+                        "the fraction of G(q) compensated", default=presets.GRAVITY_COMPENSATION)
     rule: str = field(default="given", compare=False)
     law = "nonadaptive"
     space = "task"
 
     def __post_init__(self) -> None:
-        _axes(self, ("kp", "kd"))
-        _common(self)
+        super().__post_init__()
+        _check_frame(self)
 
     @property
     def n_joints(self) -> int:
@@ -115,7 +105,7 @@ class TaskNonadaptiveSettings:
 
 
 @dataclass(frozen=True)
-class TaskMsacSettings:
+class TaskMsacSettings(DeclaredSettings):
     """MSAC per axis: Γ_pp, Γ_pi [N/m³], Γ_dp, Γ_di [N·s³/m³], the ceilings ``kp_max``
     [N/m] and ``kd_max`` [N·s/m] (empty: none, the paper's law), σ_p, σ_d, the reference
     model's ω_n [rad/s], ξ and form; per joint K_v; K_n, G_c as the nonadaptive law.
@@ -142,32 +132,38 @@ class TaskMsacSettings:
         How they were chosen.
     """
 
-    gamma_pp: tuple
-    gamma_pi: tuple
-    gamma_dp: tuple
-    gamma_di: tuple
-    kv: tuple
+    gamma_pp: tuple = given("Γ_pp", _gain("N/m³"), "K_pe = Γ_pp e²", per="axis")
+    gamma_pi: tuple = given("Γ_pi", _gain("N/m³"), "K̇_Ip = Γ_pi e² − σ_p K_Ip", per="axis")
+    gamma_dp: tuple = given("Γ_dp", _gain("N·s³/m³"), "K_de = Γ_dp ė²", per="axis")
+    gamma_di: tuple = given("Γ_di", _gain("N·s³/m³"), "K̇_Id = Γ_di ė² − σ_d K_Id",
+                            per="axis")
+    kv: tuple = given("K_v", _gain("N·m·s/rad"), "the fast term (the rotors' rates)",
+                      per="joint")
     frame: str
-    wn: float
-    xi: float = presets.PAPER_REFERENCE_XI
-    sigma_p: float = presets.PAPER_SIGMA_P
-    sigma_d: float = presets.PAPER_SIGMA_D
-    kp_max: tuple = ()
-    kd_max: tuple = ()
+    wn: float = given("ω_n", WN_RANGE, "the reference model's natural frequency")
+    xi: float = setting("task_msac.xi", "ξ", XI_RANGE, "the reference model's damping",
+                        default=presets.PAPER_REFERENCE_XI)
+    sigma_p: float = setting("task_msac.sigma_p", "σ_p", SIGMA_RANGE, "K_Ip's leakage",
+                             default=presets.PAPER_SIGMA_P)
+    sigma_d: float = setting("task_msac.sigma_d", "σ_d", SIGMA_RANGE, "K_Id's leakage",
+                             default=presets.PAPER_SIGMA_D)
+    kp_max: tuple = given("K̄_p", _gain("N/m"), "the ceiling of K_pe + K_Ip (none: the "
+                          "paper's law)", per="axis", optional=True)
+    kd_max: tuple = given("K̄_d", _gain("N·s/m"), "the ceiling of K_de + K_Id", per="axis",
+                          optional=True)
     form: ReferenceForm = ReferenceForm.FEEDFORWARD
-    kn: float = 0.0
-    gc: float = presets.GRAVITY_COMPENSATION
+    kn: float = setting("task_msac.kn", "K_n", _gain("N·m·s/rad"), "the null-space damping",
+                        default=0.0)
+    gc: float = setting("task_msac.gc", "G_c", GC_RANGE, "the fraction of G(q) compensated",
+                        default=presets.GRAVITY_COMPENSATION)
     rule: str = field(default="given", compare=False)
     law = "msac"
     space = "task"
 
     def __post_init__(self) -> None:
-        _axes(self, ("gamma_pp", "gamma_pi", "gamma_dp", "gamma_di"))
-        for name in ("kp_max", "kd_max"):
-            if len(getattr(self, name)):
-                _axes(self, (name,))
-        _common(self)
-        check_adaptation(self, "task gains")
+        super().__post_init__()
+        _check_frame(self)
+        check_form(self)
 
     @property
     def n_joints(self) -> int:
@@ -202,6 +198,7 @@ def task_gains(model, law: str, q0, frame: str | None = None):
     -------
     TaskNonadaptiveSettings or TaskMsacSettings
     """
+    r = GainRule()
     if law not in TASK_LAWS:
         raise ValueError(f"unknown task-space law {law!r}; allowed: {', '.join(TASK_LAWS)}")
     n = model.n_links
@@ -214,27 +211,27 @@ def task_gains(model, law: str, q0, frame: str | None = None):
     m = np.diag(lam)
     if model.flexible:
         wr = _lowest_resonance(model, q0)
-        wc = BANDWIDTH_FRACTION * wr
-        kv = tuple(2 * TORSION_DAMPING * math.sqrt(d.stiffness * d.gear_ratio ** 2 *
+        wc = r.bandwidth_fraction * wr
+        kv = tuple(2 * r.torsion_damping * math.sqrt(d.stiffness * d.gear_ratio ** 2 *
                                                   d.rotor_inertia) for d in model.robot.drives)
-        where = (f"omega_c = {BANDWIDTH_FRACTION:g} x the lowest joint resonance "
+        where = (f"omega_c = {r.bandwidth_fraction:g} x the lowest joint resonance "
                  f"{wr:.4g} rad/s = {wc:.4g} rad/s")
     else:
-        wc, kv = RIGID_BANDWIDTH, (0.0,) * n
+        wc, kv = r.rigid_bandwidth, (0.0,) * n
         where = f"omega_c = {wc:g} rad/s (a rigid model has no joint resonance)"
     kp, kd = m * wc ** 2, 2 * m * wc
     kn = 2 * wc * float(np.diag(Jm).min())
     rule = (f"{where}; {frame}: Kp = Lambda_ii omega_c^2, Kd = 2 Lambda_ii omega_c per axis "
             f"(Lambda = (J Jm^-1 J^T)^-1 at q0, Jm = M + N^2 Jm), Kn = 2 omega_c min Jm_ii, "
-            f"Kv = 2 x {TORSION_DAMPING:g} sqrt(k N^2 Jm)")
+            f"Kv = 2 x {r.torsion_damping:g} sqrt(k N^2 Jm)")
     if law == "nonadaptive":
         return TaskNonadaptiveSettings(tuple(kp), tuple(kd), kv, frame, kn=kn, rule=rule)
-    gp, gd = kp / ERROR_SCALE_M ** 2, kd / RATE_SCALE_M_S ** 2
-    cp, cd = CEILING_BANDWIDTH ** 2, CEILING_BANDWIDTH
+    gp, gd = kp / r.error_scale_m ** 2, kd / r.rate_scale_m_s ** 2
+    cp, cd = r.ceiling_bandwidth ** 2, r.ceiling_bandwidth
     return TaskMsacSettings(tuple(gp), tuple(gp), tuple(gd), tuple(gd), kv, frame, wn=wc,
                          kp_max=tuple(cp * kp), kd_max=tuple(cd * kd), kn=kn,
-                         rule=rule + f"; MSAC Gamma_p = Kp/({ERROR_SCALE_M:g} m)^2, Gamma_d = "
-                         f"Kd/({RATE_SCALE_M_S:g} m/s)^2, the reference model at omega_n = "
+                         rule=rule + f"; MSAC Gamma_p = Kp/({r.error_scale_m:g} m)^2, Gamma_d = "
+                         f"Kd/({r.rate_scale_m_s:g} m/s)^2, the reference model at omega_n = "
                          f"omega_c with the command's rate fed forward, ceilings {cp:g} Kp, "
                          f"{cd:g} Kd")
 

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control.closed_loop import closed_loop
-from ..control.settings import ReferenceSettings
+from ..control.settings import ReferenceSettings, Tolerances
 from ..core.kinematics import Elbow
 from ..core.models import Model
 from .compiled import compiled_loop
@@ -82,13 +82,16 @@ class RunBatch:
     """
 
     def __init__(self, model: Model, path: Trajectory, settings, reference=None, *,
-                 elbow=Elbow.UP, t_end: float | None = None, rtol: float = 1e-8,
-                 atol: float = 1e-10, dt_out: float = 0.01,
-                 bounds: DivergenceBounds = DivergenceBounds()) -> None:
+                 elbow=Elbow.UP, t_end: float | None = None, rtol: float | None = None,
+                 atol: float | None = None, dt_out: float = 0.01,
+                 bounds: DivergenceBounds | None = None) -> None:
         reference = reference or ReferenceSettings()
         self.path, self.law, self.elbow = path, settings.law, Elbow.parse(elbow)
         self.tracks, self.form = settings.tracks, reference.form
-        self.rtol, self.atol, self.bounds = rtol, atol, bounds
+        tol = Tolerances()
+        self.rtol = tol.rtol if rtol is None else rtol
+        self.atol = tol.atol if atol is None else atol
+        self.bounds = DivergenceBounds() if bounds is None else bounds
         t_end = path.duration if t_end is None else float(t_end)
         _plan(model, path, self.law, t_end, dt_out, Integrator.COMPILED, 1e-3)
         self.cl = closed_loop(model.symbolic, self.law, settings.tracks, reference.form,

@@ -30,6 +30,7 @@ import numpy as np
 from ..control.joint_space import joint_gains
 from ..control.robot_laws import (law_initial_state, law_state_size, reference_size,
                                   reference_start, robot_law)
+from ..control.settings import Tolerances
 from ..core.choices import Range
 from ..core.mapping import mapped
 from .diverged import SimulationDiverged
@@ -136,7 +137,8 @@ def _grid(t0: float, t1: float, dt: float) -> np.ndarray:
 
 
 def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float = 0.01,
-                   rtol: float = 1e-8, atol: float = 1e-10, t_end: float | None = None,
+                   rtol: float | None = None, atol: float | None = None,
+                   t_end: float | None = None,
                    integrator: str = "compiled", plant=None) -> RobotRun:
     """Simulate ``model`` (a ``SpatialModel``: ``build_model(kind, robot)``) following
     ``trajectory`` under the joint-space law whose gains are ``gains``
@@ -191,8 +193,9 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
                          f"waypoint; {model.robot.name} has {n} joints "
                          f"({', '.join(model.robot.joint_names)})")
     dt_out = _STEP.check("simulate_robot", "dt_out", dt_out)
-    rtol = _TOL.check("simulate_robot", "rtol", rtol)
-    atol = _TOL.check("simulate_robot", "atol", atol)
+    tol = Tolerances()
+    rtol = _TOL.check("simulate_robot", "rtol", tol.rtol if rtol is None else rtol)
+    atol = _TOL.check("simulate_robot", "atol", tol.atol if atol is None else atol)
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator {integrator!r}: allowed {', '.join(INTEGRATORS)}")
     from ..core.spatial import parameter_vector

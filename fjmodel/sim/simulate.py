@@ -33,9 +33,9 @@ import numpy as np
 from ..control import presets
 from ..control.closed_loop import ClosedLoop, closed_loop
 from ..control.law import Law, LawSettings
-from ..control.limits import OperatingLimits
+from ..control.limits import DivergenceBounds, OperatingLimits
 from ..control.reference import reference_initial_state
-from ..control.settings import ReferenceSettings
+from ..control.settings import ReferenceSettings, Tolerances
 from ..core.choices import Choice, Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.mapping import mapped
@@ -61,21 +61,6 @@ class Integrator(Choice):
     CVODES = "cvodes"
     RK4 = "rk4"
     label = classmethod(lambda cls: "integrator")
-
-
-@dataclass(frozen=True)
-class DivergenceBounds:
-    """Past any of these the run is declared diverged (checked at every output sample)."""
-
-    max_rate: float = OperatingLimits().max_rate           #: |q̇|, |q̇_m| [rad/s]
-    max_torsion: float = OperatingLimits().max_torsion     #: |q_m − q| [rad]
-    max_error: float = 5.0          #: end-effector distance from the target [m]
-    max_gain: float = OperatingLimits().max_gain           #: |monitor| (the laws' K_e)
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, Range(0, math.inf, low_open=True).check(
-                "DivergenceBounds", f.name, getattr(self, f.name)))
 
 
 #: what one run may cost: output samples, fixed steps, bytes of samples kept
@@ -395,8 +380,8 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
              reference: ReferenceSettings | None = None, *,
              elbow: Elbow | str = Elbow(presets.PAPER_ELBOW),
              integrator: Integrator | str = Integrator.AUTO, dt_out: float = 0.01,
-             rtol: float = 1e-8, atol: float = 1e-10, rk4_step: float = 1e-3,
-             t_end: float | None = None, bounds: DivergenceBounds = DivergenceBounds(),
+             rtol: float | None = None, atol: float | None = None, rk4_step: float = 1e-3,
+             t_end: float | None = None, bounds: DivergenceBounds | None = None,
              check_path: bool = True, initial=None, gains: LawSettings | None = None) -> SimResult:
     """Simulate ``model`` following ``path`` under the law whose settings are ``settings``.
 
@@ -425,8 +410,9 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
         Output period [s].
     t_end : float, optional
         Defaults to the path's duration (the command holds its last point afterwards).
-    bounds : DivergenceBounds
-        Past these the run is declared diverged.
+    bounds : DivergenceBounds, optional
+        Past these the run is declared diverged (default ``DivergenceBounds()``, the
+        defaults table's).
     rtol, atol : float, optional
         The adaptive integrators' tolerances (default 1e-8, 1e-10).
     rk4_step : float, optional
@@ -470,6 +456,7 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
                          f"{type(path).__name__}")
     if reference is not None and not isinstance(reference, ReferenceSettings):
         raise ValueError(f"reference must be ReferenceSettings; got {type(reference).__name__}")
+    bounds = DivergenceBounds() if bounds is None else bounds
     if not isinstance(bounds, DivergenceBounds):
         raise ValueError(f"bounds must be DivergenceBounds; got {type(bounds).__name__}")
     model.check_definite()                 # an indefinite model is never simulated
@@ -478,8 +465,9 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
     elbow = Elbow.parse(elbow)
     dt_out = _STEP.check("simulate", "dt_out", dt_out)
     rk4_step = _STEP.check("simulate", "rk4_step", rk4_step)
-    rtol = _TOL.check("simulate", "rtol", rtol)
-    atol = _TOL.check("simulate", "atol", atol)
+    tol = Tolerances()
+    rtol = _TOL.check("simulate", "rtol", tol.rtol if rtol is None else rtol)
+    atol = _TOL.check("simulate", "atol", tol.atol if atol is None else atol)
     t_end = path.duration if t_end is None else _HORIZON.check("simulate", "t_end", t_end)
     _plan(model, path, law, t_end, dt_out, integrator, rk4_step)
     if check_path:

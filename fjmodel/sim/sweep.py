@@ -153,7 +153,8 @@ class SweepSpec:
     t_end : float, optional
         Stop earlier [s].
     rtol, atol : float, optional
-        The integrator's tolerances.
+        The integrator's tolerances (default the defaults table's ``sweep.rtol``,
+        ``sweep.atol``: ``Tolerances``).
     vary : dict of Distribution, optional
         What each run draws.
     urdf, drives : str, optional
@@ -179,8 +180,8 @@ class SweepSpec:
     trajectory: str | None = None
     laps: int = 1
     t_end: float | None = None
-    rtol: float = 1e-7
-    atol: float = 1e-9
+    rtol: float | None = None
+    atol: float | None = None
     vary: dict = field(default_factory=dict)
     urdf: str | None = None
     drives: str | None = None
@@ -206,6 +207,10 @@ class SweepSpec:
         from ..control.settings import checked_defaults
         object.__setattr__(self, "defaults", {**_presets().defaults, **checked_defaults(
             self.defaults, "defaults")})
+        for name in ("rtol", "atol"):                # the table's: Tolerances.sweep_*
+            value = getattr(self, name)
+            object.__setattr__(self, name, Range(0, 0.1, low_open=True).check(
+                "sweep", name, self.defaults[f"sweep.{name}"] if value is None else value))
         if isinstance(self.runs, bool) or not isinstance(self.runs, int) or \
                 not 1 <= self.runs <= 10_000_000:
             raise ValueError(f"runs = {self.runs!r}: allowed range [1, 1e7] (an integer)")
