@@ -251,7 +251,7 @@ def test_a_robots_impossible_draw_is_an_invalid_row():
     ({"vary": {"bodies[7].mass": Distribution("fixed", (1.0,))}}, "the robot has 7 bodies"),
     ({"vary": {"bodies.com": Distribution("fixed", (1.0,))}}, "a body's field is mass"),
     ({"controller": "sli", "space": "task"}, "the task-space laws are nonadaptive, msac"),
-    ({"gains": "g.toml"}, "takes its gains by the rule"),
+    ({"settings": "g.toml"}, "takes its gains by the rule"),
     ({"trajectory": None}, "give trajectory = MOVES.toml"),
     ({"model": "stiff"}, "allowed rigid, linear, nonlinear")])
 def test_a_robots_sweep_refuses_bad_keys_in_one_line(change, says):
