@@ -30,7 +30,6 @@ from __future__ import annotations
 import hashlib
 import math
 import shutil
-import subprocess
 import tempfile
 import uuid
 import zipfile
@@ -56,7 +55,7 @@ from .generate import config_header, harness_header, write_function
 from .precision import Precision
 from .registry import Export, ExportConfig, Port, closed_loop_name, registry
 from .render import render, xml_number
-from .toolchain import STRICT_C
+from .toolchain import STRICT_C, compile_object, link_shared
 from .resources import codegen_dir
 
 __all__ = ["FmuKind", "Variable", "fmu_variables", "write_fmu", "fmi_headers", "build_fmu",
@@ -344,15 +343,10 @@ def build_fmu(root: Path, src: Path, ident: str, kernels, path: Path, cc: str) -
     for i, name in enumerate(sorted(p.name for p in src.glob("*.c"))):
         obj = root.parent / f"{i}.o"
         extra = ["-Wno-unused-parameter"] if name in kernels else []
-        r = subprocess.run([cc, *_STRICT, *extra, f"-I{src}", "-c", str(src / name), "-o",
-                            str(obj)], capture_output=True, text=True)
-        if r.returncode != 0:
-            raise RuntimeError(f"compiling {name} for the FMU failed:\n{r.stderr}")
-        objects.append(str(obj))
-    r = subprocess.run([cc, "-shared", "-o", str(binary), *objects, "-lm"],
-                       capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"linking the FMU failed:\n{r.stderr}")
+        compile_object(cc, [*_STRICT, *extra, f"-I{src}"], src / name, obj,
+                       what=f"compiling {name} for the FMU")
+        objects.append(obj)
+    link_shared(cc, objects, binary, what="linking the FMU")
     with replacing(path) as out:
         with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
             for f in sorted(root.rglob("*")):

@@ -38,7 +38,7 @@ from .generate import generate
 from .precision import Precision
 from .registry import ExportConfig
 from .resources import codegen_dir
-from .toolchain import GENERATED, SINGLE, STRICT_C
+from .toolchain import GENERATED, SINGLE, STRICT_C, compile_c, compile_object
 
 __all__ = ["Target", "TARGETS", "McuReport", "mcu_report", "robot_mcu_report",
            "format_mcu_report",
@@ -247,11 +247,11 @@ def _firmware(t: Target, work: Path, casadi, ours, includes) -> Path:
     for src in [*casadi, *ours]:
         obj = work / f"{src.stem}.o"
         extra = list(GENERATED) if src in casadi else []
-        _run([t.cc, *t.flags, *warn, *extra, "-c", str(src), "-o", str(obj)], work)
+        compile_object(t.cc, [*t.flags, *warn, *extra], src, obj,
+                       what=f"compiling {src.name} for {t.name}")
         objects.append(obj)
-    elf = work / "fw.elf"
-    _run([t.cc, *t.flags[:5], *t.link_flags, *map(str, objects), "-lm", "-o", str(elf)], work)
-    return elf
+    return compile_c(t.cc, [*t.flags[:5], *t.link_flags], objects, work / "fw.elf",
+                     what=f"linking the firmware for {t.name}")
 
 
 def robot_mcu_report(target: str, model, gains, work: Path | None = None) -> McuReport:

@@ -33,7 +33,7 @@ from fjmodel.files import replacing_dir
 
 from .precision import Precision
 from .render import render
-from .toolchain import GENERATED, STRICT_C
+from .toolchain import GENERATED, STRICT_C, compile_c, compile_object, link_shared
 
 __all__ = ["spatial_functions", "generate_spatial", "check_spatial", "footprint_spatial",
            "STRICT_FLAGS", "SpatialReport"]
@@ -133,18 +133,12 @@ def _compile(gen: Path, work: Path, cc: str = "gcc", opt: str = "-O2") -> Path:
         raise FileNotFoundError(f"C compiler {cc!r} not found")
     lib = work / "libfjrobot.so"
     sources = sorted(gen.glob("fj_*.c"))
-
-    def run(args):
-        r = subprocess.run(args, capture_output=True, text=True)
-        if r.returncode != 0:
-            raise RuntimeError(f"the generated C does not compile under "
-                               f"{' '.join(STRICT_FLAGS)}:\n{r.stderr[-2000:]}")
-
     objects = [work / f"{src.stem}.o" for src in sources]
+    what = f"the generated C under {' '.join(STRICT_FLAGS)}"
     with ThreadPoolExecutor(os.cpu_count() or 1) as pool:      # one gcc per file, in parallel
-        list(pool.map(run, [[cc, *STRICT_FLAGS, opt, "-fPIC", "-c", str(src), "-o", str(obj)]
-                            for src, obj in zip(sources, objects)]))
-    run([cc, "-shared", "-o", str(lib), *map(str, objects), "-lm"])
+        list(pool.map(lambda so: compile_object(cc, [*STRICT_FLAGS, opt, "-fPIC"], *so,
+                                                what=what), zip(sources, objects)))
+    link_shared(cc, objects, lib, what="linking the robot's library")
     return lib
 
 
@@ -209,17 +203,16 @@ def footprint_spatial(gen, model: SpatialModel, calls: int = 20000) -> list[Spat
 
     def build(f):                    # object size and the timing loop, in parallel
         obj = work / f"{f.name()}.o"
-        subprocess.run(["gcc", *STRICT_FLAGS, "-O2", "-c", str(gen / f"{f.name()}.c"), "-o",
-                        str(obj)], check=True, capture_output=True)
+        compile_object("gcc", [*STRICT_FLAGS, "-O2"], gen / f"{f.name()}.c", obj,
+                       what=f"compiling {f.name()}")
         size = subprocess.run(["size", "-A", str(obj)], capture_output=True, text=True).stdout
         text = sum(int(line.split()[1]) for line in size.splitlines()
                    if line.startswith(".text"))
         bench = work / f"bench_{f.name()}.c"
         bench.write_text(_timing_loop(f, model, calls))
         exe = work / f"bench_{f.name()}"
-        subprocess.run(["gcc", "-O2", "-std=c99", f"-I{gen}", str(bench),
-                        str(gen / f"{f.name()}.c"), "-lm", "-o", str(exe)], check=True,
-                       capture_output=True)
+        compile_c("gcc", ["-O2", "-std=c99", f"-I{gen}"], [bench, gen / f"{f.name()}.c"], exe,
+                  what=f"the timing loop of {f.name()}")
         return text, exe
 
     with ThreadPoolExecutor(os.cpu_count() or 1) as pool:
