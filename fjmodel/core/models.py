@@ -7,8 +7,9 @@
       M(q) q̈ + S q̈_m + C(q, q̇) q̇ + f(q̇) − k(q, q_m)(q_m − q) = 0,
       Sᵀ q̈ + J_m q̈_m + k(q, q_m)(q_m − q) = τ,
   with cubic stiffness and soft-windup (eq. 18), Makkar friction (eq. 14) and the rotor
-  coupling S chosen by ``RotorCoupling`` (``build_model``'s default ``energy``, the
-  physical one; the paper's reproduction uses ``as_printed``, eq. 16 exactly).
+  coupling S chosen by ``RotorCoupling``: by default the one rule of every entry point,
+  ``ModelKind.default_coupling_for`` (``as_printed``, eq. 16 exactly, on the paper's arm;
+  ``energy``, the physical one, on any other).
 
 Flexible models have state x = [q, q̇, q_m, q̇_m] (``params.StateLayout``). Every
 function takes the packed parameter vector ``p`` as its last input, so one compiled
