@@ -66,8 +66,15 @@ def reference_start_function() -> ca.Function:
 def reference_initial_state(settings: ReferenceSettings, um0) -> np.ndarray:
     """x_m(0): the first command point at rest, or the command itself (``on_command``)."""
     on = float(settings.initial is ReferenceStart.ON_COMMAND)
-    return np.asarray(reference_start_function()(np.asarray(um0, dtype=float), on),
-                      dtype=float).ravel()
+    um0 = np.asarray(um0, dtype=float)
+    return np.array(_reference_start(tuple(um0.ravel().tolist()), on))
+
+
+@lru_cache(maxsize=64)
+def _reference_start(um0: tuple, on: float) -> tuple:
+    """``fj_reference_initial_state`` at one command (a sweep's runs share it)."""
+    return tuple(np.asarray(reference_start_function()(np.array(um0), on),
+                            dtype=float).ravel().tolist())
 
 
 class ReferenceModel:

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import dataclasses
 from contextlib import contextmanager
+from functools import lru_cache
 from dataclasses import dataclass
 from enum import Enum
 
@@ -137,14 +138,22 @@ def declared_settings(settings_type) -> tuple[Setting, ...]:
     ``setting``, in field order: the packed order g, their defaults the table's now."""
     if not dataclasses.is_dataclass(settings_type):
         return ()
+    cls = settings_type if isinstance(settings_type, type) else type(settings_type)
+    return tuple(Setting(name, symbol, rng, presets.defaults[key] if key is not None
+                         else default, doc, aliases, per)
+                 for name, symbol, rng, doc, aliases, key, default, per in _declarations(cls))
+
+
+@lru_cache(maxsize=None)
+def _declarations(cls) -> tuple:
+    """(name, symbol, range, doc, aliases, table key, default if no key, per) of each
+    setting ``cls`` declares: read once per class (a sweep builds thousands of settings)."""
     out = []
-    for f in dataclasses.fields(settings_type):
+    for f in dataclasses.fields(cls):
         if _KEY in f.metadata:
             symbol, rng, doc, aliases, key = f.metadata[_KEY]
-            default = f.default_factory() if key is not None else \
-                None if f.default is dataclasses.MISSING else f.default
-            out.append(Setting(f.name, symbol, rng, default, doc, aliases,
-                               f.metadata.get(_PER)))
+            default = None if key is not None or f.default is dataclasses.MISSING else f.default
+            out.append((f.name, symbol, rng, doc, aliases, key, default, f.metadata.get(_PER)))
     return tuple(out)
 
 
@@ -241,29 +250,31 @@ class DeclaredSettings:
     def __post_init__(self) -> None:
         owner = type(self).__name__
         joints = None
-        for s in declared_settings(type(self)):
-            value = getattr(self, s.name)
-            if s.per is None:
-                object.__setattr__(self, s.name, s.range.check(owner, s.name, value))
+        for name, _, rng, _, _, _, default, per in _declarations(type(self)):
+            value = getattr(self, name)
+            if per is None:
+                object.__setattr__(self, name, rng.check(owner, name, value))
                 continue
-            if s.default == () and isinstance(value, (tuple, list)) and not value:
-                object.__setattr__(self, s.name, ())
+            if default == () and isinstance(value, (tuple, list)) and not value:
+                object.__setattr__(self, name, ())
                 continue                                 # optional, none given
-            size = 3 if s.per == "axis" else joints
+            size = 3 if per == "axis" else joints
             v = vector(value, size if size is not None else len(np.atleast_1d(value)),
-                       f"{owner}.{s.name}")
-            if s.per == "joint":
+                       f"{owner}.{name}")
+            if per == "joint":
                 joints = len(v)
-            object.__setattr__(self, s.name, tuple(
-                s.range.check(owner, f"{s.name}[{i}]", x) for i, x in enumerate(v)))
+            object.__setattr__(self, name, tuple(
+                rng.check(owner, f"{name}[{i}]", x) for i, x in enumerate(v)))
         if hasattr(self, "tracks"):
             object.__setattr__(self, "tracks", Tracks.parse(self.tracks))
 
     def pack(self) -> np.ndarray:
         """The packed settings g, in the declared order (``Law.settings``; a setting per
         joint or axis gives its numbers in turn)."""
-        return np.hstack([np.atleast_1d(getattr(self, s.name)) for s in
-                          declared_settings(type(self))]).astype(float)
+        declared = _declarations(type(self))
+        if all(d[-1] is None for d in declared):        # one number each: the planar laws
+            return np.array([getattr(self, d[0]) for d in declared], dtype=float)
+        return np.hstack([np.atleast_1d(getattr(self, d[0])) for d in declared]).astype(float)
 
     def as_dict(self) -> dict:
         """Every field, JSON- and TOML-ready (a choice by its value), in field order: what

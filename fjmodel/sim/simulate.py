@@ -185,7 +185,7 @@ def initial_state(model: Model, path: Trajectory, elbow: Elbow | str, initial=No
     n = model.n_links
     if initial is None:
         lengths = tuple(link.length for link in model.params.links)
-        return model.rest_state(inverse_kinematics(path.command(0.0)[:2], lengths,
+        return model.rest_state(inverse_kinematics(path.start()[:2], lengths,
                                                    Elbow.parse(elbow)))
     size = np.size(initial) if not isinstance(initial, (str, bytes)) else 0
     if size == model.state.size:
@@ -206,7 +206,7 @@ def closed_loop_initial_state(model: Model, path: Trajectory, settings: LawSetti
                               initial=None) -> np.ndarray:
     """X(0) = [x(0), x_m(0), z(0)] (``ClosedLoopLayout`` order; x(0): ``initial_state``)."""
     return np.concatenate([initial_state(model, path, elbow, initial),
-                           reference_initial_state(reference, path.command(0.0)),
+                           reference_initial_state(reference, path.start()),
                            settings.law.initial_state(settings, model.params)])
 
 

@@ -271,6 +271,15 @@ class Trajectory:
             self.segments[max(k, 0)]
 
     @cached_property
+    def _start(self) -> np.ndarray:
+        """u_m(0) (every run's start reads it: computed once per path)."""
+        return self.command(0.0)
+
+    def start(self) -> np.ndarray:
+        """u_m(0) = [x_d, y_d, ẋ_d, ẏ_d] at t = 0 (a copy: ``command(0.0)``)."""
+        return self._start.copy()
+
+    @cached_property
     def _starts(self) -> np.ndarray:
         return np.array([s.t0 for s in self.segments])
 
