@@ -103,15 +103,17 @@ class Segment:
 
     def position(self, t) -> np.ndarray:
         s = np.asarray(t, dtype=float) - self.t0
-        return np.polynomial.polynomial.polyval(s, self._a).T
+        return _polyval(s, self._a).T
 
     @cached_property
     def _da(self) -> np.ndarray:
-        return np.polynomial.polynomial.polyder(self._a) if self.degree else np.zeros((1, 2))
+        a = self._a
+        return np.array([j * a[j] for j in range(1, len(a))]) if self.degree else \
+            np.zeros((1, 2))
 
     def velocity(self, t) -> np.ndarray:
         s = np.asarray(t, dtype=float) - self.t0
-        return np.polynomial.polynomial.polyval(s, self._da).T
+        return _polyval(s, self._da).T
 
     @property
     def p0(self) -> np.ndarray:
@@ -394,12 +396,12 @@ class Trajectory:
         """
         if n == 2000:
             return self._sample_2000.copy()
-        t = np.union1d(np.linspace(0.0, self.duration, n), self.breakpoints)
+        t = _union(np.linspace(0.0, self.duration, n), self.breakpoints)
         return self.command(t)[:, :2]
 
     @cached_property
     def _sample_2000(self) -> np.ndarray:
-        t = np.union1d(np.linspace(0.0, self.duration, 2000), self.breakpoints)
+        t = _union(np.linspace(0.0, self.duration, 2000), self.breakpoints)
         return self.command(t)[:, :2]
 
     @cached_property
@@ -421,8 +423,26 @@ class Trajectory:
     @cached_property
     def peak_speed(self) -> float:
         """The largest commanded speed [m/s] (sampled, and at every breakpoint)."""
-        t = np.union1d(np.linspace(0.0, self.duration, 4001), self.breakpoints)
+        t = _union(np.linspace(0.0, self.duration, 4001), self.breakpoints)
         return float(np.hypot(*self.command(t)[:, 2:].T).max())
+
+
+def _polyval(x: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Σ_k c_k x^k by Horner's rule, for coefficient rows c (k, 2): numpy's
+    ``polynomial.polyval`` step for step (the same numbers bit for bit), without importing
+    ``numpy.polynomial`` at every process start."""
+    c = c.reshape(c.shape + (1,) * x.ndim)
+    c0 = c[-1] + x * 0
+    for i in range(2, len(c) + 1):
+        c0 = c[-i] + c0 * x
+    return c0
+
+
+def _union(a: np.ndarray, b) -> np.ndarray:
+    """The sorted distinct values of ``a`` and ``b`` (``np.union1d``, which imports
+    ``numpy.ma`` on its first call: 30 ms of a process start)."""
+    t = np.sort(np.concatenate([np.ravel(a), np.ravel(np.asarray(b, dtype=float))]))
+    return t[np.r_[True, t[1:] != t[:-1]]] if t.size else t
 
 
 def _arc_length(seg: Segment) -> float:
