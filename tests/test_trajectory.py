@@ -74,3 +74,20 @@ def test_path_is_now_trajectory_and_the_old_name_warns():
     with pytest.warns(DeprecationWarning, match="Trajectory"):
         assert trajectory.Path is trajectory.Trajectory
     assert isinstance(fj.square(), fj.Trajectory)
+
+
+def test_the_paths_own_polynomials_and_union_are_numpys_bit_for_bit():
+    """Horner's rule and the sorted union (kept off numpy.polynomial and numpy.ma, which
+    cost 40 ms of every process start) give numpy's numbers exactly."""
+    import numpy as np
+
+    from fjmodel.sim.trajectory import _polyval, _union
+    rng = np.random.default_rng(3)
+    for k in (1, 2, 4, 6):
+        c = rng.normal(size=(k, 2))
+        for x in (rng.normal(size=40), np.float64(0.7)):
+            assert np.array_equal(_polyval(x, c), np.polynomial.polynomial.polyval(x, c))
+    a = rng.normal(size=200)
+    b = np.r_[a[:7], 2.5, 2.5]
+    assert np.array_equal(_union(a, b), np.union1d(a, b))
+    assert _union(np.zeros(0), []).size == 0
