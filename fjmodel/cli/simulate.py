@@ -2,7 +2,7 @@
 
 Without files it is the paper's set-up: its arm, the law's paper gains and reading, the
 12.6 m square. Each part can be yours: ``--params`` (the arm, TOML), ``--settings`` (the law,
-its gains and reference model, TOML; ``fjmodel.control.settings_files``), ``--trajectory``
+its settings and reference model, TOML; ``fjmodel.control.settings_files``), ``--trajectory``
 (a CSV of samples or a TOML of waypoints; ``fjmodel.sim.moves``), ``--initial`` (link
 angles or the whole state).
 """
