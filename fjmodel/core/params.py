@@ -53,6 +53,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import ClassVar, Sequence
 
 import numpy as np
@@ -624,7 +625,12 @@ def paper_parameters(n_links: int = 2) -> ArmParameters:
     >>> paper_parameters().links[0].length
     4.5
     """
-    n = ParameterLayout(n_links).n_links
+    return _paper_parameters(ParameterLayout(n_links).n_links)
+
+
+@lru_cache(maxsize=16)
+def _paper_parameters(n: int) -> ArmParameters:
+    """One (immutable) paper set per link count: ``build_model`` compares every arm with it."""
     return ArmParameters(links=(PAPER_LINK,) * n, rotors=(PAPER_ROTOR,) * n,
                          joints=(PAPER_JOINT,) * n, friction=(PAPER_FRICTION,) * n,
                          friction_scope=FrictionScope.NONLINEAR)

@@ -452,8 +452,8 @@ def _apply(spec: SweepSpec, values: dict):
                                      f"field {attr!r}")
                 items[i] = dataclasses.replace(items[i], **{attr: value})
     params = dataclasses.replace(params, **groups, gravity=gravity)
-    settings = dataclasses.replace(base_settings, **drawn)
-    reference = dataclasses.replace(base_reference, **ref)
+    settings = dataclasses.replace(base_settings, **drawn) if drawn else base_settings
+    reference = dataclasses.replace(base_reference, **ref) if ref else base_reference
     return params, settings, reference
 
 
