@@ -214,7 +214,7 @@ def defaults_as(table: dict):
     """
     saved = dict(presets.defaults)
     presets.defaults.clear()
-    presets.defaults.update(table)
+    presets.defaults.update({**_OWN, **table})   # a key declared after the table was taken
     try:
         yield
     finally:
