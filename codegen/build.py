@@ -125,8 +125,14 @@ def run_harness(sim: Path, model: str, law: str, *, mode: str = "continuous",
                 steps: int | None = None, every: int | None = None,
                 stiffness: float | None = None, laps: int = 1,
                 wrapper: list[str] | None = None, out: Path | None = None) -> dict:
-    """Run ``fj_sim`` and load its CSV as {column: array} (and its stderr)."""
-    out = out or sim.parent / f"run_{model}_{law}_{mode}.csv"
+    """Run ``fj_sim`` and load its CSV as {column: array} (and its stderr). The CSV goes to
+    ``out``, else to a temporary file removed after reading (never into the build folder,
+    which processes share)."""
+    if out is None:
+        with tempfile.TemporaryDirectory(prefix="fjmodel-run-") as tmp:
+            return run_harness(sim, model, law, mode=mode, steps=steps, every=every,
+                               stiffness=stiffness, laps=laps, wrapper=wrapper,
+                               out=Path(tmp) / f"run_{model}_{law}_{mode}.csv")
     args = [str(sim), "--model", model, "--law", law, "--mode", mode, "--laps", str(laps),
             "--out", str(out)]
     args += ["--steps", str(steps)] if steps is not None else []

@@ -27,7 +27,7 @@ pytestmark = pytest.mark.slow
 def gcc_build():
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
-    return build("test-gcc", cc="gcc", directory=fresh_build_dir())
+    return build("c", cc="gcc")        # content-keyed: the CLI's and the wheel's build of it
 
 
 def test_generated_c_is_fresh():

@@ -52,7 +52,12 @@ def installed(tmp_path_factory):
     assert r.returncode == 0, r.stderr
     work = tmp / "work"
     work.mkdir()
-    env = {**os.environ, "FJMODEL_BUILD_DIR": str(tmp / "cbuild")}
+    # the checkout's build root: its folders are keyed by the digest of every C file, the
+    # Makefile and the harness a build reads (codegen.build.content_key), so the wheel's C
+    # reuses a build only where its files are byte-identical to the checkout's, and builds
+    # its own where one is missing or differs
+    from fjmodel.codegen.resources import build_root
+    env = {**os.environ, "FJMODEL_BUILD_DIR": str(build_root())}
     env.pop("PYTHONPATH", None)
     return env_dir / "bin" / "fjm", work, env
 

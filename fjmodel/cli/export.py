@@ -215,7 +215,7 @@ def _check_c(args: argparse.Namespace) -> int:
         check_manifest(gen, config)
     if config.precision.value == "single":
         return _check_single(args, config, gen)
-    c = build("check" if gen else "c", generated=gen)
+    c = build("c", generated=gen)      # the content key tells exports apart
     kernels = kernel_differences(c, n=args.samples, config=config)
     print(f"{'kernel':<36} max rel. difference C vs CasADi ({args.samples} random inputs)")
     for name, d in kernels.items():
