@@ -20,7 +20,7 @@ import numpy as np
 
 import fjmodel as fj
 from fjmodel.codegen.spatial import footprint_spatial, generate_spatial
-from fjmodel.core.spatial import _derive, build_spatial_model
+from fjmodel.core.spatial import _derive_now, build_spatial_model
 from fjmodel.core.urdf import example_urdf
 from fjmodel.sim.native_functions import native
 
@@ -226,10 +226,10 @@ def main() -> int:
         if name == "panda":
             robot = fj.load_robot(example_urdf(name), drives=drives, locked=locked)
         for kind in ("rigid", "linear") if robot.drives else ("rigid",):
-            _derive.cache_clear()
             t = time.perf_counter()
-            m = build_spatial_model(kind, robot)
+            _derive_now(kind, robot, "none")     # the derivation itself, not its disk cache
             derive = time.perf_counter() - t
+            m = build_spatial_model(kind, robot)
             gen = Path(tempfile.mkdtemp()) / "gen"
             generate_spatial(gen, m)
             fd = next(r for r in footprint_spatial(gen, m)

@@ -30,6 +30,7 @@ import numpy as np
 from . import energies
 from .energies import PAPER_ROTOR_COUPLING, RotorCoupling
 from .folding import fold_powers_of_two
+from .derived_cache import disk_cached
 from .kinematics import forward_kinematics
 from .lagrange import EquationsOfMotion, derive
 from .mapping import mapped
@@ -249,6 +250,14 @@ symbolic_model.cache_clear = lambda: _derive.cache_clear()      # the derivation
 @lru_cache(maxsize=None)
 def _derive(kind: ModelKind, n_links: int, coupling: RotorCoupling, rotor_inertia: bool,
             features: Features) -> SymbolicModel:
+    """Derived once per process, and once per arguments on disk (``derived_cache``)."""
+    key = repr((kind.value, n_links, coupling.value, rotor_inertia, features)).encode()
+    return disk_cached("planar", key, lambda: _derive_now(kind, n_links, coupling,
+                                                          rotor_inertia, features))
+
+
+def _derive_now(kind: ModelKind, n_links: int, coupling: RotorCoupling, rotor_inertia: bool,
+                features: Features) -> SymbolicModel:
     n = check_links(n_links)
     layout = ParameterLayout(n)
     p = ca.vertcat(*[ca.SX.sym(name) for name in layout.names])

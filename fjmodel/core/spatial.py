@@ -38,6 +38,7 @@ import numpy as np
 from . import energies
 from .chain import Robot
 from .choices import vector
+from .derived_cache import disk_cached
 from .folding import fold_powers_of_two
 from .lagrange import coriolis_vector, derive
 from .params import StateLayout
@@ -278,6 +279,14 @@ def _frame_functions(robot, name, q, P, kin) -> dict:
 
 @lru_cache(maxsize=16)
 def _derive(kind: str, robot: Robot, coupling: str = "none") -> dict:
+    """The model's Functions and terms: derived once per process (by the robot object),
+    and once per robot's contents on disk (``derived_cache``: the Panda's take 1 s)."""
+    import pickle
+    key = pickle.dumps((kind, coupling, robot), protocol=4)
+    return disk_cached("spatial", key, lambda: _derive_now(kind, robot, coupling))
+
+
+def _derive_now(kind: str, robot: Robot, coupling: str) -> dict:
     n = robot.n_joints
     names = parameter_names(robot)
     P = ca.vertcat(*[ca.SX.sym(s) for s in names])
