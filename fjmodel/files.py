@@ -68,7 +68,8 @@ def replacing(path: Path):
 
 def cache_root() -> Path:
     """Where fjmodel keeps what it computes once per machine (compiled closed loops,
-    simplified equations): ``FJMODEL_CACHE``, else ~/.cache/fjmodel.
+    derived models, simplified equations, parsed URDFs): ``FJMODEL_CACHE``, else
+    ~/.cache/fjmodel; each entry keyed by what made it, so a stale one is never read.
 
     Returns
     -------
