@@ -82,3 +82,31 @@ def test_the_models_read_back_are_the_derived_ones(cache):
         assert np.array_equal(np.asarray(stored.functions[name](x, tau, p)),
                               np.asarray(fresh.functions[name](x, tau, p)))
     assert not ca.depends_on(stored.eom.M[:2, :2], stored.q[0])
+
+
+def test_the_closed_loop_read_back_is_the_built_one(cache):
+    """The paper's MSAC loop from disk: the same ODE and outputs as built now, and the
+    same C (what the compiled simulate's cache is keyed by)."""
+    from fjmodel.control import closed_loop as cl_module
+    from fjmodel.control.msac import MSAC
+    from fjmodel.control.settings import ReferenceForm, Tracks
+    from fjmodel.core.models import build_model
+    model = build_model("linear").symbolic
+    args = (model, MSAC, Tracks.REFERENCE_POSITION, ReferenceForm.SECOND_ORDER, 1)
+    cl_module.closed_loop.cache_clear()
+    built = cl_module.closed_loop(*args)                 # derived, stored
+    cl_module.closed_loop.cache_clear()
+    read = cl_module.closed_loop(*args)                  # read back
+    assert read is not built and len(list(cache.glob("closed_loop-*"))) == 1
+    fresh = cl_module._functions(*args)
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=read.layout.size)
+    c, P = rng.normal(size=read.layout.n_segment), rng.normal(size=read.n_params)
+    assert np.array_equal(np.asarray(read.ode(X, 0.3, c, P)), np.asarray(fresh["ode"](X, 0.3, c, P)))
+    for a, b in zip(read.outputs(X, 0.3, c, P), fresh["outputs"](X, 0.3, c, P)):
+        assert np.array_equal(np.asarray(a), np.asarray(b))
+    cg1, cg2 = ca.CodeGenerator("a"), ca.CodeGenerator("a")
+    cg1.add(read.ode)
+    cg2.add(fresh["ode"])
+    assert cg1.dump() == cg2.dump()
+    cl_module.closed_loop.cache_clear()

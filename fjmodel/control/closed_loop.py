@@ -16,11 +16,14 @@ Nothing here depends on which law it is: the law object says (``law.Law``).
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import casadi as ca
 
+from ..core.derived_cache import disk_cached
 from ..core.kinematics import kinematics_functions
 from ..core.models import SymbolicModel
 from ..core.params import ParameterLayout, StateLayout
@@ -128,9 +131,32 @@ class ClosedLoop:
 @lru_cache(maxsize=None)
 def closed_loop(model: SymbolicModel, law: Law, tracks: Tracks,
                 form: ReferenceForm, degree: int = 1) -> ClosedLoop:
+    """The closed loop of ``model`` under ``law`` (module docstring): built once per
+    process, and its three Functions once per contents and code on disk
+    (``core.derived_cache``: the model's derivation, the law's name, settings and module,
+    the tracked signal, the reference form, the path's degree)."""
     if not model.kind.flexible:
         raise ValueError("the composite laws need a flexible-joint model (linear or "
                          "nonlinear); the rigid model has no motor states")
+    layout = ClosedLoopLayout(model.n_links, law, degree)
+    key = repr((model.kind.value, model.n_links, model.coupling.value, model.rotor_inertia,
+                model.features, law.name, law.settings, law.state, law.monitor, tracks.value,
+                form.value, degree)).encode()
+    try:
+        source = inspect.getsourcefile(law.expressions)
+    except TypeError:
+        source = None
+    if source is None:                   # the law's code unknown: never read back
+        fns = _functions(model, law, tracks, form, degree)
+    else:
+        code = tuple(str(f) for f in Path(__file__).resolve().parent.glob("*.py"))
+        fns = disk_cached("closed_loop", key, lambda: _functions(model, law, tracks, form,
+                                                                 degree), code + (source,))
+    return ClosedLoop(layout, fns["name"], fns["ode"], fns["outputs"], fns["rk4_step"])
+
+
+def _functions(model: SymbolicModel, law: Law, tracks: Tracks, form: ReferenceForm,
+               degree: int) -> dict:
     n = model.n_links
     layout = ClosedLoopLayout(n, law, degree)
     X, s, c = ca.SX.sym("X", layout.size), ca.SX.sym("s"), ca.SX.sym("c", layout.n_segment)
@@ -159,4 +185,4 @@ def closed_loop(model: SymbolicModel, law: Law, tracks: Tracks,
     step = ca.Function(f"{name}_rk4_step", [X, s, c, P, h],
                        [rk4_step(lambda X_, s_: ode(X_, s_, c, P), X, h, s), s + h],
                        ["X", "s", "c", "P", "h"], ["X_next", "s_next"], opts)
-    return ClosedLoop(layout, name, ode, outputs, step)
+    return {"name": name, "ode": ode, "outputs": outputs, "rk4_step": step}

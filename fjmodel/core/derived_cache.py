@@ -52,7 +52,7 @@ class _Object:
     state: dict
 
 
-def disk_cached(namespace: str, key: bytes, derive):
+def disk_cached(namespace: str, key: bytes, derive, code: tuple = ()):
     """``derive()``, or its value stored under (``namespace``, ``key``) by an earlier call.
 
     Parameters
@@ -63,10 +63,14 @@ def disk_cached(namespace: str, key: bytes, derive):
         Everything the derivation reads besides the code (its arguments' contents).
     derive : callable
         Makes the value when none is stored.
+    code : tuple of str, optional
+        Source files beyond ``fjmodel.core``'s that the derivation runs (a law's module):
+        their contents are part of the key.
     """
     from ..files import cache_root
-    digest = hashlib.sha256(b"%d\n%s\n%s\n%s\n" % (FORMAT, ca.__version__.encode(),
-                                                   _sources(), namespace.encode()) + key)
+    digest = hashlib.sha256(b"%d\n%s\n%s\n%s\n%s\n" % (
+        FORMAT, ca.__version__.encode(), _sources(), _files(tuple(code)),
+        namespace.encode()) + key)
     path = cache_root() / "derived" / f"{namespace}-{digest.hexdigest()[:24]}.bin"
     try:
         return _load(path.read_bytes())
@@ -92,6 +96,14 @@ def _sources() -> bytes:
     h = hashlib.sha256()
     for f in sorted(Path(__file__).resolve().parent.glob("*.py")):
         h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest().encode()
+
+
+@lru_cache(maxsize=64)
+def _files(paths: tuple) -> bytes:
+    h = hashlib.sha256()
+    for f in sorted(set(paths)):
+        h.update(str(f).encode() + b"\0" + Path(f).read_bytes())
     return h.hexdigest().encode()
 
 
