@@ -44,7 +44,8 @@ _LAZY = {
     **dict.fromkeys(['load_parameters', 'save_parameters'], '.core.param_files'),
     **dict.fromkeys(['load_robot'], '.core.urdf'),
     **dict.fromkeys(['base_regressor'], '.core.spatial_regressor'),
-    **dict.fromkeys(['joint_gains', 'JointMsacSettings', 'JointNonadaptiveSettings'],
+    **dict.fromkeys(['joint_gains', 'JointMsacSettings', 'JointNonadaptiveSettings',
+                     'JointSliSettings'],
                     '.control.joint_space'),
     **dict.fromkeys(['task_gains', 'TaskMsacSettings', 'TaskNonadaptiveSettings'],
                     '.control.task_space'),
@@ -73,6 +74,7 @@ __all__ = [
     "paper_parameters", "point_to_point", "read_trajectory", "samples_table", "sampled_path",
     "save_parameters", "save_settings", "simulate", "square", "sweep", "SweepSpec",
     "load_sweep", "write_samples", "joint_gains", "JointMsacSettings", "JointNonadaptiveSettings",
+    "JointSliSettings",
     "JointTrajectory", "read_joint_trajectory", "simulate_robot", "task_line", "task_circle",
     "task_gains", "TaskMsacSettings", "TaskNonadaptiveSettings", "set_defaults", "reset_defaults",
     "use_preset",
@@ -82,7 +84,7 @@ __all__ = [
 _RENAMED = {"Path": ("Trajectory", "Path clashed with pathlib.Path"),
             **{f"{law}Gains": (f"{law}Settings", "a law has settings, not only gains")
                for law in ("Msac", "Nonadaptive", "Sli", "JointMsac", "JointNonadaptive",
-                           "TaskMsac", "TaskNonadaptive")}}
+                           "JointSli", "TaskMsac", "TaskNonadaptive")}}
 
 _SUBMODULES = ("core", "control", "sim", "study", "codegen", "cli", "files", "schema",
                "testing")

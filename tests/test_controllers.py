@@ -1,5 +1,7 @@
 """The control laws against their printed formulas."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -204,3 +206,38 @@ def test_a_law_beyond_the_paper_declares_its_own_defaults():
         setting("own_law.n", "n", Range(0, 1), "bad default", default=-1.0)
     with pytest.raises(ValueError, match="preset 'lab': allowed paper"):
         fj.use_preset("lab")
+
+
+def test_the_tables_keys_beyond_the_laws_are_read_and_checked():
+    """The limits, the divergence bounds and the tolerances read their keys of the
+    defaults table when they are built; a bad value of each is one line naming the key."""
+    import fjmodel as fj
+    from fjmodel.control.limits import DivergenceBounds, OperatingLimits
+    from fjmodel.control.settings import given, tolerances
+    from fjmodel.core.choices import Range
+    try:
+        fj.set_defaults({"limits.max_rate": 20.0, "divergence.max_error": 2.0,
+                         "simulate.rtol": 1e-6, "sweep.atol": 1e-8})
+        assert OperatingLimits().max_rate == 20.0 and DivergenceBounds().max_rate == 20.0
+        assert DivergenceBounds().max_error == 2.0
+        assert tolerances("simulate") == (1e-6, 1e-10)
+        assert fj.SweepSpec(runs=1).atol == 1e-8
+    finally:
+        fj.reset_defaults()
+    assert DivergenceBounds().max_error == 5.0 and tolerances("simulate", 1e-7) == (1e-7, 1e-10)
+    for bad, message in (({"limits.max_torque": -1.0}, "defaults.limits.max_torque = -1 is "
+                          "out of range; allowed range (0, 1e+12] N*m"),
+                         ({"divergence.max_error": 0.0}, "divergence.max_error = 0 is out"),
+                         ({"sweep.rtol": 0.5}, "defaults.sweep.rtol = 0.5 is out of range")):
+        with pytest.raises(ValueError, match=re.escape(message)):
+            fj.set_defaults(bad)
+    for make, message in ((lambda: fj.SweepSpec(runs=1, rtol=0.0), "sweep.rtol = 0 is out"),
+                          (lambda: tolerances("simulate", atol=1.0), "simulate.atol = 1 is out"),
+                          (lambda: DivergenceBounds(max_gain=float("inf")),
+                           "DivergenceBounds.max_gain = inf is not finite"),
+                          (lambda: given("K", Range(0, 1), "a gain", per="leg"),
+                           "per must be None, 'joint' or 'axis'"),
+                          (lambda: given("K", Range(0, 1), "a gain", optional=True),
+                           "optional only with per")):
+        with pytest.raises(ValueError, match=re.escape(message)):
+            make()

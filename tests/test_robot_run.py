@@ -3,6 +3,7 @@ elastic Panda along joint waypoints under both laws with gains from the stated r
 holding at rest exactly, a run that does not reach its target saying so, divergence named,
 and fjm simulate --urdf with its one-line refusals."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -83,6 +84,29 @@ def test_the_gain_rule_is_the_stated_one(panda):
     from fjmodel.control.joint_space import _lowest_resonance
     assert wc == pytest.approx(BANDWIDTH_FRACTION * _lowest_resonance(panda, READY))
     assert "lowest joint resonance" in g.rule
+
+
+def test_the_gain_rule_reads_its_constants_from_the_defaults_table(panda):
+    """GainRule's keys (gain_rule.*) change the rule when it runs; out of range, one line."""
+    base = joint_gains(panda, "msac", READY)
+    try:
+        fj.set_defaults({"gain_rule.bandwidth_fraction": 0.1, "gain_rule.error_scale_rad": 0.01})
+        half = joint_gains(panda, "msac", READY)
+    finally:
+        fj.reset_defaults()
+    assert half.wn == pytest.approx(base.wn / 2, rel=1e-12)
+    # Γ_pp = K_p / e0²: K_p falls 4x with ω_c², e0² rises 4x
+    np.testing.assert_allclose(half.gamma_pp, np.array(base.gamma_pp) / 16, rtol=1e-12)
+    assert "0.1 x the lowest joint resonance" in half.rule and "(0.01 rad)^2" in half.rule
+    assert joint_gains(panda, "msac", READY) == base                    # reset
+    for bad, message in (({"gain_rule.bandwidth_fraction": 1.5},
+                          "defaults.gain_rule.bandwidth_fraction = 1.5 is out of range; "
+                          "allowed range (0, 1]"),
+                         ({"gain_rule.ceiling_bandwidth": 0.5}, "ceiling_bandwidth = 0.5"),
+                         ({"joint_msac.sigma_p": 1.0}, "joint_msac.sigma_p = 1 is out of "
+                          "range; allowed range [0, 1)")):
+        with pytest.raises(ValueError, match=re.escape(message)):
+            fj.set_defaults(bad)
 
 
 def test_a_run_that_does_not_reach_its_target_says_so(panda):

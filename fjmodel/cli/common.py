@@ -14,7 +14,8 @@ import argparse
 
 from ..core.energies import RotorCoupling
 
-__all__ = ["add_settings_file_argument", "positive_int", "paper_model", "add_arm_arguments", "arm_model", "arm_parameters",
+__all__ = ["add_settings_file_argument", "positive_int", "paper_model", "add_arm_arguments",
+           "arm_model", "arm_parameters",
            "number_list", "add_robot_arguments", "robot_from_args"]
 
 

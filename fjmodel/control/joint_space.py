@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..deprecation import renamed
 from ..core.choices import Range, vector
+from ..deprecation import renamed
 from . import presets
 from .settings import DeclaredSettings, ReferenceForm, given, setting
 
@@ -50,11 +50,14 @@ __all__ = ["JOINT_LAWS", "JointNonadaptiveSettings", "JointMsacSettings", "Joint
            "joint_gains",
            "joint_law", "law_state_size", "law_initial_state", "check_form",
            "msac_adaptation", "reference_rate",
-           "GainRule", "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S", "CEILING_BANDWIDTH"]
+           "GainRule", "gain_range", "shared_setting", "fast_term", "reference_frequency",
+           "BANDWIDTH_FRACTION", "ERROR_SCALE_RAD", "RATE_SCALE_RAD_S", "CEILING_BANDWIDTH"]
 
 #: the names before 0.3 (one release): JointNonadaptiveGains, JointMsacGains, JointSliGains
-__getattr__ = renamed(__name__, {'JointNonadaptiveGains': 'JointNonadaptiveSettings', 'JointMsacGains': 'JointMsacSettings', 'JointSliGains': 'JointSliSettings'},
-                      'a law has settings, not only gains')
+__getattr__ = renamed(__name__, {"JointNonadaptiveGains": "JointNonadaptiveSettings",
+                                 "JointMsacGains": "JointMsacSettings",
+                                 "JointSliGains": "JointSliSettings"},
+                      "a law has settings, not only gains")
 
 #: the joint-space laws (``joint_gains`` names them so)
 JOINT_LAWS = ("nonadaptive", "msac", "sli")
@@ -121,16 +124,41 @@ class GainRule(DeclaredSettings):
         default=TORSION_DAMPING)
 
 
-def _gain(unit: str) -> Range:
+def gain_range(unit: str) -> Range:
+    """A gain's range, [0, 1e9] in ``unit`` (every per-joint and per-axis gain)."""
     return Range(0, 1e9, unit=unit)
 
 
 _NM_RAD, _NMS_RAD = "N·m/rad", "N·m·s/rad"
-#: ω_n, ξ and σ of MSAC's reference model and leakage, in joint or task space
-WN_RANGE = Range(0, 1e4, low_open=True, unit="rad/s")
-XI_RANGE = Range(0, 10, low_open=True)
-SIGMA_RANGE = Range(0, 1, high_open=True)
-GC_RANGE = Range(0, 1)
+#: the settings a robot's laws share, declared once: symbol, range, meaning, default
+_SHARED = {
+    "xi": ("ξ", Range(0, 10, low_open=True), "the reference model's damping",
+           presets.PAPER_REFERENCE_XI),
+    "sigma_p": ("σ_p", Range(0, 1, high_open=True), "K_Ip's leakage", presets.PAPER_SIGMA_P),
+    "sigma_d": ("σ_d", Range(0, 1, high_open=True), "K_Id's leakage", presets.PAPER_SIGMA_D),
+    "gc": ("G_c", Range(0, 1), "the fraction of G(q) compensated",
+           presets.GRAVITY_COMPENSATION),
+    "kn": ("K_n", gain_range(_NMS_RAD), "the null-space damping", 0.0),
+}
+
+
+def shared_setting(law: str, name: str):
+    """The field of ``name`` (``_SHARED``: ξ, σ_p, σ_d, G_c, K_n) of a robot's ``law``
+    (``"joint_msac"``, ``"task_nonadaptive"``, ...): its default the table's
+    ``<law>.<name>``."""
+    symbol, rng, doc, default = _SHARED[name]
+    return setting(f"{law}.{name}", symbol, rng, doc, default=default)
+
+
+def fast_term():
+    """K_v per joint, the fast term on the rotors' rates (every robot law has it)."""
+    return given("K_v", gain_range(_NMS_RAD), "the fast term (the rotors' rates)", per="joint")
+
+
+def reference_frequency():
+    """MSAC's ω_n, given (the rule sets it at the closed-loop bandwidth)."""
+    return given("ω_n", Range(0, 1e4, low_open=True, unit="rad/s"),
+                 "the reference model's natural frequency")
 
 
 @dataclass(frozen=True)
@@ -147,11 +175,10 @@ class JointNonadaptiveSettings(DeclaredSettings):
         How they were chosen (printed with a run).
     """
 
-    kp: tuple = given("K_p", _gain(_NM_RAD), "the joint stiffness", per="joint")
-    kd: tuple = given("K_d", _gain(_NMS_RAD), "the joint damping", per="joint")
-    kv: tuple = given("K_v", _gain(_NMS_RAD), "the fast term (the rotors' rates)", per="joint")
-    gc: float = setting("joint_nonadaptive.gc", "G_c", GC_RANGE,
-                        "the fraction of G(q) compensated", default=presets.GRAVITY_COMPENSATION)
+    kp: tuple = given("K_p", gain_range(_NM_RAD), "the joint stiffness", per="joint")
+    kd: tuple = given("K_d", gain_range(_NMS_RAD), "the joint damping", per="joint")
+    kv: tuple = fast_term()
+    gc: float = shared_setting("joint_nonadaptive", "gc")
     #: how the gains were chosen (printed with a run)
     rule: str = field(default="given", compare=False)
     law = "nonadaptive"
@@ -192,25 +219,21 @@ class JointMsacSettings(DeclaredSettings):
         How they were chosen.
     """
 
-    gamma_pp: tuple = given("Γ_pp", _gain("N·m/rad³"), "K_pe = Γ_pp e²", per="joint")
-    gamma_pi: tuple = given("Γ_pi", _gain("N·m/rad³"), "K̇_Ip = Γ_pi e² − σ_p K_Ip",
+    gamma_pp: tuple = given("Γ_pp", gain_range("N·m/rad³"), "K_pe = Γ_pp e²", per="joint")
+    gamma_pi: tuple = given("Γ_pi", gain_range("N·m/rad³"), "K̇_Ip = Γ_pi e² − σ_p K_Ip",
                             per="joint")
-    gamma_dp: tuple = given("Γ_dp", _gain("N·m·s³/rad³"), "K_de = Γ_dp ė²", per="joint")
-    gamma_di: tuple = given("Γ_di", _gain("N·m·s³/rad³"), "K̇_Id = Γ_di ė² − σ_d K_Id",
+    gamma_dp: tuple = given("Γ_dp", gain_range("N·m·s³/rad³"), "K_de = Γ_dp ė²", per="joint")
+    gamma_di: tuple = given("Γ_di", gain_range("N·m·s³/rad³"), "K̇_Id = Γ_di ė² − σ_d K_Id",
                             per="joint")
-    kv: tuple = given("K_v", _gain(_NMS_RAD), "the fast term (the rotors' rates)", per="joint")
-    wn: float = given("ω_n", WN_RANGE, "the reference model's natural frequency")
-    xi: float = setting("joint_msac.xi", "ξ", XI_RANGE, "the reference model's damping",
-                        default=presets.PAPER_REFERENCE_XI)
-    sigma_p: float = setting("joint_msac.sigma_p", "σ_p", SIGMA_RANGE, "K_Ip's leakage",
-                             default=presets.PAPER_SIGMA_P)
-    sigma_d: float = setting("joint_msac.sigma_d", "σ_d", SIGMA_RANGE, "K_Id's leakage",
-                             default=presets.PAPER_SIGMA_D)
-    gc: float = setting("joint_msac.gc", "G_c", GC_RANGE, "the fraction of G(q) compensated",
-                        default=presets.GRAVITY_COMPENSATION)
-    kp_max: tuple = given("K̄_p", _gain(_NM_RAD), "the ceiling of K_pe + K_Ip (none: the "
+    kv: tuple = fast_term()
+    wn: float = reference_frequency()
+    xi: float = shared_setting("joint_msac", "xi")
+    sigma_p: float = shared_setting("joint_msac", "sigma_p")
+    sigma_d: float = shared_setting("joint_msac", "sigma_d")
+    gc: float = shared_setting("joint_msac", "gc")
+    kp_max: tuple = given("K̄_p", gain_range(_NM_RAD), "the ceiling of K_pe + K_Ip (none: the "
                           "paper's law)", per="joint", optional=True)
-    kd_max: tuple = given("K̄_d", _gain(_NMS_RAD), "the ceiling of K_de + K_Id", per="joint",
+    kd_max: tuple = given("K̄_d", gain_range(_NMS_RAD), "the ceiling of K_de + K_Id", per="joint",
                           optional=True)
     form: ReferenceForm = ReferenceForm.SECOND_ORDER
     rule: str = field(default="given", compare=False)
@@ -245,9 +268,9 @@ class JointSliSettings(DeclaredSettings):
         How they were chosen.
     """
 
-    lam: tuple = given("Λ", _gain("1/s"), "the sliding surface's slope", per="joint")
-    kd: tuple = given("K_D", _gain(_NMS_RAD), "the sliding surface's damping", per="joint")
-    kv: tuple = given("K_v", _gain(_NMS_RAD), "the fast term (the rotors' rates)", per="joint")
+    lam: tuple = given("Λ", gain_range("1/s"), "the sliding surface's slope", per="joint")
+    kd: tuple = given("K_D", gain_range(_NMS_RAD), "the sliding surface's damping", per="joint")
+    kv: tuple = fast_term()
     gamma: float = setting("joint_sli.gamma", "γ", Range(0, 1e6), "the adaptation's rate",
                            default=1.0)
     prior: float = setting("joint_sli.prior", "θ̂(0)/θ", Range(0, 10), "θ̂(0) as a fraction "
@@ -298,13 +321,14 @@ def _lowest_resonance(model, q0) -> float:
 
 def joint_gains(model, law: str, q0) -> JointNonadaptiveSettings | JointMsacSettings:
     """Gains for ``model`` (a ``SpatialModel``) starting at ``q0``, by a stated rule: a
-    closed-loop bandwidth ω_c of ``GainRule.bandwidth_fraction`` (0.2) of the lowest joint resonance
-    ω_r (the plant linearized at rest in q0; 10 rad/s for a rigid model), per joint
+    closed-loop bandwidth ω_c of ``GainRule.bandwidth_fraction`` (0.2) of the lowest joint
+    resonance ω_r (the plant linearized at rest in q0; 10 rad/s for a rigid model), per joint
     K_p = J_i ω_c², K_d = 2 J_i ω_c, critically damped on the inertia the joint's motor
     moves below the resonance, J_i = M_ii(q0) + N² J_m (link and rotor together: on the
     Panda's wrist the rotor's is ten times the link's, and a rule on M_ii alone leaves
     joint 7 at a damping ratio of 0.25),
-    K_v = 2 ζ √(k N² J_m) with ζ = ``GainRule.torsion_damping`` (0.5; the rotor against its spring);
+    K_v = 2 ζ √(k N² J_m) with ζ = ``GainRule.torsion_damping`` (0.5; the rotor against its
+    spring);
     MSAC: Γ_pp = Γ_pi = K_p / e₀², Γ_dp = Γ_di = K_d / ė₀² (e₀ = 0.005 rad, ė₀ = 0.05 rad/s:
     at those errors its proportional gains are K_p and K_d), the reference model at
     ω_n = ω_c with the paper's ξ and σ in its ``feedforward`` form (the command's rate fed

@@ -65,7 +65,7 @@ class OperatingLimits(DeclaredSettings):
 LIMITS = tuple((d.name, d.unit, d.doc) for d in declared_settings(OperatingLimits))
 
 
-def _BOUND(unit: str) -> Range:
+def _bound(unit: str) -> Range:
     return Range(0, 1e12, low_open=True, unit=unit)
 
 
@@ -88,10 +88,10 @@ class DivergenceBounds(DeclaredSettings):
         |monitor| (the laws' K_e).
     """
 
-    max_rate: float = setting("limits.max_rate", "max_rate", _BOUND("rad/s"), "|q̇|, |q̇_m|")
-    max_torsion: float = setting("limits.max_torsion", "max_torsion", _BOUND("rad"),
+    max_rate: float = setting("limits.max_rate", "max_rate", _bound("rad/s"), "|q̇|, |q̇_m|")
+    max_torsion: float = setting("limits.max_torsion", "max_torsion", _bound("rad"),
                                  "|q_m − q|")
-    max_error: float = setting("divergence.max_error", "max_error", _BOUND("m"),
+    max_error: float = setting("divergence.max_error", "max_error", _bound("m"),
                                "the end effector's distance from the target", default=5.0)
-    max_gain: float = setting("limits.max_gain", "max_gain", _BOUND("1"),
+    max_gain: float = setting("limits.max_gain", "max_gain", _bound("1"),
                               "|monitor| (the laws' K_e)")

@@ -34,8 +34,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from ..deprecation import renamed
 from ..core.choices import Range
+from ..deprecation import renamed
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Composite, Law, LawExpressions, register
 from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
@@ -43,8 +43,8 @@ from .settings import DeclaredSettings, Tracks, declared_settings, preset, setti
 __all__ = ["MsacSettings", "MSAC", "MSAC_GAIN_STATE", "MSAC_SETTINGS"]
 
 #: the names before 0.3 (one release): MsacGains
-__getattr__ = renamed(__name__, {'MsacGains': 'MsacSettings'},
-                      'a law has settings, not only gains')
+__getattr__ = renamed(__name__, {"MsacGains": "MsacSettings"},
+                      "a law has settings, not only gains")
 
 #: the law state k_I: the non-zero entries of K_Ie, eq. (43)
 MSAC_GAIN_STATE = ("KIe11", "KIe22", "KIe13", "KIe24")

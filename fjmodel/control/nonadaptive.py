@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from ..deprecation import renamed
 from ..core.choices import Range
+from ..deprecation import renamed
 from .composite import GAIN_NAMES, GAIN_UNITS, tracking_error, transpose_jacobian_torque
 from .law import Composite, Law, LawExpressions, register
 from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
@@ -30,8 +30,8 @@ from .settings import DeclaredSettings, Tracks, declared_settings, preset, setti
 __all__ = ["NonadaptiveSettings", "NONADAPTIVE", "NONADAPTIVE_SETTINGS"]
 
 #: the names before 0.3 (one release): NonadaptiveGains
-__getattr__ = renamed(__name__, {'NonadaptiveGains': 'NonadaptiveSettings'},
-                      'a law has settings, not only gains')
+__getattr__ = renamed(__name__, {"NonadaptiveGains": "NonadaptiveSettings"},
+                      "a law has settings, not only gains")
 
 
 @dataclass(frozen=True)

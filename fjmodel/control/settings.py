@@ -32,9 +32,9 @@ from __future__ import annotations
 
 import dataclasses
 from contextlib import contextmanager
-from functools import lru_cache
 from dataclasses import dataclass
 from enum import Enum
+from functools import lru_cache
 
 import numpy as np
 
@@ -43,7 +43,8 @@ from . import presets
 
 __all__ = ["Setting", "setting", "given", "preset", "declared_settings", "set_defaults",
            "reset_defaults", "use_preset", "defaults_as", "checked_defaults", "DeclaredSettings", "Tracks",
-           "ReferenceForm", "ReferenceStart", "ReferenceSettings", "Tolerances", "TASK_SIGNAL",
+           "ReferenceForm", "ReferenceStart", "ReferenceSettings", "Tolerances", "tolerances",
+           "TASK_SIGNAL",
            "REFERENCE_SETTINGS"]
 
 _KEY = "fjmodel.setting"
@@ -393,3 +394,27 @@ class Tolerances(DeclaredSettings):
                                 "a sweep's relative tolerance", default=1e-7)
     sweep_atol: float = setting("sweep.atol", "atol", _TOLERANCE,
                                 "a sweep's absolute tolerance", default=1e-9)
+
+
+def tolerances(owner: str, rtol=None, atol=None, *, kind: str = "simulate",
+               table: dict | None = None, range_: Range = _TOLERANCE) -> tuple[float, float]:
+    """(rtol, atol): each the one given, else the defaults table's ``<kind>.rtol``,
+    ``<kind>.atol`` (``Tolerances``), checked against ``range_`` (one line naming
+    ``owner``).
+
+    Parameters
+    ----------
+    owner : str
+        What the error names (``simulate``, ``sweep``, ...).
+    rtol, atol : float, optional
+        Given tolerances (None: the table's).
+    kind : {"simulate", "sweep"}, optional
+        Whose defaults.
+    table : dict, optional
+        The defaults table (default the one in force; a sweep's own).
+    range_ : Range, optional
+        The allowed range (default (0, 0.1]).
+    """
+    table = presets.defaults if table is None else table
+    return tuple(range_.check(owner, name, table[f"{kind}.{name}"] if v is None else v)
+                 for name, v in (("rtol", rtol), ("atol", atol)))

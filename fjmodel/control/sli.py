@@ -43,12 +43,12 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ..deprecation import renamed
 from ..core.choices import Range
 from ..core.kinematics import Elbow, jacobian
 from ..core.params import ParameterLayout
 from ..core.regressor import base_parameters, base_structure, regressor_function, \
     standard_names
+from ..deprecation import renamed
 from .composite import fast_term
 from .law import Law, LawExpressions, register
 from .settings import DeclaredSettings, Tracks, declared_settings, preset, setting
@@ -57,8 +57,8 @@ __all__ = ["SliSettings", "SLI", "SLI_SETTINGS", "SLI_STATE", "SLI_BASE", "desir
            "singularity_margin"]
 
 #: the names before 0.3 (one release): SliGains
-__getattr__ = renamed(__name__, {'SliGains': 'SliSettings'},
-                      'a law has settings, not only gains')
+__getattr__ = renamed(__name__, {"SliGains": "SliSettings"},
+                      "a law has settings, not only gains")
 
 #: the base parameters θ̂ adapts (``base_structure(2, gravity=True).names``; a test checks)
 SLI_BASE = ("h_1", "Izz_1", "h_2", "Izz_2", "Jr_2")

@@ -35,27 +35,25 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..core.choices import vector
 from ..deprecation import renamed
-from ..core.choices import Range, vector
-from . import presets
-from .joint_space import (ERROR_SCALE_M, RATE_SCALE_M_S, GC_RANGE, SIGMA_RANGE, WN_RANGE, XI_RANGE, GainRule, JointLaw,
-                          _lowest_resonance, check_form, msac_adaptation, reference_rate)
-from .settings import DeclaredSettings, ReferenceForm, given, setting
+from .joint_space import (ERROR_SCALE_M, RATE_SCALE_M_S, GainRule, JointLaw,
+                          _lowest_resonance, check_form, fast_term, gain_range,
+                          msac_adaptation, reference_frequency, reference_rate,
+                          shared_setting)
+from .settings import DeclaredSettings, ReferenceForm, given
 
 __all__ = ["TASK_LAWS", "TaskNonadaptiveSettings", "TaskMsacSettings", "task_gains", "task_law",
            "task_law_at",
            "ERROR_SCALE_M", "RATE_SCALE_M_S"]
 
 #: the names before 0.3 (one release): TaskNonadaptiveGains, TaskMsacGains
-__getattr__ = renamed(__name__, {'TaskNonadaptiveGains': 'TaskNonadaptiveSettings', 'TaskMsacGains': 'TaskMsacSettings'},
-                      'a law has settings, not only gains')
+__getattr__ = renamed(__name__, {"TaskNonadaptiveGains": "TaskNonadaptiveSettings",
+                                 "TaskMsacGains": "TaskMsacSettings"},
+                      "a law has settings, not only gains")
 
 #: the task-space laws (``task_gains`` names them so)
 TASK_LAWS = ("nonadaptive", "msac")
-def _gain(unit: str) -> Range:
-    return Range(0, 1e9, unit=unit)
-
-
 def _check_frame(gains) -> None:
     if not isinstance(gains.frame, str) or not gains.frame:
         raise ValueError(f"{type(gains).__name__}.frame must name a frame of the robot; got "
@@ -82,15 +80,12 @@ class TaskNonadaptiveSettings(DeclaredSettings):
         How they were chosen.
     """
 
-    kp: tuple = given("K_p", _gain("N/m"), "the task stiffness", per="axis")
-    kd: tuple = given("K_d", _gain("N·s/m"), "the task damping", per="axis")
-    kv: tuple = given("K_v", _gain("N·m·s/rad"), "the fast term (the rotors' rates)",
-                      per="joint")
+    kp: tuple = given("K_p", gain_range("N/m"), "the task stiffness", per="axis")
+    kd: tuple = given("K_d", gain_range("N·s/m"), "the task damping", per="axis")
+    kv: tuple = fast_term()
     frame: str
-    kn: float = setting("task_nonadaptive.kn", "K_n", _gain("N·m·s/rad"),
-                        "the null-space damping", default=0.0)
-    gc: float = setting("task_nonadaptive.gc", "G_c", GC_RANGE,
-                        "the fraction of G(q) compensated", default=presets.GRAVITY_COMPENSATION)
+    kn: float = shared_setting("task_nonadaptive", "kn")
+    gc: float = shared_setting("task_nonadaptive", "gc")
     rule: str = field(default="given", compare=False)
     law = "nonadaptive"
     space = "task"
@@ -132,30 +127,24 @@ class TaskMsacSettings(DeclaredSettings):
         How they were chosen.
     """
 
-    gamma_pp: tuple = given("Γ_pp", _gain("N/m³"), "K_pe = Γ_pp e²", per="axis")
-    gamma_pi: tuple = given("Γ_pi", _gain("N/m³"), "K̇_Ip = Γ_pi e² − σ_p K_Ip", per="axis")
-    gamma_dp: tuple = given("Γ_dp", _gain("N·s³/m³"), "K_de = Γ_dp ė²", per="axis")
-    gamma_di: tuple = given("Γ_di", _gain("N·s³/m³"), "K̇_Id = Γ_di ė² − σ_d K_Id",
+    gamma_pp: tuple = given("Γ_pp", gain_range("N/m³"), "K_pe = Γ_pp e²", per="axis")
+    gamma_pi: tuple = given("Γ_pi", gain_range("N/m³"), "K̇_Ip = Γ_pi e² − σ_p K_Ip", per="axis")
+    gamma_dp: tuple = given("Γ_dp", gain_range("N·s³/m³"), "K_de = Γ_dp ė²", per="axis")
+    gamma_di: tuple = given("Γ_di", gain_range("N·s³/m³"), "K̇_Id = Γ_di ė² − σ_d K_Id",
                             per="axis")
-    kv: tuple = given("K_v", _gain("N·m·s/rad"), "the fast term (the rotors' rates)",
-                      per="joint")
+    kv: tuple = fast_term()
     frame: str
-    wn: float = given("ω_n", WN_RANGE, "the reference model's natural frequency")
-    xi: float = setting("task_msac.xi", "ξ", XI_RANGE, "the reference model's damping",
-                        default=presets.PAPER_REFERENCE_XI)
-    sigma_p: float = setting("task_msac.sigma_p", "σ_p", SIGMA_RANGE, "K_Ip's leakage",
-                             default=presets.PAPER_SIGMA_P)
-    sigma_d: float = setting("task_msac.sigma_d", "σ_d", SIGMA_RANGE, "K_Id's leakage",
-                             default=presets.PAPER_SIGMA_D)
-    kp_max: tuple = given("K̄_p", _gain("N/m"), "the ceiling of K_pe + K_Ip (none: the "
+    wn: float = reference_frequency()
+    xi: float = shared_setting("task_msac", "xi")
+    sigma_p: float = shared_setting("task_msac", "sigma_p")
+    sigma_d: float = shared_setting("task_msac", "sigma_d")
+    kp_max: tuple = given("K̄_p", gain_range("N/m"), "the ceiling of K_pe + K_Ip (none: the "
                           "paper's law)", per="axis", optional=True)
-    kd_max: tuple = given("K̄_d", _gain("N·s/m"), "the ceiling of K_de + K_Id", per="axis",
+    kd_max: tuple = given("K̄_d", gain_range("N·s/m"), "the ceiling of K_de + K_Id", per="axis",
                           optional=True)
     form: ReferenceForm = ReferenceForm.FEEDFORWARD
-    kn: float = setting("task_msac.kn", "K_n", _gain("N·m·s/rad"), "the null-space damping",
-                        default=0.0)
-    gc: float = setting("task_msac.gc", "G_c", GC_RANGE, "the fraction of G(q) compensated",
-                        default=presets.GRAVITY_COMPENSATION)
+    kn: float = shared_setting("task_msac", "kn")
+    gc: float = shared_setting("task_msac", "gc")
     rule: str = field(default="given", compare=False)
     law = "msac"
     space = "task"

@@ -280,7 +280,8 @@ def _frame_functions(robot, name, q, P, kin) -> dict:
 @lru_cache(maxsize=16)
 def _derive(kind: str, robot: Robot, coupling: str = "none") -> dict:
     """The model's Functions and terms: derived once per process (by the robot object),
-    and once per robot's contents on disk (``derived_cache``: the Panda's take 1 s)."""
+    and once per robot's contents on disk (``derived_cache``; the Panda's derivation time is
+    BENCHMARKS-spatial.md's, by ``make bench``)."""
     import pickle
     key = pickle.dumps((kind, coupling, robot), protocol=4)
     return disk_cached("spatial", key, lambda: _derive_now(kind, robot, coupling))

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control.closed_loop import closed_loop
-from ..control.settings import ReferenceSettings, Tolerances
+from ..control.settings import ReferenceSettings, tolerances
 from ..core.kinematics import Elbow
 from ..core.models import Model
 from .compiled import compiled_loop
@@ -88,9 +88,7 @@ class RunBatch:
         reference = reference or ReferenceSettings()
         self.path, self.law, self.elbow = path, settings.law, Elbow.parse(elbow)
         self.tracks, self.form = settings.tracks, reference.form
-        tol = Tolerances()
-        self.rtol = tol.rtol if rtol is None else rtol
-        self.atol = tol.atol if atol is None else atol
+        self.rtol, self.atol = tolerances("RunBatch", rtol, atol)
         self.bounds = DivergenceBounds() if bounds is None else bounds
         t_end = path.duration if t_end is None else float(t_end)
         _plan(model, path, self.law, t_end, dt_out, Integrator.COMPILED, 1e-3)

@@ -30,7 +30,7 @@ import numpy as np
 from ..control.joint_space import joint_gains
 from ..control.robot_laws import (law_initial_state, law_state_size, reference_size,
                                   reference_start, robot_law)
-from ..control.settings import Tolerances
+from ..control.settings import tolerances
 from ..core.choices import Range
 from ..core.mapping import mapped
 from .diverged import SimulationDiverged
@@ -193,9 +193,7 @@ def simulate_robot(model, trajectory: JointTrajectory, gains, *, dt_out: float =
                          f"waypoint; {model.robot.name} has {n} joints "
                          f"({', '.join(model.robot.joint_names)})")
     dt_out = _STEP.check("simulate_robot", "dt_out", dt_out)
-    tol = Tolerances()
-    rtol = _TOL.check("simulate_robot", "rtol", tol.rtol if rtol is None else rtol)
-    atol = _TOL.check("simulate_robot", "atol", tol.atol if atol is None else atol)
+    rtol, atol = tolerances("simulate_robot", rtol, atol, range_=_TOL)
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator {integrator!r}: allowed {', '.join(INTEGRATORS)}")
     from ..core.spatial import parameter_vector

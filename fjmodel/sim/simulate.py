@@ -35,7 +35,7 @@ from ..control.closed_loop import ClosedLoop, closed_loop
 from ..control.law import Law, LawSettings
 from ..control.limits import DivergenceBounds, OperatingLimits
 from ..control.reference import reference_initial_state
-from ..control.settings import ReferenceSettings, Tolerances
+from ..control.settings import ReferenceSettings, tolerances
 from ..core.choices import Choice, Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.mapping import mapped
@@ -68,7 +68,6 @@ MAX_SAMPLES = 5_000_000
 MAX_RK4_STEPS = 20_000_000
 MAX_SAMPLE_BYTES = 2 * 1024**3
 _STEP = Range(0, 10.0, low_open=True, unit="s")
-_TOL = Range(0, 0.1, low_open=True)
 _HORIZON = Range(0, 1e6, low_open=True, unit="s")
 
 
@@ -465,9 +464,7 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
     elbow = Elbow.parse(elbow)
     dt_out = _STEP.check("simulate", "dt_out", dt_out)
     rk4_step = _STEP.check("simulate", "rk4_step", rk4_step)
-    tol = Tolerances()
-    rtol = _TOL.check("simulate", "rtol", tol.rtol if rtol is None else rtol)
-    atol = _TOL.check("simulate", "atol", tol.atol if atol is None else atol)
+    rtol, atol = tolerances("simulate", rtol, atol)
     t_end = path.duration if t_end is None else _HORIZON.check("simulate", "t_end", t_end)
     _plan(model, path, law, t_end, dt_out, integrator, rk4_step)
     if check_path:

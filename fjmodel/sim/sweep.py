@@ -204,13 +204,12 @@ class SweepSpec:
             former_key("sweep", "vary.gains.*", "vary.settings.*")
             object.__setattr__(self, "vary", {("settings." + k[6:] if k.startswith("gains.")
                                                else k): v for k, v in self.vary.items()})
-        from ..control.settings import checked_defaults
+        from ..control.settings import checked_defaults, tolerances
         object.__setattr__(self, "defaults", {**_presets().defaults, **checked_defaults(
             self.defaults, "defaults")})
-        for name in ("rtol", "atol"):                # the table's: Tolerances.sweep_*
-            value = getattr(self, name)
-            object.__setattr__(self, name, Range(0, 0.1, low_open=True).check(
-                "sweep", name, self.defaults[f"sweep.{name}"] if value is None else value))
+        rtol, atol = tolerances("sweep", self.rtol, self.atol, kind="sweep", table=self.defaults)
+        object.__setattr__(self, "rtol", rtol)
+        object.__setattr__(self, "atol", atol)
         if isinstance(self.runs, bool) or not isinstance(self.runs, int) or \
                 not 1 <= self.runs <= 10_000_000:
             raise ValueError(f"runs = {self.runs!r}: allowed range [1, 1e7] (an integer)")
