@@ -251,7 +251,7 @@ class JointMsacSettings(DeclaredSettings):
 @dataclass(frozen=True)
 class JointSliSettings(DeclaredSettings):
     """Slotine–Li per joint: Λ [1/s], K_D [N·m·s/rad], K_v [N·m·s/rad]; the adaptation
-    Γ = diag(γ (|θ_j| + θ_min)²) (each base parameter adapting at a rate relative to its
+    ``Γ = diag(γ (|θ_j| + θ_min)²)`` (each base parameter adapting at a rate relative to its
     size); θ̂(0) = ``prior`` × the robot's base parameters.
 
     Parameters
