@@ -141,7 +141,9 @@ def run_harness(sim: Path, model: str, law: str, *, mode: str = "continuous",
     r = subprocess.run((wrapper or []) + args, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"fj_sim failed ({' '.join(args)}): {r.stderr}")
-    data = np.genfromtxt(out, delimiter=",", names=True)
-    cols = {name: np.asarray(data[name]) for name in data.dtype.names}
+    with open(out) as f:
+        names = f.readline().strip().split(",")
+        data = np.loadtxt(f, delimiter=",", ndmin=2)    # ~10x genfromtxt on these files
+    cols = {name: data[:, i].copy() for i, name in enumerate(names)}
     cols["stderr"] = r.stderr
     return cols

@@ -55,3 +55,25 @@ def check_cli_error(argv, message: str, code: int, capsys) -> None:
     err = capsys.readouterr().err
     assert message in err, err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def _shares_a_built_fixture(item) -> bool:
+    """True when ``item`` uses a fixture its own module builds once for several tests (a
+    module- or session-scoped fixture defined in the test module: a C build, a set of FMUs)."""
+    module = item.nodeid.split("::")[0]
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return False
+    return any(d.scope != "function" and d.baseid == module
+               for name in info.names_closure for d in info.name2fixturedefs.get(name, ()))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist's ``--dist loadgroup`` (make test): the tests of a module that
+    builds a fixture once for them run on one worker (so it is built once); every other
+    test is scheduled on its own, so the cores finish together rather than one waiting for
+    a long module."""
+    for item in items:
+        if _shares_a_built_fixture(item):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))

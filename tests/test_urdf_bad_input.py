@@ -132,33 +132,45 @@ def test_a_spatial_models_options_are_checked():
     assert m.frame_functions("tool0") is m.frame_functions("tool0")    # built once
 
 
+#: a robot's bodies and joints as one line, an expression of ``r`` (evaluated here and in a
+#: fresh process)
+_DESCRIBE = ("repr([(b.name, b.mass, tuple(b.com), np.asarray(b.inertia).tolist()) "
+             "for b in r.bodies] + [(j.name, np.asarray(j.origin).tolist(), tuple(j.axis)) "
+             "for j in r.joints])")
+
+
+def _described(robot) -> str:
+    return eval(_DESCRIBE, {"np": np, "r": robot})
+
+
 def test_a_cached_parse_is_the_parse(tmp_path, monkeypatch):
-    """The second load of a URDF reads its cached parse (no yourdfpy, no trimesh) and gives
-    the same robot; an edited file is parsed again."""
+    """The second load of a URDF reads its cached parse (no yourdfpy: a fresh process that
+    loads it imports no trimesh) and gives the same robot; an edited file is parsed again."""
     import shutil
     import subprocess
     import sys
 
+    import fjmodel as fj
+    from fjmodel.core import urdf as urdf_module
     from fjmodel.core.urdf import example_urdf
     monkeypatch.setenv("FJMODEL_CACHE", str(tmp_path / "cache"))
+    parses = []
+    parse = urdf_module._parse_with_yourdfpy
+    monkeypatch.setattr(urdf_module, "_parse_with_yourdfpy",
+                        lambda path: parses.append(path) or parse(path))
     urdf = tmp_path / "panda.urdf"
     shutil.copy(example_urdf("panda"), urdf)
+    locked = ("panda_finger_joint1", "panda_finger_joint2")
+    first = _described(fj.load_robot(urdf, locked=locked))
+    assert len(parses) == 1                                     # parsed, and cached
     code = ("import sys, numpy as np, fjmodel as fj\n"
-            f"r = fj.load_robot({str(urdf)!r}, locked=('panda_finger_joint1', "
-            "'panda_finger_joint2'))\n"
-            "print(repr([(b.name, b.mass, tuple(b.com), np.asarray(b.inertia).tolist()) "
-            "for b in r.bodies] + [(j.name, np.asarray(j.origin).tolist(), tuple(j.axis)) "
-            "for j in r.joints]))\n"
+            f"r = fj.load_robot({str(urdf)!r}, locked={locked!r})\n"
+            f"print({_DESCRIBE})\n"
             "print('trimesh' in sys.modules)")
-
-    def load():
-        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             check=True).stdout.splitlines()
-        return out[0], out[1] == "True"
-    first, parsed = load()
-    second, parsed_again = load()
-    assert first == second and parsed and not parsed_again
+    second, imported = subprocess.run([sys.executable, "-c", code], capture_output=True,
+                                      text=True, check=True).stdout.splitlines()
+    assert second == first and imported == "False"             # read back, not parsed
     urdf.write_text(urdf.read_text().replace('<mass value="4.970684"/>',
                                              '<mass value="5.0"/>', 1))
-    third, parsed_edit = load()
-    assert parsed_edit and third != first           # the edited file parsed, its mass read
+    third = _described(fj.load_robot(urdf, locked=locked))
+    assert len(parses) == 2 and third != first      # the edited file parsed, its mass read

@@ -39,7 +39,7 @@ def installed(tmp_path_factory):
     assert r.returncode == 0, r.stderr
     (wheel,) = (tmp / "dist").glob("fjmodel-*.whl")
     env_dir = tmp / "venv"
-    venv.create(env_dir, with_pip=True)
+    venv.create(env_dir, with_pip=False)   # no ensurepip (12 s): this pip installs into it
     py = env_dir / "bin" / "python"
     # the dependencies come from this environment's site-packages (no download); the
     # fjmodel under test is the wheel's, installed in the new venv's own site-packages
@@ -47,8 +47,8 @@ def installed(tmp_path_factory):
                            "['purelib'])"], capture_output=True, text=True).stdout.strip()
     deps = [p for p in sys.path if p.endswith("site-packages")]
     Path(site, "zz_dependencies.pth").write_text("\n".join(deps) + "\n")
-    r = subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-index",
-                        str(wheel)], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "-q",
+                        "--no-deps", "--no-index", str(wheel)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     work = tmp / "work"
     work.mkdir()

@@ -46,11 +46,13 @@ def _build(out: Path, substeps: int) -> Path:
     """The C loop: the kernels (CasADi's files with their one relaxation) and the API and
     main under the strict flags, -O2."""
     objects = []
-    for folder in ("controller", "plant"):
-        for src in sorted((out / folder).glob("*.c")):
-            extra = () if src.name == "fj_panda_linear_msac.c" else GENERATED
-            objects.append(compile_c("gcc", [*STRICT_C, *extra, "-O2", "-c", f"-I{src.parent}"],
-                                     [src], out / f"{src.stem}.o", libs=()))
+    # what the loop calls: the controller (its API and kernel) and the plant's RK4 step
+    for src in (out / "controller" / "fj_panda_linear_msac.c",
+                out / "controller" / "fj_panda_linear_msac_kernel.c",
+                out / "plant" / "fj_panda_linear_rk4_step.c"):
+        extra = () if src.name == "fj_panda_linear_msac.c" else GENERATED
+        objects.append(compile_c("gcc", [*STRICT_C, *extra, "-O2", "-c", f"-I{src.parent}"],
+                                 [src], out / f"{src.stem}.o", libs=()))
     objects.append(compile_c("gcc", [*STRICT_C, "-O2", "-c", f"-I{out / 'controller'}",
                                      f"-I{out / 'plant'}", f"-DPLANT_SUBSTEPS={substeps}",
                                      f"-DPRINT_EVERY={PRINT_EVERY}"],
