@@ -27,6 +27,7 @@ import numpy as np
 from fjmodel.control.law import Controller
 from fjmodel.control.reference import reference_initial_state
 from fjmodel.control.settings import Tracks
+from fjmodel.core.derived_cache import disk_cached, package_sources
 from fjmodel.core.models import Model, ModelKind
 from fjmodel.sim.metrics import corner_overshoots
 from fjmodel.sim.simulate import initial_state, simulate
@@ -119,6 +120,24 @@ def _python_run(config: ExportConfig, kind: ModelKind, settings, **options):
     return simulate(m, config.square, settings, config.reference, elbow=config.elbow, **options)
 
 
+def _python_path(config: ExportConfig, kind: ModelKind, settings, **options
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """(t, end effector x, y) of Python's run of the square. The twelve runs of a check
+    take seconds (tight cvodes among them), so they are kept in the derivation cache, keyed
+    by the configuration, the options, every source of fjmodel and the versions of CasADi,
+    NumPy and SciPy: a second check of the same export (the wheel's, a rerun) reads them."""
+    import pickle
+
+    import scipy
+
+    def run():
+        r = _python_run(config, kind, settings, **options)
+        return np.asarray(r.t, dtype=float), np.asarray(r.end_effector[:, :2], dtype=float)
+    key = pickle.dumps((config, kind, settings, sorted(options.items()), np.__version__,
+                        scipy.__version__))
+    return disk_cached("reference-run", key, run, code=package_sources())
+
+
 def _deviation(c_run: dict, t: np.ndarray, xy: np.ndarray) -> float:
     if c_run["t"].shape != t.shape or np.abs(c_run["t"] - t).max() > 1e-9:
         raise ValueError("the C and Python runs are not sampled at the same times")
@@ -142,14 +161,14 @@ def closed_loop_differences(c: CBuild, dt: float | None = None,
             cont = run_harness(c.sim, kind.value, law, steps=steps, every=every)
             samp = run_harness(c.sim, kind.value, law, mode="sampled", steps=sampled_steps,
                                every=sampled_every)
-            rk4 = _python_run(config, kind, settings, integrator="rk4", rk4_step=dt)
-            tight = _python_run(config, kind, settings, rtol=1e-10, atol=1e-12)
+            rk4 = _python_path(config, kind, settings, integrator="rk4", rk4_step=dt)
+            tight = _python_path(config, kind, settings, rtol=1e-10, atol=1e-12)
             xy_c = np.column_stack([cont["x"], cont["y"]])
             xy_s = np.column_stack([samp["x"], samp["y"]])
             out.append(LoopCheck(
                 kind.value, law,
-                vs_python_rk4_m=_deviation(cont, rk4.t, rk4.end_effector[:, :2]),
-                vs_cvodes_m=_deviation(cont, tight.t, tight.end_effector[:, :2]),
+                vs_python_rk4_m=_deviation(cont, *rk4),
+                vs_cvodes_m=_deviation(cont, *tight),
                 sampled_vs_continuous_m=float(np.hypot(*(xy_s - xy_c).T).max()),
                 overshoot_continuous_m=corner_overshoots(cont["t"], xy_c, path),
                 overshoot_sampled_m=corner_overshoots(cont["t"], xy_s, path)

@@ -57,15 +57,16 @@ def test_headers_document_every_port():
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
 def test_strict_build_without_warnings(cc):
     """-std=c99 -Wall -Wextra -Werror -pedantic (plus -Wno-unused-parameter for the
-    generated files): any warning fails the build; into an empty folder every time."""
+    generated files): any warning fails the build. The build is the shared one of the
+    other C tests: its folder is keyed by all it reads (the C, the Makefile and so its
+    flags, the compiler's version), and an object is there only if its compile passed
+    those flags, so a complete folder is the proof (one build per configuration)."""
     if shutil.which(cc) is None:
         pytest.skip(f"{cc} not installed (.ci/run installs it from Debian)")
-    out = fresh_build_dir()
-    c = build(f"strict-{cc}", cc=cc, directory=out)
+    c = build("c", cc=cc)
     for artefact in (c.static, c.shared, c.harness_library, c.sim, c.bench, c.api_test):
         assert artefact.exists()
-    assert len(list(out.glob("gen/*.o"))) >= len(registry())    # everything was compiled
-    shutil.rmtree(out)
+    assert len(list(c.directory.glob("gen/*.o"))) >= len(registry())    # all compiled
 
 
 def test_library_has_no_heap_no_io_no_mutable_globals(gcc_build):
@@ -204,7 +205,7 @@ def test_native_runner_equals_python_rk4(gcc_build):
 def fuzz_build():
     if shutil.which("clang") is None:
         pytest.skip("clang (with libFuzzer) not installed: .ci/run installs it from Debian")
-    return build("fuzz", cc="clang", directory=fresh_build_dir(), target="fuzz")
+    return build("fuzz", cc="clang", target="fuzz")      # content-keyed, as the others
 
 
 @pytest.mark.parametrize("target, runs", [("fuzz_controller", 60000), ("fuzz_square", 20000)])

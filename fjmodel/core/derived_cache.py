@@ -6,7 +6,9 @@ test worker, each example, each ``fjm`` command).
 ``files.cache_root()`` / derived when the same derivation was made before. The file is
 keyed by the digest of ``key``, of the CasADi version and of every source file of
 ``fjmodel.core`` (a change to the code that derives never reads an old result). The value
-(dicts, lists, tuples and dataclasses holding CasADi SX expressions and Functions) is
+(dicts, lists, tuples and dataclasses holding CasADi SX expressions and Functions, or
+plain arrays: the reference runs of ``fjm check-c``, keyed by every source of fjmodel,
+``package_sources``) is
 stored as its skeleton (pickled) and every SX and Function in one CasADi serializer, so
 the expressions keep their shared symbols: an SX built later from two of them (a Jacobian
 of a position in the joint angles) is the same as from the derivation itself. A value
@@ -26,7 +28,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-__all__ = ["disk_cached"]
+__all__ = ["disk_cached", "package_sources"]
 
 #: bump when the stored layout changes
 FORMAT = 1
@@ -99,12 +101,28 @@ def _sources() -> bytes:
     return h.hexdigest().encode()
 
 
+#: the fjmodel package: a file in it is keyed by its path inside it, so a checkout and an
+#: installed wheel of the same sources share their entries
+_PACKAGE = Path(__file__).resolve().parents[1]
+
+
 @lru_cache(maxsize=64)
 def _files(paths: tuple) -> bytes:
     h = hashlib.sha256()
-    for f in sorted(set(paths)):
-        h.update(str(f).encode() + b"\0" + Path(f).read_bytes())
+    for f in sorted({Path(p).resolve() for p in paths}):
+        try:
+            name = f.relative_to(_PACKAGE).as_posix()
+        except ValueError:
+            name = str(f)
+        h.update(name.encode() + b"\0" + f.read_bytes())
     return h.hexdigest().encode()
+
+
+def package_sources() -> tuple:
+    """Every source file of the fjmodel package (the ``code`` of a value that runs any of
+    it: a simulation)."""
+    return tuple(sorted(str(f) for f in _PACKAGE.rglob("*.py")
+                        if "__pycache__" not in f.parts))
 
 
 def _dump(value) -> bytes:

@@ -144,8 +144,12 @@ _CASES = (
 
 
 def _rel(a, b) -> float:
-    scale = np.max(np.abs(b))
-    return float(np.max(np.abs(a - b)) / scale) if scale > 0 else float(np.max(np.abs(a)))
+    """The largest over the samples (rows) of ||a - b||_inf / ||b||_inf (||a||_inf where
+    b is zero)."""
+    scale = np.abs(b).max(axis=1)
+    diff = np.abs(a - b).max(axis=1)
+    return float(np.where(scale > 0, diff / np.where(scale > 0, scale, 1.0),
+                          np.abs(a).max(axis=1)).max())
 
 
 def compare_models(n_samples: int = 1000, seed: int = 0) -> list[Row]:
@@ -162,14 +166,19 @@ def compare_models(n_samples: int = 1000, seed: int = 0) -> list[Row]:
                           rng.uniform(-50, 50, 2)))
         batch = _derived(symbolic, *(np.array([d[k] for d in draws]) for k in (1, 2)),
                          np.array([d[0].pack() for d in draws]))
+        values: dict[str, tuple[list, list, list]] = {}
         for (params, x, tau), derived in zip(draws, batch):
             printed = case.printed(x, tau, params)
             amended = case.amended(x, tau, params) if case.amended else printed
             for key, value in derived.items():
-                s = stats.setdefault(key, [0.0, 0.0, 0.0])
-                s[0] = max(s[0], float(np.max(np.abs(value - printed[key]))))
-                s[1] = max(s[1], _rel(value, printed[key]))
-                s[2] = max(s[2], _rel(value, amended[key]))
+                v = values.setdefault(key, ([], [], []))
+                v[0].append(value)
+                v[1].append(printed[key])
+                v[2].append(amended[key])
+        for key, (derived_, printed_, amended_) in values.items():
+            d, p, a = (np.array(v, dtype=float).reshape(n_samples, -1)
+                       for v in (derived_, printed_, amended_))
+            stats[key] = [float(np.abs(d - p).max()), _rel(d, p), _rel(d, a)]
         for key, (abs_, rel, residual) in stats.items():
             if rel <= TOLERANCE:
                 verdict, why = "agree", ""
