@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fjmodel import NonadaptiveSettings, build_model, paper_parameters
-from fjmodel.codegen.build import build, fresh_build_dir, run_harness
+from fjmodel.codegen.build import build, run_harness
 from fjmodel.codegen.check import (CVODES_TOLERANCE, KERNEL_TOLERANCE, RK4_TOLERANCE,
                                    api_contract, api_expected_torques,
                                    closed_loop_differences, kernel_differences)
