@@ -168,6 +168,28 @@ def test_an_unwritable_cache_falls_back_naming_it(fresh_compiled, monkeypatch, t
         _short_run("compiled")
 
 
+def test_a_warm_process_finds_its_loop_without_generating_its_c(fresh_compiled, monkeypatch,
+                                                                tmp_path):
+    """An index beside a compiled loop (keyed by the Functions themselves) names its
+    library, so a later process loads it without generating the C that keys the library;
+    an index naming no library sends it back to the C, and the same library."""
+    monkeypatch.setenv("FJMODEL_CACHE", str(tmp_path))
+    first = _short_run("compiled")
+    (index,) = (tmp_path / "compiled").glob("*.index")
+    generate = fresh_compiled._kernel_source
+    calls = []
+    monkeypatch.setattr(fresh_compiled, "_kernel_source",
+                        lambda *functions: calls.append(1) or generate(*functions))
+    fresh_compiled.compiled_loop.cache_clear()
+    np.testing.assert_array_equal(_short_run("compiled").x, first.x)
+    assert calls == []                                        # found by the index
+    index.write_text("gone.so")
+    fresh_compiled.compiled_loop.cache_clear()
+    np.testing.assert_array_equal(_short_run("compiled").x, first.x)
+    assert calls == [1] and index.read_text().endswith(".so") and index.read_text() != "gone.so"
+    assert len(list((tmp_path / "compiled").glob("*.so"))) == 1         # not built again
+
+
 def test_the_monitor_was_called_gains():
     """SimResult.monitor (the law's reported signals); .gains still reads it, with a
     DeprecationWarning, for one release."""

@@ -225,10 +225,37 @@ def compiled_loop(cl: ClosedLoop) -> CompiledLoop | None:
     lay = cl.layout
     sizes = {"FJ_ODE": "fj_loop_ode", "FJ_OUTPUTS": "fj_loop_outputs", "FJ_NX": lay.size,
              "FJ_NC": lay.n_segment, "FJ_NTAU": lay.n_links, "FJ_NMON": len(lay.law.monitor)}
-    source = _kernel_source((cl.ode, "fj_loop_ode"), (cl.outputs, "fj_loop_outputs"))
-    library = _library(cc, cl.name, source, sizes)
+    library = _indexed_library(cc, cl.name, ((cl.ode, "fj_loop_ode"),
+                                             (cl.outputs, "fj_loop_outputs")), sizes)
     return library and CompiledLoop(library, lay.size, lay.n_segment, lay.n_links,
                                     len(lay.law.monitor))
+
+
+def _indexed_library(cc: str, name: str, functions: tuple, sizes: dict) -> Path | None:
+    """``_library`` of the Functions' generated C, found without generating it when an
+    earlier process did: an index file, keyed by the Functions' serialization, the CasADi
+    version, the integrator's source, the compiler and the sizes, names the library (the
+    C's generation took ~40 ms of every ``fjm simulate``)."""
+    h = hashlib.sha256()
+    for f, fname in functions:
+        h.update(f.serialize().encode() + b"\0" + fname.encode() + b"\0")
+    h.update("\n".join([ca.__version__, _SOURCE.read_text(), _version(cc),
+                        repr(sorted(sizes.items()))]).encode())
+    index = cache_dir() / f"{name}-{h.hexdigest()[:24]}.index"
+    try:
+        library = cache_dir() / index.read_text(encoding="utf-8").strip()
+        if library.is_file():
+            return library
+    except OSError:
+        pass
+    library = _library(cc, name, _kernel_source(*functions), sizes)
+    if library is not None:
+        try:
+            from ..files import write_text
+            write_text(index, library.name)
+        except OSError:
+            pass                          # an unwritable index costs time, never a result
+    return library
 
 
 def _library(cc: str, name: str, source: str, sizes: dict) -> Path | None:
@@ -266,5 +293,5 @@ def compiled_ode(ode: ca.Function, name: str, nc: int) -> CompiledLoop | None:
         return _unavailable("no C compiler found (gcc, cc, clang or $CC)")
     nx = ode.numel_in(0)
     sizes = {"FJ_ODE": "fj_loop_ode", "FJ_NX": nx, "FJ_NC": nc, "FJ_NTAU": 0, "FJ_NMON": 0}
-    library = _library(cc, name, _kernel_source((ode, "fj_loop_ode")), sizes)
+    library = _indexed_library(cc, name, ((ode, "fj_loop_ode"),), sizes)
     return library and CompiledLoop(library, nx, nc, 0, 0)
