@@ -37,7 +37,7 @@ import numpy as np
 from ..core.choices import Choice
 from ..core.kinematics import kinematics_functions
 from ..core.linearization import Linearization
-from ..core.mapping import mapped
+from ..core.mapping import evaluate_columns, mapped
 from ..core.models import Model, SymbolicModel
 from .composite import (GAIN_NAMES, controller_symbols, saturated, tracking_error,
                         transpose_jacobian_torque)
@@ -154,7 +154,7 @@ def _batched_abscissa(model: Model, X: np.ndarray, T: np.ndarray, KE: np.ndarray
     """max Re λ(A) for each column of (X, T, KE), fixed gains w = [K_v, K_n, G_c]."""
     n = X.shape[1]
     f = frozen_gain_jacobians(model.symbolic)
-    A = np.asarray(mapped(f, n)(X, T, KE, w, np.tile(model.p[:, None], (1, n)))[0])
+    A = evaluate_columns(f, n, X, T, KE, w, model.p)[0]
     nx = X.shape[0]
     stack = A.reshape(nx, n, nx).transpose(1, 0, 2)        # (n, nx, nx): columns side by side
     return np.linalg.eigvals(stack).real.max(axis=1)

@@ -32,7 +32,7 @@ from ..control.robot_laws import (law_initial_state, law_state_size, reference_s
                                   reference_start, robot_law)
 from ..control.settings import tolerances
 from ..core.choices import Range
-from ..core.mapping import mapped
+from ..core.mapping import evaluate_columns, mapped
 from .diverged import SimulationDiverged
 from .joint_moves import JointTrajectory, SampledJointTrajectory, segment_command
 
@@ -241,7 +241,7 @@ def _run(model, gains, trajectory, t, X, C) -> RobotRun:
     evaluated on all of them at once."""
     _, out, _ = _loop(model, gains)
     nx, nr = model.state.size, reference_size(model, gains)
-    tau, qd = (np.asarray(v).T for v in mapped(out, len(t))(X.T, t[None, :], C.T))
+    tau, qd = (v.T for v in evaluate_columns(out, len(t), X.T, t[None, :], C.T))
     return RobotRun(t, X[:, :nx], tau, qd, X[:, nx:nx + nr], X[:, nx + nr:], gains,
                     trajectory, model)
 

@@ -38,7 +38,7 @@ from ..control.reference import reference_initial_state
 from ..control.settings import ReferenceSettings, tolerances
 from ..core.choices import Choice, Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
-from ..core.mapping import mapped
+from ..core.mapping import evaluate_columns
 from ..core.models import Model
 from .compiled import compiled_loop, unavailable_reason
 from .step_rule import run_step
@@ -573,9 +573,8 @@ def _assemble(cl: ClosedLoop, path: Trajectory, t, X, P, info: dict, loop=None) 
     if loop is not None:
         tau, monitor, y_p, target = loop.outputs(X, S, C, P)
     else:
-        out = mapped(cl.outputs, len(t))(X.T, S[None, :], C.T,
-                                          np.tile(P[:, None], (1, len(t))))
-        tau, monitor, y_p, target = (np.asarray(o).T for o in out)
+        out = evaluate_columns(cl.outputs, len(t), X.T, S[None, :], C.T, P)
+        tau, monitor, y_p, target = (o.T for o in out)
     lay = cl.layout
     return SimResult(t=t, x=X[:, lay.plant], tau=tau, monitor=monitor.reshape(len(t), -1),
                      reference=X[:, lay.reference], desired=desired,

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.choices import Choice
+from ..core.mapping import evaluate_columns
 from ..core.models import build_model
 from ..core.params import ArmParameters, paper_parameters
 from ..sim.plots import save_figure
@@ -39,6 +40,19 @@ def _pyplot():
     return plt
 
 
+def _on_columns(model, name: str, *columns: np.ndarray) -> np.ndarray:
+    """The model's Function ``name`` at every column of ``columns`` (each n_links × N), the
+    model's parameters last: one evaluation, not N (its output, n_links × N)."""
+    return evaluate_columns(model.functions[name], columns[0].shape[1], *columns, model.p)[0]
+
+
+def _first_joint_torque(model, torsions: np.ndarray) -> np.ndarray:
+    """k(q, q_m)(q_m − q) of joint 1 at q = 0, q_m = (torsion, 0), each torsion."""
+    zeros = np.zeros((2, len(torsions)))
+    qm = np.vstack([torsions, np.zeros_like(torsions)])
+    return _on_columns(model, "stiffness_torque", zeros, qm)[0]
+
+
 def stiffness_figure(path: Path, params: ArmParameters | None = None) -> Path:
     """Fig. 4: joint torque against torsion; and, near zero torsion, its departure from
     Spong's linear spring (the soft-windup saddle of eq. 13 plus the cubic term)."""
@@ -49,14 +63,13 @@ def stiffness_figure(path: Path, params: ArmParameters | None = None) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     k = params.joints[0].stiffness
     delta = np.linspace(-1.0, 1.0, 801)
-    tk = np.array([nonlinear.stiffness_torque([0, 0], [d, 0])[0] for d in delta])
-    tl = np.array([linear.stiffness_torque([0, 0], [d, 0])[0] for d in delta])
+    tk = _first_joint_torque(nonlinear, delta)
+    tl = _first_joint_torque(linear, delta)
     axes[0].plot(delta, tk, label="nonlinear, eq. (18)")
     axes[0].plot(delta, tl, "--", label=f"linear, k = {k:g} N·m/rad")
     axes[0].set_ylabel("joint torque [N·m]")
     small = np.linspace(-0.08, 0.08, 801)
-    diff = [nonlinear.stiffness_torque([0, 0], [d, 0])[0]
-            - linear.stiffness_torque([0, 0], [d, 0])[0] for d in small]
+    diff = _first_joint_torque(nonlinear, small) - _first_joint_torque(linear, small)
     axes[1].plot(small, diff, label="nonlinear − linear")
     axes[1].set_ylabel("torque difference [N·m]")
     for ax in axes:
@@ -77,7 +90,7 @@ def friction_figure(path: Path, params: ArmParameters | None = None) -> Path:
     params = params or paper_parameters()
     model = build_model("nonlinear", params)
     v = np.linspace(-0.1, 0.1, 1601)
-    f = [model.friction([w, 0])[0] for w in v]
+    f = _on_columns(model, "friction", np.vstack([v, np.zeros_like(v)]))[0]
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(v, f)
     ax.set_xlabel(r"link velocity $\dot{q}$ [rad/s]")
