@@ -26,8 +26,8 @@ demo: setup
 	$(BIN)/fjm reproduce --out reproduction
 
 # The tests, the docstring examples of the public API, and the examples/ scripts, on every
-# core (pytest-xdist: the tests of a module that builds a fixture once for them share a
-# worker, every other test is scheduled on its own; tests/conftest.py groups them).
+# core (pytest-xdist: a module's tests share a worker, but for its slow tests that share
+# no fixture built once for the module, each scheduled alone; tests/conftest.py).
 # TESTFLAGS adds pytest options: make test TESTFLAGS="--durations=10". Bytecode is written
 # even where PYTHONDONTWRITEBYTECODE is set: the tests start about a hundred Python
 # processes, and each would otherwise compile fjmodel from its sources again.

@@ -70,10 +70,10 @@ def _shares_a_built_fixture(item) -> bool:
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
-    """Under pytest-xdist's ``--dist loadgroup`` (make test): the tests of a module that
-    builds a fixture once for them run on one worker (so it is built once); every other
-    test is scheduled on its own, so the cores finish together rather than one waiting for
-    a long module."""
+    """Under pytest-xdist's ``--dist loadgroup`` (make test): a module's tests run on one
+    worker (what they build or cache in the process is built once), except its slow tests
+    that share no fixture built once for the module: each of those is scheduled on its own,
+    so the cores finish together rather than one waiting for a long module."""
     for item in items:
-        if _shares_a_built_fixture(item):
+        if item.get_closest_marker("slow") is None or _shares_a_built_fixture(item):
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))

@@ -91,3 +91,36 @@ def test_the_paths_own_polynomials_and_union_are_numpys_bit_for_bit():
     b = np.r_[a[:7], 2.5, 2.5]
     assert np.array_equal(_union(a, b), np.union1d(a, b))
     assert _union(np.zeros(0), []).size == 0
+
+
+@pytest.mark.parametrize("segments, message", [
+    ([((0.0, 1.0), ((0.0, 0.0), (1.0, 0.0))), ((1.5, 2.0), ((1.0, 0.0), (0.0, 1.0)))],
+     "path 'p': segment 1 starts at 1.5 s, segment 0 ends at 1 s; segments must be "
+     "contiguous"),
+    ([((0.0, 1.0), ((0.0, 0.0), (1.0, 0.0))), ((1.0, 2.0), ((1.0, 0.25), (0.0, 1.0)))],
+     "path 'p': the position jumps by 0.25 m at t = 1 s (segment 1); a path must be "
+     "continuous"),
+    ([((0.0, 1.0), ((0.0, 0.0), (0.0, 0.0), (2.0, 0.0))), ((1.0, 2.0), ((2.0, 0.0),)),
+      ((2.0, 3.0), ((2.0, 1.0),))],
+     "path 'p': the position jumps by 1 m at t = 2 s (segment 2)"),
+    ([((0.0, 1.0), ((0.0, 0.0), (2000.0, 0.0))), ((1.0, 2.0), ((2000.0, 0.0),))],
+     "path 'p'.position = 2000 is out of range; allowed range [-1000, 1000] m"),
+    ([((0.5, 1.0), ((0.0, 0.0),))], "path 'p' must start at t = 0; starts at 0.5 s"),
+])
+def test_a_path_is_contiguous_continuous_and_in_range(segments, message):
+    """Checked over all segments at once (a square of 10,000 laps is 40,000 of them), each
+    error naming the first offending segment."""
+    from fjmodel.sim.trajectory import Segment, Trajectory
+    with pytest.raises(ValueError) as err:
+        Trajectory(tuple(Segment(t0, t1, c) for (t0, t1), c in segments), name="p")
+    assert str(err.value).startswith(message), str(err.value)
+
+
+def test_a_long_square_is_its_laps():
+    """square(repetitions=n) is n laps of the same four sides, at the accumulated times."""
+    p = square(repetitions=3)
+    assert len(p.segments) == 12 and p.duration == 180.0
+    for k, s in enumerate(p.segments):
+        assert s.coefficients == p.segments[k % 4].coefficients
+        assert s.t0 == p.segments[k - 1].t1 if k else s.t0 == 0.0
+    np.testing.assert_allclose(p.command(150.0), square().command(30.0))

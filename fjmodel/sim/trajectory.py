@@ -89,6 +89,14 @@ class Segment:
         """Constant velocity: p0 + v (t − t0)."""
         return cls(t0, t1, (tuple(p0), tuple(v)))
 
+    def _moved(self, t0: float, t1: float) -> "Segment":
+        """This segment's polynomial over [t0, t1), checked times given (a square of
+        10,000 laps repeats its four sides: their coefficients are not checked again)."""
+        out = object.__new__(Segment)
+        for name, value in (("t0", t0), ("t1", t1), ("coefficients", self.coefficients)):
+            object.__setattr__(out, name, value)
+        return out
+
     @property
     def degree(self) -> int:
         return len(self.coefficients) - 1
@@ -177,17 +185,34 @@ class Trajectory:
             raise ValueError(f"path '{self.name}': expected at least one Segment")
         if segs[0].t0 != 0.0:
             raise ValueError(f"path '{self.name}' must start at t = 0; starts at {segs[0].t0:g} s")
-        for k, (a, b) in enumerate(zip(segs[:-1], segs[1:])):
-            if abs(b.t0 - a.t1) > 1e-9 * max(1.0, a.t1):
-                raise ValueError(f"path '{self.name}': segment {k + 1} starts at {b.t0:g} s, "
-                                 f"segment {k} ends at {a.t1:g} s; segments must be contiguous")
-            jump = float(np.hypot(*(b.p0 - a.end)))
-            if jump > 1e-9 * max(1.0, float(np.abs(a.end).max())):
-                raise ValueError(f"path '{self.name}': the position jumps by {jump:.3g} m at "
-                                 f"t = {b.t0:g} s (segment {k + 1}); a path must be continuous")
-        for s in segs:
-            for v in np.asarray(s.coefficients[0]):
-                _COORD.check(f"path '{self.name}'", "position", v)
+        # every segment at once (the same arithmetic as one by one: Segment.end's Horner
+        # steps, the zero coefficients of a lower degree adding exact zeros)
+        t0, t1 = (np.array([getattr(s, f) for s in segs]) for f in ("t0", "t1"))
+        degree = max(s.degree for s in segs)
+        a = np.zeros((len(segs), degree + 1, 2))
+        for k, s in enumerate(segs):
+            a[k, :s.degree + 1] = s._a
+        d = (t1 - t0)[:, None]
+        end = a[:, -1] + d * 0
+        for i in range(2, degree + 2):
+            end = a[:, -i] + end * d
+        apart = np.abs(t0[1:] - t1[:-1]) > 1e-9 * np.maximum(1.0, t1[:-1])
+        jump = np.hypot(*(a[1:, 0] - end[:-1]).T)
+        jumps = jump > 1e-9 * np.maximum(1.0, np.abs(end[:-1]).max(axis=1))
+        if apart.any() or jumps.any():
+            k = int(np.argmax(apart | jumps))
+            if apart[k]:
+                raise ValueError(f"path '{self.name}': segment {k + 1} starts at "
+                                 f"{segs[k + 1].t0:g} s, segment {k} ends at {segs[k].t1:g} s; "
+                                 "segments must be contiguous")
+            raise ValueError(f"path '{self.name}': the position jumps by {jump[k]:.3g} m at "
+                             f"t = {segs[k + 1].t0:g} s (segment {k + 1}); a path must be "
+                             "continuous")
+        p0 = a[:, 0]
+        outside = ~(((p0 > _COORD.low) if _COORD.low_open else (p0 >= _COORD.low)) &
+                    ((p0 < _COORD.high) if _COORD.high_open else (p0 <= _COORD.high)))
+        if outside.any():
+            _COORD.check(f"path '{self.name}'", "position", p0[outside][0])
         object.__setattr__(self, "segments", segs)
 
     @property
@@ -500,12 +525,14 @@ def square(side: float = PAPER_SQUARE_SIDE, time_per_side: float = PAPER_TIME_PE
     h = side / 2
     cx, cy = _point("center", center)
     corners = [(cx + h, cy - h), (cx + h, cy + h), (cx - h, cy + h), (cx - h, cy - h)]
-    segs, t = [], 0.0
-    for _ in range(repetitions):
-        for k in range(4):
-            a, b = np.asarray(corners[k]), np.asarray(corners[(k + 1) % 4])
-            segs.append(Segment.linear(t, t + time_per_side, a, (b - a) / time_per_side))
-            t += time_per_side
+    sides = [Segment.linear(0.0, time_per_side, np.asarray(corners[k]),
+                            (np.asarray(corners[(k + 1) % 4]) - corners[k]) / time_per_side)
+             for k in range(4)]
+    times = [0.0]
+    for _ in range(4 * repetitions):
+        times.append(times[-1] + time_per_side)
+    _TIME.check("Segment", "t1", times[-1])
+    segs = [sides[k % 4]._moved(times[k], times[k + 1]) for k in range(4 * repetitions)]
     return Trajectory(tuple(segs), name=f"square {side:g} m x{repetitions}")
 
 
