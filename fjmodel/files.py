@@ -69,8 +69,8 @@ def replacing(path: Path):
 def cache_root() -> Path:
     """Where fjmodel keeps what it computes once per machine (compiled closed loops,
     derived models, ``fjm check-c``'s reference runs, simplified equations, parsed URDFs):
-    ``FJMODEL_CACHE``, else
-    ~/.cache/fjmodel; each entry keyed by what made it, so a stale one is never read.
+    ``FJMODEL_CACHE``, else ~/.cache/fjmodel; each entry keyed by what made it, so a stale
+    one is never read.
 
     Returns
     -------
