@@ -90,12 +90,14 @@ c-report: setup
 # Measures fjmodel against numpy + scipy and CasADi from Python; writes BENCHMARKS.md,
 # BENCHMARKS-spatial.md (beside Pinocchio), BENCHMARKS-loops.md and BENCHMARKS-robot.md (the
 # Panda's closed loop beside scipy + Pinocchio)
-# (a few minutes; not part of make test).
+# (a few minutes; not part of make test). Bytecode is written, as a user's install has it:
+# the process start it times would otherwise include compiling fjmodel.
+BENCH_ENV := env -u PYTHONDONTWRITEBYTECODE
 bench: setup
-	$(BIN)/python -m bench.run
-	$(BIN)/python -m bench.spatial
-	$(BIN)/python -m bench.loops
-	$(BIN)/python -m bench.robot_loop
+	$(BENCH_ENV) $(BIN)/python -m bench.run
+	$(BENCH_ENV) $(BIN)/python -m bench.spatial
+	$(BENCH_ENV) $(BIN)/python -m bench.loops
+	$(BENCH_ENV) $(BIN)/python -m bench.robot_loop
 
 clean:
 	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache docs/api

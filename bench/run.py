@@ -284,33 +284,40 @@ def _timed_sweep(spec, client) -> tuple[float, object]:
 
 
 def _per_run_budget(runs: int = 200) -> dict:
-    """One process, one core: ms per run of the sweep's batched path (``run_batch``) and
-    of its compiled integration and compiled outputs alone, at the same draws."""
-    from fjmodel.sim.batch import Draw
-    from fjmodel.sim.sweep import _apply, _draw, _runner, run_batch
-    from fjmodel.sim.simulate import closed_loop_initial_state
+    """One process, one core: ms per run of the sweep's batched path (``run_batch``), and
+    of its compiled integration and compiled outputs timed inside the same runs (the
+    compiled loop's two calls wrapped by a timer), so the three come from one stretch of
+    the machine's time: the rest is Python."""
+    from fjmodel.sim import compiled
+    from fjmodel.sim.sweep import run_batch
     spec = _sweep_spec("msac", runs)
     run_batch(spec, 0, 25)                                  # warm: derive, compile, load
-    t0 = time.perf_counter()
-    for b in range(runs // 25):
-        run_batch(spec, b, 25)
-    total = (time.perf_counter() - t0) / runs
-    rb = _runner(spec)
-    integrate = outputs = 0.0
-    for k in range(runs):
-        params, gains, reference = _apply(spec, _draw(spec, k))
-        d = Draw(fj.build_model("linear", params), gains, reference)
-        P = np.concatenate([d.model.p, gains.pack(), reference.pack()])
-        X0 = closed_loop_initial_state(d.model, rb.path, gains, reference, rb.elbow)
+    spent = {"integrate": 0.0, "outputs": 0.0}
+    original = {name: getattr(compiled.CompiledLoop, name) for name in spent}
+
+    def timed(name):
+        call = original[name]
+
+        def wrapper(self, *args, **kwargs):
+            t = time.perf_counter()
+            try:
+                return call(self, *args, **kwargs)
+            finally:
+                spent[name] += time.perf_counter() - t
+        return wrapper
+    for name in spent:
+        setattr(compiled.CompiledLoop, name, timed(name))
+    try:
         t0 = time.perf_counter()
-        _, X, _, _ = rb.loop.integrate(X0, rb.rows, P, rb.t_new, spec.rtol, spec.atol)
-        t1 = time.perf_counter()
-        rb.loop.outputs(np.vstack([X0, X]), rb.S, rb.C, P)
-        t2 = time.perf_counter()
-        integrate, outputs = integrate + t1 - t0, outputs + t2 - t1
-    return {"total_ms": total * 1e3, "integrate_ms": integrate / runs * 1e3,
-            "outputs_ms": outputs / runs * 1e3,
-            "python_ms": (total - (integrate + outputs) / runs) * 1e3}
+        for b in range(runs // 25):
+            run_batch(spec, b, 25)
+        total = (time.perf_counter() - t0) / runs
+    finally:
+        for name, call in original.items():
+            setattr(compiled.CompiledLoop, name, call)
+    integrate, outputs = spent["integrate"] / runs, spent["outputs"] / runs
+    return {"total_ms": total * 1e3, "integrate_ms": integrate * 1e3,
+            "outputs_ms": outputs * 1e3, "python_ms": (total - integrate - outputs) * 1e3}
 
 
 def budget_line(b: dict) -> str:
