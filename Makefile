@@ -26,12 +26,13 @@ demo: setup
 	$(BIN)/fjm reproduce --out reproduction
 
 # The tests, the docstring examples of the public API, and the examples/ scripts, on every
-# core (pytest-xdist: a module's tests share a worker, but for its slow tests that share
-# no fixture built once for the module, each scheduled alone; tests/conftest.py).
+# core (pytest-xdist; a module's tests share a worker, so its fixtures and in-process
+# caches are built once: back to back, --dist loadgroup with each slow test scheduled alone
+# took 331 s and 615 s of CPU, this 322 s and 584 s).
 # TESTFLAGS adds pytest options: make test TESTFLAGS="--durations=10". Bytecode is written
 # even where PYTHONDONTWRITEBYTECODE is set: the tests start about a hundred Python
 # processes, and each would otherwise compile fjmodel from its sources again.
-PYTEST := env -u PYTHONDONTWRITEBYTECODE $(BIN)/python -m pytest -q -n auto --dist loadgroup $(TESTFLAGS)
+PYTEST := env -u PYTHONDONTWRITEBYTECODE $(BIN)/python -m pytest -q -n auto --dist loadscope $(TESTFLAGS)
 test: setup
 	$(PYTEST)
 

@@ -56,24 +56,3 @@ def check_cli_error(argv, message: str, code: int, capsys) -> None:
     assert message in err, err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
-
-def _shares_a_built_fixture(item) -> bool:
-    """True when ``item`` uses a fixture its own module builds once for several tests (a
-    module- or session-scoped fixture defined in the test module: a C build, a set of FMUs)."""
-    module = item.nodeid.split("::")[0]
-    info = getattr(item, "_fixtureinfo", None)
-    if info is None:
-        return False
-    return any(d.scope != "function" and d.baseid == module
-               for name in info.names_closure for d in info.name2fixturedefs.get(name, ()))
-
-
-@pytest.hookimpl(tryfirst=True)
-def pytest_collection_modifyitems(config, items):
-    """Under pytest-xdist's ``--dist loadgroup`` (make test): a module's tests run on one
-    worker (what they build or cache in the process is built once), except its slow tests
-    that share no fixture built once for the module: each of those is scheduled on its own,
-    so the cores finish together rather than one waiting for a long module."""
-    for item in items:
-        if item.get_closest_marker("slow") is None or _shares_a_built_fixture(item):
-            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
