@@ -27,8 +27,8 @@ demo: setup
 
 # The tests, the docstring examples of the public API, and the examples/ scripts, on every
 # core (pytest-xdist; a module's tests share a worker, so its fixtures and in-process
-# caches are built once: back to back, --dist loadgroup with each slow test scheduled alone
-# took 331 s and 615 s of CPU, this 322 s and 584 s).
+# caches are built once; scheduling each slow test alone, --dist loadgroup, was no faster
+# and cost more CPU).
 # TESTFLAGS adds pytest options: make test TESTFLAGS="--durations=10". Bytecode is written
 # even where PYTHONDONTWRITEBYTECODE is set: the tests start about a hundred Python
 # processes, and each would otherwise compile fjmodel from its sources again.

@@ -55,4 +55,3 @@ def check_cli_error(argv, message: str, code: int, capsys) -> None:
     err = capsys.readouterr().err
     assert message in err, err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
-

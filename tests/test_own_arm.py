@@ -365,3 +365,21 @@ def test_a_bad_waypoint_file_is_one_line(tmp_path, text, message):
 def test_a_trajectory_file_needs_a_known_suffix(tmp_path):
     with pytest.raises(ValueError, match="a .csv of samples or a .toml of waypoints"):
         read_trajectory(tmp_path / "path.txt")
+
+
+def test_the_model_figures_of_a_three_link_arm(tmp_path):
+    """Fig. 4 and 5 of your arm (``draw_model_figures(params=...)``): the curves, evaluated
+    in one call over all points, equal the model's own point by point at joint 1."""
+    from fjmodel.study import figures
+    params = fj.load_parameters(VERTICAL)
+    model = fj.build_model("nonlinear", params)
+    torsions, speeds = np.linspace(-0.5, 0.5, 21), np.linspace(-0.1, 0.1, 21)
+    np.testing.assert_array_equal(
+        figures._first_joint_torque(model, torsions),
+        [model.stiffness_torque([0, 0, 0], [d, 0, 0])[0] for d in torsions])
+    np.testing.assert_array_equal(
+        figures._on_columns(model, "friction", figures._first_joint(model, speeds))[0],
+        [model.friction([v, 0, 0])[0] for v in speeds])
+    written = figures.draw_model_figures(tmp_path, params=params)
+    assert [p.name for p in written] == ["fig04_stiffness.png", "fig05_friction.png"]
+    assert all(p.read_bytes()[:4] == b"\x89PNG" for p in written)

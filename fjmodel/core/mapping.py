@@ -1,5 +1,6 @@
 """``mapped(f, n)``: a CasADi Function's ``map`` over n columns, built once per (f, n);
-``evaluate_columns(f, *inputs)``: the map evaluated on numpy arrays without converting them.
+``evaluate_columns(f, n, *inputs)``: the map evaluated on numpy arrays without converting
+them.
 
 Building a map costs milliseconds (the stability maps of ``fjm reproduce`` built hundreds
 of them before this cache); calling one costs microseconds, so every repeated map of the
@@ -42,7 +43,8 @@ def mapped(f: ca.Function, n: int) -> ca.Function:
 
 def evaluate_columns(f: ca.Function, n: int, *inputs) -> list[np.ndarray]:
     """``mapped(f, n)(*inputs)`` as dense numpy arrays, evaluated in the arrays' own memory
-    (no conversion to CasADi matrices: a tenth of the time on 10,000 columns).
+    (no conversion to CasADi matrices: about a third of the time on the 9,624 columns of
+    a stability scan, the same numbers).
 
     Parameters
     ----------

@@ -51,6 +51,8 @@ def compiler_flags(source: str) -> tuple[str, ...]:
         return ("-O1",) + COMPILER_FLAGS[1:]
     return COMPILER_FLAGS
 _SOURCE = Path(__file__).parent / "native" / "dopri5.c"
+#: this module: how the C is generated and compiled (part of the libraries' index key)
+_THIS = Path(__file__)
 #: why the compiled path is unavailable, once known (the notice is printed once)
 _UNAVAILABLE: list[str] = []
 
@@ -234,13 +236,14 @@ def compiled_loop(cl: ClosedLoop) -> CompiledLoop | None:
 def _indexed_library(cc: str, name: str, functions: tuple, sizes: dict) -> Path | None:
     """``_library`` of the Functions' generated C, found without generating it when an
     earlier process did: an index file, keyed by the Functions' serialization, the CasADi
-    version, the integrator's source, the compiler and the sizes, names the library (the
-    C's generation took ~40 ms of every ``fjm simulate``)."""
+    version, the integrator's source, this module's (its generation and flags), the
+    compiler and the sizes, names the library (the C's generation took ~40 ms of every
+    ``fjm simulate``)."""
     h = hashlib.sha256()
     for f, fname in functions:
         h.update(f.serialize().encode() + b"\0" + fname.encode() + b"\0")
-    h.update("\n".join([ca.__version__, _SOURCE.read_text(), _version(cc),
-                        repr(sorted(sizes.items()))]).encode())
+    h.update("\n".join([ca.__version__, _SOURCE.read_text(), _THIS.read_text(),
+                        _version(cc), repr(sorted(sizes.items()))]).encode())
     index = cache_dir() / f"{name}-{h.hexdigest()[:24]}.index"
     try:
         library = cache_dir() / index.read_text(encoding="utf-8").strip()

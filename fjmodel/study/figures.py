@@ -46,11 +46,17 @@ def _on_columns(model, name: str, *columns: np.ndarray) -> np.ndarray:
     return evaluate_columns(model.functions[name], columns[0].shape[1], *columns, model.p)[0]
 
 
+def _first_joint(model, values: np.ndarray) -> np.ndarray:
+    """Columns of the model's joints (n_links × N): ``values`` at joint 1, zero elsewhere."""
+    out = np.zeros((model.n_links, len(values)))
+    out[0] = values
+    return out
+
+
 def _first_joint_torque(model, torsions: np.ndarray) -> np.ndarray:
-    """k(q, q_m)(q_m − q) of joint 1 at q = 0, q_m = (torsion, 0), each torsion."""
-    zeros = np.zeros((2, len(torsions)))
-    qm = np.vstack([torsions, np.zeros_like(torsions)])
-    return _on_columns(model, "stiffness_torque", zeros, qm)[0]
+    """k(q, q_m)(q_m − q) of joint 1 at q = 0, q_m = (torsion, 0, …), each torsion."""
+    zeros = np.zeros((model.n_links, len(torsions)))
+    return _on_columns(model, "stiffness_torque", zeros, _first_joint(model, torsions))[0]
 
 
 def stiffness_figure(path: Path, params: ArmParameters | None = None) -> Path:
@@ -90,7 +96,7 @@ def friction_figure(path: Path, params: ArmParameters | None = None) -> Path:
     params = params or paper_parameters()
     model = build_model("nonlinear", params)
     v = np.linspace(-0.1, 0.1, 1601)
-    f = _on_columns(model, "friction", np.vstack([v, np.zeros_like(v)]))[0]
+    f = _on_columns(model, "friction", _first_joint(model, v))[0]
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(v, f)
     ax.set_xlabel(r"link velocity $\dot{q}$ [rad/s]")
