@@ -285,44 +285,26 @@ def _timed_sweep(spec, client) -> tuple[float, object]:
 
 def _per_run_budget(runs: int = 200) -> dict:
     """One process, one core: ms per run of the sweep's batched path (``run_batch``), and
-    of its compiled integration and compiled outputs timed inside the same runs (the
-    compiled loop's two calls wrapped by a timer), so the three come from one stretch of
-    the machine's time: the rest is Python."""
-    from fjmodel.sim import compiled
-    from fjmodel.sim.sweep import run_batch
+    of its two C calls (the integration; the bounds and figures) timed inside the same runs
+    (``PreparedRuns.seconds``), so the three come from one stretch of the machine's time:
+    the rest is Python."""
+    from fjmodel.sim.sweep import _runner, run_batch
     spec = _sweep_spec("msac", runs)
     run_batch(spec, 0, 25)                                  # warm: derive, compile, load
-    spent = {"integrate": 0.0, "outputs": 0.0}
-    original = {name: getattr(compiled.CompiledLoop, name) for name in spent}
-
-    def timed(name):
-        call = original[name]
-
-        def wrapper(self, *args, **kwargs):
-            t = time.perf_counter()
-            try:
-                return call(self, *args, **kwargs)
-            finally:
-                spent[name] += time.perf_counter() - t
-        return wrapper
-    for name in spent:
-        setattr(compiled.CompiledLoop, name, timed(name))
-    try:
-        t0 = time.perf_counter()
-        for b in range(runs // 25):
-            run_batch(spec, b, 25)
-        total = (time.perf_counter() - t0) / runs
-    finally:
-        for name, call in original.items():
-            setattr(compiled.CompiledLoop, name, call)
-    integrate, outputs = spent["integrate"] / runs, spent["outputs"] / runs
+    spent = _runner(spec).runs.seconds
+    before = list(spent)
+    t0 = time.perf_counter()
+    for b in range(runs // 25):
+        run_batch(spec, b, 25)
+    total = (time.perf_counter() - t0) / runs
+    integrate, outputs = ((s - s0) / runs for s, s0 in zip(spent, before))
     return {"total_ms": total * 1e3, "integrate_ms": integrate * 1e3,
             "outputs_ms": outputs * 1e3, "python_ms": (total - integrate - outputs) * 1e3}
 
 
 def budget_line(b: dict) -> str:
     return (f"{b['total_ms']:.2f} ms: compiled integration {b['integrate_ms']:.2f} ms, "
-            f"compiled outputs {b['outputs_ms']:.2f} ms, Python {b['python_ms']:.2f} ms "
+            f"compiled bounds and figures {b['outputs_ms']:.2f} ms, Python {b['python_ms']:.2f} ms "
             "(the draw, the arm's model, X(0), the checks, the figures, the row)")
 
 

@@ -262,16 +262,17 @@ def test_a_robots_sweep_refuses_bad_keys_in_one_line(change, says):
     assert says in str(err.value) and "\n" not in str(err.value), err.value
 
 
-def test_a_batch_is_each_draw_alone_bit_for_bit():
-    """The batched path (one RunBatch per worker: the loop and the path prepared once, the
-    figures over the batch) gives each draw the row it gets alone, bit for bit, and the
+@pytest.mark.parametrize("controller, setting", [("nonadaptive", "kd"), ("msac", "kv")])
+def test_a_batch_is_each_draw_alone_bit_for_bit(controller, setting):
+    """The batched path (one RunBatch per worker: the loop and the path prepared once, each
+    run's bounds and figures taken in C) gives each draw the row it gets alone, bit for bit, and the
     row of simulate + evaluate (run_one) to 1e-12; a draw that diverges or is refused in
     the batch gets run_one's row, which names why."""
     from fjmodel.sim.sweep import run_batch
-    spec = SweepSpec(runs=8, seed=3, model="linear", controller="nonadaptive", t_end=20.0,
+    spec = SweepSpec(runs=8, seed=3, model="linear", controller=controller, t_end=20.0,
                      rtol=1e-6, atol=1e-8,
                      vary={"joints.stiffness": Distribution("uniform", (300.0, 700.0)),
-                           "settings.kd": Distribution("choice", (10.0, 30.0)),
+                           f"settings.{setting}": Distribution("choice", (10.0, 30.0)),
                            "links.mass": Distribution("normal", (1.5, 0.8))})
     batch = run_batch(spec, 0, 8)
     alone = [run_batch(spec, k, 1)[0] for k in range(8)]

@@ -3,14 +3,15 @@ parameters, the law's settings and the reference model's (a sweep's draws).
 
 ``simulate`` does, per run, the work that depends on the path and the loop's structure
 alone: the compiled loop, the segment rows and the sample grid, the segment table of the
-outputs, the corner windows of the metrics. ``RunBatch`` does it once, then per run
-packs P and X(0), integrates in one compiled call, evaluates the outputs in a second,
-and computes the sweep's figures for the whole batch at once (vectorised over the runs):
+outputs, the corner windows of the metrics. ``RunBatch`` does it once (the grid's arrays converted for C
+once, ``compiled.PreparedRuns``), then per run packs P and X(0), integrates in one
+compiled call and, in a second, checks the run's bounds and takes its figures in one pass
+over the samples (``fj_run_figures``: no output stored, no numpy pass over the samples):
 
     rows = RunBatch(model, path, settings, reference, t_end=60.0).run(draws)
 
-Each figure is computed by the same arithmetic whatever the batch's size, so a draw run
-alone (a batch of one) gives the same row bit for bit; a test checks it, and checks the
+Each run is computed alone, so a draw run alone (a batch of one) gives the same row bit
+for bit; a test checks it, and checks the
 figures against ``simulate`` + ``metrics.evaluate`` to 1e-12. A run that leaves the
 divergence bounds (or whose draw is invalid) is handed back as ``None``: the caller runs it
 through ``simulate``, which names the time and the cause (rare, and never faster).
@@ -27,8 +28,8 @@ from ..control.closed_loop import closed_loop
 from ..control.settings import ReferenceSettings, tolerances
 from ..core.kinematics import Elbow
 from ..core.models import Model
-from .compiled import compiled_loop
-from .simulate import (DivergenceBounds, Integrator, _Checker, _context, _plan,
+from .compiled import PreparedRuns, compiled_loop
+from .simulate import (DivergenceBounds, Integrator, _Checker, _plan,
                        _segment_grid, closed_loop_initial_state)
 from .trajectory import Trajectory, check_workspace
 
@@ -105,23 +106,32 @@ class RunBatch:
             rows.append(np.r_[a, b, path.segment_at(a).padded(path.degree)])
             grids.append(a + _segment_grid(b - a, dt_out))
         self.rows, self.t_new = np.array(rows), np.concatenate(grids)
-        t = self.t = np.r_[0.0, self.t_new]
+        t = np.r_[0.0, self.t_new]
         seg = path.segment_table(t)                      # as simulate's _assemble
-        self.desired = path.command_on(seg, t)
+        desired = path.command_on(seg, t)
         if abs(t[-1] - path.duration) < 1e-9:
             seg[-1] = path.segment_table(t[-1:], left=True)[0]
-        self.C, self.S = np.ascontiguousarray(seg[:, 1:]), t - seg[:, 0]
+        C, S = np.ascontiguousarray(seg[:, 1:]), t - seg[:, 0]
         first = path.segments[0]
-        self.late = t >= first.t0 + (first.t1 - first.t0) / 4
+        late = np.flatnonzero(t >= first.t0 + (first.t1 - first.t0) / 4)
         from .metrics import _corner_windows
-        self.corners = list(_corner_windows(t, path))
+        corners = list(_corner_windows(t, path))
         self._checked_lengths: set = set()
-        # the scratch of one run, reused by every run (a worker allocating and faulting in
-        # a fresh megabyte per run spends as long on it as on the integration)
-        T, nx, lay = len(t), self.cl.layout.size, self.cl.layout
-        self._X = np.empty((T + 1, nx))
-        self._out = (np.empty((T, lay.n_links)), np.empty((T, max(len(self.law.monitor), 1))),
-                     np.empty((T, 4)), np.empty((T, 4)))
+        n = model.n_links
+        checker = _Checker(n, self.bounds, self.law, settings)
+
+        # the path's arrays converted for C once; a run is two C calls (integration, then
+        # the bounds and figures in one pass over the samples)
+        self.runs = PreparedRuns(
+            self.loop, self.rows, self.t_new, S, C, desired[:, :2],
+            checker.state_bounds(self.cl.layout.size),
+            np.r_[n:2 * n, 3 * n:4 * n], checker.torsion_pairs(),
+            [self.bounds.max_rate, self.bounds.max_torsion, self.bounds.max_error,
+             self.bounds.max_gain if self.law.monitor_bound else np.inf],
+            [np.r_[corner, d_in] for corner, d_in, _ in corners],
+            [(w.start, w.stop) for _, _, w in corners],
+            # no sample after the transient: evaluate's argmax over all -inf picks sample 0
+            (late[0], len(t)) if late.size else (0, 1), self.rtol, self.atol)
 
     def _checks(self, d: Draw, X0: np.ndarray) -> None:
         """What ``simulate`` refuses of a run's numbers (the structure's checks were made
@@ -135,9 +145,8 @@ class RunBatch:
         if self.law.check is not None:
             self.law.check(d.settings, d.model, self.path, X0[:d.model.state.size])
 
-    def _one(self, d: Draw, px: np.ndarray, py: np.ndarray, tau: np.ndarray):
-        """The run's final monitor (its end effector's x, y and |τ| written into ``px``,
-        ``py`` and ``tau``) if it stayed within its bounds, else None."""
+    def _one(self, d: Draw):
+        """The run's figures (``FIGURES``) if it stayed within its bounds, else None."""
         if d.model.symbolic is not self.symbolic or d.settings.law is not self.law or \
                 d.settings.tracks is not self.tracks or d.reference.form is not self.form:
             raise ValueError("a draw changes the loop's structure (its model kind or effects, "
@@ -145,65 +154,23 @@ class RunBatch:
         X0 = closed_loop_initial_state(d.model, self.path, d.settings, d.reference, self.elbow)
         self._checks(d, X0)
         P = np.concatenate([d.model.p, d.settings.pack(), d.reference.pack()])
-        checker = _Checker(d.model.n_links, self.bounds, self.law, d.settings,
-                           _context(d.model, self.path, X0, self.bounds))
-        T = len(self.t)
-        rc, _, _, _ = self.loop.integrate(X0, self.rows, P, self.t_new, self.rtol, self.atol,
-                                          y_bound=checker.state_bounds(X0.size),
-                                          out=self._X[1:])
-        if rc != 0:
+        runs = self.runs
+        if not runs.run(X0, P):
             return None
-        X = self._X[:T]
-        X[0] = X0
-        torque, monitor, y_p, target = self.loop.outputs(X, self.S, self.C, P, out=self._out)
-        gains = monitor[:, :len(self.law.monitor)]
-        err = np.hypot(target[:, 0] - y_p[:, 0], target[:, 1] - y_p[:, 1])
-        if not checker.cleared(X, err, gains, loop=self.loop) and \
-                checker.first_violation(self.t, X, err, gains):
-            return None
-        px[:], py[:] = y_p[:, 0], y_p[:, 1]
-        np.abs(torque, out=tau)
-        return gains[-1].copy()
+        f = runs.figures
+        gains = runs.monitor[:len(self.law.monitor)]
+        return {"overshoot_max_m": float(f[0]), "rms_error_desired_m": float(f[1]),
+                "max_error_desired_m": float(f[2]), "peak_torque_Nm": float(f[3]),
+                "peak_torque_after_transient_Nm": float(f[4]),
+                "final_gain_max": float(gains.max()) if gains.size else math.nan}
 
     def run(self, draws) -> list[dict | None]:
         """The figures (``FIGURES``) of each draw, or None for a run to give to
         ``simulate`` (it left its bounds: ``simulate`` names where and why)."""
-        draws = list(draws)
-        T, n = len(self.t), self.cl.layout.n_links
-        px, py = np.empty((len(draws), T)), np.empty((len(draws), T))
-        tau = np.empty((len(draws), T, n))
-        final = []
-        for k, d in enumerate(draws):
+        out: list[dict | None] = []
+        for d in draws:
             try:
-                final.append(self._one(d, px[k], py[k], tau[k]))
+                out.append(self._one(d))
             except ValueError:               # simulate refuses it: it says why, in its row
-                final.append(None)
-        ok = [k for k, f in enumerate(final) if f is not None]
-        out: list[dict | None] = [None] * len(draws)
-        if not ok:
-            return out
-        if len(ok) < len(draws):
-            px, py, tau = px[ok], py[ok], tau[ok]
-        figures = self._figures(px, py, tau, [final[k] for k in ok])
-        for j, k in enumerate(ok):
-            out[k] = {name: float(v[j]) for name, v in figures.items()}
+                out.append(None)
         return out
-
-    def _figures(self, px: np.ndarray, py: np.ndarray, tau: np.ndarray, final: list) -> dict:
-        """The figures of a stack of runs (end-effector x, y; ``tau``: |τ|), each by the
-        same arithmetic as alone."""
-        over = np.zeros(len(px))                       # no corner covered: 0
-        for corner, d_in, w in self.corners:
-            ex = (px[:, w] - corner[0]) * d_in[0] + (py[:, w] - corner[1]) * d_in[1]
-            if ex.shape[1]:
-                over = np.maximum(over, np.maximum(0.0, ex.max(axis=1)))
-        err = np.hypot(px - self.desired[:, 0], py - self.desired[:, 1])
-        # no sample after the transient: evaluate's argmax over all -inf picks sample 0
-        late = tau[:, self.late] if self.late.any() else tau[:, :1]
-        final = np.array([g.max() if g.size else math.nan for g in final])
-        return {"overshoot_max_m": over,
-                "rms_error_desired_m": np.sqrt(np.mean(err ** 2, axis=1)),
-                "max_error_desired_m": err.max(axis=1),
-                "peak_torque_Nm": tau.max(axis=(1, 2)),
-                "peak_torque_after_transient_Nm": late.max(axis=(1, 2)),
-                "final_gain_max": final}

@@ -23,6 +23,7 @@ import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from time import perf_counter
 
 import casadi as ca
 import numpy as np
@@ -34,7 +35,7 @@ try:
 except ImportError:                                       # pragma: no cover (Windows)
     fcntl = None
 
-__all__ = ["CompiledLoop", "compiled_loop", "compiled_ode", "cache_dir", "compiler", "CompileError",
+__all__ = ["CompiledLoop", "PreparedRuns", "compiled_loop", "compiled_ode", "cache_dir", "compiler", "CompileError",
            "COMPILER_FLAGS", "unavailable_reason"]
 
 COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
@@ -127,6 +128,10 @@ class CompiledLoop:
             lib.fj_outputs.restype = ctypes.c_int
             lib.fj_outputs.argtypes = [ctypes.c_int, dp, dp, dp, ctypes.c_int, dp, dp, dp, dp,
                                        dp]
+            lib.fj_run_figures.restype = ctypes.c_int
+            lib.fj_run_figures.argtypes = [ctypes.c_int, dp, dp, dp, ctypes.c_int, dp, dp,
+                                           ctypes.c_int, ip, ctypes.c_int, ip, dp, ctypes.c_int,
+                                           dp, ip, ctypes.c_int, ctypes.c_int, dp, dp]
         object.__setattr__(self, "_lib", lib)
 
     def integrate(self, x0, segments: np.ndarray, P, t_samples, rtol: float, atol: float,
@@ -188,6 +193,77 @@ class CompiledLoop:
         if rc != 0:
             raise CompileError("the compiled outputs failed")
         return tau, mon[:, :self.nmon], y, target
+
+
+class PreparedRuns:
+    """Runs of one compiled loop (with outputs) along one sample grid, differing only in X(0)
+    and P: the grid's arrays converted for C once, each run two C calls, the integration
+    and its figures (``fj_run_figures``: the bounds checked and a sweep's figures taken in
+    one pass over the samples, no output stored), with no numpy pass over the samples.
+
+    ``rows``, ``t_samples``: ``integrate``'s segments and samples after t = 0; ``S``, ``C``:
+    the local time and segment row of every sample (t = 0 first); ``desired``: the command's
+    x, y there; ``y_bound``: the integrator's per-step |X_i| bounds; ``rates``, ``pairs``: the
+    columns bounded by ``bounds[0]`` and the (a, b) columns whose difference is bounded by
+    ``bounds[1]``; ``bounds``: (rate, torsion, tracking error, monitored gain); ``corners``:
+    rows (x, y, direction x, direction y) and ``windows`` their samples' [first, stop);
+    ``late``: the [first, stop) of the peak torque after the transient. ``seconds``: the
+    time spent in the two C calls so far (integration, figures), for ``make bench``'s
+    per-run budget.
+    """
+
+    def __init__(self, loop: "CompiledLoop", rows, t_samples, S, C, desired, y_bound, rates,
+                 pairs, bounds, corners, windows, late, rtol: float, atol: float) -> None:
+        dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+        seg = np.asarray(rows, dtype=float)
+        self.loop, self.n = loop, len(S)
+        if len(t_samples) + 1 != self.n:
+            raise ValueError("S and C must cover t = 0 and every sample")
+        self._keep = [np.ascontiguousarray(v, dtype=float) for v in
+                      (seg[:, 0], seg[:, 1], seg[:, 2:], t_samples, S, C, desired, y_bound,
+                       bounds, np.reshape(corners, (-1, 4)))]
+        self._keep += [np.ascontiguousarray(v, dtype=np.intc) for v in
+                       (rates, np.reshape(pairs, (-1, 2)), np.reshape(windows, (-1, 2)))]
+        a, b, c, ts, S, C, desired, y_bound, bounds, corners, rates, pairs, windows = self._keep
+        self.X = np.empty((self.n, loop.nx))
+        self.figures, self.monitor = np.empty(5), np.empty(max(loop.nmon, 1))
+        self._counts = (ctypes.c_int(0), ctypes.c_double(np.nan), ctypes.c_long(0))
+        self.seconds = [0.0, 0.0]
+        ptr = (lambda v, t=dp: v.ctypes.data_as(t))
+        self._integrate = (len(seg), ptr(a), ptr(b), ptr(c), c.shape[1], len(ts), ptr(ts),
+                           float(rtol), float(atol), 1e300, 50_000_000, ptr(y_bound),
+                           ctypes.cast(self.X.ctypes.data + self.X.strides[0], dp))
+        self._outputs = (self.n, ptr(self.X), ptr(S), ptr(C), C.shape[1])
+        self._figure_args = (ptr(desired), len(rates), ptr(rates, ip), len(pairs),
+                             ptr(pairs, ip), ptr(bounds), len(corners), ptr(corners),
+                             ptr(windows, ip), int(late[0]), int(late[1]),
+                             ptr(self.figures), ptr(self.monitor))
+
+    def run(self, x0: np.ndarray, P: np.ndarray) -> bool:
+        """One run from X(0) = ``x0`` with parameters ``P``: True when it stayed inside its
+        bounds (its states in ``X``, its figures in ``figures`` (overshoot, RMS and largest
+        error to the command, peak |τ|, peak |τ| after the transient) and its last monitor in
+        ``monitor``), False when it left them (or its integration failed)."""
+        dp = ctypes.POINTER(ctypes.c_double)
+        lib = self.loop._lib
+        self.X[0] = x0
+        P = np.ascontiguousarray(P, dtype=float)
+        p = P.ctypes.data_as(dp)
+        n_out, t_stop, n_rhs = self._counts
+        (n_seg, a, b, c, nc, n_ts, ts, rtol, atol, h_max, steps, bound, X1) = self._integrate
+        t0 = perf_counter()
+        rc = lib.fj_integrate(self.X[0].ctypes.data_as(dp), n_seg, a, b, c, nc, p, n_ts, ts,
+                              rtol, atol, h_max, steps, bound, X1, ctypes.byref(n_out),
+                              ctypes.byref(t_stop), ctypes.byref(n_rhs))
+        t1 = perf_counter()
+        self.seconds[0] += t1 - t0
+        if rc != 0:
+            return False
+        rc = lib.fj_run_figures(*self._outputs, p, *self._figure_args)
+        self.seconds[1] += perf_counter() - t1
+        if rc == 3:
+            raise CompileError("the compiled outputs failed")
+        return rc == 0
 
 
 def _build(source: str, sizes: dict, cc: str, target: Path) -> None:

@@ -238,3 +238,82 @@ int fj_outputs(int n, const double *X, const double *S, const double *C, int nc,
   return 0;
 }
 #endif
+
+#ifdef FJ_OUTPUTS
+/* One run's figures (fjmodel.sim.batch, a sweep's row) in one pass over its n samples:
+ * every output evaluated as fj_outputs does, none stored. The run's bounds first, as
+ * simulate's check reads them: every state finite, |X_k,rates[i]| <= bounds[0], the
+ * torsions |X_k,pairs[2p] - X_k,pairs[2p+1]| <= bounds[1], the tracking error
+ * |target - y_p| <= bounds[2], every monitored gain |m| <= bounds[3] (infinite: none), every
+ * output finite. Then, against the command desired (n x 2): figures[0] the overshoot, the
+ * largest max(0, (y_p - corner) . direction) over the samples [windows[2c],
+ * windows[2c + 1]) of each corner c (corners[4c ...]: its x, y and incoming direction);
+ * figures[1] the RMS and figures[2] the largest |desired - y_p|; figures[3] the peak
+ * |tau| and figures[4] the peak over the samples [late_first, late_stop); final_monitor the
+ * monitor at the last sample. Returns 0, 1 (a bound left or an output not finite: simulate
+ * names where and why) or 3 (a kernel error). */
+int fj_run_figures(int n, const double *X, const double *S, const double *C, int nc,
+                   const double *P, const double *desired, int n_rates, const int *rates,
+                   int n_pairs, const int *pairs, const double *bounds, int n_corners,
+                   const double *corners, const int *windows, int late_first, int late_stop,
+                   double *figures, double *final_monitor) {
+  const double *arg[4];
+  double *res[4];
+  casadi_int_t iw[1];
+  double w[1];
+  double tau[FJ_NTAU > 0 ? FJ_NTAU : 1], mon[FJ_NMON > 0 ? FJ_NMON : 1], y[4], target[4];
+  double sq = 0.0, err2_max = 0.0, peak = 0.0, peak_late = 0.0, over = 0.0;
+  const double error_bound2 = bounds[2] * bounds[2];
+  int k, i;
+  for (k = 0; k < n; ++k) {
+    const double *x = X + (long)k * NX;
+    double dx, dy, e2;
+    if (!finite(x, NX)) return 1;
+    for (i = 0; i < n_rates; ++i)
+      if (fabs(x[rates[i]]) > bounds[0]) return 1;
+    for (i = 0; i < n_pairs; ++i)
+      if (fabs(x[pairs[2 * i]] - x[pairs[2 * i + 1]]) > bounds[1]) return 1;
+    arg[0] = x;
+    arg[1] = S + k;
+    arg[2] = C + (long)k * nc;
+    arg[3] = P;
+    res[0] = tau;
+    res[1] = mon;
+    res[2] = y;
+    res[3] = target;
+    if (FJ_OUTPUTS(arg, res, iw, w, 0)) return 3;
+    if (!finite(tau, FJ_NTAU) || !finite(mon, FJ_NMON) || !finite(y, 4) || !finite(target, 4))
+      return 1;
+    /* squared distances: a square root per sample cost as much as the outputs */
+    dx = target[0] - y[0];
+    dy = target[1] - y[1];
+    if (dx * dx + dy * dy > error_bound2) return 1;
+    for (i = 0; i < FJ_NMON; ++i)
+      if (fabs(mon[i]) > bounds[3]) return 1;
+    dx = desired[2 * k] - y[0];
+    dy = desired[2 * k + 1] - y[1];
+    e2 = dx * dx + dy * dy;
+    sq += e2;
+    if (e2 > err2_max) err2_max = e2;
+    for (i = 0; i < FJ_NTAU; ++i) {
+      double a = fabs(tau[i]);
+      if (a > peak) peak = a;
+      if (k >= late_first && k < late_stop && a > peak_late) peak_late = a;
+    }
+    for (i = 0; i < n_corners; ++i)
+      if (k >= windows[2 * i] && k < windows[2 * i + 1]) {
+        const double *c = corners + 4 * i;
+        double ex = (y[0] - c[0]) * c[2] + (y[1] - c[1]) * c[3];
+        if (ex > over) over = ex;
+      }
+  }
+  figures[0] = over;
+  figures[1] = n ? sqrt(sq / n) : 0.0;
+  figures[2] = sqrt(err2_max);
+  figures[3] = peak;
+  figures[4] = peak_late;
+  if (n)
+    for (i = 0; i < FJ_NMON; ++i) final_monitor[i] = mon[i];
+  return 0;
+}
+#endif
