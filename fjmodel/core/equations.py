@@ -2,7 +2,7 @@
 
 CasADi has no LaTeX printer and applies no trigonometric identities, so the raw SX graph
 of M(q) carries sin² + cos² pairs that a hand derivation cancels. This module walks the
-SX graph into sympy (``to_sympy``), simplifies each entry (expand, trigsimp, collect on
+SX graph into sympy (``to_sympy``), simplifies each entry (expand, products of sines and cosines back to sums of angles, collect on
 the masses), drops numerical noise by turning float constants into exact rationals, and
 prints with the paper's symbols: M(q) (eq. 5), S (eq. 16), C(q, q̇) (eq. 6), the joint
 torque k(q, q_m)(q_m − q) (eq. 12/18), friction f(q̇) (eq. 14) and the equations of motion
@@ -17,6 +17,7 @@ from fractions import Fraction
 
 import casadi as ca
 import sympy as sp
+from sympy.simplify.fu import TR10i
 
 from .models import ModelKind, SymbolicModel
 from .choices import Choice
@@ -76,7 +77,7 @@ def to_sympy(expr: ca.SX, symbols: dict[str, sp.Symbol] | None = None) -> sp.Exp
 
 
 #: bump when ``simplify_entry``'s algorithm changes (its cached results are keyed by it)
-SIMPLIFY_VERSION = 1
+SIMPLIFY_VERSION = 3
 
 
 def simplify_entry(expr: sp.Expr, collect_on: list[sp.Symbol]) -> sp.Expr:
@@ -85,8 +86,8 @@ def simplify_entry(expr: sp.Expr, collect_on: list[sp.Symbol]) -> sp.Expr:
 
     The result is cached on disk (``files.cache_root()`` / equations, keyed by the entry,
     ``collect_on``, sympy's version and ``SIMPLIFY_VERSION``): ``time fjm equations --model
-    nonlinear --params examples/arms/vertical_3link.toml``, run twice, took 3.4 s and
-    then 1.0 s here."""
+    nonlinear --params examples/arms/vertical_3link.toml``, run twice, took 2.9 s and
+    then 1.5 s here."""
     import hashlib
     key = hashlib.sha256("\n".join([sp.srepr(expr), sp.srepr(list(collect_on)),
                                     sp.__version__, str(SIMPLIFY_VERSION)]).encode()
@@ -123,8 +124,16 @@ def _store(key: str, expr: sp.Expr) -> None:
 
 def _simplify(expr: sp.Expr, collect_on: list[sp.Symbol]) -> sp.Expr:
     e = sp.expand(expr, power_exp=False)
-    if e.has(sp.sin, sp.cos):       # trigsimp costs ~0.4 s on a friction law it cannot change
-        e = sp.expand(sp.trigsimp(e), power_exp=False)
+    if e.has(sp.sin, sp.cos):
+        # products of sines and cosines back to the sine or cosine of a sum or difference
+        # (Fu's rule TR10i): what the kinetic energy of a planar chain needs. trigsimp's
+        # full search gave the same text on every arm and model of examples/ (checked
+        # once) at 3 to 4 times the time: 5.1 s against 1.25 s for the vertical 3-link
+        # arm's nonlinear equations. A square of a sine or cosine left (sin² + cos², which
+        # TR10i does not see) takes trigsimp.
+        e = sp.expand(TR10i(e), power_exp=False)
+        if any(p.base.func in (sp.sin, sp.cos) for p in e.atoms(sp.Pow)):
+            e = sp.expand(sp.trigsimp(e), power_exp=False)
     forms = [e, sp.factor(e)]
     if collect_on:
         forms.append(sp.collect(e, collect_on))
@@ -335,7 +344,8 @@ def _row(tex: bool, plus: list[str], minus: list[str], rhs: str) -> str:
     return f"${text} = {rhs}$" if tex else f"  {text} = {rhs}"
 
 
-#: sympy's simplification of the printed entries grows fast with n (4 links: ~10 s)
+#: sympy's simplification of the printed entries grows fast with n (the nonlinear model of
+#: 4 links: 7.4 s on this project's 2-core machine, cold)
 MAX_PRINTED_LINKS = 4
 
 
