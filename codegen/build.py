@@ -67,11 +67,21 @@ class CBuild:
         return [found[n] for n in names]
 
 
+#: the make targets that change the flags of the objects they share with the others
+#: (``single`` adds -Wdouble-promotion -Wfloat-conversion to the kernels and the API): part
+#: of the content key. Every other target builds a subset of the same objects with the
+#: same flags, so builds of one export (``all``, ``library``, ``shared``, ``kernels``,
+#: ``fuzz``, whose objects have a folder of their own) share one folder and compile each
+#: object once.
+FLAG_TARGETS = ("single",)
+
+
 def content_key(gen: Path, cc: str, target: str, make_vars: dict) -> str:
-    """A digest of everything a build reads: the generated folder, the C this package
-    carries (harness, FMU wrapper, Makefile), the compiler (its version) and the
-    make target and variables. Builds of different inputs never share a folder, so no
-    object of another export or flag set is ever linked."""
+    """A digest of everything a build's objects read: the generated folder, the C this
+    package carries (harness, FMU wrapper, Makefile), the compiler (its version), the
+    make variables and a target that changes the flags (``FLAG_TARGETS``). Builds of
+    different inputs never share a folder, so no object of another export or flag set is
+    ever linked."""
     h = hashlib.sha256()
     roots = [Path(gen), codegen_dir()]
     for root in roots:
@@ -80,7 +90,8 @@ def content_key(gen: Path, cc: str, target: str, make_vars: dict) -> str:
             h.update(str(f.relative_to(root)).encode())
             h.update(f.read_bytes())
     version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout
-    h.update(f"{cc}\n{version}\n{target}\n{sorted(make_vars.items())}".encode())
+    flags = target if target in FLAG_TARGETS else ""
+    h.update(f"{cc}\n{version}\n{flags}\n{sorted(make_vars.items())}".encode())
     return h.hexdigest()[:16]
 
 

@@ -23,7 +23,7 @@ def test_the_cpp_wrapper_equals_the_c_api(cxx, tmp_path):
     -Werror -pedantic."""
     if shutil.which(cxx) is None:
         pytest.skip(f"{cxx} not installed")
-    lib = build("cpp", cc="gcc", target="library")
+    lib = build("c", cc="gcc", target="library")   # the shared build of generated_c
     exe = tmp_path / "fj_cpp_test"
     toolchain.compile_c(cxx, [*toolchain.STRICT_CXX, f"-I{generated_dir()}",
                               f"-I{codegen_dir() / 'harness'}"],

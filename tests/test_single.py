@@ -27,14 +27,14 @@ def single_build(tmp_path_factory):
     gen = tmp_path_factory.mktemp("single") / "gen"
     generate(gen, SINGLE)
     # -Wdouble-promotion -Wfloat-conversion -Werror on every kernel and the embedded API
-    return gen, build("test-single", generated=gen, target="single")
+    return gen, build("c", generated=gen, target="single")
 
 
 @pytest.fixture(scope="module")
 def double_shared(tmp_path_factory):
     gen = tmp_path_factory.mktemp("double") / "gen"
     generate(gen, ExportConfig.paper())
-    return build("test-double-twin", generated=gen, target="shared").shared
+    return build("c", generated=gen, target="shared").shared
 
 
 def test_the_generated_c_has_one_real_type(single_build):

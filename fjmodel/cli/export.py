@@ -258,7 +258,7 @@ def _check_single(args: argparse.Namespace, config, gen: Path) -> int:
                                   SINGLE_KERNEL_TOLERANCE, float_kernel_differences,
                                   precision_effect)
 
-    single = build("check-single", generated=gen, target="single")
+    single = build("c", generated=gen, target="single")
     kernels = float_kernel_differences(single.shared, config, n=min(args.samples, 200))
     print(f"{'kernel (float)':<36} max rel. difference from CasADi (double)")
     for name, d in kernels.items():
@@ -268,7 +268,7 @@ def _check_single(args: argparse.Namespace, config, gen: Path) -> int:
           f"{api.stdout.strip().splitlines()[-1]}")
     twin = Path(tempfile.mkdtemp(prefix="fjmodel-double-")) / "gen"
     generate(twin, dataclasses.replace(config, precision="double"))
-    shared = build("check-double-twin", generated=twin, target="shared").shared
+    shared = build("c", generated=twin, target="shared").shared
     effects = precision_effect(shared, single.shared, config)
     print(f"\n{'1 kHz on the double plant':<26} overshoots double -> single [m]"
           f"{'':>18}peak torque shift")
