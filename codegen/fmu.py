@@ -29,10 +29,12 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
 import shutil
 import tempfile
 import uuid
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
@@ -339,13 +341,15 @@ def build_fmu(root: Path, src: Path, ident: str, kernels, path: Path, cc: str) -
     ``path`` (atomically)."""
     binary = root / "binaries" / "linux64" / f"{ident}.so"
     binary.parent.mkdir(parents=True)
-    objects = []
-    for i, name in enumerate(sorted(p.name for p in src.glob("*.c"))):
-        obj = root.parent / f"{i}.o"
+    names = sorted(p.name for p in src.glob("*.c"))
+    objects = [root.parent / f"{i}.o" for i in range(len(names))]
+
+    def compile_one(name: str, obj: Path) -> Path:
         extra = ["-Wno-unused-parameter"] if name in kernels else []
-        compile_object(cc, [*_STRICT, *extra, f"-I{src}"], src / name, obj,
-                       what=f"compiling {name} for the FMU")
-        objects.append(obj)
+        return compile_object(cc, [*_STRICT, *extra, f"-I{src}"], src / name, obj,
+                              what=f"compiling {name} for the FMU")
+    with ThreadPoolExecutor(os.cpu_count() or 1) as pool:      # one compiler per file
+        list(pool.map(compile_one, names, objects))
     link_shared(cc, objects, binary, what="linking the FMU")
     with replacing(path) as out:
         with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
