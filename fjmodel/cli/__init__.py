@@ -61,9 +61,11 @@ class _Parser(argparse.ArgumentParser):
 
 
 def parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
-    """The ``fjm`` parser. With ``argv``, only the command it names imports its module
-    (and what that needs: ``fjm simulate`` never loads scipy.optimize or sympy); without,
-    every command's."""
+    """The ``fjm`` parser. With ``argv`` naming a command, only that command's parser is
+    built and its module imported (and what that needs: ``fjm simulate`` never loads
+    scipy.optimize or sympy; the other thirteen parsers cost ~10 ms of every start);
+    without, or with a name that is no command (argparse lists them all), every
+    command's."""
     ap = _Parser(prog="fjm", description="Flexible-joint manipulator toolkit "
                  "(models from energies, MSAC control, C export).")
     ap.add_argument("--version", action="version", version=f"fjm (fjmodel) {__version__}")
@@ -71,6 +73,8 @@ def parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     chosen = None if argv is None else next((a for a in argv if not a.startswith("-")), "")
     ap.commands = {}
     for name, (module, help_) in COMMANDS.items():
+        if chosen in COMMANDS and name != chosen:
+            continue
         p = sub.add_parser(name, help=help_)
         ap.commands[name] = p
         if chosen is None or chosen == name:
