@@ -19,6 +19,7 @@ import json
 import subprocess
 import zlib
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import casadi as ca
@@ -48,13 +49,27 @@ RK4_TOLERANCE = 1e-9
 CVODES_TOLERANCE = 1e-5
 
 
+@lru_cache(maxsize=8)
+def _parameter_columns(seed: int, n: int, n_links: int) -> np.ndarray:
+    """``n`` random valid parameter sets of ``n_links`` links, packed, one per column:
+    drawn once per check (seeded by ``seed`` alone) and shared by its kernels (drawing and
+    validating them per kernel took 17 of the 20 s of a check of the paper's 26 kernels)."""
+    rng = np.random.default_rng([seed, n_links])
+    ps = np.column_stack([random_parameters(rng, n_links).pack() for _ in range(n)])
+    ps.flags.writeable = False
+    return ps
+
+
 def _random_inputs(f: ca.Function, rng: np.random.Generator, n: int,
-                   n_links: int) -> list[np.ndarray]:
+                   n_links: int, seed: int = 0) -> list[np.ndarray]:
+    """Random inputs of ``f`` for ``n`` evaluations: the parameter sets of
+    ``_parameter_columns(seed, ...)`` in an order of this kernel's ``rng``, the rest drawn
+    from ``rng``."""
     cols = []
     for i in range(f.n_in()):
         name, size = f.name_in(i), f.numel_in(i)
         if name in ("p", "P"):
-            ps = np.column_stack([random_parameters(rng, n_links).pack() for _ in range(n)])
+            ps = _parameter_columns(seed, n, n_links)[:, rng.permutation(n)]
             if name == "P":
                 extra = size - ps.shape[0]
                 g = rng.uniform(0.0, 0.9, (extra, n))   # gains, sigma in [0, 1), r > 0
@@ -83,7 +98,7 @@ def kernel_differences(c: CBuild, n: int = 1000, seed: int = 0,
         f = e.function
         rng = kernel_rng(seed, e.name)
         ext = ca.external(e.name, str(c.shared if c.shared.exists() else c.harness_library))
-        args = _random_inputs(f, rng, n, config.n_links)
+        args = _random_inputs(f, rng, n, config.n_links, seed)
         ref, got = f.map(n)(*args), ext.map(n)(*args)
         ref = ref if isinstance(ref, (list, tuple)) else [ref]
         got = got if isinstance(got, (list, tuple)) else [got]

@@ -68,7 +68,7 @@ def float_kernel_differences(shared: Path, config: ExportConfig, n: int = 200,
         f = e.function
         rng = kernel_rng(seed, e.name)
         args = [a.astype(np.float32).astype(float)
-                for a in _random_inputs(f, rng, n, config.n_links)]
+                for a in _random_inputs(f, rng, n, config.n_links, seed)]
         ref = f.map(n)(*args)
         ref = [np.asarray(r) for r in (ref if isinstance(ref, (list, tuple)) else [ref])]
         # a mapped matrix output is (rows, cols * n): sample k's block, column-major

@@ -83,10 +83,10 @@ class Range:
         except (TypeError, ValueError):
             raise ValueError(f"{owner}.{name} = {value!r} is not a number; allowed range "
                              f"{self.describe()}") from None
-        if not math.isfinite(v) and not self.contains(v):
-            raise ValueError(f"{owner}.{name} = {v} is not finite; allowed range "
-                             f"{self.describe()}")
         if not self.contains(v):
+            if not math.isfinite(v):
+                raise ValueError(f"{owner}.{name} = {v} is not finite; allowed range "
+                                 f"{self.describe()}")
             raise ValueError(f"{owner}.{name} = {v:g} is out of range; allowed range "
                              f"{self.describe()}")
         return v

@@ -113,23 +113,31 @@ def _block(short: str) -> Field:
     return next(f for f in ParameterLayout.FIELDS if f.short == short)
 
 
-def _validate(obj, owner: str) -> None:
-    """Check every field of ``obj`` against its range, then the relations among them."""
+@lru_cache(maxsize=None)
+def _checks_of(owner: str) -> tuple[tuple, tuple]:
+    """((attr, range) of each field of ``owner``, (relation, lhs attr, rhs attr) of each
+    relation among them): the layout's tables read once per owner, not per object."""
     fields = {}
     for f in ParameterLayout.FIELDS + ParameterLayout.GLOBALS:    # the first group of owner
         if f.owner == owner and f.attr not in fields:
             fields[f.attr] = f
-    for name, f in fields.items():
-        object.__setattr__(obj, name, f.range.check(owner, name, getattr(obj, name)))
     by_short = {f.short: f for f in fields.values()}
-    for rel in ParameterLayout.RELATIONS:
-        if rel.lhs in by_short and rel.rhs in by_short:
-            a = getattr(obj, by_short[rel.lhs].attr)
-            b = getattr(obj, by_short[rel.rhs].attr)
-            if not rel.holds(a, b):
-                raise ValueError(f"{owner}.{by_short[rel.lhs].attr} = {a:g} is out of range; "
-                                 f"allowed: {rel.op} {owner}.{by_short[rel.rhs].attr} = {b:g} "
-                                 f"({rel.why})")
+    relations = tuple((rel, by_short[rel.lhs].attr, by_short[rel.rhs].attr)
+                      for rel in ParameterLayout.RELATIONS
+                      if rel.lhs in by_short and rel.rhs in by_short)
+    return tuple((name, f.range) for name, f in fields.items()), relations
+
+
+def _validate(obj, owner: str) -> None:
+    """Check every field of ``obj`` against its range, then the relations among them."""
+    fields, relations = _checks_of(owner)
+    for name, allowed in fields:
+        object.__setattr__(obj, name, allowed.check(owner, name, getattr(obj, name)))
+    for rel, lhs, rhs in relations:
+        a, b = getattr(obj, lhs), getattr(obj, rhs)
+        if not rel.holds(a, b):
+            raise ValueError(f"{owner}.{lhs} = {a:g} is out of range; allowed: {rel.op} "
+                             f"{owner}.{rhs} = {b:g} ({rel.why})")
 
 
 @dataclass(frozen=True)
