@@ -39,3 +39,26 @@ def test_bit_identical_forward_dynamics(kind, rng):
         x, tau = random_state(rng, 2, kind.flexible), rng.uniform(-50, 50, 2)
         np.testing.assert_array_equal(np.asarray(folded(x, tau, params.pack())),
                                       np.asarray(raw(x, tau, params.pack())))
+
+
+def test_christoffel_is_the_operators_graph():
+    """christoffel_coriolis builds its n³ terms with SX.binary (for speed): the graph is
+    node for node the one CasADi's operators make of the textbook sum, structural zeros
+    of M included."""
+    from fjmodel.core.lagrange import christoffel_coriolis
+    n = 3
+    q, dq, p = ca.SX.sym("q", n), ca.SX.sym("dq", n), ca.SX.sym("p", n)
+    M = ca.SX(n, n)
+    for i in range(n):
+        M[i, i] = p[i] + ca.sin(q[i])
+    M[0, 1] = M[1, 0] = p[0] * ca.cos(q[1])                # M[0, 2], M[1, 2]: structural 0
+    dM = [ca.reshape(ca.jacobian(ca.vec(M), q[i]), n, n) for i in range(n)]
+    expected = ca.SX.zeros(n, n)
+    for k in range(n):
+        for j in range(n):
+            expected[k, j] = sum(0.5 * (dM[i][k, j] + dM[j][k, i] - dM[k][i, j]) * dq[i]
+                                 for i in range(n))
+    got = christoffel_coriolis(M, q, dq)
+    assert got.sparsity() == expected.sparsity()
+    assert ca.Function("f", [q, dq, p], [got]).serialize() == \
+        ca.Function("f", [q, dq, p], [expected]).serialize()

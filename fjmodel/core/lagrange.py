@@ -47,11 +47,21 @@ def christoffel_coriolis(M: ca.SX, z: ca.SX, dz: ca.SX) -> ca.SX:
     """C(z, ż) from the Christoffel symbols of M(z)."""
     n = z.shape[0]
     dM = [ca.reshape(ca.jacobian(ca.vec(M), z[i]), n, n) for i in range(n)]
+    # the n³ scalar terms built with SX.binary, the same nodes as CasADi's Python
+    # operators make (``sum(0.5 * (a + b - c) * dz_i)``) without their dispatch (~45 µs a
+    # scalar operation: most of a 7-joint robot's derivation)
+    add, sub, mul = ca.OP_ADD, ca.OP_SUB, ca.OP_MUL
+    binary, zero, half = ca.SX.binary, ca.SX(0), ca.SX(0.5)
+    d = [[[dM[i][k, j] for j in range(n)] for k in range(n)] for i in range(n)]
+    rates = [dz[i] for i in range(n)]
     C = ca.SX.zeros(n, n)
     for k in range(n):
         for j in range(n):
-            C[k, j] = sum(0.5 * (dM[i][k, j] + dM[j][k, i] - dM[k][i, j]) * dz[i]
-                          for i in range(n))
+            total = zero
+            for i in range(n):
+                term = binary(sub, binary(add, d[i][k][j], d[j][k][i]), d[k][i][j])
+                total = binary(add, total, binary(mul, binary(mul, half, term), rates[i]))
+            C[k, j] = total
     return C
 
 
