@@ -304,3 +304,26 @@ def test_the_defaults_table_travels_to_the_workers(client):
                            defaults={"nonadaptive.kp": 5.0}))[1].kp == 5.0
     with pytest.raises(ValueError, match="defaults: unknown key 'kv'"):
         SweepSpec(runs=2, model="linear", defaults={"kv": 1.0})
+
+
+@pytest.mark.parametrize("bound", [{"max_error": 1e-3}, {"max_torsion": 1e-4},
+                                   {"max_gain": 2.0}, {"max_rate": 0.05}])
+def test_a_batch_hands_back_a_run_its_samples_leave(bound):
+    """The batch's C checks the divergence bounds at every sample as simulate does: a run
+    past one of them is handed back (None, for simulate to name) exactly where simulate
+    stops it; within them it has its figures."""
+    from fjmodel.core.models import build_model
+    from fjmodel.sim.batch import Draw, RunBatch
+    from fjmodel.sim.simulate import DivergenceBounds, SimulationDiverged, simulate
+    from fjmodel.sim.sweep import _base
+    spec = SweepSpec(runs=1, seed=0, model="linear", controller="msac", t_end=3.0)
+    params, settings, reference, path = _base(spec)
+    model = build_model("linear", params)
+    draw = Draw(model, settings, reference)
+    bounds = DivergenceBounds(**bound)
+    batch = RunBatch(model, path, settings, reference, elbow="up", t_end=3.0, bounds=bounds)
+    assert batch.run([draw]) == [None]
+    with pytest.raises(SimulationDiverged):
+        simulate(model, path, settings, reference, elbow="up", t_end=3.0, bounds=bounds)
+    (row,) = RunBatch(model, path, settings, reference, elbow="up", t_end=3.0).run([draw])
+    assert row is not None and all(np.isfinite(v) for v in row.values())
