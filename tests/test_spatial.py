@@ -2,6 +2,7 @@
 C(q, q̇) q̇, the rigid ABA, the frames, the Spong forward dynamics and the armature, for
 the Panda (fingers locked), the UR5, a Kinova arm and random chains; and the invariants."""
 
+from importlib.util import find_spec
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,9 @@ from fjmodel.core.spatial import build_spatial_model
 from fjmodel.core.urdf import example_urdf, load_robot
 
 pin = pytest.importorskip("pinocchio")
-pytest.importorskip("yourdfpy")
+#: yourdfpy parses the URDFs: looked up, not imported, at collection (its import, trimesh's,
+#: cost each test worker about 2 s there; fjmodel.core.urdf imports it when it parses)
+pytestmark = pytest.mark.skipif(find_spec("yourdfpy") is None, reason="yourdfpy not installed")
 
 FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
 ROBOTS = {"panda": FINGERS, "ur5": (), "kinova": ()}

@@ -7,20 +7,30 @@ import threading
 import time
 from pathlib import Path
 
+from importlib.util import find_spec
+
 import numpy as np
 import pytest
 
-pytest.importorskip("distributed")
-pytest.importorskip("pyarrow")
+from fjmodel.cli import main
+from fjmodel.sim.sweep import (Distribution, SweepSpec, load_sweep, read_results, run_one,
+                               sweep)
 
-from distributed import Client, LocalCluster  # noqa: E402
+#: the C builds, the wheel, the FMUs and the long runs: make test, not make test-fast.
+#: Dask and pyarrow are looked up, not imported, at collection (distributed's import cost
+#: each test worker about a second there)
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(find_spec("distributed") is None or find_spec("pyarrow") is None,
+                                 reason="the sweep extra (dask.distributed, pyarrow) is not "
+                                        "installed")]
 
-from fjmodel.cli import main  # noqa: E402
-from fjmodel.sim.sweep import (Distribution, SweepSpec, load_sweep, read_results,  # noqa: E402
-                               run_one, sweep)
 
-#: the C builds, the wheel, the FMUs and the long runs: make test, not make test-fast
-pytestmark = pytest.mark.slow
+def _local_cluster():
+    from distributed import Client, LocalCluster
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")
+    return cluster, Client(cluster)
+
 
 SPEC = SweepSpec(runs=40, seed=7, model="linear", controller="nonadaptive", t_end=20.0,
                  vary={"joints.stiffness": Distribution("uniform", (300.0, 700.0)),
@@ -29,9 +39,7 @@ SPEC = SweepSpec(runs=40, seed=7, model="linear", controller="nonadaptive", t_en
 
 @pytest.fixture(scope="module")
 def client():
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           dashboard_address=":0")
-    c = Client(cluster)
+    cluster, c = _local_cluster()
     yield c
     c.close()
     cluster.close()
@@ -69,9 +77,7 @@ def test_a_diverging_run_is_a_row(client, tmp_path):
 
 
 def test_killing_a_worker_loses_and_duplicates_no_run(tmp_path):
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           dashboard_address=":0")
-    c = Client(cluster)
+    cluster, c = _local_cluster()
     try:
         spec = SweepSpec(runs=120, seed=2, model="linear", controller="nonadaptive",
                          t_end=30.0, vary={"joints.stiffness": Distribution("uniform",

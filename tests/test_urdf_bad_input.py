@@ -1,13 +1,16 @@
 """A URDF or a drives file that cannot be a fjmodel robot is one line naming the element."""
 
+from importlib.util import find_spec
+
 import numpy as np
 import pytest
 
-pytest.importorskip("yourdfpy")
+from fjmodel.core.chain import Body, Joint3D
+from fjmodel.core.spatial import build_spatial_model
+from fjmodel.core.urdf import example_urdf, load_robot
 
-from fjmodel.core.chain import Body, Joint3D  # noqa: E402
-from fjmodel.core.spatial import build_spatial_model  # noqa: E402
-from fjmodel.core.urdf import example_urdf, load_robot  # noqa: E402
+#: looked up, not imported, at collection (fjmodel.core.urdf imports it when it parses)
+pytestmark = pytest.mark.skipif(find_spec("yourdfpy") is None, reason="yourdfpy not installed")
 
 _IN = ('<inertial><mass value="1.0"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" '
        'izz="0.1"/></inertial>')

@@ -289,7 +289,7 @@ class Friction:
 
     @property
     def gammas(self) -> tuple[float, ...]:
-        return tuple(getattr(self, f"gamma{i}") for i in range(1, 7))
+        return (self.gamma1, self.gamma2, self.gamma3, self.gamma4, self.gamma5, self.gamma6)
 
     @classmethod
     def off(cls) -> "Friction":

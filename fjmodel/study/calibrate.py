@@ -35,7 +35,6 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import minimize
 
 from ..control.settings import ReferenceForm, ReferenceSettings, ReferenceStart, Tracks
 from ..core.kinematics import Elbow
@@ -110,6 +109,7 @@ def evaluate_candidate(candidate: tuple[str, Elbow, Reading]) -> dict:
 
 def _refine(best: dict, evaluations: int) -> dict:
     """Nelder–Mead over (log ω_n, ξ) from a reference-tracking grid point."""
+    from scipy.optimize import minimize      # ~1 s to import: only the search needs it
     law, elbow = best["law"], Elbow(best["elbow"])
     ref = best["reference"]
     memo: dict[tuple, dict] = {}
