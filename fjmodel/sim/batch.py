@@ -3,16 +3,17 @@ parameters, the law's settings and the reference model's (a sweep's draws).
 
 ``simulate`` does, per run, the work that depends on the path and the loop's structure
 alone: the compiled loop, the segment rows and the sample grid, the segment table of the
-outputs, the corner windows of the metrics. ``RunBatch`` does it once (the grid's arrays converted for C
-once, ``compiled.PreparedRuns``), then per run packs P and X(0), integrates in one
-compiled call and, in a second, checks the run's bounds and takes its figures in one pass
-over the samples (``fj_run_figures``: no output stored, no numpy pass over the samples):
+outputs, the corner windows of the metrics. ``RunBatch`` does it once (the grid's arrays
+converted for C once, ``compiled.PreparedRuns``), then per run packs P and X(0),
+integrates in one compiled call and, in a second, checks the run's bounds and takes its
+figures in one pass over the samples (``fj_run_figures``: no output stored, no numpy pass
+over the samples):
 
     rows = RunBatch(model, path, settings, reference, t_end=60.0).run(draws)
 
 Each run is computed alone, so a draw run alone (a batch of one) gives the same row bit
-for bit; a test checks it, and checks the
-figures against ``simulate`` + ``metrics.evaluate`` to 1e-12. A run that leaves the
+for bit; a test checks it, and checks the figures against ``simulate`` +
+``metrics.evaluate`` to 1e-12. A run that leaves the
 divergence bounds (or whose draw is invalid) is handed back as ``None``: the caller runs it
 through ``simulate``, which names the time and the cause (rare, and never faster).
 """
@@ -35,7 +36,8 @@ from .trajectory import Trajectory, check_workspace
 
 __all__ = ["RunBatch", "Draw", "FIGURES"]
 
-#: the figures of a run, one column each
+#: the figures of a run, one column each (the first five in the order of the compiled
+#: ``fj_run_figures``' output; the last from the monitor at the last sample)
 FIGURES = ("overshoot_max_m", "rms_error_desired_m", "max_error_desired_m",
            "peak_torque_Nm", "peak_torque_after_transient_Nm", "final_gain_max")
 
@@ -119,7 +121,6 @@ class RunBatch:
         self._checked_lengths: set = set()
         n = model.n_links
         checker = _Checker(n, self.bounds, self.law, settings)
-
         # the path's arrays converted for C once; a run is two C calls (integration, then
         # the bounds and figures in one pass over the samples)
         self.runs = PreparedRuns(
@@ -131,7 +132,8 @@ class RunBatch:
             [np.r_[corner, d_in] for corner, d_in, _ in corners],
             [(w.start, w.stop) for _, _, w in corners],
             # no sample after the transient: evaluate's argmax over all -inf picks sample 0
-            (late[0], len(t)) if late.size else (0, 1), self.rtol, self.atol)
+            (late[0], len(t)) if late.size else (0, 1), self.rtol, self.atol,
+            self.cl.n_params)
 
     def _checks(self, d: Draw, X0: np.ndarray) -> None:
         """What ``simulate`` refuses of a run's numbers (the structure's checks were made
@@ -157,12 +159,10 @@ class RunBatch:
         runs = self.runs
         if not runs.run(X0, P):
             return None
-        f = runs.figures
         gains = runs.monitor[:len(self.law.monitor)]
-        return {"overshoot_max_m": float(f[0]), "rms_error_desired_m": float(f[1]),
-                "max_error_desired_m": float(f[2]), "peak_torque_Nm": float(f[3]),
-                "peak_torque_after_transient_Nm": float(f[4]),
-                "final_gain_max": float(gains.max()) if gains.size else math.nan}
+        row = dict(zip(FIGURES[:5], map(float, runs.figures)))     # fj_run_figures' order
+        row["final_gain_max"] = float(gains.max()) if gains.size else math.nan
+        return row
 
     def run(self, draws) -> list[dict | None]:
         """The figures (``FIGURES``) of each draw, or None for a run to give to

@@ -35,8 +35,8 @@ try:
 except ImportError:                                       # pragma: no cover (Windows)
     fcntl = None
 
-__all__ = ["CompiledLoop", "PreparedRuns", "compiled_loop", "compiled_ode", "cache_dir", "compiler", "CompileError",
-           "COMPILER_FLAGS", "unavailable_reason"]
+__all__ = ["CompiledLoop", "PreparedRuns", "compiled_loop", "compiled_ode", "cache_dir",
+           "compiler", "CompileError", "COMPILER_FLAGS", "unavailable_reason"]
 
 COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
 #: a generated source beyond this many characters is built at -O1 (a Slotine–Li loop of a
@@ -207,18 +207,36 @@ class PreparedRuns:
     columns bounded by ``bounds[0]`` and the (a, b) columns whose difference is bounded by
     ``bounds[1]``; ``bounds``: (rate, torsion, tracking error, monitored gain); ``corners``:
     rows (x, y, direction x, direction y) and ``windows`` their samples' [first, stop);
-    ``late``: the [first, stop) of the peak torque after the transient. ``seconds``: the
-    time spent in the two C calls so far (integration, figures), for ``make bench``'s
-    per-run budget.
+    ``late``: the [first, stop) of the peak torque after the transient; ``n_params``: the
+    length of P. Every size and index is checked here, once: the C reads what they say.
+    ``seconds``: the time spent in the two C calls so far (integration, figures), for
+    ``make bench``'s per-run budget.
     """
 
     def __init__(self, loop: "CompiledLoop", rows, t_samples, S, C, desired, y_bound, rates,
-                 pairs, bounds, corners, windows, late, rtol: float, atol: float) -> None:
+                 pairs, bounds, corners, windows, late, rtol: float, atol: float,
+                 n_params: int) -> None:
         dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
         seg = np.asarray(rows, dtype=float)
-        self.loop, self.n = loop, len(S)
-        if len(t_samples) + 1 != self.n:
-            raise ValueError("S and C must cover t = 0 and every sample")
+        self.loop, self.n, self.n_params = loop, len(S), int(n_params)
+        n, nx = self.n, loop.nx
+        checks = [(seg.ndim == 2 and seg.shape[1] == 2 + loop.nc,
+                   f"rows: (segments, {2 + loop.nc})"),
+                  (len(t_samples) + 1 == n, "S: t = 0 and every sample of t_samples"),
+                  (np.shape(C) == (n, loop.nc), f"C: ({n}, {loop.nc})"),
+                  (np.shape(desired) == (n, 2), f"desired: ({n}, 2)"),
+                  (np.shape(y_bound) == (nx,), f"y_bound: ({nx},)"),
+                  (np.size(bounds) == 4, "bounds: 4 numbers"),
+                  (np.all((np.asarray(rates) >= 0) & (np.asarray(rates) < nx)) and
+                   np.all((np.asarray(pairs) >= 0) & (np.asarray(pairs) < nx)),
+                   f"rates, pairs: columns in [0, {nx})"),
+                  (np.size(corners) == 2 * np.size(windows) and
+                   np.all((np.asarray(windows) >= 0) & (np.asarray(windows) <= n)),
+                   f"corners: 4 numbers and windows 2 samples in [0, {n}] each"),
+                  (len(late) == 2 and 0 <= late[0] <= late[1] <= n, f"late: in [0, {n}]")]
+        for ok, what in checks:
+            if not ok:
+                raise ValueError(f"PreparedRuns: {what} expected")
         self._keep = [np.ascontiguousarray(v, dtype=float) for v in
                       (seg[:, 0], seg[:, 1], seg[:, 2:], t_samples, S, C, desired, y_bound,
                        bounds, np.reshape(corners, (-1, 4)))]
@@ -233,6 +251,7 @@ class PreparedRuns:
         self._integrate = (len(seg), ptr(a), ptr(b), ptr(c), c.shape[1], len(ts), ptr(ts),
                            float(rtol), float(atol), 1e300, 50_000_000, ptr(y_bound),
                            ctypes.cast(self.X.ctypes.data + self.X.strides[0], dp))
+        self._x0 = ptr(self.X)
         self._outputs = (self.n, ptr(self.X), ptr(S), ptr(C), C.shape[1])
         self._figure_args = (ptr(desired), len(rates), ptr(rates, ip), len(pairs),
                              ptr(pairs, ip), ptr(bounds), len(corners), ptr(corners),
@@ -246,13 +265,15 @@ class PreparedRuns:
         ``monitor``), False when it left them (or its integration failed)."""
         dp = ctypes.POINTER(ctypes.c_double)
         lib = self.loop._lib
-        self.X[0] = x0
         P = np.ascontiguousarray(P, dtype=float)
+        if np.shape(x0) != (self.loop.nx,) or P.shape != (self.n_params,):
+            raise ValueError(f"x0 must have {self.loop.nx} entries and P {self.n_params}")
+        self.X[0] = x0
         p = P.ctypes.data_as(dp)
         n_out, t_stop, n_rhs = self._counts
         (n_seg, a, b, c, nc, n_ts, ts, rtol, atol, h_max, steps, bound, X1) = self._integrate
         t0 = perf_counter()
-        rc = lib.fj_integrate(self.X[0].ctypes.data_as(dp), n_seg, a, b, c, nc, p, n_ts, ts,
+        rc = lib.fj_integrate(self._x0, n_seg, a, b, c, nc, p, n_ts, ts,
                               rtol, atol, h_max, steps, bound, X1, ctypes.byref(n_out),
                               ctypes.byref(t_stop), ctypes.byref(n_rhs))
         t1 = perf_counter()
