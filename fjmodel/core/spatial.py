@@ -280,10 +280,13 @@ def _frame_functions(robot, name, q, P, kin) -> dict:
 @lru_cache(maxsize=16)
 def _derive(kind: str, robot: Robot, coupling: str = "none") -> dict:
     """The model's Functions and terms: derived once per process (by the robot object),
-    and once per robot's contents on disk (``derived_cache``; the Panda's derivation time is
+    and once per robot's contents on disk (``derived_cache``, keyed by the robot less its
+    ``source``, which the derivation never reads: the same URDF in another folder, a test's
+    robot in a fresh temporary folder, reads the same entry; the Panda's derivation time is
     BENCHMARKS-spatial.md's, by ``make bench``)."""
+    import dataclasses
     import pickle
-    key = pickle.dumps((kind, coupling, robot), protocol=4)
+    key = pickle.dumps((kind, coupling, dataclasses.replace(robot, source="")), protocol=4)
     return disk_cached("spatial", key, lambda: _derive_now(kind, robot, coupling))
 
 
