@@ -55,27 +55,39 @@ def divergence_rows() -> list[tuple[str, float, str]]:
     return rows
 
 
-def start_times(reps: int = 7) -> dict[str, float]:
-    """Median wall time [s] of each process, the runs interleaved (one machine state)."""
+def start_times(reps: int = 15) -> dict[str, tuple[float, float]]:
+    """Each process's median wall time [s] and the median over the repetitions of its time
+    divided by the baseline's in the same repetition (paired: this VM's speed drifts by
+    tens of percent within a minute, so a ratio of two medians taken at different moments
+    can move by as much as the target). The order of the three runs is shuffled in each
+    repetition (seeded), so neither one always meets the machine in the same state."""
+    import random
+    base = 'python -c "import casadi, numpy"'
     commands = {
-        'python -c "import casadi, numpy"': [sys.executable, "-c", "import casadi, numpy"],
+        base: [sys.executable, "-c", "import casadi, numpy"],
         "fjm --version": [str(BIN / "fjm"), "--version"],
         "fjm simulate (the paper's MSAC run)": [str(BIN / "fjm"), "simulate", "--model",
                                                 "linear", "--controller", "msac"],
     }
+    for cmd in commands.values():                     # warm: the page cache, the .pyc files
+        subprocess.run(cmd, check=True, capture_output=True)
+    rng = random.Random(0)
     times: dict[str, list[float]] = {k: [] for k in commands}
     for _ in range(reps):
-        for name, cmd in commands.items():
+        order = list(commands)
+        rng.shuffle(order)
+        for name in order:
             t = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True)
+            subprocess.run(commands[name], check=True, capture_output=True)
             times[name].append(time.perf_counter() - t)
-    return {k: statistics.median(v) for k, v in times.items()}
+    return {k: (statistics.median(v),
+                statistics.median(a / b for a, b in zip(v, times[base])))
+            for k, v in times.items()}
 
 
 def main() -> int:
     rows = divergence_rows()
     starts = start_times()
-    base = starts['python -c "import casadi, numpy"']
     L = ["# Benchmarks: fast loops", "",
          f"Measured by `python -m bench.loops` (part of `make bench`) on {platform.machine()}, "
          f"Python {platform.python_version()}; one run, a shared machine (ratios from the "
@@ -85,9 +97,11 @@ def main() -> int:
          "there. Median of 21 warm runs.", "", "| run | ms | |", "|---|---|---|"]
     L += [f"| {name} | {ms:.2f} | {where} |" for name, ms, where in rows]
     L += ["", "## Process start", "",
-          "Median wall time of 7 interleaved runs of each process.", "",
+          "Median wall time of 15 runs of each process, the three interleaved in a shuffled "
+          "order; the ratio is the median over the 15 rounds of each process's time over "
+          "`python -c \"import casadi, numpy\"`'s in the same round.", "",
           "| process | s | × `import casadi, numpy` |", "|---|---|---|"]
-    L += [f"| {name} | {s:.3f} | {s / base:.2f} |" for name, s in starts.items()]
+    L += [f"| {name} | {s:.3f} | {r:.2f} |" for name, (s, r) in starts.items()]
     (ROOT / "BENCHMARKS-loops.md").write_text("\n".join(L) + "\n")
     print("\n".join(L))
     return 0

@@ -304,8 +304,9 @@ def _per_run_budget(runs: int = 200) -> dict:
 
 def budget_line(b: dict) -> str:
     return (f"{b['total_ms']:.2f} ms: compiled integration {b['integrate_ms']:.2f} ms, "
-            f"compiled bounds and figures {b['outputs_ms']:.2f} ms, Python {b['python_ms']:.2f} ms "
-            "(the draw, the arm's model, X(0), the checks, the figures, the row)")
+            f"compiled bounds and figures {b['outputs_ms']:.2f} ms, Python "
+            f"{b['python_ms']:.2f} ms (the draw, the arm's model, X(0), the law's checks, "
+            "the row)")
 
 
 def sweep_section() -> tuple[list, dict]:
@@ -509,10 +510,12 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
           f"{sw['startup']:.1f} s, warmed by one small sweep: not in the times), results "
           f"streamed to Parquet. The runs go through `sim.batch.RunBatch` (the loop compiled "
           f"and the path prepared once per worker, each run one compiled integration and "
-          f"one compiled output call, the checks and figures over the batch; a draw alone "
-          f"gives the same row bit for bit) at rtol {RTOL:g}, the loosest within 1e-6 m: "
+          f"one compiled pass over its samples that checks the bounds and takes the "
+          f"figures; a draw alone gives the same row bit for bit) at rtol {RTOL:g}, the "
+          f"loosest within 1e-6 m: "
           f"{sw['dev']:.1e} m from cvodes at rtol 1e-11 (checked at k = 200 and 800). "
-          f"Per run on one core ({budget_line(sw['budget'])}). One worker: {sw['seconds_1']:.2f} s for the same {SWEEP_RUNS} "
+          f"Per run on one core ({budget_line(sw['budget'])}). One worker: "
+          f"{sw['seconds_1']:.2f} s for the same {SWEEP_RUNS} "
           f"runs, so two workers scale {sw['scaling']:.2f}x. {sw['big_runs']:,} runs: "
           f"{sw['big_seconds']:.0f} s, {sw['per_worker']:.0f} runs/s per worker; worker "
           f"memory {', '.join(f'{v:.0f}' for v in sw['rss_before'])} MiB before it and "
