@@ -44,7 +44,9 @@ def main(out: Path) -> int:
     config = ExportConfig.for_arm(params, tuple(s for s, _ in settings), settings[1][1])
     gen = out / "gen"
     generate(gen, config)
-    lib = build("example", generated=gen, directory=out / "build", target="library")
+    # into the content-keyed build folder (build.build_root()): a second run, or fjm
+    # check-c of the same export, compiles nothing again
+    lib = build("c", generated=gen, target="library")
     cc = shutil.which("gcc") or shutil.which("cc")
     exe = out / "c_loop"
     subprocess.run([cc, *STRICT, f"-I{gen}",
