@@ -114,22 +114,41 @@ def build(name: str = "c", cc: str = "gcc", *, directory: Path | None = None,
     if not (gen / "MANIFEST.json").is_file():
         raise FileNotFoundError(f"{gen} holds no generated C (no MANIFEST.json); run "
                                 "fjm codegen --out DIR first")
-    if directory is None:
+    keyed = directory is None
+    if keyed:
         directory = build_root() / f"{name}-{content_key(gen, cc, target, make_vars)}"
     directory = Path(directory)
-    args = ["make", "-s", f"-j{os.cpu_count() or 1}", "-C", str(codegen_dir()), target,
-            f"CC={cc}", f"BUILD={directory.resolve()}", f"GEN={gen.resolve()}"] + \
-        [f"{k}={v}" for k, v in make_vars.items()]
     directory.mkdir(parents=True, exist_ok=True)
     # one make per folder at a time: processes sharing a build root (pytest-xdist workers,
     # two fjm commands) wait for each other rather than link each other's half-written objects
     with open(directory / ".lock", "w") as lock:
         if fcntl is not None:
             fcntl.flock(lock, fcntl.LOCK_EX)
+        source = _keyed_copy(gen, directory) if keyed else gen
+        args = ["make", "-s", f"-j{os.cpu_count() or 1}", "-C", str(codegen_dir()), target,
+                f"CC={cc}", f"BUILD={directory.resolve()}", f"GEN={source.resolve()}"] + \
+            [f"{k}={v}" for k, v in make_vars.items()]
         r = subprocess.run(args, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"C build failed ({' '.join(args)}):\n{r.stdout}\n{r.stderr}")
     return CBuild(directory)
+
+
+def _keyed_copy(gen: Path, directory: Path) -> Path:
+    """The copy of ``gen`` that a content-keyed folder builds from (its ``gen-src``, made
+    by the folder's first build, whole or not at all). make judges an object by the times
+    of its sources: a byte-identical export generated again (a twin, a second check, an
+    example) has newer files and would be compiled again from scratch, although the
+    folder's key says its objects are its objects. Built from the first copy, it
+    compiles nothing; the key covers the copy's contents."""
+    src = directory / "gen-src"
+    if not (src / "MANIFEST.json").is_file():
+        tmp = directory / "gen-src.tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        shutil.rmtree(src, ignore_errors=True)
+        shutil.copytree(gen, tmp)
+        os.replace(tmp, src)                 # under the folder's lock: nobody reads it yet
+    return src
 
 
 def run_harness(sim: Path, model: str, law: str, *, mode: str = "continuous",

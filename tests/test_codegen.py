@@ -30,6 +30,18 @@ def gcc_build():
     return build("c", cc="gcc")        # content-keyed: the CLI's and the wheel's build of it
 
 
+def test_an_export_generated_again_compiles_nothing(gcc_build, tmp_path):
+    """A byte-identical export generated again (newer files: make alone would compile it
+    all again) builds in the same content-keyed folder without touching an object."""
+    from fjmodel.codegen.generate import generate
+    objects = sorted(gcc_build.directory.glob("*/*.o"))
+    before = [p.stat().st_mtime_ns for p in objects]
+    generate(tmp_path / "gen", ExportConfig.paper())
+    again = build("c", cc="gcc", generated=tmp_path / "gen", target="shared")
+    assert again.directory == gcc_build.directory and again.shared.is_file()
+    assert [p.stat().st_mtime_ns for p in objects] == before
+
+
 def test_generated_c_is_fresh():
     stale = check_fresh()
     assert not stale, f"generated_c/ is stale: {', '.join(stale)}; run make generate"
