@@ -48,7 +48,7 @@ from fjmodel.control.settings import REFERENCE_SETTINGS
 from fjmodel.core.choices import Choice, Range
 from fjmodel.core.models import Model, ModelKind
 from fjmodel.core.params import ParameterLayout, StateLayout
-from fjmodel.files import replacing
+from fjmodel.files import cache_root, replacing
 from fjmodel.sim.simulate import closed_loop_initial_state, initial_state, substep
 from fjmodel.sim.step_rule import plant_step, run_step
 
@@ -57,7 +57,7 @@ from .generate import config_header, harness_header, write_function
 from .precision import Precision
 from .registry import Export, ExportConfig, Port, closed_loop_name, registry
 from .render import render, xml_number
-from .toolchain import STRICT_C, compile_object, link_shared
+from .toolchain import STRICT_C, compile_object, identity, link_shared
 from .resources import codegen_dir
 
 __all__ = ["FmuKind", "Variable", "fmu_variables", "write_fmu", "fmi_headers", "build_fmu",
@@ -338,11 +338,38 @@ def copy_wrapper(src: Path, kind: str, headers, extra=()) -> list[str]:
 def build_fmu(root: Path, src: Path, ident: str, kernels, path: Path, cc: str) -> None:
     """Compile ``src``'s C (CasADi's ``kernels`` with their one relaxation, the rest under
     the strict flags) into ``root/binaries/linux64/<ident>.so`` and zip ``root`` into
-    ``path`` (atomically)."""
+    ``path`` (atomically). The binary is compiled once per machine: kept in
+    ``files.cache_root()`` / fmu under the digest of every file of ``src``, the kernels'
+    list, the flags and the compiler (``toolchain.identity``), so the same FMU written again
+    (another test, a rerun) copies it."""
     binary = root / "binaries" / "linux64" / f"{ident}.so"
     binary.parent.mkdir(parents=True)
+    h = hashlib.sha256(f"{identity(cc)}\n{_STRICT}\n{sorted(kernels)}\n{ident}\n".encode())
+    for f in sorted(src.iterdir()):
+        h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
+    cached = cache_root() / "fmu" / f"{ident}-{h.hexdigest()[:24]}.so"
+    if cached.is_file():
+        shutil.copyfile(cached, binary)
+    else:
+        _compile_fmu(src, kernels, binary, root.parent, cc)
+        try:
+            cached.parent.mkdir(parents=True, exist_ok=True)
+            with replacing(cached) as tmp:
+                shutil.copyfile(binary, tmp)
+        except OSError:
+            pass                                # an unwritable cache costs time only
+    with replacing(path) as out:
+        with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
+            for f in sorted(root.rglob("*")):
+                if f.is_file():
+                    z.write(f, f.relative_to(root).as_posix())
+
+
+def _compile_fmu(src: Path, kernels, binary: Path, work: Path, cc: str) -> None:
+    """Every C file of ``src`` compiled into ``work`` (one compiler per core) and linked
+    into ``binary``."""
     names = sorted(p.name for p in src.glob("*.c"))
-    objects = [root.parent / f"{i}.o" for i in range(len(names))]
+    objects = [work / f"{i}.o" for i in range(len(names))]
 
     def compile_one(name: str, obj: Path) -> Path:
         extra = ["-Wno-unused-parameter"] if name in kernels else []
@@ -351,11 +378,6 @@ def build_fmu(root: Path, src: Path, ident: str, kernels, path: Path, cc: str) -
     with ThreadPoolExecutor(os.cpu_count() or 1) as pool:      # one compiler per file
         list(pool.map(compile_one, names, objects))
     link_shared(cc, objects, binary, what="linking the FMU")
-    with replacing(path) as out:
-        with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
-            for f in sorted(root.rglob("*")):
-                if f.is_file():
-                    z.write(f, f.relative_to(root).as_posix())
 
 
 def write_fmu(path, kind: FmuKind | str = FmuKind.PLANT, config: ExportConfig | None = None,

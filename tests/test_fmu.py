@@ -322,3 +322,25 @@ def test_cosimulation_of_a_stiff_arm_matches_model_exchange(tmp_path):
                       output=["x_p", "y_p"])
     n = min(len(me), len(cs))
     assert np.hypot(me["x_p"][:n] - cs["x_p"][:n], me["y_p"][:n] - cs["y_p"][:n]).max() < 1e-8
+
+
+def test_the_same_fmu_is_compiled_once(tmp_path, monkeypatch):
+    """write_fmu keeps an FMU's binary by the digest of its sources, flags and compiler:
+    the same FMU written again copies it (byte for byte); another arm's compiles."""
+    from fjmodel.codegen import fmu
+    monkeypatch.setenv("FJMODEL_CACHE", str(tmp_path / "cache"))
+    compiled = []
+    real = fmu._compile_fmu
+    monkeypatch.setattr(fmu, "_compile_fmu", lambda *a: compiled.append(a) or real(*a))
+    a, b = tmp_path / "a" / "plant.fmu", tmp_path / "b" / "plant.fmu"
+    for path in (a, b):
+        path.parent.mkdir()
+        write_fmu(path, "plant", model="linear")
+    assert len(compiled) == 1
+    binary = "binaries/linux64/fjm_plant_linear.so"
+    import zipfile
+    with zipfile.ZipFile(a) as za, zipfile.ZipFile(b) as zb:
+        assert za.read(binary) == zb.read(binary)
+    other = ExportConfig.for_arm(fj.paper_parameters().with_joints(stiffness=300.0))
+    write_fmu(tmp_path / "c.fmu", "plant", config=other, model="linear")
+    assert len(compiled) == 2
