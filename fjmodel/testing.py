@@ -17,6 +17,9 @@ from .core.params import ArmParameters, Friction, FrictionScope, Joint, Link, Ro
 
 __all__ = ["random_parameters", "random_state"]
 
+#: the uniform draws ``random_parameters`` takes per link
+_DRAWS_PER_LINK = 16
+
 
 def random_parameters(rng: np.random.Generator, n_links: int = 2,
                       friction_scope: FrictionScope | str = FrictionScope.NONLINEAR
@@ -38,18 +41,26 @@ def random_parameters(rng: np.random.Generator, n_links: int = 2,
     -------
     ArmParameters
     """
+    # the draws in one call (16 per link): ``low + (high - low) * d`` of the next double d is
+    # what rng.uniform(low, high) computes, so the numbers and the stream's state after
+    # them are those of one uniform call per number, bit for bit (a test checks it), at a
+    # fifth of the time
+    draws = iter(rng.random(_DRAWS_PER_LINK * n_links).tolist())
+
+    def uniform(low: float, high: float) -> float:
+        return low + (high - low) * next(draws)
     links, rotors, joints, frictions = [], [], [], []
     for _ in range(n_links):
-        length, mass = rng.uniform(0.5, 5.0), rng.uniform(0.2, 5.0)
-        links.append(Link(length, mass, rng.uniform(0.2, 0.8) * length,
-                          mass * length**2 / 12 * rng.uniform(0.5, 2.0)))
-        rotors.append(Rotor(rng.uniform(0.05, 2.0)))
-        a2 = rng.uniform(50.0, 1000.0)
-        joints.append(Joint(rng.uniform(50.0, 2000.0), rng.uniform(0.0, 1000.0), a2,
-                            rng.uniform(0.0, 0.9) * a2, rng.uniform(100.0, 5000.0)))
-        g3 = rng.uniform(1.0, 100.0)
-        frictions.append(Friction(rng.uniform(0, 1), g3 + rng.uniform(0, 100), g3,
-                                  rng.uniform(0, 3), rng.uniform(1, 200), rng.uniform(0, 1)))
+        length, mass = uniform(0.5, 5.0), uniform(0.2, 5.0)
+        links.append(Link(length, mass, uniform(0.2, 0.8) * length,
+                          mass * length**2 / 12 * uniform(0.5, 2.0)))
+        rotors.append(Rotor(uniform(0.05, 2.0)))
+        a2 = uniform(50.0, 1000.0)
+        joints.append(Joint(uniform(50.0, 2000.0), uniform(0.0, 1000.0), a2,
+                            uniform(0.0, 0.9) * a2, uniform(100.0, 5000.0)))
+        g3 = uniform(1.0, 100.0)
+        frictions.append(Friction(uniform(0, 1), g3 + uniform(0, 100), g3,
+                                  uniform(0, 3), uniform(1, 200), uniform(0, 1)))
     return ArmParameters(tuple(links), tuple(rotors), tuple(joints), tuple(frictions),
                          friction_scope=friction_scope)
 

@@ -104,3 +104,23 @@ def test_bad_parameters_raise_naming_field_and_range(make, field, allowed):
         make()
     assert field in str(err.value)
     assert allowed in str(err.value)
+
+
+def test_random_parameters_draw_what_uniform_draws():
+    """fjmodel.testing draws a parameter set's numbers in one rng.random call and maps
+    them as low + (high - low) * d: what rng.uniform(low, high) gives, bit for bit, and
+    leaving the stream where one uniform call per number leaves it."""
+    import numpy as np
+    from fjmodel.testing import random_parameters
+    bounds = [(0.5, 5.0), (0.2, 5.0), (0.2, 0.8), (0.5, 2.0), (0.05, 2.0), (50.0, 1000.0),
+              (50.0, 2000.0), (0.0, 1000.0), (0.0, 0.9), (100.0, 5000.0), (1.0, 100.0),
+              (0, 1), (0, 100), (0, 3), (1, 200)]
+    a, b = np.random.default_rng(11), np.random.default_rng(11)
+    d = b.random(4000)
+    for k in range(4000):
+        low, high = bounds[k % len(bounds)]
+        assert a.uniform(low, high) == low + (high - low) * d[k]
+    a, b = np.random.default_rng(3), np.random.default_rng(3)
+    random_parameters(a, 3)
+    b.random(16 * 3)
+    assert a.random() == b.random()
