@@ -25,6 +25,9 @@ ifeq ($(SAN),1)
   OPT := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
   LDSAN := -fsanitize=address,undefined
 endif
+# each object's stack use beside it (<object>.su, gcc and clang; the code is the same
+# with or without it): what fjm c-report reads. STACK=0 for a compiler without the flag.
+STACK  ?= 1
 ifeq ($(STACK),1)
   OPT += -fstack-usage
 endif

@@ -56,8 +56,8 @@ def bench(c: CBuild, min_ms: float = 20.0, reps: int = 7) -> dict[str, tuple[flo
 def footprint(min_ms: float = 20.0, reps: int = 7, generated: Path | None = None
               ) -> list[Footprint]:
     gen = Path(generated) if generated is not None else generated_dir()
-    timed = bench(build("c", generated=gen), min_ms, reps)
-    stack_build = build("c-stack", generated=gen, STACK="1")
+    stack_build = build("c", generated=gen)     # its objects carry their .su files
+    timed = bench(stack_build, min_ms, reps)
     whole = json.loads((gen / "MANIFEST.json").read_text())
     manifest = whole["functions"]
     laws = whole["configuration"]["controllers"]
