@@ -596,7 +596,7 @@ def _robot_metrics(m) -> dict:
 def run_batch(spec: SweepSpec, batch: int, size: int = BATCH_SIZE) -> list[dict]:
     """The rows of batch ``batch`` (runs batch·size … min(runs, (batch+1)·size) − 1): an
     arm's runs through one ``batch.RunBatch`` (the loop compiled and the path prepared once,
-    the figures vectorised over the batch; a run alone gives the same row bit for bit),
+    each run's bounds and figures taken in C; a run alone gives the same row bit for bit),
     a run it hands back (diverged, refused) and a robot's through ``run_one``."""
     first = batch * size
     indices = range(first, min(spec.runs, first + size))
