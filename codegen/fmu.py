@@ -49,6 +49,7 @@ from fjmodel.core.choices import Choice, Range
 from fjmodel.core.models import Model, ModelKind
 from fjmodel.core.params import ParameterLayout, StateLayout
 from fjmodel.files import cache_root, replacing
+from fjmodel.sim.compiled import compiler_identity
 from fjmodel.sim.simulate import closed_loop_initial_state, initial_state, substep
 from fjmodel.sim.step_rule import plant_step, run_step
 
@@ -57,7 +58,7 @@ from .generate import config_header, harness_header, write_function
 from .precision import Precision
 from .registry import Export, ExportConfig, Port, closed_loop_name, registry
 from .render import render, xml_number
-from .toolchain import STRICT_C, compile_object, identity, link_shared
+from .toolchain import STRICT_C, compile_object, link_shared
 from .resources import codegen_dir
 
 __all__ = ["FmuKind", "Variable", "fmu_variables", "write_fmu", "fmi_headers", "build_fmu",
@@ -340,11 +341,13 @@ def build_fmu(root: Path, src: Path, ident: str, kernels, path: Path, cc: str) -
     the strict flags) into ``root/binaries/linux64/<ident>.so`` and zip ``root`` into
     ``path`` (atomically). The binary is compiled once per machine: kept in
     ``files.cache_root()`` / fmu under the digest of every file of ``src``, the kernels'
-    list, the flags and the compiler (``toolchain.identity``), so the same FMU written again
-    (another test, a rerun) copies it."""
+    list, the flags and the compiler (``sim.compiled.compiler_identity``, as the compiled
+    simulate's libraries are keyed), so the same FMU written again (another test, a rerun)
+    copies it."""
     binary = root / "binaries" / "linux64" / f"{ident}.so"
     binary.parent.mkdir(parents=True)
-    h = hashlib.sha256(f"{identity(cc)}\n{_STRICT}\n{sorted(kernels)}\n{ident}\n".encode())
+    h = hashlib.sha256(f"{compiler_identity(cc)}\n{_STRICT}\n{sorted(kernels)}\n{ident}\n"
+                       .encode())
     for f in sorted(src.iterdir()):
         h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
     cached = cache_root() / "fmu" / f"{ident}-{h.hexdigest()[:24]}.so"

@@ -13,13 +13,12 @@ is below the export and keeps its own).
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 from pathlib import Path
 
 __all__ = ["STRICT_C", "GENERATED", "SINGLE", "STRICT_CXX", "compile_c", "compile_object",
-           "link_shared", "identity", "CompileFailed"]
+           "link_shared", "CompileFailed"]
 
 STRICT_C = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")
 GENERATED = ("-Wno-unused-parameter",)
@@ -45,17 +44,6 @@ def compile_c(cc: str, flags, sources, out: Path, *, libs=("-lm",), cwd=None,
         head = f"{what} failed: " if what else ""
         raise CompileFailed(f"{head}{' '.join(args[:8])} ... failed:\n{r.stderr[-2000:]}")
     return Path(out)
-
-
-def identity(cc: str) -> str:
-    """The compiler in a cache key: its resolved binary, size and time (an upgrade
-    replaces the binary, so the key changes with it; no --version subprocess)."""
-    path = shutil.which(cc)
-    if path is None:
-        raise FileNotFoundError(f"compiler {cc!r} not found")
-    real = os.path.realpath(path)
-    st = os.stat(real)
-    return f"{real}:{st.st_size}:{st.st_mtime_ns}"
 
 
 def compile_object(cc: str, flags, source, out: Path, what: str = "") -> Path:

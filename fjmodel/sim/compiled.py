@@ -36,7 +36,7 @@ except ImportError:                                       # pragma: no cover (Wi
     fcntl = None
 
 __all__ = ["CompiledLoop", "PreparedRuns", "compiled_loop", "compiled_ode", "cache_dir",
-           "compiler", "CompileError", "COMPILER_FLAGS", "unavailable_reason"]
+           "compiler", "compiler_identity", "CompileError", "COMPILER_FLAGS", "unavailable_reason"]
 
 COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
 #: a generated source beyond this many characters is built at -O1 (a Slotine–Li loop of a
@@ -78,7 +78,7 @@ def compiler() -> str | None:
 
 
 @lru_cache(maxsize=None)
-def _version(cc: str) -> str:
+def compiler_identity(cc: str) -> str:
     """The compiler's identity in the cache key: its resolved binary, size and time (a
     ``--version`` subprocess at every process start cost ~10 ms; an upgrade replaces the
     binary, so the key changes with it)."""
@@ -340,7 +340,7 @@ def _indexed_library(cc: str, name: str, functions: tuple, sizes: dict) -> Path 
     for f, fname in functions:
         h.update(f.serialize().encode() + b"\0" + fname.encode() + b"\0")
     h.update("\n".join([ca.__version__, _SOURCE.read_text(), _THIS.read_text(),
-                        _version(cc), repr(sorted(sizes.items()))]).encode())
+                        compiler_identity(cc), repr(sorted(sizes.items()))]).encode())
     index = cache_dir() / f"{name}-{h.hexdigest()[:24]}.index"
     try:
         library = cache_dir() / index.read_text(encoding="utf-8").strip()
@@ -361,7 +361,7 @@ def _indexed_library(cc: str, name: str, functions: tuple, sizes: dict) -> Path 
 def _library(cc: str, name: str, source: str, sizes: dict) -> Path | None:
     """The shared library of ``source`` with the integrator, built once into the cache
     (keyed by the source, the integrator's, the compiler and its flags), or None."""
-    key = hashlib.sha256("\n".join([source, _SOURCE.read_text(), _version(cc),
+    key = hashlib.sha256("\n".join([source, _SOURCE.read_text(), compiler_identity(cc),
                                     " ".join(compiler_flags(source)),
                                     repr(sorted(sizes.items()))])
                          .encode()).hexdigest()[:24]
