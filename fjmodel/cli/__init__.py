@@ -23,9 +23,11 @@ written.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import sys
 import warnings
+from contextlib import contextmanager
 
 from .. import __version__
 
@@ -78,10 +80,27 @@ def parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_)
         ap.commands[name] = p
         if chosen is None or chosen == name:
-            mod = importlib.import_module(f"{__name__}.{module}")
+            with _imports_uncollected():
+                mod = importlib.import_module(f"{__name__}.{module}")
             mod.add_arguments(p, name)
             p.set_defaults(run=mod.run)
     return ap
+
+
+@contextmanager
+def _imports_uncollected():
+    """The cyclic garbage collector off while a command's modules load, and what they
+    loaded frozen after (``gc.freeze``: left out of later collections). The imports
+    (numpy, CasADi, fjmodel's classes) make ~10⁵ objects and no garbage; the collector
+    walked them ~70 times, ~25 ms of ``fjm simulate``'s 0.35-s start."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.freeze()
+        if was_enabled:
+            gc.enable()
 
 
 def _unknown_options(ap: argparse.ArgumentParser, argv: list[str]) -> None:
