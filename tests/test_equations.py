@@ -22,6 +22,7 @@ def test_printed_entries_evaluate_to_the_model(kind, rng):
     m = symbolic_model(kind, 2, kind.default_coupling)
     entries = _entries(equations_text(m, "text"))
     assert {"M11", "M12", "M22", "C11", "C12", "C21"} <= set(entries)
+    printed = None
     for _ in range(20):
         params = random_parameters(rng)
         x = random_state(rng, 2, kind.flexible)
@@ -29,11 +30,14 @@ def test_printed_entries_evaluate_to_the_model(kind, rng):
         values = dict(zip(m.state.names, x))
         values.update(zip(params.layout.names, params.pack()))
         M, C = model.mass_matrix(x[:2]), model.coriolis(x[:2], x[2:4])
-        for name, expr in entries.items():
-            if not re.fullmatch(r"[MC]\d\d", name) or expr in ("M12",):
-                continue
-            value = float(sp.sympify(expr, locals={k: sp.Symbol(k) for k in values})
-                          .subs(values))
+        if printed is None:     # each printed entry parsed once, evaluated in doubles
+            symbols = {k: sp.Symbol(k) for k in values}
+            printed = {name: sp.lambdify(list(symbols.values()),
+                                         sp.sympify(expr, locals=symbols), "math")
+                       for name, expr in entries.items()
+                       if re.fullmatch(r"[MC]\d\d", name) and expr != "M12"}
+        for name, entry in printed.items():
+            value = float(entry(*values.values()))
             i, j = int(name[1]) - 1, int(name[2]) - 1
             expected = (M if name[0] == "M" else C)[i, j]
             assert value == pytest.approx(expected, rel=1e-12, abs=1e-12)
