@@ -57,6 +57,23 @@ def test_rk4_matches_cvodes(linear):
     np.testing.assert_allclose(evaluate(a).overshoot_m, evaluate(b).overshoot_m, atol=1e-6)
 
 
+@pytest.mark.parametrize("kind, settings", [("linear", NonadaptiveSettings()),
+                                             ("nonlinear", ADAPTIVE)])
+def test_compiled_rk4_is_casadis_bit_for_bit(kind, settings, monkeypatch):
+    """integrator "rk4" steps in the compiled closed loop where a compiler is found, with
+    core.rk4's arithmetic in its order: every state and output equals CasADi's evaluation
+    of the closed loop's rk4_step (the path without a compiler) to the last bit."""
+    import fjmodel.sim.simulate as sim
+    m = build_model(kind)
+    run = dict(elbow="up", integrator="rk4", rk4_step=2e-3, t_end=31.0)  # two corners
+    compiled = simulate(m, square(), settings, REF, **run)
+    monkeypatch.setattr(sim, "compiler", lambda: None)
+    casadi = simulate(m, square(), settings, REF, **run)
+    assert compiled.x.shape == casadi.x.shape == (3101, casadi.x.shape[1])
+    for field in ("t", "x", "tau", "monitor", "law_state", "end_effector"):
+        assert np.array_equal(getattr(compiled, field), getattr(casadi, field)), field
+
+
 def test_corners_are_not_smeared():
     """The command's velocity jumps at the corners; the step there is an output sample,
     so the torque at t = 15 s shows the step response, and nothing before 15 s does."""

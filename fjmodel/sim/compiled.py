@@ -122,6 +122,9 @@ class CompiledLoop:
         lib.fj_integrate.argtypes = [dp, ctypes.c_int, dp, dp, dp, ctypes.c_int, dp,
                                      ctypes.c_int, dp, ctypes.c_double, ctypes.c_double,
                                      ctypes.c_double, ctypes.c_long, dp, dp, ip, dp, lp]
+        lib.fj_rk4.restype = ctypes.c_int
+        lib.fj_rk4.argtypes = [dp, dp, dp, ctypes.c_long, ctypes.c_double, ctypes.c_int, lp,
+                               dp, lp]
         lib.fj_sample_peaks.restype = None
         lib.fj_sample_peaks.argtypes = [ctypes.c_int, dp, ctypes.c_int, ip, dp, dp]
         if hasattr(lib, "fj_outputs"):
@@ -162,6 +165,26 @@ class CompiledLoop:
                                     ctypes.byref(t_stop), ctypes.byref(n_rhs))
         n = n_out.value
         return rc, X[:n + (1 if rc in (1, 4) else 0)], t_stop.value, n_rhs.value
+
+    def rk4(self, x0, c, P, n_steps: int, h: float, at) -> np.ndarray:
+        """The states after the steps ``at + 1`` (sorted step indices) of ``n_steps``
+        fixed RK4 steps of ``h`` over one segment of parameter row ``c`` from ``x0``
+        (``core.rk4.rk4_step``'s arithmetic, its order)."""
+        dp, lp = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_long)
+        x0, c, P = (np.ascontiguousarray(v, dtype=float) for v in (x0, c, P))
+        at = np.ascontiguousarray(at, dtype=ctypes.c_long)
+        if x0.shape != (self.nx,) or at.ndim != 1 or (len(at) and (
+                at[0] < 0 or at[-1] >= n_steps or np.any(np.diff(at) < 0))):
+            raise ValueError(f"rk4: x0 must have {self.nx} entries and the steps be sorted "
+                             f"in [0, {n_steps})")
+        X = np.empty((len(at), self.nx))
+        n_rhs = ctypes.c_long(0)
+        rc = self._lib.fj_rk4(x0.ctypes.data_as(dp), c.ctypes.data_as(dp),
+                              P.ctypes.data_as(dp), n_steps, h, len(at), at.ctypes.data_as(lp),
+                              X.ctypes.data_as(dp), ctypes.byref(n_rhs))
+        if rc != 0:
+            raise CompileError("the compiled closed loop's kernel failed in an RK4 step")
+        return X
 
     def sample_peaks(self, X: np.ndarray, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(max |X_i| per column, max |X_a − X_b| per pair (a, b) of ``pairs``) over the
@@ -304,7 +327,8 @@ def _build(source: str, sizes: dict, cc: str, target: Path) -> None:
 def _unavailable(why: str) -> None:
     """Record why the compiled path is off and say so once on stderr; None."""
     if not _UNAVAILABLE:
-        print(f"fjmodel: {why}: simulate uses CasADi's cvodes, slower", file=sys.stderr)
+        print(f"fjmodel: {why}: simulate uses CasADi's integrators (cvodes, its RK4), "
+              "slower", file=sys.stderr)
     _UNAVAILABLE[:] = [why]
     return None
 

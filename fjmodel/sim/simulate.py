@@ -40,7 +40,7 @@ from ..core.choices import Choice, Range, vector
 from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.mapping import evaluate_columns
 from ..core.models import Model
-from .compiled import compiled_loop, unavailable_reason
+from .compiled import compiled_loop, compiler, unavailable_reason
 from .step_rule import run_step
 from .diverged import SimulationDiverged
 from .trajectory import Trajectory, check_workspace
@@ -346,7 +346,10 @@ def _segment_grid(duration: float, dt_out: float) -> np.ndarray:
     return grid
 
 
-def _integrate_segment(cl, X0, c, P, duration, dt_out, integrator, rtol, atol, rk4_step):
+def _integrate_segment(cl, X0, c, P, duration, dt_out, integrator, rtol, atol, rk4_step,
+                       loop=None):
+    """(local sample times, states) of one segment; RK4 in the compiled ``loop`` when
+    given (the same arithmetic), else in CasADi."""
     grid = _segment_grid(duration, dt_out)
     if integrator is Integrator.CVODES:
         F = _cvodes(cl, tuple(np.round(grid, 12)), rtol, atol)
@@ -354,14 +357,16 @@ def _integrate_segment(cl, X0, c, P, duration, dt_out, integrator, rtol, atol, r
         return grid, Xs
     n_steps = fixed_steps(duration, rk4_step)
     h = duration / n_steps
+    times = h * np.arange(1, n_steps + 1)
+    idx = np.searchsorted(times, grid - SAMPLE_SLACK * duration)
+    if loop is not None:
+        return times[idx], loop.rk4(X0, c, P, n_steps, h, idx)
     z, args, chunks = np.append(X0, 0.0), np.concatenate([c, P, [h]]), []
     for k in [RK4_CHUNK] * (n_steps // RK4_CHUNK) + [n_steps % RK4_CHUNK]:
         if k:       # the same steps in the same order: chunking changes no bit
             chunks.append(np.asarray(_rk4(cl, k)(z, args)).T)
             z = chunks[-1][-1]
     Z = np.vstack(chunks)
-    times = h * np.arange(1, n_steps + 1)
-    idx = np.searchsorted(times, grid - SAMPLE_SLACK * duration)
     return times[idx], Z[idx, :-1]
 
 
@@ -404,7 +409,9 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
         (4n). At rest, the motor angles hold the links against gravity.
     integrator : Integrator or str
         ``"auto"`` (``"compiled"``, or ``"cvodes"`` without a C compiler), ``"compiled"``,
-        ``"cvodes"`` (tolerances ``rtol``, ``atol``) or ``"rk4"`` (steps ≤ ``rk4_step`` s).
+        ``"cvodes"`` (tolerances ``rtol``, ``atol``) or ``"rk4"`` (steps ≤ ``rk4_step`` s;
+        stepped in the compiled closed loop where a compiler is found, CasADi's otherwise:
+        the same numbers to the last bit).
     dt_out : float
         Output period [s].
     t_end : float, optional
@@ -493,6 +500,9 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
             raise ValueError(f"integrator 'compiled' is unavailable: {unavailable_reason()}; "
                              "allowed without it: auto, cvodes, rk4")
         integrator = Integrator.COMPILED if loop is not None else Integrator.CVODES
+    elif integrator is Integrator.RK4 and compiler() is not None:
+        loop = compiled_loop(cl)           # its steps in C (CasADi's without a compiler)
+    dopri = loop if integrator is Integrator.COMPILED else None
     P = np.concatenate([model.p, settings.pack(), reference.pack()])
     X0 = closed_loop_initial_state(model, path, settings, reference, elbow, initial)
     edges = [b for b in path.breakpoints if b < t_end - 1e-12] + [t_end]
@@ -510,13 +520,13 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
         return checker.error(t_new, X_new, i, why, partial)
 
     ts, Xs = [np.array([0.0])], [X0[None, :]]
-    if loop is not None:
+    if dopri is not None:
         rows, grids = [], []
         for a, b in zip(edges[:-1], edges[1:]):
             rows.append(np.r_[a, b, path.segment_at(a).padded(path.degree)])
             grids.append(a + _segment_grid(b - a, dt_out))
         t_new = np.concatenate(grids)
-        rc, X, t_stop, _ = loop.integrate(X0, np.array(rows), P, t_new, rtol, atol,
+        rc, X, t_stop, _ = dopri.integrate(X0, np.array(rows), P, t_new, rtol, atol,
                                           y_bound=checker.state_bounds(X0.size))
         if rc == 4:          # stopped inside the integrator: the state past a bound last
             t_new = np.append(t_new[:len(X) - 1], t_stop)
@@ -537,7 +547,7 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
         c = path.segment_at(a).padded(path.degree)
         try:
             t_loc, X = _integrate_segment(cl, Xs[-1][-1], c, P, b - a, dt_out, integrator,
-                                          rtol, atol, rk4_step)
+                                          rtol, atol, rk4_step, loop)
         except RuntimeError as err:
             replay = _locate_failure(checker, cl, Xs[-1][-1], c, P, a, b, dt_out, rk4_step)
             if replay:

@@ -2,7 +2,8 @@
  * order-4 continuous extension (Hairer, Norsett & Wanner, DOPRI5) and a PI step-size
  * controller, over the path's segments one by one (a restart at every breakpoint, where
  * the command's velocity may jump), emitting the state at the requested sample times by
- * dense output; then every output at every sample in one call.
+ * dense output; then every output at every sample in one call. The fixed-step RK4 of
+ * simulate's integrator "rk4" beside it (fj_rk4).
  *
  * Compiled by fjmodel.sim.compiled together with the generated kernels FJ_ODE
  * (X, s, c, P) -> Xdot and FJ_OUTPUTS (X, s, c, P) -> (tau, monitor, y_p, target) of one
@@ -187,6 +188,36 @@ int fj_integrate(const double *x0, int n_seg, const double *seg_a, const double 
         h = h / (shrink < 5.0 ? shrink : 5.0);
       }
     }
+  }
+  return 0;
+}
+
+/* Fixed-step RK4 over one segment of parameter c: n_steps steps of h from x0 at s = 0
+ * (s, the time since the segment's start, advanced as s + h), the state after step
+ * at[k] + 1 written to X_out row k (at sorted, n_at rows). The arithmetic of
+ * fjmodel.core.rk4.rk4_step in its order: the numbers of CasADi's evaluation of the
+ * closed loop's rk4_step (simulate's integrator "rk4"). Returns 0, or 3 after a kernel
+ * error. */
+int fj_rk4(const double *x0, const double *c, const double *P, long n_steps, double h,
+           int n_at, const long *at, double *X_out, long *n_rhs) {
+  double x[NX], k1[NX], k2[NX], k3[NX], k4[NX], yt[NX];
+  const double h2 = h / 2, h6 = h / 6;
+  double s = 0.0;
+  long step;
+  int i, j = 0;
+  memcpy(x, x0, sizeof x);
+  *n_rhs = 0;
+  for (step = 0; step < n_steps && j < n_at; ++step) {
+    if (rhs(s, x, c, P, k1, n_rhs)) return 3;
+    for (i = 0; i < NX; ++i) yt[i] = x[i] + h2 * k1[i];
+    if (rhs(s + h2, yt, c, P, k2, n_rhs)) return 3;
+    for (i = 0; i < NX; ++i) yt[i] = x[i] + h2 * k2[i];
+    if (rhs(s + h2, yt, c, P, k3, n_rhs)) return 3;
+    for (i = 0; i < NX; ++i) yt[i] = x[i] + h * k3[i];
+    if (rhs(s + h, yt, c, P, k4, n_rhs)) return 3;
+    for (i = 0; i < NX; ++i) x[i] = x[i] + h6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    s = s + h;
+    for (; j < n_at && at[j] == step; ++j) memcpy(X_out + (long)j * NX, x, sizeof x);
   }
   return 0;
 }
