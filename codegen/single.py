@@ -140,7 +140,7 @@ def sampled_run(shared: Path, single: bool, config: ExportConfig, kind: ModelKin
     n_steps = int(round(path.duration / dt))
     meas = np.zeros(nx + 4, dtype=dtype)
     tau = np.zeros(n, dtype=dtype)
-    ts, ys, taus = [], [], []
+    ts, xs, taus = [], [], []
     commands = path.command(dt * np.arange(n_steps + 1))
     meas_ptr, tau_ptr, h = meas.ctypes.data, tau.ctypes.data, real(dt)
     for k in range(n_steps + 1):
@@ -152,13 +152,15 @@ def sampled_run(shared: Path, single: bool, config: ExportConfig, kind: ModelKin
             raise RuntimeError(f"fj_{law}_step at t = {t:.3f} s: status {rc}")
         if k % 10 == 0:
             ts.append(t)
-            ys.append(np.asarray(kin(x[:n], x[n:2 * n], model.p)).ravel()[:2])
+            xs.append(x[:2 * n].copy())
             taus.append(tau.astype(float).copy())
         if k < n_steps:
             tau_d[:] = tau
             plant()
             x[:] = x_next
-    t, y = np.array(ts), np.array(ys)
+    t, q = np.array(ts), np.array(xs).T          # the tip at every sample, in one call
+    y = np.asarray(kin.map(len(t))(q[:n], q[n:], np.tile(model.p[:, None], (1, len(t)))))
+    y = y[:2].T
     return SampledRun(t, y, np.array(taus), corner_overshoots(t, y, path))
 
 
