@@ -54,12 +54,13 @@ def test_msac_gains_and_torque_formula(rng):
                                    atol=1e-12)
 
 
-@pytest.mark.slow
 def test_second_order_reference_settles_on_a_constant_command():
+    import casadi as ca
     f = reference_functions(ReferenceForm.SECOND_ORDER)["reference"]
-    xm, um = np.zeros(4), np.array([2.0, -1.0, 0.0, 0.0])
-    for _ in range(20000):                         # 20 s, explicit Euler at 1 ms
-        xm = xm + 1e-3 * _v(f(xm, um, [2.0, 1.0]))
+    um = np.array([2.0, -1.0, 0.0, 0.0])
+    xm = ca.SX.sym("xm", 4)
+    euler = ca.Function("euler", [xm], [xm + 1e-3 * f(xm, um, [2.0, 1.0])])
+    xm = _v(euler.fold(20000)(np.zeros(4)))        # 20 s, explicit Euler at 1 ms
     np.testing.assert_allclose(xm, [2.0, -1.0, 0.0, 0.0], atol=1e-6)
 
 
