@@ -151,8 +151,10 @@ def _samples(n: int, gravity: bool, rotors: bool, lengths, g: float, count: int,
         p[layout.index("l", i)] = length
     p[layout.index("gravity")] = g
     Y = regressor_function(n, gravity, rotors)
-    rows = [np.asarray(Y(*rng.uniform(-np.pi, np.pi, (4, n)), p)) for _ in range(count)]
-    return np.vstack(rows)
+    # the draws of one sample after another (the same stream), Y at all of them in one call
+    q, dq, v, a = rng.uniform(-np.pi, np.pi, (count, 4, n)).transpose(1, 2, 0)
+    out = np.asarray(Y.map(count)(q, dq, v, a, np.tile(p[:, None], (1, count))))
+    return out.reshape(n, count, -1).transpose(1, 0, 2).reshape(count * n, -1)
 
 
 def _greedy_columns(W: np.ndarray) -> list[int]:
