@@ -124,8 +124,8 @@ def test_the_plant_fmu_under_pythons_torques(fmus):
                      output=["x_p", "y_p"])
     plant = next(e.function for e in registry(PAPER) if e.name == "fj_nonlinear_rk4_step")
     n = len(run.t)          # the exported RK4 step under the same torques, one CasADi call
-    x = np.column_stack([run.x[0], plant.mapaccum(n - 1)(run.x[0], run.tau[:-1].T,
-                                                         model.p, 1e-3)])
+    x = np.column_stack([run.x[0], np.asarray(plant.mapaccum(n - 1)(
+        run.x[0], run.tau[:-1].T, model.p, 1e-3))])
     fk = fj.Kinematics(model.params).functions["fj_forward_kinematics"]
     ys = np.asarray(fk.map(n)(x[:2], np.tile(model.p[:, None], (1, n)))).T
     assert np.hypot(r["x_p"] - ys[:, 0], r["y_p"] - ys[:, 1]).max() < 1e-6   # seen: 7e-14
