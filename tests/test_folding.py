@@ -62,3 +62,14 @@ def test_christoffel_is_the_operators_graph():
     assert got.sparsity() == expected.sparsity()
     assert ca.Function("f", [q, dq, p], [got]).serialize() == \
         ca.Function("f", [q, dq, p], [expected]).serialize()
+
+
+def test_a_deep_graph_folds_without_recursion():
+    """The graph is read as a Function's algorithm, not walked recursively: a chain far
+    deeper than Python's recursion limit folds, to the same value."""
+    x = ca.SX.sym("x")
+    e = x
+    for _ in range(5000):
+        e = 0.5 * ca.sin(2 * e)
+    f, g = (ca.Function("f", [x], [v]) for v in (e, fold_powers_of_two(e)))
+    assert float(g(0.3)) == float(f(0.3))

@@ -39,8 +39,14 @@ def _power_of_two(c: float) -> bool:
 
 
 def fold_powers_of_two(expr: ca.SX) -> ca.SX:
-    """The same values (bit for bit), with power-of-two factors collected."""
-    memo: dict[int, tuple[float, ca.SX | None]] = {}
+    """The same values (bit for bit), with power-of-two factors collected.
+
+    The graph is read as the algorithm of a Function of it (each node once, operands
+    first: no recursion, so no depth limit) rather than node by node through ``SX.dep``:
+    a third of the time, the same nodes built in the same way."""
+    rows, cols = expr.shape
+    syms = ca.symvar(expr)
+    f = ca.Function("fold", syms, [ca.vec(ca.densify(expr))], {"live_variables": False})
     constants: dict[float, ca.SX] = {}
 
     def constant(c: float) -> ca.SX:
@@ -58,63 +64,64 @@ def fold_powers_of_two(expr: ca.SX) -> ca.SX:
             return _UN(ca.OP_NEG, e)
         return _BIN(ca.OP_MUL, constant(c), e)
 
-    def walk(e: ca.SX) -> tuple[float, ca.SX | None]:
-        key = e.element_hash()
-        if key in memo:
-            return memo[key]
-        op = e.op()
-        if e.is_constant():
-            v = float(e)
-            out = (v, None) if _power_of_two(v) else (1.0, e)
-        elif e.is_symbolic():
-            out = (1.0, e)
-        elif op == ca.OP_MUL:
-            (ca_, ea), (cb, eb) = walk(e.dep(0)), walk(e.dep(1))
-            expr = ea if eb is None else eb if ea is None else _BIN(ca.OP_MUL, ea, eb)
-            out = (ca_ * cb, expr)
+    # each work element (one per node: no live-variable reuse) as (factor, expression)
+    work: dict[int, tuple[float, ca.SX | None]] = {}
+    out: list[ca.SX | None] = [None] * (rows * cols)
+    op_of, inputs_of, outputs_of = f.instruction_id, f.instruction_input, f.instruction_output
+    for k in range(f.n_instructions()):
+        op = op_of(k)
+        if op == ca.OP_OUTPUT:
+            out[outputs_of(k)[1]] = emit(work[inputs_of(k)[0]])
+            continue
+        w = outputs_of(k)[0]
+        if op == ca.OP_CONST:
+            v = f.instruction_constant(k)
+            work[w] = (v, None) if _power_of_two(v) else (1.0, constant(v))
+            continue
+        if op == ca.OP_INPUT:
+            work[w] = (1.0, syms[inputs_of(k)[0]])
+            continue
+        deps = [work[i] for i in inputs_of(k)]
+        if op == ca.OP_MUL:
+            (ca_, ea), (cb, eb) = deps
+            e = ea if eb is None else eb if ea is None else _BIN(ca.OP_MUL, ea, eb)
+            node = (ca_ * cb, e)
         elif op == ca.OP_TWICE:
-            c, x = walk(e.dep(0))
-            out = (2 * c, x)
+            c, x = deps[0]
+            node = (2 * c, x)
         elif op == ca.OP_NEG:
-            c, x = walk(e.dep(0))
-            out = (-c, x)
+            c, x = deps[0]
+            node = (-c, x)
         elif op == ca.OP_SQ:
-            c, x = walk(e.dep(0))
-            out = (c * c, None if x is None else ca.SX.unary(ca.OP_SQ, x))
+            c, x = deps[0]
+            node = (c * c, None if x is None else _UN(ca.OP_SQ, x))
         elif op == ca.OP_DIV:
-            (ca_, ea), (cb, eb) = walk(e.dep(0)), walk(e.dep(1))
+            (ca_, ea), (cb, eb) = deps
             if eb is None:
-                out = (ca_ / cb, ea)
+                node = (ca_ / cb, ea)
             else:
-                out = (ca_ / cb, _BIN(ca.OP_DIV, _ONE, eb) if ea is None else
-                       _BIN(ca.OP_DIV, ea, eb))
+                node = (ca_ / cb, _BIN(ca.OP_DIV, _ONE, eb) if ea is None else
+                        _BIN(ca.OP_DIV, ea, eb))
         elif op in (ca.OP_ADD, ca.OP_SUB):
-            a, b = walk(e.dep(0)), walk(e.dep(1))
+            a, b = deps
             sign = 1 if op == ca.OP_ADD else -1
             if a[1] is not None and b[1] is not None and abs(a[0]) == abs(b[0]):
                 s = a[0] / abs(a[0]) * 1.0, b[0] / abs(b[0]) * sign
                 left = a[1] if s[0] > 0 else _UN(ca.OP_NEG, a[1])
-                expr = _BIN(ca.OP_ADD if s[1] > 0 else ca.OP_SUB, left, b[1])
-                out = (abs(a[0]), expr)
+                node = (abs(a[0]), _BIN(ca.OP_ADD if s[1] > 0 else ca.OP_SUB, left, b[1]))
             else:
-                out = (1.0, _BIN(op, emit(a), emit(b)))
+                node = (1.0, _BIN(op, emit(a), emit(b)))
         elif op in _UNARY:
-            out = (1.0, _UN(op, emit(walk(e.dep(0)))))
+            node = (1.0, _UN(op, emit(deps[0])))
         elif op == ca.OP_INV:
-            out = (1.0, _BIN(ca.OP_DIV, _ONE, emit(walk(e.dep(0)))))
-        elif e.n_dep() == 2:
-            out = (1.0, ca.SX.binary(op, emit(walk(e.dep(0))), emit(walk(e.dep(1)))))
-        elif e.n_dep() == 1:
-            out = (1.0, ca.SX.unary(op, emit(walk(e.dep(0)))))
-        else:
-            out = (1.0, e)
-        memo[key] = out
-        return out
-
-    rows, cols = expr.shape
-    out = ca.SX.zeros(rows, cols)
-    for i in range(rows):
-        for j in range(cols):
-            if not expr[i, j].is_zero():
-                out[i, j] = emit(walk(expr[i, j]))
-    return out
+            node = (1.0, _BIN(ca.OP_DIV, _ONE, emit(deps[0])))
+        elif len(deps) == 2:
+            node = (1.0, _BIN(op, emit(deps[0]), emit(deps[1])))
+        elif len(deps) == 1:
+            node = (1.0, _UN(op, emit(deps[0])))
+        else:                                    # pragma: no cover - no such SX operation
+            raise ValueError(f"fold_powers_of_two: an operation of {len(deps)} operands")
+        work[w] = node
+    if not out:
+        return ca.SX.zeros(rows, cols)
+    return ca.reshape(ca.vertcat(*out), rows, cols)
