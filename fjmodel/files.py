@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import contextlib
 import os
-import shutil
 import sys
-import tempfile
 from pathlib import Path
+
+# tempfile and shutil are imported where a file is written: a command that writes nothing
+# (``fjm simulate`` without --out) does not load them and what they load (~9 ms of a start)
 
 __all__ = ["cache_root", "write_text", "write_bytes", "replacing", "replacing_dir", "check_output",
            "read_toml", "input_path"]
@@ -44,6 +45,7 @@ def replacing(path: Path):
     pathlib.Path
         The temporary file to write (removed on an error).
     """
+    import tempfile
     path = Path(path)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -133,6 +135,8 @@ def replacing_dir(path: Path):
     pathlib.Path
         The temporary folder to fill.
     """
+    import shutil
+    import tempfile
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))

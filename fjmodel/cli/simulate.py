@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
 import sys
 
@@ -191,6 +190,7 @@ def run(args: argparse.Namespace) -> int:
         from ..sim.plots import path_figure
         path_figure(result, f"{result.law.name}, {args.model}, {path.name}", plot)
     if args.json:
+        import json                 # (here: a run without --json does not load it)
         print(json.dumps({"settings": settings, "metrics": metrics}, indent=1))
     else:
         print(" ".join(f"{k}={v}" for k, v in settings.items()
@@ -257,6 +257,7 @@ def _robot(args: argparse.Namespace, robot) -> int:
                                  if k != "rule"},
                 "trajectory": str(args.trajectory), "t_end": float(run.t[-1])}
     if args.json:
+        import json
         print(json.dumps({"settings": settings, "metrics": metrics}, indent=1))
         return 0
     print(f"{robot.name}: {args.model} model, {space}-space {args.controller}, "

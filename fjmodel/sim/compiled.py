@@ -17,9 +17,7 @@ import ctypes
 import hashlib
 import os
 import shutil
-import subprocess
 import sys
-import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -97,6 +95,7 @@ def _kernel_source(*functions: tuple[ca.Function, str]) -> str:
         out = f(*args)
         out = list(out) if isinstance(out, (list, tuple)) else [out]
         return ca.Function(name, args, out, f.name_in(), f.name_out(), {"cse": True})
+    import tempfile                   # (here: a warm start generates and compiles nothing)
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator("fj_loop.c", {"with_header": False, "casadi_real": "double"})
         for f, name in functions:
@@ -311,6 +310,8 @@ class PreparedRuns:
 
 
 def _build(source: str, sizes: dict, cc: str, target: Path) -> None:
+    import subprocess
+    import tempfile
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
         src = Path(tmp) / "fj_loop.c"
