@@ -41,7 +41,6 @@ from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.mapping import evaluate_columns
 from ..core.models import Model
 from .compiled import compiled_loop, compiler, unavailable_reason
-from .step_rule import run_step
 from .diverged import SimulationDiverged
 from .trajectory import Trajectory, check_workspace
 
@@ -485,6 +484,7 @@ def simulate(model: Model, path: Trajectory, settings: LawSettings | None = None
         law.check(settings, model, path, initial_state(model, path, elbow, initial))
     notes = []
     if integrator is Integrator.RK4:   # never a step beyond RK4's stability for this arm
+        from .step_rule import run_step    # (here: its linearization is RK4's alone)
         rule = run_step(model, path, settings, reference, elbow, initial)
         if rk4_step > rule.h_max:
             h = substep(rk4_step, rule.h_max)
