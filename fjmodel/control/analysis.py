@@ -368,6 +368,10 @@ def spectral_abscissa_along(model: Model, result, kv: float | None = None, every
     return result.t[idx], _batched_abscissa(model, X, T, ke.T, w)
 
 
+#: K_d values per batch of kd_limit's scan (401 values over [0, kd_max])
+KD_SCAN_CHUNK = 25
+
+
 def kd_limit(model: Model, kp: float, configurations, kv: float = PAPER_KV,
              kd_max: float = 200.0, tol: float = 1e-3, *, kn: float = NULL_SPACE_DAMPING,
              gc: float = GRAVITY_COMPENSATION,
@@ -391,7 +395,14 @@ def kd_limit(model: Model, kp: float, configurations, kv: float = PAPER_KV,
                       axis=0)
 
     scan = np.linspace(0.0, kd_max, 401)
-    ok = stable(scan)
+    # the scan in chunks, in order, until it has passed the first stable K_d and the first
+    # unstable one after it, where the bisection starts: each point's verdict is its own
+    # (the same numbers in any batch), so these are the whole scan's, at a fraction of it
+    ok = np.zeros(0, dtype=bool)
+    for start in range(0, len(scan), KD_SCAN_CHUNK):
+        ok = np.append(ok, stable(scan[start:start + KD_SCAN_CHUNK]))
+        if ok.any() and not ok[int(np.argmax(ok)):].all():
+            break
     if not ok.any():
         return math.nan
     j = int(np.argmax(ok))
