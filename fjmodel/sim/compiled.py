@@ -36,7 +36,13 @@ except ImportError:                                       # pragma: no cover (Wi
 __all__ = ["CompiledLoop", "PreparedRuns", "compiled_loop", "compiled_ode", "cache_dir",
            "compiler", "compiler_identity", "CompileError", "COMPILER_FLAGS", "unavailable_reason"]
 
-COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
+#: -fno-semantic-interposition: CasADi's helpers (casadi_sq, casadi_fmax) are global
+#: functions, which -fPIC otherwise calls through the PLT instead of inlining, and each such
+#: call kept gcc from pairing sin and cos of one angle into one sincos (the same values);
+#: the paper's MSAC sweep run integrates ~15 % faster with it (2.7-3.1 ms against
+#: 3.3-3.6 ms, bench.run._per_run_budget, A/B back to back; the same numbers, bit for bit)
+COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-fno-semantic-interposition", "-std=c99",
+                  "-fPIC", "-shared")
 #: a generated source beyond this many characters is built at -O1 (a Slotine–Li loop of a
 #: 7-joint robot is 0.55 MB; gcc 12 took 10.3 s on it at -O2 and 6.4 s at -O1 on this
 #: project's 2-core machine; the same arithmetic, no floating-point option changes, so the
