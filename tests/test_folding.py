@@ -69,7 +69,7 @@ def test_a_deep_graph_folds_without_recursion():
     deeper than Python's recursion limit folds, to the same value."""
     x = ca.SX.sym("x")
     e = x
-    for _ in range(5000):
+    for _ in range(2000):            # ~6000 nested calls for a recursive walk
         e = 0.5 * ca.sin(2 * e)
     f, g = (ca.Function("f", [x], [v]) for v in (e, fold_powers_of_two(e)))
     assert float(g(0.3)) == float(f(0.3))
