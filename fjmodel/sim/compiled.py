@@ -48,13 +48,34 @@ COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-fno-semantic-interposition", "-std
 #: project's 2-core machine; the same arithmetic, no floating-point option changes, so the
 #: same numbers)
 LARGE_SOURCE = 300_000
+#: and, with gcc, a register allocator bounded for one huge straight-line function: on that
+#: loop gcc spent 7 of its 12 s in IRA and LRA; with these the compile took 10.4 s against
+#: 17.4 s for a cold run (derivation included), the warm runs 0.27 s either way, the same
+#: result (register allocation moves values, it computes nothing)
+GCC_LARGE_SOURCE_FLAGS = ("-fira-region=one", "--param=lra-max-considered-reload-pseudos=50")
 
 
-def compiler_flags(source: str) -> tuple[str, ...]:
-    """``COMPILER_FLAGS``, at -O1 for a source beyond ``LARGE_SOURCE`` characters."""
+def compiler_flags(source: str, cc: str | None = None) -> tuple[str, ...]:
+    """``COMPILER_FLAGS``, at -O1 for a source beyond ``LARGE_SOURCE`` characters (with
+    ``GCC_LARGE_SOURCE_FLAGS`` when ``cc`` is gcc)."""
     if len(source) > LARGE_SOURCE:
-        return ("-O1",) + COMPILER_FLAGS[1:]
+        extra = GCC_LARGE_SOURCE_FLAGS if cc is not None and _is_gcc(cc) else ()
+        return ("-O1",) + COMPILER_FLAGS[1:] + extra
     return COMPILER_FLAGS
+
+
+@lru_cache(maxsize=None)
+def _is_gcc(cc: str) -> bool:
+    """Whether ``cc`` is GCC (its ``--version`` names the Free Software Foundation; clang's
+    does not): asked only before a large source is compiled."""
+    import subprocess
+    try:
+        r = subprocess.run([cc, "--version"], capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return r.returncode == 0 and "Free Software Foundation" in r.stdout
+
+
 _SOURCE = Path(__file__).parent / "native" / "dopri5.c"
 #: this module: how the C is generated and compiled (part of the libraries' index key)
 _THIS = Path(__file__)
@@ -324,7 +345,7 @@ def _build(source: str, sizes: dict, cc: str, target: Path) -> None:
         src.write_text(source)
         defines = [f"-D{k}={v}" for k, v in sizes.items()]
         out = Path(tmp) / target.name
-        r = subprocess.run([cc, *compiler_flags(source), *defines, "-o", str(out), str(src),
+        r = subprocess.run([cc, *compiler_flags(source, cc), *defines, "-o", str(out), str(src),
                             str(_SOURCE), "-lm"], capture_output=True, text=True)
         if r.returncode != 0:
             raise CompileError(f"compiling the closed loop failed: {r.stderr.strip()[:500]}")
@@ -393,7 +414,7 @@ def _library(cc: str, name: str, source: str, sizes: dict) -> Path | None:
     """The shared library of ``source`` with the integrator, built once into the cache
     (keyed by the source, the integrator's, the compiler and its flags), or None."""
     key = hashlib.sha256("\n".join([source, _SOURCE.read_text(), compiler_identity(cc),
-                                    " ".join(compiler_flags(source)),
+                                    " ".join(compiler_flags(source, cc)),
                                     repr(sorted(sizes.items()))])
                          .encode()).hexdigest()[:24]
     library = cache_dir() / f"{name}-{key}.so"
