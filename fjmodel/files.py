@@ -19,7 +19,8 @@ import sys
 from pathlib import Path
 
 # tempfile and shutil are imported where a file is written: a command that writes nothing
-# (``fjm simulate`` without --out) does not load them and what they load (~9 ms of a start)
+# (``fjm simulate`` without --out) does not load tempfile and the random it loads (~4.5 ms
+# of a start)
 
 __all__ = ["cache_root", "write_text", "write_bytes", "replacing", "replacing_dir", "check_output",
            "read_toml", "input_path"]

@@ -92,7 +92,7 @@ def _imports_uncollected():
     """The cyclic garbage collector off while a command's modules load, and what they
     loaded frozen after (``gc.freeze``: left out of later collections). The imports
     (numpy, CasADi, fjmodel's classes) make ~10⁵ objects and no garbage; the collector
-    walked them ~70 times, ~25 ms of ``fjm simulate``'s 0.35-s start."""
+    walked them ~70 times, 25-45 ms of ``fjm simulate``'s ~0.35-s start."""
     was_enabled = gc.isenabled()
     gc.disable()
     try:
