@@ -74,6 +74,26 @@ def test_compiled_rk4_is_casadis_bit_for_bit(kind, settings, monkeypatch):
         assert np.array_equal(getattr(compiled, field), getattr(casadi, field)), field
 
 
+def test_the_compiled_rk4_refuses_bad_sizes(linear):
+    """The compiled loop's RK4 checks what it hands to C: the state's size and the sorted
+    step indices inside the run, one line each."""
+    import shutil
+    if shutil.which("gcc") is None and shutil.which("cc") is None:
+        pytest.skip("no C compiler")
+    from fjmodel.control.closed_loop import closed_loop
+    from fjmodel.sim.compiled import compiled_loop
+    path, g, ref = square(), ADAPTIVE, REF
+    loop = compiled_loop(closed_loop(linear.symbolic, g.law, g.tracks, ref.form, path.degree))
+    c = path.segment_at(0.0).padded(path.degree)
+    P = np.concatenate([linear.p, g.pack(), ref.pack()])
+    X0 = np.zeros(loop.nx)
+    assert loop.rk4(X0, c, P, 10, 1e-3, [0, 4, 9]).shape == (3, loop.nx)
+    for x0, at in ((np.zeros(loop.nx + 1), [0]), (X0, [4, 2]), (X0, [10]), (X0, [-1])):
+        with pytest.raises(ValueError, match=r"^rk4: x0 must have \d+ entries") as err:
+            loop.rk4(x0, c, P, 10, 1e-3, at)
+        assert "\n" not in str(err.value)
+
+
 def test_corners_are_not_smeared():
     """The command's velocity jumps at the corners; the step there is an output sample,
     so the torque at t = 15 s shows the step response, and nothing before 15 s does."""

@@ -333,3 +333,34 @@ def test_a_batch_hands_back_a_run_its_samples_leave(bound):
         simulate(model, path, settings, reference, elbow="up", t_end=3.0, bounds=bounds)
     (row,) = RunBatch(model, path, settings, reference, elbow="up", t_end=3.0).run([draw])
     assert row is not None and all(np.isfinite(v) for v in row.values())
+
+
+def test_prepared_runs_refuse_sizes_the_c_would_misread():
+    """PreparedRuns checks every size once, before C reads it: X(0) and P at each run, the
+    grid's arrays at construction; one line each."""
+    from fjmodel.core.models import build_model
+    from fjmodel.sim.batch import RunBatch
+    from fjmodel.sim.sweep import _base
+    spec = SweepSpec(runs=1, seed=0, model="linear", controller="msac", t_end=1.0)
+    params, settings, reference, path = _base(spec)
+    runs = RunBatch(build_model("linear", params), path, settings, reference, elbow="up",
+                    t_end=1.0).runs
+    nx, n_p = runs.loop.nx, runs.n_params
+    for x0, P in ((np.zeros(nx - 1), np.zeros(n_p)), (np.zeros(nx), np.zeros(n_p + 1))):
+        with pytest.raises(ValueError, match=rf"^x0 must have {nx} entries and P {n_p}$"):
+            runs.run(x0, P)
+    from fjmodel.sim.compiled import PreparedRuns
+    t = np.linspace(0.01, 1.0, 100)
+    n = len(t) + 1
+    good = dict(rows=[[0.0, 1.0] + [0.0] * runs.loop.nc], t_samples=t, S=np.zeros(n),
+                C=np.zeros((n, runs.loop.nc)), desired=np.zeros((n, 2)),
+                y_bound=np.full(nx, np.inf), rates=[0], pairs=[[0, 1]],
+                bounds=[1.0, 1.0, 1.0, 1.0], corners=[[0.0, 0.0, 1.0, 0.0]],
+                windows=[[0, n]], late=(0, n), rtol=1e-6, atol=1e-8, n_params=n_p)
+    PreparedRuns(runs.loop, **good)
+    for key, bad, what in (("C", np.zeros((n - 1, runs.loop.nc)), "C"),
+                           ("rates", [nx], "rates, pairs"), ("late", (0, n + 1), "late"),
+                           ("windows", [[0, n + 1]], "corners")):
+        with pytest.raises(ValueError, match=rf"^PreparedRuns: {what}") as err:
+            PreparedRuns(runs.loop, **{**good, key: bad})
+        assert "\n" not in str(err.value)

@@ -11,9 +11,8 @@ plain arrays: the reference runs of ``fjm check-c``, keyed by every source of fj
 ``package_sources``) is stored as its skeleton (pickled) and every SX and Function in one
 CasADi serializer, so the expressions keep their shared symbols: an SX built later from
 two of them (a Jacobian of a position in the joint angles) is the same as from the
-derivation itself. A value
-holding anything else of CasADi (MX) is not cached. An unreadable or unwritable cache
-costs time, never a result.
+derivation itself. A value holding anything else of CasADi (MX) is not cached. An
+unreadable or unwritable cache costs time, never a result.
 """
 
 from __future__ import annotations

@@ -4,10 +4,10 @@ CasADi has no LaTeX printer and applies no trigonometric identities, so the raw 
 of M(q) carries sin² + cos² pairs that a hand derivation cancels. This module walks the
 SX graph into sympy (``to_sympy``), simplifies each entry (expand, products of sines and
 cosines back to sums of angles, collect on the masses), drops numerical noise by turning
-float constants into exact rationals, and prints with the paper's symbols: M(q) (eq. 5), S (eq. 16), C(q, q̇) (eq. 6), the joint
-torque k(q, q_m)(q_m − q) (eq. 12/18), friction f(q̇) (eq. 14) and the equations of motion
-row by row. ``latex`` output is one ``$…$`` line per equation, renderable by matplotlib's
-mathtext as well as by LaTeX.
+float constants into exact rationals, and prints with the paper's symbols: M(q) (eq. 5), S
+(eq. 16), C(q, q̇) (eq. 6), the joint torque k(q, q_m)(q_m − q) (eq. 12/18), friction
+f(q̇) (eq. 14) and the equations of motion row by row. ``latex`` output is one ``$…$``
+line per equation, renderable by matplotlib's mathtext as well as by LaTeX.
 """
 
 from __future__ import annotations

@@ -13,9 +13,9 @@ over the samples):
 
 Each run is computed alone, so a draw run alone (a batch of one) gives the same row bit
 for bit; a test checks it, and checks the figures against ``simulate`` +
-``metrics.evaluate`` to 1e-12. A run that leaves the
-divergence bounds (or whose draw is invalid) is handed back as ``None``: the caller runs it
-through ``simulate``, which names the time and the cause (rare, and never faster).
+``metrics.evaluate`` to 1e-12. A run that leaves the divergence bounds (or whose draw is
+invalid) is handed back as ``None``: the caller runs it through ``simulate``, which names
+the time and the cause (rare, and never faster).
 """
 
 from __future__ import annotations
