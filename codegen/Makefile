@@ -64,16 +64,23 @@ single:
 FUZZFLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 FUZZCOMPILE := $(STRICT) $(GENFLAGS) -g -O1 -fsanitize=fuzzer-no-link,address,undefined \
                -fno-sanitize-recover=all -I$(GEN) -Iharness
-# one object per source (built in parallel with make -j), shared by both targets
-FUZZ_OBJ  := $(patsubst $(GEN)/%.c,$(BUILD)/fuzzobj/gen/%.o,$(GEN_SRC))
+# each target's objects: the kernels its entry point includes (the embedded API's laws and
+# reference models; the closed loops' steps and outputs), not the whole export (the plant's
+# dynamics, mass matrices, kinematics are called by neither; instrumented, they were ~40 %
+# of the build). One object per source (built in parallel with make -j).
+fuzz_includes = $(filter $(GEN_SRC),$(wildcard $(patsubst %,$(GEN)/%.c,$(shell \
+                  sed -n 's/^.include "\(fj_[A-Za-z0-9_]*\)\.h".*/\1/p' $(1)))))
+fuzz_objects = $(patsubst $(GEN)/%.c,$(BUILD)/fuzzobj/gen/%.o,$(call fuzz_includes,$(1)))
 fuzz: $(BUILD)/fuzz_controller $(BUILD)/fuzz_square
 
-$(BUILD)/fuzz_controller: $(BUILD)/fuzzobj/harness/fuzz_controller.o $(FUZZ_OBJ)
+$(BUILD)/fuzz_controller: $(BUILD)/fuzzobj/harness/fuzz_controller.o \
+                          $(call fuzz_objects,$(API_SRC)) $(BUILD)/fuzzobj/gen/fj_controller.o
 	$(CC) $(FUZZFLAGS) -o $@ $^ -lm
 
 $(BUILD)/fuzz_square: $(BUILD)/fuzzobj/harness/fuzz_square.o \
                       $(BUILD)/fuzzobj/harness/fj_square.o \
-                      $(BUILD)/fuzzobj/gen/fj_closed_loops.o $(FUZZ_OBJ)
+                      $(BUILD)/fuzzobj/gen/fj_closed_loops.o \
+                      $(call fuzz_objects,$(GEN)/fj_closed_loops.c)
 	$(CC) $(FUZZFLAGS) -o $@ $^ -lm
 
 $(BUILD)/fuzzobj/gen/%.o: $(GEN)/%.c $(wildcard $(GEN)/*.h)

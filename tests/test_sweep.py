@@ -295,6 +295,38 @@ def test_a_batch_is_each_draw_alone_bit_for_bit(controller, setting):
                 assert v == ref[key] or (v != v and ref[key] != ref[key]), key
 
 
+def test_a_nonlinear_sweep_of_the_paper_arm_is_the_papers_model_batched(monkeypatch):
+    """Every draw keeps the base arm's rotor coupling (the paper's as_printed on the
+    paper's arm): a draw of the paper's own stiffness is fjm simulate's nonlinear run, and
+    every run batches in the base's compiled loop (with the coupling chosen per draw, each
+    drawn arm was 'another arm', energy-coupled, and every run fell back to simulate)."""
+    import fjmodel.sim.sweep as sweeps
+    from fjmodel import build_model
+    from fjmodel.sim.metrics import evaluate
+    from fjmodel.sim.simulate import simulate
+    spec = SweepSpec(runs=3, seed=5, model="nonlinear", controller="msac", t_end=5.0,
+                     rtol=1e-6, atol=1e-8,
+                     vary={"joints.stiffness": Distribution("choice", (500.0, 420.0))})
+    alone = [run_one(spec, k) for k in range(3)]
+
+    def refused(*args):
+        raise AssertionError("a run fell back to simulate")
+    monkeypatch.setattr(sweeps, "run_one", refused)
+    rows = sweeps.run_batch(spec, 0, 3)
+    assert {r["vary:joints.stiffness"] for r in rows} == {500.0, 420.0}, rows
+    for row, ref in zip(rows, alone):
+        assert row["status"] == ref["status"] == "ok"
+        assert row["rms_error_desired_m"] == pytest.approx(ref["rms_error_desired_m"],
+                                                           rel=1e-12, abs=0.0)
+    _, settings, reference, path = sweeps._base(spec)
+    paper = evaluate(simulate(build_model("nonlinear"), path, settings, reference, t_end=5.0,
+                              rtol=1e-6, atol=1e-8))
+    row = next(r for r in rows if r["vary:joints.stiffness"] == 500.0)
+    assert row["rms_error_desired_m"] == pytest.approx(paper.rms_error_desired_m, rel=1e-12)
+    assert row["overshoot_max_m"] == pytest.approx(max(paper.overshoot_m, default=0.0),
+                                                   rel=1e-12, abs=1e-15)
+
+
 def test_the_defaults_table_travels_to_the_workers(client):
     """A spec made after set_defaults carries the table: its workers build its settings
     with it, whatever their own table; a sweep file's [defaults] changes it too."""

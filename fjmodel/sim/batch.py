@@ -27,7 +27,7 @@ import numpy as np
 
 from ..control.closed_loop import closed_loop
 from ..control.settings import ReferenceSettings, tolerances
-from ..core.kinematics import Elbow
+from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.models import Model
 from .compiled import PreparedRuns, compiled_loop
 from .simulate import (DivergenceBounds, Integrator, _Checker, _plan,
@@ -118,7 +118,7 @@ class RunBatch:
         late = np.flatnonzero(t >= first.t0 + (first.t1 - first.t0) / 4)
         from .metrics import _corner_windows
         corners = list(_corner_windows(t, path))
-        self._checked_lengths: set = set()
+        self._starts: dict = {}                  # link lengths -> the start's angles
         n = model.n_links
         checker = _Checker(n, self.bounds, self.law, settings)
         # the path's arrays converted for C once; a run is two C calls (integration, then
@@ -135,15 +135,25 @@ class RunBatch:
             (late[0], len(t)) if late.size else (0, 1), self.rtol, self.atol,
             self.cl.n_params)
 
+    def _start(self, model: Model) -> np.ndarray:
+        """The start's link angles: ``simulate``'s inverse kinematics of the path's first
+        point, once per link lengths (a draw that keeps them reuses them), and the path
+        checked against that arm's workspace then."""
+        lengths = tuple(link.length for link in model.params.links)
+        q = self._starts.get(lengths)
+        if q is None:
+            q = inverse_kinematics(self.path.start()[:2], lengths, self.elbow)
+            check_workspace(self.path, lengths)
+            if len(self._starts) >= 256:       # drawn lengths: each draw its own; stay flat
+                self._starts.clear()
+            self._starts[lengths] = q
+        return q
+
     def _checks(self, d: Draw, X0: np.ndarray) -> None:
         """What ``simulate`` refuses of a run's numbers (the structure's checks were made
-        once): an indefinite kinetic energy, a path outside this arm's workspace, a law's
-        own refusal of this start X0."""
+        once, the workspace's per link lengths by ``_start``): an indefinite kinetic
+        energy, a law's own refusal of this start X0."""
         d.model.check_definite()
-        lengths = tuple(link.length for link in d.model.params.links)
-        if lengths not in self._checked_lengths:
-            check_workspace(self.path, lengths)
-            self._checked_lengths.add(lengths)
         if self.law.check is not None:
             self.law.check(d.settings, d.model, self.path, X0[:d.model.state.size])
 
@@ -153,7 +163,8 @@ class RunBatch:
                 d.settings.tracks is not self.tracks or d.reference.form is not self.form:
             raise ValueError("a draw changes the loop's structure (its model kind or effects, "
                              "its law, tracked signal or reference form): run it alone")
-        X0 = closed_loop_initial_state(d.model, self.path, d.settings, d.reference, self.elbow)
+        X0 = closed_loop_initial_state(d.model, self.path, d.settings, d.reference, self.elbow,
+                                       initial=self._start(d.model))
         self._checks(d, X0)
         P = np.concatenate([d.model.p, d.settings.pack(), d.reference.pack()])
         runs = self.runs

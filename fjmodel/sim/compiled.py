@@ -43,11 +43,15 @@ __all__ = ["CompiledLoop", "PreparedRuns", "compiled_loop", "compiled_ode", "cac
 #: 3.3-3.6 ms, bench.run._per_run_budget, A/B back to back; the same numbers, bit for bit)
 COMPILER_FLAGS = ("-O2", "-fno-math-errno", "-fno-semantic-interposition", "-std=c99",
                   "-fPIC", "-shared")
-#: a generated source beyond this many characters is built at -O1 (a Slotine–Li loop of a
-#: 7-joint robot is 0.55 MB; gcc 12 took 10.3 s on it at -O2 and 6.4 s at -O1 on this
-#: project's 2-core machine; the same arithmetic, no floating-point option changes, so the
-#: same numbers)
-LARGE_SOURCE = 300_000
+#: a generated source beyond this many characters is built at -O1: a robot's closed loop
+#: (72-131 kB for a 6- or 7-joint arm's joint- and task-space loops, 0.55 MB for its
+#: Slotine–Li loop), one long straight-line function for which -O2's extra passes buy no
+#: speed. The Panda's joint-space MSAC loop (110 kB) compiled in ~1.6 s against 2.4-3.0 s
+#: at -O2 and integrated its moves in the same time (median 26 against 33 ms over five A/B
+#: pairs, within this machine's noise); its Slotine–Li loop in 6.4 s against 10.3 s. The
+#: same arithmetic, no floating-point option changes: the same numbers, bit for bit
+#: (compared). The paper's planar loops (12-30 kB) stay at -O2.
+LARGE_SOURCE = 64_000
 #: and, with gcc, a register allocator bounded for one huge straight-line function: on that
 #: loop gcc spent 7 of its 12 s in IRA and LRA; with these the compile took 10.4 s against
 #: 17.4 s for a cold run (derivation included), the warm runs 0.27 s either way, the same

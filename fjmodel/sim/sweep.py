@@ -39,6 +39,12 @@ of ``joint_gains`` / ``task_gains``, keeps the nominal robot's numbers)::
     "drives[6].damping" = {uniform = [1.0, 3.0]}        # one drive (0-based)
     "bodies[6].mass" = {normal = [1.5, 0.15]}           # a body, its inertia scaled with it
 
+Every run of an arm's sweep is a model of the base arm's structure: the nonlinear model's
+rotor coupling is the one ``build_model`` gives the base arm (the paper's ``as_printed`` on
+the paper's arm, ``energy`` on any other), kept for every draw, so a stiffness sweep of
+the paper's arm is the paper's model at other stiffnesses (its base draw reproduces
+``fjm simulate``), and every draw shares the base's compiled loop.
+
 Run k draws its values from ``numpy.random.default_rng([seed, k])``: the same run gets the
 same values whatever the cluster, the order or a resumption. Runs go to **Dask
 distributed** in batches (a ``LocalCluster`` of processes by default, or the scheduler at
@@ -425,9 +431,10 @@ def _draw(spec: SweepSpec, index: int) -> dict:
     return {name: d.draw(rng) for name, d in sorted(spec.vary.items())}
 
 
-def _apply(spec: SweepSpec, values: dict):
-    """(params, settings, reference) with the drawn values."""
-    params, base_settings, base_reference, _ = _base(spec)
+def _apply(spec: SweepSpec, values: dict, base=None):
+    """(params, settings, reference) with the drawn values (on ``base``, ``_base(spec)``:
+    a batch reads it once)."""
+    params, base_settings, base_reference, _ = _base(spec) if base is None else base
     drawn, ref = {}, {}
     groups = {g: list(getattr(params, g)) for g in ("links", "rotors", "joints", "friction",
                                                      "motor_friction")}
@@ -456,10 +463,21 @@ def _apply(spec: SweepSpec, values: dict):
     return params, settings, reference
 
 
+def _model(spec: SweepSpec, params, base=None):
+    """The drawn arm's model: of the base arm's structure (its rotor coupling: the one
+    ``build_model`` gives the base arm), whatever the draw (the module docstring)."""
+    from ..core.models import ModelKind, build_model
+    from ..core.params import paper_parameters
+    kind = ModelKind.parse(spec.model)
+    base_params = (_base(spec) if base is None else base)[0]
+    coupling = kind.default_coupling_for(kind is ModelKind.NONLINEAR and
+                                         base_params == paper_parameters())
+    return build_model(kind, params, rotor_coupling=coupling)
+
+
 def run_one(spec: SweepSpec, index: int) -> dict:
     """One run of the sweep: its row (never raises for a run that diverges or whose draw
     is out of range: the row says so)."""
-    from ..core.models import build_model
     from .metrics import evaluate
     from .simulate import SimulationDiverged, simulate
     values = _draw(spec, index)
@@ -469,7 +487,7 @@ def run_one(spec: SweepSpec, index: int) -> dict:
         return _run_robot(spec, values, row)
     try:
         params, settings, reference = _apply(spec, values)
-        model = build_model(spec.model, params)
+        model = _model(spec, params)
         result = simulate(model, _base(spec)[3], settings, reference,
                           t_end=spec.t_end,
                           rtol=spec.rtol, atol=spec.atol)
@@ -621,7 +639,7 @@ def _load_runner(params_file, settings_file, trajectory_file, controller, laps, 
     from .batch import RunBatch
     params, settings, reference, path = _load_base(params_file, settings_file, trajectory_file,
                                                    controller, laps, contents, defaults)
-    base = build_model(model, params)
+    base = build_model(model, params)            # the base arm: _model's coupling
     try:
         return RunBatch(base, path, settings, reference, t_end=t_end, rtol=rtol, atol=atol)
     except ValueError:               # no C compiler: each run through simulate's fallback
@@ -629,16 +647,16 @@ def _load_runner(params_file, settings_file, trajectory_file, controller, laps, 
 
 
 def _batched(spec: SweepSpec, runner, indices) -> list[dict]:
-    from ..core.models import build_model
     from .batch import Draw
     rows, draws, slots = [], [], []
+    base = _base(spec)           # once per batch (it hashes the input files, as a key)
     for k in indices:
         values = _draw(spec, k)
         row = {"run": k, "seed": spec.seed, **{f"vary:{n}": v for n, v in values.items()},
                "status": "ok", "diverged_at_s": math.nan, "cause": ""}
         try:
-            params, settings, reference = _apply(spec, values)
-            draws.append(Draw(build_model(spec.model, params), settings, reference))
+            params, settings, reference = _apply(spec, values, base)
+            draws.append(Draw(_model(spec, params, base), settings, reference))
         except ValueError as err:
             rows.append({**row, "status": "invalid", "cause": str(err), **_metrics(None)})
             continue
