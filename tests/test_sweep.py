@@ -151,11 +151,20 @@ def test_an_all_invalid_sweep_fails_naming_why(tmp_path, capsys):
                                                     "stiffness, a1"),
     ('"settings.gamma" = {uniform = [1.0, 2.0]}', "MsacSettings has no field 'gamma'"),
     ('"joints[5].a2" = {uniform = [1.0, 2.0]}', r"the arm has 2 joints \(indices 0 to 1\)"),
-    ('"reference.omega" = {uniform = [1.0, 2.0]}', "ReferenceSettings has no field 'omega'")])
+    ('"reference.omega" = {uniform = [1.0, 2.0]}', "ReferenceSettings has no field 'omega'"),
+    # fields the runs' model never reads: refused, not swept silently to no effect
+    ('model = "nonlinear"\n[vary]\n"joints.stiffness" = {uniform = [300.0, 700.0]}',
+     "the nonlinear model does not read Joint.stiffness on this arm: its draws would "
+     "change no run"),
+    ('model = "linear"\n[vary]\n"friction.gamma1" = {uniform = [0.1, 0.5]}',
+     r"the linear model does not read Friction.gamma1 on this arm .friction_scope = "
+     "'nonlinear'.: its draws"),
+    ('model = "linear"\n[vary]\n"joints[1].a1" = {uniform = [1.0, 2.0]}',
+     "the linear model does not read Joint.a1")])
 def test_a_bad_vary_key_is_refused_when_the_file_is_read(tmp_path, vary, says):
     """Before: a 36-line traceback after the cluster had started."""
     f = tmp_path / "s.toml"
-    f.write_text(f'runs = 3\n[vary]\n{vary}\n')
+    f.write_text(f'runs = 3\n{"" if vary.startswith("model") else "[vary]"}\n{vary}\n')
     with pytest.raises(ValueError, match=says):
         load_sweep(f)
 
@@ -306,14 +315,14 @@ def test_a_nonlinear_sweep_of_the_paper_arm_is_the_papers_model_batched(monkeypa
     from fjmodel.sim.simulate import simulate
     spec = SweepSpec(runs=3, seed=5, model="nonlinear", controller="msac", t_end=5.0,
                      rtol=1e-6, atol=1e-8,
-                     vary={"joints.stiffness": Distribution("choice", (500.0, 420.0))})
+                     vary={"joints.a2": Distribution("choice", (500.0, 420.0))})
     alone = [run_one(spec, k) for k in range(3)]
 
     def refused(*args):
         raise AssertionError("a run fell back to simulate")
     monkeypatch.setattr(sweeps, "run_one", refused)
     rows = sweeps.run_batch(spec, 0, 3)
-    assert {r["vary:joints.stiffness"] for r in rows} == {500.0, 420.0}, rows
+    assert {r["vary:joints.a2"] for r in rows} == {500.0, 420.0}, rows
     for row, ref in zip(rows, alone):
         assert row["status"] == ref["status"] == "ok"
         assert row["rms_error_desired_m"] == pytest.approx(ref["rms_error_desired_m"],
@@ -321,7 +330,7 @@ def test_a_nonlinear_sweep_of_the_paper_arm_is_the_papers_model_batched(monkeypa
     _, settings, reference, path = sweeps._base(spec)
     paper = evaluate(simulate(build_model("nonlinear"), path, settings, reference, t_end=5.0,
                               rtol=1e-6, atol=1e-8))
-    row = next(r for r in rows if r["vary:joints.stiffness"] == 500.0)
+    row = next(r for r in rows if r["vary:joints.a2"] == 500.0)
     assert row["rms_error_desired_m"] == pytest.approx(paper.rms_error_desired_m, rel=1e-12)
     assert row["overshoot_max_m"] == pytest.approx(max(paper.overshoot_m, default=0.0),
                                                    rel=1e-12, abs=1e-15)

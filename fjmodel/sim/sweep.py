@@ -335,6 +335,41 @@ def _check_targets(spec: "SweepSpec") -> None:
             if index >= n_links:
                 raise ValueError(f"vary: {name!r}: the arm has {n_links} {head} (indices 0 to "
                                  f"{n_links - 1})")
+    _check_read(spec)
+
+
+def _check_read(spec: "SweepSpec") -> None:
+    """Refuse a [vary] key whose numbers the runs' model never reads (Spong's k in the
+    nonlinear model, whose joint is a1, a2, k_sw, a_sw; link friction in a model the arm's
+    friction_scope leaves it out of): its draws would change no run, silently. Read off the
+    base arm's model (its Functions' dependence on p; the links' lengths are read by the
+    kinematics). A field with a neutral value (gears, damping, torque limits, motor
+    friction, gravity) and the link friction of a friction_scope = "all" arm are switched
+    on by a draw (a model with that effect): never refused."""
+    import numpy as np
+
+    from ..core.params import FrictionScope, ParameterLayout
+    params = _base(spec)[0]
+    model = _model(spec, params)
+    read = np.zeros(model.p.size, dtype=bool)
+    for f in model.functions.values():
+        if "p" in f.name_in():
+            for out in f.name_out():
+                read |= np.array(f.which_depends("p", [out], 1, False), dtype=bool)
+    layout = ParameterLayout(params.n_links)
+    for name in spec.vary:
+        head, index, attr = _parse_target(name)
+        fields = [f for f in layout.FIELDS if f.group == head and f.attr == attr]
+        if not fields or fields[0].neutral is not None or fields[0].short == "l" or \
+                (head == "friction" and params.friction_scope is FrictionScope.ALL):
+            continue
+        links = range(params.n_links) if index is None else [index]
+        if not any(read[layout.index(fields[0].short, i)] for i in links):
+            raise ValueError(f"vary: {name!r}: the {spec.model} model does not read "
+                             f"{fields[0].owner}.{attr} on this arm"
+                             + (f" (friction_scope = {params.friction_scope.value!r})"
+                                if head == "friction" else "")
+                             + ": its draws would change no run")
 
 
 def _presets():
