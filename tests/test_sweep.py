@@ -336,6 +336,30 @@ def test_a_nonlinear_sweep_of_the_paper_arm_is_the_papers_model_batched(monkeypa
                                                    rel=1e-12, abs=1e-15)
 
 
+@pytest.mark.parametrize("vary", [{"joints.damping": Distribution("choice", (0.0, 1.5))},
+                                  {"rotors.torque_limit": Distribution("choice", (300.0, 400.0))}])
+def test_an_effect_drawn_from_a_neutral_base_batches(monkeypatch, vary):
+    """Every run's model carries the effects the [vary] keys can switch on (a damping drawn
+    from the paper's undamped arm): a draw of 0 runs the same model as a draw of 1.5, all
+    in one compiled loop (with the effects chosen per draw, each damped draw was another
+    structure and fell back to simulate), each equal to its run alone."""
+    import fjmodel.sim.sweep as sweeps
+    spec = SweepSpec(runs=4, seed=2, model="linear", controller="msac", t_end=5.0,
+                     rtol=1e-6, atol=1e-8, vary=vary)
+    alone = [run_one(spec, k) for k in range(4)]
+
+    def refused(*args):
+        raise AssertionError("a run fell back to simulate")
+    monkeypatch.setattr(sweeps, "run_one", refused)
+    rows = sweeps.run_batch(spec, 0, 4)
+    (key,) = vary
+    assert len({r[f"vary:{key}"] for r in rows}) == 2, rows     # both values drawn
+    for row, ref in zip(rows, alone):
+        assert row["status"] == ref["status"] == "ok"
+        for name in ("rms_error_desired_m", "peak_torque_Nm", "final_gain_max"):
+            assert row[name] == pytest.approx(ref[name], rel=1e-12, abs=0.0), name
+
+
 def test_the_defaults_table_travels_to_the_workers(client):
     """A spec made after set_defaults carries the table: its workers build its settings
     with it, whatever their own table; a sweep file's [defaults] changes it too."""

@@ -39,11 +39,13 @@ of ``joint_gains`` / ``task_gains``, keeps the nominal robot's numbers)::
     "drives[6].damping" = {uniform = [1.0, 3.0]}        # one drive (0-based)
     "bodies[6].mass" = {normal = [1.5, 0.15]}           # a body, its inertia scaled with it
 
-Every run of an arm's sweep is a model of the base arm's structure: the nonlinear model's
-rotor coupling is the one ``build_model`` gives the base arm (the paper's ``as_printed`` on
-the paper's arm, ``energy`` on any other), kept for every draw, so a stiffness sweep of
-the paper's arm is the paper's model at other stiffnesses (its base draw reproduces
-``fjm simulate``), and every draw shares the base's compiled loop.
+Every run of an arm's sweep is a model of one structure: the nonlinear model's rotor
+coupling is the one ``build_model`` gives the base arm (the paper's ``as_printed`` on the
+paper's arm, ``energy`` on any other), and its effects are the base arm's and those its
+[vary] keys can switch on (a joint damping drawn from the paper's undamped arm: every run
+has the damping term, a draw of 0 too). So a sweep of the paper's nonlinear arm is the
+paper's model at other numbers (its base draw reproduces ``fjm simulate``), and every
+draw shares one compiled loop.
 
 Run k draws its values from ``numpy.random.default_rng([seed, k])``: the same run gets the
 same values whatever the cluster, the order or a resumption. Runs go to **Dask
@@ -498,16 +500,37 @@ def _apply(spec: SweepSpec, values: dict, base=None):
     return params, settings, reference
 
 
-def _model(spec: SweepSpec, params, base=None):
-    """The drawn arm's model: of the base arm's structure (its rotor coupling: the one
-    ``build_model`` gives the base arm), whatever the draw (the module docstring)."""
-    from ..core.models import ModelKind, build_model
-    from ..core.params import paper_parameters
+def _structure(spec: SweepSpec, base=None) -> tuple:
+    """(rotor coupling, features) of every run's model: the base arm's (``build_model``'s
+    rule: the paper's coupling on the paper's arm), and every effect a [vary] key can
+    switch on (a damping, gear ratio, torque limit, motor friction or gravity drawn from a
+    neutral base; link friction where the arm's friction_scope carries it). So each run,
+    whatever its draw, is a model of one structure: a draw at the neutral value runs the
+    same model as its neighbours, and the sweep batches in one compiled loop."""
+    from ..core.models import Features, ModelKind
+    from ..core.params import FrictionScope, ParameterLayout, paper_parameters
     kind = ModelKind.parse(spec.model)
-    base_params = (_base(spec) if base is None else base)[0]
+    params = (_base(spec) if base is None else base)[0]
     coupling = kind.default_coupling_for(kind is ModelKind.NONLINEAR and
-                                         base_params == paper_parameters())
-    return build_model(kind, params, rotor_coupling=coupling)
+                                         params == paper_parameters())
+    switched = {}
+    for name in spec.vary:
+        head, _, attr = _parse_target(name)
+        if head == "gravity":
+            switched["gravity"] = True
+        elif head == "friction" and params.friction_scope is FrictionScope.ALL:
+            switched["link_friction"] = True
+        for f in ParameterLayout.FIELDS:
+            if f.group == head and f.attr == attr and f.feature:
+                switched[f.feature] = True
+    return coupling, dataclasses.replace(Features.of(params), **switched)
+
+
+def _model(spec: SweepSpec, params, structure=None):
+    """The drawn arm's model, of the sweep's structure (``_structure``)."""
+    from ..core.models import build_model
+    coupling, features = _structure(spec) if structure is None else structure
+    return build_model(spec.model, params, rotor_coupling=coupling, features=features)
 
 
 def run_one(spec: SweepSpec, index: int) -> dict:
@@ -664,17 +687,18 @@ def _runner(spec: SweepSpec):
     """The worker's ``RunBatch`` of the sweep's loop (None without a C compiler)."""
     return _load_runner(spec.params, spec.settings, spec.trajectory, spec.controller, spec.laps,
                         tuple(sorted(spec.inputs().items())), _defaults_key(spec), spec.model,
-                        spec.t_end, spec.rtol, spec.atol)
+                        spec.t_end, spec.rtol, spec.atol, _structure(spec))
 
 
 @lru_cache(maxsize=8)
 def _load_runner(params_file, settings_file, trajectory_file, controller, laps, contents,
-                 defaults, model, t_end, rtol, atol):
+                 defaults, model, t_end, rtol, atol, structure):
     from ..core.models import build_model
     from .batch import RunBatch
     params, settings, reference, path = _load_base(params_file, settings_file, trajectory_file,
                                                    controller, laps, contents, defaults)
-    base = build_model(model, params)            # the base arm: _model's coupling
+    coupling, features = structure                  # _structure: every run's model's
+    base = build_model(model, params, rotor_coupling=coupling, features=features)
     try:
         return RunBatch(base, path, settings, reference, t_end=t_end, rtol=rtol, atol=atol)
     except ValueError:               # no C compiler: each run through simulate's fallback
@@ -685,13 +709,14 @@ def _batched(spec: SweepSpec, runner, indices) -> list[dict]:
     from .batch import Draw
     rows, draws, slots = [], [], []
     base = _base(spec)           # once per batch (it hashes the input files, as a key)
+    structure = _structure(spec, base)
     for k in indices:
         values = _draw(spec, k)
         row = {"run": k, "seed": spec.seed, **{f"vary:{n}": v for n, v in values.items()},
                "status": "ok", "diverged_at_s": math.nan, "cause": ""}
         try:
             params, settings, reference = _apply(spec, values, base)
-            draws.append(Draw(_model(spec, params, base), settings, reference))
+            draws.append(Draw(_model(spec, params, structure), settings, reference))
         except ValueError as err:
             rows.append({**row, "status": "invalid", "cause": str(err), **_metrics(None)})
             continue
