@@ -209,6 +209,25 @@ def test_a_law_beyond_the_paper_declares_its_own_defaults():
         fj.use_preset("lab")
 
 
+def test_a_setting_declared_within_a_temporary_table_keeps_its_default():
+    """A module first imported inside defaults_as (a sweep's worker reading its files under
+    the spec's table) declares its settings into the table in force; they stay after it.
+    Before: the table before the block was restored without them, and the first
+    DivergenceBounds() of a worker whose limits were first imported there raised
+    KeyError('limits.max_rate'). A fresh process, so that the limits are not yet imported."""
+    import subprocess
+    import sys
+    code = ("import sys\n"
+            "from fjmodel.control.settings import defaults_as\n"
+            "assert 'fjmodel.control.limits' not in sys.modules\n"
+            "with defaults_as({'msac.kv': 20.0}):\n"
+            "    from fjmodel.control.limits import DivergenceBounds\n"
+            "from fjmodel.control import presets\n"
+            "print(DivergenceBounds().max_rate, presets.defaults['msac.kv'])\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0 and r.stdout.split() == ["50.0", "35.0"], r.stderr
+
+
 def test_the_tables_keys_beyond_the_laws_are_read_and_checked():
     """The limits, the divergence bounds and the tolerances read their keys of the
     defaults table when they are built; a bad value of each is one line naming the key."""

@@ -220,7 +220,9 @@ def defaults_as(table: dict):
         yield
     finally:
         presets.defaults.clear()
-        presets.defaults.update(saved)
+        # and a key declared within the block (a module first imported there: the
+        # limits, a law) keeps its default after it
+        presets.defaults.update({**_OWN, **saved})
 
 
 def reset_defaults() -> None:
