@@ -31,7 +31,7 @@ from ..core.kinematics import Elbow, inverse_kinematics
 from ..core.models import Model
 from .compiled import PreparedRuns, compiled_loop
 from .simulate import (DivergenceBounds, Integrator, _Checker, _plan,
-                       _segment_grid, closed_loop_initial_state)
+                       _segment_grid, closed_loop_state)
 from .trajectory import Trajectory, check_workspace
 
 __all__ = ["RunBatch", "Draw", "FIGURES"]
@@ -163,8 +163,8 @@ class RunBatch:
                 d.settings.tracks is not self.tracks or d.reference.form is not self.form:
             raise ValueError("a draw changes the loop's structure (its model kind or effects, "
                              "its law, tracked signal or reference form): run it alone")
-        X0 = closed_loop_initial_state(d.model, self.path, d.settings, d.reference, self.elbow,
-                                       initial=self._start(d.model))
+        X0 = closed_loop_state(d.model.rest_state(self._start(d.model)), d.model, self.path,
+                               d.settings, d.reference)       # simulate's X(0), initial=None
         self._checks(d, X0)
         P = np.concatenate([d.model.p, d.settings.pack(), d.reference.pack()])
         runs = self.runs

@@ -45,8 +45,8 @@ from .diverged import SimulationDiverged
 from .trajectory import Trajectory, check_workspace
 
 __all__ = ["Integrator", "DivergenceBounds", "SimulationDiverged", "SimResult", "simulate",
-           "initial_state", "closed_loop_initial_state", "fixed_steps", "substep",
-           "SAMPLE_SLACK"]
+           "initial_state", "closed_loop_initial_state", "closed_loop_state", "fixed_steps",
+           "substep", "SAMPLE_SLACK"]
 
 #: relative slack of the fixed-step and sampling rules (a step count of 15 s / 1 ms is
 #: 15000, not 15001): the one place the rule's tolerance lives (the C harness is given
@@ -203,8 +203,15 @@ def closed_loop_initial_state(model: Model, path: Trajectory, settings: LawSetti
                               reference: ReferenceSettings, elbow: Elbow | str,
                               initial=None) -> np.ndarray:
     """X(0) = [x(0), x_m(0), z(0)] (``ClosedLoopLayout`` order; x(0): ``initial_state``)."""
-    return np.concatenate([initial_state(model, path, elbow, initial),
-                           reference_initial_state(reference, path.start()),
+    return closed_loop_state(initial_state(model, path, elbow, initial), model, path, settings,
+                             reference)
+
+
+def closed_loop_state(x0: np.ndarray, model: Model, path: Trajectory, settings: LawSettings,
+                      reference: ReferenceSettings) -> np.ndarray:
+    """X(0) of the plant's state ``x0``: [x0, x_m(0), z(0)] (the reference model at the
+    path's start, the law's own initial state)."""
+    return np.concatenate([x0, reference_initial_state(reference, path.start()),
                            settings.law.initial_state(settings, model.params)])
 
 
