@@ -360,6 +360,22 @@ def test_an_effect_drawn_from_a_neutral_base_batches(monkeypatch, vary):
             assert row[name] == pytest.approx(ref[name], rel=1e-12, abs=0.0), name
 
 
+def test_the_nonlinear_sweep_example_batches_every_run(monkeypatch):
+    """examples/sweeps/nonlinear_joint_uncertainty.toml (the paper's nonlinear arm, a2 and
+    a damping drawn) loads, and its runs go through one compiled loop, none to simulate."""
+    import dataclasses
+
+    import fjmodel.sim.sweep as sweeps
+    spec = load_sweep(EXAMPLES / "sweeps" / "nonlinear_joint_uncertainty.toml")
+    assert spec.model == "nonlinear" and set(spec.vary) == {"joints.a2", "joints.damping"}
+
+    def refused(*args):
+        raise AssertionError("a run fell back to simulate")
+    monkeypatch.setattr(sweeps, "run_one", refused)
+    rows = sweeps.run_batch(dataclasses.replace(spec, t_end=5.0), 0, 3)
+    assert [r["status"] for r in rows] == ["ok"] * 3
+
+
 def test_the_defaults_table_travels_to_the_workers(client):
     """A spec made after set_defaults carries the table: its workers build its settings
     with it, whatever their own table; a sweep file's [defaults] changes it too."""

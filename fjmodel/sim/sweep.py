@@ -361,17 +361,25 @@ def _check_read(spec: "SweepSpec") -> None:
     layout = ParameterLayout(params.n_links)
     for name in spec.vary:
         head, index, attr = _parse_target(name)
-        fields = [f for f in layout.FIELDS if f.group == head and f.attr == attr]
-        if not fields or fields[0].neutral is not None or fields[0].short == "l" or \
+        field = _field(head, attr)
+        if field is None or field.neutral is not None or field.short == "l" or \
                 (head == "friction" and params.friction_scope is FrictionScope.ALL):
             continue
         links = range(params.n_links) if index is None else [index]
-        if not any(read[layout.index(fields[0].short, i)] for i in links):
+        if not any(read[layout.index(field.short, i)] for i in links):
             raise ValueError(f"vary: {name!r}: the {spec.model} model does not read "
-                             f"{fields[0].owner}.{attr} on this arm"
+                             f"{field.owner}.{attr} on this arm"
                              + (f" (friction_scope = {params.friction_scope.value!r})"
                                 if head == "friction" else "")
                              + ": its draws would change no run")
+
+
+def _field(head: str, attr: str):
+    """The entry of p (``ParameterLayout.FIELDS``) a [vary] target names, or None (the
+    gravity, a law's or the reference model's setting)."""
+    from ..core.params import ParameterLayout
+    return next((f for f in ParameterLayout.FIELDS if f.group == head and f.attr == attr),
+                None)
 
 
 def _presets():
@@ -508,7 +516,7 @@ def _structure(spec: SweepSpec, base=None) -> tuple:
     whatever its draw, is a model of one structure: a draw at the neutral value runs the
     same model as its neighbours, and the sweep batches in one compiled loop."""
     from ..core.models import Features, ModelKind
-    from ..core.params import FrictionScope, ParameterLayout, paper_parameters
+    from ..core.params import FrictionScope, paper_parameters
     kind = ModelKind.parse(spec.model)
     params = (_base(spec) if base is None else base)[0]
     coupling = kind.default_coupling_for(kind is ModelKind.NONLINEAR and
@@ -520,9 +528,9 @@ def _structure(spec: SweepSpec, base=None) -> tuple:
             switched["gravity"] = True
         elif head == "friction" and params.friction_scope is FrictionScope.ALL:
             switched["link_friction"] = True
-        for f in ParameterLayout.FIELDS:
-            if f.group == head and f.attr == attr and f.feature:
-                switched[f.feature] = True
+        field = _field(head, attr)
+        if field is not None and field.feature:
+            switched[field.feature] = True
     return coupling, dataclasses.replace(Features.of(params), **switched)
 
 
