@@ -93,6 +93,8 @@ c-report: setup
 # Panda's closed loop beside scipy + Pinocchio)
 # (a few minutes; not part of make test). Bytecode is written, as a user's install has it:
 # the process start it times would otherwise include compiling fjmodel.
+# BENCH_BASELINE=DIR (a checkout with its own .venv) also times the sweep against DIR's in
+# alternating processes (bench/trees.py): make bench BENCH_BASELINE=../fjmodel-cf556fb
 BENCH_ENV := env -u PYTHONDONTWRITEBYTECODE
 bench: setup
 	$(BENCH_ENV) $(BIN)/python -m bench.run

@@ -9,6 +9,7 @@ closed loop at equal accuracy; a 1000-run Monte-Carlo sweep; `make demo` end to 
 from __future__ import annotations
 
 import collections
+import os
 import platform
 import subprocess
 import sys
@@ -256,6 +257,11 @@ def _cold_compile() -> float:
 SWEEP_RUNS, BIG_SWEEP_RUNS = 1000, 100_000
 #: the sweep's stiffness range and where its accuracy is checked against cvodes
 SWEEP_K = (200.0, 800.0)
+#: the 2-s sweep target's reference: cf556fb's make bench, 1000 runs in 5.4 s on that day's
+#: machine. With BENCH_BASELINE naming a checkout of it (its own .venv), the sweep is also
+#: timed against it in alternating processes (bench.trees), and the target read as the ratio
+#: 2 / 5.4 of its time in the same run: this VM's speed drifts 2x and more between days.
+SWEEP_REFERENCE, SWEEP_REFERENCE_S, SWEEP_TARGET_S = "cf556fb", 5.4, 2.0
 #: the sweep's tolerances: the loosest within 1e-6 m of cvodes at rtol 1e-11 over SWEEP_K
 RTOL, ATOL = 1e-6, 1e-8
 
@@ -343,6 +349,11 @@ def sweep_section() -> tuple[list, dict]:
                        integrator="cvodes", **kw)
         r = simulate(m, square(), gains, s.reference, rtol=RTOL, atol=ATOL, **kw)
         dev = max(dev, _dev(r.end_effector[:, :2], ref))
+    against = None
+    if os.environ.get("BENCH_BASELINE"):
+        from bench.trees import compare
+        log(f"bench: sweep against {os.environ['BENCH_BASELINE']} (alternating processes)")
+        against = compare(Path(os.environ["BENCH_BASELINE"]), ROOT)
     results = {law: out[f"{law}_2"][1] for law in ("msac", "nonadaptive")}
     _histogram({law: _ok_column(t, "overshoot_max_m") for law, t in results.items()})
     rows = []
@@ -360,7 +371,33 @@ def sweep_section() -> tuple[list, dict]:
                   "scaling": out["msac_1"][0] / out["msac_2"][0], "dev": dev,
                   "startup": out["startup_2"], "big_seconds": big_s, "big_runs": big_n,
                   "per_worker": big_n / big_s / 2, "rss_before": rss0, "rss_after": rss1,
-                  "budget": budget}
+                  "budget": budget, "against": against}
+
+
+def _against_row(a: dict | None) -> list[str]:
+    """The headline row of the sweep against an older tree timed in the same run (none
+    without BENCH_BASELINE); a verdict against cf556fb only, the target's reference."""
+    if a is None:
+        return []
+    ref = a["old_commit"].startswith(SWEEP_REFERENCE)
+    limit = SWEEP_TARGET_S / SWEEP_REFERENCE_S
+    what = (f"<= {limit:.2f}x {SWEEP_REFERENCE}'s in the same run ({SWEEP_TARGET_S:g} s of its "
+            f"{SWEEP_REFERENCE_S:g} s)" if ref else f"against {a['old_commit'] or 'the baseline'}"
+            " in the same run")
+    return [f"| 1000-run sweep {what} | {a['ratio']:.2f}x "
+            f"({', '.join(f'{r:.2f}' for r in a['ratios'])}) | "
+            f"{verdict(a['ratio'] <= limit) if ref else '-'} |"]
+
+
+def _against_text(a: dict | None) -> list[str]:
+    if a is None:
+        return []
+    return [f"Against {a['old_commit'] or 'the baseline'} (BENCH_BASELINE), the same 1000-run "
+            f"MSAC sweep on 2 workers timed by `bench.trees` in alternating processes, "
+            f"{len(a['ratios'])} rounds of three sweeps each (medians): "
+            f"{', '.join(f'{v:.2f}' for v in a['old'])} s at its rtol {a['old_tol'][0]:g} "
+            f"against {', '.join(f'{v:.2f}' for v in a['new'])} s at rtol "
+            f"{a['new_tol'][0]:g} here; ratio {a['ratio']:.2f}.", ""]
 
 
 def _ok_column(table, name: str) -> np.ndarray:
@@ -462,7 +499,7 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
           f"| `fjm simulate` as a process, warm cache, <= 0.5 s | "
           f"{cl_ratio['process_s'][0]:.2f} s | {verdict(cl_ratio['process_s'][0] <= 0.5)} |",
           f"| 1000-run sweep <= 2 s on two cores (Dask, warm cluster) | {sw['seconds']:.1f} s | "
-          f"{verdict(sw['seconds'] <= 2)} |",
+          f"{verdict(sw['seconds'] <= SWEEP_TARGET_S)} |", *_against_row(sw["against"]),
           f"| sweep scaling 1 -> 2 workers >= 1.8x | {sw['scaling']:.2f}x | "
           f"{verdict(sw['scaling'] >= 1.8)} |",
           f"| make demo <= 60 s | {demo:.1f} s | {verdict(demo <= 60)} |", "",
@@ -522,6 +559,7 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
           f"{', '.join(f'{v:.0f}' for v in sw['rss_after'])} MiB after (the rows go to "
           "disk as each batch ends, nothing accumulates). A run that diverges is a row "
           "(counted here), and the overshoot percentiles are over the others.", "",
+          *_against_text(sw["against"]),
           "| law | runs/s | seconds | diverged | largest overshoot p5 [m] | p50 | p95 | max |",
           "|---|---|---|---|---|---|---|---|"]
     L += [f"| {' | '.join(r)} |" for r in sw_rows]
