@@ -8,7 +8,8 @@ and the ratio is the median over the rounds of the second tree's time over the f
     python -m bench.trees OLD_TREE NEW_TREE [--rounds 3] [--rtol R --atol A]
 
 Each tree is a checkout with its own ``.venv`` (``make setup`` there) and a ``bench/run.py``
-with ``_sweep_spec`` and ``_timed_sweep`` (every tree since the sweep's benchmark, cf556fb).
+with ``_sweep_spec`` and ``_timed_sweep`` (cf556fb, the fast-loops issue's reference, 0cea720
+and the current tree have them).
 A process starts a LocalCluster of 2 worker processes, warms it by one 60-run sweep (derive,
 compile, load: not timed) and times three 1000-run MSAC sweeps of its own bench's spec (the
 linear paper arm, k ~ U(200, 800)), with ``--rtol``/``--atol`` if given (else the tree's
