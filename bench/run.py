@@ -445,6 +445,9 @@ def machine() -> str:
 
 def main() -> int:
     t_start = time.perf_counter()
+    if os.environ.get("BENCH_BASELINE"):          # refused now, not after the sweeps
+        from bench.trees import checkout
+        checkout(os.environ["BENCH_BASELINE"])
     log("bench: building the C")
     c_build = build("c")
     exe = build_bench()

@@ -56,7 +56,9 @@ if __name__ == "__main__":
 """
 
 
-def _tree(arg: str) -> Path:
+def checkout(arg: str) -> Path:
+    """``arg`` as a tree this can time (its bench and its .venv), or exit naming what is
+    missing."""
     tree = Path(arg).resolve()
     python = tree / ".venv" / "bin" / "python"
     if not (tree / "bench" / "run.py").is_file() or not python.is_file():
@@ -80,7 +82,7 @@ def compare(old: Path, new: Path, rounds: int = 3, tol: list[str] = ()) -> dict:
     """The 1000-run sweep in ``old`` and ``new``, ``rounds`` rounds in shuffled order: per tree
     the median of each round, the ratios new / old by round and their median."""
     import tempfile
-    trees = [_tree(str(old)), _tree(str(new))]
+    trees = [checkout(str(old)), checkout(str(new))]
     medians: dict[int, list[float]] = {0: [], 1: []}
     tolerances: dict[int, tuple] = {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -519,8 +519,7 @@ def _structure(spec: SweepSpec, base=None) -> tuple:
     from ..core.params import FrictionScope, paper_parameters
     kind = ModelKind.parse(spec.model)
     params = (_base(spec) if base is None else base)[0]
-    coupling = kind.default_coupling_for(kind is ModelKind.NONLINEAR and
-                                         params == paper_parameters())
+    coupling = kind.default_coupling_for(params == paper_parameters())   # build_model's
     switched = {}
     for name in spec.vary:
         head, _, attr = _parse_target(name)
