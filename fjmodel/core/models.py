@@ -20,6 +20,7 @@ Function serves every parameter set; the symbolic derivation is cached per
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 from dataclasses import dataclass
 from functools import lru_cache
@@ -145,7 +146,7 @@ class Features:
                    gears=any(r.gear_ratio != 1 for r in params.rotors),
                    joint_damping=any(j.damping != 0 for j in params.joints),
                    motor_friction=any(f.gammas != (0,) * 6 for f in params.motor_friction),
-                   torque_limits=any(np.isfinite(r.torque_limit) for r in params.rotors),
+                   torque_limits=any(math.isfinite(r.torque_limit) for r in params.rotors),
                    link_friction=params.has_link_friction and
                    params.friction_scope is FrictionScope.ALL)
 

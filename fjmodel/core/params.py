@@ -114,6 +114,20 @@ def _block(short: str) -> Field:
 
 
 @lru_cache(maxsize=None)
+def _pack_runs() -> tuple:
+    """``ParameterLayout.FIELDS`` as runs of one group, each (group, a getter of the run's
+    attributes as a tuple): a link's block of ``p`` in 7 calls, not 25 × 2 ``getattr``."""
+    from itertools import groupby
+    from operator import attrgetter
+    runs = []
+    for group, fields in groupby(ParameterLayout.FIELDS, key=lambda f: f.group):
+        attrs = [f.attr for f in fields]
+        get = attrgetter(*attrs)
+        runs.append((group, get if len(attrs) > 1 else (lambda item, g=get: (g(item),))))
+    return tuple(runs)
+
+
+@lru_cache(maxsize=None)
 def _checks_of(owner: str) -> tuple[tuple, tuple]:
     """((attr, range) of each field of ``owner``, (relation, lhs attr, rhs attr) of each
     relation among them): the layout's tables read once per owner, not per object."""
@@ -575,9 +589,12 @@ class ParameterLayout:
         """
         if params.n_links != self.n_links:
             raise ValueError(f"parameters have {params.n_links} links; layout has {self.n_links}")
-        return np.asarray([getattr(getattr(params, f.group)[i], f.attr)
-                           for i in range(self.n_links) for f in self.FIELDS] +
-                          [getattr(params, f.attr) for f in self.GLOBALS], dtype=float)
+        values: list = []
+        for i in range(self.n_links):
+            for group, fields in _pack_runs():
+                values += fields(getattr(params, group)[i])
+        values += [getattr(params, f.attr) for f in self.GLOBALS]
+        return np.array(values, dtype=float)
 
     def unpack(self, p: Sequence[float], scope: "FrictionScope" = FrictionScope.ALL
                ) -> ArmParameters:

@@ -157,8 +157,8 @@ class RunBatch:
         if self.law.check is not None:
             self.law.check(d.settings, d.model, self.path, X0[:d.model.state.size])
 
-    def _one(self, d: Draw):
-        """The run's figures (``FIGURES``) if it stayed within its bounds, else None."""
+    def _prepare(self, d: Draw) -> tuple[np.ndarray, np.ndarray]:
+        """(X(0), P) of a draw; ``ValueError`` where ``simulate`` would refuse it."""
         if d.model.symbolic is not self.symbolic or d.settings.law is not self.law or \
                 d.settings.tracks is not self.tracks or d.reference.form is not self.form:
             raise ValueError("a draw changes the loop's structure (its model kind or effects, "
@@ -166,22 +166,32 @@ class RunBatch:
         X0 = closed_loop_state(d.model.rest_state(self._start(d.model)), d.model, self.path,
                                d.settings, d.reference)       # simulate's X(0), initial=None
         self._checks(d, X0)
-        P = np.concatenate([d.model.p, d.settings.pack(), d.reference.pack()])
-        runs = self.runs
-        if not runs.run(X0, P):
-            return None
-        gains = runs.monitor[:len(self.law.monitor)]
-        row = dict(zip(FIGURES[:5], map(float, runs.figures)))     # fj_run_figures' order
-        row["final_gain_max"] = float(gains.max()) if gains.size else math.nan
-        return row
+        return X0, np.concatenate([d.model.p, d.settings.pack(), d.reference.pack()])
 
     def run(self, draws) -> list[dict | None]:
         """The figures (``FIGURES``) of each draw, or None for a run to give to
-        ``simulate`` (it left its bounds: ``simulate`` names where and why)."""
-        out: list[dict | None] = []
+        ``simulate`` (it left its bounds, or ``simulate`` refuses its numbers: ``simulate``
+        names where and why).
+
+        Every draw's X(0) and P first, then the compiled runs back to back, then the rows:
+        the batch's Python in passes of its own, not between two C calls whose 768-kB
+        sample buffer has just evicted the objects it touches from the caches."""
+        prepared = []
         for d in draws:
             try:
-                out.append(self._one(d))
+                prepared.append(self._prepare(d))
             except ValueError:               # simulate refuses it: it says why, in its row
-                out.append(None)
-        return out
+                prepared.append(None)
+        runs, n_gains = self.runs, len(self.law.monitor)
+        figures = np.full((len(draws), len(FIGURES)), math.nan)
+        monitors = np.full((len(draws), runs.monitor.size), math.nan)
+        stayed = [False] * len(draws)
+        for i, x0_p in enumerate(prepared):
+            if x0_p is not None and runs.run(*x0_p):
+                stayed[i] = True
+                figures[i, :5] = runs.figures                    # fj_run_figures' order
+                monitors[i] = runs.monitor                       # copies, no numpy pass
+        if n_gains:                                              # the last gains' largest
+            figures[:, 5] = monitors[:, :n_gains].max(axis=1)
+        return [dict(zip(FIGURES, row)) if ok else None
+                for row, ok in zip(figures.tolist(), stayed)]

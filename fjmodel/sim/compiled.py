@@ -296,7 +296,7 @@ class PreparedRuns:
         self._keep += [np.ascontiguousarray(v, dtype=np.intc) for v in
                        (rates, np.reshape(pairs, (-1, 2)), np.reshape(windows, (-1, 2)))]
         a, b, c, ts, S, C, desired, y_bound, bounds, corners, rates, pairs, windows = self._keep
-        self.X = np.empty((self.n, loop.nx))
+        self.X, self.P = np.empty((self.n, loop.nx)), np.empty(self.n_params)
         self.figures, self.monitor = np.empty(5), np.empty(max(loop.nmon, 1))
         self._counts = (ctypes.c_int(0), ctypes.c_double(np.nan), ctypes.c_long(0))
         self.seconds = [0.0, 0.0]
@@ -304,7 +304,7 @@ class PreparedRuns:
         self._integrate = (len(seg), ptr(a), ptr(b), ptr(c), c.shape[1], len(ts), ptr(ts),
                            float(rtol), float(atol), 1e300, 50_000_000, ptr(y_bound),
                            ctypes.cast(self.X.ctypes.data + self.X.strides[0], dp))
-        self._x0 = ptr(self.X)
+        self._x0, self._p = ptr(self.X), ptr(self.P)
         self._outputs = (self.n, ptr(self.X), ptr(S), ptr(C), C.shape[1])
         self._figure_args = (ptr(desired), len(rates), ptr(rates, ip), len(pairs),
                              ptr(pairs, ip), ptr(bounds), len(corners), ptr(corners),
@@ -316,13 +316,12 @@ class PreparedRuns:
         bounds (its states in ``X``, its figures in ``figures`` (overshoot, RMS and largest
         error to the command, peak |τ|, peak |τ| after the transient) and its last monitor in
         ``monitor``), False when it left them (or its integration failed)."""
-        dp = ctypes.POINTER(ctypes.c_double)
         lib = self.loop._lib
-        P = np.ascontiguousarray(P, dtype=float)
-        if np.shape(x0) != (self.loop.nx,) or P.shape != (self.n_params,):
+        if np.shape(x0) != (self.loop.nx,) or np.shape(P) != (self.n_params,):
             raise ValueError(f"x0 must have {self.loop.nx} entries and P {self.n_params}")
         self.X[0] = x0
-        p = P.ctypes.data_as(dp)
+        self.P[:] = P                           # into the buffer C reads (its pointer kept)
+        p = self._p
         n_out, t_stop, n_rhs = self._counts
         (n_seg, a, b, c, nc, n_ts, ts, rtol, atol, h_max, steps, bound, X1) = self._integrate
         t0 = perf_counter()

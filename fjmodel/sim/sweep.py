@@ -476,6 +476,15 @@ def _draw(spec: SweepSpec, index: int) -> dict:
     return {name: d.draw(rng) for name, d in sorted(spec.vary.items())}
 
 
+def _draws(spec: SweepSpec, indices) -> list[dict]:
+    """``_draw`` of each run of ``indices``, value for value (the batch's seeding computed
+    at once: ``run_seeds``)."""
+    from .run_seeds import run_generators
+    vary = sorted(spec.vary.items())
+    return [{name: d.draw(rng) for name, d in vary}
+            for rng in run_generators(spec.seed, indices)]
+
+
 def _apply(spec: SweepSpec, values: dict, base=None):
     """(params, settings, reference) with the drawn values (on ``base``, ``_base(spec)``:
     a batch reads it once)."""
@@ -533,10 +542,10 @@ def _structure(spec: SweepSpec, base=None) -> tuple:
     return coupling, dataclasses.replace(Features.of(params), **switched)
 
 
-def _model(spec: SweepSpec, params, structure=None):
+def _model(spec: SweepSpec, params):
     """The drawn arm's model, of the sweep's structure (``_structure``)."""
     from ..core.models import build_model
-    coupling, features = _structure(spec) if structure is None else structure
+    coupling, features = _structure(spec)
     return build_model(spec.model, params, rotor_coupling=coupling, features=features)
 
 
@@ -713,17 +722,17 @@ def _load_runner(params_file, settings_file, trajectory_file, controller, laps, 
 
 
 def _batched(spec: SweepSpec, runner, indices) -> list[dict]:
+    from ..core.models import Model
     from .batch import Draw
     rows, draws, slots = [], [], []
     base = _base(spec)           # once per batch (it hashes the input files, as a key)
-    structure = _structure(spec, base)
-    for k in indices:
-        values = _draw(spec, k)
+    for k, values in zip(indices, _draws(spec, indices)):
         row = {"run": k, "seed": spec.seed, **{f"vary:{n}": v for n, v in values.items()},
                "status": "ok", "diverged_at_s": math.nan, "cause": ""}
         try:
             params, settings, reference = _apply(spec, values, base)
-            draws.append(Draw(_model(spec, params, structure), settings, reference))
+            # the drawn arm on the runner's derivation (_model's: the sweep's structure)
+            draws.append(Draw(Model(runner.symbolic, params), settings, reference))
         except ValueError as err:
             rows.append({**row, "status": "invalid", "cause": str(err), **_metrics(None)})
             continue
