@@ -4,10 +4,10 @@ parameters, the law's settings and the reference model's (a sweep's draws).
 ``simulate`` does, per run, the work that depends on the path and the loop's structure
 alone: the compiled loop, the segment rows and the sample grid, the segment table of the
 outputs, the corner windows of the metrics. ``RunBatch`` does it once (the grid's arrays
-converted for C once, ``compiled.PreparedRuns``), then per run packs P and X(0),
-integrates in one compiled call and, in a second, checks the run's bounds and takes its
-figures in one pass over the samples (``fj_run_figures``: no output stored, no numpy pass
-over the samples):
+converted for C once, ``compiled.PreparedRuns``), then packs every draw's P and X(0),
+then per run integrates in one compiled call and, in a second, checks the run's bounds and
+takes its figures in one pass over the samples (``fj_run_figures``: no output stored, no
+numpy pass over the samples), and last takes the rows of the whole batch at once:
 
     rows = RunBatch(model, path, settings, reference, t_end=60.0).run(draws)
 
@@ -187,8 +187,11 @@ class RunBatch:
         monitors = np.full((len(draws), runs.monitor.size), math.nan)
         stayed = [False] * len(draws)
         for i, x0_p in enumerate(prepared):
-            if x0_p is not None and runs.run(*x0_p):
-                stayed[i] = True
+            try:
+                stayed[i] = x0_p is not None and runs.run(*x0_p)
+            except ValueError:               # sizes the C would misread: simulate says why
+                continue
+            if stayed[i]:
                 figures[i, :5] = runs.figures                    # fj_run_figures' order
                 monitors[i] = runs.monitor                       # copies, no numpy pass
         if n_gains:                                              # the last gains' largest
