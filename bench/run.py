@@ -289,19 +289,21 @@ def _timed_sweep(spec, client) -> tuple[float, object]:
         return seconds, read_results(tmp)
 
 
-def _per_run_budget(runs: int = 200) -> dict:
-    """One process, one core: ms per run of the sweep's batched path (``run_batch``), and
-    of its two C calls (the integration; the bounds and figures) timed inside the same runs
-    (``PreparedRuns.seconds``), so the three come from one stretch of the machine's time:
-    the rest is Python."""
-    from fjmodel.sim.sweep import _runner, run_batch
-    spec = _sweep_spec("msac", runs)
-    run_batch(spec, 0, 25)                                  # warm: derive, compile, load
+def _per_run_budget(batches: int = 4) -> dict:
+    """One process, one core: ms per run of the sweep's batched path (``run_batch``, in
+    the batches of the 1000-run sweep), and of its two C calls (the integration; the bounds
+    and figures) timed inside the same runs (``PreparedRuns.seconds``), so the three come
+    from one stretch of the machine's time: the rest is Python."""
+    from fjmodel.sim.sweep import _runner, batch_size_for, run_batch
+    size = batch_size_for(SWEEP_RUNS)
+    runs = batches * size
+    spec = _sweep_spec("msac", SWEEP_RUNS)
+    run_batch(spec, 0, size)                                # warm: derive, compile, load
     spent = _runner(spec).runs.seconds
     before = list(spent)
     t0 = time.perf_counter()
-    for b in range(runs // 25):
-        run_batch(spec, b, 25)
+    for b in range(batches):
+        run_batch(spec, b, size)
     total = (time.perf_counter() - t0) / runs
     integrate, outputs = ((s - s0) / runs for s, s0 in zip(spent, before))
     return {"total_ms": total * 1e3, "integrate_ms": integrate * 1e3,
@@ -503,6 +505,10 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
           f"{cl_ratio['process_s'][0]:.2f} s | {verdict(cl_ratio['process_s'][0] <= 0.5)} |",
           f"| 1000-run sweep <= 2 s on two cores (Dask, warm cluster) | {sw['seconds']:.1f} s | "
           f"{verdict(sw['seconds'] <= SWEEP_TARGET_S)} |", *_against_row(sw["against"]),
+          f"| sweep's Python per run <= 0.3 ms (one core) | {sw['budget']['python_ms']:.2f} ms "
+          f"(of {sw['budget']['total_ms']:.2f} ms per run; the compiled integration "
+          f"{sw['budget']['integrate_ms']:.2f} ms) | "
+          f"{verdict(sw['budget']['python_ms'] <= 0.3)} |",
           f"| sweep scaling 1 -> 2 workers >= 1.8x | {sw['scaling']:.2f}x | "
           f"{verdict(sw['scaling'] >= 1.8)} |",
           f"| make demo <= 60 s | {demo:.1f} s | {verdict(demo <= 60)} |", "",

@@ -119,6 +119,7 @@ class RunBatch:
         from .metrics import _corner_windows
         corners = list(_corner_windows(t, path))
         self._starts: dict = {}                  # link lengths -> the start's angles
+        self._last_packed: dict = {}             # type -> (settings or reference, its pack)
         n = model.n_links
         checker = _Checker(n, self.bounds, self.law, settings)
         # the path's arrays converted for C once; a run is two C calls (integration, then
@@ -166,7 +167,16 @@ class RunBatch:
         X0 = closed_loop_state(d.model.rest_state(self._start(d.model)), d.model, self.path,
                                d.settings, d.reference)       # simulate's X(0), initial=None
         self._checks(d, X0)
-        return X0, np.concatenate([d.model.p, d.settings.pack(), d.reference.pack()])
+        return X0, np.concatenate([d.model.p, self._packed(d.settings), self._packed(d.reference)])
+
+    def _packed(self, numbers) -> np.ndarray:
+        """``numbers.pack()`` (settings or reference model: frozen), the last one of each
+        kind kept: the draws that leave them at the base's share it (only read here)."""
+        kind = type(numbers)
+        last = self._last_packed.get(kind)
+        if last is None or last[0] is not numbers:
+            last = self._last_packed[kind] = (numbers, numbers.pack())
+        return last[1]
 
     def run(self, draws) -> list[dict | None]:
         """The figures (``FIGURES``) of each draw, or None for a run to give to
