@@ -91,6 +91,48 @@ def op_costs() -> dict[str, float]:
     return {name: float(ns) for name, ns in (line.split() for line in out.splitlines())}
 
 
+def machine_scaling(rounds: int = 5) -> dict:
+    """The machine's own 1 -> 2 core scaling for compute like the sweep's, in this run:
+    ``bench/spin.c`` (a fixed sincos loop) alone, then two copies at once, alternating.
+    ``ceiling`` = t_alone · (1/t_a + 1/t_b): the two cores' throughput over one's, what a
+    sweep balancing its batches across the two could reach at best (a shared VM's two
+    vCPUs need not be equal: one copy of a pair may run 1.6x slower than the other)."""
+    import random
+    exe = ROOT / "build" / "bench" / "spin"
+    exe.parent.mkdir(parents=True, exist_ok=True)
+    subprocess.run(["gcc", "-std=c99", "-O2", str(ROOT / "bench" / "spin.c"), "-lm", "-o",
+                    str(exe)], check=True)
+
+    def timed(copies: int) -> list[float]:
+        t0 = time.perf_counter()
+        procs = [subprocess.Popen([str(exe), "0.1"], stdout=subprocess.DEVNULL)
+                 for _ in range(copies)]
+        ends = []
+        for p in procs:
+            p.wait()
+            ends.append(time.perf_counter() - t0)
+        return ends
+
+    ceilings, alone, pairs = [], [], []
+    for _ in range(rounds):
+        order = [1, 2]
+        random.shuffle(order)
+        got = {n: timed(n) for n in order}
+        (a,), (b, c) = got[1], got[2]
+        alone.append(a)
+        pairs.append((b, c))
+        ceilings.append(a * (1 / b + 1 / c))
+    return {"ceiling": float(np.median(ceilings)), "ceilings": ceilings, "alone": alone,
+            "pairs": pairs}
+
+
+def machine_line(m: dict) -> str:
+    return ("a fixed sincos loop, bench/spin.c, alone " +
+            ", ".join(f"{a:.2f}" for a in m["alone"]) + " s and two at once " +
+            ", ".join(f"{b:.2f}/{c:.2f}" for b, c in m["pairs"]) +
+            " s; the ceiling t_alone·(1/t_a + 1/t_b), median of the rounds")
+
+
 def op_bound(counts: dict[str, int], costs: dict[str, float]) -> float:
     arith = {"add": "add", "sub": "add", "neg": "add", "twice": "add", "mul": "mul",
              "sq": "mul", "div": "div", "inv": "div"}
@@ -322,6 +364,8 @@ def sweep_section() -> tuple[list, dict]:
 
     log("bench: sweep, the per-run budget (one process)")
     budget = _per_run_budget()
+    log("bench: the machine's own 1 -> 2 core scaling (bench/spin.c)")
+    machine = machine_scaling()
     out = {}
     for workers in (1, 2):
         t0 = time.perf_counter()
@@ -373,7 +417,7 @@ def sweep_section() -> tuple[list, dict]:
                   "scaling": out["msac_1"][0] / out["msac_2"][0], "dev": dev,
                   "startup": out["startup_2"], "big_seconds": big_s, "big_runs": big_n,
                   "per_worker": big_n / big_s / 2, "rss_before": rss0, "rss_after": rss1,
-                  "budget": budget, "against": against}
+                  "budget": budget, "against": against, "machine": machine}
 
 
 def _against_row(a: dict | None) -> list[str]:
@@ -509,7 +553,9 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
           f"(of {sw['budget']['total_ms']:.2f} ms per run; the compiled integration "
           f"{sw['budget']['integrate_ms']:.2f} ms) | "
           f"{verdict(sw['budget']['python_ms'] <= 0.3)} |",
-          f"| sweep scaling 1 -> 2 workers >= 1.8x | {sw['scaling']:.2f}x | "
+          f"| sweep scaling 1 -> 2 workers >= 1.8x | {sw['scaling']:.2f}x (the machine's own "
+          f"in this run: {sw['machine']['ceiling']:.2f}x, `bench/spin.c` alone and two at "
+          "once) | "
           f"{verdict(sw['scaling'] >= 1.8)} |",
           f"| make demo <= 60 s | {demo:.1f} s | {verdict(demo <= 60)} |", "",
           "## 1. One forward-dynamics evaluation", "", "ns per call; Python rows: 5 x 2000 "
@@ -562,7 +608,9 @@ def write_report(fd_rows, fd_ratio, c_times, costs, cl_rows, cl_ratio, sw_rows, 
           f"{sw['dev']:.1e} m from cvodes at rtol 1e-11 (checked at k = 200 and 800). "
           f"Per run on one core ({budget_line(sw['budget'])}). One worker: "
           f"{sw['seconds_1']:.2f} s for the same {SWEEP_RUNS} "
-          f"runs, so two workers scale {sw['scaling']:.2f}x. {sw['big_runs']:,} runs: "
+          f"runs, so two workers scale {sw['scaling']:.2f}x; the machine itself scaled "
+          f"{sw['machine']['ceiling']:.2f}x in this run ({machine_line(sw['machine'])}). "
+          f"{sw['big_runs']:,} runs: "
           f"{sw['big_seconds']:.0f} s, {sw['per_worker']:.0f} runs/s per worker; worker "
           f"memory {', '.join(f'{v:.0f}' for v in sw['rss_before'])} MiB before it and "
           f"{', '.join(f'{v:.0f}' for v in sw['rss_after'])} MiB after (the rows go to "
