@@ -32,7 +32,10 @@ ifeq ($(STACK),1)
   OPT += -fstack-usage
 endif
 WARN   ?=
-CFLAGS := $(STRICT) $(WARN) $(OPT) -fPIC -I$(GEN) -Iharness
+# -fno-semantic-interposition: CasADi's helpers (casadi_sq, casadi_fmax) are global
+# functions, which -fPIC alone calls instead of inlining (the linear forward dynamics took
+# 1.11-1.18x the same equations built without -fPIC; the same values, bit for bit)
+CFLAGS := $(STRICT) $(WARN) $(OPT) -fPIC -fno-semantic-interposition -I$(GEN) -Iharness
 
 # the registry, the closed-loop and the controller tables (tables of pointers) serve the
 # harness, not the embedded library

@@ -58,7 +58,7 @@ from .generate import config_header, harness_header, write_function
 from .precision import Precision
 from .registry import Export, ExportConfig, Port, closed_loop_name, registry
 from .render import render, xml_number
-from .toolchain import STRICT_C, compile_object, link_shared
+from .toolchain import PIC, STRICT_C, compile_object, link_shared
 from .resources import codegen_dir
 
 __all__ = ["FmuKind", "Variable", "fmu_variables", "write_fmu", "fmi_headers", "build_fmu",
@@ -67,7 +67,7 @@ __all__ = ["FmuKind", "Variable", "fmu_variables", "write_fmu", "fmi_headers", "
 #: the largest internal RK4 step of the plant and closed-loop FMUs in Co-Simulation [s]
 MAX_STEP = 1e-3
 ROLES = ("parameter", "input", "output", "state", "derivative")
-_STRICT = [*STRICT_C, "-O2", "-fPIC"]
+_STRICT = [*STRICT_C, "-O2", *PIC]
 
 
 class FmuKind(Choice):

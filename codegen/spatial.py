@@ -33,7 +33,7 @@ from fjmodel.files import replacing_dir
 
 from .precision import Precision
 from .render import render
-from .toolchain import GENERATED, STRICT_C, compile_c, compile_object, link_shared
+from .toolchain import GENERATED, PIC, STRICT_C, compile_c, compile_object, link_shared
 
 __all__ = ["spatial_functions", "generate_spatial", "check_spatial", "footprint_spatial",
            "STRICT_FLAGS", "SpatialReport"]
@@ -136,7 +136,7 @@ def _compile(gen: Path, work: Path, cc: str = "gcc", opt: str = "-O2") -> Path:
     objects = [work / f"{src.stem}.o" for src in sources]
     what = f"the generated C under {' '.join(STRICT_FLAGS)}"
     with ThreadPoolExecutor(os.cpu_count() or 1) as pool:      # one gcc per file, in parallel
-        list(pool.map(lambda so: compile_object(cc, [*STRICT_FLAGS, opt, "-fPIC"], *so,
+        list(pool.map(lambda so: compile_object(cc, [*STRICT_FLAGS, opt, *PIC], *so,
                                                 what=what), zip(sources, objects)))
     link_shared(cc, objects, lib, what="linking the robot's library")
     return lib

@@ -17,7 +17,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
-__all__ = ["STRICT_C", "GENERATED", "SINGLE", "STRICT_CXX", "compile_c", "compile_object",
+__all__ = ["STRICT_C", "GENERATED", "SINGLE", "STRICT_CXX", "PIC", "compile_c", "compile_object",
            "link_shared", "CompileFailed"]
 
 STRICT_C = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")
@@ -25,6 +25,10 @@ GENERATED = ("-Wno-unused-parameter",)
 #: a single-precision export: no double anywhere
 SINGLE = ("-Wdouble-promotion", "-Wfloat-conversion")
 STRICT_CXX = ("-std=c++17", "-Wall", "-Wextra", "-Werror", "-pedantic")
+#: position-independent code for a shared library or an FMU, as codegen/Makefile builds it:
+#: -fno-semantic-interposition lets the compiler inline CasADi's global helpers (casadi_sq,
+#: casadi_fmax), which -fPIC alone calls (the same values, bit for bit)
+PIC = ("-fPIC", "-fno-semantic-interposition")
 
 
 class CompileFailed(RuntimeError):

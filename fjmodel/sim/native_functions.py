@@ -32,7 +32,8 @@ from .compiled import cache_dir, compiler
 
 __all__ = ["NativeFunction", "native"]
 
-_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-shared")
+_FLAGS = ("-O2", "-fno-math-errno", "-std=c99", "-fPIC", "-fno-semantic-interposition",
+          "-shared")
 
 
 def _source(f: ca.Function) -> str:
