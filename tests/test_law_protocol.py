@@ -67,6 +67,32 @@ def test_the_toy_law_simulates():
     assert err[len(r.t) // 2:].max() < 1.0 and np.isfinite(r.tau).all()
 
 
+def test_a_law_written_in_a_notebook_cell_simulates(tmp_path):
+    """A cell's code has a file name only in linecache (IPython's /tmp/ipykernel_*/*.py):
+    its closed loop is derived, not keyed by a file that is not there (FileNotFoundError)."""
+    import linecache
+    cell = str(tmp_path / "ipykernel_0" / "cell.py")              # never written
+    src = "def cell_expressions(s, z, g):\n    return _expressions(s, z, g)\n"
+    linecache.cache[cell] = (len(src), None, src.splitlines(True), cell)
+    ns = {"_expressions": _expressions}
+    exec(compile(src, cell, "exec"), ns)
+    law = Law(name="joint_pid_cell", title="a law from a cell", settings=("kp", "ki", "kd"),
+              state=("z1", "z2"), monitor=("x_e", "y_e"),
+              expressions=ns["cell_expressions"], settings_type=JointPidSettings)
+
+    @dataclass(frozen=True)
+    class CellSettings(JointPidSettings):
+        @property
+        def law(self) -> Law:
+            return law
+
+    try:
+        r = simulate(build_model("linear"), square(), CellSettings(), t_end=2.0)
+    finally:
+        del linecache.cache[cell]
+    assert r.law is law and np.isfinite(r.tau).all()
+
+
 @pytest.mark.slow
 def test_the_toy_law_exports_compiles_and_equals_python(tmp_path):
     """Its kernels, closed loops and embedded API (fj_joint_pid_init/_step, generated from

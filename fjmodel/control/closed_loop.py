@@ -146,6 +146,8 @@ def closed_loop(model: SymbolicModel, law: Law, tracks: Tracks,
         source = inspect.getsourcefile(law.expressions)
     except TypeError:
         source = None
+    if source is not None and not Path(source).is_file():
+        source = None                    # a notebook cell's name (IPython's linecache)
     if source is None:                   # the law's code unknown: never read back
         fns = _functions(model, law, tracks, form, degree)
     else:
