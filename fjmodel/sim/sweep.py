@@ -72,12 +72,16 @@ import time
 from functools import lru_cache
 from dataclasses import InitVar, dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..core.choices import Range
 from ..deprecation import former_key
 from ..files import input_path, read_toml, replacing, write_text
+
+if TYPE_CHECKING:                         # an annotation only: pyarrow is imported where read
+    import pyarrow
 
 __all__ = ["Distribution", "SweepSpec", "load_sweep", "run_one", "run_batch", "sweep",
            "SweepResult", "read_results", "BATCH_SIZE", "batch_size_for"]
@@ -756,7 +760,7 @@ def _write_part(out: Path, batch: int, rows: list[dict]) -> None:
         pq.write_table(table, tmp)
 
 
-def read_results(out) -> "pyarrow.Table":
+def read_results(out) -> pyarrow.Table:
     """Every row written so far (all parts of the folder), by run."""
     import pyarrow as pa
     import pyarrow.parquet as pq
