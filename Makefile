@@ -95,12 +95,17 @@ c-report: setup
 # the process start it times would otherwise include compiling fjmodel.
 # BENCH_BASELINE=DIR (a checkout with its own .venv) also times the sweep against DIR's in
 # alternating processes (bench/trees.py): make bench BENCH_BASELINE=../fjmodel-cf556fb
-BENCH_ENV := env -u PYTHONDONTWRITEBYTECODE
+# The bench's temporary folders (its C builds, peers and timing loops) in build/bench-tmp,
+# emptied before and removed after the run.
+BENCH_TMP := build/bench-tmp
+BENCH_ENV := env -u PYTHONDONTWRITEBYTECODE TMPDIR=$(abspath $(BENCH_TMP))
 bench: setup
+	rm -rf $(BENCH_TMP) && mkdir -p $(BENCH_TMP)
 	$(BENCH_ENV) $(BIN)/python -m bench.run
 	$(BENCH_ENV) $(BIN)/python -m bench.spatial
 	$(BENCH_ENV) $(BIN)/python -m bench.loops
 	$(BENCH_ENV) $(BIN)/python -m bench.robot_loop
+	rm -rf $(BENCH_TMP)
 
 clean:
 	rm -rf $(VENV) build *.egg-info figures reproduction .pytest_cache docs/api

@@ -65,7 +65,13 @@ def time_c(gen: Path, name: str, inputs: list[int], sz: list[int], fill: dict | 
     """ns per call of the generated kernel ``name`` (in ``gen``), best of 5 repetitions of
     ``calls`` calls; inputs 0.1 (i + 1), and input k set from ``fill[k]`` (a list)."""
     fill = fill or {}
-    work = Path(tempfile.mkdtemp(prefix="fjmodel-time-"))
+    with tempfile.TemporaryDirectory(prefix="fjmodel-time-") as tmp:
+        return _time_c_in(Path(tmp), gen, name, inputs, sz, fill, calls)
+
+
+def _time_c_in(work: Path, gen: Path, name: str, inputs: list[int], sz: list[int],
+               fill: dict, calls: int) -> float:
+    """``time_c``'s timing loop built and run in ``work``."""
     decls = "".join(f"static double in{i}[{max(k, 1)}];\n" for i, k in enumerate(inputs))
     inits = "".join(f"  for (i = 0; i < {k}; ++i) in{j}[i] = 0.1 * (i + 1);\n"
                     for j, k in enumerate(inputs) if j not in fill)

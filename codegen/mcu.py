@@ -30,6 +30,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -218,15 +219,26 @@ def mcu_report(target: str = "cortex-m4f", config: ExportConfig | None = None,
     config = replace(config, precision=precision, settings=tuple(
         s for s in config.settings
         if precision is Precision.DOUBLE or not s.law.double_only))
-    work = Path(work) if work is not None else Path(tempfile.mkdtemp(prefix="fjmodel-mcu-"))
-    gen = work / "gen"
-    generate(gen, config)
-    kernels = api_kernels(config.laws)
-    elf = _firmware(t, work, [gen / f"{k}.c" for k in kernels],
-                    [gen / "fj_controller.c", codegen_dir() / "harness" / "mcu_main.c"],
-                    (gen,))
-    return _measure(t, work, elf, "fj_msac_step", kernels, "controller", "params",
-                    angles_wrapped=config.n_links * math.pi < LARGE_ARGUMENT)
+    with _work_folder(work) as work:
+        gen = work / "gen"
+        generate(gen, config)
+        kernels = api_kernels(config.laws)
+        elf = _firmware(t, work, [gen / f"{k}.c" for k in kernels],
+                        [gen / "fj_controller.c", codegen_dir() / "harness" / "mcu_main.c"],
+                        (gen,))
+        return _measure(t, work, elf, "fj_msac_step", kernels, "controller", "params",
+                        angles_wrapped=config.n_links * math.pi < LARGE_ARGUMENT)
+
+
+@contextmanager
+def _work_folder(work: Path | None):
+    """``work`` when given (kept for the caller), else a temporary folder removed after
+    the report."""
+    if work is not None:
+        yield Path(work)
+        return
+    with tempfile.TemporaryDirectory(prefix="fjmodel-mcu-") as tmp:
+        yield Path(tmp)
 
 
 def _target(target: str) -> Target:
@@ -263,16 +275,18 @@ def robot_mcu_report(target: str, model, gains, work: Path | None = None) -> Mcu
     from .render import render
     from .spatial_controller import command_inputs, controller_stem, generate_controller
     t = _target(target)
-    work = Path(work) if work is not None else Path(tempfile.mkdtemp(prefix="fjmodel-mcu-"))
-    gen = work / "gen"
-    generate_controller(gen, model, gains, precision=Precision.SINGLE)
-    stem = controller_stem(model, gains)
-    main = gen / "mcu_main.c"
-    main.write_text(render("robot_controller/mcu_main.c.j2", stem=stem, UP=stem.upper(),
-                           q0=[0.0] * model.n_links, commands=command_inputs(model, gains)))
-    elf = _firmware(t, work, [gen / f"{stem}_kernel.c"], [gen / f"{stem}.c", main], (gen,))
-    return _measure(t, work, elf, f"{stem}_step", (f"{stem}_kernel",), "controller", None,
-                    angles_wrapped=False)
+    with _work_folder(work) as work:
+        gen = work / "gen"
+        generate_controller(gen, model, gains, precision=Precision.SINGLE)
+        stem = controller_stem(model, gains)
+        main = gen / "mcu_main.c"
+        main.write_text(render("robot_controller/mcu_main.c.j2", stem=stem, UP=stem.upper(),
+                               q0=[0.0] * model.n_links,
+                               commands=command_inputs(model, gains)))
+        elf = _firmware(t, work, [gen / f"{stem}_kernel.c"], [gen / f"{stem}.c", main],
+                        (gen,))
+        return _measure(t, work, elf, f"{stem}_step", (f"{stem}_kernel",), "controller",
+                        None, angles_wrapped=False)
 
 
 def _measure(t: Target, work: Path, elf: Path, root: str, kernels, state: str,

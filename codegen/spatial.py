@@ -152,25 +152,26 @@ def check_spatial(gen, model: SpatialModel, n: int = 200, seed: int = 0) -> dict
         raise ValueError(f"{gen} holds the C of {manifest['robot']} ({manifest['kind']}); "
                          f"give the --urdf, --drives and --model it was generated from")
     folded = _manifest_folded(gen, manifest, model)
-    work = Path(tempfile.mkdtemp(prefix="fjmodel-robot-"))
-    lib = _compile(gen, work)
     rng = np.random.default_rng(seed)
     out = {}
-    for f in spatial_functions(model, folded):
-        ext = ca.external(f.name(), str(lib))
-        args = []
-        for i in range(f.n_in()):
-            size = f.numel_in(i)
-            if f.name_in(i) == "p":
-                args.append(np.tile(model.p[:, None], (1, n)))
-            elif f.name_in(i) == "h":
-                args.append(np.full((1, n), 1e-3))
-            else:
-                args.append(rng.uniform(-1, 1, (size, n)))
-        ref, got = f.map(n)(*args), ext.map(n)(*args)
-        a, b = np.asarray(ref), np.asarray(got)
-        scale = max(1.0, float(np.abs(a).max()))
-        out[f.name()] = float(np.abs(a - b).max() / scale)
+    with tempfile.TemporaryDirectory(prefix="fjmodel-robot-",
+                                     ignore_cleanup_errors=True) as work:
+        lib = _compile(gen, Path(work))
+        for f in spatial_functions(model, folded):
+            ext = ca.external(f.name(), str(lib))
+            args = []
+            for i in range(f.n_in()):
+                size = f.numel_in(i)
+                if f.name_in(i) == "p":
+                    args.append(np.tile(model.p[:, None], (1, n)))
+                elif f.name_in(i) == "h":
+                    args.append(np.full((1, n), 1e-3))
+                else:
+                    args.append(rng.uniform(-1, 1, (size, n)))
+            ref, got = f.map(n)(*args), ext.map(n)(*args)
+            a, b = np.asarray(ref), np.asarray(got)
+            scale = max(1.0, float(np.abs(a).max()))
+            out[f.name()] = float(np.abs(a - b).max() / scale)
     return out
 
 
@@ -198,8 +199,14 @@ def footprint_spatial(gen, model: SpatialModel, calls: int = 20000) -> list[Spat
     of one call, measured by a generated C loop (the median of 5 repetitions)."""
     gen = Path(gen)
     manifest = json.loads((gen / "MANIFEST.json").read_text())
-    work = Path(tempfile.mkdtemp(prefix="fjmodel-robot-report-"))
     fns = spatial_functions(model, _manifest_folded(gen, manifest, model))
+    with tempfile.TemporaryDirectory(prefix="fjmodel-robot-report-") as tmp:
+        return _footprint_in(gen, model, fns, calls, Path(tmp))
+
+
+def _footprint_in(gen: Path, model: SpatialModel, fns, calls: int,
+                  work: Path) -> list[SpatialReport]:
+    """``footprint_spatial``'s objects and timing loops built in ``work``."""
 
     def build(f):                    # object size and the timing loop, in parallel
         obj = work / f"{f.name()}.o"

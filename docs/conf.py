@@ -15,6 +15,7 @@ docs/_build/html with warnings as errors).
 
 from __future__ import annotations
 
+import atexit
 import os
 import shutil
 import sys
@@ -62,6 +63,7 @@ autodoc_default_options = {"members": True, "undoc-members": False}
 
 #: each example writes its figures into a folder of its own; the scraper embeds the new ones
 _OUT = Path(tempfile.mkdtemp(prefix="fjmodel-gallery-"))
+atexit.register(shutil.rmtree, _OUT, ignore_errors=True)    # the PNGs are copied out
 
 
 def _figure_scraper(block, block_vars, gallery_conf):

@@ -266,9 +266,10 @@ def _check_single(args: argparse.Namespace, config, gen: Path) -> int:
     api = api_contract(single, config)
     print(f"\nembedded API contract, single precision (fj_api_test): "
           f"{api.stdout.strip().splitlines()[-1]}")
-    twin = Path(tempfile.mkdtemp(prefix="fjmodel-double-")) / "gen"
-    generate(twin, dataclasses.replace(config, precision="double"))
-    shared = build("c", generated=twin, target="shared").shared
+    with tempfile.TemporaryDirectory(prefix="fjmodel-double-") as tmp:
+        twin = Path(tmp) / "gen"           # the build keeps its own copy (content-keyed)
+        generate(twin, dataclasses.replace(config, precision="double"))
+        shared = build("c", generated=twin, target="shared").shared
     effects = precision_effect(shared, single.shared, config)
     print(f"\n{'1 kHz on the double plant':<26} overshoots double -> single [m]"
           f"{'':>18}peak torque shift")
@@ -285,6 +286,8 @@ def _check_single(args: argparse.Namespace, config, gen: Path) -> int:
 
 
 def _c_report(args: argparse.Namespace) -> int:
+    import contextlib
+
     from ..codegen.footprint import as_json, footprint, format_footprint
 
     if args.target != "host":
@@ -307,17 +310,19 @@ def _c_report(args: argparse.Namespace) -> int:
     if not 0 < args.min_ms <= 10_000:
         raise ValueError(f"--min-ms {args.min_ms}: allowed range (0, 10000] ms")
     gen = Path(args.generated) if args.generated else None
-    if args.params or args.settings or args.precision != "double":
-        from ..codegen.check import check_manifest
-        config = export_config(args)
-        if gen is None:                  # the arm's C, generated for the report
-            import tempfile
-            from ..codegen.generate import generate
-            gen = Path(tempfile.mkdtemp(prefix="fjmodel-report-")) / "gen"
-            generate(gen, config)
-        else:
-            check_manifest(gen, config)
-    rows = footprint(min_ms=args.min_ms, generated=gen)
+    with contextlib.ExitStack() as stack:
+        if args.params or args.settings or args.precision != "double":
+            from ..codegen.check import check_manifest
+            config = export_config(args)
+            if gen is None:              # the arm's C, generated for the report alone
+                import tempfile
+                from ..codegen.generate import generate
+                gen = Path(stack.enter_context(tempfile.TemporaryDirectory(
+                    prefix="fjmodel-report-"))) / "gen"
+                generate(gen, config)
+            else:
+                check_manifest(gen, config)
+        rows = footprint(min_ms=args.min_ms, generated=gen)
     print(as_json(rows) if args.json else format_footprint(rows))
     return 0
 
