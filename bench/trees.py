@@ -118,6 +118,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if (args.rtol is None) != (args.atol is None):
         ap.error("--rtol and --atol go together")
+    if args.rtol is not None and not (0 < args.rtol < 1 and 0 < args.atol < 1):
+        ap.error(f"--rtol {args.rtol:g} --atol {args.atol:g}: allowed range (0, 1) each")
     tol = [] if args.rtol is None else [repr(args.rtol), repr(args.atol)]
     c = compare(Path(args.old), Path(args.new), args.rounds, tol)
     print(f"median of the rounds: {statistics.median(c['old']):.2f} s (old), "

@@ -17,8 +17,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
-__all__ = ["STRICT_C", "GENERATED", "SINGLE", "STRICT_CXX", "PIC", "compile_c", "compile_object",
-           "link_shared", "CompileFailed"]
+__all__ = ["STRICT_C", "GENERATED", "SINGLE", "STRICT_CXX", "PIC", "compile_c",
+           "compile_object", "link_shared", "CompileFailed"]
 
 STRICT_C = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")
 GENERATED = ("-Wno-unused-parameter",)

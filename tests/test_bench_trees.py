@@ -10,6 +10,8 @@ from bench.trees import checkout, main
     (["--rounds", "21", ".", "."], "argument --rounds: invalid choice"),
     (["--rtol", "1e-6", ".", "."], "--rtol and --atol go together"),
     (["--atol", "1e-8", ".", "."], "--rtol and --atol go together"),
+    (["--rtol=-1e-6", "--atol", "1e-8", ".", "."], "allowed range (0, 1) each"),
+    (["--rtol", "1e-6", "--atol", "0", ".", "."], "allowed range (0, 1) each"),
 ])
 def test_bad_options_are_one_line(argv, message, capsys):
     with pytest.raises(SystemExit) as err:
